@@ -1,0 +1,21 @@
+add_library(scene STATIC
+  error.cpp
+  volume.cpp
+  volume_window.cpp
+  nifti_io.cpp
+  dicom_reader.cpp
+  raw_reader.cpp
+  phantom.cpp
+  volume_source.cpp
+  byte_io.h
+  llo.cpp
+  llo_encode.cpp
+  llo_file.cpp
+  checksum.cpp
+  mapped_file.cpp
+  section_file.cpp
+)
+target_include_directories(scene PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(scene
+  PUBLIC microsim_warnings
+  PRIVATE microsim_nifti gdcmMSFF nlohmann_json::nlohmann_json ZLIB::ZLIB)

@@ -1,0 +1,264 @@
+#include "scene/llo.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace microsim {
+
+Llo::Llo(const Meta& meta, size_t node_capacity, size_t brick_capacity) : meta_(meta) {
+  if (meta.tree_log2 < meta.brick_log2 || meta.tree_log2 > 12 || meta.brick_log2 < 0 || meta.brick_log2 > 6)
+    throw std::length_error("LLO geometry out of range");
+  node_capacity = std::max<size_t>(node_capacity, 1);
+  nodes_.assign(node_capacity, LloNode{});
+  free_nodes_.reserve(node_capacity);
+  brick_capacity_ = brick_capacity;
+  samples_.assign(brick_capacity * brickVoxels(), 0);
+  labels_.assign(brick_capacity * brickVoxels(), 0);
+  free_bricks_.reserve(brick_capacity);
+  const size_t cells = size_t(cellsPerAxis()) * size_t(cellsPerAxis()) * size_t(cellsPerAxis());
+  cell_leaf_.assign(cells, kNoNode);
+  node_used_ = 1;
+  LloNode& r = nodes_[0];
+  r = LloNode{};
+  r.key = CodeKey::root();
+  r.kind = NodeKind::kEmpty;
+  r.brick = kNoBrick;
+  std::fill(std::begin(r.children), std::end(r.children), kNoNode);
+}
+
+void Llo::reserveSpare(size_t extra_nodes, size_t extra_bricks) {
+  nodes_.resize(nodes_.size() + extra_nodes, LloNode{});
+  free_nodes_.reserve(nodes_.size());
+  brick_capacity_ += extra_bricks;
+  samples_.resize(brick_capacity_ * brickVoxels(), 0);
+  labels_.resize(brick_capacity_ * brickVoxels(), 0);
+  free_bricks_.reserve(brick_capacity_);
+}
+
+uint32_t Llo::allocNode() noexcept {
+  uint32_t i;
+  if (!free_nodes_.empty()) {
+    i = free_nodes_.back();
+    free_nodes_.pop_back();
+  } else if (node_used_ < nodes_.size()) {
+    i = uint32_t(node_used_++);
+  } else {
+    return kNoNode;
+  }
+  LloNode& n = nodes_[i];
+  n = LloNode{};
+  n.brick = kNoBrick;
+  std::fill(std::begin(n.children), std::end(n.children), kNoNode);
+  return i;
+}
+
+uint32_t Llo::allocBrick() noexcept {
+  if (!free_bricks_.empty()) {
+    const uint32_t b = free_bricks_.back();
+    free_bricks_.pop_back();
+    return b;
+  }
+  if (brick_used_ < brick_capacity_) return uint32_t(brick_used_++);
+  return kNoBrick;
+}
+
+void Llo::freeNode(uint32_t i) noexcept {
+  nodes_[i].kind = NodeKind::kEmpty;
+  free_nodes_.push_back(i);  // capacity reserved at construction
+}
+
+void Llo::freeBrick(uint32_t b) noexcept { free_bricks_.push_back(b); }
+
+void Llo::mapCells(uint32_t i, bool clear) noexcept {
+  const LloNode& n = nodes_[i];
+  const int shift = meta_.brick_log2;
+  const glm::ivec3 o = nodeOrigin(n) >> shift;
+  const int e = std::max(1, nodeEdge(n) >> shift);
+  const size_t c = size_t(cellsPerAxis());
+  const uint32_t v = clear ? kNoNode : i;
+  for (int z = o.z; z < o.z + e; ++z)
+    for (int y = o.y; y < o.y + e; ++y) {
+      uint32_t* row = cell_leaf_.data() + (size_t(z) * c + size_t(y)) * c + size_t(o.x);
+      std::fill(row, row + e, v);
+    }
+}
+
+uint32_t Llo::find(CodeKey k) const noexcept {
+  if (!k.valid() || k.level() > meta_.tree_log2) return kNoNode;
+  uint32_t i = 0;
+  for (int l = 0; l < k.level(); ++l) {
+    const LloNode& n = nodes_[i];
+    if (n.kind != NodeKind::kInterior) return kNoNode;
+    const int shift = k.level() - l - 1;
+    const int c = int(((k.x() >> shift) & 1) | (((k.y() >> shift) & 1) << 1) | (((k.z() >> shift) & 1) << 2));
+    i = n.children[c];
+    if (i == kNoNode) return kNoNode;
+  }
+  return nodes_[i].kind == NodeKind::kEmpty ? kNoNode : i;
+}
+
+uint8_t Llo::sampleAt(int x, int y, int z) const noexcept {
+  const int e = treeEdge();
+  if (unsigned(x) >= unsigned(e) || unsigned(y) >= unsigned(e) || unsigned(z) >= unsigned(e)) return 0;
+  const int s = meta_.brick_log2;
+  const uint32_t leaf = leafAtCell(x >> s, y >> s, z >> s);
+  if (leaf == kNoNode) return 0;
+  const LloNode& n = nodes_[leaf];
+  if (n.kind == NodeKind::kMean) return n.mean;
+  const int m = brickEdge() - 1;
+  return brickSamples(n.brick)[((size_t(z & m) << s) + size_t(y & m)) << s | size_t(x & m)];
+}
+
+uint8_t Llo::labelAt(int x, int y, int z) const noexcept {
+  const int e = treeEdge();
+  if (unsigned(x) >= unsigned(e) || unsigned(y) >= unsigned(e) || unsigned(z) >= unsigned(e)) return 0;
+  const int s = meta_.brick_log2;
+  const uint32_t leaf = leafAtCell(x >> s, y >> s, z >> s);
+  if (leaf == kNoNode) return 0;
+  const LloNode& n = nodes_[leaf];
+  if (n.kind == NodeKind::kMean) return n.label;
+  const int m = brickEdge() - 1;
+  return brickLabels(n.brick)[((size_t(z & m) << s) + size_t(y & m)) << s | size_t(x & m)];
+}
+
+float Llo::sampleTrilinear(glm::vec3 p) const noexcept {
+  const float hi = float(treeEdge() - 1);
+  const glm::vec3 q = glm::clamp(p - 0.5f, glm::vec3(0.0f), glm::vec3(hi));
+  const glm::ivec3 i0 = glm::ivec3(glm::floor(q));
+  const glm::ivec3 i1 = glm::min(i0 + 1, glm::ivec3(treeEdge() - 1));
+  const glm::vec3 f = q - glm::vec3(i0);
+  auto s = [&](int x, int y, int z) { return float(sampleAt(x, y, z)); };
+  const float c00 = glm::mix(s(i0.x, i0.y, i0.z), s(i1.x, i0.y, i0.z), f.x);
+  const float c10 = glm::mix(s(i0.x, i1.y, i0.z), s(i1.x, i1.y, i0.z), f.x);
+  const float c01 = glm::mix(s(i0.x, i0.y, i1.z), s(i1.x, i0.y, i1.z), f.x);
+  const float c11 = glm::mix(s(i0.x, i1.y, i1.z), s(i1.x, i1.y, i1.z), f.x);
+  return glm::mix(glm::mix(c00, c10, f.y), glm::mix(c01, c11, f.y), f.z);
+}
+
+void Llo::decodeCube(std::vector<uint8_t>& samples, std::vector<uint8_t>& labels) const {
+  const size_t e = size_t(treeEdge());
+  samples.assign(e * e * e, 0);
+  labels.assign(e * e * e, 0);
+  const int s = meta_.brick_log2;
+  const size_t b = size_t(brickEdge());
+  const int c = cellsPerAxis();
+  for (int cz = 0; cz < c; ++cz)
+    for (int cy = 0; cy < c; ++cy)
+      for (int cx = 0; cx < c; ++cx) {
+        const uint32_t leaf = leafAtCell(cx, cy, cz);
+        if (leaf == kNoNode) continue;
+        const LloNode& n = nodes_[leaf];
+        for (size_t z = 0; z < b; ++z)
+          for (size_t y = 0; y < b; ++y) {
+            const size_t dst = ((size_t(cz << s) + z) * e + size_t(cy << s) + y) * e + size_t(cx << s);
+            if (n.kind == NodeKind::kMean) {
+              std::memset(samples.data() + dst, n.mean, b);
+              std::memset(labels.data() + dst, n.label, b);
+            } else {
+              const size_t src = (z * b + y) * b;
+              std::memcpy(samples.data() + dst, brickSamples(n.brick) + src, b);
+              std::memcpy(labels.data() + dst, brickLabels(n.brick) + src, b);
+            }
+          }
+      }
+}
+
+Volume Llo::decode() const {
+  Volume v;
+  v.dims = meta_.dims;
+  v.spacing_mm = meta_.spacing_mm;
+  v.voxel_to_world = meta_.voxel_to_world;
+  v.window = meta_.window;
+  v.samples.resize(v.voxelCount());
+  v.labels.resize(v.voxelCount());
+  for (int z = 0; z < v.dims.z; ++z)
+    for (int y = 0; y < v.dims.y; ++y)
+      for (int x = 0; x < v.dims.x; ++x) {
+        const size_t i = v.index(x, y, z);
+        v.samples[i] = sampleAt(x, y, z);
+        v.labels[i] = labelAt(x, y, z);
+      }
+  return v;
+}
+
+EditStatus Llo::ensureBrickAt(int x, int y, int z, uint32_t* leaf_out, SplitCallback on_split, void* ctx) noexcept {
+  const int s = meta_.brick_log2;
+  uint32_t leaf = leafAtCell(x >> s, y >> s, z >> s);
+  if (leaf == kNoNode) return EditStatus::kWhite;
+  // Split a large mean leaf down to brick size along the path to (x, y, z).
+  while (nodes_[leaf].kind == NodeKind::kMean && nodeEdge(nodes_[leaf]) > brickEdge()) {
+    if (spareNodes() < 8) return EditStatus::kNodePoolFull;
+    const LloNode parent = nodes_[leaf];
+    uint32_t kids[8];
+    for (int c = 0; c < 8; ++c) {
+      kids[c] = allocNode();
+      LloNode& k = nodes_[kids[c]];
+      k.key = parent.key.child(c);
+      k.kind = NodeKind::kMean;
+      k.min = parent.min;
+      k.max = parent.max;
+      k.mean = parent.mean;
+      k.label = parent.label;
+      k.label_mask = parent.label_mask;
+    }
+    LloNode& p = nodes_[leaf];
+    p.kind = NodeKind::kInterior;
+    std::copy(kids, kids + 8, p.children);
+    for (uint32_t k : kids) mapCells(k);
+    if (on_split) on_split(ctx, leaf);
+    const int half = nodeEdge(p) / 2;
+    const glm::ivec3 o = nodeOrigin(p);
+    const int c = int(x >= o.x + half) | (int(y >= o.y + half) << 1) | (int(z >= o.z + half) << 2);
+    leaf = kids[c];
+  }
+  LloNode& n = nodes_[leaf];
+  if (n.kind == NodeKind::kMean) {
+    const uint32_t b = allocBrick();
+    if (b == kNoBrick) return EditStatus::kBrickPoolFull;
+    std::memset(brickSamples(b), n.mean, brickVoxels());
+    std::memset(brickLabels(b), n.label, brickVoxels());
+    n.kind = NodeKind::kBrick;
+    n.brick = b;
+  }
+  *leaf_out = leaf;
+  return EditStatus::kOk;
+}
+
+void Llo::refreshBrickStats(uint32_t leaf) noexcept {
+  LloNode& n = nodes_[leaf];
+  const uint8_t* v = brickSamples(n.brick);
+  const uint8_t* l = brickLabels(n.brick);
+  uint8_t mn = 255, mx = 0;
+  uint32_t mask = 0;
+  uint64_t sum = 0;
+  for (size_t i = 0; i < brickVoxels(); ++i) {
+    mn = std::min(mn, v[i]);
+    mx = std::max(mx, v[i]);
+    sum += v[i];
+    mask |= labelBit(l[i]);
+  }
+  n.min = mn;
+  n.max = mx;
+  n.mean = uint8_t((sum + brickVoxels() / 2) / brickVoxels());
+  n.label_mask = mask;
+  // Widen ancestors' bounds; O(depth).
+  CodeKey k = n.key;
+  while (k.level() > 0) {
+    k = k.parent();
+    const uint32_t a = find(k);
+    if (a == kNoNode) break;
+    nodes_[a].min = std::min(nodes_[a].min, mn);
+    nodes_[a].max = std::max(nodes_[a].max, mx);
+    nodes_[a].label_mask |= mask;
+  }
+}
+
+size_t Llo::storedBytes() const noexcept {
+  // On-disk node record size plus brick samples and labels.
+  constexpr size_t kNodeRecord = 24;
+  return nodeCount() * kNodeRecord + brickCount() * brickVoxels() * (meta_.has_labels ? 2 : 1);
+}
+
+}  // namespace microsim

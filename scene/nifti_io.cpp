@@ -1,0 +1,171 @@
+#include "scene/nifti_io.h"
+
+#include <nifti2_io.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+
+#include "scene/error.h"
+#include "scene/volume_window.h"
+
+namespace microsim {
+namespace {
+
+struct NimDeleter {
+  void operator()(nifti_image* n) const noexcept { nifti_image_free(n); }
+};
+using NimPtr = std::unique_ptr<nifti_image, NimDeleter>;
+
+constexpr int64_t kMaxEdge = 4096;
+constexpr int64_t kMaxVoxels = int64_t{1} << 31;
+
+template <typename T>
+void convert(const void* src, size_t n, float* dst) {
+  const T* s = static_cast<const T*>(src);
+  for (size_t i = 0; i < n; ++i) dst[i] = float(s[i]);
+}
+
+bool fileNonEmpty(const std::string& p) {
+  std::error_code ec;
+  return std::filesystem::file_size(p, ec) > 0 && !ec;
+}
+
+glm::dmat4 toGlm(const nifti_dmat44& m) {
+  glm::dmat4 g(1.0);
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) g[c][r] = m.m[r][c];  // glm is column-major
+  return g;
+}
+
+}  // namespace
+
+NiftiScalars readNiftiScalars(const std::string& path) {
+  nifti_set_debug_level(0);
+  // Header first, so that absurd sizes are refused before anything is allocated.
+  NimPtr hdr(nifti_image_read(path.c_str(), 0));
+  if (!hdr) throw InputError(path, "not a readable NIfTI-1/NIfTI-2 file (bad header, or missing)");
+  if (hdr->ndim < 1 || hdr->ndim > 4)
+    throw InputError(path, "field dim[0]: " + std::to_string(hdr->ndim) + " dimensions (expected 3 or 4)");
+  const int64_t d[4] = {hdr->nx, hdr->ny, hdr->nz, hdr->ndim >= 4 ? hdr->nt : 1};
+  for (int a = 0; a < 4; ++a)
+    if (d[a] < 1 || d[a] > kMaxEdge)
+      throw InputError(path, "field dim[" + std::to_string(a + 1) + "]: " + std::to_string(d[a]) + " is out of range 1.." +
+                                 std::to_string(kMaxEdge));
+  if (d[0] * d[1] * d[2] * d[3] > kMaxVoxels) throw InputError(path, "field dim: more than 2^31 voxels");
+  const int dt = hdr->datatype;
+  switch (dt) {
+    case DT_UINT8: case DT_INT8: case DT_INT16: case DT_UINT16: case DT_INT32: case DT_UINT32:
+    case DT_FLOAT32: case DT_FLOAT64: break;
+    default: throw InputError(path, "field datatype: code " + std::to_string(dt) + " is not supported (use uint8, int16, uint16, int32, float32)");
+  }
+  const double sx = hdr->dx, sy = hdr->dy, sz = hdr->dz;
+  if (!(std::abs(sx) > 0) || !(std::abs(sy) > 0) || !(std::abs(sz) > 0) || !std::isfinite(sx * sy * sz))
+    throw InputError(path, "field pixdim: voxel spacing must be finite and non-zero");
+  if (nifti_image_load(hdr.get()) != 0 || hdr->data == nullptr)
+    throw InputError(path, "voxel data is truncated or unreadable");
+
+  NiftiScalars out;
+  out.dims = glm::ivec3(int(d[0]), int(d[1]), int(d[2]));
+  out.frames = int(d[3]);
+  out.frame_seconds = hdr->ndim >= 4 ? hdr->dt * (hdr->time_units == NIFTI_UNITS_MSEC ? 1e-3 : hdr->time_units == NIFTI_UNITS_USEC ? 1e-6 : 1.0) : 0.0;
+  out.spacing_mm = glm::dvec3(std::abs(sx), std::abs(sy), std::abs(sz));
+  if (hdr->xyz_units == NIFTI_UNITS_METER) out.spacing_mm *= 1000.0;
+  if (hdr->xyz_units == NIFTI_UNITS_MICRON) out.spacing_mm *= 0.001;
+  if (hdr->sform_code > 0) out.voxel_to_world = toGlm(hdr->sto_xyz);
+  else if (hdr->qform_code > 0) out.voxel_to_world = toGlm(hdr->qto_xyz);
+  else {
+    out.voxel_to_world = glm::dmat4(1.0);
+    for (int a = 0; a < 3; ++a) out.voxel_to_world[a][a] = out.spacing_mm[a];
+  }
+  const size_t n = size_t(d[0] * d[1] * d[2] * d[3]);
+  if (size_t(hdr->nvox) < n) throw InputError(path, "voxel count is smaller than the dimensions say");
+  out.values.resize(n);
+  float* v = out.values.data();
+  switch (dt) {
+    case DT_UINT8: convert<uint8_t>(hdr->data, n, v); break;
+    case DT_INT8: convert<int8_t>(hdr->data, n, v); break;
+    case DT_INT16: convert<int16_t>(hdr->data, n, v); break;
+    case DT_UINT16: convert<uint16_t>(hdr->data, n, v); break;
+    case DT_INT32: convert<int32_t>(hdr->data, n, v); break;
+    case DT_UINT32: convert<uint32_t>(hdr->data, n, v); break;
+    case DT_FLOAT32: convert<float>(hdr->data, n, v); break;
+    case DT_FLOAT64: convert<double>(hdr->data, n, v); break;
+  }
+  double slope = hdr->scl_slope, inter = hdr->scl_inter;
+  const bool scaled = std::isfinite(slope) && slope != 0.0 && !(slope == 1.0 && inter == 0.0);
+  if (!std::isfinite(inter)) inter = 0.0;
+  if (scaled)
+    for (size_t i = 0; i < n; ++i) v[i] = float(v[i] * slope + inter);
+  const bool int_type = dt != DT_FLOAT32 && dt != DT_FLOAT64;
+  out.integral = int_type && (!scaled || (slope == std::round(slope) && inter == std::round(inter)));
+  return out;
+}
+
+Volume readNifti(const std::string& path, const IntensityWindow* window) {
+  NiftiScalars s = readNiftiScalars(path);
+  if (s.frames != 1)
+    throw InputError(path, "has " + std::to_string(s.frames) + " time frames; use encode4d for 4D scans");
+  Volume v;
+  v.source = path;
+  v.dims = s.dims;
+  v.spacing_mm = s.spacing_mm;
+  v.voxel_to_world = s.voxel_to_world;
+  v.window = window ? *window : defaultWindow(s.values, s.integral);
+  v.samples = applyWindow(s.values, v.window);
+  validateVolume(v);
+  return v;
+}
+
+std::vector<uint8_t> readNiftiLabels(const std::string& path, glm::ivec3 expect_dims) {
+  NiftiScalars s = readNiftiScalars(path);
+  if (s.frames != 1 || s.dims != expect_dims)
+    throw InputError(path, "label volume is " + std::to_string(s.dims.x) + "x" + std::to_string(s.dims.y) + "x" +
+                               std::to_string(s.dims.z) + ", but the intensities are " + std::to_string(expect_dims.x) +
+                               "x" + std::to_string(expect_dims.y) + "x" + std::to_string(expect_dims.z));
+  std::vector<uint8_t> labels(s.values.size());
+  for (size_t i = 0; i < s.values.size(); ++i) {
+    const float f = s.values[i];
+    if (!(f >= 0.0f && f <= 255.0f) || f != std::floor(f))
+      throw InputError(path, "label value " + std::to_string(f) + " at voxel " + std::to_string(i) +
+                                 " is not an integer in 0..255");
+    labels[i] = uint8_t(f);
+  }
+  return labels;
+}
+
+void writeNifti(const std::string& path, const Volume& v) {
+  nifti_set_debug_level(0);
+  const int64_t dims[8] = {3, v.dims.x, v.dims.y, v.dims.z, 1, 1, 1, 1};
+  NimPtr nim(nifti_make_new_nim(dims, DT_UINT8, 0));
+  if (!nim) throw std::runtime_error(path + ": cannot create NIfTI image");
+  nim->dx = nim->pixdim[1] = v.spacing_mm.x;
+  nim->dy = nim->pixdim[2] = v.spacing_mm.y;
+  nim->dz = nim->pixdim[3] = v.spacing_mm.z;
+  nim->xyz_units = NIFTI_UNITS_MM;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) nim->sto_xyz.m[r][c] = v.voxel_to_world[c][r];
+  nim->sform_code = NIFTI_XFORM_SCANNER_ANAT;
+  nim->qform_code = NIFTI_XFORM_SCANNER_ANAT;
+  nifti_dmat44_to_quatern(nim->sto_xyz, &nim->quatern_b, &nim->quatern_c, &nim->quatern_d, &nim->qoffset_x,
+                          &nim->qoffset_y, &nim->qoffset_z, nullptr, nullptr, nullptr, &nim->qfac);
+  nim->qto_xyz = nifti_quatern_to_dmat44(nim->quatern_b, nim->quatern_c, nim->quatern_d, nim->qoffset_x,
+                                         nim->qoffset_y, nim->qoffset_z, nim->dx, nim->dy, nim->dz, nim->qfac);
+  nim->sto_ijk = nifti_dmat44_inverse(nim->sto_xyz);
+  nim->qto_ijk = nifti_dmat44_inverse(nim->qto_xyz);
+  nim->nifti_type = NIFTI_FTYPE_NIFTI1_1;
+  if (nifti_set_filenames(nim.get(), path.c_str(), 0, 1) != 0)
+    throw std::runtime_error(path + ": not a NIfTI file name (use .nii or .nii.gz)");
+  // nifti_image_free releases data: hand it a malloc'ed copy.
+  nim->data = std::malloc(v.samples.size());
+  if (!nim->data) throw std::bad_alloc();
+  std::memcpy(nim->data, v.samples.data(), v.samples.size());
+  std::error_code ec;
+  std::filesystem::remove(path, ec);
+  nifti_image_write(nim.get());
+  if (!fileNonEmpty(path)) throw std::runtime_error(path + ": writing the NIfTI file failed");
+}
+
+}  // namespace microsim

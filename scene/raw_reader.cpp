@@ -1,0 +1,150 @@
+#include "scene/raw_reader.h"
+
+#include <nlohmann/json.hpp>
+
+#include <bit>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "scene/error.h"
+#include "scene/volume_window.h"
+
+namespace microsim {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+size_t RawSpec::bytesPerVoxel() const noexcept {
+  if (type == "uint8" || type == "int8") return 1;
+  if (type == "uint16" || type == "int16") return 2;
+  return 4;
+}
+
+namespace {
+
+std::string readFileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot open file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+template <typename T>
+void decodeAs(std::string_view bytes, size_t n, bool swap, std::vector<float>& out) {
+  for (size_t i = 0; i < n; ++i) {
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, bytes.data() + i * sizeof(T), sizeof(T));
+    if (swap)
+      for (size_t k = 0; k < sizeof(T) / 2; ++k) std::swap(b[k], b[sizeof(T) - 1 - k]);
+    T t;
+    std::memcpy(&t, b, sizeof(T));
+    out[i] = float(t);
+  }
+}
+
+glm::ivec3 readDims(const json& j, const std::string& source) {
+  if (!j.contains("dims") || !j["dims"].is_array() || j["dims"].size() != 3)
+    throw InputError(source, "field 'dims': expected an array of 3 positive integers");
+  glm::ivec3 d;
+  for (int a = 0; a < 3; ++a) {
+    const json& e = j["dims"][a];
+    if (!e.is_number_integer() || e.get<int64_t>() < 1 || e.get<int64_t>() > 4096)
+      throw InputError(source, "field 'dims[" + std::to_string(a) + "]': expected an integer in 1..4096");
+    d[a] = int(e.get<int64_t>());
+  }
+  return d;
+}
+
+}  // namespace
+
+RawSpec parseRawSidecar(std::string_view text, const std::string& source, const std::string& base_dir) {
+  json j = json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) throw InputError(source, "not a JSON object");
+  RawSpec s;
+  s.dims = readDims(j, source);
+  if (j.contains("type")) {
+    if (!j["type"].is_string()) throw InputError(source, "field 'type': expected a string");
+    s.type = j["type"].get<std::string>();
+    if (s.type != "uint8" && s.type != "int8" && s.type != "uint16" && s.type != "int16" && s.type != "int32" &&
+        s.type != "float32")
+      throw InputError(source, "field 'type': '" + s.type + "' is not one of uint8, int8, uint16, int16, int32, float32");
+  }
+  if (j.contains("endian")) {
+    const json& e = j["endian"];
+    if (!e.is_string() || (e != "little" && e != "big"))
+      throw InputError(source, "field 'endian': expected \"little\" or \"big\"");
+    s.big_endian = e == "big";
+  }
+  if (j.contains("spacing_mm")) {
+    const json& sp = j["spacing_mm"];
+    if (!sp.is_array() || sp.size() != 3) throw InputError(source, "field 'spacing_mm': expected 3 numbers");
+    for (int a = 0; a < 3; ++a) {
+      if (!sp[a].is_number() || !(sp[a].get<double>() > 0.0) || !(sp[a].get<double>() < 1e4))
+        throw InputError(source, "field 'spacing_mm[" + std::to_string(a) + "]': expected a positive number of mm");
+      s.spacing_mm[a] = sp[a].get<double>();
+    }
+  }
+  if (j.contains("offset")) {
+    if (!j["offset"].is_number_unsigned()) throw InputError(source, "field 'offset': expected a non-negative integer");
+    s.offset = j["offset"].get<size_t>();
+  }
+  auto resolve = [&](const std::string& f) { return fs::path(f).is_absolute() ? f : (fs::path(base_dir) / f).string(); };
+  if (j.contains("file")) {
+    if (!j["file"].is_string() || j["file"].get<std::string>().empty())
+      throw InputError(source, "field 'file': expected a file name");
+    s.file = resolve(j["file"].get<std::string>());
+  } else {
+    s.file = fs::path(source).replace_extension(".raw").string();
+  }
+  if (j.contains("labels")) {
+    if (!j["labels"].is_string()) throw InputError(source, "field 'labels': expected a file name");
+    s.labels_file = resolve(j["labels"].get<std::string>());
+  }
+  return s;
+}
+
+std::vector<float> decodeRaw(const RawSpec& spec, std::string_view bytes, const std::string& source) {
+  const size_t n = size_t(spec.dims.x) * size_t(spec.dims.y) * size_t(spec.dims.z);
+  const size_t need = n * spec.bytesPerVoxel();
+  if (bytes.size() < spec.offset || bytes.size() - spec.offset < need)
+    throw InputError(source, "holds " + std::to_string(bytes.size()) + " bytes, but offset " +
+                                 std::to_string(spec.offset) + " + dims x type need " + std::to_string(spec.offset + need));
+  bytes.remove_prefix(spec.offset);
+  const bool swap = spec.big_endian != (std::endian::native == std::endian::big);
+  std::vector<float> out(n);
+  if (spec.type == "uint8") decodeAs<uint8_t>(bytes, n, false, out);
+  else if (spec.type == "int8") decodeAs<int8_t>(bytes, n, false, out);
+  else if (spec.type == "uint16") decodeAs<uint16_t>(bytes, n, swap, out);
+  else if (spec.type == "int16") decodeAs<int16_t>(bytes, n, swap, out);
+  else if (spec.type == "int32") decodeAs<int32_t>(bytes, n, swap, out);
+  else decodeAs<float>(bytes, n, swap, out);
+  return out;
+}
+
+Volume readRaw(const std::string& path, const IntensityWindow* window) {
+  fs::path p(path);
+  const std::string sidecar = p.extension() == ".json" ? path : fs::path(p).replace_extension(".json").string();
+  const RawSpec spec = parseRawSidecar(readFileBytes(sidecar), sidecar, p.parent_path().string());
+  const std::vector<float> values = decodeRaw(spec, readFileBytes(spec.file), spec.file);
+  Volume v;
+  v.source = spec.file;
+  v.dims = spec.dims;
+  v.spacing_mm = spec.spacing_mm;
+  v.voxel_to_world = glm::dmat4(1.0);
+  for (int a = 0; a < 3; ++a) v.voxel_to_world[a][a] = v.spacing_mm[a];
+  v.window = window ? *window : defaultWindow(values, spec.type != "float32");
+  v.samples = applyWindow(values, v.window);
+  if (!spec.labels_file.empty()) {
+    const std::string lb = readFileBytes(spec.labels_file);
+    if (lb.size() != v.voxelCount())
+      throw InputError(spec.labels_file, "label file holds " + std::to_string(lb.size()) + " bytes, expected " +
+                                             std::to_string(v.voxelCount()) + " (one uint8 per voxel)");
+    v.labels.assign(lb.begin(), lb.end());
+  }
+  validateVolume(v);
+  return v;
+}
+
+}  // namespace microsim

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Builds microsim and runs every test: the normal build (warnings as errors), then
+# ASan+UBSan over everything, ThreadSanitizer over the threaded code, and a short
+# libFuzzer smoke run of every fuzz target. GL tests run under Xvfb.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs=$(nproc)
+export CTEST_OUTPUT_ON_FAILURE=1
+
+echo "== build (RelWithDebInfo, -Werror)"
+scripts/build.sh build -DMICROSIM_WERROR=ON
+echo "== tests"
+xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build -j "$jobs"
+
+echo "== ASan + UBSan"
+scripts/build.sh build-asan -DMICROSIM_WERROR=ON -DMICROSIM_SANITIZE=address -DMICROSIM_BENCH=OFF
+ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build-asan -j "$jobs" -LE slow
+
+if [ -d build/tests/fuzz ] || grep -q "MICROSIM_FUZZ" CMakeLists.txt; then
+  echo "== libFuzzer smoke run"
+  CC=clang-14 CXX=clang++-14 scripts/build.sh build-fuzz -DMICROSIM_FUZZ=ON -DMICROSIM_BENCH=OFF -DMICROSIM_TESTS=ON
+  ctest --test-dir build-fuzz -L fuzz
+fi

@@ -1,0 +1,39 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(MICROSIM_DATA_DEFS
+  MICROSIM_CH2="/usr/share/mricron/templates/ch2.nii.gz"
+  MICROSIM_MRICRON_DIR="/usr/share/mricron/templates"
+  MICROSIM_NIBABEL_DATA="/usr/lib/python3/dist-packages/nibabel/tests/data"
+  MICROSIM_NIBABEL_DICOM="/usr/lib/python3/dist-packages/nibabel/nicom/tests/data"
+  MICROSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MICROSIM_BINARY="$<TARGET_FILE:microsim>")
+
+add_library(test_support STATIC test_support.cpp)
+target_link_libraries(test_support PUBLIC scene GTest::gtest)
+target_compile_definitions(test_support PUBLIC ${MICROSIM_DATA_DEFS})
+
+# scene: no GL, no threads
+add_executable(scene_tests
+  code_key_test.cpp
+  nifti_test.cpp
+  dicom_test.cpp
+  raw_test.cpp
+  phantom_test.cpp
+  llo_encode_test.cpp
+  llo_file_test.cpp
+)
+target_link_libraries(scene_tests PRIVATE scene test_support microsim_nifti gdcmMSFF GTest::gtest_main)
+gtest_discover_tests(scene_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS scene)
+
+add_executable(cli_tests cli_test.cpp)
+target_link_libraries(cli_tests PRIVATE test_support GTest::gtest_main)
+add_dependencies(cli_tests microsim)
+gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
+
+if(MICROSIM_BENCH)
+  add_subdirectory(bench)
+endif()
+if(MICROSIM_FUZZ)
+  add_subdirectory(fuzz)
+endif()

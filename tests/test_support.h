@@ -1,0 +1,31 @@
+#pragma once
+// Helpers shared by microsim's tests: data locations, temp folders, running the CLI.
+#include <filesystem>
+#include <string>
+
+namespace microsim::test {
+
+bool haveFile(const std::string& path);
+// A fresh folder under the system temp dir, removed by the destructor.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  std::filesystem::path path() const { return path_; }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+struct RunResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+// Runs the microsim binary with `args` (shell-quoted by the caller).
+RunResult runMicrosim(const std::string& args);
+
+}  // namespace microsim::test
+
+#define MICROSIM_REQUIRE_FILE(p) \
+  if (!::microsim::test::haveFile(p)) GTEST_SKIP() << "missing test data " << (p) << " (run scripts/install-deps.sh)"
