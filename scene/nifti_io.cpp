@@ -1,6 +1,7 @@
 #include "scene/nifti_io.h"
 
 #include <nifti2_io.h>
+#include <zlib.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -40,10 +41,53 @@ glm::dmat4 toGlm(const nifti_dmat44& m) {
   return g;
 }
 
+template <typename T>
+T field(const unsigned char* h, size_t off, bool swap) {
+  unsigned char b[sizeof(T)];
+  std::memcpy(b, h + off, sizeof(T));
+  if (swap)
+    for (size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(b[i], b[sizeof(T) - 1 - i]);
+  T v;
+  std::memcpy(&v, b, sizeof(T));
+  return v;
+}
+
+// niftiio trusts header fields that the fuzzer shows it must not (a NIfTI-2 header
+// with absurd dim[0] overflows its stack), so the fields it relies on are checked
+// here first. Reads through zlib, which also takes uncompressed files.
+void precheckHeader(const std::string& path) {
+  gzFile f = gzopen(path.c_str(), "rb");
+  if (!f) throw InputError(path, "cannot open");
+  unsigned char h[540] = {};
+  const int got = gzread(f, h, sizeof(h));
+  gzclose(f);
+  if (got < 348) throw InputError(path, "truncated: a NIfTI header needs at least 348 bytes");
+  const int32_t size_le = field<int32_t>(h, 0, false);
+  const int32_t size_be = field<int32_t>(h, 0, true);
+  int version = 0;
+  bool swap = false;
+  if (size_le == 348 || size_be == 348) { version = 1; swap = size_le != 348; }
+  else if (size_le == 540 || size_be == 540) { version = 2; swap = size_le != 540; }
+  else throw InputError(path, "field sizeof_hdr is " + std::to_string(size_le) + " (expected 348 or 540)");
+  if (version == 2 && got < 540) throw InputError(path, "truncated: a NIfTI-2 header needs 540 bytes");
+  int64_t dim[8];
+  int datatype;
+  for (int i = 0; i < 8; ++i)
+    dim[i] = version == 1 ? field<int16_t>(h, 40 + 2 * size_t(i), swap) : field<int64_t>(h, 16 + 8 * size_t(i), swap);
+  datatype = version == 1 ? field<int16_t>(h, 70, swap) : field<int16_t>(h, 12, swap);
+  if (dim[0] < 1 || dim[0] > 7) throw InputError(path, "field dim[0] is " + std::to_string(dim[0]) + " (expected 1..7)");
+  for (int i = 1; i <= dim[0]; ++i)
+    if (dim[i] < 1 || dim[i] > kMaxEdge)
+      throw InputError(path, "field dim[" + std::to_string(i) + "] is " + std::to_string(dim[i]) + " (expected 1.." +
+                                 std::to_string(kMaxEdge) + ")");
+  if (!nifti_is_valid_datatype(datatype)) throw InputError(path, "field datatype: unknown code " + std::to_string(datatype));
+}
+
 }  // namespace
 
 NiftiScalars readNiftiScalars(const std::string& path) {
   nifti_set_debug_level(0);
+  precheckHeader(path);
   // Header first, so that absurd sizes are refused before anything is allocated.
   NimPtr hdr(nifti_image_read(path.c_str(), 0));
   if (!hdr) throw InputError(path, "not a readable NIfTI-1/NIfTI-2 file (bad header, or missing)");

@@ -17,8 +17,6 @@ scripts/build.sh build-asan -DMICROSIM_WERROR=ON -DMICROSIM_SANITIZE=address -DM
 ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build-asan -j "$jobs" -LE slow
 
-if [ -d build/tests/fuzz ] || grep -q "MICROSIM_FUZZ" CMakeLists.txt; then
-  echo "== libFuzzer smoke run"
-  CC=clang-14 CXX=clang++-14 scripts/build.sh build-fuzz -DMICROSIM_FUZZ=ON -DMICROSIM_BENCH=OFF -DMICROSIM_TESTS=ON
-  ctest --test-dir build-fuzz -L fuzz
-fi
+echo "== libFuzzer smoke run (clang-14)"
+CC=clang-14 CXX=clang++-14 BUILD_TARGET=fuzz_all scripts/build.sh build-fuzz -DMICROSIM_FUZZ=ON -DMICROSIM_TESTS=OFF -DMICROSIM_BENCH=OFF
+ctest --test-dir build-fuzz -L fuzz -j "$jobs"

@@ -1,0 +1,21 @@
+// Fuzzes the .llo loader: once with checksums (as users load files) and once
+// without, so that mutations reach the structural checks behind the CRCs.
+#include <span>
+
+#include "scene/error.h"
+#include "scene/llo_file.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::span<const uint8_t> bytes(data, size);
+  for (bool verify : {true, false}) {
+    try {
+      const microsim::Llo llo = microsim::loadLloFromBytes(bytes, "fuzz.llo", verify, 4, 4);
+      // A loaded tree must answer queries anywhere without faulting.
+      const int e = llo.treeEdge();
+      (void)llo.sampleAt(e / 2, e / 3, e - 1);
+      (void)llo.sampleTrilinear({float(e) * 0.25f, 0.0f, float(e)});
+    } catch (const microsim::InputError&) {
+    }
+  }
+  return 0;
+}
