@@ -1,5 +1,17 @@
 add_library(render STATIC
   png_io.cpp
+  transfer_function.cpp
+  camera.cpp
+  instruments.cpp
+  display_order.cpp
+  reference_renderer.cpp
+  gl_context.cpp
+  gl_util.cpp
+  frame.cpp
+  brick_atlas.cpp
+  octant_renderer.cpp
 )
 target_include_directories(render PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(render PUBLIC scene microsim_warnings PRIVATE PNG::PNG)
+target_link_libraries(render
+  PUBLIC scene microsim_warnings OpenGL::OpenGL OpenGL::EGL glfw Threads::Threads
+  PRIVATE PNG::PNG nlohmann_json::nlohmann_json)

@@ -12,6 +12,8 @@ add_library(scene STATIC
   llo_encode.cpp
   llo_file.cpp
   checksum.cpp
+  tissue.cpp
+  cutting.cpp
   mapped_file.cpp
   section_file.cpp
 )

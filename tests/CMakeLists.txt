@@ -26,6 +26,16 @@ add_executable(scene_tests
 target_link_libraries(scene_tests PRIVATE scene test_support microsim_nifti gdcmMSFF GTest::gtest_main)
 gtest_discover_tests(scene_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS scene)
 
+# render: GL through headless EGL (llvmpipe without a GPU), CPU reference, display order
+add_executable(render_tests
+  gl_test_support.cpp
+  render_test.cpp
+  display_order_test.cpp
+  transfer_function_test.cpp
+)
+target_link_libraries(render_tests PRIVATE render rt test_support GTest::gtest_main)
+gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS render TIMEOUT 600)
+
 add_executable(cli_tests cli_test.cpp)
 target_link_libraries(cli_tests PRIVATE test_support GTest::gtest_main)
 add_dependencies(cli_tests microsim)

@@ -1,0 +1,50 @@
+#pragma once
+// The brick atlas: one slot per brick of the LLO's pool in a 3D texture (R8
+// intensities) and a twin (R8UI labels). Each slot holds the brick plus a one-voxel
+// border copied from its neighbours (mean leaves, other bricks, or the clamped cube
+// edge), so hardware trilinear filtering across octant boundaries is seamless.
+// Slot s belongs to pool brick s, so the atlas never needs a free list of its own;
+// uploads are single glTextureSubImage3D calls per slot. Render thread; GL current.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "render/gl_util.h"
+#include "scene/llo.h"
+
+namespace microsim {
+
+class BrickAtlas {
+ public:
+  // Allocates slots for the whole pool (llo.brickCapacity(), spare included).
+  explicit BrickAtlas(const Llo& llo);
+
+  // Uploads the brick of leaf `node` (kind kBrick) with its border. Returns bytes sent.
+  size_t upload(const Llo& llo, uint32_t node);
+  // Uploads every brick leaf.
+  size_t uploadAll(const Llo& llo);
+  // Re-uploads the given changed leaves and every brick leaf beside them (their
+  // borders hold the changed voxels), each once. Returns bytes sent.
+  size_t uploadChanged(const Llo& llo, std::span<const uint32_t> leaves);
+
+  GLuint samples() const noexcept { return samples_.get(); }
+  GLuint labels() const noexcept { return labels_.get(); }
+  glm::ivec3 slotsPerAxis() const noexcept { return slots_; }
+  int slotEdge() const noexcept { return slot_edge_; }
+  glm::ivec3 sizeTexels() const noexcept { return slots_ * slot_edge_; }
+  size_t textureBytes() const noexcept;
+  size_t residentBricks() const noexcept { return resident_; }
+
+ private:
+  glm::ivec3 slotOrigin(uint32_t slot) const noexcept;
+  gl::Texture samples_, labels_;
+  glm::ivec3 slots_{1};
+  int slot_edge_ = 10;
+  size_t resident_ = 0;
+  std::vector<uint8_t> staging_, staging_labels_;
+  std::vector<uint32_t> stamp_;  // per pool slot: last uploadChanged() pass that sent it
+  uint32_t pass_ = 0;
+  std::vector<uint8_t> is_resident_;
+};
+
+}  // namespace microsim

@@ -1,0 +1,115 @@
+#include "render/gl_context.h"
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <EGL/egl.h>
+#include <EGL/eglext.h>
+#include <GL/glcorearb.h>
+#include <GLFW/glfw3.h>
+
+#include <cstdlib>
+#include <stdexcept>
+
+namespace microsim {
+namespace {
+
+EGLDisplay surfacelessOrDefaultDisplay(std::string& tried) {
+  auto getPlatformDisplay =
+      reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+  if (getPlatformDisplay) {
+    EGLDisplay d = getPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+    if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr)) return d;
+    tried += " surfaceless(Mesa)";
+    // GPU drivers without Mesa's platform: the first EGL device.
+    auto queryDevices = reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
+    if (queryDevices) {
+      EGLDeviceEXT devs[8];
+      EGLint n = 0;
+      if (queryDevices(8, devs, &n) && n > 0) {
+        for (EGLint i = 0; i < n; ++i) {
+          d = getPlatformDisplay(EGL_PLATFORM_DEVICE_EXT, devs[i], nullptr);
+          if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr)) return d;
+        }
+      }
+      tried += " device";
+    }
+  }
+  EGLDisplay d = eglGetDisplay(EGL_DEFAULT_DISPLAY);
+  if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr)) return d;
+  tried += " default";
+  return EGL_NO_DISPLAY;
+}
+
+}  // namespace
+
+std::unique_ptr<GlContext> GlContext::createHeadless() {
+  std::string tried;
+  EGLDisplay dpy = surfacelessOrDefaultDisplay(tried);
+  if (dpy == EGL_NO_DISPLAY) throw GlError("no EGL display (tried:" + tried + ")");
+  if (!eglBindAPI(EGL_OPENGL_API)) throw GlError("EGL cannot bind the OpenGL API");
+  // Surfaceless contexts need no surface type; take any OpenGL config, or none at
+  // all where EGL_KHR_no_config_context allows it.
+  const EGLint cfg_attr[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_SURFACE_TYPE, 0, EGL_NONE};
+  EGLConfig cfg = nullptr;
+  EGLint n = 0;
+  if (!eglChooseConfig(dpy, cfg_attr, &cfg, 1, &n) || n < 1) cfg = nullptr;  // EGL_NO_CONFIG_KHR
+  const EGLint ctx_attr[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5,
+                             EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+  EGLContext ctx = eglCreateContext(dpy, cfg, EGL_NO_CONTEXT, ctx_attr);
+  if (ctx == EGL_NO_CONTEXT) throw GlError("EGL cannot create an OpenGL 4.5 core context");
+  if (!eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, ctx))
+    throw GlError("EGL cannot make a surfaceless context current");
+  std::unique_ptr<GlContext> c(new GlContext);
+  c->kind_ = Kind::kHeadlessEgl;
+  c->egl_display_ = dpy;
+  c->egl_context_ = ctx;
+  return c;
+}
+
+std::unique_ptr<GlContext> GlContext::createWindow(int width, int height, const std::string& title, bool visible) {
+  if (!glfwInit()) throw GlError("GLFW cannot initialise (no X display? run under xvfb-run, or use --headless)");
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_VISIBLE, visible ? GLFW_TRUE : GLFW_FALSE);
+  GLFWwindow* w = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
+  if (!w) {
+    glfwTerminate();
+    throw GlError("GLFW cannot create an OpenGL 4.5 core window");
+  }
+  glfwMakeContextCurrent(w);
+  glfwSwapInterval(0);
+  std::unique_ptr<GlContext> c(new GlContext);
+  c->kind_ = Kind::kWindow;
+  c->window_ = w;
+  return c;
+}
+
+GlContext::~GlContext() {
+  if (window_) {
+    glfwDestroyWindow(window_);
+    glfwTerminate();
+  }
+  if (egl_display_) {
+    eglMakeCurrent(egl_display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    eglDestroyContext(egl_display_, egl_context_);
+    eglTerminate(egl_display_);
+  }
+}
+
+void GlContext::makeCurrent() {
+  if (window_) glfwMakeContextCurrent(window_);
+  else eglMakeCurrent(egl_display_, EGL_NO_SURFACE, EGL_NO_SURFACE, egl_context_);
+}
+
+void GlContext::swapBuffers() {
+  if (window_) glfwSwapBuffers(window_);
+}
+
+std::string GlContext::describe() const {
+  const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  const char* v = reinterpret_cast<const char*>(glGetString(GL_VERSION));
+  return std::string(r ? r : "?") + " / OpenGL " + (v ? v : "?");
+}
+
+}  // namespace microsim

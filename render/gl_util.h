@@ -1,0 +1,66 @@
+#pragma once
+// Small RAII and checking helpers over GL 4.5 (direct state access). Render thread.
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/glcorearb.h>
+
+#include <string>
+#include <utility>
+
+#include "render/gl_context.h"
+
+namespace microsim::gl {
+
+// Throws GlError naming `where` when glGetError reports anything.
+void check(const char* where);
+// Compiles and links; throws GlError with the driver's log.
+GLuint program(const char* vertex_src, const char* fragment_src, const char* name);
+
+// Owns one GL object name; deleter chosen by the type.
+template <void (*Delete)(GLsizei, const GLuint*)>
+class Name {
+ public:
+  Name() = default;
+  explicit Name(GLuint n) : n_(n) {}
+  ~Name() { reset(); }
+  Name(Name&& o) noexcept : n_(std::exchange(o.n_, 0)) {}
+  Name& operator=(Name&& o) noexcept {
+    reset();
+    n_ = std::exchange(o.n_, 0);
+    return *this;
+  }
+  GLuint get() const noexcept { return n_; }
+  void reset() noexcept {
+    if (n_) Delete(1, &n_);
+    n_ = 0;
+  }
+
+ private:
+  GLuint n_ = 0;
+};
+using Texture = Name<glDeleteTextures>;
+using Buffer = Name<glDeleteBuffers>;
+using Framebuffer = Name<glDeleteFramebuffers>;
+using VertexArray = Name<glDeleteVertexArrays>;
+
+class Program {
+ public:
+  Program() = default;
+  explicit Program(GLuint p) : p_(p) {}
+  ~Program() { if (p_) glDeleteProgram(p_); }
+  Program(Program&& o) noexcept : p_(std::exchange(o.p_, 0)) {}
+  Program& operator=(Program&& o) noexcept {
+    if (p_) glDeleteProgram(p_);
+    p_ = std::exchange(o.p_, 0);
+    return *this;
+  }
+  GLuint get() const noexcept { return p_; }
+  GLint uniform(const char* name) const { return glGetUniformLocation(p_, name); }
+
+ private:
+  GLuint p_ = 0;
+};
+
+Texture createTexture(GLenum target);
+Buffer createBuffer();
+
+}  // namespace microsim::gl

@@ -1,0 +1,165 @@
+#include "render/octant_renderer.h"
+
+#include <glm/gtc/type_ptr.hpp>
+#include <string>
+
+#include "render/shaders.h"
+
+namespace microsim {
+namespace {
+
+std::string fragment(const char* body) { return std::string(shaders::kVolumePrelude) + body; }
+
+// VAO with the unit cube at binding 0 and per-instance box/data at binding 1.
+void setupProxyVao(gl::VertexArray& vao, gl::Buffer& cube, gl::Buffer& inst) {
+  const std::vector<glm::vec3>& c = unitCube();
+  cube = gl::createBuffer();
+  glNamedBufferStorage(cube.get(), GLsizeiptr(c.size() * sizeof(glm::vec3)), c.data(), 0);
+  inst = gl::createBuffer();
+  GLuint v;
+  glCreateVertexArrays(1, &v);
+  vao = gl::VertexArray(v);
+  glVertexArrayVertexBuffer(v, 0, cube.get(), 0, sizeof(glm::vec3));
+  glEnableVertexArrayAttrib(v, 0);
+  glVertexArrayAttribFormat(v, 0, 3, GL_FLOAT, GL_FALSE, 0);
+  glVertexArrayAttribBinding(v, 0, 0);
+  glEnableVertexArrayAttrib(v, 1);
+  glVertexArrayAttribFormat(v, 1, 4, GL_FLOAT, GL_FALSE, 0);
+  glVertexArrayAttribBinding(v, 1, 1);
+  glEnableVertexArrayAttrib(v, 2);
+  glVertexArrayAttribIFormat(v, 2, 4, GL_UNSIGNED_INT, 16);
+  glVertexArrayAttribBinding(v, 2, 1);
+  glVertexArrayBindingDivisor(v, 1, 1);
+}
+
+}  // namespace
+
+OctantRenderer::OctantRenderer(const Llo& llo)
+    : order_(llo), atlas_(llo), prog_(gl::program(shaders::kVolumeVs, fragment(shaders::kOctantFs).c_str(), "octant")) {
+  setupProxyVao(vao_, cube_, instance_buf_);
+  glVertexArrayVertexBuffer(vao_.get(), 1, instance_buf_.get(), 0, sizeof(Instance));
+  uploaded_ += atlas_.uploadAll(llo);
+  setTransferFunction(llo, tf_);
+  gl::check("OctantRenderer");
+}
+
+void OctantRenderer::ensureNodeTables(const Llo& llo) {
+  if (visible_.size() < llo.nodeCapacity()) visible_.resize(llo.nodeCapacity(), 0);
+}
+
+void OctantRenderer::refreshVisibility(const Llo& llo, uint32_t i) {
+  const LloNode& n = llo.node(i);
+  if (n.kind == NodeKind::kMean) visible_[i] = tf_.entry(n.mean, n.label).a > 0.0f;
+  else if (n.kind == NodeKind::kBrick) visible_[i] = tf_.maxAlpha(n.min, n.max, n.label_mask) > 0.0f;
+  else visible_[i] = 0;
+}
+
+void OctantRenderer::setTransferFunction(const Llo& llo, const TransferFunction& tf) {
+  tf_ = tf;
+  lut_.upload(tf_);
+  ensureNodeTables(llo);
+  for (uint32_t i = 0; i < llo.nodeSlots(); ++i) refreshVisibility(llo, i);
+}
+
+size_t OctantRenderer::applyChanges(const Llo& llo, std::span<const uint32_t> changed, std::span<const CodeKey> topology) {
+  ensureNodeTables(llo);
+  if (!topology.empty()) order_.replaceSubtrees(llo, topology);
+  for (uint32_t i : changed) refreshVisibility(llo, i);
+  const size_t bytes = atlas_.uploadChanged(llo, changed);
+  uploaded_ += bytes;
+  return bytes;
+}
+
+void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<Instrument>& instruments, double step,
+                          FrameTarget& target) {
+  instruments_.draw(cam, instruments, target);
+  instances_.clear();
+  auto add = [&](uint32_t i) {
+    if (!visible_[i]) return;
+    const LloNode& n = llo.node(i);
+    const glm::ivec3 o = llo.nodeOrigin(n);
+    instances_.push_back({{float(o.x), float(o.y), float(o.z), float(llo.nodeEdge(n))},
+                          {uint32_t(n.kind), n.brick, n.mean, n.label}});
+  };
+  if (cam.projection == Projection::kParallel) {
+    for (const DisplayOrder::Entry& e : order_.parallel(DisplayOrder::viewClass(cam.forward()))) add(e.node);
+  } else {
+    scratch_order_.clear();
+    DisplayOrder::perspective(llo, cam.eye / llo.meta().spacing_mm, scratch_order_);
+    for (uint32_t i : scratch_order_) add(i);
+  }
+  drawn_ = instances_.size();
+  target.beginVolume();
+  if (instances_.empty()) return;
+  const GLsizeiptr bytes = GLsizeiptr(instances_.size() * sizeof(Instance));
+  if (instances_.size() > instance_capacity_) {
+    instance_capacity_ = instances_.size() * 3 / 2;
+    glNamedBufferData(instance_buf_.get(), GLsizeiptr(instance_capacity_ * sizeof(Instance)), nullptr, GL_STREAM_DRAW);
+  }
+  glNamedBufferSubData(instance_buf_.get(), 0, bytes, instances_.data());
+  const GLuint p = prog_.get();
+  glUseProgram(p);
+  setVolumeUniforms(p, cam, tf_, step, llo.meta().spacing_mm, lut_, target);
+  glBindTextureUnit(2, atlas_.samples());
+  glUniform1i(prog_.uniform("u_atlas"), 2);
+  glBindTextureUnit(3, atlas_.labels());
+  glUniform1i(prog_.uniform("u_atlas_labels"), 3);
+  glUniform2i(prog_.uniform("u_slots"), atlas_.slotsPerAxis().x, atlas_.slotsPerAxis().y);
+  glUniform1i(prog_.uniform("u_slot_edge"), atlas_.slotEdge());
+  glUniform3fv(prog_.uniform("u_atlas_size"), 1, glm::value_ptr(glm::vec3(atlas_.sizeTexels())));
+  glBindVertexArray(vao_.get());
+  glDrawArraysInstanced(GL_TRIANGLES, 0, GLsizei(unitCube().size()), GLsizei(instances_.size()));
+  gl::check("OctantRenderer::draw");
+}
+
+NaiveRenderer::NaiveRenderer(const Llo& llo)
+    : prog_(gl::program(shaders::kVolumeVs, fragment(shaders::kNaiveFs).c_str(), "naive")),
+      spacing_(llo.meta().spacing_mm),
+      edge_(llo.treeEdge()) {
+  std::vector<uint8_t> s, l;
+  llo.decodeCube(s, l);
+  volume_ = gl::createTexture(GL_TEXTURE_3D);
+  glTextureStorage3D(volume_.get(), 1, GL_R8, edge_, edge_, edge_);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTextureSubImage3D(volume_.get(), 0, 0, 0, 0, edge_, edge_, edge_, GL_RED, GL_UNSIGNED_BYTE, s.data());
+  glTextureParameteri(volume_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTextureParameteri(volume_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+    glTextureParameteri(volume_.get(), w, GL_CLAMP_TO_EDGE);
+  labels_ = gl::createTexture(GL_TEXTURE_3D);
+  glTextureStorage3D(labels_.get(), 1, GL_R8UI, edge_, edge_, edge_);
+  glTextureSubImage3D(labels_.get(), 0, 0, 0, 0, edge_, edge_, edge_, GL_RED_INTEGER, GL_UNSIGNED_BYTE, l.data());
+  glTextureParameteri(labels_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTextureParameteri(labels_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  bytes_ = s.size() * 2 + LutTexture::kBytes;
+  setupProxyVao(vao_, cube_, instance_buf_);
+  const float box[8] = {0, 0, 0, float(edge_), 0, 0, 0, 0};
+  glNamedBufferStorage(instance_buf_.get(), sizeof(box), box, 0);
+  glVertexArrayVertexBuffer(vao_.get(), 1, instance_buf_.get(), 0, sizeof(box));
+  lut_.upload(tf_);
+  gl::check("NaiveRenderer");
+}
+
+void NaiveRenderer::setTransferFunction(const TransferFunction& tf) {
+  tf_ = tf;
+  lut_.upload(tf_);
+}
+
+void NaiveRenderer::draw(const Camera& cam, const std::vector<Instrument>& instruments, double step, FrameTarget& target) {
+  instruments_.draw(cam, instruments, target);
+  target.beginVolume();
+  const GLuint p = prog_.get();
+  glUseProgram(p);
+  setVolumeUniforms(p, cam, tf_, step, spacing_, lut_, target);
+  glBindTextureUnit(2, volume_.get());
+  glUniform1i(prog_.uniform("u_volume"), 2);
+  glBindTextureUnit(3, labels_.get());
+  glUniform1i(prog_.uniform("u_volume_labels"), 3);
+  glUniform1f(prog_.uniform("u_edge"), float(edge_));
+  glUniform1i(prog_.uniform("u_early_termination"), early_termination_ ? 1 : 0);
+  glBindVertexArray(vao_.get());
+  glDrawArraysInstanced(GL_TRIANGLES, 0, GLsizei(unitCube().size()), 1);
+  gl::check("NaiveRenderer::draw");
+}
+
+}  // namespace microsim

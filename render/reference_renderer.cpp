@@ -1,0 +1,93 @@
+#include "render/reference_renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+namespace microsim {
+
+ReferenceRenderer::ReferenceRenderer(const Llo& llo) : edge_(llo.treeEdge()), spacing_(llo.meta().spacing_mm) {
+  llo.decodeCube(samples_, labels_);
+}
+
+float ReferenceRenderer::sample(glm::dvec3 p) const noexcept {
+  const double hi = edge_ - 1;
+  const glm::dvec3 q = glm::clamp(p - 0.5, glm::dvec3(0.0), glm::dvec3(hi));
+  const glm::ivec3 i0 = glm::ivec3(glm::floor(q));
+  const glm::ivec3 i1 = glm::min(i0 + 1, glm::ivec3(edge_ - 1));
+  const glm::dvec3 f = q - glm::dvec3(i0);
+  auto at = [&](int x, int y, int z) {
+    return double(samples_[(size_t(z) * size_t(edge_) + size_t(y)) * size_t(edge_) + size_t(x)]);
+  };
+  double v = 0.0;
+  for (int c = 0; c < 8; ++c) {
+    const int x = (c & 1) ? i1.x : i0.x, y = (c & 2) ? i1.y : i0.y, z = (c & 4) ? i1.z : i0.z;
+    const double w = ((c & 1) ? f.x : 1 - f.x) * ((c & 2) ? f.y : 1 - f.y) * ((c & 4) ? f.z : 1 - f.z);
+    v += w * at(x, y, z);
+  }
+  return float(v);
+}
+
+uint8_t ReferenceRenderer::label(glm::dvec3 p) const noexcept {
+  const glm::ivec3 i = glm::clamp(glm::ivec3(glm::floor(p)), glm::ivec3(0), glm::ivec3(edge_ - 1));
+  return labels_[(size_t(i.z) * size_t(edge_) + size_t(i.y)) * size_t(edge_) + size_t(i.x)];
+}
+
+Image ReferenceRenderer::render(const Camera& cam, const TransferFunction& tf, const std::vector<Instrument>& inst,
+                                double step) const {
+  Image img(cam.width, cam.height);
+  const glm::dvec3 box = glm::dvec3(edge_) * spacing_;
+  const double exponent = step / tf.referenceStepMm();
+  auto rows = [&](int y0, int y1) {
+    for (int py = y0; py < y1; ++py)
+      for (int px = 0; px < cam.width; ++px) {
+        glm::dvec3 o, d;
+        cam.ray(px, py, o, d);
+        const double t_near = cam.tNear(d);
+        double t_inst = 1e30;
+        glm::vec3 inst_color(0.0f), c_inst(0.0f);
+        glm::dvec3 n;
+        if (intersectInstruments(inst, o, d, t_near, t_inst, inst_color, n))
+          c_inst = shadeInstrument(inst_color, glm::vec3(n), glm::vec3(d));
+        // Ray against the cube [0, box].
+        double ta = t_near, tb = t_inst;
+        for (int a = 0; a < 3; ++a) {
+          if (std::abs(d[a]) < 1e-15) {
+            if (o[a] < 0 || o[a] > box[a]) tb = -1;
+            continue;
+          }
+          double t0 = (0.0 - o[a]) / d[a], t1 = (box[a] - o[a]) / d[a];
+          if (t0 > t1) std::swap(t0, t1);
+          ta = std::max(ta, t0);
+          tb = std::min(tb, t1);
+        }
+        glm::dvec3 acc(0.0);
+        double alpha = 0.0;
+        if (tb > ta) {
+          for (double k = std::ceil(ta / step - 0.5);; k += 1.0) {
+            const double t = (k + 0.5) * step;
+            if (t >= tb) break;
+            if (t < ta) continue;
+            const glm::dvec3 p = (o + d * t) / spacing_;
+            const glm::vec4 c = tf.classify(sample(p), label(p));
+            if (c.a <= 0.0f) continue;
+            const double a = 1.0 - std::pow(1.0 - std::min(double(c.a), 1.0), exponent);
+            acc += (1.0 - alpha) * a * glm::dvec3(c);
+            alpha += (1.0 - alpha) * a;
+          }
+        }
+        const glm::dvec3 out = acc + (1.0 - alpha) * glm::dvec3(c_inst);
+        uint8_t* pix = img.pixel(px, py);
+        for (int ch = 0; ch < 3; ++ch) pix[ch] = uint8_t(std::clamp(std::lround(out[ch] * 255.0), 0L, 255L));
+        pix[3] = 255;
+      }
+  };
+  const int threads = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back(rows, cam.height * t / threads, cam.height * (t + 1) / threads);
+  for (std::thread& t : pool) t.join();
+  return img;
+}
+
+}  // namespace microsim

@@ -1,0 +1,31 @@
+#pragma once
+// An independent CPU ray caster over the dense (decoded) volume, written for clarity
+// rather than speed: the judge of the GL renderers' pictures. Same camera, transfer
+// function, sample positions (t = (k + 0.5) * step along each ray), opacity
+// correction and instruments as the GL path. Setup/test use; allocates.
+#include <vector>
+
+#include "render/camera.h"
+#include "render/image.h"
+#include "render/instruments.h"
+#include "render/transfer_function.h"
+#include "scene/llo.h"
+
+namespace microsim {
+
+class ReferenceRenderer {
+ public:
+  explicit ReferenceRenderer(const Llo& llo);
+  // step_mm: sample spacing along rays [mm].
+  Image render(const Camera& cam, const TransferFunction& tf, const std::vector<Instrument>& instruments,
+               double step_mm) const;
+
+ private:
+  float sample(glm::dvec3 p_vox) const noexcept;
+  uint8_t label(glm::dvec3 p_vox) const noexcept;
+  int edge_ = 0;
+  glm::dvec3 spacing_{1.0};
+  std::vector<uint8_t> samples_, labels_;
+};
+
+}  // namespace microsim

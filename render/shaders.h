@@ -1,0 +1,186 @@
+#pragma once
+// GLSL 4.50 sources. The volume shaders share one prelude (rays, classification,
+// opacity correction) so the octant and naive renderers sample identically; it
+// mirrors ReferenceRenderer on the CPU.
+
+namespace microsim::shaders {
+
+inline constexpr const char* kInstrumentVs = R"(#version 450 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_normal;
+uniform mat4 u_view_proj;
+uniform mat4 u_model;
+out vec3 v_world;
+out vec3 v_normal;
+void main() {
+  vec4 w = u_model * vec4(a_pos, 1.0);
+  v_world = w.xyz;
+  v_normal = mat3(u_model) * a_normal;
+  gl_Position = u_view_proj * w;
+}
+)";
+
+inline constexpr const char* kInstrumentFs = R"(#version 450 core
+in vec3 v_world;
+in vec3 v_normal;
+uniform vec3 u_color;
+uniform vec3 u_eye;
+uniform vec3 u_forward;
+uniform int u_perspective;
+layout(location = 0) out vec4 o_color;
+layout(location = 1) out float o_t;
+void main() {
+  vec3 d = u_perspective != 0 ? normalize(v_world - u_eye) : u_forward;
+  float lit = 0.25 + 0.75 * abs(dot(normalize(v_normal), d));
+  o_color = vec4(u_color * lit, 1.0);
+  o_t = u_perspective != 0 ? length(v_world - u_eye) : dot(v_world - u_eye, u_forward);
+}
+)";
+
+// Proxy cubes: one instance per octant, box in voxels, scaled to mm.
+inline constexpr const char* kVolumeVs = R"(#version 450 core
+layout(location = 0) in vec3 a_corner;
+layout(location = 1) in vec4 i_box;    // xyz: low corner [voxels], w: edge [voxels]
+layout(location = 2) in uvec4 i_data;  // x: kind (2 mean, 3 brick), y: atlas slot, z: mean, w: label
+uniform mat4 u_view_proj;
+uniform vec3 u_spacing;
+flat out vec4 v_box;
+flat out uvec4 v_data;
+void main() {
+  vec3 p = (i_box.xyz + a_corner * i_box.w) * u_spacing;
+  v_box = i_box;
+  v_data = i_data;
+  gl_Position = u_view_proj * vec4(p, 1.0);
+}
+)";
+
+inline constexpr const char* kVolumePrelude = R"(#version 450 core
+uniform vec2 u_viewport;
+uniform vec3 u_eye, u_right, u_up, u_forward;
+uniform int u_perspective;
+uniform float u_tan_half_fov, u_aspect, u_ortho_half_h, u_near;
+uniform float u_step, u_exponent;
+uniform vec3 u_spacing;
+uniform sampler2D u_lut;   // 256 x 256: intensity x label, straight RGBA
+uniform sampler2D u_tmax;  // per pixel: distance to the nearest instrument
+layout(location = 0) out vec4 o_color;
+
+void pixelRay(out vec3 o, out vec3 d) {
+  float nx = 2.0 * gl_FragCoord.x / u_viewport.x - 1.0;
+  float ny = 2.0 * gl_FragCoord.y / u_viewport.y - 1.0;
+  if (u_perspective != 0) {
+    o = u_eye;
+    d = normalize(u_forward + u_right * (nx * u_tan_half_fov * u_aspect) + u_up * (ny * u_tan_half_fov));
+  } else {
+    o = u_eye + u_right * (nx * u_ortho_half_h * u_aspect) + u_up * (ny * u_ortho_half_h);
+    d = u_forward;
+  }
+}
+
+// Ray parameter interval inside the box [lo, hi] (mm), clipped to the near plane and
+// the instruments. Returns false when empty.
+bool segment(vec3 o, vec3 d, vec3 lo, vec3 hi, out float t0, out float t1) {
+  vec3 inv = 1.0 / d;
+  vec3 ta = (lo - o) * inv, tb = (hi - o) * inv;
+  vec3 tn = min(ta, tb), tf = max(ta, tb);
+  t0 = max(max(tn.x, tn.y), tn.z);
+  t1 = min(min(tf.x, tf.y), tf.z);
+  float tnear = u_perspective != 0 ? u_near / dot(d, u_forward) : 0.0;
+  t0 = max(t0, tnear);
+  t1 = min(t1, texelFetch(u_tmax, ivec2(gl_FragCoord.xy), 0).r);
+  return t1 > t0;
+}
+
+vec4 classify(float v, uint label) {
+  v = clamp(v, 0.0, 255.0);
+  int i0 = min(int(v), 254);
+  float f = v - float(i0);
+  vec4 a = texelFetch(u_lut, ivec2(i0, int(label)), 0);
+  vec4 b = texelFetch(u_lut, ivec2(i0 + 1, int(label)), 0);
+  return a + (b - a) * f;
+}
+
+float corrected(float a) { return 1.0 - pow(1.0 - min(a, 1.0), u_exponent); }
+)";
+
+inline constexpr const char* kOctantFs = R"(
+flat in vec4 v_box;
+flat in uvec4 v_data;
+uniform sampler3D u_atlas;
+uniform usampler3D u_atlas_labels;
+uniform ivec2 u_slots;        // slots along x and y
+uniform int u_slot_edge;      // brick edge + 2 border voxels
+uniform vec3 u_atlas_size;    // texels
+void main() {
+  vec3 o, d;
+  pixelRay(o, d);
+  vec3 lo = v_box.xyz * u_spacing, hi = (v_box.xyz + v_box.w) * u_spacing;
+  float t0, t1;
+  if (!segment(o, d, lo, hi, t0, t1)) discard;
+  // Global sample positions t = (k + 0.5) * step; this octant owns those in [t0, t1).
+  float k0 = ceil(t0 / u_step - 0.5), k1 = ceil(t1 / u_step - 0.5);
+  int n = int(k1 - k0);
+  if (n <= 0) discard;
+  if (v_data.x == 2u) {
+    // Mean-only leaf: n equal samples composite in closed form.
+    vec4 c = texelFetch(u_lut, ivec2(int(v_data.z), int(v_data.w)), 0);
+    float a = 1.0 - pow(1.0 - corrected(c.a), float(n));
+    if (a <= 0.0) discard;
+    o_color = vec4(c.rgb * a, a);
+    return;
+  }
+  int s = int(v_data.y);
+  ivec3 slot = ivec3(s % u_slots.x, (s / u_slots.x) % u_slots.y, s / (u_slots.x * u_slots.y));
+  vec3 base = vec3(slot * u_slot_edge + 1);
+  int edge = u_slot_edge - 2;
+  vec3 acc = vec3(0.0);
+  float alpha = 0.0;
+  for (int i = 0; i < n; ++i) {
+    float t = (k0 + float(i) + 0.5) * u_step;
+    vec3 pv = (o + d * t) / u_spacing - v_box.xyz;  // voxels inside the brick
+    vec3 tc = base + pv;
+    float v = texture(u_atlas, tc / u_atlas_size).r * 255.0;
+    ivec3 li = ivec3(base) + clamp(ivec3(floor(pv)), ivec3(0), ivec3(edge - 1));
+    uint label = texelFetch(u_atlas_labels, li, 0).r;
+    vec4 c = classify(v, label);
+    float a = corrected(c.a);
+    acc += (1.0 - alpha) * a * c.rgb;
+    alpha += (1.0 - alpha) * a;
+  }
+  if (alpha <= 0.0) discard;
+  o_color = vec4(acc, alpha);
+}
+)";
+
+inline constexpr const char* kNaiveFs = R"(
+uniform sampler3D u_volume;
+uniform usampler3D u_volume_labels;
+uniform float u_edge;          // cube edge [voxels]
+uniform int u_early_termination;
+void main() {
+  vec3 o, d;
+  pixelRay(o, d);
+  float t0, t1;
+  if (!segment(o, d, vec3(0.0), vec3(u_edge) * u_spacing, t0, t1)) discard;
+  float k0 = ceil(t0 / u_step - 0.5), k1 = ceil(t1 / u_step - 0.5);
+  int n = int(k1 - k0);
+  vec3 acc = vec3(0.0);
+  float alpha = 0.0;
+  int e = int(u_edge);
+  for (int i = 0; i < n; ++i) {
+    float t = (k0 + float(i) + 0.5) * u_step;
+    vec3 pv = (o + d * t) / u_spacing;
+    float v = texture(u_volume, pv / u_edge).r * 255.0;
+    uint label = texelFetch(u_volume_labels, clamp(ivec3(floor(pv)), ivec3(0), ivec3(e - 1)), 0).r;
+    vec4 c = classify(v, label);
+    float a = corrected(c.a);
+    acc += (1.0 - alpha) * a * c.rgb;
+    alpha += (1.0 - alpha) * a;
+    if (u_early_termination != 0 && alpha > 0.995) break;
+  }
+  if (alpha <= 0.0) discard;
+  o_color = vec4(acc, alpha);
+}
+)";
+
+}  // namespace microsim::shaders

@@ -1,0 +1,140 @@
+// microsim render: one picture of a volume through the octant renderer (or the CPU
+// reference, or the naive full-volume ray marcher).
+#include <algorithm>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "render/gl_util.h"
+#include "render/octant_renderer.h"
+#include "render/reference_renderer.h"
+#include "rt/cli_common.h"
+#include "rt/render_setup.h"
+#include "scene/cutting.h"
+#include "scene/error.h"
+
+namespace microsim::cli {
+namespace {
+
+struct RenderArgs {
+  VolumeArgs vol;
+  LloParams params;
+  ViewArgs view;
+  std::string out;
+  std::vector<std::string> cuts;
+  std::string instrument;  // name@X,Y,Z[,R] tip position in mm, shaft towards the eye
+  bool reference = false, naive = false, json = false, window = false;
+  int frames = 5;
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+}  // namespace
+
+void addRenderCommand(CLI::App& app, Runner& run) {
+  auto a = std::make_shared<RenderArgs>();
+  CLI::App* c = app.add_subcommand("render", "draw a volume to a PNG with the octant texture renderer");
+  a->vol.add(c);
+  c->add_option("-o,--output", a->out, "output PNG")->required();
+  c->add_option("--projection", a->view.projection, "parallel or perspective (default perspective)");
+  c->add_option("--azimuth", a->view.azimuth_deg, "degrees about +z from +x (default 30)");
+  c->add_option("--elevation", a->view.elevation_deg, "degrees above the xy plane (default 25)");
+  c->add_option("--distance", a->view.distance_mm, "eye distance from the volume centre [mm] (default: frame the volume)");
+  c->add_option("--fov", a->view.fov_deg, "vertical field of view [degrees] (default 30)");
+  c->add_option("--size", a->view.size, "WxH pixels (default 512x512)");
+  c->add_option("--tf", a->view.tf, "transfer function JSON (default config/tf/default.json)");
+  c->add_option("--hide", a->view.hide, "labels to hide, by name or number: skin,skull,...");
+  c->add_option("--step", a->view.step_mm, "sample spacing along rays [mm] (default: smallest voxel spacing)");
+  c->add_option("--cut", a->cuts, "remove tissue in a sphere X,Y,Z,R [mm] before drawing (repeatable)");
+  c->add_option("--instrument", a->instrument, "draw an instrument: probe|scalpel|forceps|needle@X,Y,Z,R [mm]");
+  c->add_flag("--reference", a->reference, "draw with the CPU reference ray caster");
+  c->add_flag("--naive", a->naive, "draw with the naive full-volume GL ray marcher (benchmark baseline)");
+  c->add_option("--frames", a->frames, "frames to time for ms_per_frame (default 5)");
+  c->add_option("--min-edge", a->params.min_edge, "LLO minimum leaf edge when encoding (default 8)");
+  c->add_option("--variance", a->params.variance, "LLO ν when encoding (default 0)");
+  c->add_option("--threshold", a->params.threshold, "LLO white threshold when encoding (default 0)");
+  c->add_flag("--json", a->json, "print frame statistics as JSON");
+  c->callback([&run, a] {
+    run = [a] {
+      const TransferFunction tf = makeTransferFunction(a->view);
+      Llo llo = loadOrEncode(a->vol, a->params, 1024 + 64 * a->cuts.size(), 512 + 64 * a->cuts.size());
+      const Camera cam = makeCamera(a->view, llo.meta());
+      const double step = stepMm(a->view, llo.meta());
+      const TissueTable tissues;
+      RemovalCounts removed;
+      for (const std::string& s : a->cuts) {
+        const TumourSpec sp = parseSphere(s, "--cut");
+        CutRecord r;
+        for (int k = 0; k < 3; ++k) r.centre_mm[k] = float(sp.centre_mm[k]);
+        r.radius_mm = float(sp.radius_mm);
+        r.dt_s = 0.0f;  // remove everything inside
+        if (carveSphere(llo, tissues, r, removed) != EditStatus::kOk)
+          throw std::runtime_error("--cut " + s + ": the LLO's spare pools ran out");
+      }
+      Mesh mesh;
+      std::vector<Instrument> instruments;
+      if (!a->instrument.empty()) {
+        const size_t at = a->instrument.find('@');
+        if (at == std::string::npos) throw InputError("--instrument", "expected NAME@X,Y,Z,R");
+        const TumourSpec sp = parseSphere(a->instrument.substr(at + 1), "--instrument");
+        mesh = makeInstrumentMesh(instrumentKindFromName(a->instrument.substr(0, at)), sp.radius_mm);
+        instruments.push_back({&mesh, instrumentPose(sp.centre_mm, cam.eye - sp.centre_mm), {0.75f, 0.78f, 0.82f}});
+      }
+      nlohmann::json j;
+      Image img;
+      if (a->reference) {
+        const auto t0 = std::chrono::steady_clock::now();
+        img = ReferenceRenderer(llo).render(cam, tf, instruments, step);
+        j["ms_per_frame"] = msSince(t0);
+        j["renderer"] = "reference";
+      } else {
+        auto ctx = GlContext::createHeadless();
+        FrameTarget target(cam.width, cam.height);
+        std::vector<double> times;
+        if (a->naive) {
+          NaiveRenderer r(llo);
+          r.setTransferFunction(tf);
+          for (int f = 0; f < std::max(1, a->frames) + 1; ++f) {
+            const auto t0 = std::chrono::steady_clock::now();
+            r.draw(cam, instruments, step, target);
+            glFinish();
+            if (f > 0) times.push_back(msSince(t0));  // frame 0 warms up shaders and caches
+          }
+          j["renderer"] = "naive";
+          j["octants_drawn"] = 1;
+          j["bricks_resident"] = 0;
+          j["texture_bytes"] = r.textureBytes();
+        } else {
+          OctantRenderer r(llo);
+          r.setTransferFunction(llo, tf);
+          for (int f = 0; f < std::max(1, a->frames) + 1; ++f) {
+            const auto t0 = std::chrono::steady_clock::now();
+            r.draw(llo, cam, instruments, step, target);
+            glFinish();
+            if (f > 0) times.push_back(msSince(t0));
+          }
+          j["renderer"] = "octant";
+          j["octants_drawn"] = r.octantsDrawn();
+          j["bricks_resident"] = r.bricksResident();
+          j["texture_bytes"] = r.textureBytes();
+        }
+        j["ms_per_frame"] = median(times);
+        j["gl"] = ctx->describe();
+        img = target.read();
+      }
+      writePng(a->out, img);
+      const int e = llo.treeEdge();
+      j["dense_bytes"] = size_t(e) * size_t(e) * size_t(e) * (llo.meta().has_labels ? 2 : 1);
+      j["output"] = a->out;
+      j["step_mm"] = step;
+      if (a->json) std::printf("%s\n", j.dump().c_str());
+      else std::printf("%s: %s renderer, %.1f ms per frame\n", a->out.c_str(), j["renderer"].get<std::string>().c_str(),
+                       j["ms_per_frame"].get<double>());
+      return kExitOk;
+    };
+  });
+}
+
+}  // namespace microsim::cli

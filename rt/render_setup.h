@@ -1,0 +1,30 @@
+#pragma once
+// Building a view from command-line style settings: camera orbit defaults that frame
+// the volume, the transfer function with hidden labels, the default sample step.
+// Shared by `microsim render`, `run` and `play`. Setup time.
+#include <string>
+
+#include "render/camera.h"
+#include "render/transfer_function.h"
+#include "scene/llo.h"
+
+namespace microsim {
+
+struct ViewArgs {
+  std::string projection = "perspective";
+  double azimuth_deg = 30.0, elevation_deg = 25.0;
+  double distance_mm = 0.0;  // 0: frame the whole volume
+  double fov_deg = 30.0;
+  std::string size = "512x512";
+  std::string tf;            // empty: config/tf/default.json if present, else a grey ramp
+  std::string hide;
+  double step_mm = 0.0;      // 0: the smallest voxel spacing
+};
+
+Camera makeCamera(const ViewArgs& a, const Llo::Meta& meta);
+TransferFunction makeTransferFunction(const ViewArgs& a);
+double stepMm(const ViewArgs& a, const Llo::Meta& meta);
+// The project's config/ folder (next to the executable's source tree, or ./config).
+std::string configPath(const std::string& relative);
+
+}  // namespace microsim

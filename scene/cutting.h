@@ -1,0 +1,45 @@
+#pragma once
+// Tool-tissue cutting: removes tissue inside a spherical tool by editing LLO nodes in
+// place. Deterministic: the same CutRecord on two identical LLOs gives identical
+// results, which is how the render thread's copy follows the haptic thread's.
+//
+// carveSphere is noexcept and allocation-free when `changes` is null (the haptic
+// thread); the render thread passes a CutChanges to learn what to re-upload (its
+// vectors may grow). Cost is bounded by the tool's voxel footprint.
+#include <cstdint>
+#include <vector>
+
+#include "scene/llo.h"
+#include "scene/tissue.h"
+
+namespace microsim {
+
+// One edit as it crosses from the haptic to the render thread (trivially copyable).
+struct CutRecord {
+  uint64_t tick = 0;          // haptic tick that made it
+  int64_t time_ns = 0;        // CLOCK_MONOTONIC when it was made [ns]
+  float centre_mm[3] = {};    // tool centre, volume coordinates [mm]
+  float radius_mm = 0.0f;     // tool radius [mm]
+  float dt_s = 0.0f;          // contact time this record stands for [s]; <= 0: remove everything
+  uint32_t sequence = 0;      // 0, 1, 2, ... in the order made
+};
+
+// Voxel counts removed per original label, for scoring.
+struct RemovalCounts {
+  uint64_t removed[256] = {};
+  uint64_t voxels_touched = 0;
+};
+
+struct CutChanges {
+  std::vector<uint32_t> leaves;      // brick leaves whose voxels changed (each once)
+  std::vector<CodeKey> split_roots;  // leaves that became interior
+};
+
+// Removes up to removal_per_s * dt_s intensity units from every voxel whose centre
+// lies inside the sphere (all of it when dt_s <= 0); a voxel reaching 0 loses its
+// label. Stops with kNodePoolFull/kBrickPoolFull when the spare pools run out (the
+// voxels edited so far stay edited, identically on every copy).
+[[nodiscard]] EditStatus carveSphere(Llo& llo, const TissueTable& tissues, const CutRecord& cut, RemovalCounts& counts,
+                                     CutChanges* changes = nullptr) noexcept;
+
+}  // namespace microsim

@@ -1,0 +1,38 @@
+#pragma once
+// Tissue properties per label, from config/tissues.json. Loaded at setup (throws
+// InputError naming the file and field); read-only afterwards, so the haptic thread
+// may read it freely.
+//
+//   { "tissues": { "4": {"name": "brain", "stiffness_n_per_mm": 0.15, "damping_n_s_per_mm": 0.001,
+//                        "removal_per_s": 3000, "target": false}, ... } }
+// removal_per_s: intensity units removed per second of tool contact (0: cannot be cut).
+// target: true for what the trainee should remove (the tumour); scoring counts the
+// rest as healthy tissue harmed.
+#include <array>
+#include <string>
+#include <string_view>
+
+namespace microsim {
+
+struct TissueProps {
+  std::string name;
+  double stiffness_n_per_mm = 0.0;
+  double damping_n_s_per_mm = 0.0;
+  double removal_per_s = 0.0;
+  bool target = false;
+  bool solid() const noexcept { return stiffness_n_per_mm > 0.0; }
+};
+
+class TissueTable {
+ public:
+  TissueTable();  // the craniotomy defaults (matches config/tissues.json)
+  static TissueTable load(const std::string& path);
+  static TissueTable parse(std::string_view json, const std::string& source);
+  const TissueProps& operator[](uint8_t label) const noexcept { return t_[label]; }
+  TissueProps& operator[](uint8_t label) noexcept { return t_[label]; }
+
+ private:
+  std::array<TissueProps, 256> t_;
+};
+
+}  // namespace microsim

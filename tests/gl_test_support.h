@@ -1,0 +1,20 @@
+#pragma once
+// GL test fixture: one headless EGL context for the whole test program, and picture
+// comparison that writes actual, expected and difference PNGs on failure.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <string>
+
+#include "render/gl_context.h"
+#include "render/image.h"
+
+namespace microsim::test {
+
+GlContext& glContext();
+// Asserts PSNR(actual, expected) >= min_db; on failure writes
+// <artifacts>/<name>_{actual,expected,diff}.png and says where.
+void expectSimilar(const Image& actual, const Image& expected, double min_db, const std::string& name);
+std::string artifactDir();
+
+}  // namespace microsim::test

@@ -1,0 +1,246 @@
+#include <gtest/gtest.h>
+
+#include "render/octant_renderer.h"
+#include "render/reference_renderer.h"
+#include "rt/render_setup.h"
+#include "scene/cutting.h"
+#include "scene/llo_encode.h"
+#include "scene/nifti_io.h"
+#include "scene/phantom.h"
+#include "tests/gl_test_support.h"
+#include "tests/test_support.h"
+
+namespace microsim {
+namespace {
+
+constexpr double kMinPsnr = 35.0;
+
+TransferFunction defaultTf() { return TransferFunction::load(std::string(MICROSIM_SOURCE_DIR) + "/config/tf/default.json"); }
+
+Image renderGl(const Llo& llo, const Camera& cam, const TransferFunction& tf, double step,
+               const std::vector<Instrument>& inst = {}) {
+  test::glContext();
+  OctantRenderer r(llo);
+  r.setTransferFunction(llo, tf);
+  FrameTarget target(cam.width, cam.height);
+  r.draw(llo, cam, inst, step, target);
+  return target.read();
+}
+
+Camera view(const Llo& llo, const std::string& proj, double az, double el, double dist = 0.0, int size = 128) {
+  ViewArgs a;
+  a.projection = proj;
+  a.azimuth_deg = az;
+  a.elevation_deg = el;
+  a.distance_mm = dist;
+  a.size = std::to_string(size) + "x" + std::to_string(size);
+  return makeCamera(a, llo.meta());
+}
+
+class PhantomRender : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    llo_ = new Llo(encodeLlo(makeCraniotomyPhantom(64), {8, 4.0, 0}, nullptr, 4096, 1024));
+  }
+  static void TearDownTestSuite() { delete llo_; }
+  static Llo* llo_;
+};
+Llo* PhantomRender::llo_ = nullptr;
+
+TEST_F(PhantomRender, ParallelViewsOfAllEightClassesMatchTheReference) {
+  const TransferFunction tf = defaultTf();
+  const double step = stepMm({}, llo_->meta());
+  ReferenceRenderer ref(*llo_);
+  int classes = 0;
+  for (int c = 0; c < 8; ++c) {
+    // A direction in the octant of class c: the eye sits on the opposite side.
+    const glm::dvec3 d((c & 1) ? 1 : -1, (c & 2) ? 1 : -1, (c & 4) ? 0.8 : -0.8);
+    const double az = glm::degrees(std::atan2(-d.y, -d.x)), el = glm::degrees(std::asin(-d.z / glm::length(d)));
+    const Camera cam = view(*llo_, "parallel", az, el);
+    ASSERT_EQ(DisplayOrder::viewClass(cam.forward()), c);
+    classes |= 1 << c;
+    test::expectSimilar(renderGl(*llo_, cam, tf, step), ref.render(cam, tf, {}, step), kMinPsnr,
+                        "phantom_parallel_class" + std::to_string(c));
+  }
+  EXPECT_EQ(classes, 0xff);
+}
+
+TEST_F(PhantomRender, PerspectiveFromOutsideMatchesTheReference) {
+  const TransferFunction tf = defaultTf();
+  const double step = stepMm({}, llo_->meta());
+  const Camera cam = view(*llo_, "perspective", 40, 30);
+  test::expectSimilar(renderGl(*llo_, cam, tf, step), ReferenceRenderer(*llo_).render(cam, tf, {}, step), kMinPsnr,
+                      "phantom_perspective_outside");
+}
+
+TEST_F(PhantomRender, PerspectiveWithTheEyeInsideMatchesTheReference) {
+  const TransferFunction tf = defaultTf();
+  const double step = stepMm({}, llo_->meta());
+  // A microscope close-up: the eye 30 mm from the centre, inside the head.
+  Camera cam = view(*llo_, "perspective", 60, 20, 30.0);
+  cam.fov_deg = 60;
+  const glm::dvec3 ext = glm::dvec3(llo_->meta().dims) * llo_->meta().spacing_mm;
+  ASSERT_TRUE(glm::all(glm::greaterThan(cam.eye, glm::dvec3(0))) && glm::all(glm::lessThan(cam.eye, ext)));
+  test::expectSimilar(renderGl(*llo_, cam, tf, step), ReferenceRenderer(*llo_).render(cam, tf, {}, step), kMinPsnr,
+                      "phantom_perspective_inside");
+}
+
+TEST_F(PhantomRender, InstrumentsOccludeTheVolumeAsInTheReference) {
+  const TransferFunction tf = defaultTf();
+  const double step = stepMm({}, llo_->meta());
+  const Camera cam = view(*llo_, "perspective", 10, 35);
+  const Mesh probe = makeInstrumentMesh(InstrumentKind::kProbe, 3.0);
+  // Just outside the skin on the eye's side, shaft across the view: partly over the
+  // head, partly over the background, tip touching tissue.
+  const glm::dvec3 centre = cam.target, towards_eye = glm::normalize(cam.eye - centre);
+  const glm::dvec3 tip = centre + towards_eye * 78.0 + glm::dvec3(0, 0, 20);
+  const glm::dvec3 across = glm::normalize(glm::cross(towards_eye, glm::dvec3(0, 0, 1)));
+  const std::vector<Instrument> inst = {{&probe, instrumentPose(tip, across), {0.8f, 0.8f, 0.85f}}};
+  const Image with = renderGl(*llo_, cam, tf, step, inst);
+  test::expectSimilar(with, ReferenceRenderer(*llo_).render(cam, tf, inst, step), 30.0, "phantom_instrument");
+  // The instrument changes the picture where it stands.
+  const Image without = renderGl(*llo_, cam, tf, step);
+  size_t changed = 0;
+  for (size_t i = 0; i < with.rgba.size(); i += 4) changed += with.rgba[i] != without.rgba[i];
+  EXPECT_GT(changed, 15u);  // a 60 mm shaft at about 3 mm per pixel
+}
+
+TEST_F(PhantomRender, HidingALabelRemovesItAndNothingElse) {
+  TransferFunction tf = defaultTf();
+  const double step = stepMm({}, llo_->meta());
+  const Camera cam = view(*llo_, "parallel", 30, 20);
+  tf.hide("skin,skull,csf");  // planning mode: look at the brain
+  const Image brain = renderGl(*llo_, cam, tf, step);
+  TransferFunction no_tumour = tf;
+  no_tumour.hide("tumour");
+  const Image without = renderGl(*llo_, cam, no_tumour, step);
+  // Pixels change only where the tumour projects: compare with a reference of a
+  // volume whose tumour voxels are relabelled to nothing-visible.
+  Volume v = llo_->decode();
+  size_t tumour_voxels = 0;
+  for (size_t i = 0; i < v.labels.size(); ++i)
+    if (v.labels[i] == kLabelTumour) ++tumour_voxels;
+  ASSERT_GT(tumour_voxels, 0u);
+  test::expectSimilar(without, ReferenceRenderer(*llo_).render(cam, no_tumour, {}, step), kMinPsnr, "phantom_hide_tumour");
+  size_t changed = 0, changed_outside = 0;
+  const Image tumour_only = [&] {
+    TransferFunction t = tf;
+    for (int l = 0; l < 256; ++l)
+      if (l != kLabelTumour) t.setVisible(uint8_t(l), false);
+    return renderGl(*llo_, cam, t, step);
+  }();
+  for (int y = 0; y < brain.height; ++y)
+    for (int x = 0; x < brain.width; ++x) {
+      bool diff = false, tumour_there = false;
+      for (int c = 0; c < 3; ++c) {
+        diff |= brain.pixel(x, y)[c] != without.pixel(x, y)[c];
+        tumour_there |= tumour_only.pixel(x, y)[c] != 0;
+      }
+      changed += diff;
+      changed_outside += diff && !tumour_there;
+    }
+  EXPECT_GT(changed, 20u);
+  EXPECT_EQ(changed_outside, 0u);
+}
+
+TEST_F(PhantomRender, ACutChangesPixelsOnlyWhereTheSphereProjects) {
+  const TransferFunction tf = defaultTf();
+  const double step = stepMm({}, llo_->meta());
+  const Camera cam = view(*llo_, "parallel", 0, 0);  // looking along -x
+  Llo cut = *llo_;
+  CutRecord r;
+  r.centre_mm[0] = 170.0f;  // in the skin and skull on the +x side, facing the eye
+  r.centre_mm[1] = 100.0f;
+  r.centre_mm[2] = 100.0f;
+  r.radius_mm = 12.0f;
+  RemovalCounts removed;
+  ASSERT_EQ(carveSphere(cut, TissueTable(), r, removed), EditStatus::kOk);
+  EXPECT_GT(removed.removed[kLabelSkin] + removed.removed[kLabelSkull], 100u);
+  const Image before = renderGl(*llo_, cam, tf, step), after = renderGl(cut, cam, tf, step);
+  // Parallel projection along x: the sphere covers |y - yc|, |z - zc| <= r (+ one voxel of filtering).
+  const double mm_per_px = cam.ortho_height_mm / cam.height;
+  const double margin = r.radius_mm + 2.0 * llo_->meta().spacing_mm.x;
+  size_t changed = 0;
+  for (int py = 0; py < after.height; ++py)
+    for (int px = 0; px < after.width; ++px) {
+      glm::dvec3 o, d;
+      cam.ray(px, py, o, d);
+      const double dy = o.y - r.centre_mm[1], dz = o.z - r.centre_mm[2];
+      bool diff = false;
+      for (int c = 0; c < 3; ++c) diff |= before.pixel(px, py)[c] != after.pixel(px, py)[c];
+      changed += diff;
+      if (diff) EXPECT_LT(std::sqrt(dy * dy + dz * dz), margin) << "pixel " << px << "," << py;
+    }
+  EXPECT_GT(changed, size_t(3.0 * r.radius_mm * r.radius_mm / (mm_per_px * mm_per_px)) / 4);
+  test::expectSimilar(after, ReferenceRenderer(cut).render(cam, tf, {}, step), kMinPsnr, "phantom_cut");
+}
+
+TEST(RenderSeams, ASmoothVolumeRendersWithoutLinesAtBrickBoundaries) {
+  // A smooth ramp across many 8^3 bricks, drawn face-on: every row of pixels must
+  // change smoothly, with no step at the brick edges.
+  Volume v;
+  v.source = "ramp";
+  v.dims = glm::ivec3(64);
+  v.spacing_mm = glm::dvec3(1.0);
+  v.samples.resize(v.voxelCount());
+  for (int z = 0; z < 64; ++z)
+    for (int y = 0; y < 64; ++y)
+      for (int x = 0; x < 64; ++x)
+        v.samples[v.index(x, y, z)] = uint8_t(40 + 2 * x + (y % 2));  // noise keeps every brick a voxel brick
+  const Llo llo = encodeLlo(v, {8, 0.0, 0});
+  ASSERT_GT(llo.brickCount(), 100u);
+  TransferFunction tf = TransferFunction::parse(R"({"intensity": [[0,0,0,0,0],[255,1,1,1,0.05]]})", "ramp");
+  ViewArgs a;
+  a.projection = "parallel";
+  a.azimuth_deg = -90;  // looking along +y, x runs across the image
+  a.elevation_deg = 0;
+  a.size = "256x256";
+  const Camera cam = makeCamera(a, llo.meta());
+  const Image img = renderGl(llo, cam, tf, 0.5);
+  const Image ref = ReferenceRenderer(llo).render(cam, tf, {}, 0.5);
+  test::expectSimilar(img, ref, 45.0, "seams_ramp");
+  // Second differences along each row stay as small as the reference's.
+  int worst = 0, worst_ref = 0;
+  for (int y = 64; y < 192; ++y)
+    for (int x = 1; x < 255; ++x) {
+      auto g = [&](const Image& im, int xx) { return int(im.pixel(xx, y)[1]); };
+      worst = std::max(worst, std::abs(g(img, x + 1) - 2 * g(img, x) + g(img, x - 1)));
+      worst_ref = std::max(worst_ref, std::abs(g(ref, x + 1) - 2 * g(ref, x) + g(ref, x - 1)));
+    }
+  EXPECT_LE(worst, worst_ref + 1) << "a seam: second difference " << worst << " vs reference " << worst_ref;
+}
+
+class HeadRender : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (!test::haveFile(MICROSIM_CH2)) return;
+    llo_ = new Llo(encodeLlo(readNifti(MICROSIM_CH2), {8, 0.0, 0}));
+  }
+  static void TearDownTestSuite() { delete llo_; }
+  void SetUp() override { MICROSIM_REQUIRE_FILE(MICROSIM_CH2); }
+  static Llo* llo_;
+};
+Llo* HeadRender::llo_ = nullptr;
+
+TEST_F(HeadRender, RealHeadMatchesTheReferenceInEveryViewKind) {
+  const TransferFunction tf = defaultTf();
+  const double step = 1.0;
+  ReferenceRenderer ref(*llo_);
+  for (int c = 0; c < 8; ++c) {
+    const glm::dvec3 d((c & 1) ? 1 : -1, (c & 2) ? 1 : -1, (c & 4) ? 0.7 : -0.7);
+    const Camera cam = view(*llo_, "parallel", glm::degrees(std::atan2(-d.y, -d.x)),
+                            glm::degrees(std::asin(-d.z / glm::length(d))), 0.0, 96);
+    test::expectSimilar(renderGl(*llo_, cam, tf, step), ref.render(cam, tf, {}, step), kMinPsnr,
+                        "ch2_parallel_class" + std::to_string(c));
+  }
+  const Camera outside = view(*llo_, "perspective", 200, 15, 0.0, 128);
+  test::expectSimilar(renderGl(*llo_, outside, tf, step), ref.render(outside, tf, {}, step), kMinPsnr,
+                      "ch2_perspective_outside");
+  Camera inside = view(*llo_, "perspective", 120, 10, 40.0, 128);
+  inside.fov_deg = 60;
+  test::expectSimilar(renderGl(*llo_, inside, tf, step), ref.render(inside, tf, {}, step), kMinPsnr,
+                      "ch2_perspective_inside");
+}
+
+}  // namespace
+}  // namespace microsim
