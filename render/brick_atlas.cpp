@@ -23,8 +23,11 @@ BrickAtlas::BrickAtlas(const Llo& llo) {
   glTextureParameteri(samples_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
     glTextureParameteri(samples_.get(), w, GL_CLAMP_TO_EDGE);
+  // Without labels every label is 0: a 1-texel stand-in keeps the sampler bound.
+  has_labels_ = llo.meta().has_labels;
   labels_ = gl::createTexture(GL_TEXTURE_3D);
-  glTextureStorage3D(labels_.get(), 1, GL_R8UI, size.x, size.y, size.z);
+  if (has_labels_) glTextureStorage3D(labels_.get(), 1, GL_R8UI, size.x, size.y, size.z);
+  else glTextureStorage3D(labels_.get(), 1, GL_R8UI, 1, 1, 1);
   glTextureParameteri(labels_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glTextureParameteri(labels_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   const size_t sv = size_t(slot_edge_) * size_t(slot_edge_) * size_t(slot_edge_);
@@ -43,7 +46,7 @@ glm::ivec3 BrickAtlas::slotOrigin(uint32_t s) const noexcept {
 
 size_t BrickAtlas::textureBytes() const noexcept {
   const glm::ivec3 s = sizeTexels();
-  return size_t(s.x) * size_t(s.y) * size_t(s.z) * 2;
+  return size_t(s.x) * size_t(s.y) * size_t(s.z) * (has_labels_ ? 2 : 1);
 }
 
 size_t BrickAtlas::upload(const Llo& llo, uint32_t node) {
@@ -71,13 +74,14 @@ size_t BrickAtlas::upload(const Llo& llo, uint32_t node) {
         }
       }
   const glm::ivec3 so = slotOrigin(n.brick);
-  glTextureSubImage3D(samples_.get(), 0, so.x, so.y, so.z, se, se, se, GL_RED, GL_UNSIGNED_BYTE, staging_.data());
-  glTextureSubImage3D(labels_.get(), 0, so.x, so.y, so.z, se, se, se, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
-                      staging_labels_.data());
   if (!is_resident_[n.brick]) {
     is_resident_[n.brick] = 1;
     ++resident_;
   }
+  glTextureSubImage3D(samples_.get(), 0, so.x, so.y, so.z, se, se, se, GL_RED, GL_UNSIGNED_BYTE, staging_.data());
+  if (!has_labels_) return staging_.size();
+  glTextureSubImage3D(labels_.get(), 0, so.x, so.y, so.z, se, se, se, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
+                      staging_labels_.data());
   return staging_.size() * 2;
 }
 

@@ -41,6 +41,7 @@ class BrickAtlas {
   glm::ivec3 slots_{1};
   int slot_edge_ = 10;
   size_t resident_ = 0;
+  bool has_labels_ = true;
   std::vector<uint8_t> staging_, staging_labels_;
   std::vector<uint32_t> stamp_;  // per pool slot: last uploadChanged() pass that sent it
   uint32_t pass_ = 0;

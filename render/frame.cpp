@@ -8,40 +8,89 @@
 
 namespace microsim {
 
-FrameTarget::FrameTarget(int w, int h) : width_(w), height_(h) {
-  color_ = gl::createTexture(GL_TEXTURE_2D);
-  glTextureStorage2D(color_.get(), 1, GL_RGBA32F, w, h);
-  tmax_ = gl::createTexture(GL_TEXTURE_2D);
-  glTextureStorage2D(tmax_.get(), 1, GL_R32F, w, h);
-  depth_ = gl::createTexture(GL_TEXTURE_2D);
-  glTextureStorage2D(depth_.get(), 1, GL_DEPTH_COMPONENT32F, w, h);
-  GLuint f[2];
-  glCreateFramebuffers(2, f);
-  fbo_instruments_ = gl::Framebuffer(f[0]);
-  fbo_volume_ = gl::Framebuffer(f[1]);
-  glNamedFramebufferTexture(f[0], GL_COLOR_ATTACHMENT0, color_.get(), 0);
+namespace {
+constexpr const char* kFullscreenVs = R"(#version 450 core
+void main() {
+  vec2 p = vec2((gl_VertexID & 1) * 4 - 1, (gl_VertexID & 2) * 2 - 1);
+  gl_Position = vec4(p, 0.0, 1.0);
+}
+)";
+constexpr const char* kMaskFs = R"(#version 450 core
+uniform sampler2D u_volume;
+void main() {
+  if (texelFetch(u_volume, ivec2(gl_FragCoord.xy), 0).a < 0.996) discard;
+  gl_FragDepth = 0.0;
+}
+)";
+constexpr const char* kResolveFs = R"(#version 450 core
+uniform sampler2D u_volume;
+uniform sampler2D u_instruments;
+layout(location = 0) out vec4 o_color;
+void main() {
+  vec4 v = texelFetch(u_volume, ivec2(gl_FragCoord.xy), 0);
+  vec4 i = texelFetch(u_instruments, ivec2(gl_FragCoord.xy), 0);
+  o_color = v + (1.0 - v.a) * i;
+}
+)";
+
+gl::Texture texture2d(GLenum format, int w, int h) {
+  gl::Texture t = gl::createTexture(GL_TEXTURE_2D);
+  glTextureStorage2D(t.get(), 1, format, w, h);
+  return t;
+}
+}  // namespace
+
+FrameTarget::FrameTarget(int w, int h)
+    : width_(w),
+      height_(h),
+      mask_prog_(gl::program(kFullscreenVs, kMaskFs, "mask")),
+      resolve_prog_(gl::program(kFullscreenVs, kResolveFs, "resolve")) {
+  inst_color_ = texture2d(GL_RGBA32F, w, h);
+  tmax_ = texture2d(GL_R32F, w, h);
+  inst_depth_ = texture2d(GL_DEPTH_COMPONENT32F, w, h);
+  vol_color_ = texture2d(GL_RGBA32F, w, h);
+  vol_depth_ = texture2d(GL_DEPTH_COMPONENT32F, w, h);
+  result_ = texture2d(GL_RGBA32F, w, h);
+  GLuint f[4];
+  glCreateFramebuffers(4, f);
+  fbo_inst_ = gl::Framebuffer(f[0]);
+  fbo_vol_ = gl::Framebuffer(f[1]);
+  fbo_mask_ = gl::Framebuffer(f[2]);
+  fbo_result_ = gl::Framebuffer(f[3]);
+  glNamedFramebufferTexture(f[0], GL_COLOR_ATTACHMENT0, inst_color_.get(), 0);
   glNamedFramebufferTexture(f[0], GL_COLOR_ATTACHMENT1, tmax_.get(), 0);
-  glNamedFramebufferTexture(f[0], GL_DEPTH_ATTACHMENT, depth_.get(), 0);
+  glNamedFramebufferTexture(f[0], GL_DEPTH_ATTACHMENT, inst_depth_.get(), 0);
   const GLenum bufs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
   glNamedFramebufferDrawBuffers(f[0], 2, bufs);
-  // The volume pass reads the distance texture, so it is not attached there.
-  glNamedFramebufferTexture(f[1], GL_COLOR_ATTACHMENT0, color_.get(), 0);
+  // The volume pass reads the distance texture, the mask pass the volume colour: each
+  // framebuffer holds only what its pass writes.
+  glNamedFramebufferTexture(f[1], GL_COLOR_ATTACHMENT0, vol_color_.get(), 0);
+  glNamedFramebufferTexture(f[1], GL_DEPTH_ATTACHMENT, vol_depth_.get(), 0);
   glNamedFramebufferDrawBuffer(f[1], GL_COLOR_ATTACHMENT0);
+  glNamedFramebufferTexture(f[2], GL_DEPTH_ATTACHMENT, vol_depth_.get(), 0);
+  glNamedFramebufferDrawBuffer(f[2], GL_NONE);
+  glNamedFramebufferReadBuffer(f[2], GL_NONE);
+  glNamedFramebufferTexture(f[3], GL_COLOR_ATTACHMENT0, result_.get(), 0);
+  glNamedFramebufferDrawBuffer(f[3], GL_COLOR_ATTACHMENT0);
   for (GLuint fb : f)
     if (glCheckNamedFramebufferStatus(fb, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
       throw GlError("frame target framebuffer incomplete");
+  GLuint vao;
+  glCreateVertexArrays(1, &vao);
+  empty_vao_ = gl::VertexArray(vao);
   gl::check("FrameTarget");
 }
 
 void FrameTarget::beginInstruments() {
-  glBindFramebuffer(GL_FRAMEBUFFER, fbo_instruments_.get());
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_inst_.get());
   glViewport(0, 0, width_, height_);
   const float zero[4] = {0, 0, 0, 0};
   const float far_t[1] = {1e30f};
   const float one = 1.0f;
-  glClearNamedFramebufferfv(fbo_instruments_.get(), GL_COLOR, 0, zero);
-  glClearNamedFramebufferfv(fbo_instruments_.get(), GL_COLOR, 1, far_t);
-  glClearNamedFramebufferfv(fbo_instruments_.get(), GL_DEPTH, 0, &one);
+  glDepthMask(GL_TRUE);  // clears obey the depth write mask
+  glClearNamedFramebufferfv(fbo_inst_.get(), GL_COLOR, 0, zero);
+  glClearNamedFramebufferfv(fbo_inst_.get(), GL_COLOR, 1, far_t);
+  glClearNamedFramebufferfv(fbo_inst_.get(), GL_DEPTH, 0, &one);
   glDisable(GL_BLEND);
   glEnable(GL_DEPTH_TEST);
   glDepthMask(GL_TRUE);
@@ -49,21 +98,67 @@ void FrameTarget::beginInstruments() {
   glDisable(GL_CULL_FACE);
 }
 
-void FrameTarget::beginVolume() {
-  glBindFramebuffer(GL_FRAMEBUFFER, fbo_volume_.get());
-  glViewport(0, 0, width_, height_);
-  glDisable(GL_DEPTH_TEST);
+namespace {
+void volumeState() {
+  glEnable(GL_DEPTH_TEST);  // against the saturation mask only
+  glDepthFunc(GL_LESS);
   glDepthMask(GL_FALSE);
   glEnable(GL_BLEND);
-  glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);  // premultiplied "over", back to front
+  // Premultiplied "under": octants arrive front to back.
+  glBlendFuncSeparate(GL_ONE_MINUS_DST_ALPHA, GL_ONE, GL_ONE_MINUS_DST_ALPHA, GL_ONE);
   // Back faces only: one fragment per pixel per convex proxy, eye inside or not.
   glEnable(GL_CULL_FACE);
   glCullFace(GL_FRONT);
 }
+}  // namespace
 
-Image FrameTarget::read() const {
+void FrameTarget::beginVolume() {
+  const float zero[4] = {0, 0, 0, 0};
+  const float one = 1.0f;
+  glDepthMask(GL_TRUE);  // clears obey the depth write mask
+  glClearNamedFramebufferfv(fbo_vol_.get(), GL_COLOR, 0, zero);
+  glClearNamedFramebufferfv(fbo_vol_.get(), GL_DEPTH, 0, &one);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_vol_.get());
+  glViewport(0, 0, width_, height_);
+  volumeState();
+}
+
+void FrameTarget::maskSaturated() {
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_mask_.get());
+  glDisable(GL_BLEND);
+  glDisable(GL_CULL_FACE);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_ALWAYS);
+  glDepthMask(GL_TRUE);
+  glUseProgram(mask_prog_.get());
+  glBindTextureUnit(4, vol_color_.get());
+  glUniform1i(mask_prog_.uniform("u_volume"), 4);
+  glBindVertexArray(empty_vao_.get());
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_vol_.get());
+  volumeState();
+}
+
+void FrameTarget::resolve() {
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_result_.get());
+  glViewport(0, 0, width_, height_);
+  glDisable(GL_BLEND);
+  glDisable(GL_CULL_FACE);
+  glDisable(GL_DEPTH_TEST);
+  glUseProgram(resolve_prog_.get());
+  glBindTextureUnit(4, vol_color_.get());
+  glUniform1i(resolve_prog_.uniform("u_volume"), 4);
+  glBindTextureUnit(5, inst_color_.get());
+  glUniform1i(resolve_prog_.uniform("u_instruments"), 5);
+  glBindVertexArray(empty_vao_.get());
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  gl::check("FrameTarget::resolve");
+}
+
+Image FrameTarget::read() {
+  resolve();
   std::vector<float> px(size_t(width_) * size_t(height_) * 4);
-  glGetTextureImage(color_.get(), 0, GL_RGBA, GL_FLOAT, GLsizei(px.size() * sizeof(float)), px.data());
+  glGetTextureImage(result_.get(), 0, GL_RGBA, GL_FLOAT, GLsizei(px.size() * sizeof(float)), px.data());
   gl::check("FrameTarget::read");
   Image img(width_, height_);
   for (int y = 0; y < height_; ++y)
@@ -130,14 +225,19 @@ LutTexture::LutTexture() {
   glTextureStorage2D(tex_.get(), 1, GL_RGBA32F, TransferFunction::kIntensities, TransferFunction::kLabels);
 }
 
-void LutTexture::upload(const TransferFunction& tf) {
+void LutTexture::upload(const TransferFunction& tf, double step_mm) {
+  if (version_ == tf.version() && step_mm == step_mm_) return;
+  const TransferFunction c = tf.correctedFor(step_mm);
   glTextureSubImage2D(tex_.get(), 0, 0, 0, TransferFunction::kIntensities, TransferFunction::kLabels, GL_RGBA, GL_FLOAT,
-                      tf.table().data());
+                      c.table().data());
+  version_ = tf.version();
+  step_mm_ = step_mm;
   gl::check("LutTexture::upload");
 }
 
 void setVolumeUniforms(GLuint p, const Camera& cam, const TransferFunction& tf, double step, glm::dvec3 spacing,
-                       const LutTexture& lut, const FrameTarget& target) {
+                       LutTexture& lut, const FrameTarget& target) {
+  lut.upload(tf, step);
   auto u = [p](const char* n) { return glGetUniformLocation(p, n); };
   const glm::dvec3 f = cam.forward();
   const glm::dvec3 r = glm::normalize(glm::cross(f, cam.up));
@@ -155,7 +255,6 @@ void setVolumeUniforms(GLuint p, const Camera& cam, const TransferFunction& tf, 
   glUniform1f(u("u_ortho_half_h"), float(cam.ortho_height_mm * 0.5));
   glUniform1f(u("u_near"), float(cam.nearPlane()));
   glUniform1f(u("u_step"), float(step));
-  glUniform1f(u("u_exponent"), float(step / tf.referenceStepMm()));
   glUniform3fv(u("u_spacing"), 1, glm::value_ptr(glm::vec3(spacing)));
   glBindTextureUnit(0, lut.get());
   glUniform1i(u("u_lut"), 0);

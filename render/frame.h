@@ -21,18 +21,25 @@ class FrameTarget {
   int height() const noexcept { return height_; }
   // Clears and binds the instrument framebuffer (colour + distance + depth).
   void beginInstruments();
-  // Binds the volume framebuffer (colour only) with premultiplied "over" blending.
+  // Clears and binds the volume framebuffer: premultiplied colour composited front to
+  // back ("under"), with a depth buffer that masks pixels already opaque.
   void beginVolume();
+  // Marks pixels whose accumulated opacity is saturated so that later octants skip
+  // them (early ray termination between batches); leaves the volume pass bound.
+  void maskSaturated();
   GLuint distanceTexture() const noexcept { return tmax_.get(); }
-  GLuint colorTexture() const noexcept { return color_.get(); }
-  GLuint volumeFramebuffer() const noexcept { return fbo_volume_.get(); }
-  // Reads the colour buffer back (over black), row 0 at the top. Waits for the GPU.
-  Image read() const;
+  // Composites the volume over the instruments into the result texture.
+  void resolve();
+  GLuint resultFramebuffer() const noexcept { return fbo_result_.get(); }
+  // resolve(), then reads the result back (over black), row 0 at the top.
+  Image read();
 
  private:
   int width_, height_;
-  gl::Texture color_, tmax_, depth_;
-  gl::Framebuffer fbo_instruments_, fbo_volume_;
+  gl::Texture inst_color_, tmax_, inst_depth_, vol_color_, vol_depth_, result_;
+  gl::Framebuffer fbo_inst_, fbo_vol_, fbo_mask_, fbo_result_;
+  gl::Program mask_prog_, resolve_prog_;
+  gl::VertexArray empty_vao_;
 };
 
 class InstrumentPass {
@@ -54,18 +61,21 @@ class InstrumentPass {
 class LutTexture {
  public:
   LutTexture();
-  void upload(const TransferFunction& tf);
+  // Uploads tf corrected for step_mm; skipped when neither changed since the last call.
+  void upload(const TransferFunction& tf, double step_mm);
   GLuint get() const noexcept { return tex_.get(); }
   static constexpr size_t kBytes = size_t(TransferFunction::kIntensities) * TransferFunction::kLabels * 16;
 
  private:
   gl::Texture tex_;
+  uint64_t version_ = 0;
+  double step_mm_ = 0.0;
 };
 
-// Sets the prelude's uniforms (camera rays, step, opacity correction, spacing) and
-// binds the LUT to unit 0 and the distance texture to unit 1.
+// Sets the prelude's uniforms (camera rays, step, spacing), uploads the LUT corrected
+// for the step when needed and binds it to unit 0 and the distance texture to unit 1.
 void setVolumeUniforms(GLuint prog, const Camera& cam, const TransferFunction& tf, double step_mm,
-                       glm::dvec3 spacing_mm, const LutTexture& lut, const FrameTarget& target);
+                       glm::dvec3 spacing_mm, LutTexture& lut, const FrameTarget& target);
 
 // A unit cube as 36 vertices (12 triangles, outward winding), for proxy geometry.
 const std::vector<glm::vec3>& unitCube();

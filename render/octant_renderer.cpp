@@ -10,6 +10,8 @@ namespace {
 
 std::string fragment(const char* body) { return std::string(shaders::kVolumePrelude) + body; }
 
+constexpr size_t kFirstBatch = 256;
+
 // VAO with the unit cube at binding 0 and per-instance box/data at binding 1.
 void setupProxyVao(gl::VertexArray& vao, gl::Buffer& cube, gl::Buffer& inst) {
   const std::vector<glm::vec3>& c = unitCube();
@@ -56,7 +58,6 @@ void OctantRenderer::refreshVisibility(const Llo& llo, uint32_t i) {
 
 void OctantRenderer::setTransferFunction(const Llo& llo, const TransferFunction& tf) {
   tf_ = tf;
-  lut_.upload(tf_);
   ensureNodeTables(llo);
   for (uint32_t i = 0; i < llo.nodeSlots(); ++i) refreshVisibility(llo, i);
 }
@@ -81,12 +82,15 @@ void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<I
     instances_.push_back({{float(o.x), float(o.y), float(o.z), float(llo.nodeEdge(n))},
                           {uint32_t(n.kind), n.brick, n.mean, n.label}});
   };
+  // The display order is back to front; drawing it reversed (front to back, "under"
+  // blending) lets saturated pixels be masked between batches.
   if (cam.projection == Projection::kParallel) {
-    for (const DisplayOrder::Entry& e : order_.parallel(DisplayOrder::viewClass(cam.forward()))) add(e.node);
+    const std::vector<DisplayOrder::Entry>& order = order_.parallel(DisplayOrder::viewClass(cam.forward()));
+    for (auto it = order.rbegin(); it != order.rend(); ++it) add(it->node);
   } else {
     scratch_order_.clear();
     DisplayOrder::perspective(llo, cam.eye / llo.meta().spacing_mm, scratch_order_);
-    for (uint32_t i : scratch_order_) add(i);
+    for (auto it = scratch_order_.rbegin(); it != scratch_order_.rend(); ++it) add(*it);
   }
   drawn_ = instances_.size();
   target.beginVolume();
@@ -107,8 +111,21 @@ void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<I
   glUniform2i(prog_.uniform("u_slots"), atlas_.slotsPerAxis().x, atlas_.slotsPerAxis().y);
   glUniform1i(prog_.uniform("u_slot_edge"), atlas_.slotEdge());
   glUniform3fv(prog_.uniform("u_atlas_size"), 1, glm::value_ptr(glm::vec3(atlas_.sizeTexels())));
+  glUniform1i(prog_.uniform("u_has_labels"), llo.meta().has_labels ? 1 : 0);
   glBindVertexArray(vao_.get());
-  glDrawArraysInstanced(GL_TRIANGLES, 0, GLsizei(unitCube().size()), GLsizei(instances_.size()));
+  // Batches of octants, growing, with the saturation mask refreshed between them.
+  size_t first = 0, batch = kFirstBatch;
+  while (first < instances_.size()) {
+    const size_t count = std::min(batch, instances_.size() - first);
+    glDrawArraysInstancedBaseInstance(GL_TRIANGLES, 0, GLsizei(unitCube().size()), GLsizei(count), GLuint(first));
+    first += count;
+    batch *= 2;
+    if (first < instances_.size()) {
+      target.maskSaturated();
+      glUseProgram(p);
+      glBindVertexArray(vao_.get());
+    }
+  }
   gl::check("OctantRenderer::draw");
 }
 
@@ -131,19 +148,15 @@ NaiveRenderer::NaiveRenderer(const Llo& llo)
   glTextureSubImage3D(labels_.get(), 0, 0, 0, 0, edge_, edge_, edge_, GL_RED_INTEGER, GL_UNSIGNED_BYTE, l.data());
   glTextureParameteri(labels_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glTextureParameteri(labels_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-  bytes_ = s.size() * 2 + LutTexture::kBytes;
+  bytes_ = s.size() * (llo.meta().has_labels ? 2 : 1) + LutTexture::kBytes;
   setupProxyVao(vao_, cube_, instance_buf_);
   const float box[8] = {0, 0, 0, float(edge_), 0, 0, 0, 0};
   glNamedBufferStorage(instance_buf_.get(), sizeof(box), box, 0);
   glVertexArrayVertexBuffer(vao_.get(), 1, instance_buf_.get(), 0, sizeof(box));
-  lut_.upload(tf_);
   gl::check("NaiveRenderer");
 }
 
-void NaiveRenderer::setTransferFunction(const TransferFunction& tf) {
-  tf_ = tf;
-  lut_.upload(tf_);
-}
+void NaiveRenderer::setTransferFunction(const TransferFunction& tf) { tf_ = tf; }
 
 void NaiveRenderer::draw(const Camera& cam, const std::vector<Instrument>& instruments, double step, FrameTarget& target) {
   instruments_.draw(cam, instruments, target);

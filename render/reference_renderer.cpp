@@ -37,7 +37,7 @@ Image ReferenceRenderer::render(const Camera& cam, const TransferFunction& tf, c
                                 double step) const {
   Image img(cam.width, cam.height);
   const glm::dvec3 box = glm::dvec3(edge_) * spacing_;
-  const double exponent = step / tf.referenceStepMm();
+  const TransferFunction ctf = tf.correctedFor(step);
   auto rows = [&](int y0, int y1) {
     for (int py = y0; py < y1; ++py)
       for (int px = 0; px < cam.width; ++px) {
@@ -69,9 +69,9 @@ Image ReferenceRenderer::render(const Camera& cam, const TransferFunction& tf, c
             if (t >= tb) break;
             if (t < ta) continue;
             const glm::dvec3 p = (o + d * t) / spacing_;
-            const glm::vec4 c = tf.classify(sample(p), label(p));
+            const glm::vec4 c = ctf.classify(sample(p), label(p));
             if (c.a <= 0.0f) continue;
-            const double a = 1.0 - std::pow(1.0 - std::min(double(c.a), 1.0), exponent);
+            const double a = c.a;
             acc += (1.0 - alpha) * a * glm::dvec3(c);
             alpha += (1.0 - alpha) * a;
           }

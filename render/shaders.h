@@ -59,9 +59,9 @@ uniform vec2 u_viewport;
 uniform vec3 u_eye, u_right, u_up, u_forward;
 uniform int u_perspective;
 uniform float u_tan_half_fov, u_aspect, u_ortho_half_h, u_near;
-uniform float u_step, u_exponent;
+uniform float u_step;
 uniform vec3 u_spacing;
-uniform sampler2D u_lut;   // 256 x 256: intensity x label, straight RGBA
+uniform sampler2D u_lut;   // 256 x 256: intensity x label, straight RGB, opacity corrected for u_step
 uniform sampler2D u_tmax;  // per pixel: distance to the nearest instrument
 layout(location = 0) out vec4 o_color;
 
@@ -100,10 +100,10 @@ vec4 classify(float v, uint label) {
   return a + (b - a) * f;
 }
 
-float corrected(float a) { return 1.0 - pow(1.0 - min(a, 1.0), u_exponent); }
 )";
 
 inline constexpr const char* kOctantFs = R"(
+layout(early_fragment_tests) in;  // the saturation mask rejects before shading
 flat in vec4 v_box;
 flat in uvec4 v_data;
 uniform sampler3D u_atlas;
@@ -111,6 +111,7 @@ uniform usampler3D u_atlas_labels;
 uniform ivec2 u_slots;        // slots along x and y
 uniform int u_slot_edge;      // brick edge + 2 border voxels
 uniform vec3 u_atlas_size;    // texels
+uniform int u_has_labels;     // 0: every label is 0, skip the label fetch
 void main() {
   vec3 o, d;
   pixelRay(o, d);
@@ -124,7 +125,7 @@ void main() {
   if (v_data.x == 2u) {
     // Mean-only leaf: n equal samples composite in closed form.
     vec4 c = texelFetch(u_lut, ivec2(int(v_data.z), int(v_data.w)), 0);
-    float a = 1.0 - pow(1.0 - corrected(c.a), float(n));
+    float a = 1.0 - pow(1.0 - c.a, float(n));
     if (a <= 0.0) discard;
     o_color = vec4(c.rgb * a, a);
     return;
@@ -140,10 +141,10 @@ void main() {
     vec3 pv = (o + d * t) / u_spacing - v_box.xyz;  // voxels inside the brick
     vec3 tc = base + pv;
     float v = texture(u_atlas, tc / u_atlas_size).r * 255.0;
-    ivec3 li = ivec3(base) + clamp(ivec3(floor(pv)), ivec3(0), ivec3(edge - 1));
-    uint label = texelFetch(u_atlas_labels, li, 0).r;
+    uint label = 0u;
+    if (u_has_labels != 0) label = texelFetch(u_atlas_labels, ivec3(base) + clamp(ivec3(floor(pv)), ivec3(0), ivec3(edge - 1)), 0).r;
     vec4 c = classify(v, label);
-    float a = corrected(c.a);
+    float a = c.a;
     acc += (1.0 - alpha) * a * c.rgb;
     alpha += (1.0 - alpha) * a;
   }
@@ -173,7 +174,7 @@ void main() {
     float v = texture(u_volume, pv / u_edge).r * 255.0;
     uint label = texelFetch(u_volume_labels, clamp(ivec3(floor(pv)), ivec3(0), ivec3(e - 1)), 0).r;
     vec4 c = classify(v, label);
-    float a = corrected(c.a);
+    float a = c.a;
     acc += (1.0 - alpha) * a * c.rgb;
     alpha += (1.0 - alpha) * a;
     if (u_early_termination != 0 && alpha > 0.995) break;

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -21,7 +22,12 @@ TransferFunction::TransferFunction() : ramp_(kIntensities), lut_(size_t(kLabels)
   rebuild();
 }
 
+namespace {
+std::atomic<uint64_t> g_tf_version{0};
+}
+
 void TransferFunction::rebuild() {
+  version_ = ++g_tf_version;
   for (int l = 0; l < kLabels; ++l) {
     const LabelStyle& s = labels_[size_t(l)];
     for (int i = 0; i < kIntensities; ++i) {
@@ -51,6 +57,14 @@ float TransferFunction::maxAlpha(uint8_t lo, uint8_t hi, uint32_t label_mask) co
   if (label_mask & (1u << 31))
     for (int l = 31; l < kLabels; ++l) scan(l);
   return m;
+}
+
+TransferFunction TransferFunction::correctedFor(double step_mm) const {
+  TransferFunction t = *this;
+  const double e = step_mm / reference_step_mm_;
+  for (glm::vec4& c : t.lut_) c.a = float(1.0 - std::pow(1.0 - std::min(double(c.a), 1.0), e));
+  t.reference_step_mm_ = step_mm;
+  return t;
 }
 
 void TransferFunction::setVisible(uint8_t label, bool visible) noexcept {

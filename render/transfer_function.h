@@ -37,12 +37,18 @@ class TransferFunction {
   const std::string& labelName(uint8_t label) const noexcept { return labels_[label].name; }
 
   double referenceStepMm() const noexcept { return reference_step_mm_; }
+  // Changes whenever the table changes (process-wide unique).
+  uint64_t version() const noexcept { return version_; }
   void setReferenceStepMm(double s) noexcept { reference_step_mm_ = s; }
 
   // Straight (not premultiplied) RGBA of a sample with integer intensity i and label l.
   glm::vec4 entry(int i, uint8_t l) const noexcept { return lut_[size_t(l) * kIntensities + size_t(i)]; }
   // Linear in intensity between integer entries, as both renderers sample it.
   glm::vec4 classify(float intensity, uint8_t l) const noexcept;
+  // A copy whose opacities are corrected for sampling every step_mm instead of the
+  // reference step: α' = 1 − (1 − α)^(step/Δs₀), entry by entry. Both renderers
+  // classify with this table, so no per-sample pow() is needed.
+  TransferFunction correctedFor(double step_mm) const;
   // The combined table, label-major: kLabels rows of kIntensities RGBA entries.
   const std::vector<glm::vec4>& table() const noexcept { return lut_; }
   // Largest opacity over intensities [lo, hi] for any label in `label_mask`
@@ -61,6 +67,7 @@ class TransferFunction {
   std::array<LabelStyle, kLabels> labels_;
   std::vector<glm::vec4> lut_;
   double reference_step_mm_ = 1.0;
+  uint64_t version_ = 0;
 };
 
 }  // namespace microsim

@@ -2,3 +2,8 @@ find_package(benchmark REQUIRED)
 add_executable(bench_llo bench_llo.cpp)
 target_link_libraries(bench_llo PRIVATE scene benchmark::benchmark)
 target_compile_definitions(bench_llo PRIVATE MICROSIM_CH2="/usr/share/mricron/templates/ch2.nii.gz")
+
+add_executable(bench_render bench_render.cpp)
+target_link_libraries(bench_render PRIVATE render rt benchmark::benchmark)
+target_compile_definitions(bench_render PRIVATE MICROSIM_CH2="/usr/share/mricron/templates/ch2.nii.gz"
+  MICROSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,100 @@
+// 512x512 frames of the real head scan (ch2) through the octant renderer against
+// the naive renderer (whole cube as one 3D texture, every sample ray-marched), in the
+// same program, same camera, transfer function and step. Counters: PSNR of each
+// against the other's picture, octants drawn, resident texture bytes.
+// Run: build/tests/bench/bench_render [--benchmark_min_time=2]
+// Headless EGL: llvmpipe without a GPU, the GPU's driver where one is present.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "render/gl_util.h"
+#include "render/octant_renderer.h"
+#include "rt/render_setup.h"
+#include "scene/llo_encode.h"
+#include "scene/nifti_io.h"
+#include "scene/phantom.h"
+
+namespace {
+using namespace microsim;
+
+struct World {
+  std::unique_ptr<GlContext> ctx = GlContext::createHeadless();
+  Volume head = std::filesystem::exists(MICROSIM_CH2) ? readNifti(MICROSIM_CH2) : makeCraniotomyPhantom(256);
+  Llo llo = encodeLlo(head, {8, 0.0, 0});
+  Llo llo16 = encodeLlo(head, {16, 0.0, 0});
+  Camera cam = [this] {
+    ViewArgs a;
+    a.azimuth_deg = 200;
+    a.elevation_deg = 20;
+    a.size = "512x512";
+    return makeCamera(a, llo.meta());
+  }();
+  FrameTarget target{512, 512};
+  OctantRenderer octant{llo};
+  OctantRenderer octant16{llo16};
+  NaiveRenderer naive{llo};
+  TransferFunction tf[2] = {TransferFunction::load(std::string(MICROSIM_SOURCE_DIR) + "/config/tf/default.json"),
+                            TransferFunction::load(std::string(MICROSIM_SOURCE_DIR) + "/config/tf/opaque.json")};
+};
+World& world() {
+  static World w;
+  return w;
+}
+
+Image drawOctant(World& w, int tf, int edge = 8) {
+  OctantRenderer& r = edge == 16 ? w.octant16 : w.octant;
+  const Llo& llo = edge == 16 ? w.llo16 : w.llo;
+  r.setTransferFunction(llo, w.tf[tf]);
+  r.draw(llo, w.cam, {}, 1.0, w.target);
+  return w.target.read();
+}
+Image drawNaive(World& w, int tf, bool ert) {
+  w.naive.setTransferFunction(w.tf[tf]);
+  w.naive.setEarlyTermination(ert);
+  w.naive.draw(w.cam, {}, 1.0, w.target);
+  return w.target.read();
+}
+
+// Args: transfer function (0 translucent default, 1 opaque), brick edge (8 or 16).
+void BM_OctantFrame(benchmark::State& s) {
+  World& w = world();
+  const int tf = int(s.range(0)), edge = int(s.range(1));
+  OctantRenderer& r = edge == 16 ? w.octant16 : w.octant;
+  const Llo& llo = edge == 16 ? w.llo16 : w.llo;
+  const Image ref = drawNaive(w, tf, false);
+  const Image mine = drawOctant(w, tf, edge);
+  for (auto _ : s) {
+    r.draw(llo, w.cam, {}, 1.0, w.target);
+    glFinish();
+  }
+  s.counters["psnr_vs_naive_db"] = psnr(mine, ref);
+  s.counters["octants_drawn"] = double(r.octantsDrawn());
+  s.counters["texture_bytes"] = double(r.textureBytes());
+  s.counters["fps"] = benchmark::Counter(double(s.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_OctantFrame)->Args({0, 8})->Args({1, 8})->Args({0, 16})->Args({1, 16})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Arg 1: early ray termination (0 off: the plain baseline; 1 on: a stronger one).
+void BM_NaiveFrame(benchmark::State& s) {
+  World& w = world();
+  const int tf = int(s.range(0));
+  const Image img = drawNaive(w, tf, s.range(1) != 0);
+  for (auto _ : s) {
+    w.naive.draw(w.cam, {}, 1.0, w.target);
+    glFinish();
+  }
+  s.counters["psnr_vs_octant_db"] = psnr(img, drawOctant(w, tf));
+  s.counters["texture_bytes"] = double(w.naive.textureBytes());
+  s.counters["fps"] = benchmark::Counter(double(s.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_NaiveFrame)->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  benchmark::AddCustomContext("gl", world().ctx->describe());
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+}
