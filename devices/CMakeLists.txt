@@ -1,5 +1,8 @@
 add_library(devices STATIC
   probe.cpp
+  sim_probe.cpp
+  mouse_probe.cpp
 )
 target_include_directories(devices PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(devices PUBLIC microsim_warnings)
+# devices uses scene only for InputError (bad config files); it knows nothing of render.
+target_link_libraries(devices PUBLIC scene microsim_warnings PRIVATE nlohmann_json::nlohmann_json)

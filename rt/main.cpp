@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   cli::Runner run;
   cli::addEncodeCommands(app, run);
   cli::addRenderCommand(app, run);
+  cli::addSimCommands(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

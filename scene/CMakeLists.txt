@@ -14,6 +14,8 @@ add_library(scene STATIC
   checksum.cpp
   tissue.cpp
   cutting.cpp
+  contact.cpp
+  scoring.cpp
   mapped_file.cpp
   section_file.cpp
 )

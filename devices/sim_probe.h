@@ -1,0 +1,71 @@
+#pragma once
+// The simulated probe: a first-class device chosen from config, driven by a scripted
+// trajectory (config/probe/*.json), deterministic for a given script and start time,
+// with optional injected latency, jitter, dropped reports and disconnects.
+//
+// Script:
+//   { "loop": false,
+//     "waypoints": [ {"position_mm": [x, y, z], "speed_mm_s": 20, "cut": false, "dwell_s": 0}, ... ],
+//     "faults": { "latency_ticks": 0, "jitter_mm": 0.0, "drop_probability": 0.0,
+//                 "disconnects": [[start_s, duration_s], ...], "seed": 1 },
+//     "max_force_n": 8.0, "max_stiffness_n_per_mm": 3.0 }
+// The probe moves from each waypoint to the next at the next one's speed, dwelling
+// `dwell_s` on arrival; `cut` holds the cut button while travelling towards and
+// dwelling at that waypoint. Positions are in the scene frame [mm].
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "devices/probe.h"
+
+namespace microsim {
+
+struct ProbeScript {
+  struct Waypoint {
+    glm::dvec3 position_mm{0.0};
+    double speed_mm_s = 20.0;
+    bool cut = false;
+    double dwell_s = 0.0;
+  };
+  std::vector<Waypoint> waypoints;
+  bool loop = false;
+  int latency_ticks = 0;
+  double jitter_mm = 0.0;
+  double drop_probability = 0.0;
+  std::vector<std::pair<double, double>> disconnects;  // [start_s, duration_s]
+  uint32_t seed = 1;
+  double max_force_n = 8.0;
+  double max_stiffness_n_per_mm = 3.0;
+  double duration_s() const noexcept;
+
+  // Throws InputError naming the source and field.
+  static ProbeScript parse(std::string_view json, const std::string& source);
+  static ProbeScript load(const std::string& path);
+};
+
+class SimProbe final : public Probe {
+ public:
+  explicit SimProbe(ProbeScript script);
+  void open() override;
+  const ProbeCapabilities& capabilities() const noexcept override { return caps_; }
+  IoStatus read(ProbeState& out, int64_t now_ns) noexcept override;
+  IoStatus write(const ProbeCommand& cmd) noexcept override;
+  void setSafe() noexcept override;
+
+  // Where the script puts the probe at t seconds after start (no faults applied).
+  ProbeState scripted(double t_s) const noexcept;
+  glm::dvec3 lastForce() const noexcept { return last_force_; }
+  bool finished(int64_t now_ns) const noexcept;
+
+ private:
+  ProbeScript script_;
+  ProbeCapabilities caps_;
+  std::vector<double> arrive_s_, leave_s_;  // per waypoint
+  int64_t start_ns_ = -1;
+  uint64_t reads_ = 0, sequence_ = 0;
+  glm::dvec3 last_force_{0.0};
+  // Latency: a small ring of past states (allocated at open).
+  std::vector<ProbeState> history_;
+};
+
+}  // namespace microsim

@@ -1,0 +1,59 @@
+#pragma once
+// The black-box recorder: the last N haptic ticks in a ring allocated at start.
+// The haptic thread records every tick (noexcept, no allocation, no lock). A dump
+// (after a fault, or on request) freezes the ring: the haptic thread stops recording
+// at its next tick, another thread copies the frozen ring and writes it out, then the
+// ring thaws. The haptic thread never waits for the dump.
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace microsim {
+
+struct TickRecord {
+  uint64_t tick = 0;
+  int64_t time_ns = 0;          // CLOCK_MONOTONIC at wake-up
+  int32_t period_error_ns = 0;  // woke minus deadline
+  int32_t work_ns = 0;          // time spent in the tick
+  float device_mm[3] = {};      // device position (scene frame)
+  float proxy_mm[3] = {};       // tool (proxy) position
+  float force_n[3] = {};        // force commanded (after clamping)
+  uint32_t buttons = 0;
+  uint8_t io_status = 0;        // IoStatus of the read
+  uint8_t safe = 0;             // 1: the probe was in its safe state
+  uint8_t cutting = 0;
+  uint8_t pad = 0;
+};
+
+class BlackBox {
+ public:
+  explicit BlackBox(size_t capacity);  // allocates
+  BlackBox(const BlackBox&) = delete;
+  BlackBox& operator=(const BlackBox&) = delete;
+
+  // Haptic thread.
+  void record(const TickRecord& r) noexcept;
+  void freezeFromHaptic() noexcept { frozen_.store(true, std::memory_order_release); }
+  // Haptic thread, once per tick: honours a pending request by freezing.
+  void pollRequest() noexcept {
+    if (requested_.exchange(false, std::memory_order_acq_rel)) freezeFromHaptic();
+  }
+
+  // Any other thread.
+  void requestDump() noexcept { requested_.store(true, std::memory_order_release); }
+  bool frozen() const noexcept { return frozen_.load(std::memory_order_acquire); }
+  // Copies the frozen ring (oldest first) and thaws it. Returns false when the ring
+  // is not frozen. Allocates.
+  bool takeSnapshot(std::vector<TickRecord>& out);
+  // Writes records as CSV; throws std::runtime_error on I/O failure.
+  static void writeCsv(const std::string& path, const std::vector<TickRecord>& records);
+
+ private:
+  std::vector<TickRecord> ring_;
+  uint64_t written_ = 0;  // haptic thread's count; read by the dumper only while frozen
+  std::atomic<bool> frozen_{false};
+  std::atomic<bool> requested_{false};
+};
+
+}  // namespace microsim

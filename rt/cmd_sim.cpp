@@ -1,0 +1,186 @@
+// microsim run / timing: the simulator itself, and its timing test.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "render/image.h"
+#include "rt/cli_common.h"
+#include "rt/render_setup.h"
+#include "rt/simulator.h"
+#include "rt/svg_plot.h"
+#include "scene/error.h"
+
+namespace microsim::cli {
+namespace {
+
+double pct(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, size_t(q * double(v.size())))];
+}
+
+nlohmann::json quantiles(const Histogram& h) {
+  return {{"p50", h.quantile(0.5)}, {"p99", h.quantile(0.99)}, {"p999", h.quantile(0.999)}, {"max", h.max()}};
+}
+
+RealtimeSettings realtimeFrom(const std::string& mode) {
+  RealtimeSettings s;
+  if (mode == "off") s.enable = false;
+  else if (mode == "enforce") s.enforce = true;
+  else if (mode != "on") throw InputError("--realtime", "'" + mode + "' is not on, off or enforce");
+  return s;
+}
+
+nlohmann::json report(const SimResult& r) {
+  const HapticStats& h = r.haptic;
+  nlohmann::json faults = nlohmann::json::object();
+  for (int s = 2; s < 5; ++s)
+    faults[ioStatusName(IoStatus(s))] = {{"episodes", h.fault_episodes[size_t(s)]}, {"ticks", h.fault_ticks[size_t(s)]}};
+  return {{"scenario", r.scenario.file},
+          {"volume", r.scenario.volume},
+          {"probe", r.probe_name},
+          {"seconds", r.seconds},
+          {"haptic_ticks", h.ticks},
+          {"haptic_overruns", h.overruns},
+          {"haptic_allocations_after_start", h.allocations_after_start},
+          {"period_error_us", quantiles(h.period_error_us)},
+          {"work_us", {{"p50", h.work_us.quantile(0.5)}, {"p99", h.work_us.quantile(0.99)}, {"max", h.work_us.max()}}},
+          {"io_us", {{"p50", h.io_us.quantile(0.5)}, {"p99", h.io_us.quantile(0.99)}, {"max", h.io_us.max()}}},
+          {"late_ticks_over_1ms", h.period_error_us.countAbove(1000.0)},
+          {"edits_sent", r.edits_sent},
+          {"edits_applied", r.edits_applied},
+          {"edits_lost", r.edits_lost},
+          {"cuts_paused_ring_full", h.cuts_paused_ring_full},
+          {"pool_full", h.pool_full},
+          {"device_faults", faults},
+          {"frames", r.render.frames},
+          {"late_frames", r.render.late_frames},
+          {"frame_ms", {{"p50", pct(r.render.frame_ms, 0.5)}, {"p99", pct(r.render.frame_ms, 0.99)}}},
+          {"cut_to_photon_ms", {{"p50", pct(r.render.cut_to_photon_ms, 0.5)}, {"p99", pct(r.render.cut_to_photon_ms, 0.99)}}},
+          {"bytes_uploaded_for_cuts", r.render.bytes_uploaded_for_cuts},
+          {"bytes_uploaded_per_cut", r.edits_applied ? double(r.render.bytes_uploaded_for_cuts) / double(r.edits_applied) : 0.0},
+          {"bytes_uploaded_per_cut_frame",
+           r.render.frames_with_cuts ? double(r.render.bytes_uploaded_for_cuts) / double(r.render.frames_with_cuts) : 0.0},
+          {"full_volume_bytes", r.full_volume_bytes},
+          {"texture_bytes", r.texture_bytes},
+          {"realtime", {{"fifo", h.realtime.fifo}, {"mlock", h.realtime.locked}, {"warning", h.realtime.warning}}},
+          {"score",
+           {{"tumour_removed_fraction", r.score.tumour_removed_fraction},
+            {"tumour_removed_mm3", r.score.tumour_removed_mm3},
+            {"healthy_removed_mm3", r.score.healthy_removed_mm3},
+            {"score", r.score.score}}}};
+}
+
+struct RunArgs {
+  std::string scenario, device = "sim", probe_script, output, realtime = "on", size;
+  bool headless = false, json = false;
+  double seconds = 0.0;
+};
+
+}  // namespace
+
+void addSimCommands(CLI::App& app, Runner& run) {
+  auto a = std::make_shared<RunArgs>();
+  CLI::App* r = app.add_subcommand("run", "run the simulator: 1 kHz haptics, cutting, 30 Hz microscope rendering");
+  r->add_option("--scenario", a->scenario, "scenario JSON (default config/scenarios/craniotomy.json)");
+  r->add_option("--device", a->device, "sim (scripted probe) or mouse (default sim)");
+  r->add_option("--probe-script", a->probe_script, "override the scenario's probe script");
+  r->add_flag("--headless", a->headless, "no window: EGL offscreen, the simulated probe follows its script");
+  r->add_option("--seconds", a->seconds, "stop after N seconds (default: when the script ends)");
+  r->add_option("--output", a->output, "folder for report.json, microscope.png, supervisor.png");
+  r->add_option("--realtime", a->realtime, "on (try SCHED_FIFO + mlockall, warn if refused), off, enforce");
+  r->add_option("--size", a->size, "microscope view WxH (default: the scenario's)");
+  r->add_flag("--json", a->json, "print the final report as JSON");
+  r->callback([&run, a] {
+    run = [a] {
+      SimOptions o;
+      o.scenario = a->scenario.empty() ? configPath("scenarios/craniotomy.json") : a->scenario;
+      o.device = a->device;
+      o.probe_script = a->probe_script;
+      o.headless = a->headless;
+      o.seconds = a->seconds;
+      o.realtime = realtimeFrom(a->realtime);
+      if (!a->size.empty() && std::sscanf(a->size.c_str(), "%dx%d", &o.render_width, &o.render_height) != 2)
+        throw InputError("--size", "'" + a->size + "' is not WxH");
+      if (!a->json)
+        o.on_second = [](double s) { std::fprintf(stderr, "\r  %5.0f s", s); };
+      const SimResult res = runSimulation(o);
+      const nlohmann::json j = report(res);
+      if (!a->output.empty()) {
+        std::filesystem::create_directories(a->output);
+        writePng(a->output + "/microscope.png", res.microscope);
+        writePng(a->output + "/supervisor.png", res.supervisor);
+        std::ofstream(a->output + "/report.json") << j.dump(2) << "\n";
+      }
+      if (a->json) {
+        std::printf("%s\n", j.dump().c_str());
+      } else {
+        std::fprintf(stderr, "\n");
+        if (!res.realtime_warning.empty()) std::printf("warning: %s\n", res.realtime_warning.c_str());
+        std::printf("scenario %s on %s, probe: %s, %.1f s\n", res.scenario.name.c_str(), res.scenario.volume.c_str(),
+                    res.probe_name.c_str(), res.seconds);
+        std::printf("haptics: %llu ticks, period error p99 %.0f us, work p99 %.0f us, %llu heap allocations after start\n",
+                    (unsigned long long)res.haptic.ticks, res.haptic.period_error_us.quantile(0.99),
+                    res.haptic.work_us.quantile(0.99), (unsigned long long)res.haptic.allocations_after_start);
+        std::printf("edits: %llu sent, %llu applied, %llu lost; %llu frames, cut-to-photon p99 %.1f ms\n",
+                    (unsigned long long)res.edits_sent, (unsigned long long)res.edits_applied,
+                    (unsigned long long)res.edits_lost, (unsigned long long)res.render.frames,
+                    pct(res.render.cut_to_photon_ms, 0.99));
+        if (res.haptic.pool_full) std::printf("warning: cutting stopped: the LLO's spare brick/node pools are used up\n");
+        for (int s = 2; s < 5; ++s)
+          if (res.haptic.fault_episodes[size_t(s)])
+            std::printf("device fault: %s, %llu times (probe put in its safe state each time)\n", ioStatusName(IoStatus(s)),
+                        (unsigned long long)res.haptic.fault_episodes[size_t(s)]);
+        std::printf("score: %.1f  (tumour removed %.1f%% = %.0f mm3, healthy tissue removed %.0f mm3)\n", res.score.score,
+                    100.0 * res.score.tumour_removed_fraction, res.score.tumour_removed_mm3, res.score.healthy_removed_mm3);
+        if (!a->output.empty()) std::printf("pictures and report in %s/\n", a->output.c_str());
+      }
+      return res.edits_lost == 0 ? kExitOk : kExitFailure;
+    };
+  });
+
+  struct TimingArgs {
+    double seconds = 10.0;
+    std::string json, plot, scenario, realtime = "on", size = "256x256";
+  };
+  auto t = std::make_shared<TimingArgs>();
+  CLI::App* c = app.add_subcommand("timing", "timing test with the simulated probe: a bare-loop baseline, then the full system");
+  c->add_option("--seconds", t->seconds, "seconds for the baseline and again for the system (default 10)");
+  c->add_option("--json", t->json, "write the results as JSON to FILE");
+  c->add_option("--plot", t->plot, "write an SVG histogram of period error, system against baseline");
+  c->add_option("--scenario", t->scenario, "scenario JSON (default config/scenarios/craniotomy.json)");
+  c->add_option("--realtime", t->realtime, "on, off or enforce (default on)");
+  c->add_option("--size", t->size, "microscope view WxH (default 256x256)");
+  c->callback([&run, t] {
+    run = [t] {
+      if (!(t->seconds > 0.0)) throw InputError("--seconds", "must be positive");
+      const RealtimeSettings rts = realtimeFrom(t->realtime);
+      std::fprintf(stderr, "baseline: bare 1 kHz loop for %.0f s...\n", t->seconds);
+      RealtimeReport base_rt;
+      const Histogram base = runBareLoop(t->seconds, 1000000, 0, rts, &base_rt);
+      std::fprintf(stderr, "system: haptics + scripted cutting + rendering for %.0f s...\n", t->seconds);
+      SimOptions o;
+      o.scenario = t->scenario.empty() ? configPath("scenarios/craniotomy.json") : t->scenario;
+      o.headless = true;
+      o.seconds = t->seconds;
+      o.loop_script = true;
+      o.realtime = rts;
+      if (std::sscanf(t->size.c_str(), "%dx%d", &o.render_width, &o.render_height) != 2)
+        throw InputError("--size", "'" + t->size + "' is not WxH");
+      const SimResult res = runSimulation(o);
+      nlohmann::json j = report(res);
+      j["baseline_period_error_us"] = quantiles(base);
+      j["baseline_late_ticks_over_1ms"] = base.countAbove(1000.0);
+      j["p999_over_baseline"] = base.quantile(0.999) > 0 ? res.haptic.period_error_us.quantile(0.999) / base.quantile(0.999) : 0.0;
+      if (!t->json.empty()) std::ofstream(t->json) << j.dump(2) << "\n";
+      if (!t->plot.empty())
+        writePeriodErrorSvg(t->plot, res.haptic.period_error_us, base, "microsim timing: 1 kHz haptic period error");
+      std::printf("%s\n", j.dump(2).c_str());
+      return res.edits_lost == 0 ? kExitOk : kExitFailure;
+    };
+  });
+}
+
+}  // namespace microsim::cli

@@ -1,0 +1,177 @@
+#include "rt/haptic_loop.h"
+
+#include <algorithm>
+
+#include "rt/alloc_count.h"
+
+namespace microsim {
+
+HapticLoop::HapticLoop(Probe& probe, Llo& llo, const TissueTable& tissues, SceneBuffer& buffer, HapticConfig cfg)
+    : probe_(probe),
+      llo_(llo),
+      tissues_(tissues),
+      buffer_(buffer),
+      cfg_(cfg),
+      contact_(llo, tissues, ContactParams{probe.capabilities().has_force() ? probe.capabilities().max_force_n : 0.0,
+                                           probe.capabilities().max_stiffness_n_per_mm, 48}),
+      blackbox_(cfg.blackbox_ticks) {}
+
+HapticLoop::~HapticLoop() { stop(); }
+
+void HapticLoop::start() {
+  if (thread_.joinable()) return;
+  stop_.store(false);
+  thread_ = std::thread([this] { run(); });
+  while (!running_.load(std::memory_order_acquire)) std::this_thread::yield();
+}
+
+void HapticLoop::stop() {
+  stop_.store(true, std::memory_order_release);
+  if (thread_.joinable()) thread_.join();
+}
+
+void HapticLoop::run() {
+  stats_.realtime = applyRealtime(cfg_.realtime);
+  PeriodicClock clock(cfg_.period_ns, cfg_.spin_ns);
+  const uint64_t allocs_at_start = threadAllocations();
+  running_.store(true, std::memory_order_release);
+  clock.start(monotonicNs());
+  while (!stop_.load(std::memory_order_acquire)) {
+    const PeriodicClock::Tick t = clock.waitNext();
+    stats_.period_error_us.add(double(t.woke_ns - t.deadline_ns) * 1e-3);
+    tick(t.woke_ns, t.dt_ns);
+  }
+  stats_.overruns = clock.overruns();
+  stats_.allocations_after_start = threadAllocations() - allocs_at_start;
+  probe_.setSafe();
+  running_.store(false, std::memory_order_release);
+}
+
+void HapticLoop::tick(int64_t now, int64_t dt_ns) noexcept {
+  blackbox_.pollRequest();
+  TickRecord rec;
+  rec.tick = stats_.ticks;
+  rec.time_ns = now;
+
+  // 1. Probe input.
+  const int64_t io0 = monotonicNs();
+  ProbeState s;
+  IoStatus st = probe_.read(s, now);
+  int64_t io_ns = monotonicNs() - io0;
+  if (st == IoStatus::kNoData) {
+    if (++no_data_ticks_ > cfg_.no_data_timeout_ticks) st = IoStatus::kTimeout;
+  } else {
+    no_data_ticks_ = 0;
+  }
+  if (st == IoStatus::kOk) {
+    s.position_mm = s.position_mm * cfg_.device_scale + cfg_.device_offset_mm;
+    s.velocity_mm_s *= cfg_.device_scale;
+    if (!have_state_) contact_.reset(s.position_mm);
+    state_ = s;
+    have_state_ = true;
+  }
+  const bool fault = st == IoStatus::kDisconnected || st == IoStatus::kTimeout || st == IoStatus::kMalformed;
+  if (fault) {
+    // Safe state first, within this tick; then count and report.
+    probe_.setSafe();
+    if (!safe_) stats_.fault_episodes[size_t(st)]++;
+    stats_.fault_ticks[size_t(st)]++;
+    safe_ = true;
+    last_fault_ = uint8_t(st);
+    if (!blackbox_.frozen()) blackbox_.freezeFromHaptic();  // keep the ticks that led here
+  } else if (st == IoStatus::kOk && safe_) {
+    safe_ = false;
+    since_recovery_ = 0;
+  }
+
+  // 2. Contact, force and cutting.
+  ContactResult c;
+  glm::dvec3 force(0.0);
+  if (have_state_ && !safe_) {
+    c = contact_.update(state_.position_mm, state_.velocity_mm_s);
+    const double ramp = std::min(1.0, double(++since_recovery_) / double(std::max(1, cfg_.force_ramp_ticks)));
+    force = clampForce(c.force_n * ramp, probe_.capabilities().max_force_n);
+    const bool cutting = (state_.buttons & kButtonCut) && cut_enabled_.load(std::memory_order_relaxed) && !stats_.pool_full;
+    if (cutting) {
+      if (!buffer_.hasRoomFromHaptic()) {
+        stats_.cuts_paused_ring_full++;  // never cut what cannot be sent
+      } else {
+        CutRecord r;
+        r.tick = stats_.ticks;
+        r.time_ns = now;
+        for (int a = 0; a < 3; ++a) r.centre_mm[a] = float(c.proxy_mm[a]);
+        r.radius_mm = float(cfg_.tool_radius_mm);
+        r.dt_s = float(double(dt_ns) * 1e-9);
+        const uint64_t touched = stats_.removed.voxels_touched;
+        const EditStatus es = carveSphere(llo_, tissues_, r, stats_.removed);
+        if (es == EditStatus::kNodePoolFull || es == EditStatus::kBrickPoolFull) stats_.pool_full = true;
+        if (stats_.removed.voxels_touched != touched) {
+          r.sequence = cut_sequence_++;
+          if (buffer_.publishEditFromHaptic(r)) stats_.edits_made++;
+        }
+      }
+      rec.cutting = 1;
+    }
+  }
+  const int64_t w0 = monotonicNs();
+  const IoStatus wst = safe_ ? IoStatus::kOk : probe_.write(ProbeCommand{force});
+  if (wst != IoStatus::kOk) probe_.setSafe();
+  io_ns += monotonicNs() - w0;
+  stats_.io_us.add(double(io_ns) * 1e-3);
+
+  // 3. Publish and record.
+  ToolState ts;
+  for (int a = 0; a < 3; ++a) {
+    ts.proxy_mm[a] = c.proxy_mm[a];
+    ts.device_mm[a] = state_.position_mm[a];
+    ts.force_n[a] = force[a];
+  }
+  if (!have_state_ || safe_)
+    for (int a = 0; a < 3; ++a) ts.proxy_mm[a] = state_.position_mm[a];
+  ts.tick = stats_.ticks;
+  ts.time_ns = now;
+  ts.buttons = state_.buttons;
+  ts.safe = safe_ ? 1 : 0;
+  ts.fault = last_fault_;
+  ts.pool_full = stats_.pool_full ? 1 : 0;
+  ts.in_contact = c.in_contact ? 1 : 0;
+  buffer_.publishToolFromHaptic(ts);
+
+  const int64_t end = monotonicNs();
+  stats_.work_us.add(double(end - now) * 1e-3);
+  rec.work_ns = int32_t(std::min<int64_t>(end - now, INT32_MAX));
+  for (int a = 0; a < 3; ++a) {
+    rec.device_mm[a] = float(ts.device_mm[a]);
+    rec.proxy_mm[a] = float(ts.proxy_mm[a]);
+    rec.force_n[a] = float(force[a]);
+  }
+  rec.buttons = state_.buttons;
+  rec.io_status = uint8_t(st);
+  rec.safe = ts.safe;
+  blackbox_.record(rec);
+  stats_.ticks++;
+  ticks_live_.store(stats_.ticks, std::memory_order_relaxed);
+}
+
+Histogram runBareLoop(double seconds, int64_t period_ns, int64_t spin_ns, const RealtimeSettings& rt,
+                      RealtimeReport* report) {
+  Histogram h(20000);
+  RealtimeReport rep;
+  std::thread t([&] {
+    rep = applyRealtime(rt);
+    PeriodicClock clock(period_ns, spin_ns);
+    const int64_t start = monotonicNs();
+    clock.start(start);
+    const int64_t end = start + int64_t(seconds * 1e9);
+    for (;;) {
+      const PeriodicClock::Tick k = clock.waitNext();
+      if (k.woke_ns >= end) break;
+      h.add(double(k.woke_ns - k.deadline_ns) * 1e-3);
+    }
+  });
+  t.join();
+  if (report) *report = rep;
+  return h;
+}
+
+}  // namespace microsim

@@ -1,0 +1,184 @@
+#include "rt/render_loop.h"
+
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+
+#include "render/gl_util.h"
+#include "render/octant_renderer.h"
+#include "rt/periodic.h"
+
+namespace microsim {
+
+RenderLoop::RenderLoop(Llo& llo, const TissueTable& tissues, SceneBuffer& buffer, RenderLoopConfig cfg)
+    : llo_(llo), tissues_(tissues), buffer_(buffer), cfg_(std::move(cfg)),
+      tool_mesh_(makeInstrumentMesh(cfg_.tool, cfg_.tool_radius_mm)) {
+  changes_.leaves.reserve(4096);
+  changes_.split_roots.reserve(1024);
+}
+
+RenderLoop::~RenderLoop() {
+  // GL objects go before the context that owns them.
+  renderer_.reset();
+  micro_.reset();
+  micro_right_.reset();
+  super_.reset();
+  ctx_.reset();
+}
+
+void RenderLoop::ensureGl() {
+  if (ctx_) return;
+  if (cfg_.headless) {
+    ctx_ = GlContext::createHeadless();
+  } else {
+    const int w = cfg_.microscope.width * (cfg_.stereo_base_mm > 0 ? 2 : 1) + cfg_.supervisor.width;
+    const int h = std::max(cfg_.microscope.height, cfg_.supervisor.height);
+    ctx_ = GlContext::createWindow(w, h, "microsim: microscope | supervisor console");
+    glfwSetWindowUserPointer(ctx_->window(), this);
+    glfwSetScrollCallback(ctx_->window(), [](GLFWwindow* win, double, double dy) {
+      static_cast<RenderLoop*>(glfwGetWindowUserPointer(win))->mouse_depth_mm_ += dy * 1.0;
+    });
+  }
+  renderer_ = std::make_unique<OctantRenderer>(llo_);
+  renderer_->setTransferFunction(llo_, cfg_.tf);
+  micro_ = std::make_unique<FrameTarget>(cfg_.microscope.width, cfg_.microscope.height);
+  if (!cfg_.headless && cfg_.stereo_base_mm > 0)
+    micro_right_ = std::make_unique<FrameTarget>(cfg_.microscope.width, cfg_.microscope.height);
+  super_ = std::make_unique<FrameTarget>(cfg_.supervisor.width, cfg_.supervisor.height);
+}
+
+size_t RenderLoop::textureBytes() const { return renderer_ ? renderer_->textureBytes() : 0; }
+
+void RenderLoop::applyEdits(std::vector<int64_t>* made_ns) {
+  changes_.leaves.clear();
+  changes_.split_roots.clear();
+  CutRecord r;
+  size_t n = 0;
+  while (buffer_.consumeEditFromRender(r)) {
+    // Replaying the haptic thread's record on this copy reproduces its edit exactly.
+    (void)carveSphere(llo_, tissues_, r, stats_.removed, &changes_);
+    if (made_ns) made_ns->push_back(r.time_ns);
+    ++n;
+  }
+  stats_.edits_applied += n;
+  if (n > 0 && renderer_) {
+    stats_.bytes_uploaded_for_cuts += renderer_->applyChanges(llo_, changes_.leaves, changes_.split_roots);
+    stats_.frames_with_cuts++;
+  }
+}
+
+void RenderLoop::drain() {
+  ensureGl();
+  applyEdits(nullptr);
+}
+
+std::vector<Instrument> RenderLoop::instruments() const {
+  const ToolState& t = stats_.last_tool;
+  const glm::dvec3 tip(t.proxy_mm[0], t.proxy_mm[1], t.proxy_mm[2]);
+  if (t.tick == 0 && tip == glm::dvec3(0.0)) return {};
+  // The shaft points back towards the microscope, as a surgeon holds it.
+  const glm::dvec3 axis = glm::normalize(cfg_.microscope.eye - tip + glm::dvec3(0, 0, 1e-3));
+  const glm::vec3 colour = t.safe ? glm::vec3(0.9f, 0.3f, 0.2f) : glm::vec3(0.78f, 0.8f, 0.85f);
+  return {{&tool_mesh_, instrumentPose(tip, axis), colour}};
+}
+
+void RenderLoop::frame(std::vector<int64_t>& made_ns) {
+  const auto t0 = std::chrono::steady_clock::now();
+  made_ns.clear();
+  applyEdits(&made_ns);
+  ToolState t;
+  if (buffer_.consumeToolFromRender(t)) stats_.last_tool = t;
+  const std::vector<Instrument> inst = instruments();
+  if (micro_right_) {
+    // Stereo pair: both eyes converge on the microscope target.
+    const glm::dvec3 f = cfg_.microscope.forward();
+    const glm::dvec3 right = glm::normalize(glm::cross(f, cfg_.microscope.up));
+    Camera l = cfg_.microscope, r = cfg_.microscope;
+    l.eye -= right * (cfg_.stereo_base_mm * 0.5);
+    r.eye += right * (cfg_.stereo_base_mm * 0.5);
+    renderer_->draw(llo_, l, inst, cfg_.step_mm, *micro_);
+    micro_->resolve();
+    renderer_->draw(llo_, r, inst, cfg_.step_mm, *micro_right_);
+    micro_right_->resolve();
+  } else {
+    renderer_->draw(llo_, cfg_.microscope, inst, cfg_.step_mm, *micro_);
+    micro_->resolve();
+  }
+  if (!cfg_.headless) {
+    // The supervisor's wider view, every third frame.
+    if (stats_.frames % 3 == 0) {
+      renderer_->draw(llo_, cfg_.supervisor, inst, cfg_.step_mm, *super_);
+      super_->resolve();
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    int fw, fh;
+    glfwGetFramebufferSize(ctx_->window(), &fw, &fh);
+    glViewport(0, 0, fw, fh);
+    glClearColor(0.05f, 0.05f, 0.06f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    const int mw = cfg_.microscope.width, mh = cfg_.microscope.height;
+    glBlitNamedFramebuffer(micro_->resultFramebuffer(), 0, 0, 0, mw, mh, 0, fh - mh, mw, fh, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    int x = mw;
+    if (micro_right_) {
+      glBlitNamedFramebuffer(micro_right_->resultFramebuffer(), 0, 0, 0, mw, mh, x, fh - mh, x + mw, fh,
+                             GL_COLOR_BUFFER_BIT, GL_NEAREST);
+      x += mw;
+    }
+    glBlitNamedFramebuffer(super_->resultFramebuffer(), 0, 0, 0, cfg_.supervisor.width, cfg_.supervisor.height, x,
+                           fh - cfg_.supervisor.height, x + cfg_.supervisor.width, fh, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    ctx_->swapBuffers();
+  }
+  glFinish();
+  const int64_t photon = monotonicNs();
+  for (int64_t made : made_ns) stats_.cut_to_photon_ms.push_back(double(photon - made) * 1e-6);
+  stats_.frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  stats_.frames++;
+}
+
+void RenderLoop::run(const std::function<bool()>& keep_going) {
+  ensureGl();
+  PeriodicClock clock(int64_t(1e9 / cfg_.hz));
+  clock.start(monotonicNs());
+  std::vector<int64_t> made_ns;
+  made_ns.reserve(4096);
+  while (keep_going()) {
+    if (cfg_.stall_until_ns) {
+      const int64_t until = cfg_.stall_until_ns->load();
+      while (monotonicNs() < until) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    if (!cfg_.headless) {
+      glfwPollEvents();
+      if (glfwWindowShouldClose(ctx_->window())) break;
+      if (cfg_.mouse) {
+        // The pointer over the microscope view picks a point at the wheel's depth
+        // around the microscope target; the left button cuts.
+        double mx, my;
+        glfwGetCursorPos(ctx_->window(), &mx, &my);
+        glm::dvec3 o, d;
+        cfg_.microscope.ray(std::clamp(mx, 0.0, double(cfg_.microscope.width - 1)),
+                            std::clamp(my, 0.0, double(cfg_.microscope.height - 1)), o, d);
+        const double depth = glm::length(cfg_.microscope.target - cfg_.microscope.eye) + mouse_depth_mm_;
+        const glm::dvec3 p = o + d * depth;
+        cfg_.mouse->x_mm.store(p.x);
+        cfg_.mouse->y_mm.store(p.y);
+        cfg_.mouse->z_mm.store(p.z);
+        cfg_.mouse->buttons.store(glfwGetMouseButton(ctx_->window(), GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS ? kButtonCut : 0u);
+      }
+    }
+    frame(made_ns);
+    const PeriodicClock::Tick k = clock.waitNext();
+    stats_.late_frames += k.skipped;
+  }
+}
+
+Image RenderLoop::snapshot(const Camera& cam) {
+  ensureGl();
+  FrameTarget target(cam.width, cam.height);
+  renderer_->draw(llo_, cam, instruments(), cfg_.step_mm, target);
+  return target.read();
+}
+
+}  // namespace microsim

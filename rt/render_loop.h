@@ -1,0 +1,84 @@
+#pragma once
+// The 30 Hz render thread (the main thread, which owns GL and any window): applies
+// every edit from the scene buffer to its own LLO copy by replaying the haptic
+// thread's CutRecords, re-uploads only the bricks they dirtied, draws the tool as an
+// opaque instrument and the microscope view (a stereo pair in a window), and the
+// supervisor's wider view. It may allocate and block; the haptic thread never waits
+// for it.
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "devices/mouse_probe.h"
+#include "render/camera.h"
+#include "render/image.h"
+#include "render/instruments.h"
+#include "render/transfer_function.h"
+#include "rt/scene_buffer.h"
+#include "scene/tissue.h"
+
+namespace microsim {
+
+class GlContext;
+class OctantRenderer;
+class FrameTarget;
+
+struct RenderLoopConfig {
+  double hz = 30.0;
+  bool headless = true;
+  Camera microscope;           // the trainee's magnified view
+  Camera supervisor;           // the instructor's wider view
+  double stereo_base_mm = 0.0; // > 0 in a window: left/right eyes this far apart
+  double step_mm = 1.0;
+  TransferFunction tf;
+  InstrumentKind tool = InstrumentKind::kProbe;
+  double tool_radius_mm = 2.0;
+  MouseInput* mouse = nullptr;  // window mode: the pointer drives this probe input
+  std::atomic<int64_t>* stall_until_ns = nullptr;  // tests: the loop sleeps until then
+};
+
+struct RenderStats {
+  std::vector<double> frame_ms;       // draw + upload + finish, per frame
+  std::vector<double> cut_to_photon_ms;
+  uint64_t frames = 0, edits_applied = 0, frames_with_cuts = 0;
+  uint64_t bytes_uploaded_for_cuts = 0;
+  uint64_t late_frames = 0;
+  RemovalCounts removed;
+  ToolState last_tool;
+};
+
+class RenderLoop {
+ public:
+  RenderLoop(Llo& llo, const TissueTable& tissues, SceneBuffer& buffer, RenderLoopConfig cfg);
+  ~RenderLoop();
+  // Runs frames until keep_going() is false (checked once per frame) or the window
+  // closes. Creates the GL context on the calling thread.
+  void run(const std::function<bool()>& keep_going);
+  // Applies whatever edits are still queued (after the haptic thread stopped).
+  void drain();
+  // Draws `cam` with the current state into an image (after run()).
+  Image snapshot(const Camera& cam);
+  const RenderStats& stats() const noexcept { return stats_; }
+  size_t textureBytes() const;
+
+ private:
+  void ensureGl();
+  void applyEdits(std::vector<int64_t>* made_ns);
+  std::vector<Instrument> instruments() const;
+  void frame(std::vector<int64_t>& made_ns);
+
+  Llo& llo_;
+  const TissueTable& tissues_;
+  SceneBuffer& buffer_;
+  RenderLoopConfig cfg_;
+  RenderStats stats_;
+  Mesh tool_mesh_;
+  std::unique_ptr<GlContext> ctx_;
+  std::unique_ptr<OctantRenderer> renderer_;
+  std::unique_ptr<FrameTarget> micro_, micro_right_, super_;
+  CutChanges changes_;
+  double mouse_depth_mm_ = 0.0;
+};
+
+}  // namespace microsim

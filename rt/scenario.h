@@ -1,0 +1,40 @@
+#pragma once
+// A training scenario (config/scenarios/*.json): which scan, labels and tumour, the
+// tissue table and transfer function, the simulated probe's script, the tool, and
+// the microscope and supervisor views. A scenario lists variants; the first whose
+// volume is present is used (the real head scan when mricron-data is installed,
+// else the phantom). Relative paths resolve against the scenario file's folder's
+// parent (the config/ folder). Setup time; throws InputError naming the field.
+#include <optional>
+#include <string>
+
+#include "render/instruments.h"
+#include "scene/llo.h"
+#include "scene/volume_source.h"
+
+namespace microsim {
+
+struct ViewSpec {
+  glm::dvec3 target_mm{0.0};
+  bool has_target = false;       // false: the volume's centre
+  double azimuth_deg = 30, elevation_deg = 30, distance_mm = 0, fov_deg = 30;
+  int width = 512, height = 512;
+  double stereo_base_mm = 0.0;
+};
+
+struct Scenario {
+  std::string name;
+  std::string volume;             // as loadVolume takes it
+  SourceOptions source;
+  LloParams encode;
+  std::string tissues, tf, probe_script;
+  InstrumentKind tool = InstrumentKind::kProbe;
+  double tool_radius_mm = 2.0;
+  ViewSpec microscope, supervisor;
+  size_t spare_nodes = 16384, spare_bricks = 8192;
+  std::string file;               // where it was read from
+};
+
+Scenario loadScenario(const std::string& path);
+
+}  // namespace microsim

@@ -1,0 +1,62 @@
+#pragma once
+// The lock-free scene buffer between the haptic and render threads. Neither side
+// ever waits for the other:
+//   - edits: every CutRecord, in order, through a bounded SPSC ring sized for a
+//     minute of continuous cutting at 1 kHz, so a 10 s render stall loses nothing;
+//     the haptic thread checks for room before it cuts, so an edit is never made that
+//     cannot be sent (cutting pauses instead, and that is counted);
+//   - tool: the newest tool pose and force through a triple buffer.
+#include <atomic>
+#include <cstdint>
+
+#include "rt/latest_value.h"
+#include "rt/spsc_ring.h"
+#include "scene/cutting.h"
+
+namespace microsim {
+
+struct ToolState {
+  double proxy_mm[3] = {};
+  double device_mm[3] = {};
+  double force_n[3] = {};
+  uint64_t tick = 0;
+  int64_t time_ns = 0;
+  uint32_t buttons = 0;
+  uint8_t safe = 0;        // probe in its safe state (zero force)
+  uint8_t fault = 0;       // IoStatus of the last fault
+  uint8_t pool_full = 0;   // cutting stopped: the LLO's spare pools are used up
+  uint8_t in_contact = 0;
+};
+
+class SceneBuffer {
+ public:
+  static constexpr size_t kDefaultEditCapacity = 60 * 1000;  // one minute at 1 kHz (~2.3 MiB)
+  explicit SceneBuffer(size_t edit_capacity = kDefaultEditCapacity) : edits_(edit_capacity) {}
+
+  // Haptic thread.
+  bool hasRoomFromHaptic() const noexcept { return edits_.freeSlots() > 0; }
+  [[nodiscard]] bool publishEditFromHaptic(const CutRecord& r) noexcept {
+    if (!edits_.tryPush(r)) return false;
+    sent_.fetch_add(1, std::memory_order_relaxed);
+    return true;
+  }
+  void publishToolFromHaptic(const ToolState& t) noexcept { tool_.publish(t); }
+
+  // Render thread.
+  [[nodiscard]] bool consumeEditFromRender(CutRecord& r) noexcept {
+    if (!edits_.tryPop(r)) return false;
+    applied_.fetch_add(1, std::memory_order_relaxed);
+    return true;
+  }
+  bool consumeToolFromRender(ToolState& t) noexcept { return tool_.read(t); }
+
+  uint64_t editsSent() const noexcept { return sent_.load(std::memory_order_relaxed); }
+  uint64_t editsConsumed() const noexcept { return applied_.load(std::memory_order_relaxed); }
+
+ private:
+  SpscRing<CutRecord> edits_;
+  LatestValue<ToolState> tool_;
+  std::atomic<uint64_t> sent_{0}, applied_{0};
+};
+
+}  // namespace microsim

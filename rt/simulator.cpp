@@ -1,0 +1,114 @@
+#include "rt/simulator.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "devices/mouse_probe.h"
+#include "devices/sim_probe.h"
+#include "rt/render_setup.h"
+#include "scene/error.h"
+#include "scene/llo_encode.h"
+#include "scene/llo_file.h"
+
+namespace microsim {
+
+Camera cameraFor(const ViewSpec& v, const Llo::Meta& meta) {
+  const glm::dvec3 extent = glm::dvec3(meta.dims) * meta.spacing_mm;
+  const glm::dvec3 target = v.has_target ? v.target_mm : extent * 0.5;
+  const double radius = glm::length(extent) * 0.5;
+  const double dist = v.distance_mm > 0 ? v.distance_mm : radius / std::sin(glm::radians(v.fov_deg) * 0.5);
+  return Camera::orbit(Projection::kPerspective, target, v.azimuth_deg, v.elevation_deg, dist, v.fov_deg, v.width,
+                       v.height, 2.0 * radius);
+}
+
+SimResult runSimulation(const SimOptions& o) {
+  SimResult res;
+  res.scenario = loadScenario(o.scenario);
+  const Scenario& sc = res.scenario;
+  const TissueTable tissues = sc.tissues.empty() ? TissueTable() : TissueTable::load(sc.tissues);
+  ViewArgs va;
+  va.tf = sc.tf;
+  TransferFunction tf = makeTransferFunction(va);
+
+  // One encode, two copies with the same spare pools: both replay the same edits.
+  Llo haptic_llo = sc.volume.size() > 4 && sc.volume.compare(sc.volume.size() - 4, 4, ".llo") == 0
+                       ? loadLlo(sc.volume, sc.spare_nodes, sc.spare_bricks)
+                       : encodeLlo(loadVolume(sc.volume, sc.source), sc.encode, nullptr, sc.spare_nodes, sc.spare_bricks);
+  Llo render_llo = haptic_llo;
+  const LabelCounts initial = countLabels(haptic_llo);
+  const int e = haptic_llo.treeEdge();
+  res.full_volume_bytes = size_t(e) * size_t(e) * size_t(e) * (haptic_llo.meta().has_labels ? 2 : 1);
+
+  std::unique_ptr<Probe> probe;
+  MouseInput mouse;
+  if (o.device == "sim") {
+    ProbeScript script = ProbeScript::load(o.probe_script.empty() ? sc.probe_script : o.probe_script);
+    if (o.loop_script) script.loop = true;
+    probe = std::make_unique<SimProbe>(std::move(script));
+  } else if (o.device == "mouse") {
+    if (o.headless) throw InputError("--device mouse", "the mouse needs a window (drop --headless)");
+    const glm::dvec3 ext = glm::dvec3(haptic_llo.meta().dims) * haptic_llo.meta().spacing_mm;
+    probe = std::make_unique<MouseProbe>(mouse, glm::dvec3(0.0), ext);
+  } else {
+    throw InputError("--device", "'" + o.device + "' is not a probe this build knows (sim, mouse)");
+  }
+  probe->open();
+  res.probe_name = probe->capabilities().name;
+
+  SceneBuffer buffer;
+  HapticConfig hc;
+  hc.realtime = o.realtime;
+  hc.tool_radius_mm = sc.tool_radius_mm;
+  HapticLoop haptic(*probe, haptic_llo, tissues, buffer, hc);
+
+  RenderLoopConfig rc;
+  rc.headless = o.headless;
+  ViewSpec micro = sc.microscope, super = sc.supervisor;
+  if (o.render_width > 0) {
+    micro.width = o.render_width;
+    micro.height = o.render_height;
+  }
+  rc.microscope = cameraFor(micro, render_llo.meta());
+  rc.supervisor = cameraFor(super, render_llo.meta());
+  rc.stereo_base_mm = micro.stereo_base_mm;
+  rc.step_mm = stepMm({}, render_llo.meta());
+  rc.tf = tf;
+  rc.tool = sc.tool;
+  rc.tool_radius_mm = sc.tool_radius_mm;
+  rc.mouse = o.device == "mouse" ? &mouse : nullptr;
+  rc.stall_until_ns = o.stall_until_ns;
+  RenderLoop render(render_llo, tissues, buffer, rc);
+
+  auto* sim = dynamic_cast<SimProbe*>(probe.get());
+  const auto t0 = std::chrono::steady_clock::now();
+  double last_report = 0.0;
+  haptic.start();
+  res.realtime_warning = haptic.stats().realtime.warning;  // written before running_ was set
+  render.run([&] {
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (o.on_second && s - last_report >= 1.0) {
+      last_report = s;
+      o.on_second(s);
+    }
+    if (o.seconds > 0.0) return s < o.seconds;
+    if (sim) return !sim->finished(monotonicNs());
+    return true;
+  });
+  haptic.stop();
+  render.drain();
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  res.haptic = haptic.stats();
+  res.render = render.stats();
+  res.edits_sent = buffer.editsSent();
+  res.edits_applied = res.render.edits_applied;
+  res.edits_lost = res.edits_sent - res.edits_applied;
+  const glm::dvec3 sp = render_llo.meta().spacing_mm;
+  res.score = computeScore(res.render.removed, initial, tissues, sp.x * sp.y * sp.z);
+  res.microscope = render.snapshot(rc.microscope);
+  res.supervisor = render.snapshot(rc.supervisor);
+  res.texture_bytes = render.textureBytes();
+  return res;
+}
+
+}  // namespace microsim

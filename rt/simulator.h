@@ -1,0 +1,49 @@
+#pragma once
+// Wires the running simulator: loads a scenario, encodes its scan once into two LLO
+// copies (haptic and render), opens the probe, starts the 1 kHz haptic thread and runs
+// the 30 Hz render loop on the calling thread until the script ends, the time is up
+// or the window closes. Setup time around a real-time core.
+#include <atomic>
+#include <memory>
+#include <string>
+
+#include "devices/probe.h"
+#include "rt/haptic_loop.h"
+#include "rt/render_loop.h"
+#include "rt/scenario.h"
+#include "scene/scoring.h"
+
+namespace microsim {
+
+struct SimOptions {
+  std::string scenario;           // scenario JSON
+  std::string device = "sim";     // sim | mouse
+  std::string probe_script;       // overrides the scenario's script
+  bool headless = true;
+  double seconds = 0.0;           // 0: until the script ends (sim) or the window closes
+  bool loop_script = false;       // repeat the script (timing runs)
+  RealtimeSettings realtime;
+  int render_width = 0, render_height = 0;  // 0: the scenario's microscope size
+  std::atomic<int64_t>* stall_until_ns = nullptr;  // tests: stall the render thread
+  std::function<void(double seconds_in)> on_second;  // called about once a second (main thread)
+};
+
+struct SimResult {
+  Scenario scenario;
+  HapticStats haptic;
+  RenderStats render;
+  Score score;
+  uint64_t edits_sent = 0, edits_applied = 0, edits_lost = 0;
+  size_t full_volume_bytes = 0, texture_bytes = 0;
+  double seconds = 0.0;
+  std::string probe_name;
+  Image microscope, supervisor;   // final pictures
+  std::string realtime_warning;
+};
+
+SimResult runSimulation(const SimOptions& opts);
+
+// Camera for a scenario view over an LLO.
+Camera cameraFor(const ViewSpec& v, const Llo::Meta& meta);
+
+}  // namespace microsim
