@@ -94,7 +94,7 @@ GlContext::~GlContext() {
   if (egl_display_) {
     eglMakeCurrent(egl_display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     eglDestroyContext(egl_display_, egl_context_);
-    eglTerminate(egl_display_);
+    // No eglTerminate: the display is shared by every context of the process.
   }
 }
 

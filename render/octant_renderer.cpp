@@ -1,6 +1,7 @@
 #include "render/octant_renderer.h"
 
 #include <glm/gtc/type_ptr.hpp>
+#include <cstdlib>
 #include <string>
 
 #include "render/shaders.h"
@@ -10,7 +11,10 @@ namespace {
 
 std::string fragment(const char* body) { return std::string(shaders::kVolumePrelude) + body; }
 
-constexpr size_t kFirstBatch = 256;
+// Batches start small and grow by a quarter: the front-most octants saturate many
+// pixels, and a fresh mask then spares the batches behind them (measured on llvmpipe:
+// 16 and x1.25 beat 256 and x2 by 1.5-2.5x on a microscope close-up).
+constexpr size_t kFirstBatch = 16;
 
 // VAO with the unit cube at binding 0 and per-instance box/data at binding 1.
 void setupProxyVao(gl::VertexArray& vao, gl::Buffer& cube, gl::Buffer& inst) {
@@ -75,10 +79,31 @@ void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<I
                           FrameTarget& target) {
   instruments_.draw(cam, instruments, target);
   instances_.clear();
+  // View-frustum planes (Gribb-Hartmann) in world mm: octants wholly outside are
+  // not drawn, which matters for the microscope's close-up.
+  const glm::dmat4 vp = cam.proj() * cam.view();
+  glm::dvec4 planes[6];
+  for (int k = 0; k < 3; ++k) {
+    const glm::dvec4 row(vp[0][k], vp[1][k], vp[2][k], vp[3][k]);
+    const glm::dvec4 w(vp[0][3], vp[1][3], vp[2][3], vp[3][3]);
+    planes[2 * k] = w + row;
+    planes[2 * k + 1] = w - row;
+  }
+  const glm::dvec3 sp = llo.meta().spacing_mm;
+  culled_ = 0;
   auto add = [&](uint32_t i) {
     if (!visible_[i]) return;
     const LloNode& n = llo.node(i);
     const glm::ivec3 o = llo.nodeOrigin(n);
+    const glm::dvec3 lo = glm::dvec3(o) * sp, hi = glm::dvec3(o + llo.nodeEdge(n)) * sp;
+    for (const glm::dvec4& pl : planes) {
+      // The box corner farthest along the plane's normal.
+      const glm::dvec3 p(pl.x >= 0 ? hi.x : lo.x, pl.y >= 0 ? hi.y : lo.y, pl.z >= 0 ? hi.z : lo.z);
+      if (pl.x * p.x + pl.y * p.y + pl.z * p.z + pl.w < 0) {
+        ++culled_;
+        return;
+      }
+    }
     instances_.push_back({{float(o.x), float(o.y), float(o.z), float(llo.nodeEdge(n))},
                           {uint32_t(n.kind), n.brick, n.mean, n.label}});
   };
@@ -113,13 +138,13 @@ void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<I
   glUniform3fv(prog_.uniform("u_atlas_size"), 1, glm::value_ptr(glm::vec3(atlas_.sizeTexels())));
   glUniform1i(prog_.uniform("u_has_labels"), llo.meta().has_labels ? 1 : 0);
   glBindVertexArray(vao_.get());
-  // Batches of octants, growing, with the saturation mask refreshed between them.
+  // Batches of octants with the saturation mask refreshed between them.
   size_t first = 0, batch = kFirstBatch;
   while (first < instances_.size()) {
     const size_t count = std::min(batch, instances_.size() - first);
     glDrawArraysInstancedBaseInstance(GL_TRIANGLES, 0, GLsizei(unitCube().size()), GLsizei(count), GLuint(first));
     first += count;
-    batch *= 2;
+    batch += batch / 4;
     if (first < instances_.size()) {
       target.maskSaturated();
       glUseProgram(p);

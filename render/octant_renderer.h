@@ -31,6 +31,7 @@ class OctantRenderer {
             FrameTarget& target);
 
   size_t octantsDrawn() const noexcept { return drawn_; }
+  size_t octantsCulled() const noexcept { return culled_; }
   size_t bricksResident() const noexcept { return atlas_.residentBricks(); }
   size_t textureBytes() const noexcept { return atlas_.textureBytes() + LutTexture::kBytes; }
   size_t bytesUploadedTotal() const noexcept { return uploaded_; }
@@ -56,7 +57,7 @@ class OctantRenderer {
   std::vector<uint32_t> scratch_order_;
   std::vector<Instance> instances_;
   size_t instance_capacity_ = 0;
-  size_t drawn_ = 0;
+  size_t drawn_ = 0, culled_ = 0;
   size_t uploaded_ = 0;
 };
 

@@ -74,14 +74,18 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns) noexcept {
   if (fault) {
     // Safe state first, within this tick; then count and report.
     probe_.setSafe();
-    if (!safe_) stats_.fault_episodes[size_t(st)]++;
+    if (!in_fault_) stats_.fault_episodes[size_t(st)]++;
+    in_fault_ = true;
     stats_.fault_ticks[size_t(st)]++;
     safe_ = true;
     last_fault_ = uint8_t(st);
     if (!blackbox_.frozen()) blackbox_.freezeFromHaptic();  // keep the ticks that led here
-  } else if (st == IoStatus::kOk && safe_) {
-    safe_ = false;
-    since_recovery_ = 0;
+  } else if (st == IoStatus::kOk) {
+    in_fault_ = false;
+    if (safe_) {
+      safe_ = false;
+      since_recovery_ = 0;
+    }
   }
 
   // 2. Contact, force and cutting.
@@ -99,7 +103,12 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns) noexcept {
         CutRecord r;
         r.tick = stats_.ticks;
         r.time_ns = now;
-        for (int a = 0; a < 3; ++a) r.centre_mm[a] = float(c.proxy_mm[a]);
+        // The tool cuts where it presses: from the proxy (on the surface) up to one
+        // tool radius towards the device (inside the tissue).
+        const glm::dvec3 push = state_.position_mm - c.proxy_mm;
+        const double depth = glm::length(push);
+        const glm::dvec3 centre = depth > 1e-9 ? c.proxy_mm + push * (std::min(depth, cfg_.tool_radius_mm) / depth) : c.proxy_mm;
+        for (int a = 0; a < 3; ++a) r.centre_mm[a] = float(centre[a]);
         r.radius_mm = float(cfg_.tool_radius_mm);
         r.dt_s = float(double(dt_ns) * 1e-9);
         const uint64_t touched = stats_.removed.voxels_touched;

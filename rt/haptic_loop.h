@@ -77,7 +77,7 @@ class HapticLoop {
   BlackBox blackbox_;
   HapticStats stats_;
   ProbeState state_;
-  bool have_state_ = false, safe_ = true;
+  bool have_state_ = false, safe_ = true, in_fault_ = false;
   int no_data_ticks_ = 0, since_recovery_ = 0;
   uint32_t cut_sequence_ = 0;
   uint8_t last_fault_ = 0;

@@ -81,6 +81,7 @@ Scenario loadScenario(const std::string& path) {
   s.name = r.str(j, "name", "", false);
   s.tissues = r.str(j, "tissues", "", true);
   s.tf = r.str(j, "tf", "", true);
+  s.microscope_tf = r.str(j, "microscope_tf", "", true);
   if (j.contains("encode")) {
     const json& e = j["encode"];
     s.encode.min_edge = int(r.num(e, "min_edge", 1, 64, 8, "encode."));

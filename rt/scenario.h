@@ -27,7 +27,7 @@ struct Scenario {
   std::string volume;             // as loadVolume takes it
   SourceOptions source;
   LloParams encode;
-  std::string tissues, tf, probe_script;
+  std::string tissues, tf, microscope_tf, probe_script;
   InstrumentKind tool = InstrumentKind::kProbe;
   double tool_radius_mm = 2.0;
   ViewSpec microscope, supervisor;

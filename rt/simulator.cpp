@@ -27,8 +27,9 @@ SimResult runSimulation(const SimOptions& o) {
   res.scenario = loadScenario(o.scenario);
   const Scenario& sc = res.scenario;
   const TissueTable tissues = sc.tissues.empty() ? TissueTable() : TissueTable::load(sc.tissues);
+  // Operating: the surgical (opaque) transfer function where the scenario names one.
   ViewArgs va;
-  va.tf = sc.tf;
+  va.tf = sc.microscope_tf.empty() ? sc.tf : sc.microscope_tf;
   TransferFunction tf = makeTransferFunction(va);
 
   // One encode, two copies with the same spare pools: both replay the same edits.

@@ -36,6 +36,16 @@ add_executable(render_tests
 target_link_libraries(render_tests PRIVATE render rt test_support GTest::gtest_main)
 gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS render TIMEOUT 600)
 
+# rt: lock-free buffers, loops, haptics (no GL): also built under ThreadSanitizer
+add_executable(rt_tests rt_primitives_test.cpp haptic_test.cpp $<TARGET_OBJECTS:alloc_count>)
+target_link_libraries(rt_tests PRIVATE rt test_support GTest::gtest_main)
+gtest_discover_tests(rt_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "rt;threads" TIMEOUT 300)
+
+# the whole simulator, headless GL
+add_executable(sim_tests simulator_test.cpp gl_test_support.cpp $<TARGET_OBJECTS:alloc_count>)
+target_link_libraries(sim_tests PRIVATE rt test_support GTest::gtest_main)
+gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS sim TIMEOUT 600)
+
 add_executable(cli_tests cli_test.cpp)
 target_link_libraries(cli_tests PRIVATE test_support GTest::gtest_main)
 add_dependencies(cli_tests microsim)

@@ -6,6 +6,7 @@ namespace microsim::test {
 
 GlContext& glContext() {
   static std::unique_ptr<GlContext> ctx = GlContext::createHeadless();
+  ctx->makeCurrent();  // another context (a simulator's) may have been current
   return *ctx;
 }
 

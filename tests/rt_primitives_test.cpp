@@ -1,0 +1,125 @@
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "rt/blackbox.h"
+#include "rt/histogram.h"
+#include "rt/latest_value.h"
+#include "rt/periodic.h"
+#include "rt/spsc_ring.h"
+
+namespace microsim {
+namespace {
+
+TEST(SpscRing, KeepsOrderAndRefusesWhenFull) {
+  SpscRing<int> r(3);
+  EXPECT_TRUE(r.tryPush(1));
+  EXPECT_TRUE(r.tryPush(2));
+  EXPECT_TRUE(r.tryPush(3));
+  EXPECT_FALSE(r.tryPush(4));
+  EXPECT_EQ(r.freeSlots(), 0u);
+  int v = 0;
+  ASSERT_TRUE(r.tryPop(v));
+  EXPECT_EQ(v, 1);
+  EXPECT_TRUE(r.tryPush(4));
+  for (int want : {2, 3, 4}) {
+    ASSERT_TRUE(r.tryPop(v));
+    EXPECT_EQ(v, want);
+  }
+  EXPECT_FALSE(r.tryPop(v));
+}
+
+TEST(SpscRing, TwoThreadsLoseNothing) {
+  struct Item {
+    uint64_t seq, check;
+  };
+  SpscRing<Item> r(1024);
+  constexpr uint64_t kN = 2000000;
+  std::thread producer([&] {
+    for (uint64_t i = 0; i < kN;)
+      if (r.tryPush({i, ~i})) ++i;
+  });
+  uint64_t next = 0;
+  while (next < kN) {
+    Item it;
+    if (!r.tryPop(it)) continue;
+    ASSERT_EQ(it.seq, next);
+    ASSERT_EQ(it.check, ~next);
+    ++next;
+  }
+  producer.join();
+}
+
+TEST(LatestValue, ReaderNeverSeesATornValue) {
+  struct V {
+    uint64_t a, b[6];
+  };
+  LatestValue<V> lv;
+  std::atomic<bool> done{false};
+  std::thread writer([&] {
+    for (uint64_t i = 1; i <= 1000000; ++i) {
+      V v{i, {}};
+      for (uint64_t& x : v.b) x = i * 3;
+      lv.publish(v);
+    }
+    done = true;
+  });
+  uint64_t last = 0, fresh = 0;
+  while (!done) {
+    V v;
+    if (lv.read(v)) ++fresh;
+    for (uint64_t x : v.b) ASSERT_EQ(x, v.a * 3);
+    ASSERT_GE(v.a, last);
+    last = v.a;
+  }
+  writer.join();
+  V v;
+  lv.read(v);
+  EXPECT_EQ(v.a, 1000000u);
+  EXPECT_GT(fresh, 0u);
+}
+
+TEST(Histogram, QuantilesAndOverflow) {
+  Histogram h(100);
+  for (int i = 0; i < 99; ++i) h.add(10.2);
+  h.add(5000.0);
+  EXPECT_EQ(h.count(), 100u);
+  EXPECT_EQ(h.quantile(0.5), 11.0);
+  EXPECT_EQ(h.quantile(0.99), 11.0);
+  EXPECT_EQ(h.quantile(1.0), 5000.0);
+  EXPECT_EQ(h.countAbove(50), 1u);
+}
+
+TEST(PeriodicClock, SkipsAheadInsteadOfBursting) {
+  PeriodicClock c(1000000);
+  c.start(monotonicNs());
+  (void)c.waitNext();
+  std::this_thread::sleep_for(std::chrono::milliseconds(6));  // miss about five deadlines
+  const PeriodicClock::Tick t = c.waitNext();
+  EXPECT_GE(t.skipped, 4u);
+  EXPECT_EQ(c.overruns(), t.skipped);
+  // The next tick is a full period later, not immediately.
+  const PeriodicClock::Tick u = c.waitNext();
+  EXPECT_EQ(u.deadline_ns - t.deadline_ns, 1000000);
+}
+
+TEST(BlackBox, FreezesOnRequestAndKeepsTheLastTicks) {
+  BlackBox bb(8);
+  for (uint64_t i = 0; i < 20; ++i) {
+    bb.pollRequest();
+    TickRecord r;
+    r.tick = i;
+    bb.record(r);
+    if (i == 14) bb.requestDump();
+  }
+  ASSERT_TRUE(bb.frozen());
+  std::vector<TickRecord> snap;
+  ASSERT_TRUE(bb.takeSnapshot(snap));
+  ASSERT_EQ(snap.size(), 8u);
+  EXPECT_EQ(snap.front().tick, 7u);  // frozen at tick 15, before recording it
+  EXPECT_EQ(snap.back().tick, 14u);
+  EXPECT_FALSE(bb.frozen());
+}
+
+}  // namespace
+}  // namespace microsim

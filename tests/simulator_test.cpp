@@ -1,0 +1,160 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "render/octant_renderer.h"
+#include "rt/render_setup.h"
+#include "devices/sim_probe.h"
+#include "rt/simulator.h"
+#include "scene/error.h"
+#include "scene/llo_encode.h"
+#include "scene/phantom.h"
+#include "tests/gl_test_support.h"
+#include "tests/test_support.h"
+
+namespace microsim {
+namespace {
+
+const std::string kConfig = std::string(MICROSIM_SOURCE_DIR) + "/config";
+
+// A scenario on phantom:64 whose tissues offer no resistance, so that the tool goes
+// exactly where the script puts it: the cuts are then known spheres.
+struct GhostScenario {
+  test::TempDir dir;
+  std::string path;
+  // On the skin's surface, so that the holes show from outside.
+  std::vector<glm::dvec3> cuts = {{100, 100, 187}, {120, 110, 184}, {80, 95, 185}};
+  double radius = 6.0;
+  explicit GhostScenario(const std::string& extra_fault = "", const std::string& waypoints = "") {
+    std::ofstream(dir.file("tissues.json")) << R"({"tissues": {
+      "1": {"name": "skin", "removal_per_s": 3000}, "2": {"name": "skull", "removal_per_s": 3000},
+      "3": {"name": "csf", "removal_per_s": 3000}, "4": {"name": "brain", "removal_per_s": 3000},
+      "5": {"name": "vessel", "removal_per_s": 3000}, "6": {"name": "tumour", "removal_per_s": 3000, "target": true}}})";
+    std::string wp = R"({"position_mm": [100, 100, 260]})";
+    for (const glm::dvec3& c : cuts) {
+      wp += ",{\"position_mm\": [" + std::to_string(c.x) + "," + std::to_string(c.y) + "," + std::to_string(c.z) +
+            "], \"speed_mm_s\": 200}";
+      wp += ",{\"position_mm\": [" + std::to_string(c.x) + "," + std::to_string(c.y) + "," + std::to_string(c.z) +
+            "], \"cut\": true, \"dwell_s\": 0.25}";
+    }
+    wp += R"(,{"position_mm": [100, 100, 3000], "speed_mm_s": 5000})";  // out of every view
+    std::ofstream(dir.file("probe.json")) << "{" << extra_fault << "\"waypoints\": [" << (waypoints.empty() ? wp : waypoints) << "]}";
+    path = dir.file("ghost.json");
+    std::ofstream(path) << R"({"name": "ghost", "tissues": ")" << dir.file("tissues.json") << R"(", "tf": ")" << kConfig
+                        << R"(/tf/opaque.json", "tool": {"kind": "probe", "radius_mm": )" << radius
+                        << R"(}, "spare_nodes": 8192, "spare_bricks": 4096,
+      "variants": [{"volume": "phantom:64", "probe_script": ")"
+                        << dir.file("probe.json") << R"(",
+        "microscope": {"target_mm": [100, 100, 175], "elevation_deg": 80, "distance_mm": 120, "width": 96, "height": 96},
+        "supervisor": {"azimuth_deg": 20, "elevation_deg": 60, "width": 160, "height": 160}}]})";
+  }
+};
+
+SimOptions headless(const std::string& scenario) {
+  SimOptions o;
+  o.scenario = scenario;
+  o.headless = true;
+  o.realtime.enable = false;
+  return o;
+}
+
+TEST(Simulator, ScriptedCutsLookLikeTheSameCutsAppliedOffline) {
+  test::glContext();
+  GhostScenario g;
+  const SimResult res = runSimulation(headless(g.path));
+  ASSERT_EQ(res.edits_lost, 0u);
+  ASSERT_GT(res.edits_applied, 100u);
+  EXPECT_EQ(res.haptic.allocations_after_start, 0u);
+  test::glContext();  // the simulator's context is gone; ours again
+  // Offline: the same spheres removed at once, as `microsim render --cut` does.
+  Llo offline = encodeLlo(makeCraniotomyPhantom(64), {8, 0.0, 0}, nullptr, 8192, 4096);
+  RemovalCounts removed;
+  for (const glm::dvec3& c : g.cuts) {
+    CutRecord r;
+    for (int a = 0; a < 3; ++a) r.centre_mm[a] = float(c[a]);
+    r.radius_mm = float(g.radius);
+    r.dt_s = 0.0f;
+    ASSERT_EQ(carveSphere(offline, TissueTable(), r, removed), EditStatus::kOk);
+  }
+  OctantRenderer renderer(offline);
+  renderer.setTransferFunction(offline, TransferFunction::load(kConfig + "/tf/opaque.json"));
+  const Camera cam = cameraFor(res.scenario.supervisor, offline.meta());
+  FrameTarget target(cam.width, cam.height);
+  renderer.draw(offline, cam, {}, stepMm({}, offline.meta()), target);
+  const Image offline_img = target.read();
+  test::expectSimilar(res.supervisor, offline_img, 35.0, "sim_vs_offline_cuts");
+  // And the cuts show: the uncut phantom looks different.
+  const Llo uncut = encodeLlo(makeCraniotomyPhantom(64), {8, 0.0, 0});
+  OctantRenderer r2(uncut);
+  r2.setTransferFunction(uncut, TransferFunction::load(kConfig + "/tf/opaque.json"));
+  r2.draw(uncut, cam, {}, stepMm({}, uncut.meta()), target);
+  const Image uncut_img = target.read();
+  size_t differ = 0;
+  for (size_t i = 0; i < uncut_img.rgba.size(); i += 4) differ += uncut_img.rgba[i] != offline_img.rgba[i];
+  EXPECT_GT(differ, 30u);
+}
+
+TEST(Simulator, NoEditIsLostAcrossATenSecondRenderStall) {
+  test::glContext();
+  // Cutting all the time, always into fresh tissue: passes across the head at
+  // different heights (about 12 s of path).
+  std::string path;
+  for (int k = 0; k < 7; ++k) {
+    const int z = 120 + 10 * k, y = 80 + 6 * k;
+    path += std::string(k ? "," : "") + "{\"position_mm\": [60, " + std::to_string(y) + ", " + std::to_string(z) +
+            "], \"speed_mm_s\": 40, \"cut\": true},{\"position_mm\": [140, " + std::to_string(y) + ", " +
+            std::to_string(z) + "], \"speed_mm_s\": 40, \"cut\": true}";
+  }
+  GhostScenario g("", path);
+  std::atomic<int64_t> stall{0};
+  SimOptions o = headless(g.path);
+  o.seconds = 12.0;
+  o.loop_script = true;
+  o.stall_until_ns = &stall;
+  bool armed = false;
+  o.on_second = [&](double s) {
+    if (!armed && s >= 0.9) {  // from about 1 s: the render thread sleeps for 10 s
+      stall = monotonicNs() + 10'000'000'000LL;
+      armed = true;
+    }
+  };
+  const SimResult res = runSimulation(o);
+  ASSERT_TRUE(armed);
+  EXPECT_EQ(res.edits_lost, 0u);
+  EXPECT_EQ(res.edits_sent, res.edits_applied);
+  EXPECT_EQ(res.haptic.cuts_paused_ring_full, 0u);
+  EXPECT_GT(res.edits_sent, 5000u);  // it kept cutting through the stall
+  // The haptic thread kept its period: ticks plus skipped deadlines cover the run.
+  EXPECT_GT(res.haptic.ticks + res.haptic.overruns, uint64_t(11.0 * 1000));
+  EXPECT_GT(res.haptic.ticks, uint64_t(6.0 * 1000));  // generous for a noisy VM
+  EXPECT_EQ(res.haptic.allocations_after_start, 0u);
+}
+
+TEST(Simulator, DeviceFaultsAreSurvivedAndReported) {
+  test::glContext();
+  GhostScenario g(R"("faults": {"disconnects": [[0.3, 0.2]], "drop_probability": 0.05}, )");
+  const SimResult res = runSimulation(headless(g.path));
+  EXPECT_EQ(res.haptic.fault_episodes[size_t(IoStatus::kDisconnected)], 1u);
+  EXPECT_GE(res.haptic.fault_ticks[size_t(IoStatus::kDisconnected)], 150u);
+  EXPECT_GT(res.render.frames, 5u);  // kept running
+  EXPECT_EQ(res.edits_lost, 0u);
+}
+
+TEST(Scenario, TheDefaultScenarioLoadsAndBadOnesNameTheField) {
+  const Scenario s = loadScenario(kConfig + "/scenarios/craniotomy.json");
+  EXPECT_FALSE(s.volume.empty());
+  EXPECT_TRUE(test::haveFile(s.probe_script));
+  test::TempDir dir;
+  std::ofstream(dir.file("bad.json")) << R"({"variants": [{"volume": "phantom:64", "probe_script": "x.json",
+      "microscope": {"fov_deg": 500}}]})";
+  try {
+    loadScenario(dir.file("bad.json"));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("microscope.fov_deg"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ProbeScript::parse(R"({"waypoints": [{"position_mm": [1, 2]}]})", "p.json"), InputError);
+}
+
+}  // namespace
+}  // namespace microsim
