@@ -139,7 +139,7 @@ ProbeState SimProbe::scripted(double t) const noexcept {
     s.position_mm = glm::mix(w[i - 1].position_mm, w[i].position_mm, std::clamp(f, 0.0, 1.0));
     s.velocity_mm_s = (w[i].position_mm - w[i - 1].position_mm) / std::max(seg, 1e-9);
   }
-  s.buttons = w[i].cut ? kButtonCut : 0;
+  s.buttons = w[i].cut ? uint32_t(kButtonCut) : 0u;
   return s;
 }
 

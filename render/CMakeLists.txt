@@ -10,6 +10,7 @@ add_library(render STATIC
   frame.cpp
   brick_atlas.cpp
   octant_renderer.cpp
+  dllo_player.cpp
 )
 target_include_directories(render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(render

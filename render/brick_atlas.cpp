@@ -79,10 +79,10 @@ size_t BrickAtlas::upload(const Llo& llo, uint32_t node) {
     ++resident_;
   }
   glTextureSubImage3D(samples_.get(), 0, so.x, so.y, so.z, se, se, se, GL_RED, GL_UNSIGNED_BYTE, staging_.data());
-  if (!has_labels_) return staging_.size();
+  if (!has_labels_) return bytesPerSlot();
   glTextureSubImage3D(labels_.get(), 0, so.x, so.y, so.z, se, se, se, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
                       staging_labels_.data());
-  return staging_.size() * 2;
+  return bytesPerSlot();
 }
 
 size_t BrickAtlas::uploadAll(const Llo& llo) {
@@ -93,29 +93,73 @@ size_t BrickAtlas::uploadAll(const Llo& llo) {
   return bytes;
 }
 
-size_t BrickAtlas::uploadChanged(const Llo& llo, std::span<const uint32_t> leaves) {
+size_t BrickAtlas::uploadBox(const Llo& llo, uint32_t node, glm::ivec3 lo, glm::ivec3 hi) {
+  const LloNode& n = llo.node(node);
+  const glm::ivec3 pad_lo = llo.nodeOrigin(n) - 1, pad_hi = llo.nodeOrigin(n) + llo.brickEdge() + 1;
+  lo = glm::max(lo, pad_lo);
+  hi = glm::min(hi, pad_hi);
+  if (glm::any(glm::lessThanEqual(hi, lo))) return 0;
+  const glm::ivec3 size = hi - lo;
+  const int edge = llo.treeEdge();
+  size_t k = 0;
+  for (int z = lo.z; z < hi.z; ++z)
+    for (int y = lo.y; y < hi.y; ++y)
+      for (int x = lo.x; x < hi.x; ++x, ++k) {
+        const int gx = std::clamp(x, 0, edge - 1), gy = std::clamp(y, 0, edge - 1), gz = std::clamp(z, 0, edge - 1);
+        staging_[k] = llo.sampleAt(gx, gy, gz);
+        staging_labels_[k] = llo.labelAt(gx, gy, gz);
+      }
+  const glm::ivec3 at = slotOrigin(n.brick) + (lo - pad_lo);
+  glTextureSubImage3D(samples_.get(), 0, at.x, at.y, at.z, size.x, size.y, size.z, GL_RED, GL_UNSIGNED_BYTE, staging_.data());
+  if (has_labels_)
+    glTextureSubImage3D(labels_.get(), 0, at.x, at.y, at.z, size.x, size.y, size.z, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
+                        staging_labels_.data());
+  return k * (has_labels_ ? 2 : 1);
+}
+
+size_t BrickAtlas::borderFor(const Llo& llo, glm::ivec3 lo, glm::ivec3 hi) {
+  // Bricks in the ring of cells around [lo, hi) hold copies of its edge voxels.
+  const int s = llo.meta().brick_log2, c = llo.cellsPerAxis();
+  const glm::ivec3 clo = glm::max((lo >> s) - 1, glm::ivec3(0));
+  const glm::ivec3 chi = glm::min(((hi - 1) >> s) + 2, glm::ivec3(c));
+  size_t bytes = 0;
+  for (int z = clo.z; z < chi.z; ++z)
+    for (int y = clo.y; y < chi.y; ++y)
+      for (int x = clo.x; x < chi.x; ++x) {
+        const uint32_t nb = llo.leafAtCell(x, y, z);
+        if (nb == kNoNode || llo.node(nb).kind != NodeKind::kBrick || stamp_[llo.node(nb).brick] == pass_) continue;
+        const glm::ivec3 o = glm::ivec3(x, y, z) << s;
+        const glm::ivec3 b(llo.brickEdge());
+        if (glm::all(glm::greaterThanEqual(o, lo)) && glm::all(glm::lessThanEqual(o + b, hi))) continue;  // inside
+        bytes += uploadBox(llo, nb, lo, hi);
+      }
+  return bytes;
+}
+
+size_t BrickAtlas::uploadChanged(const Llo& llo, std::span<const uint32_t> leaves, std::span<const CodeKey> regions) {
   if (++pass_ == 0) {
     std::fill(stamp_.begin(), stamp_.end(), 0);
     pass_ = 1;
   }
   size_t bytes = 0;
-  const int s = llo.meta().brick_log2, c = llo.cellsPerAxis();
+  // Changed bricks in full.
+  for (uint32_t leaf : leaves) {
+    const LloNode& n = llo.node(leaf);
+    if (n.kind != NodeKind::kBrick || stamp_[n.brick] == pass_) continue;
+    stamp_[n.brick] = pass_;
+    bytes += upload(llo, leaf);
+  }
+  // Then the borders of their neighbours.
   for (uint32_t leaf : leaves) {
     const LloNode& n = llo.node(leaf);
     if (n.kind != NodeKind::kBrick && n.kind != NodeKind::kMean) continue;
-    const glm::ivec3 lo = llo.nodeOrigin(n) >> s;
-    const glm::ivec3 hi = lo + std::max(1, llo.nodeEdge(n) >> s);
-    // The leaf's own cells and a ring of one cell around them.
-    for (int z = std::max(0, lo.z - 1); z < std::min(c, hi.z + 1); ++z)
-      for (int y = std::max(0, lo.y - 1); y < std::min(c, hi.y + 1); ++y)
-        for (int x = std::max(0, lo.x - 1); x < std::min(c, hi.x + 1); ++x) {
-          const uint32_t nb = llo.leafAtCell(x, y, z);
-          if (nb == kNoNode || llo.node(nb).kind != NodeKind::kBrick) continue;
-          const uint32_t slot = llo.node(nb).brick;
-          if (stamp_[slot] == pass_) continue;
-          stamp_[slot] = pass_;
-          bytes += upload(llo, nb);
-        }
+    const glm::ivec3 lo = llo.nodeOrigin(n);
+    bytes += borderFor(llo, lo, lo + llo.nodeEdge(n));
+  }
+  const int tl = llo.meta().tree_log2;
+  for (CodeKey k : regions) {
+    const glm::ivec3 lo(int(k.originX(tl)), int(k.originY(tl)), int(k.originZ(tl)));
+    bytes += borderFor(llo, lo, lo + int(k.edge(tl)));
   }
   gl::check("BrickAtlas::uploadChanged");
   return bytes;

@@ -23,9 +23,10 @@ class BrickAtlas {
   size_t upload(const Llo& llo, uint32_t node);
   // Uploads every brick leaf.
   size_t uploadAll(const Llo& llo);
-  // Re-uploads the given changed leaves and every brick leaf beside them (their
-  // borders hold the changed voxels), each once. Returns bytes sent.
-  size_t uploadChanged(const Llo& llo, std::span<const uint32_t> leaves);
+  // Re-uploads the given changed brick leaves, and of every brick beside a changed
+  // region (a changed leaf, or the root of a replaced subtree) only the border voxels
+  // that mirror that region. Returns bytes sent.
+  size_t uploadChanged(const Llo& llo, std::span<const uint32_t> leaves, std::span<const CodeKey> regions = {});
 
   GLuint samples() const noexcept { return samples_.get(); }
   GLuint labels() const noexcept { return labels_.get(); }
@@ -33,10 +34,16 @@ class BrickAtlas {
   int slotEdge() const noexcept { return slot_edge_; }
   glm::ivec3 sizeTexels() const noexcept { return slots_ * slot_edge_; }
   size_t textureBytes() const noexcept;
+  size_t bytesPerSlot() const noexcept {
+    return size_t(slot_edge_) * size_t(slot_edge_) * size_t(slot_edge_) * (has_labels_ ? 2 : 1);
+  }
   size_t residentBricks() const noexcept { return resident_; }
 
  private:
   glm::ivec3 slotOrigin(uint32_t slot) const noexcept;
+  // Uploads the part of brick leaf `node`'s padded slot that lies in [lo, hi) (voxels).
+  size_t uploadBox(const Llo& llo, uint32_t node, glm::ivec3 lo, glm::ivec3 hi);
+  size_t borderFor(const Llo& llo, glm::ivec3 lo, glm::ivec3 hi);
   gl::Texture samples_, labels_;
   glm::ivec3 slots_{1};
   int slot_edge_ = 10;

@@ -70,7 +70,7 @@ size_t OctantRenderer::applyChanges(const Llo& llo, std::span<const uint32_t> ch
   ensureNodeTables(llo);
   if (!topology.empty()) order_.replaceSubtrees(llo, topology);
   for (uint32_t i : changed) refreshVisibility(llo, i);
-  const size_t bytes = atlas_.uploadChanged(llo, changed);
+  const size_t bytes = atlas_.uploadChanged(llo, changed, topology);
   uploaded_ += bytes;
   return bytes;
 }

@@ -35,6 +35,7 @@ class OctantRenderer {
   size_t bricksResident() const noexcept { return atlas_.residentBricks(); }
   size_t textureBytes() const noexcept { return atlas_.textureBytes() + LutTexture::kBytes; }
   size_t bytesUploadedTotal() const noexcept { return uploaded_; }
+  size_t bytesPerBrick() const noexcept { return atlas_.bytesPerSlot(); }
   const DisplayOrder& displayOrder() const noexcept { return order_; }
 
  private:

@@ -3,6 +3,7 @@ add_library(rt STATIC
   cmd_encode.cpp
   cmd_render.cpp
   cmd_sim.cpp
+  cmd_4d.cpp
   histogram.cpp
   periodic.cpp
   realtime.cpp

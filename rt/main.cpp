@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   cli::addEncodeCommands(app, run);
   cli::addRenderCommand(app, run);
   cli::addSimCommands(app, run);
+  cli::addFourDCommands(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -16,6 +16,10 @@ add_library(scene STATIC
   cutting.cpp
   contact.cpp
   scoring.cpp
+  volume4d.cpp
+  dllo.cpp
+  dllo_file.cpp
+  dllo_encode.cpp
   mapped_file.cpp
   section_file.cpp
 )

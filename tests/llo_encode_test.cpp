@@ -40,7 +40,7 @@ TEST(LloEncode, RealHeadRoundTripIsBitExactWhenLossless) {
     const Llo llo = encodeLlo(v, {8, 0.0, threshold}, &c);
     EXPECT_EQ(llo.treeEdge(), 256);
     EXPECT_EQ(llo.decode().samples, v.samples) << "threshold " << threshold;
-    if (threshold == 0) EXPECT_GT(c.white_dropped, 0u);
+    if (threshold == 0) { EXPECT_GT(c.white_dropped, 0u); }
   }
 }
 
@@ -61,7 +61,7 @@ TEST(LloEncode, MeanLeavesStayWithinTheVarianceBound) {
             const double orig = (x < v.dims.x && y < v.dims.y && z < v.dims.z) ? v.samples[v.index(x, y, z)] : 0.0;
             se += (orig - n.mean) * (orig - n.mean);
             count += 1;
-            if (x < v.dims.x && y < v.dims.y && z < v.dims.z) ASSERT_EQ(v.labels[v.index(x, y, z)], n.label);
+            if (x < v.dims.x && y < v.dims.y && z < v.dims.z) { ASSERT_EQ(v.labels[v.index(x, y, z)], n.label); }
           }
       EXPECT_LT(std::sqrt(se / count), std::sqrt(nu));
     });
@@ -73,9 +73,9 @@ TEST(LloEncode, LeavesRespectTheMinimumEdge) {
   const Volume v = makeCraniotomyPhantom(64);
   const Llo llo = encodeLlo(v, {8, 9.0, 0});
   forEachNode(llo, 0, [&](uint32_t, const LloNode& n) {
-    if (n.kind == NodeKind::kBrick) EXPECT_EQ(llo.nodeEdge(n), 8);
-    if (n.kind == NodeKind::kMean) EXPECT_GE(llo.nodeEdge(n), 8);
-    if (n.kind == NodeKind::kInterior) EXPECT_GT(llo.nodeEdge(n), 8);
+    if (n.kind == NodeKind::kBrick) { EXPECT_EQ(llo.nodeEdge(n), 8); }
+    if (n.kind == NodeKind::kMean) { EXPECT_GE(llo.nodeEdge(n), 8); }
+    if (n.kind == NodeKind::kInterior) { EXPECT_GT(llo.nodeEdge(n), 8); }
   });
 }
 

@@ -169,7 +169,7 @@ TEST_F(PhantomRender, ACutChangesPixelsOnlyWhereTheSphereProjects) {
       bool diff = false;
       for (int c = 0; c < 3; ++c) diff |= before.pixel(px, py)[c] != after.pixel(px, py)[c];
       changed += diff;
-      if (diff) EXPECT_LT(std::sqrt(dy * dy + dz * dz), margin) << "pixel " << px << "," << py;
+      if (diff) { EXPECT_LT(std::sqrt(dy * dy + dz * dz), margin) << "pixel " << px << "," << py; }
     }
   EXPECT_GT(changed, size_t(3.0 * r.radius_mm * r.radius_mm / (mm_per_px * mm_per_px)) / 4);
   test::expectSimilar(after, ReferenceRenderer(cut).render(cam, tf, {}, step), kMinPsnr, "phantom_cut");

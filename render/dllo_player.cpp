@@ -1,0 +1,71 @@
+#include "render/dllo_player.h"
+
+#include <chrono>
+#include <stdexcept>
+
+namespace microsim {
+namespace {
+double ms(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+DlloPlayer::DlloPlayer(const DlloSeries& series, const TransferFunction& tf)
+    : series_(series), tf_(tf), working_(series.first), renderer_(std::make_unique<OctantRenderer>(working_)) {
+  renderer_->setTransferFunction(working_, tf_);
+  changes_.leaves.reserve(4096);
+  changes_.roots.reserve(1024);
+}
+
+StepStats DlloPlayer::step(bool loop) {
+  StepStats s;
+  if (frame_ >= frames()) return loop ? seek(1) : s;
+  const Dllo& d = series_.deltas[size_t(frame_ - 1)];
+  changes_.leaves.clear();
+  changes_.roots.clear();
+  const auto t0 = std::chrono::steady_clock::now();
+  if (applyDllo(working_, d, &changes_) != ApplyStatus::kOk)
+    throw std::runtime_error("dLLO of frame " + std::to_string(frame_ + 1) + " does not apply");
+  s.apply_ms = ms(t0);
+  const auto t1 = std::chrono::steady_clock::now();
+  s.bytes_uploaded = renderer_->applyChanges(working_, changes_.leaves, changes_.roots);
+  s.upload_ms = ms(t1);
+  for (uint32_t leaf : changes_.leaves) s.bricks_uploaded += working_.node(leaf).kind == NodeKind::kBrick;
+  s.changed_octants = d.changed_octants;
+  ++frame_;
+  return s;
+}
+
+StepStats DlloPlayer::seek(int k) {
+  if (k < 1 || k > frames()) throw std::out_of_range("frame " + std::to_string(k));
+  StepStats s;
+  if (k < frame_) {
+    const auto t0 = std::chrono::steady_clock::now();
+    working_ = series_.first;
+    for (int i = 2; i <= k; ++i)
+      if (applyDllo(working_, series_.deltas[size_t(i - 2)]) != ApplyStatus::kOk)
+        throw std::runtime_error("dLLO of frame " + std::to_string(i) + " does not apply");
+    s.apply_ms = ms(t0);
+    const auto t1 = std::chrono::steady_clock::now();
+    renderer_ = std::make_unique<OctantRenderer>(working_);
+    renderer_->setTransferFunction(working_, tf_);
+    s.upload_ms = ms(t1);
+    s.bytes_uploaded = renderer_->bytesUploadedTotal();
+    frame_ = k;
+    return s;
+  }
+  while (frame_ < k) {
+    const StepStats one = step(false);
+    s.apply_ms += one.apply_ms;
+    s.upload_ms += one.upload_ms;
+    s.bytes_uploaded += one.bytes_uploaded;
+    s.bricks_uploaded += one.bricks_uploaded;
+  }
+  return s;
+}
+
+void DlloPlayer::draw(const Camera& cam, double step_mm, FrameTarget& target, const std::vector<Instrument>& inst) {
+  renderer_->draw(working_, cam, inst, step_mm, target);
+}
+
+}  // namespace microsim

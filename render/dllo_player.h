@@ -1,0 +1,42 @@
+#pragma once
+// 4D playback: the working LLO is updated by each dLLO in turn and only the bricks of
+// changed subtrees are re-uploaded, through the same path as cutting; the display-order
+// arrays are spliced, not rebuilt. Seeking backwards rebuilds from LLO1 and re-applies
+// the dLLOs up to the target: dLLOs are small, so replaying k of them costs far less
+// than storing keyframes would in memory (and LLO1 must be kept anyway). The renderer
+// is then rebuilt once for the new tree. Render thread; GL current.
+#include <memory>
+
+#include "render/octant_renderer.h"
+#include "scene/dllo_file.h"
+
+namespace microsim {
+
+struct StepStats {
+  double apply_ms = 0.0, upload_ms = 0.0;
+  size_t bricks_uploaded = 0, bytes_uploaded = 0, changed_octants = 0;
+};
+
+class DlloPlayer {
+ public:
+  DlloPlayer(const DlloSeries& series, const TransferFunction& tf);
+  int frame() const noexcept { return frame_; }  // 1-based
+  int frames() const noexcept { return series_.frames(); }
+  // Advances one frame (wrapping to 1 with `loop`, else staying at the last).
+  StepStats step(bool loop);
+  // Jumps to frame k (1-based); backwards rebuilds from LLO1.
+  StepStats seek(int k);
+  void draw(const Camera& cam, double step_mm, FrameTarget& target, const std::vector<Instrument>& inst = {});
+  const Llo& working() const noexcept { return working_; }
+  OctantRenderer& renderer() noexcept { return *renderer_; }
+
+ private:
+  const DlloSeries& series_;
+  TransferFunction tf_;
+  Llo working_;
+  std::unique_ptr<OctantRenderer> renderer_;
+  ApplyChanges changes_;
+  int frame_ = 1;
+};
+
+}  // namespace microsim
