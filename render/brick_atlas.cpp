@@ -52,27 +52,15 @@ size_t BrickAtlas::textureBytes() const noexcept {
 size_t BrickAtlas::upload(const Llo& llo, uint32_t node) {
   const LloNode& n = llo.node(node);
   const int b = llo.brickEdge(), se = slot_edge_;
+  (void)b;
   const glm::ivec3 o = llo.nodeOrigin(n);
-  const int edge = llo.treeEdge();
-  const uint8_t* bs = llo.brickSamples(n.brick);
-  const uint8_t* bl = llo.brickLabels(n.brick);
+  // Row by row: the border voxels come from the neighbours (or the clamped cube edge,
+  // as the reference clamps), the rest from the brick itself.
   for (int z = 0; z < se; ++z)
-    for (int y = 0; y < se; ++y)
-      for (int x = 0; x < se; ++x) {
-        const size_t d = (size_t(z) * size_t(se) + size_t(y)) * size_t(se) + size_t(x);
-        const int lx = x - 1, ly = y - 1, lz = z - 1;
-        if (lx >= 0 && ly >= 0 && lz >= 0 && lx < b && ly < b && lz < b) {
-          const size_t s = (size_t(lz) * size_t(b) + size_t(ly)) * size_t(b) + size_t(lx);
-          staging_[d] = bs[s];
-          staging_labels_[d] = bl[s];
-        } else {
-          // Border: the neighbour's voxel, clamped at the cube's edge as the reference clamps.
-          const int gx = std::clamp(o.x + lx, 0, edge - 1), gy = std::clamp(o.y + ly, 0, edge - 1),
-                    gz = std::clamp(o.z + lz, 0, edge - 1);
-          staging_[d] = llo.sampleAt(gx, gy, gz);
-          staging_labels_[d] = llo.labelAt(gx, gy, gz);
-        }
-      }
+    for (int y = 0; y < se; ++y) {
+      const size_t d = (size_t(z) * size_t(se) + size_t(y)) * size_t(se);
+      llo.copyRowClamped(o.x - 1, o.y + y - 1, o.z + z - 1, se, staging_.data() + d, staging_labels_.data() + d);
+    }
   const glm::ivec3 so = slotOrigin(n.brick);
   if (!is_resident_[n.brick]) {
     is_resident_[n.brick] = 1;
@@ -100,15 +88,10 @@ size_t BrickAtlas::uploadBox(const Llo& llo, uint32_t node, glm::ivec3 lo, glm::
   hi = glm::min(hi, pad_hi);
   if (glm::any(glm::lessThanEqual(hi, lo))) return 0;
   const glm::ivec3 size = hi - lo;
-  const int edge = llo.treeEdge();
   size_t k = 0;
   for (int z = lo.z; z < hi.z; ++z)
-    for (int y = lo.y; y < hi.y; ++y)
-      for (int x = lo.x; x < hi.x; ++x, ++k) {
-        const int gx = std::clamp(x, 0, edge - 1), gy = std::clamp(y, 0, edge - 1), gz = std::clamp(z, 0, edge - 1);
-        staging_[k] = llo.sampleAt(gx, gy, gz);
-        staging_labels_[k] = llo.labelAt(gx, gy, gz);
-      }
+    for (int y = lo.y; y < hi.y; ++y, k += size_t(size.x))
+      llo.copyRowClamped(lo.x, y, z, size.x, staging_.data() + k, staging_labels_.data() + k);
   const glm::ivec3 at = slotOrigin(n.brick) + (lo - pad_lo);
   glTextureSubImage3D(samples_.get(), 0, at.x, at.y, at.z, size.x, size.y, size.z, GL_RED, GL_UNSIGNED_BYTE, staging_.data());
   if (has_labels_)

@@ -72,10 +72,14 @@ Scenario loadScenario(const std::string& path) {
   if (!in) throw InputError(path, "cannot open scenario");
   std::stringstream ss;
   ss << in.rdbuf();
-  const json j = json::parse(ss.str(), nullptr, false);
+  std::string base = fs::path(path).parent_path().parent_path().string();
+  return parseScenario(ss.str(), path, base.empty() ? "." : base);
+}
+
+Scenario parseScenario(std::string_view text, const std::string& path, const std::string& base_dir) {
+  const json j = json::parse(text, nullptr, false);
   if (j.is_discarded() || !j.is_object()) throw InputError(path, "not a JSON object");
-  Reader r{path, fs::path(path).parent_path().parent_path().string()};
-  if (r.base.empty()) r.base = ".";
+  Reader r{path, base_dir};
   Scenario s;
   s.file = path;
   s.name = r.str(j, "name", "", false);
@@ -112,8 +116,11 @@ Scenario loadScenario(const std::string& path) {
       const json& t = v["tumour"];
       if (!t.is_array() || t.size() != 4) throw InputError(path, "field '" + at + "tumour': expected [x, y, z, radius_mm]");
       TumourSpec ts;
+      for (size_t a = 0; a < 4; ++a)
+        if (!t[a].is_number()) throw InputError(path, "field '" + at + "tumour': expected numbers");
       for (int a = 0; a < 3; ++a) ts.centre_mm[a] = t[size_t(a)].get<double>();
       ts.radius_mm = t[3].get<double>();
+      if (!(ts.radius_mm > 0.0)) throw InputError(path, "field '" + at + "tumour': radius must be positive");
       s.source.tumour = ts;
     }
     s.probe_script = r.str(v, "probe_script", at, true);

@@ -7,6 +7,7 @@
 // parent (the config/ folder). Setup time; throws InputError naming the field.
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "render/instruments.h"
 #include "scene/llo.h"
@@ -36,5 +37,7 @@ struct Scenario {
 };
 
 Scenario loadScenario(const std::string& path);
+// Parses scenario text; relative paths resolve against base_dir (the config/ folder).
+Scenario parseScenario(std::string_view json, const std::string& source, const std::string& base_dir);
 
 }  // namespace microsim

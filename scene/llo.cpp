@@ -123,6 +123,36 @@ uint8_t Llo::labelAt(int x, int y, int z) const noexcept {
   return brickLabels(n.brick)[((size_t(z & m) << s) + size_t(y & m)) << s | size_t(x & m)];
 }
 
+void Llo::copyRowClamped(int x0, int y, int z, int len, uint8_t* out_s, uint8_t* out_l) const noexcept {
+  const int e = treeEdge(), s = meta_.brick_log2, b = brickEdge(), m = b - 1;
+  y = std::clamp(y, 0, e - 1);
+  z = std::clamp(z, 0, e - 1);
+  int i = 0;
+  while (i < len) {
+    const int x = std::clamp(x0 + i, 0, e - 1);
+    // Voxels left of or right of the cube repeat the edge one by one; inside, whole
+    // runs to the end of the current cell.
+    int run = 1;
+    if (x0 + i >= 0 && x0 + i < e) run = std::min(len - i, b - (x & m));
+    const uint32_t leaf = leafAtCell(x >> s, y >> s, z >> s);
+    if (leaf == kNoNode) {
+      std::memset(out_s + i, 0, size_t(run));
+      std::memset(out_l + i, 0, size_t(run));
+    } else {
+      const LloNode& n = nodes_[leaf];
+      if (n.kind == NodeKind::kMean) {
+        std::memset(out_s + i, n.mean, size_t(run));
+        std::memset(out_l + i, n.label, size_t(run));
+      } else {
+        const size_t off = ((size_t(z & m) << s) + size_t(y & m)) << s | size_t(x & m);
+        std::memcpy(out_s + i, brickSamples(n.brick) + off, size_t(run));
+        std::memcpy(out_l + i, brickLabels(n.brick) + off, size_t(run));
+      }
+    }
+    i += run;
+  }
+}
+
 float Llo::sampleTrilinear(glm::vec3 p) const noexcept {
   const float hi = float(treeEdge() - 1);
   const glm::vec3 q = glm::clamp(p - 0.5f, glm::vec3(0.0f), glm::vec3(hi));

@@ -113,6 +113,9 @@ class Llo {
   // O(1), noexcept, no allocation: safe on the haptic thread.
   uint8_t sampleAt(int x, int y, int z) const noexcept;
   uint8_t labelAt(int x, int y, int z) const noexcept;
+  // Copies the row of `len` voxels from (x0, y, z) along +x, coordinates clamped to
+  // the cube as trilinear sampling clamps them; one leaf lookup per brick cell.
+  void copyRowClamped(int x0, int y, int z, int len, uint8_t* samples, uint8_t* labels) const noexcept;
   // Trilinear sample at p [voxels] (voxel centres at i + 0.5, clamped to the cube).
   float sampleTrilinear(glm::vec3 p) const noexcept;
 

@@ -22,6 +22,7 @@ add_executable(scene_tests
   phantom_test.cpp
   llo_encode_test.cpp
   llo_file_test.cpp
+  dllo_test.cpp
 )
 target_link_libraries(scene_tests PRIVATE scene test_support microsim_nifti gdcmMSFF GTest::gtest_main)
 gtest_discover_tests(scene_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS scene)
@@ -32,6 +33,7 @@ add_executable(render_tests
   render_test.cpp
   display_order_test.cpp
   transfer_function_test.cpp
+  dllo_play_test.cpp
 )
 target_link_libraries(render_tests PRIVATE render rt test_support GTest::gtest_main)
 gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS render TIMEOUT 600)

@@ -1,0 +1,189 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "scene/dllo_encode.h"
+#include "scene/error.h"
+#include "scene/phantom.h"
+#include "scene/section_file.h"
+#include "tests/test_support.h"
+
+namespace microsim {
+namespace {
+
+// 32^3 volumes with 8^3 bricks: the root's children are 16^3 octants, each white,
+// a mean leaf (constant) or intermediate (noisy, split into 8 bricks).
+enum class Fill { kWhite, kConst, kConst2, kConst3, kNoisy, kNoisy2 };
+
+Volume volumeWith(Fill octant0) {
+  Volume v;
+  v.source = "table1";
+  v.dims = glm::ivec3(32);
+  v.samples.assign(v.voxelCount(), 0);
+  for (int z = 0; z < 32; ++z)
+    for (int y = 0; y < 32; ++y)
+      for (int x = 0; x < 32; ++x) {
+        const bool in0 = x < 16 && y < 16 && z < 16;
+        const Fill f = in0 ? octant0 : Fill::kConst;
+        const uint32_t h = voxelHash(uint32_t(x), uint32_t(y), uint32_t(z), f == Fill::kNoisy2 ? 9 : 3);
+        uint8_t s = 0;
+        switch (f) {
+          case Fill::kWhite: s = 0; break;
+          case Fill::kConst: s = 50; break;
+          case Fill::kConst2: s = 90; break;
+          case Fill::kConst3: s = 130; break;
+          case Fill::kNoisy: case Fill::kNoisy2: s = uint8_t(100 + (h & 15)); break;
+        }
+        v.samples[v.index(x, y, z)] = s;
+      }
+  return v;
+}
+
+Llo lloWith(Fill f) { return encodeLlo(volumeWith(f), {8, 0.0, 0}, nullptr, 256, 64); }
+
+const DlloNode* nodeFor(const Dllo& d, CodeKey k) {
+  for (const DlloNode& n : d.nodes)
+    if (n.key == k) return &n;
+  return nullptr;
+}
+
+struct Row {
+  Fill a, b;
+  const char* name;
+};
+
+// Checks one row of Table 1 at octant 0 of the root: the dLLO entry there, and that
+// applying the dLLO to A gives B exactly.
+void checkRow(Fill a, Fill b, const DlloNode* expect_kind_holder, bool expect_entry, DlloOp op, NodeKind kind,
+              size_t changes = 1) {
+  (void)expect_kind_holder;
+  const Llo la = lloWith(a), lb = lloWith(b);
+  const Dllo d = differenceLlo(la, lb);
+  const CodeKey oct0 = CodeKey::root().child(0);
+  const DlloNode* n = nodeFor(d, oct0);
+  if (!expect_entry) {
+    EXPECT_EQ(n, nullptr);
+    EXPECT_TRUE(d.nodes.empty());  // nothing else changed: the root goes too
+  } else {
+    ASSERT_NE(n, nullptr);
+    EXPECT_EQ(n->op, op);
+    EXPECT_EQ(n->kind, kind);
+    ASSERT_FALSE(d.nodes.empty());
+    EXPECT_EQ(d.nodes[0].op, DlloOp::kDescend);  // the root: I I with one changed child
+    EXPECT_EQ(d.nodes[0].child_mask, 1);
+    EXPECT_EQ(d.changed_octants, changes);
+  }
+  Llo work = la;
+  ASSERT_EQ(applyDllo(work, d), ApplyStatus::kOk);
+  EXPECT_EQ(work.decode().samples, lb.decode().samples);
+  EXPECT_EQ(work.nodeCount(), lb.nodeCount());
+}
+
+TEST(Table1, EmptyEmptyIsRemoved) { checkRow(Fill::kWhite, Fill::kWhite, nullptr, false, {}, {}); }
+TEST(Table1, EmptyLeafIsKept) { checkRow(Fill::kWhite, Fill::kConst2, nullptr, true, DlloOp::kReplace, NodeKind::kMean); }
+TEST(Table1, EmptyIntermediateIsKept) { checkRow(Fill::kWhite, Fill::kNoisy, nullptr, true, DlloOp::kReplace, NodeKind::kInterior); }
+TEST(Table1, LeafEmptyLeavesAClearMarker) { checkRow(Fill::kConst2, Fill::kWhite, nullptr, true, DlloOp::kClear, NodeKind::kEmpty); }
+TEST(Table1, EqualLeavesAreRemoved) { checkRow(Fill::kConst2, Fill::kConst2, nullptr, false, {}, {}); }
+TEST(Table1, DifferentLeavesAreReplaced) { checkRow(Fill::kConst2, Fill::kConst3, nullptr, true, DlloOp::kReplace, NodeKind::kMean); }
+TEST(Table1, LeafIntermediateIsReplacedBySubtree) { checkRow(Fill::kConst2, Fill::kNoisy, nullptr, true, DlloOp::kReplace, NodeKind::kInterior); }
+TEST(Table1, IntermediateEmptyLeavesAClearMarker) { checkRow(Fill::kNoisy, Fill::kWhite, nullptr, true, DlloOp::kClear, NodeKind::kEmpty); }
+TEST(Table1, IntermediateLeafIsReplacedByTheLeaf) { checkRow(Fill::kNoisy, Fill::kConst2, nullptr, true, DlloOp::kReplace, NodeKind::kMean); }
+TEST(Table1, EqualIntermediatesAreRemovedWithTheirChildren) { checkRow(Fill::kNoisy, Fill::kNoisy, nullptr, false, {}, {}); }
+TEST(Table1, ChangedIntermediatesDescend) {
+  // All eight bricks of the octant changed: eight replacements under one descend.
+  checkRow(Fill::kNoisy, Fill::kNoisy2, nullptr, true, DlloOp::kDescend, NodeKind::kInterior, 8);
+}
+
+TEST(Table1, LeavesWithinTheToleranceCountAsUnchanged) {
+  Volume a = volumeWith(Fill::kNoisy), b = a;
+  for (uint8_t& s : b.samples)
+    if (s > 0) s = uint8_t(s + 2);
+  const Llo la = encodeLlo(a, {8, 0.0, 0}), lb = encodeLlo(b, {8, 0.0, 0});
+  EXPECT_FALSE(differenceLlo(la, lb, 1).nodes.empty());
+  EXPECT_TRUE(differenceLlo(la, lb, 2).nodes.empty());
+}
+
+void expectChainExact(const Volume4D& v, const LloParams& p) {
+  const DlloSeries s = encode4d(v, p, 0);
+  ASSERT_EQ(s.frames(), v.count);
+  Llo work = s.first;
+  for (int k = 1; k <= v.count; ++k) {
+    if (k > 1) { ASSERT_EQ(applyDllo(work, s.deltas[size_t(k - 2)]), ApplyStatus::kOk) << "frame " << k; }
+    const Llo own = encodeLlo(v.frame(k - 1), p);
+    const Volume a = work.decode(), b = own.decode();
+    ASSERT_EQ(a.samples, b.samples) << "frame " << k;
+    ASSERT_EQ(a.labels, b.labels) << "frame " << k;
+    EXPECT_EQ(work.nodeCount(), own.nodeCount()) << "frame " << k;
+    EXPECT_EQ(work.brickCount(), own.brickCount()) << "frame " << k;
+  }
+}
+
+TEST(Dllo, ApplyingTheChainGivesEveryFramesOwnLlo) {
+  expectChainExact(makeBolusPhantom(32, 12), {8, 0.0, 0});
+  expectChainExact(makeBolusPhantom(64, 6), {4, 9.0, 0});
+}
+
+TEST(Dllo, RealFourDScansRoundTrip) {
+  const std::string d = MICROSIM_NIBABEL_DATA;
+  MICROSIM_REQUIRE_FILE(d + "/example4d.nii.gz");
+  expectChainExact(loadVolume4D(d + "/example4d.nii.gz"), {8, 0.0, 0});
+  expectChainExact(loadVolume4D(d + "/functional.nii"), {4, 0.0, 0});
+}
+
+TEST(Dllo, TheBolusChangesOnlyWhereTheContrastFlows) {
+  Encode4dStats st;
+  const DlloSeries s = encode4d(makeBolusPhantom(64, 16), {8, 0.0, 0}, 0, &st);
+  EXPECT_LT(st.dllo_bytes * 4, st.llo_bytes_total);
+  for (size_t c : st.changed_octants) EXPECT_GT(c, 0u);
+}
+
+TEST(DlloFile, RoundTripAndDecodeOfAnyFrame) {
+  test::TempDir dir;
+  const Volume4D v = makeBolusPhantom(32, 10);
+  const DlloSeries s = encode4d(v, {8, 0.0, 0}, 0);
+  writeDllo(dir.file("b.dllo"), s);
+  const DlloSeries back = loadDllo(dir.file("b.dllo"));
+  ASSERT_EQ(back.frames(), 10);
+  for (int k : {1, 5, 10}) EXPECT_EQ(frameLlo(back, k).decode().samples, encodeLlo(v.frame(k - 1), {8, 0.0, 0}).decode().samples);
+  EXPECT_THROW(frameLlo(back, 11), InputError);
+}
+
+TEST(DlloFile, CorruptFilesAreRefusedWithTheirName) {
+  test::TempDir dir;
+  writeDllo(dir.file("b.dllo"), encode4d(makeBolusPhantom(32, 6), {8, 0.0, 0}, 0));
+  std::ifstream in(dir.file("b.dllo"), std::ios::binary);
+  const std::vector<uint8_t> bytes{std::istreambuf_iterator<char>(in), {}};
+  for (size_t at : {size_t(3), size_t(40), bytes.size() / 2, bytes.size() - 3}) {
+    std::vector<uint8_t> b = bytes;
+    b[at] ^= 0x40;
+    try {
+      loadDlloFromBytes(b, "bad.dllo");
+      ADD_FAILURE() << "flip at " << at << " accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.dllo"), std::string::npos);
+    }
+  }
+  EXPECT_THROW(loadDlloFromBytes(std::span(bytes).first(bytes.size() / 3), "cut.dllo"), InputError);
+  // Structural damage behind the checksums (in the dLLO node records) is caught by
+  // the node checks and by replaying the chain.
+  const SectionedFile sf = parseSectionedFile(bytes, "b.dllo", {'M', 'S', 'I', 'M', 'D', 'L', 'L', 'O'}, 1);
+  const std::span<const uint8_t> dnod = sf.section(fourCc("DNOD"), "b.dllo");
+  const size_t start = size_t(dnod.data() - bytes.data());
+  ASSERT_GT(dnod.size(), 200u);
+  size_t refused = 0;
+  for (size_t at = start; at < start + 200; at += 3) {
+    std::vector<uint8_t> b = bytes;
+    b[at] ^= 0xff;
+    try {
+      loadDlloFromBytes(b, "flip.dllo", false);
+    } catch (const InputError&) {
+      ++refused;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "unexpected exception type: " << e.what();
+    }
+  }
+  EXPECT_GT(refused, 0u);
+}
+
+}  // namespace
+}  // namespace microsim
