@@ -50,11 +50,55 @@ TEST(Cli, BadInputExitsWithTwoAndNamesTheFile) {
 }
 
 TEST(Cli, EverySubcommandHasHelp) {
-  for (const char* c : {"encode", "decode", "info"}) {
+  for (const char* c : {"encode", "decode", "info", "render", "run", "timing", "encode4d", "decode4d", "play"}) {
     const auto r = runMicrosim(std::string(c) + " --help");
     EXPECT_EQ(r.exit_code, 0) << c;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << c;
   }
+}
+
+TEST(Cli, FourDCommandsReportWhatTheIssueAsks) {
+  test::TempDir dir;
+  auto r = runMicrosim("encode4d bolus:32:6 -o " + dir.file("b.dllo") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto j = nlohmann::json::parse(r.output);
+  for (const char* k : {"frames", "llo_bytes_total", "dllo_bytes", "raw_bytes", "changed_octants_per_frame", "encode_ms"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["frames"], 6);
+  ASSERT_EQ(runMicrosim("decode4d " + dir.file("b.dllo") + " --frame 4 -o " + dir.file("f4.nii.gz")).exit_code, 0);
+  r = runMicrosim("play " + dir.file("b.dllo") + " --headless --json --fps 200 --size 64x64");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  j = nlohmann::json::parse(r.output);
+  for (const char* k : {"bricks_uploaded_per_frame", "bytes_uploaded_per_frame", "full_upload_bytes", "apply_ms", "frame_ms"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["frames_played"], 5);
+  EXPECT_EQ(runMicrosim("decode4d " + dir.file("b.dllo") + " --frame 9 -o " + dir.file("x.nii")).exit_code, 2);
+}
+
+TEST(Cli, RenderReportsFrameStatistics) {
+  test::TempDir dir;
+  const auto r = runMicrosim("render phantom:32 -o " + dir.file("p.png") + " --size 64x64 --json --cut 100,100,180,10");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  for (const char* k : {"ms_per_frame", "octants_drawn", "bricks_resident", "texture_bytes"}) EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_TRUE(test::haveFile(dir.file("p.png")));
+  EXPECT_EQ(runMicrosim("render phantom:32 -o " + dir.file("p.png") + " --hide spleen").exit_code, 2);
+}
+
+TEST(Cli, TimingWritesEveryFigure) {
+  test::TempDir dir;
+  const auto r = runMicrosim("timing --seconds 1 --size 64x64 --realtime off --json " + dir.file("t.json") + " --plot " +
+                             dir.file("t.svg") + " --scenario " + std::string(MICROSIM_SOURCE_DIR) + "/config/scenarios/phantom.json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(dir.file("t.json"));
+  const auto j = nlohmann::json::parse(in);
+  for (const char* k : {"period_error_us", "baseline_period_error_us", "late_ticks_over_1ms", "work_us", "edits_sent",
+                        "edits_applied", "edits_lost", "cut_to_photon_ms", "frame_ms", "bytes_uploaded_per_cut",
+                        "full_volume_bytes"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  for (const char* q : {"p50", "p99", "p999", "max"}) EXPECT_TRUE(j["period_error_us"].contains(q)) << q;
+  EXPECT_EQ(j["edits_lost"], 0);
+  EXPECT_TRUE(test::haveFile(dir.file("t.svg")));
 }
 
 }  // namespace
