@@ -4,6 +4,7 @@ add_library(rt STATIC
   cmd_render.cpp
   cmd_sim.cpp
   cmd_4d.cpp
+  cmd_devices.cpp
   histogram.cpp
   periodic.cpp
   realtime.cpp
@@ -18,7 +19,7 @@ add_library(rt STATIC
 target_include_directories(rt PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(rt PRIVATE MICROSIM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 target_link_libraries(rt PUBLIC scene devices render microsim_warnings Threads::Threads
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json PkgConfig::HIDAPI PkgConfig::LIBUSB PkgConfig::GPIOD)
 
 # Counts heap allocations per thread (replaces global operator new): linked into the
 # executable and the tests, not into the library.

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   cli::addRenderCommand(app, run);
   cli::addSimCommands(app, run);
   cli::addFourDCommands(app, run);
+  cli::addDeviceCommands(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

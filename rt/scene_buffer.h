@@ -9,7 +9,7 @@
 #include <atomic>
 #include <cstdint>
 
-#include "rt/latest_value.h"
+#include "devices/latest_value.h"
 #include "rt/spsc_ring.h"
 #include "scene/cutting.h"
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "devices/hid_probe.h"
 #include "devices/mouse_probe.h"
 #include "devices/sim_probe.h"
 #include "rt/render_setup.h"
@@ -51,8 +52,11 @@ SimResult runSimulation(const SimOptions& o) {
     if (o.headless) throw InputError("--device mouse", "the mouse needs a window (drop --headless)");
     const glm::dvec3 ext = glm::dvec3(haptic_llo.meta().dims) * haptic_llo.meta().spacing_mm;
     probe = std::make_unique<MouseProbe>(mouse, glm::dvec3(0.0), ext);
+  } else if (o.device == "hid") {
+    if (o.device_config.empty()) throw InputError("--device hid", "needs --device-config FILE (see config/devices/)");
+    probe = std::make_unique<HidProbe>(HidMap::load(o.device_config), o.device_path);
   } else {
-    throw InputError("--device", "'" + o.device + "' is not a probe this build knows (sim, mouse)");
+    throw InputError("--device", "'" + o.device + "' is not a probe this build knows (sim, mouse, hid)");
   }
   probe->open();
   res.probe_name = probe->capabilities().name;
@@ -82,6 +86,8 @@ SimResult runSimulation(const SimOptions& o) {
   RenderLoop render(render_llo, tissues, buffer, rc);
 
   auto* sim = dynamic_cast<SimProbe*>(probe.get());
+  if (!sim && o.seconds <= 0.0 && o.headless)
+    throw InputError("--seconds", "a headless run with a real device needs a duration");
   const auto t0 = std::chrono::steady_clock::now();
   double last_report = 0.0;
   haptic.start();

@@ -19,6 +19,8 @@ struct SimOptions {
   std::string scenario;           // scenario JSON
   std::string device = "sim";     // sim | mouse
   std::string probe_script;       // overrides the scenario's script
+  std::string device_config;      // hid: the device mapping (config/devices/*.json)
+  std::string device_path;        // hid: a hidraw node, or empty to find one by the mapping
   bool headless = true;
   double seconds = 0.0;           // 0: until the script ends (sim) or the window closes
   bool loop_script = false;       // repeat the script (timing runs)

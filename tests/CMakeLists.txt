@@ -48,6 +48,31 @@ add_executable(sim_tests simulator_test.cpp gl_test_support.cpp $<TARGET_OBJECTS
 target_link_libraries(sim_tests PRIVATE rt test_support GTest::gtest_main)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS sim TIMEOUT 600)
 
+# devices: report decoding and device logic without hardware
+add_executable(device_tests hid_map_test.cpp)
+target_link_libraries(device_tests PRIVATE devices test_support GTest::gtest_main)
+gtest_discover_tests(device_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS devices)
+
+# devices under umockdev: the real hidapi backend against an emulated hidraw device
+find_program(UMOCKDEV_WRAPPER umockdev-wrapper REQUIRED)
+pkg_check_modules(UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
+add_executable(hid_umockdev_tests hid_umockdev_test.cpp)
+target_link_libraries(hid_umockdev_tests PRIVATE devices test_support GTest::gtest_main PkgConfig::UMOCKDEV)
+add_test(NAME hid_umockdev
+  COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=0
+    ${UMOCKDEV_WRAPPER} $<TARGET_FILE:hid_umockdev_tests>)
+set_tests_properties(hid_umockdev PROPERTIES LABELS "devices;umockdev" TIMEOUT 120)
+
+# `microsim devices` finds the emulated device and the config that matches it.
+find_program(UMOCKDEV_RUN umockdev-run REQUIRED)
+set(UMD ${CMAKE_CURRENT_SOURCE_DIR}/umockdev)
+add_test(NAME devices_command_umockdev
+  COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=0
+    ${UMOCKDEV_RUN} --device ${UMD}/force_probe.umockdev --ioctl /dev/hidraw0=${UMD}/force_probe.ioctl
+      --script /dev/hidraw0=${UMD}/force_probe.script -- $<TARGET_FILE:microsim> devices --json)
+set_tests_properties(devices_command_umockdev PROPERTIES LABELS "devices;umockdev" TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "\"config\":\"[^\"]*generic_force_probe.json\".*\"path\":\"/dev/hidraw0\"")
+
 add_executable(cli_tests cli_test.cpp)
 target_link_libraries(cli_tests PRIVATE test_support GTest::gtest_main)
 add_dependencies(cli_tests microsim)

@@ -4,7 +4,7 @@
 
 #include "rt/blackbox.h"
 #include "rt/histogram.h"
-#include "rt/latest_value.h"
+#include "devices/latest_value.h"
 #include "rt/periodic.h"
 #include "rt/spsc_ring.h"
 

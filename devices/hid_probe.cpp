@@ -1,0 +1,189 @@
+#include "devices/hid_probe.h"
+
+#include <hidapi/hidapi.h>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cwchar>
+
+namespace microsim {
+namespace {
+
+std::string narrow(const wchar_t* w) {
+  std::string s;
+  if (!w) return s;
+  for (; *w; ++w) s.push_back(*w < 128 ? char(*w) : '?');
+  return s;
+}
+
+}  // namespace
+
+std::vector<HidDeviceInfo> listHidDevices() {
+  std::vector<HidDeviceInfo> out;
+  if (hid_init() != 0) return out;
+  hid_device_info* all = hid_enumerate(0, 0);
+  for (hid_device_info* d = all; d; d = d->next) {
+    HidDeviceInfo i;
+    i.path = d->path ? d->path : "";
+    i.vendor_id = d->vendor_id;
+    i.product_id = d->product_id;
+    i.usage_page = d->usage_page;
+    i.usage = d->usage;
+    i.interface_number = d->interface_number;
+    i.manufacturer = narrow(d->manufacturer_string);
+    i.product = narrow(d->product_string);
+    out.push_back(i);
+  }
+  hid_free_enumeration(all);
+  return out;
+}
+
+HidProbe::HidProbe(HidMap map, std::string path) : map_(std::move(map)), path_(std::move(path)) {
+  caps_.name = map_.name.empty() ? "HID probe" : map_.name;
+  caps_.workspace_min_mm = map_.workspace_min_mm;
+  caps_.workspace_max_mm = map_.workspace_max_mm;
+  caps_.max_force_n = map_.has_output ? map_.max_force_n : 0.0;
+  caps_.max_stiffness_n_per_mm = map_.max_stiffness_n_per_mm;
+  position_ = 0.5 * (map_.workspace_min_mm + map_.workspace_max_mm);
+}
+
+HidProbe::~HidProbe() {
+  stop_.store(true);
+  if (thread_.joinable()) thread_.join();
+  if (dev_) hid_close(static_cast<hid_device*>(dev_));
+}
+
+bool HidProbe::connect() {
+  std::string path = by_match_ ? std::string() : path_;
+  if (path.empty()) {
+    for (const HidDeviceInfo& d : listHidDevices())
+      if (map_.matches(d.vendor_id, d.product_id, d.usage_page, d.usage)) {
+        path = d.path;
+        break;
+      }
+    if (path.empty()) return false;
+  }
+  hid_device* h = hid_open_path(path.c_str());
+  if (!h) return false;
+  dev_ = h;
+  current_ = path;
+  return true;
+}
+
+void HidProbe::open() {
+  if (hid_init() != 0) throw DeviceError("hidapi: cannot initialise");
+  by_match_ = path_.empty();
+  if (!connect())
+    throw DeviceError(path_.empty() ? "no HID device matches " + caps_.name + " (see `microsim devices`)"
+                                    : "cannot open " + path_ + " (permissions? see docs/INTEGRATING.md)");
+  if (by_match_) path_ = current_;
+  Snapshot s;
+  s.connected = true;
+  in_.publish(s);
+  thread_ = std::thread([this] { deviceThread(); });
+}
+
+void HidProbe::deviceThread() {
+  std::vector<uint8_t> buf(size_t(std::max(map_.longestReport(), 1)) + 1);
+  std::vector<uint8_t> outbuf(size_t(std::max(map_.output.length, 1)));
+  Snapshot s;
+  s.connected = true;
+  Force f;
+  uint64_t written = 0;
+  auto last_check = std::chrono::steady_clock::now();
+  while (!stop_.load(std::memory_order_acquire)) {
+    // Some transports (and emulators) keep a dead device's descriptor readable: its
+    // sysfs entry or node vanishing is the other sign of an unplugged device.
+    if (dev_ && std::chrono::steady_clock::now() - last_check > std::chrono::milliseconds(50)) {
+      last_check = std::chrono::steady_clock::now();
+      const std::string name = current_.substr(current_.find_last_of('/') + 1);
+      if (::access(current_.c_str(), F_OK) != 0 || ::access(("/sys/class/hidraw/" + name).c_str(), F_OK) != 0) {
+        hid_close(static_cast<hid_device*>(dev_));
+        dev_ = nullptr;
+        s.connected = false;
+        in_.publish(s);
+        continue;
+      }
+    }
+    if (!dev_) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      if (connect()) {
+        reconnects_.fetch_add(1, std::memory_order_relaxed);
+        s.connected = true;
+        in_.publish(s);
+      }
+      continue;
+    }
+    auto* h = static_cast<hid_device*>(dev_);
+    // One report per read: hidraw returns whole reports.
+    const int n = hid_read_timeout(h, buf.data(), size_t(map_.longestReport()), 2);
+    if (n < 0) {
+      hid_close(h);
+      dev_ = nullptr;
+      s.connected = false;
+      in_.publish(s);
+      continue;
+    }
+    if (n > 0) {
+      if (decodeHidReport(map_, std::span<const uint8_t>(buf.data(), size_t(n)), s.input) == IoStatus::kOk) {
+        ++s.reports;
+        reports_.fetch_add(1, std::memory_order_relaxed);
+      } else {
+        ++s.malformed;
+        malformed_.fetch_add(1, std::memory_order_relaxed);
+      }
+      in_.publish(s);
+    }
+    if (map_.has_output && out_.read(f) && f.seq != written) {
+      written = f.seq;
+      const size_t len = encodeHidForce(map_, glm::dvec3(f.f[0], f.f[1], f.f[2]), outbuf);
+      if (len > 0 && hid_write(h, outbuf.data(), len) < 0) {
+        hid_close(h);
+        dev_ = nullptr;
+        s.connected = false;
+        in_.publish(s);
+      }
+    }
+  }
+}
+
+IoStatus HidProbe::read(ProbeState& out, int64_t now_ns) noexcept {
+  Snapshot s;
+  in_.read(s);
+  const double dt = last_ns_ ? double(now_ns - last_ns_) * 1e-9 : 0.0;
+  last_ns_ = now_ns;
+  if (!s.connected) return IoStatus::kDisconnected;
+  const bool bad = s.malformed != seen_malformed_;
+  seen_malformed_ = s.malformed;
+  last_ = s;
+  const HidInput& in = s.input;
+  glm::dvec3 v(in.axes[0], in.axes[1], in.axes[2]);
+  if (map_.rate_mode) {
+    // Axes are deflections in -1..1 (after scale): velocity.
+    out.velocity_mm_s = v * map_.rate_mm_s;
+    position_ = glm::clamp(position_ + out.velocity_mm_s * dt, map_.workspace_min_mm, map_.workspace_max_mm);
+  } else {
+    const glm::dvec3 p = glm::clamp(v, map_.workspace_min_mm, map_.workspace_max_mm);
+    out.velocity_mm_s = dt > 0 ? (p - position_) / dt : glm::dvec3(0.0);
+    position_ = p;
+  }
+  out.position_mm = position_;
+  out.buttons = in.buttons;
+  out.sequence = ++seq_;
+  return bad ? IoStatus::kMalformed : IoStatus::kOk;
+}
+
+IoStatus HidProbe::write(const ProbeCommand& cmd) noexcept {
+  if (!map_.has_output) return IoStatus::kOk;
+  Force f;
+  const glm::dvec3 c = clampForce(cmd.force_n, caps_.max_force_n);
+  for (int a = 0; a < 3; ++a) f.f[a] = c[a];
+  f.seq = ++force_seq_;
+  out_.publish(f);
+  return IoStatus::kOk;
+}
+
+void HidProbe::setSafe() noexcept { (void)write(ProbeCommand{}); }
+
+}  // namespace microsim
