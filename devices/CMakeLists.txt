@@ -4,8 +4,10 @@ add_library(devices STATIC
   mouse_probe.cpp
   hid_map.cpp
   hid_probe.cpp
+  usb_protocol.cpp
+  gpio.cpp
 )
 target_include_directories(devices PUBLIC ${PROJECT_SOURCE_DIR})
 # devices uses scene only for InputError (bad config files); it knows nothing of render.
 target_link_libraries(devices PUBLIC scene microsim_warnings Threads::Threads
-  PRIVATE nlohmann_json::nlohmann_json PkgConfig::HIDAPI)
+  PRIVATE nlohmann_json::nlohmann_json PkgConfig::HIDAPI PkgConfig::GPIOD)

@@ -49,7 +49,7 @@ target_link_libraries(sim_tests PRIVATE rt test_support GTest::gtest_main)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS sim TIMEOUT 600)
 
 # devices: report decoding and device logic without hardware
-add_executable(device_tests hid_map_test.cpp)
+add_executable(device_tests hid_map_test.cpp usb_gpio_test.cpp)
 target_link_libraries(device_tests PRIVATE devices test_support GTest::gtest_main)
 gtest_discover_tests(device_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS devices)
 

@@ -1,0 +1,88 @@
+#include "devices/gpio.h"
+
+#include <gpiod.h>
+
+namespace microsim {
+namespace {
+
+class LibgpiodLine final : public GpioLine {
+ public:
+  LibgpiodLine(gpiod_chip* chip, gpiod_line* line) : chip_(chip), line_(line) {}
+  ~LibgpiodLine() override {
+    gpiod_line_release(line_);
+    gpiod_chip_close(chip_);
+  }
+  int get() noexcept override { return gpiod_line_get_value(line_); }
+  int set(int v) noexcept override { return gpiod_line_set_value(line_, v); }
+
+ private:
+  gpiod_chip* chip_;
+  gpiod_line* line_;
+};
+
+}  // namespace
+
+std::unique_ptr<GpioLine> openGpioLine(const GpioLineSpec& s, bool output, const std::string& consumer) {
+  gpiod_chip* chip = gpiod_chip_open_lookup(s.chip.c_str());
+  if (!chip) throw DeviceError("GPIO chip '" + s.chip + "' not found (see `microsim devices`)");
+  gpiod_line* line = !s.name.empty() ? gpiod_chip_find_line(chip, s.name.c_str())
+                                     : (s.offset >= 0 ? gpiod_chip_get_line(chip, unsigned(s.offset)) : nullptr);
+  if (!line) {
+    gpiod_chip_close(chip);
+    throw DeviceError("GPIO line '" + (s.name.empty() ? std::to_string(s.offset) : s.name) + "' not found on " + s.chip);
+  }
+  gpiod_line_request_config cfg{};
+  cfg.consumer = consumer.c_str();
+  cfg.request_type = output ? GPIOD_LINE_REQUEST_DIRECTION_OUTPUT : GPIOD_LINE_REQUEST_DIRECTION_INPUT;
+  cfg.flags = s.active_low ? GPIOD_LINE_REQUEST_FLAG_ACTIVE_LOW : 0;
+  if (gpiod_line_request(line, &cfg, 0) != 0) {
+    gpiod_chip_close(chip);
+    throw DeviceError("GPIO line on " + s.chip + " is busy or not permitted");
+  }
+  return std::make_unique<LibgpiodLine>(chip, line);
+}
+
+GpioPanel::GpioPanel(std::unique_ptr<Probe> inner, std::unique_ptr<GpioLine> footswitch, std::unique_ptr<GpioLine> clutch,
+                     std::unique_ptr<GpioLine> tick, std::unique_ptr<GpioLine> fault, int debounce_ticks)
+    : inner_(std::move(inner)),
+      foot_(std::move(footswitch)),
+      clutch_(std::move(clutch)),
+      tick_(std::move(tick)),
+      fault_(std::move(fault)),
+      foot_db_(debounce_ticks),
+      clutch_db_(debounce_ticks) {}
+
+IoStatus GpioPanel::read(ProbeState& out, int64_t now_ns) noexcept {
+  if (tick_) {
+    tick_level_ ^= 1;
+    if (tick_->set(tick_level_) < 0) ++line_errors_;
+  }
+  const IoStatus st = inner_->read(out, now_ns);
+  uint32_t extra = 0;
+  if (foot_) {
+    const int v = foot_->get();
+    if (v < 0) ++line_errors_;
+    if (foot_db_.update(v > 0)) extra |= kButtonCut;
+  }
+  if (clutch_) {
+    const int v = clutch_->get();
+    if (v < 0) ++line_errors_;
+    if (clutch_db_.update(v > 0)) extra |= kButtonClutch;
+  }
+  out.buttons |= extra;
+  return st;
+}
+
+IoStatus GpioPanel::write(const ProbeCommand& cmd) noexcept {
+  if (safe_ && fault_) (void)fault_->set(0);
+  safe_ = false;
+  return inner_->write(cmd);
+}
+
+void GpioPanel::setSafe() noexcept {
+  inner_->setSafe();
+  if (fault_ && fault_->set(1) < 0) ++line_errors_;
+  safe_ = true;
+}
+
+}  // namespace microsim
