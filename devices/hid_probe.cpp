@@ -2,7 +2,10 @@
 
 #include <hidapi/hidapi.h>
 
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <chrono>
 #include <cwchar>
@@ -51,7 +54,7 @@ HidProbe::HidProbe(HidMap map, std::string path) : map_(std::move(map)), path_(s
 HidProbe::~HidProbe() {
   stop_.store(true);
   if (thread_.joinable()) thread_.join();
-  if (dev_) hid_close(static_cast<hid_device*>(dev_));
+  disconnect();
 }
 
 bool HidProbe::connect() {
@@ -66,9 +69,25 @@ bool HidProbe::connect() {
   }
   hid_device* h = hid_open_path(path.c_str());
   if (!h) return false;
+  // hid_write() blocks on a device that stops taking output reports, which would
+  // stall this thread (and its shutdown): output goes through a non-blocking node.
+  if (map_.has_output) {
+    out_fd_ = ::open(path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+    if (out_fd_ < 0) {
+      hid_close(h);
+      return false;
+    }
+  }
   dev_ = h;
   current_ = path;
   return true;
+}
+
+void HidProbe::disconnect() {
+  if (dev_) hid_close(static_cast<hid_device*>(dev_));
+  if (out_fd_ >= 0) ::close(out_fd_);
+  dev_ = nullptr;
+  out_fd_ = -1;
 }
 
 void HidProbe::open() {
@@ -99,8 +118,7 @@ void HidProbe::deviceThread() {
       last_check = std::chrono::steady_clock::now();
       const std::string name = current_.substr(current_.find_last_of('/') + 1);
       if (::access(current_.c_str(), F_OK) != 0 || ::access(("/sys/class/hidraw/" + name).c_str(), F_OK) != 0) {
-        hid_close(static_cast<hid_device*>(dev_));
-        dev_ = nullptr;
+        disconnect();
         s.connected = false;
         in_.publish(s);
         continue;
@@ -119,8 +137,7 @@ void HidProbe::deviceThread() {
     // One report per read: hidraw returns whole reports.
     const int n = hid_read_timeout(h, buf.data(), size_t(map_.longestReport()), 2);
     if (n < 0) {
-      hid_close(h);
-      dev_ = nullptr;
+      disconnect();
       s.connected = false;
       in_.publish(s);
       continue;
@@ -138,11 +155,14 @@ void HidProbe::deviceThread() {
     if (map_.has_output && out_.read(f) && f.seq != written) {
       written = f.seq;
       const size_t len = encodeHidForce(map_, glm::dvec3(f.f[0], f.f[1], f.f[2]), outbuf);
-      if (len > 0 && hid_write(h, outbuf.data(), len) < 0) {
-        hid_close(h);
-        dev_ = nullptr;
-        s.connected = false;
-        in_.publish(s);
+      if (len > 0 && ::write(out_fd_, outbuf.data(), len) < 0) {
+        if (errno == EAGAIN || errno == EWOULDBLOCK) {
+          dropped_.fetch_add(1, std::memory_order_relaxed);  // the next command supersedes it
+        } else {
+          disconnect();
+          s.connected = false;
+          in_.publish(s);
+        }
       }
     }
   }

@@ -40,6 +40,7 @@ class HidProbe final : public Probe {
   uint64_t reportsRead() const noexcept { return reports_.load(std::memory_order_relaxed); }
   uint64_t malformed() const noexcept { return malformed_.load(std::memory_order_relaxed); }
   uint64_t reconnects() const noexcept { return reconnects_.load(std::memory_order_relaxed); }
+  uint64_t outputsDropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
   const std::string& path() const noexcept { return path_; }
 
  private:
@@ -63,9 +64,11 @@ class HidProbe final : public Probe {
   LatestValue<Snapshot> in_;
   LatestValue<Force> out_;
   std::atomic<bool> stop_{false};
-  std::atomic<uint64_t> reports_{0}, malformed_{0}, reconnects_{0};
+  std::atomic<uint64_t> reports_{0}, malformed_{0}, reconnects_{0}, dropped_{0};
   std::thread thread_;
   void* dev_ = nullptr;  // hid_device*, device thread only
+  int out_fd_ = -1;      // non-blocking node for output reports (device thread)
+  void disconnect();     // device thread
   // Haptic thread state.
   Snapshot last_;
   uint64_t seen_malformed_ = 0, force_seq_ = 0, seq_ = 0;
