@@ -32,6 +32,18 @@ SourceOptions VolumeArgs::options() const {
   return o;
 }
 
+void addViewOptions(CLI::App* c, ViewArgs& v) {
+  c->add_option("--projection", v.projection, "parallel or perspective (default perspective)");
+  c->add_option("--azimuth", v.azimuth_deg, "degrees about +z from +x (default 30)");
+  c->add_option("--elevation", v.elevation_deg, "degrees above the xy plane (default 25)");
+  c->add_option("--distance", v.distance_mm, "eye distance from the volume centre [mm] (default: frame the volume)");
+  c->add_option("--fov", v.fov_deg, "vertical field of view [degrees] (default 30)");
+  c->add_option("--size", v.size, "WxH pixels (default 512x512)");
+  c->add_option("--tf", v.tf, "transfer function JSON (default config/tf/default.json)");
+  c->add_option("--hide", v.hide, "labels to hide, by name or number: skin,skull,...");
+  c->add_option("--step", v.step_mm, "sample spacing along rays [mm] (default: smallest voxel spacing)");
+}
+
 Llo loadOrEncode(const VolumeArgs& v, const LloParams& params, size_t spare_nodes, size_t spare_bricks) {
   const std::string& in = v.input;
   if (in.size() > 4 && in.compare(in.size() - 4, 4, ".llo") == 0) return loadLlo(in, spare_nodes, spare_bricks);

@@ -5,6 +5,7 @@
 #include <functional>
 #include <string>
 
+#include "rt/render_setup.h"
 #include "scene/llo.h"
 #include "scene/volume_source.h"
 
@@ -28,6 +29,9 @@ struct VolumeArgs {
   void add(CLI::App* cmd);
   SourceOptions options() const;
 };
+
+// The camera and transfer-function options shared by render and play.
+void addViewOptions(CLI::App* cmd, ViewArgs& view);
 
 // Loads an .llo file, or encodes any other volume argument with `params`.
 Llo loadOrEncode(const VolumeArgs& v, const LloParams& params, size_t spare_nodes = 0, size_t spare_bricks = 0);

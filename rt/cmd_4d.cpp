@@ -106,12 +106,7 @@ void addFourDCommands(CLI::App& app, Runner& run) {
   pl->add_flag("--loop", p->loop, "start again after the last frame");
   pl->add_flag("--headless", p->headless, "no window (EGL offscreen)");
   pl->add_option("--frames", p->frames, "stop after N steps (default: one pass, or forever with --loop in a window)");
-  pl->add_option("--projection", p->view.projection, "parallel or perspective");
-  pl->add_option("--azimuth", p->view.azimuth_deg, "degrees");
-  pl->add_option("--elevation", p->view.elevation_deg, "degrees");
-  pl->add_option("--distance", p->view.distance_mm, "mm");
-  pl->add_option("--size", p->view.size, "WxH (default 512x512)");
-  pl->add_option("--tf", p->view.tf, "transfer function JSON");
+  addViewOptions(pl, p->view);
   pl->add_flag("--json", p->json, "print playback statistics as JSON");
   pl->footer("Keys in the window: space pause, right/left step, home first frame, L loop, Esc quit.");
   pl->callback([&run, p] {

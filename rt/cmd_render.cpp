@@ -38,15 +38,7 @@ void addRenderCommand(CLI::App& app, Runner& run) {
   CLI::App* c = app.add_subcommand("render", "draw a volume to a PNG with the octant texture renderer");
   a->vol.add(c);
   c->add_option("-o,--output", a->out, "output PNG")->required();
-  c->add_option("--projection", a->view.projection, "parallel or perspective (default perspective)");
-  c->add_option("--azimuth", a->view.azimuth_deg, "degrees about +z from +x (default 30)");
-  c->add_option("--elevation", a->view.elevation_deg, "degrees above the xy plane (default 25)");
-  c->add_option("--distance", a->view.distance_mm, "eye distance from the volume centre [mm] (default: frame the volume)");
-  c->add_option("--fov", a->view.fov_deg, "vertical field of view [degrees] (default 30)");
-  c->add_option("--size", a->view.size, "WxH pixels (default 512x512)");
-  c->add_option("--tf", a->view.tf, "transfer function JSON (default config/tf/default.json)");
-  c->add_option("--hide", a->view.hide, "labels to hide, by name or number: skin,skull,...");
-  c->add_option("--step", a->view.step_mm, "sample spacing along rays [mm] (default: smallest voxel spacing)");
+  addViewOptions(c, a->view);
   c->add_option("--cut", a->cuts, "remove tissue in a sphere X,Y,Z,R [mm] before drawing (repeatable)");
   c->add_option("--instrument", a->instrument, "draw an instrument: probe|scalpel|forceps|needle@X,Y,Z,R [mm]");
   c->add_flag("--reference", a->reference, "draw with the CPU reference ray caster");
