@@ -146,7 +146,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
   });
 
   struct TimingArgs {
-    double seconds = 10.0;
+    double seconds = 10.0, spin_us = 0.0;
     std::string json, plot, scenario, realtime = "on", size = "256x256", device = "sim", device_config, device_path;
   };
   auto t = std::make_shared<TimingArgs>();
@@ -158,6 +158,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
   c->add_option("--realtime", t->realtime, "on, off or enforce (default on)");
   c->add_option("--size", t->size, "microscope view WxH (default 256x256)");
   c->add_option("--device", t->device, "sim (default) or hid: whose per-tick I/O time to measure");
+  c->add_option("--spin-us", t->spin_us, "spin the last N µs before each haptic deadline instead of sleeping (default 0)");
   c->add_option("--device-config", t->device_config, "hid: device mapping");
   c->add_option("--device-path", t->device_path, "hid: hidraw node");
   c->callback([&run, t] {
@@ -166,7 +167,9 @@ void addSimCommands(CLI::App& app, Runner& run) {
       const RealtimeSettings rts = realtimeFrom(t->realtime);
       std::fprintf(stderr, "baseline: bare 1 kHz loop for %.0f s...\n", t->seconds);
       RealtimeReport base_rt;
-      const Histogram base = runBareLoop(t->seconds, 1000000, 0, rts, &base_rt);
+      if (t->spin_us < 0.0 || t->spin_us > 900.0) throw InputError("--spin-us", "must be in 0..900");
+      const int64_t spin_ns = int64_t(t->spin_us * 1000.0);
+      const Histogram base = runBareLoop(t->seconds, 1000000, spin_ns, rts, &base_rt);
       std::fprintf(stderr, "system: haptics + scripted cutting + rendering for %.0f s...\n", t->seconds);
       SimOptions o;
       o.scenario = t->scenario.empty() ? configPath("scenarios/craniotomy.json") : t->scenario;
@@ -174,6 +177,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.seconds = t->seconds;
       o.loop_script = true;
       o.realtime = rts;
+      o.spin_ns = spin_ns;
       o.device = t->device;
       o.device_config = t->device_config;
       o.device_path = t->device_path;
@@ -183,6 +187,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       nlohmann::json j = report(res);
       j["baseline_period_error_us"] = quantiles(base);
       j["baseline_late_ticks_over_1ms"] = base.countAbove(1000.0);
+      j["spin_us"] = t->spin_us;
       j["p999_over_baseline"] = base.quantile(0.999) > 0 ? res.haptic.period_error_us.quantile(0.999) / base.quantile(0.999) : 0.0;
       if (!t->json.empty()) std::ofstream(t->json) << j.dump(2) << "\n";
       if (!t->plot.empty())

@@ -64,6 +64,7 @@ SimResult runSimulation(const SimOptions& o) {
   SceneBuffer buffer;
   HapticConfig hc;
   hc.realtime = o.realtime;
+  hc.spin_ns = o.spin_ns;
   hc.tool_radius_mm = sc.tool_radius_mm;
   HapticLoop haptic(*probe, haptic_llo, tissues, buffer, hc);
 

@@ -25,6 +25,7 @@ struct SimOptions {
   double seconds = 0.0;           // 0: until the script ends (sim) or the window closes
   bool loop_script = false;       // repeat the script (timing runs)
   RealtimeSettings realtime;
+  int64_t spin_ns = 0;            // haptic clock: spin this long before each deadline
   int render_width = 0, render_height = 0;  // 0: the scenario's microscope size
   std::atomic<int64_t>* stall_until_ns = nullptr;  // tests: stall the render thread
   std::function<void(double seconds_in)> on_second;  // called about once a second (main thread)

@@ -28,7 +28,10 @@ TissueTable TissueTable::parse(std::string_view text, const std::string& source)
   if (!j.contains("tissues") || !j["tissues"].is_object())
     throw InputError(source, "field 'tissues': expected an object keyed by label number");
   TissueTable t;
-  for (const auto& [key, v] : j["tissues"].items()) {
+  for (const auto& item : j["tissues"].items()) {
+    // Not a structured binding: clang 14 cannot capture one in the lambda below.
+    const std::string& key = item.key();
+    const json& v = item.value();
     const std::string f = "tissues." + key;
     if (key.empty() || key.size() > 3 || key.find_first_not_of("0123456789") != std::string::npos || std::stoi(key) > 255)
       throw InputError(source, "field '" + f + "': key must be a label number 0..255");
