@@ -73,10 +73,19 @@ nlohmann::json report(const SimResult& r) {
             {"score", r.score.score}}}};
 }
 
+// Spinning the last 150 µs before each haptic deadline trades 15% of one core for
+// wake-up latency: on these VMs period error p99 fell from 75 to 29 µs (BENCHMARKS.md).
+constexpr double kDefaultSpinUs = 150.0;
+
+int64_t spinNs(double us) {
+  if (us < 0.0 || us > 900.0) throw InputError("--spin-us", "must be in 0..900");
+  return int64_t(us * 1000.0);
+}
+
 struct RunArgs {
   std::string scenario, device = "sim", probe_script, output, realtime = "on", size, device_config, device_path;
   bool headless = false, json = false;
-  double seconds = 0.0;
+  double seconds = 0.0, spin_us = kDefaultSpinUs;
 };
 
 }  // namespace
@@ -94,6 +103,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
   r->add_option("--output", a->output, "folder for report.json, microscope.png, supervisor.png");
   r->add_option("--realtime", a->realtime, "on (try SCHED_FIFO + mlockall, warn if refused), off, enforce");
   r->add_option("--size", a->size, "microscope view WxH (default: the scenario's)");
+  r->add_option("--spin-us", a->spin_us, "spin the last N µs before each haptic deadline (default 150)");
   r->add_flag("--json", a->json, "print the final report as JSON");
   r->callback([&run, a] {
     run = [a] {
@@ -106,6 +116,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.headless = a->headless;
       o.seconds = a->seconds;
       o.realtime = realtimeFrom(a->realtime);
+      o.spin_ns = spinNs(a->spin_us);
       if (!a->size.empty() && std::sscanf(a->size.c_str(), "%dx%d", &o.render_width, &o.render_height) != 2)
         throw InputError("--size", "'" + a->size + "' is not WxH");
       if (!a->json)
@@ -146,7 +157,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
   });
 
   struct TimingArgs {
-    double seconds = 10.0, spin_us = 0.0;
+    double seconds = 10.0, spin_us = kDefaultSpinUs;
     std::string json, plot, scenario, realtime = "on", size = "256x256", device = "sim", device_config, device_path;
   };
   auto t = std::make_shared<TimingArgs>();
@@ -158,7 +169,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
   c->add_option("--realtime", t->realtime, "on, off or enforce (default on)");
   c->add_option("--size", t->size, "microscope view WxH (default 256x256)");
   c->add_option("--device", t->device, "sim (default) or hid: whose per-tick I/O time to measure");
-  c->add_option("--spin-us", t->spin_us, "spin the last N µs before each haptic deadline instead of sleeping (default 0)");
+  c->add_option("--spin-us", t->spin_us, "spin the last N µs before each haptic deadline instead of sleeping (default 150)");
   c->add_option("--device-config", t->device_config, "hid: device mapping");
   c->add_option("--device-path", t->device_path, "hid: hidraw node");
   c->callback([&run, t] {
@@ -167,8 +178,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       const RealtimeSettings rts = realtimeFrom(t->realtime);
       std::fprintf(stderr, "baseline: bare 1 kHz loop for %.0f s...\n", t->seconds);
       RealtimeReport base_rt;
-      if (t->spin_us < 0.0 || t->spin_us > 900.0) throw InputError("--spin-us", "must be in 0..900");
-      const int64_t spin_ns = int64_t(t->spin_us * 1000.0);
+      const int64_t spin_ns = spinNs(t->spin_us);
       const Histogram base = runBareLoop(t->seconds, 1000000, spin_ns, rts, &base_rt);
       std::fprintf(stderr, "system: haptics + scripted cutting + rendering for %.0f s...\n", t->seconds);
       SimOptions o;
