@@ -1,5 +1,7 @@
 #include "render/reference_renderer.h"
 
+#include "render/sample_phase.h"
+
 #include <algorithm>
 #include <cmath>
 #include <thread>
@@ -64,8 +66,9 @@ Image ReferenceRenderer::render(const Camera& cam, const TransferFunction& tf, c
         glm::dvec3 acc(0.0);
         double alpha = 0.0;
         if (tb > ta) {
-          for (double k = std::ceil(ta / step - 0.5);; k += 1.0) {
-            const double t = (k + 0.5) * step;
+          const double phase = samplePhase(uint32_t(px), uint32_t(cam.height - 1 - py));
+          for (double k = std::ceil(ta / step - phase);; k += 1.0) {
+            const double t = (k + phase) * step;
             if (t >= tb) break;
             if (t < ta) continue;
             const glm::dvec3 p = (o + d * t) / spacing_;

@@ -1,7 +1,7 @@
 #pragma once
 // An independent CPU ray caster over the dense (decoded) volume, written for clarity
 // rather than speed: the judge of the GL renderers' pictures. Same camera, transfer
-// function, sample positions (t = (k + 0.5) * step along each ray), opacity
+// function, sample positions (t = (k + phase) * step along each ray, render/sample_phase.h), opacity
 // correction and instruments as the GL path. Setup/test use; allocates.
 #include <vector>
 

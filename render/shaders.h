@@ -91,6 +91,16 @@ bool segment(vec3 o, vec3 d, vec3 lo, vec3 hi, out float t0, out float t1) {
   return t1 > t0;
 }
 
+// Per-pixel sample phase in [0, 1): the same for every octant of a pixel, different
+// between pixels, so that sampling rings become fine noise. Mirrors samplePhase() in
+// render/sample_phase.h bit for bit.
+float samplePhase() {
+  uint h = uint(gl_FragCoord.x) * 747796405u + uint(gl_FragCoord.y) * 2891336453u;
+  h = ((h >> ((h >> 28u) + 4u)) ^ h) * 277803737u;
+  h = (h >> 22u) ^ h;
+  return float(h & 0xffffu) / 65536.0;
+}
+
 vec4 classify(float v, uint label) {
   v = clamp(v, 0.0, 255.0);
   int i0 = min(int(v), 254);
@@ -118,8 +128,9 @@ void main() {
   vec3 lo = v_box.xyz * u_spacing, hi = (v_box.xyz + v_box.w) * u_spacing;
   float t0, t1;
   if (!segment(o, d, lo, hi, t0, t1)) discard;
-  // Global sample positions t = (k + 0.5) * step; this octant owns those in [t0, t1).
-  float k0 = ceil(t0 / u_step - 0.5), k1 = ceil(t1 / u_step - 0.5);
+  // Global sample positions t = (k + phase) * step; this octant owns those in [t0, t1).
+  float phase = samplePhase();
+  float k0 = ceil(t0 / u_step - phase), k1 = ceil(t1 / u_step - phase);
   int n = int(k1 - k0);
   if (n <= 0) discard;
   if (v_data.x == 2u) {
@@ -137,7 +148,7 @@ void main() {
   vec3 acc = vec3(0.0);
   float alpha = 0.0;
   for (int i = 0; i < n; ++i) {
-    float t = (k0 + float(i) + 0.5) * u_step;
+    float t = (k0 + float(i) + phase) * u_step;
     vec3 pv = (o + d * t) / u_spacing - v_box.xyz;  // voxels inside the brick
     vec3 tc = base + pv;
     float v = texture(u_atlas, tc / u_atlas_size).r * 255.0;
@@ -163,13 +174,14 @@ void main() {
   pixelRay(o, d);
   float t0, t1;
   if (!segment(o, d, vec3(0.0), vec3(u_edge) * u_spacing, t0, t1)) discard;
-  float k0 = ceil(t0 / u_step - 0.5), k1 = ceil(t1 / u_step - 0.5);
+  float phase = samplePhase();
+  float k0 = ceil(t0 / u_step - phase), k1 = ceil(t1 / u_step - phase);
   int n = int(k1 - k0);
   vec3 acc = vec3(0.0);
   float alpha = 0.0;
   int e = int(u_edge);
   for (int i = 0; i < n; ++i) {
-    float t = (k0 + float(i) + 0.5) * u_step;
+    float t = (k0 + float(i) + phase) * u_step;
     vec3 pv = (o + d * t) / u_spacing;
     float v = texture(u_volume, pv / u_edge).r * 255.0;
     uint label = texelFetch(u_volume_labels, clamp(ivec3(floor(pv)), ivec3(0), ivec3(e - 1)), 0).r;
