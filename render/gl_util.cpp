@@ -10,6 +10,16 @@ void check(const char* where) {
 }
 
 namespace {
+// The driver's log for a shader or program object.
+template <void (*GetIv)(GLuint, GLenum, GLint*), void (*GetLog)(GLuint, GLsizei, GLsizei*, GLchar*)>
+std::string infoLog(GLuint object) {
+  GLint len = 0;
+  GetIv(object, GL_INFO_LOG_LENGTH, &len);
+  std::vector<char> log(size_t(len) + 1);
+  GetLog(object, len, nullptr, log.data());
+  return log.data();
+}
+
 GLuint compile(GLenum type, const char* src, const char* name) {
   const GLuint s = glCreateShader(type);
   glShaderSource(s, 1, &src, nullptr);
@@ -17,12 +27,9 @@ GLuint compile(GLenum type, const char* src, const char* name) {
   GLint ok = 0;
   glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
   if (!ok) {
-    GLint len = 0;
-    glGetShaderiv(s, GL_INFO_LOG_LENGTH, &len);
-    std::vector<char> log(size_t(len) + 1);
-    glGetShaderInfoLog(s, len, nullptr, log.data());
+    const std::string log = infoLog<glGetShaderiv, glGetShaderInfoLog>(s);
     glDeleteShader(s);
-    throw GlError(std::string(name) + (type == GL_VERTEX_SHADER ? " vertex" : " fragment") + " shader: " + log.data());
+    throw GlError(std::string(name) + (type == GL_VERTEX_SHADER ? " vertex" : " fragment") + " shader: " + log);
   }
   return s;
 }
@@ -40,12 +47,9 @@ GLuint program(const char* vs, const char* fs, const char* name) {
   GLint ok = 0;
   glGetProgramiv(p, GL_LINK_STATUS, &ok);
   if (!ok) {
-    GLint len = 0;
-    glGetProgramiv(p, GL_INFO_LOG_LENGTH, &len);
-    std::vector<char> log(size_t(len) + 1);
-    glGetProgramInfoLog(p, len, nullptr, log.data());
+    const std::string log = infoLog<glGetProgramiv, glGetProgramInfoLog>(p);
     glDeleteProgram(p);
-    throw GlError(std::string(name) + " program link: " + log.data());
+    throw GlError(std::string(name) + " program link: " + log);
   }
   return p;
 }

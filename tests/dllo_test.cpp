@@ -47,16 +47,9 @@ const DlloNode* nodeFor(const Dllo& d, CodeKey k) {
   return nullptr;
 }
 
-struct Row {
-  Fill a, b;
-  const char* name;
-};
-
 // Checks one row of Table 1 at octant 0 of the root: the dLLO entry there, and that
 // applying the dLLO to A gives B exactly.
-void checkRow(Fill a, Fill b, const DlloNode* expect_kind_holder, bool expect_entry, DlloOp op, NodeKind kind,
-              size_t changes = 1) {
-  (void)expect_kind_holder;
+void checkRow(Fill a, Fill b, bool expect_entry, DlloOp op, NodeKind kind, size_t changes = 1) {
   const Llo la = lloWith(a), lb = lloWith(b);
   const Dllo d = differenceLlo(la, lb);
   const CodeKey oct0 = CodeKey::root().child(0);
@@ -79,19 +72,19 @@ void checkRow(Fill a, Fill b, const DlloNode* expect_kind_holder, bool expect_en
   EXPECT_EQ(work.nodeCount(), lb.nodeCount());
 }
 
-TEST(Table1, EmptyEmptyIsRemoved) { checkRow(Fill::kWhite, Fill::kWhite, nullptr, false, {}, {}); }
-TEST(Table1, EmptyLeafIsKept) { checkRow(Fill::kWhite, Fill::kConst2, nullptr, true, DlloOp::kReplace, NodeKind::kMean); }
-TEST(Table1, EmptyIntermediateIsKept) { checkRow(Fill::kWhite, Fill::kNoisy, nullptr, true, DlloOp::kReplace, NodeKind::kInterior); }
-TEST(Table1, LeafEmptyLeavesAClearMarker) { checkRow(Fill::kConst2, Fill::kWhite, nullptr, true, DlloOp::kClear, NodeKind::kEmpty); }
-TEST(Table1, EqualLeavesAreRemoved) { checkRow(Fill::kConst2, Fill::kConst2, nullptr, false, {}, {}); }
-TEST(Table1, DifferentLeavesAreReplaced) { checkRow(Fill::kConst2, Fill::kConst3, nullptr, true, DlloOp::kReplace, NodeKind::kMean); }
-TEST(Table1, LeafIntermediateIsReplacedBySubtree) { checkRow(Fill::kConst2, Fill::kNoisy, nullptr, true, DlloOp::kReplace, NodeKind::kInterior); }
-TEST(Table1, IntermediateEmptyLeavesAClearMarker) { checkRow(Fill::kNoisy, Fill::kWhite, nullptr, true, DlloOp::kClear, NodeKind::kEmpty); }
-TEST(Table1, IntermediateLeafIsReplacedByTheLeaf) { checkRow(Fill::kNoisy, Fill::kConst2, nullptr, true, DlloOp::kReplace, NodeKind::kMean); }
-TEST(Table1, EqualIntermediatesAreRemovedWithTheirChildren) { checkRow(Fill::kNoisy, Fill::kNoisy, nullptr, false, {}, {}); }
+TEST(Table1, EmptyEmptyIsRemoved) { checkRow(Fill::kWhite, Fill::kWhite, false, {}, {}); }
+TEST(Table1, EmptyLeafIsKept) { checkRow(Fill::kWhite, Fill::kConst2, true, DlloOp::kReplace, NodeKind::kMean); }
+TEST(Table1, EmptyIntermediateIsKept) { checkRow(Fill::kWhite, Fill::kNoisy, true, DlloOp::kReplace, NodeKind::kInterior); }
+TEST(Table1, LeafEmptyLeavesAClearMarker) { checkRow(Fill::kConst2, Fill::kWhite, true, DlloOp::kClear, NodeKind::kEmpty); }
+TEST(Table1, EqualLeavesAreRemoved) { checkRow(Fill::kConst2, Fill::kConst2, false, {}, {}); }
+TEST(Table1, DifferentLeavesAreReplaced) { checkRow(Fill::kConst2, Fill::kConst3, true, DlloOp::kReplace, NodeKind::kMean); }
+TEST(Table1, LeafIntermediateIsReplacedBySubtree) { checkRow(Fill::kConst2, Fill::kNoisy, true, DlloOp::kReplace, NodeKind::kInterior); }
+TEST(Table1, IntermediateEmptyLeavesAClearMarker) { checkRow(Fill::kNoisy, Fill::kWhite, true, DlloOp::kClear, NodeKind::kEmpty); }
+TEST(Table1, IntermediateLeafIsReplacedByTheLeaf) { checkRow(Fill::kNoisy, Fill::kConst2, true, DlloOp::kReplace, NodeKind::kMean); }
+TEST(Table1, EqualIntermediatesAreRemovedWithTheirChildren) { checkRow(Fill::kNoisy, Fill::kNoisy, false, {}, {}); }
 TEST(Table1, ChangedIntermediatesDescend) {
   // All eight bricks of the octant changed: eight replacements under one descend.
-  checkRow(Fill::kNoisy, Fill::kNoisy2, nullptr, true, DlloOp::kDescend, NodeKind::kInterior, 8);
+  checkRow(Fill::kNoisy, Fill::kNoisy2, true, DlloOp::kDescend, NodeKind::kInterior, 8);
 }
 
 TEST(Table1, LeavesWithinTheToleranceCountAsUnchanged) {

@@ -81,14 +81,20 @@ void BM_DlloStep(benchmark::State& st, const std::string& spec) {
   st.counters["bytes_per_step"] = double(bytes) / double(steps);
 }
 
-// One step of the naive player: the whole frame re-uploaded as one 3D texture.
-void BM_NaiveStep(benchmark::State& st, const std::string& spec) {
+// The naive players' whole-cube texture.
+gl::Texture cubeTexture(int e) {
   glCtx();
-  Series& s = series(spec);
-  const int e = s.s.first.treeEdge();
   gl::Texture tex = gl::createTexture(GL_TEXTURE_3D);
   glTextureStorage3D(tex.get(), 1, GL_R8, e, e, e);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  return tex;
+}
+
+// One step of the naive player: the whole frame re-uploaded as one 3D texture.
+void BM_NaiveStep(benchmark::State& st, const std::string& spec) {
+  Series& s = series(spec);
+  const int e = s.s.first.treeEdge();
+  gl::Texture tex = cubeTexture(e);
   size_t k = 0;
   for (auto _ : st) {
     glTextureSubImage3D(tex.get(), 0, 0, 0, 0, e, e, e, GL_RED, GL_UNSIGNED_BYTE, s.dense[k].data());
@@ -100,12 +106,9 @@ void BM_NaiveStep(benchmark::State& st, const std::string& spec) {
 
 // The naive player that stores LLOk rather than raw frames: decode + upload each step.
 void BM_NaiveDecodeStep(benchmark::State& st, const std::string& spec) {
-  glCtx();
   Series& s = series(spec);
   const int e = s.s.first.treeEdge();
-  gl::Texture tex = gl::createTexture(GL_TEXTURE_3D);
-  glTextureStorage3D(tex.get(), 1, GL_R8, e, e, e);
-  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  gl::Texture tex = cubeTexture(e);
   std::vector<uint8_t> samples, labels;
   size_t k = 0;
   for (auto _ : st) {
