@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "devices/config_fields.h"
 #include "scene/error.h"
 
 namespace microsim {
@@ -33,34 +34,7 @@ int64_t readField(const uint8_t* p, FieldType t) noexcept {
   return 0;
 }
 
-struct P {
-  const std::string& src;
-  [[noreturn]] void fail(const std::string& field, const std::string& what) const {
-    throw InputError(src, "field '" + field + "': " + what);
-  }
-  double num(const json& o, const char* key, const std::string& at, double lo, double hi, double dflt) const {
-    if (!o.contains(key)) return dflt;
-    if (!o[key].is_number() || !(o[key].get<double>() >= lo && o[key].get<double>() <= hi))
-      fail(at + key, "expected a number in " + std::to_string(lo) + ".." + std::to_string(hi));
-    return o[key].get<double>();
-  }
-  uint16_t id(const json& o, const char* key, const std::string& at) const {
-    if (!o.contains(key)) fail(at + key, "required");
-    const json& v = o[key];
-    if (v.is_number_unsigned() && v.get<uint64_t>() <= 0xffff) return uint16_t(v.get<uint64_t>());
-    if (v.is_string()) {
-      const std::string s = v.get<std::string>();
-      size_t used = 0;
-      unsigned long x = 0;
-      try {
-        x = std::stoul(s, &used, 0);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == s.size() && used > 0 && x <= 0xffff) return uint16_t(x);
-    }
-    fail(at + key, "expected a 16-bit id (a number or \"0x....\")");
-  }
+struct P : cfg::Fields {
   FieldType type(const json& o, const std::string& at) const {
     const std::string t = o.contains("type") && o["type"].is_string() ? o["type"].get<std::string>() : "";
     if (t == "int8") return FieldType::kInt8;
@@ -127,7 +101,7 @@ struct P {
 HidMap HidMap::parse(std::string_view text, const std::string& source) {
   const json j = json::parse(text, nullptr, false);
   if (j.is_discarded() || !j.is_object()) throw InputError(source, "not a JSON object");
-  const P p{source};
+  const P p{{source}};
   HidMap m;
   if (j.contains("name") && j["name"].is_string()) m.name = j["name"].get<std::string>();
   if (j.contains("backend") && j["backend"] != "hid") p.fail("backend", "expected \"hid\"");
@@ -147,17 +121,7 @@ HidMap HidMap::parse(std::string_view text, const std::string& source) {
   m.rate_mm_s = p.num(j, "rate_mm_s", "", 0, 1e5, m.rate_mm_s);
   m.max_force_n = p.num(j, "max_force_n", "", 0, 100, 0);
   m.max_stiffness_n_per_mm = p.num(j, "max_stiffness_n_per_mm", "", 0, 100, m.max_force_n > 0 ? 1.0 : 0.0);
-  if (j.contains("workspace_mm")) {
-    const json& w = j["workspace_mm"];
-    if (!w.is_array() || w.size() != 2 || !w[0].is_array() || !w[1].is_array() || w[0].size() != 3 || w[1].size() != 3)
-      p.fail("workspace_mm", "expected [[x0, y0, z0], [x1, y1, z1]]");
-    for (int a = 0; a < 3; ++a) {
-      if (!w[0][size_t(a)].is_number() || !w[1][size_t(a)].is_number()) p.fail("workspace_mm", "expected numbers");
-      m.workspace_min_mm[a] = w[0][size_t(a)].get<double>();
-      m.workspace_max_mm[a] = w[1][size_t(a)].get<double>();
-      if (!(m.workspace_max_mm[a] > m.workspace_min_mm[a])) p.fail("workspace_mm", "max must exceed min on every axis");
-    }
-  }
+  p.workspace(j, m.workspace_min_mm, m.workspace_max_mm);
   if (!j.contains("reports") || !j["reports"].is_array() || j["reports"].empty()) p.fail("reports", "expected a non-empty array");
   for (size_t i = 0; i < j["reports"].size(); ++i) {
     HidReportLayout l = p.layout(j["reports"][i], "reports[" + std::to_string(i) + "]", false);

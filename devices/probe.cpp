@@ -11,6 +11,7 @@ const char* ioStatusName(IoStatus s) noexcept {
     case IoStatus::kDisconnected: return "disconnected";
     case IoStatus::kTimeout: return "timeout";
     case IoStatus::kMalformed: return "malformed";
+    case IoStatus::kDeviceFault: return "device-fault";
   }
   return "unknown";
 }

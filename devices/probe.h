@@ -8,6 +8,7 @@
 //
 // Units: positions in mm in the device frame (mapped to the scene by the simulator),
 // velocities in mm/s, forces in N, stiffness in N/mm.
+#include <cstddef>
 #include <cstdint>
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
@@ -53,7 +54,9 @@ enum class IoStatus : uint8_t {
   kDisconnected,  // the device is gone (it may come back)
   kTimeout,       // the device stopped answering in time
   kMalformed,     // a report failed its checks and was dropped
+  kDeviceFault,   // the device reports a fault of its own (amplifier, over-temperature)
 };
+inline constexpr size_t kIoStatusCount = 6;
 const char* ioStatusName(IoStatus s) noexcept;
 
 class Probe {

@@ -36,7 +36,7 @@ RealtimeSettings realtimeFrom(const std::string& mode) {
 nlohmann::json report(const SimResult& r) {
   const HapticStats& h = r.haptic;
   nlohmann::json faults = nlohmann::json::object();
-  for (int s = 2; s < 5; ++s)
+  for (int s = 2; s < int(kIoStatusCount); ++s)
     faults[ioStatusName(IoStatus(s))] = {{"episodes", h.fault_episodes[size_t(s)]}, {"ticks", h.fault_ticks[size_t(s)]}};
   return {{"scenario", r.scenario.file},
           {"volume", r.scenario.volume},
@@ -144,7 +144,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
                     (unsigned long long)res.edits_lost, (unsigned long long)res.render.frames,
                     pct(res.render.cut_to_photon_ms, 0.99));
         if (res.haptic.pool_full) std::printf("warning: cutting stopped: the LLO's spare brick/node pools are used up\n");
-        for (int s = 2; s < 5; ++s)
+        for (int s = 2; s < int(kIoStatusCount); ++s)
           if (res.haptic.fault_episodes[size_t(s)])
             std::printf("device fault: %s, %llu times (probe put in its safe state each time)\n", ioStatusName(IoStatus(s)),
                         (unsigned long long)res.haptic.fault_episodes[size_t(s)]);

@@ -70,7 +70,8 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns) noexcept {
     state_ = s;
     have_state_ = true;
   }
-  const bool fault = st == IoStatus::kDisconnected || st == IoStatus::kTimeout || st == IoStatus::kMalformed;
+  const bool fault = st == IoStatus::kDisconnected || st == IoStatus::kTimeout || st == IoStatus::kMalformed ||
+                     st == IoStatus::kDeviceFault;
   if (fault) {
     // Safe state first, within this tick; then count and report.
     probe_.setSafe();

@@ -36,8 +36,8 @@ struct HapticStats {
   Histogram period_error_us{20000}, work_us{20000}, io_us{20000};
   uint64_t ticks = 0, overruns = 0;
   uint64_t edits_made = 0, cuts_paused_ring_full = 0;
-  std::array<uint64_t, 5> fault_ticks{};     // per IoStatus: ticks spent in that fault
-  std::array<uint64_t, 5> fault_episodes{};  // per IoStatus: times entered
+  std::array<uint64_t, kIoStatusCount> fault_ticks{};     // per IoStatus: ticks spent in that fault
+  std::array<uint64_t, kIoStatusCount> fault_episodes{};  // per IoStatus: times entered
   uint64_t allocations_after_start = 0;
   bool pool_full = false;
   RealtimeReport realtime;

@@ -1,0 +1,205 @@
+#include "devices/falcon_probe.h"
+
+#include <time.h>
+
+#include <chrono>
+
+#include "devices/falcon_setup.h"
+#include "devices/usb_link.h"
+
+namespace microsim {
+namespace {
+
+int64_t monotonicNs() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+constexpr int64_t kSendPeriodNs = 1000000;   // one command per millisecond
+constexpr int64_t kWatchdogNs = 10000000;    // haptic silence before the device thread zeroes the force
+constexpr uint8_t kAllHomed = 7;
+
+}  // namespace
+
+FalconProbe::FalconProbe(UsbProbeConfig cfg, std::unique_ptr<UsbPort> port) : cfg_(std::move(cfg)), port_(std::move(port)) {
+  if (!port_) port_ = std::make_unique<UsbLink>(cfg_.vendor_id, cfg_.product_id, cfg_.interface_number);
+  caps_.name = cfg_.name;
+  caps_.workspace_min_mm = cfg_.workspace_min_mm;
+  caps_.workspace_max_mm = cfg_.workspace_max_mm;
+  caps_.max_force_n = cfg_.max_force_n;
+  caps_.max_stiffness_n_per_mm = cfg_.max_stiffness_n_per_mm;
+}
+
+FalconProbe::~FalconProbe() {
+  stop_.store(true);
+  if (thread_.joinable()) thread_.join();
+  port_->close();
+}
+
+void FalconProbe::bringUp() {
+  std::string why;
+  if (!port_->open(why)) throw DeviceError("Falcon: " + why);
+  try {
+    falcon::setNormalMode(*port_);
+    if (!falcon::firmwareRunning(*port_)) {
+      if (firmware_.empty()) firmware_ = falcon::readFirmware(cfg_.firmware);
+      falcon::loadFirmware(*port_, firmware_);
+      loads_.fetch_add(1, std::memory_order_relaxed);
+      if (!falcon::firmwareRunning(*port_))
+        throw DeviceError("Falcon: no answer after the firmware upload (is " + cfg_.firmware + " the Falcon's firmware?)");
+    }
+    stream_.reset();
+    UsbStreamSpec spec;
+    spec.type = UsbEndpointType::kBulk;
+    spec.in_endpoint = falcon::ftdi::kInEndpoint;
+    spec.in_length = int(falcon::kFtdiPacketBytes);
+    spec.in_flight = cfg_.in_flight;
+    spec.out_endpoint = falcon::ftdi::kOutEndpoint;
+    spec.out_length = int(falcon::kFrameBytes);
+    if (!port_->startStream(spec, this)) throw DeviceError("Falcon: cannot start the bulk transfers");
+  } catch (...) {
+    port_->close();
+    throw;
+  }
+}
+
+void FalconProbe::open() {
+  bringUp();
+  dev_snap_.connected = true;
+  in_.publish(dev_snap_);
+  thread_ = std::thread([this] { deviceThread(); });
+}
+
+void FalconProbe::onIn(std::span<const uint8_t> bytes, int64_t now_ns) noexcept {
+  const uint64_t bad0 = stream_.counters().malformed;
+  const int n = stream_.feed(bytes, [&](const falcon::Report& r) {
+    dev_snap_.report = r;
+    dev_snap_.received_ns = now_ns;
+    ++dev_snap_.frames;
+  });
+  const uint64_t bad = stream_.counters().malformed - bad0;
+  dev_snap_.malformed += bad;
+  if (n > 0) frames_.fetch_add(uint64_t(n), std::memory_order_relaxed);
+  if (bad > 0) malformed_.fetch_add(bad, std::memory_order_relaxed);
+  if (n > 0 || bad > 0) in_.publish(dev_snap_);
+}
+
+void FalconProbe::deviceThread() {
+  std::array<uint8_t, falcon::kFrameBytes> frame{};
+  int64_t last_send = 0, last_new = monotonicNs(), last_try = 0;
+  uint64_t last_seq = 0;
+  bool in_watchdog = false;
+  while (!stop_.load(std::memory_order_acquire)) {
+    const int64_t now = monotonicNs();
+    if (!port_->isOpen()) {
+      if (port_->takeArrival() || now - last_try > 500000000) {
+        last_try = now;
+        try {
+          bringUp();
+          reconnects_.fetch_add(1, std::memory_order_relaxed);
+          dev_snap_.connected = true;
+          in_.publish(dev_snap_);
+          continue;
+        } catch (const DeviceError&) {
+          // Still absent or not ready: try again later; read() keeps reporting the disconnect.
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      continue;
+    }
+    port_->pump(500);
+    if (port_->lost()) {
+      port_->close();
+      dev_snap_.connected = false;
+      in_.publish(dev_snap_);
+      last_try = monotonicNs();
+      continue;
+    }
+    if (now - last_send < kSendPeriodNs) continue;
+    Motors m;
+    out_.read(m);
+    if (m.seq != last_seq) {
+      last_seq = m.seq;
+      last_new = now;
+      in_watchdog = false;
+    }
+    const bool stale = now - last_new > kWatchdogNs;
+    if (stale && !in_watchdog && !m.safe) {
+      watchdog_.fetch_add(1, std::memory_order_relaxed);
+      in_watchdog = true;
+    }
+    falcon::Command c;
+    if (!m.safe && !stale)
+      for (int i = 0; i < 3; ++i) c.motor[i] = m.m[i];
+    const bool homed = dev_snap_.report.homed == kAllHomed;
+    c.homing = !homed;
+    c.leds = !homed ? falcon::kLedRed : (m.safe || stale) ? falcon::kLedBlue : falcon::kLedGreen;
+    falcon::encodeCommand(c, frame);
+    if (port_->send(frame)) last_send = now;
+  }
+  if (port_->isOpen()) {  // leave the arms unpowered
+    falcon::encodeCommand(falcon::Command{}, frame);
+    for (int i = 0; i < 20 && !port_->send(frame); ++i) port_->pump(1000);
+    port_->pump(2000);
+  }
+}
+
+IoStatus FalconProbe::read(ProbeState& out, int64_t now_ns) noexcept {
+  Snapshot s;
+  in_.read(s);
+  if (!s.connected) {
+    pose_valid_ = false;
+    return IoStatus::kDisconnected;
+  }
+  if (opened_ns_ == 0) opened_ns_ = now_ns;
+  const int64_t timeout_ns = int64_t(cfg_.timeout_ms * 1e6);
+  const bool bad = s.malformed != seen_malformed_;
+  seen_malformed_ = s.malformed;
+  if (bad) return IoStatus::kMalformed;
+  if (s.frames == 0) return now_ns - opened_ns_ > 10 * timeout_ns ? IoStatus::kTimeout : IoStatus::kNoData;
+  if (now_ns - s.received_ns > timeout_ns) return IoStatus::kTimeout;
+  if (s.report.homed != kAllHomed) {
+    pose_valid_ = false;
+    return IoStatus::kDeviceFault;  // not homed yet: no position to trust, no force
+  }
+  if (s.frames == seen_frames_) return IoStatus::kNoData;
+  seen_frames_ = s.frames;
+  const glm::dvec3 theta = falcon::anglesFromEncoders(cfg_.geometry, s.report.encoder);
+  glm::dvec3 p;
+  if (!falcon::forward(cfg_.geometry, theta, p)) {
+    pose_valid_ = false;
+    return IoStatus::kMalformed;  // encoders no linkage can produce
+  }
+  const double dt = last_ns_ ? double(now_ns - last_ns_) * 1e-9 : 0.0;
+  out.velocity_mm_s = dt > 0 && pose_valid_ ? (p - position_) / dt : glm::dvec3(0.0);
+  last_ns_ = now_ns;
+  theta_ = theta;
+  position_ = p;
+  pose_valid_ = true;
+  out.position_mm = p;
+  out.buttons = ((s.report.buttons & 1u) ? kButtonCut : 0u) | ((s.report.buttons & 2u) ? kButtonClutch : 0u);
+  out.sequence = ++seq_;
+  return IoStatus::kOk;
+}
+
+IoStatus FalconProbe::write(const ProbeCommand& cmd) noexcept {
+  Motors m;
+  m.seq = ++motor_seq_;
+  glm::dvec3 tau(0.0);
+  if (pose_valid_ &&
+      falcon::torquesForForce(cfg_.geometry, theta_, position_, clampForce(cmd.force_n, caps_.max_force_n), tau)) {
+    falcon::motorCommands(cfg_.geometry, tau, m.m);
+    m.safe = false;
+  }
+  out_.publish(m);
+  return IoStatus::kOk;
+}
+
+void FalconProbe::setSafe() noexcept {
+  Motors m;
+  m.seq = ++motor_seq_;
+  out_.publish(m);
+}
+
+}  // namespace microsim

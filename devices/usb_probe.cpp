@@ -1,0 +1,168 @@
+#include "devices/usb_probe.h"
+
+#include <chrono>
+
+#include "devices/usb_link.h"
+
+namespace microsim {
+
+UsbProbe::UsbProbe(UsbProbeConfig cfg, std::unique_ptr<UsbPort> port) : cfg_(std::move(cfg)), port_(std::move(port)) {
+  if (!port_) port_ = std::make_unique<UsbLink>(cfg_.vendor_id, cfg_.product_id, cfg_.interface_number);
+  caps_.name = cfg_.name;
+  caps_.workspace_min_mm = cfg_.workspace_min_mm;
+  caps_.workspace_max_mm = cfg_.workspace_max_mm;
+  caps_.max_force_n = cfg_.force_output ? cfg_.max_force_n : 0.0;
+  caps_.max_stiffness_n_per_mm = cfg_.max_stiffness_n_per_mm;
+  last_pos_ = 0.5 * (cfg_.workspace_min_mm + cfg_.workspace_max_mm);
+}
+
+UsbProbe::~UsbProbe() {
+  stop_.store(true);
+  if (thread_.joinable()) thread_.join();
+  port_->close();
+}
+
+bool UsbProbe::connect(std::string& why) {
+  UsbStreamSpec spec;
+  spec.type = cfg_.transfer;
+  spec.in_endpoint = cfg_.in_endpoint;
+  spec.in_length = int(usbproto::kStateBytes);
+  spec.in_flight = cfg_.in_flight;
+  spec.out_endpoint = cfg_.out_endpoint;
+  spec.out_length = cfg_.force_output ? int(usbproto::kForceBytes) : 0;
+  if (!port_->open(why)) return false;
+  decoder_.reset();
+  if (!port_->startStream(spec, this)) {
+    why = "cannot start the IN transfers of " + cfg_.name;
+    port_->close();
+    return false;
+  }
+  return true;
+}
+
+void UsbProbe::open() {
+  std::string why;
+  if (!connect(why)) throw DeviceError(cfg_.name + ": " + why);
+  dev_snap_.connected = true;
+  in_.publish(dev_snap_);
+  opened_ns_ = 0;
+  thread_ = std::thread([this] { deviceThread(); });
+}
+
+void UsbProbe::onIn(std::span<const uint8_t> bytes, int64_t now_ns) noexcept {
+  // Interrupt transfers carry one packet; a bulk transfer may carry several.
+  bool any = false;
+  do {
+    usbproto::StatePacket p;
+    const std::span<const uint8_t> one = bytes.first(std::min(bytes.size(), usbproto::kStateBytes));
+    const uint64_t lost_before = decoder_.counters().lost;
+    if (decoder_.decode(one, p) == IoStatus::kOk) {
+      dev_snap_.state = p;
+      dev_snap_.received_ns = now_ns;
+      ++dev_snap_.valid;
+      packets_.fetch_add(1, std::memory_order_relaxed);
+      for (int a = 0; a < 3; ++a) last_um_[a].store(p.position_um[a], std::memory_order_relaxed);
+      lost_.fetch_add(decoder_.counters().lost - lost_before, std::memory_order_relaxed);
+    } else {
+      ++dev_snap_.rejected;
+      rejected_.fetch_add(1, std::memory_order_relaxed);
+    }
+    any = true;
+    bytes = bytes.subspan(one.size());
+  } while (!bytes.empty());
+  if (any) in_.publish(dev_snap_);
+}
+
+void UsbProbe::deviceThread() {
+  using Clock = std::chrono::steady_clock;
+  std::array<uint8_t, usbproto::kForceBytes> pkt{};
+  uint64_t sent_seq = 0;
+  uint8_t wire_seq = 0;
+  auto last_try = Clock::now();
+  while (!stop_.load(std::memory_order_acquire)) {
+    if (!port_->isOpen()) {
+      port_->pump(10000);  // hotplug events arrive here
+      if (port_->takeArrival() || Clock::now() - last_try > std::chrono::milliseconds(200)) {
+        last_try = Clock::now();
+        std::string why;
+        if (connect(why)) {
+          reconnects_.fetch_add(1, std::memory_order_relaxed);
+          dev_snap_.connected = true;
+          in_.publish(dev_snap_);
+          continue;
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      continue;
+    }
+    port_->pump(1000);
+    if (port_->lost()) {
+      port_->close();
+      dev_snap_.connected = false;
+      in_.publish(dev_snap_);
+      last_try = Clock::now();
+      continue;
+    }
+    Force f;
+    out_.read(f);
+    if (cfg_.force_output && f.seq != sent_seq) {
+      usbproto::encodeForce(wire_seq, glm::dvec3(f.f[0], f.f[1], f.f[2]), f.enable, pkt);
+      if (port_->send(pkt)) {
+        sent_seq = f.seq;
+        ++wire_seq;
+        sent_.fetch_add(1, std::memory_order_relaxed);
+      }
+    }
+  }
+  // Leave the device commanded to zero force, not to its last value.
+  if (port_->isOpen() && cfg_.force_output) {
+    usbproto::encodeForce(wire_seq, glm::dvec3(0.0), false, pkt);
+    for (int i = 0; i < 20 && !port_->send(pkt); ++i) port_->pump(1000);
+    port_->pump(2000);
+  }
+}
+
+IoStatus UsbProbe::read(ProbeState& out, int64_t now_ns) noexcept {
+  Snapshot s;
+  in_.read(s);
+  if (!s.connected) return IoStatus::kDisconnected;
+  if (opened_ns_ == 0) opened_ns_ = now_ns;
+  const int64_t timeout_ns = int64_t(cfg_.timeout_ms * 1e6);
+  const bool bad = s.rejected != seen_rejected_;
+  seen_rejected_ = s.rejected;
+  if (bad) return IoStatus::kMalformed;
+  if (s.valid == 0) return now_ns - opened_ns_ > 10 * timeout_ns ? IoStatus::kTimeout : IoStatus::kNoData;
+  if (now_ns - s.received_ns > timeout_ns) return IoStatus::kTimeout;
+  if (s.state.status & 1u) return IoStatus::kDeviceFault;
+  if (s.valid == seen_valid_) return IoStatus::kNoData;
+  seen_valid_ = s.valid;
+  const glm::dvec3 p(s.state.position_um[0] * 1e-3, s.state.position_um[1] * 1e-3, s.state.position_um[2] * 1e-3);
+  const double dt = last_ns_ ? double(now_ns - last_ns_) * 1e-9 : 0.0;
+  out.velocity_mm_s = dt > 0 ? (p - last_pos_) / dt : glm::dvec3(0.0);
+  last_pos_ = p;
+  last_ns_ = now_ns;
+  out.position_mm = p;
+  out.buttons = ((s.state.buttons & 1u) ? kButtonCut : 0u) | ((s.state.buttons & 2u) ? kButtonClutch : 0u);
+  out.sequence = ++seq_;
+  return IoStatus::kOk;
+}
+
+IoStatus UsbProbe::write(const ProbeCommand& cmd) noexcept {
+  if (!cfg_.force_output) return IoStatus::kOk;
+  Force f;
+  const glm::dvec3 c = clampForce(cmd.force_n, caps_.max_force_n);
+  for (int a = 0; a < 3; ++a) f.f[a] = c[a];
+  f.enable = true;
+  f.seq = ++force_seq_;
+  out_.publish(f);
+  return IoStatus::kOk;
+}
+
+void UsbProbe::setSafe() noexcept {
+  Force f;
+  f.enable = false;
+  f.seq = ++force_seq_;
+  out_.publish(f);
+}
+
+}  // namespace microsim

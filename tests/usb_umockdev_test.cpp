@@ -1,0 +1,121 @@
+// Runs under umockdev-wrapper (see tests/CMakeLists.txt): the real libusb transport
+// (devices/usb_link.h) and the USB probe backend against a device emulated by a
+// umockdev testbed: tests/umockdev/usb_probe.umockdev describes it (sysfs
+// attributes and descriptors), and usb_probe.ioctl replays its interrupt IN
+// transfers as USBDEVFS_REAPURBNDELAY records, ending with the URB failing ENODEV
+// (the cable pulled). Regenerate both with tests/umockdev/make_usb_probe.py.
+#include <gtest/gtest.h>
+#include <umockdev.h>
+
+#include <chrono>
+#include <thread>
+
+#include "devices/usb_link.h"
+#include "devices/usb_probe.h"
+
+namespace microsim {
+namespace {
+
+const std::string kDir = std::string(MICROSIM_SOURCE_DIR) + "/tests/umockdev/";
+const char* kSysfs = "/sys/devices/pci0000:00/0000:00:14.0/usb1/1-4";
+
+// A passive probe (no force output): the ioctl replay serves one URB at a time.
+UsbProbeConfig passiveConfig() {
+  return UsbProbeConfig::parse(R"({"backend": "usb", "name": "emulated USB probe", "vendor_id": "0x1209",
+      "product_id": "0x4d54", "force_output": false, "in_flight": 1, "timeout_ms": 1000})",
+                               "test.json", ".");
+}
+
+class Testbed {
+ public:
+  Testbed() : tb_(umockdev_testbed_new()) { add("usb_probe.umockdev", "/dev/bus/usb/001/011", "usb_probe.ioctl"); }
+  ~Testbed() { g_object_unref(tb_); }
+  void add(const std::string& dev, const char* node, const std::string& ioctl) {
+    GError* e = nullptr;
+    if (!umockdev_testbed_add_from_file(tb_, (kDir + dev).c_str(), &e) ||
+        !umockdev_testbed_load_ioctl(tb_, node, (kDir + ioctl).c_str(), &e)) {
+      ADD_FAILURE() << "umockdev testbed: " << (e ? e->message : "?");
+      if (e) g_error_free(e);
+    }
+  }
+  void remove() { umockdev_testbed_remove_device(tb_, kSysfs); }
+
+ private:
+  UMockdevTestbed* tb_;
+};
+
+int64_t nowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Polls the probe as the haptic loop does until it reports a disconnect (or 5 s).
+IoStatus pollUntilDisconnected(UsbProbe& p, int& ok_reads) {
+  ProbeState s;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (std::chrono::steady_clock::now() < end) {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    const IoStatus st = p.read(s, int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec);
+    if (st == IoStatus::kOk) ++ok_reads;
+    if (st == IoStatus::kDisconnected) return st;
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  return IoStatus::kOk;
+}
+
+TEST(UsbUmockdev, LibusbListsTheEmulatedDevice) {
+  Testbed tb;
+  bool found = false;
+  for (const UsbDeviceInfo& d : listUsbDevices())
+    if (d.vendor_id == 0x1209 && d.product_id == 0x4d54) {
+      found = true;
+      EXPECT_EQ(d.bus, 1);
+      EXPECT_EQ(d.address, 11);
+    }
+  EXPECT_TRUE(found) << "libusb did not list the umockdev device";
+}
+
+TEST(UsbUmockdev, ReadsReplayedStatesRejectsBadOnesAndReportsTheUnplug) {
+  Testbed tb;
+  UsbProbe p(passiveConfig());
+  ASSERT_NO_THROW(p.open());
+  int ok = 0;
+  EXPECT_EQ(pollUntilDisconnected(p, ok), IoStatus::kDisconnected);
+  EXPECT_EQ(p.packets(), 10u);   // every valid record decoded
+  EXPECT_EQ(p.rejected(), 2u);   // the bad CRC and the repeated sequence number
+  EXPECT_EQ(p.lostPackets(), 0u);
+  const auto last = p.lastPositionUm();
+  EXPECT_EQ(last[0], 9000);
+  EXPECT_EQ(last[1], 20000);
+  EXPECT_EQ(last[2], 85500);
+  (void)nowNs;
+}
+
+TEST(UsbUmockdev, ReconnectsWhenTheDeviceComesBack) {
+  Testbed tb;
+  UsbProbe p(passiveConfig());
+  ASSERT_NO_THROW(p.open());
+  int ok = 0;
+  ASSERT_EQ(pollUntilDisconnected(p, ok), IoStatus::kDisconnected);
+  tb.remove();
+  tb.add("usb_probe_replug.umockdev", "/dev/bus/usb/001/012", "usb_probe_replug.ioctl");
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (p.packets() < 20 && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_GE(p.reconnects(), 1u);
+  EXPECT_EQ(p.packets(), 20u);
+}
+
+TEST(UsbUmockdev, OpenNamesTheMissingDevice) {
+  UsbProbeConfig c = passiveConfig();
+  c.product_id = 0x0001;
+  UsbProbe p(c);
+  try {
+    p.open();
+    FAIL() << "opened a device that is not there";
+  } catch (const DeviceError& e) {
+    EXPECT_NE(std::string(e.what()).find("1209:0001"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace microsim
