@@ -1,12 +1,13 @@
 // microsim devices: what probe hardware is attached and which config matches it.
-#include <libusb.h>
-
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <gpiod.h>
 #include <nlohmann/json.hpp>
 
 #include "devices/hid_probe.h"
+#include "devices/usb_config.h"
+#include "devices/usb_link.h"
 #include "rt/cli_common.h"
 #include "rt/render_setup.h"
 #include "scene/error.h"
@@ -14,18 +15,27 @@
 namespace microsim::cli {
 namespace {
 
-struct NamedMap {
-  std::string file;
-  HidMap map;
+struct DeviceConfigs {
+  std::vector<std::pair<std::string, HidMap>> hid;
+  std::vector<std::pair<std::string, UsbProbeConfig>> usb;  // usb and falcon backends
 };
 
-std::vector<NamedMap> deviceConfigs(const std::string& dir) {
-  std::vector<NamedMap> out;
+DeviceConfigs deviceConfigs(const std::string& dir) {
+  DeviceConfigs out;
   std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
-    if (e.path().extension() != ".json") continue;
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+    if (e.path().extension() == ".json") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  for (const std::string& f : files) {
     try {
-      out.push_back({e.path().string(), HidMap::load(e.path().string())});
+      const std::string backend = deviceConfigBackend(f);
+      if (backend == "hid")
+        out.hid.emplace_back(f, HidMap::load(f));
+      else if (backend == "usb" || backend == "falcon")
+        out.usb.emplace_back(f, UsbProbeConfig::load(f));
+      else
+        throw InputError(f, "field 'backend': '" + backend + "' is not hid, usb or falcon");
     } catch (const InputError& err) {
       std::fprintf(stderr, "warning: %s\n", err.what());
     }
@@ -49,33 +59,35 @@ void addDeviceCommands(CLI::App& app, Runner& run) {
   c->add_option("--config-dir", *dir, "device configs to match against (default config/devices)");
   c->callback([&run, json_out, dir] {
     run = [json_out, dir] {
-      const std::vector<NamedMap> configs = deviceConfigs(dir->empty() ? configPath("devices") : *dir);
+      const DeviceConfigs configs = deviceConfigs(dir->empty() ? configPath("devices") : *dir);
       nlohmann::json j = {{"hid", nlohmann::json::array()}, {"usb", nlohmann::json::array()}, {"gpio", nlohmann::json::array()}};
       for (const HidDeviceInfo& d : listHidDevices()) {
         nlohmann::json e = {{"path", d.path},           {"vendor_id", hex4(d.vendor_id)}, {"product_id", hex4(d.product_id)},
                             {"usage_page", d.usage_page}, {"usage", d.usage},              {"interface", d.interface_number},
                             {"manufacturer", d.manufacturer}, {"product", d.product},      {"config", nullptr}};
-        for (const NamedMap& m : configs)
-          if (m.map.matches(d.vendor_id, d.product_id, d.usage_page, d.usage)) e["config"] = m.file;
+        for (const auto& [file, map] : configs.hid)
+          if (map.matches(d.vendor_id, d.product_id, d.usage_page, d.usage)) e["config"] = file;
         j["hid"].push_back(e);
       }
-      libusb_context* ctx = nullptr;
-      if (libusb_init(&ctx) == 0) {
-        libusb_device** list = nullptr;
-        const ssize_t n = libusb_get_device_list(ctx, &list);
-        for (ssize_t i = 0; i < n; ++i) {
-          libusb_device_descriptor dd{};
-          if (libusb_get_device_descriptor(list[i], &dd) != 0) continue;
-          nlohmann::json e = {{"bus", libusb_get_bus_number(list[i])}, {"address", libusb_get_device_address(list[i])},
-                              {"vendor_id", hex4(dd.idVendor)}, {"product_id", hex4(dd.idProduct)}, {"config", nullptr}};
-          if (dd.idVendor == 0x0403 && dd.idProduct == 0xcb48) e["known"] = "Novint Falcon (not supported by this build yet)";
-          for (const NamedMap& m : configs)
-            for (const HidMatch& mm : m.map.match)
-              if (mm.vendor_id == dd.idVendor && mm.product_id == dd.idProduct) e["config"] = m.file;
-          j["usb"].push_back(e);
-        }
-        if (list) libusb_free_device_list(list, 1);
-        libusb_exit(ctx);
+      for (const UsbDeviceInfo& d : listUsbDevices()) {
+        nlohmann::json e = {{"bus", d.bus},
+                            {"address", d.address},
+                            {"vendor_id", hex4(d.vendor_id)},
+                            {"product_id", hex4(d.product_id)},
+                            {"config", nullptr}};
+        for (const auto& [file, cfg] : configs.usb)
+          if (cfg.vendor_id == d.vendor_id && cfg.product_id == d.product_id) {
+            e["config"] = file;
+            e["backend"] = cfg.backend;
+            e["name"] = cfg.name;
+          }
+        for (const auto& [file, map] : configs.hid)  // a HID device also shows up as a USB device
+          for (const HidMatch& m : map.match)
+            if (m.vendor_id == d.vendor_id && m.product_id == d.product_id && e["config"].is_null()) {
+              e["config"] = file;
+              e["backend"] = "hid";
+            }
+        j["usb"].push_back(e);
       }
       gpiod_chip_iter* it = gpiod_chip_iter_new();
       if (it) {
@@ -99,9 +111,10 @@ void addDeviceCommands(CLI::App& app, Runner& run) {
                     e["config"].is_null() ? "no config" : e["config"].get<std::string>().c_str());
       std::printf("USB devices (%zu):\n", j["usb"].size());
       for (const auto& e : j["usb"])
-        std::printf("  bus %d addr %d  %s:%s%s\n", e["bus"].get<int>(), e["address"].get<int>(),
+        std::printf("  bus %d addr %d  %s:%s  -> %s\n", e["bus"].get<int>(), e["address"].get<int>(),
                     e["vendor_id"].get<std::string>().c_str(), e["product_id"].get<std::string>().c_str(),
-                    e.contains("known") ? ("  " + e["known"].get<std::string>()).c_str() : "");
+                    e["config"].is_null() ? "no config"
+                                          : (e["config"].get<std::string>() + " (" + e["backend"].get<std::string>() + ")").c_str());
       std::printf("GPIO chips (%zu)%s\n", j["gpio"].size(), j["gpio"].empty() ? " (none: no gpiolib on this kernel, or no access)" : ":");
       for (const auto& e : j["gpio"])
         std::printf("  %s (%s), %d lines\n", e["name"].get<std::string>().c_str(), e["label"].get<std::string>().c_str(),

@@ -83,7 +83,7 @@ int64_t spinNs(double us) {
 }
 
 struct RunArgs {
-  std::string scenario, device = "sim", probe_script, output, realtime = "on", size, device_config, device_path;
+  std::string scenario, device = "sim", probe_script, output, realtime = "on", size, device_config, device_path, firmware;
   bool headless = false, json = false;
   double seconds = 0.0, spin_us = kDefaultSpinUs;
 };
@@ -94,8 +94,9 @@ void addSimCommands(CLI::App& app, Runner& run) {
   auto a = std::make_shared<RunArgs>();
   CLI::App* r = app.add_subcommand("run", "run the simulator: 1 kHz haptics, cutting, 30 Hz microscope rendering");
   r->add_option("--scenario", a->scenario, "scenario JSON (default config/scenarios/craniotomy.json)");
-  r->add_option("--device", a->device, "sim (scripted probe), mouse, or hid (default sim)");
-  r->add_option("--device-config", a->device_config, "hid: device mapping (config/devices/*.json)");
+  r->add_option("--device", a->device, "sim (scripted probe), mouse, hid, usb or falcon (default sim)");
+  r->add_option("--device-config", a->device_config, "hid/usb/falcon: device config (config/devices/*.json)");
+  r->add_option("--firmware", a->firmware, "falcon: firmware image to load at power-up (overrides the config)");
   r->add_option("--device-path", a->device_path, "hid: hidraw node (default: the first device the mapping matches)");
   r->add_option("--probe-script", a->probe_script, "override the scenario's probe script");
   r->add_flag("--headless", a->headless, "no window: EGL offscreen, the simulated probe follows its script");
@@ -113,6 +114,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.probe_script = a->probe_script;
       o.device_config = a->device_config;
       o.device_path = a->device_path;
+      o.firmware = a->firmware;
       o.headless = a->headless;
       o.seconds = a->seconds;
       o.realtime = realtimeFrom(a->realtime);
@@ -158,7 +160,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
 
   struct TimingArgs {
     double seconds = 10.0, spin_us = kDefaultSpinUs;
-    std::string json, plot, scenario, realtime = "on", size = "256x256", device = "sim", device_config, device_path;
+    std::string json, plot, scenario, realtime = "on", size = "256x256", device = "sim", device_config, device_path, firmware;
   };
   auto t = std::make_shared<TimingArgs>();
   CLI::App* c = app.add_subcommand("timing", "timing test with the simulated probe: a bare-loop baseline, then the full system");
@@ -168,9 +170,10 @@ void addSimCommands(CLI::App& app, Runner& run) {
   c->add_option("--scenario", t->scenario, "scenario JSON (default config/scenarios/craniotomy.json)");
   c->add_option("--realtime", t->realtime, "on, off or enforce (default on)");
   c->add_option("--size", t->size, "microscope view WxH (default 256x256)");
-  c->add_option("--device", t->device, "sim (default) or hid: whose per-tick I/O time to measure");
+  c->add_option("--device", t->device, "sim (default), hid, usb or falcon: whose per-tick I/O time to measure");
+  c->add_option("--firmware", t->firmware, "falcon: firmware image");
   c->add_option("--spin-us", t->spin_us, "spin the last N µs before each haptic deadline instead of sleeping (default 150)");
-  c->add_option("--device-config", t->device_config, "hid: device mapping");
+  c->add_option("--device-config", t->device_config, "hid/usb/falcon: device config");
   c->add_option("--device-path", t->device_path, "hid: hidraw node");
   c->callback([&run, t] {
     run = [t] {
@@ -191,6 +194,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.device = t->device;
       o.device_config = t->device_config;
       o.device_path = t->device_path;
+      o.firmware = t->firmware;
       if (std::sscanf(t->size.c_str(), "%dx%d", &o.render_width, &o.render_height) != 2)
         throw InputError("--size", "'" + t->size + "' is not WxH");
       const SimResult res = runSimulation(o);

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <filesystem>
 
+#include "devices/falcon_probe.h"
 #include "devices/hid_probe.h"
+#include "devices/usb_probe.h"
 #include "devices/mouse_probe.h"
 #include "devices/sim_probe.h"
 #include "rt/render_setup.h"
@@ -55,8 +57,19 @@ SimResult runSimulation(const SimOptions& o) {
   } else if (o.device == "hid") {
     if (o.device_config.empty()) throw InputError("--device hid", "needs --device-config FILE (see config/devices/)");
     probe = std::make_unique<HidProbe>(HidMap::load(o.device_config), o.device_path);
+  } else if (o.device == "usb" || o.device == "falcon") {
+    const std::string file = !o.device_config.empty() ? o.device_config
+                             : configPath(o.device == "usb" ? "devices/microsim_usb_probe.json" : "devices/novint_falcon.json");
+    UsbProbeConfig cfg = UsbProbeConfig::load(file);
+    if (cfg.backend != o.device)
+      throw InputError(file, "field 'backend': is \"" + cfg.backend + "\", but --device " + o.device + " was asked for");
+    if (!o.firmware.empty()) cfg.firmware = o.firmware;
+    if (o.device == "usb")
+      probe = std::make_unique<UsbProbe>(std::move(cfg));
+    else
+      probe = std::make_unique<FalconProbe>(std::move(cfg));
   } else {
-    throw InputError("--device", "'" + o.device + "' is not a probe this build knows (sim, mouse, hid)");
+    throw InputError("--device", "'" + o.device + "' is not a probe this build knows (sim, mouse, hid, usb, falcon)");
   }
   probe->open();
   res.probe_name = probe->capabilities().name;

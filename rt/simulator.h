@@ -17,10 +17,11 @@ namespace microsim {
 
 struct SimOptions {
   std::string scenario;           // scenario JSON
-  std::string device = "sim";     // sim | mouse
+  std::string device = "sim";     // sim | mouse | hid | usb | falcon
   std::string probe_script;       // overrides the scenario's script
   std::string device_config;      // hid: the device mapping (config/devices/*.json)
   std::string device_path;        // hid: a hidraw node, or empty to find one by the mapping
+  std::string firmware;           // falcon: firmware image, overriding the config's
   bool headless = true;
   double seconds = 0.0;           // 0: until the script ends (sim) or the window closes
   bool loop_script = false;       // repeat the script (timing runs)

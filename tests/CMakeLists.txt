@@ -49,7 +49,7 @@ target_link_libraries(sim_tests PRIVATE rt test_support GTest::gtest_main)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS sim TIMEOUT 600)
 
 # devices: report decoding and device logic without hardware
-add_executable(device_tests hid_map_test.cpp usb_gpio_test.cpp)
+add_executable(device_tests hid_map_test.cpp usb_gpio_test.cpp falcon_test.cpp)
 target_link_libraries(device_tests PRIVATE devices test_support GTest::gtest_main)
 gtest_discover_tests(device_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS devices)
 
@@ -80,6 +80,12 @@ add_test(NAME devices_command_umockdev
       --script /dev/hidraw0=${UMD}/force_probe.script -- $<TARGET_FILE:microsim> devices --json)
 set_tests_properties(devices_command_umockdev PROPERTIES LABELS "devices;umockdev" TIMEOUT 60
   PASS_REGULAR_EXPRESSION "\"config\":\"[^\"]*generic_force_probe.json\".*\"path\":\"/dev/hidraw0\"")
+add_test(NAME devices_command_usb_umockdev
+  COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=0
+    ${UMOCKDEV_RUN} --device ${UMD}/usb_probe.umockdev --ioctl /dev/bus/usb/001/011=${UMD}/usb_probe.ioctl
+      -- $<TARGET_FILE:microsim> devices --json)
+set_tests_properties(devices_command_usb_umockdev PROPERTIES LABELS "devices;umockdev" TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "\"address\":11,\"backend\":\"usb\",\"bus\":1,\"config\":\"[^\"]*microsim_usb_probe.json\"")
 
 add_executable(cli_tests cli_test.cpp)
 target_link_libraries(cli_tests PRIVATE test_support GTest::gtest_main)

@@ -1,0 +1,294 @@
+// The Novint Falcon backend without the device: its frame codec, its linkage model,
+// its config, and the whole backend (firmware upload, homing, position, force,
+// faults, reconnection) against the shipped USB-level emulator
+// (devices/falcon_emulator.h).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include "devices/falcon_emulator.h"
+#include "devices/falcon_probe.h"
+#include "devices/falcon_setup.h"
+#include "scene/error.h"
+#include "test_support.h"
+
+namespace microsim {
+namespace {
+
+using namespace std::chrono_literals;
+
+TEST(FalconFrames, CommandRoundTripsAndRejectsBadNibbles) {
+  falcon::Command c;
+  c.motor[0] = -1234;
+  c.motor[1] = 32767;
+  c.motor[2] = -32768;
+  c.leds = falcon::kLedGreen;
+  c.homing = true;
+  std::array<uint8_t, falcon::kFrameBytes> f{};
+  falcon::encodeCommand(c, f);
+  EXPECT_EQ(f[0], '<');
+  EXPECT_EQ(f[15], '>');
+  falcon::Command d;
+  ASSERT_TRUE(falcon::decodeCommand(f, d));
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(d.motor[i], c.motor[i]);
+  EXPECT_EQ(d.leds, falcon::kLedGreen);
+  EXPECT_TRUE(d.homing);
+  f[7] = 0x20;
+  EXPECT_FALSE(falcon::decodeCommand(f, d));
+}
+
+TEST(FalconFrames, StreamReassemblesFramesAcrossTransfersAndDropsGarbage) {
+  falcon::Report r;
+  r.encoder[0] = 100;
+  r.encoder[1] = -200;
+  r.encoder[2] = 3000;
+  r.homed = 7;
+  r.buttons = 0x5;
+  std::array<uint8_t, falcon::kFrameBytes> f{};
+  falcon::encodeReport(r, f);
+  // Transfer 1: modem bytes, junk, then the first 10 bytes of a frame.
+  std::vector<uint8_t> t1 = {0x31, 0x60, 'x', 0x00};
+  t1.insert(t1.end(), f.begin(), f.begin() + 10);
+  // Transfer 2: modem bytes, the rest; then a frame with a bad nibble; then a good one.
+  std::vector<uint8_t> t2 = {0x31, 0x60};
+  t2.insert(t2.end(), f.begin() + 10, f.end());
+  std::array<uint8_t, falcon::kFrameBytes> bad = f;
+  bad[3] = 0x10;
+  t2.insert(t2.end(), bad.begin(), bad.end());
+  t2.insert(t2.end(), f.begin(), f.end());
+  falcon::ReportStream s;
+  std::vector<falcon::Report> got;
+  const auto sink = [&](const falcon::Report& x) { got.push_back(x); };
+  EXPECT_EQ(s.feed(t1, sink), 0);
+  EXPECT_EQ(s.feed(t2, sink), 2);
+  ASSERT_EQ(got.size(), 2u);
+  for (const falcon::Report& x : got) {
+    EXPECT_EQ(x.encoder[0], 100);
+    EXPECT_EQ(x.encoder[1], -200);
+    EXPECT_EQ(x.encoder[2], 3000);
+    EXPECT_EQ(x.homed, 7);
+    EXPECT_EQ(x.buttons, 5);
+  }
+  EXPECT_EQ(s.counters().malformed, 1u);
+  // A transfer of 64-byte packets has modem bytes at every 64: they are not data.
+  std::vector<uint8_t> big(2 * falcon::kFtdiPacketBytes, 'A');
+  big[0] = big[1] = big[64] = big[65] = 0x31;
+  EXPECT_EQ(s.feed(big, sink), 0);
+}
+
+TEST(FalconKinematics, ForwardInvertsInverseOverTheWorkspace) {
+  const falcon::Geometry g;
+  int solved = 0;
+  for (double x = -40; x <= 40; x += 10)
+    for (double y = -40; y <= 40; y += 10)
+      for (double z = 80; z <= 150; z += 10) {
+        glm::dvec3 theta, p;
+        if (!falcon::inverse(g, {x, y, z}, theta)) continue;
+        ++solved;
+        ASSERT_TRUE(falcon::forward(g, theta, p)) << x << "," << y << "," << z;
+        EXPECT_NEAR(glm::length(p - glm::dvec3(x, y, z)), 0.0, 1e-6) << x << "," << y << "," << z;
+      }
+  EXPECT_GT(solved, 400);  // most of the 9 x 9 x 8 grid is within reach
+  glm::dvec3 theta;
+  EXPECT_FALSE(falcon::inverse(g, {0, 0, 400}, theta));  // out of reach
+}
+
+TEST(FalconKinematics, TorquesDoTheVirtualWorkOfTheForce) {
+  const falcon::Geometry g;
+  const glm::dvec3 p(12, -8, 115), f(1.5, -2.0, 3.0);
+  glm::dvec3 theta, tau;
+  ASSERT_TRUE(falcon::inverse(g, p, theta));
+  ASSERT_TRUE(falcon::torquesForForce(g, theta, p, f, tau));
+  for (const glm::dvec3 dp : {glm::dvec3(1e-4, 0, 0), glm::dvec3(0, 1e-4, 0), glm::dvec3(0, 0, 1e-4)}) {
+    glm::dvec3 t2;
+    ASSERT_TRUE(falcon::inverse(g, p + dp, t2));
+    EXPECT_NEAR(glm::dot(tau, t2 - theta), glm::dot(f, dp), 1e-8);  // tau . dtheta == F . dp
+  }
+  int16_t m[3];
+  falcon::motorCommands(g, tau * 1e6, m);  // saturates, keeping the ratio
+  const double mx = std::max({std::abs(double(m[0])), std::abs(double(m[1])), std::abs(double(m[2]))});
+  EXPECT_EQ(mx, g.max_motor_count);
+}
+
+TEST(FalconConfig, DefaultsResolveTheFirmwarePathAndRejectBadFields) {
+  const UsbProbeConfig c = UsbProbeConfig::parse(R"({"backend": "falcon", "firmware": "fw/novint.bin"})", "f.json", "/etc/x");
+  EXPECT_EQ(c.vendor_id, 0x0403);
+  EXPECT_EQ(c.product_id, 0xcb48);
+  EXPECT_EQ(c.firmware, "/etc/x/fw/novint.bin");
+  EXPECT_EQ(c.out_endpoint, 0x02);
+  EXPECT_THROW(UsbProbeConfig::parse(R"({"backend": "usb", "vendor_id": 1, "product_id": 2, "firmware": "x"})", "u.json", "."),
+               InputError);
+  EXPECT_THROW(UsbProbeConfig::parse(R"({"backend": "usb", "vendor_id": 1, "product_id": 2, "in_endpoint": "0x01"})", "u.json", "."),
+               InputError);
+  EXPECT_THROW(UsbProbeConfig::parse(R"({"backend": "falcon", "geometry": {"lower_arm_mm": -3}})", "f.json", "."), InputError);
+  try {
+    UsbProbeConfig::parse(R"({"backend": "usb", "product_id": 2})", "u.json", ".");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("vendor_id"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("u.json"), std::string::npos) << e.what();
+  }
+  const UsbProbeConfig shipped = UsbProbeConfig::load(std::string(MICROSIM_SOURCE_DIR) + "/config/devices/novint_falcon.json");
+  EXPECT_EQ(shipped.backend, "falcon");
+}
+
+// A Falcon emulator with a known firmware image, and the backend driving it.
+struct Rig {
+  test::TempDir dir;
+  std::vector<uint8_t> image;
+  FalconEmulator* emu = nullptr;
+  std::unique_ptr<FalconProbe> probe;
+  explicit Rig(bool with_file = true) {
+    std::mt19937 rng(7);
+    image.resize(1500);
+    for (uint8_t& b : image) b = uint8_t(rng());
+    const std::string fw = dir.file("novint.bin");
+    std::ofstream(fw, std::ios::binary).write(reinterpret_cast<const char*>(image.data()), std::streamsize(image.size()));
+    auto e = std::make_unique<FalconEmulator>(falcon::Geometry{}, image);
+    emu = e.get();
+    UsbProbeConfig c = UsbProbeConfig::parse(R"({"backend": "falcon", "timeout_ms": 50})", "f.json", ".");
+    if (with_file) c.firmware = fw;
+    probe = std::make_unique<FalconProbe>(c, std::move(e));
+  }
+  // Reads as the haptic loop does until pred(status) or the time is up.
+  IoStatus readUntil(const std::function<bool(IoStatus)>& pred, ProbeState& s, std::chrono::milliseconds limit = 3s) {
+    const auto end = std::chrono::steady_clock::now() + limit;
+    IoStatus st = IoStatus::kNoData;
+    while (std::chrono::steady_clock::now() < end) {
+      timespec ts{};
+      clock_gettime(CLOCK_MONOTONIC, &ts);
+      st = probe->read(s, int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec);
+      if (pred(st)) return st;
+      std::this_thread::sleep_for(1ms);
+    }
+    return st;
+  }
+};
+
+TEST(FalconProbe, LoadsTheFirmwareThenReportsNotHomedThenThePosition) {
+  Rig r;
+  r.emu->setGrip({10, -5, 110}, 0x1);
+  ASSERT_NO_THROW(r.probe->open());
+  EXPECT_TRUE(r.emu->firmwareRunning());
+  EXPECT_EQ(r.emu->firmwareBytesReceived(), r.image.size());
+  EXPECT_EQ(r.probe->firmwareLoads(), 1u);
+  ProbeState s;
+  EXPECT_EQ(r.readUntil([](IoStatus st) { return st == IoStatus::kDeviceFault; }, s), IoStatus::kDeviceFault);
+  EXPECT_TRUE(r.emu->lastCommand().homing);  // the backend asks the firmware to home
+  r.emu->setHomed(7);
+  ASSERT_EQ(r.readUntil([](IoStatus st) { return st == IoStatus::kOk; }, s), IoStatus::kOk);
+  EXPECT_NEAR(s.position_mm.x, 10.0, 0.2);
+  EXPECT_NEAR(s.position_mm.y, -5.0, 0.2);
+  EXPECT_NEAR(s.position_mm.z, 110.0, 0.2);
+  EXPECT_EQ(s.buttons, kButtonCut);
+}
+
+TEST(FalconProbe, CommandsTheForceThroughTheJacobianClampedToTheDevice) {
+  Rig r;
+  const glm::dvec3 grip(5, 8, 120);
+  r.emu->setGrip(grip);
+  r.emu->setHomed(7);
+  ASSERT_NO_THROW(r.probe->open());
+  ProbeState s;
+  ASSERT_EQ(r.readUntil([](IoStatus st) { return st == IoStatus::kOk; }, s), IoStatus::kOk);
+  const falcon::Geometry g;
+  // The force the emulated arms feel from the motor commands they receive.
+  const auto felt = [&]() {
+    const falcon::Command c = r.emu->lastCommand();
+    glm::dvec3 theta, tau;
+    EXPECT_TRUE(falcon::inverse(g, s.position_mm, theta));
+    for (int i = 0; i < 3; ++i) tau[i] = c.motor[i] * g.newton_mm_per_count;
+    glm::dvec3 probe_tau;
+    // Recover F from tau = J^T F by solving with unit forces (the map is linear).
+    glm::dmat3 a;
+    for (int k = 0; k < 3; ++k) {
+      glm::dvec3 e(0.0);
+      e[k] = 1.0;
+      EXPECT_TRUE(falcon::torquesForForce(g, theta, s.position_mm, e, probe_tau));
+      a[k] = probe_tau;
+    }
+    return glm::inverse(a) * tau;
+  };
+  const glm::dvec3 f(1.0, -2.0, 1.5);
+  for (int i = 0; i < 30; ++i) {
+    ASSERT_EQ(r.probe->write(ProbeCommand{f}), IoStatus::kOk);
+    std::this_thread::sleep_for(1ms);
+  }
+  EXPECT_NEAR(glm::length(felt() - f), 0.0, 0.05);
+  for (int i = 0; i < 30; ++i) {
+    ASSERT_EQ(r.probe->write(ProbeCommand{glm::dvec3(0, 0, 500)}), IoStatus::kOk);
+    std::this_thread::sleep_for(1ms);
+  }
+  EXPECT_LE(glm::length(felt()), r.probe->capabilities().max_force_n + 0.05);
+  EXPECT_GT(glm::length(felt()), r.probe->capabilities().max_force_n - 0.5);
+  r.probe->setSafe();
+  std::this_thread::sleep_for(20ms);
+  EXPECT_EQ(glm::length(felt()), 0.0);
+}
+
+TEST(FalconProbe, HapticSilenceZeroesTheForceAndMalformedFramesAreReported) {
+  Rig r;
+  r.emu->setGrip({0, 0, 110});
+  r.emu->setHomed(7);
+  ASSERT_NO_THROW(r.probe->open());
+  ProbeState s;
+  ASSERT_EQ(r.readUntil([](IoStatus st) { return st == IoStatus::kOk; }, s), IoStatus::kOk);
+  ASSERT_EQ(r.probe->write(ProbeCommand{glm::dvec3(0, 0, 2)}), IoStatus::kOk);
+  std::this_thread::sleep_for(5ms);
+  EXPECT_NE(r.emu->lastCommand().motor[0], 0);
+  std::this_thread::sleep_for(60ms);  // the haptic thread stopped publishing
+  EXPECT_EQ(r.emu->lastCommand().motor[0], 0);
+  EXPECT_EQ(r.emu->lastCommand().motor[1], 0);
+  EXPECT_EQ(r.emu->lastCommand().motor[2], 0);
+  EXPECT_GE(r.probe->watchdogStops(), 1u);
+  r.emu->corruptNextReply();
+  EXPECT_EQ(r.readUntil([](IoStatus st) { return st == IoStatus::kMalformed; }, s), IoStatus::kMalformed);
+  EXPECT_GE(r.probe->malformed(), 1u);
+}
+
+TEST(FalconProbe, UnplugIsReportedAndReplugReloadsTheFirmware) {
+  Rig r;
+  r.emu->setGrip({0, 0, 110});
+  r.emu->setHomed(7);
+  ASSERT_NO_THROW(r.probe->open());
+  ProbeState s;
+  ASSERT_EQ(r.readUntil([](IoStatus st) { return st == IoStatus::kOk; }, s), IoStatus::kOk);
+  r.emu->unplug();
+  EXPECT_EQ(r.readUntil([](IoStatus st) { return st == IoStatus::kDisconnected; }, s), IoStatus::kDisconnected);
+  EXPECT_FALSE(r.emu->firmwareRunning());
+  r.emu->plugIn();
+  r.emu->setHomed(7);
+  EXPECT_EQ(r.readUntil([](IoStatus st) { return st == IoStatus::kOk; }, s, 5s), IoStatus::kOk);
+  EXPECT_EQ(r.probe->reconnects(), 1u);
+  EXPECT_EQ(r.probe->firmwareLoads(), 2u);
+  EXPECT_EQ(r.emu->firmwareLoads(), 2);
+}
+
+TEST(FalconProbe, FirmwareProblemsAreClearErrors) {
+  {
+    Rig r(/*with_file=*/false);
+    try {
+      r.probe->open();
+      FAIL() << "opened without firmware";
+    } catch (const DeviceError& e) {
+      EXPECT_NE(std::string(e.what()).find("--firmware"), std::string::npos) << e.what();
+    }
+  }
+  {
+    Rig r;
+    r.emu->corruptFirmwareEcho(true);
+    try {
+      r.probe->open();
+      FAIL() << "accepted a corrupted upload";
+    } catch (const DeviceError& e) {
+      EXPECT_NE(std::string(e.what()).find("echo mismatch"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(falcon::readFirmware("/nonexistent/novint.bin"), DeviceError);
+}
+
+}  // namespace
+}  // namespace microsim
