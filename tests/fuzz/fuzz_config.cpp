@@ -1,8 +1,11 @@
 // Fuzzes every configuration parser: transfer functions, tissue tables, probe
-// scripts and scenarios. The first byte picks the parser.
+// scripts, scenarios, HID device maps and USB/Falcon device configs. The first byte
+// picks the parser.
 #include <string_view>
 
+#include "devices/hid_map.h"
 #include "devices/sim_probe.h"
+#include "devices/usb_config.h"
 #include "render/transfer_function.h"
 #include "rt/scenario.h"
 #include "scene/error.h"
@@ -12,7 +15,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const std::string_view text(reinterpret_cast<const char*>(data + 1), size - 1);
   try {
-    switch (data[0] % 4) {
+    switch (data[0] % 6) {
       case 0: {
         microsim::TransferFunction tf = microsim::TransferFunction::parse(text, "fuzz-tf.json");
         (void)tf.maxAlpha(0, 255, ~0u);
@@ -30,6 +33,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         break;
       }
       case 3: (void)microsim::parseScenario(text, "fuzz-scenario.json", "/nonexistent"); break;
+      case 4: (void)microsim::HidMap::parse(text, "fuzz-hid.json"); break;
+      case 5: (void)microsim::UsbProbeConfig::parse(text, "fuzz-usb.json", "/nonexistent"); break;
     }
   } catch (const microsim::InputError&) {
   }
