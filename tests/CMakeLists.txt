@@ -64,7 +64,7 @@ add_test(NAME hid_umockdev
 set_tests_properties(hid_umockdev PROPERTIES LABELS "devices;umockdev" TIMEOUT 120)
 
 # ... and the real libusb transport and USB probe against an emulated USB device
-add_executable(usb_umockdev_tests usb_umockdev_test.cpp)
+add_executable(usb_umockdev_tests usb_umockdev_test.cpp falcon_umockdev_test.cpp)
 target_link_libraries(usb_umockdev_tests PRIVATE devices test_support GTest::gtest_main PkgConfig::UMOCKDEV)
 add_test(NAME usb_umockdev
   COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=0
