@@ -33,6 +33,11 @@ void FalconEmulator::setHomed(uint8_t arms) {
   std::lock_guard l(m_);
   homed_ = arms & 7;
 }
+void FalconEmulator::setFirmwareRunning() {
+  std::lock_guard l(m_);
+  running_ = true;
+  baud_ = falcon::ftdi::kBaudNormal;
+}
 void FalconEmulator::unplug() {
   std::lock_guard l(m_);
   present_ = false;

@@ -28,6 +28,7 @@ class FalconEmulator final : public UsbPort {
   // The emulated world (any thread).
   void setGrip(const glm::dvec3& position_mm, uint8_t buttons = 0);
   void setHomed(uint8_t arms);            // bit per arm
+  void setFirmwareRunning();              // as if another program had loaded it since power-up
   void unplug();                          // cable out: transfers fail, firmware lost
   void plugIn();
   void corruptNextReply();                // garbage in the next encoder frame

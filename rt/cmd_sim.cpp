@@ -94,7 +94,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
   auto a = std::make_shared<RunArgs>();
   CLI::App* r = app.add_subcommand("run", "run the simulator: 1 kHz haptics, cutting, 30 Hz microscope rendering");
   r->add_option("--scenario", a->scenario, "scenario JSON (default config/scenarios/craniotomy.json)");
-  r->add_option("--device", a->device, "sim (scripted probe), mouse, hid, usb or falcon (default sim)");
+  r->add_option("--device", a->device, "sim (scripted probe), mouse, hid, usb, falcon or falcon-emulator (default sim)");
   r->add_option("--device-config", a->device_config, "hid/usb/falcon: device config (config/devices/*.json)");
   r->add_option("--firmware", a->firmware, "falcon: firmware image to load at power-up (overrides the config)");
   r->add_option("--device-path", a->device_path, "hid: hidraw node (default: the first device the mapping matches)");
@@ -170,7 +170,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
   c->add_option("--scenario", t->scenario, "scenario JSON (default config/scenarios/craniotomy.json)");
   c->add_option("--realtime", t->realtime, "on, off or enforce (default on)");
   c->add_option("--size", t->size, "microscope view WxH (default 256x256)");
-  c->add_option("--device", t->device, "sim (default), hid, usb or falcon: whose per-tick I/O time to measure");
+  c->add_option("--device", t->device, "sim (default), hid, usb, falcon or falcon-emulator: whose per-tick I/O time to measure");
   c->add_option("--firmware", t->firmware, "falcon: firmware image");
   c->add_option("--spin-us", t->spin_us, "spin the last N µs before each haptic deadline instead of sleeping (default 150)");
   c->add_option("--device-config", t->device_config, "hid/usb/falcon: device config");

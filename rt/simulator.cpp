@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "devices/falcon_emulator.h"
 #include "devices/falcon_probe.h"
 #include "devices/hid_probe.h"
 #include "devices/usb_probe.h"
@@ -57,19 +58,30 @@ SimResult runSimulation(const SimOptions& o) {
   } else if (o.device == "hid") {
     if (o.device_config.empty()) throw InputError("--device hid", "needs --device-config FILE (see config/devices/)");
     probe = std::make_unique<HidProbe>(HidMap::load(o.device_config), o.device_path);
-  } else if (o.device == "usb" || o.device == "falcon") {
-    const std::string file = !o.device_config.empty() ? o.device_config
-                             : configPath(o.device == "usb" ? "devices/microsim_usb_probe.json" : "devices/novint_falcon.json");
+  } else if (o.device == "usb" || o.device == "falcon" || o.device == "falcon-emulator") {
+    const std::string backend = o.device == "usb" ? "usb" : "falcon";
+    const std::string file =
+        !o.device_config.empty() ? o.device_config : configPath("devices/" + std::string(backend == "usb" ? "microsim_usb_probe.json" : "novint_falcon.json"));
     UsbProbeConfig cfg = UsbProbeConfig::load(file);
-    if (cfg.backend != o.device)
+    if (cfg.backend != backend)
       throw InputError(file, "field 'backend': is \"" + cfg.backend + "\", but --device " + o.device + " was asked for");
     if (!o.firmware.empty()) cfg.firmware = o.firmware;
-    if (o.device == "usb")
+    if (o.device == "usb") {
       probe = std::make_unique<UsbProbe>(std::move(cfg));
-    else
+    } else if (o.device == "falcon") {
       probe = std::make_unique<FalconProbe>(std::move(cfg));
+    } else {
+      // The Falcon backend against its USB-level emulator: homed, firmware running,
+      // the grip at rest in the middle of the workspace. For trying a config and for
+      // timing the backend without the device.
+      auto emu = std::make_unique<FalconEmulator>(cfg.geometry);
+      emu->setFirmwareRunning();
+      emu->setHomed(7);
+      emu->setGrip(0.5 * (cfg.workspace_min_mm + cfg.workspace_max_mm));
+      probe = std::make_unique<FalconProbe>(std::move(cfg), std::move(emu));
+    }
   } else {
-    throw InputError("--device", "'" + o.device + "' is not a probe this build knows (sim, mouse, hid, usb, falcon)");
+    throw InputError("--device", "'" + o.device + "' is not a probe this build knows (sim, mouse, hid, usb, falcon, falcon-emulator)");
   }
   probe->open();
   res.probe_name = probe->capabilities().name;
