@@ -87,6 +87,21 @@ add_test(NAME devices_command_usb_umockdev
 set_tests_properties(devices_command_usb_umockdev PROPERTIES LABELS "devices;umockdev" TIMEOUT 60
   PASS_REGULAR_EXPRESSION "\"address\":11,\"backend\":\"usb\",\"bus\":1,\"config\":\"[^\"]*microsim_usb_probe.json\"")
 
+# `microsim run` with the USB probe on libusb against the replay: it runs, reports the
+# unplug as a device fault, and keeps going; and with the Falcon backend on its emulator.
+add_test(NAME run_usb_umockdev
+  COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=0
+    ${UMOCKDEV_RUN} --device ${UMD}/usb_probe.umockdev --ioctl /dev/bus/usb/001/011=${UMD}/usb_probe.ioctl
+      -- $<TARGET_FILE:microsim> run --headless --seconds 2 --scenario ${PROJECT_SOURCE_DIR}/config/scenarios/phantom.json
+         --device usb --device-config ${UMD}/usb_probe_passive.json --output ${CMAKE_CURRENT_BINARY_DIR}/run_usb)
+set_tests_properties(run_usb_umockdev PROPERTIES LABELS "devices;umockdev" TIMEOUT 120
+  PASS_REGULAR_EXPRESSION "device fault: disconnected")
+add_test(NAME run_falcon_emulator
+  COMMAND $<TARGET_FILE:microsim> run --headless --seconds 2 --scenario ${PROJECT_SOURCE_DIR}/config/scenarios/phantom.json
+    --device falcon-emulator --output ${CMAKE_CURRENT_BINARY_DIR}/run_falcon)
+set_tests_properties(run_falcon_emulator PROPERTIES LABELS "devices" TIMEOUT 120
+  PASS_REGULAR_EXPRESSION "0 lost" FAIL_REGULAR_EXPRESSION "device fault")
+
 add_executable(cli_tests cli_test.cpp)
 target_link_libraries(cli_tests PRIVATE test_support GTest::gtest_main)
 add_dependencies(cli_tests microsim)
