@@ -8,6 +8,7 @@ add_library(render STATIC
   gl_context.cpp
   gl_util.cpp
   frame.cpp
+  screen_region.cpp
   brick_atlas.cpp
   octant_renderer.cpp
   dllo_player.cpp

@@ -81,6 +81,28 @@ FrameTarget::FrameTarget(int w, int h)
   gl::check("FrameTarget");
 }
 
+void FrameTarget::setRegions(std::span<const ScreenRect> rects) noexcept {
+  n_regions_ = 0;
+  bounds_ = ScreenRect{};
+  for (const ScreenRect& r : rects) {
+    if (n_regions_ == Damage::kMax || r.empty()) continue;
+    regions_[n_regions_++] = r;
+    bounds_ = unite(bounds_, r);
+  }
+}
+
+void FrameTarget::scissorTo(const ScreenRect& r) const noexcept {
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(r.x0, r.y0, std::max(0, r.x1 - r.x0), std::max(0, r.y1 - r.y0));
+}
+
+void FrameTarget::applyScissor() const noexcept {
+  if (n_regions_ > 0)
+    scissorTo(bounds_);
+  else
+    glDisable(GL_SCISSOR_TEST);
+}
+
 void FrameTarget::beginInstruments() {
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_inst_.get());
   glViewport(0, 0, width_, height_);
@@ -88,9 +110,21 @@ void FrameTarget::beginInstruments() {
   const float far_t[1] = {1e30f};
   const float one = 1.0f;
   glDepthMask(GL_TRUE);  // clears obey the depth write mask
-  glClearNamedFramebufferfv(fbo_inst_.get(), GL_COLOR, 0, zero);
-  glClearNamedFramebufferfv(fbo_inst_.get(), GL_COLOR, 1, far_t);
-  glClearNamedFramebufferfv(fbo_inst_.get(), GL_DEPTH, 0, &one);
+  const auto clear = [&] {
+    glClearNamedFramebufferfv(fbo_inst_.get(), GL_COLOR, 0, zero);
+    glClearNamedFramebufferfv(fbo_inst_.get(), GL_COLOR, 1, far_t);
+    glClearNamedFramebufferfv(fbo_inst_.get(), GL_DEPTH, 0, &one);
+  };
+  if (n_regions_ == 0) {
+    glDisable(GL_SCISSOR_TEST);
+    clear();
+  }
+  for (int i = 0; i < n_regions_; ++i) {
+    scissorTo(regions_[i]);
+    clear();
+  }
+  // Instruments lie inside the rectangles by construction: the bounding box suffices.
+  applyScissor();
   glDisable(GL_BLEND);
   glEnable(GL_DEPTH_TEST);
   glDepthMask(GL_TRUE);
@@ -114,10 +148,24 @@ void volumeState() {
 
 void FrameTarget::beginVolume() {
   const float zero[4] = {0, 0, 0, 0};
-  const float one = 1.0f;
+  const float one = 1.0f, none = 0.0f;
   glDepthMask(GL_TRUE);  // clears obey the depth write mask
-  glClearNamedFramebufferfv(fbo_vol_.get(), GL_COLOR, 0, zero);
-  glClearNamedFramebufferfv(fbo_vol_.get(), GL_DEPTH, 0, &one);
+  if (n_regions_ == 0) {
+    glDisable(GL_SCISSOR_TEST);
+    glClearNamedFramebufferfv(fbo_vol_.get(), GL_COLOR, 0, zero);
+    glClearNamedFramebufferfv(fbo_vol_.get(), GL_DEPTH, 0, &one);
+  } else {
+    // Depth 0 (masked, as a saturated pixel is) over the bounding box, then open the
+    // rectangles: pixels between them keep last frame's colour untouched.
+    scissorTo(bounds_);
+    glClearNamedFramebufferfv(fbo_vol_.get(), GL_DEPTH, 0, &none);
+    for (int i = 0; i < n_regions_; ++i) {
+      scissorTo(regions_[i]);
+      glClearNamedFramebufferfv(fbo_vol_.get(), GL_COLOR, 0, zero);
+      glClearNamedFramebufferfv(fbo_vol_.get(), GL_DEPTH, 0, &one);
+    }
+    applyScissor();
+  }
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_vol_.get());
   glViewport(0, 0, width_, height_);
   volumeState();
@@ -125,6 +173,7 @@ void FrameTarget::beginVolume() {
 
 void FrameTarget::maskSaturated() {
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_mask_.get());
+  applyScissor();
   glDisable(GL_BLEND);
   glDisable(GL_CULL_FACE);
   glEnable(GL_DEPTH_TEST);
@@ -151,7 +200,9 @@ void FrameTarget::resolve() {
   glBindTextureUnit(5, inst_color_.get());
   glUniform1i(resolve_prog_.uniform("u_instruments"), 5);
   glBindVertexArray(empty_vao_.get());
+  applyScissor();  // outside the rectangles the inputs are last frame's: so is the result
   glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDisable(GL_SCISSOR_TEST);  // blits and other targets see the whole frame
   gl::check("FrameTarget::resolve");
 }
 

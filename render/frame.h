@@ -4,12 +4,14 @@
 // instrument, a depth buffer), the opaque instrument pass drawn first, the transfer
 // function table as a texture, and the ray uniforms. Render thread; GL current.
 #include <map>
+#include <span>
 #include <vector>
 
 #include "render/camera.h"
 #include "render/gl_util.h"
 #include "render/image.h"
 #include "render/instruments.h"
+#include "render/screen_region.h"
 #include "render/transfer_function.h"
 
 namespace microsim {
@@ -19,6 +21,13 @@ class FrameTarget {
   FrameTarget(int width, int height);
   int width() const noexcept { return width_; }
   int height() const noexcept { return height_; }
+  // Restricts the next frame to these rectangles (at most Damage::kMax), keeping the
+  // pixels outside them from the last frame drawn into this target: an incremental
+  // frame. Clears touch only the rectangles; the volume pass's depth mask rejects
+  // every other pixel of their bounding box, which is the scissor; the renderers cull
+  // octants that meet none of them. An empty span: the whole frame again.
+  void setRegions(std::span<const ScreenRect> rects) noexcept;
+  std::span<const ScreenRect> regions() const noexcept { return {regions_, size_t(n_regions_)}; }
   // Clears and binds the instrument framebuffer (colour + distance + depth).
   void beginInstruments();
   // Clears and binds the volume framebuffer: premultiplied colour composited front to
@@ -35,7 +44,11 @@ class FrameTarget {
   Image read();
 
  private:
+  void applyScissor() const noexcept;
+  void scissorTo(const ScreenRect& r) const noexcept;
   int width_, height_;
+  ScreenRect regions_[Damage::kMax], bounds_;
+  int n_regions_ = 0;
   gl::Texture inst_color_, tmax_, inst_depth_, vol_color_, vol_depth_, result_;
   gl::Framebuffer fbo_inst_, fbo_vol_, fbo_mask_, fbo_result_;
   gl::Program mask_prog_, resolve_prog_;

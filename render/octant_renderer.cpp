@@ -80,14 +80,23 @@ void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<I
   instruments_.draw(cam, instruments, target);
   instances_.clear();
   // View-frustum planes (Gribb-Hartmann) in world mm: octants wholly outside are
-  // not drawn, which matters for the microscope's close-up.
+  // not drawn, which matters for the microscope's close-up. An incremental frame
+  // keeps only octants that meet the frustum of one of its damage rectangles.
   const glm::dmat4 vp = cam.proj() * cam.view();
-  glm::dvec4 planes[6];
-  for (int k = 0; k < 3; ++k) {
-    const glm::dvec4 row(vp[0][k], vp[1][k], vp[2][k], vp[3][k]);
-    const glm::dvec4 w(vp[0][3], vp[1][3], vp[2][3], vp[3][3]);
-    planes[2 * k] = w + row;
-    planes[2 * k + 1] = w - row;
+  const std::span<const ScreenRect> regions = target.regions();
+  const ScreenRect whole{0, 0, target.width(), target.height()};
+  const size_t n_frusta = regions.empty() ? 1 : regions.size();
+  glm::dvec4 planes[Damage::kMax][6];
+  for (size_t f = 0; f < n_frusta; ++f) {
+    const ScreenRect& r = regions.empty() ? whole : regions[f];
+    const double lo_ndc[3] = {2.0 * r.x0 / target.width() - 1.0, 2.0 * r.y0 / target.height() - 1.0, -1.0};
+    const double hi_ndc[3] = {2.0 * r.x1 / target.width() - 1.0, 2.0 * r.y1 / target.height() - 1.0, 1.0};
+    for (int k = 0; k < 3; ++k) {
+      const glm::dvec4 row(vp[0][k], vp[1][k], vp[2][k], vp[3][k]);
+      const glm::dvec4 w(vp[0][3], vp[1][3], vp[2][3], vp[3][3]);
+      planes[f][2 * k] = row - lo_ndc[k] * w;      // x_clip >= lo * w_clip
+      planes[f][2 * k + 1] = hi_ndc[k] * w - row;  // x_clip <= hi * w_clip
+    }
   }
   const glm::dvec3 sp = llo.meta().spacing_mm;
   culled_ = 0;
@@ -96,13 +105,22 @@ void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<I
     const LloNode& n = llo.node(i);
     const glm::ivec3 o = llo.nodeOrigin(n);
     const glm::dvec3 lo = glm::dvec3(o) * sp, hi = glm::dvec3(o + llo.nodeEdge(n)) * sp;
-    for (const glm::dvec4& pl : planes) {
-      // The box corner farthest along the plane's normal.
-      const glm::dvec3 p(pl.x >= 0 ? hi.x : lo.x, pl.y >= 0 ? hi.y : lo.y, pl.z >= 0 ? hi.z : lo.z);
-      if (pl.x * p.x + pl.y * p.y + pl.z * p.z + pl.w < 0) {
-        ++culled_;
-        return;
+    bool inside_any = false;
+    for (size_t f = 0; f < n_frusta && !inside_any; ++f) {
+      bool inside = true;
+      for (const glm::dvec4& pl : planes[f]) {
+        // The box corner farthest along the plane's normal.
+        const glm::dvec3 p(pl.x >= 0 ? hi.x : lo.x, pl.y >= 0 ? hi.y : lo.y, pl.z >= 0 ? hi.z : lo.z);
+        if (pl.x * p.x + pl.y * p.y + pl.z * p.z + pl.w < 0) {
+          inside = false;
+          break;
+        }
       }
+      inside_any = inside;
+    }
+    if (!inside_any) {
+      ++culled_;
+      return;
     }
     instances_.push_back({{float(o.x), float(o.y), float(o.z), float(llo.nodeEdge(n))},
                           {uint32_t(n.kind), n.brick, n.mean, n.label}});

@@ -58,6 +58,8 @@ nlohmann::json report(const SimResult& r) {
           {"frames", r.render.frames},
           {"late_frames", r.render.late_frames},
           {"frame_ms", {{"p50", pct(r.render.frame_ms, 0.5)}, {"p99", pct(r.render.frame_ms, 0.99)}}},
+          {"incremental_frames", r.render.incremental_frames},
+          {"redrawn_pixel_fraction", r.render.redrawn_pixel_fraction},
           {"cut_to_photon_ms", {{"p50", pct(r.render.cut_to_photon_ms, 0.5)}, {"p99", pct(r.render.cut_to_photon_ms, 0.99)}}},
           {"bytes_uploaded_for_cuts", r.render.bytes_uploaded_for_cuts},
           {"bytes_uploaded_per_cut", r.edits_applied ? double(r.render.bytes_uploaded_for_cuts) / double(r.edits_applied) : 0.0},
@@ -84,7 +86,7 @@ int64_t spinNs(double us) {
 
 struct RunArgs {
   std::string scenario, device = "sim", probe_script, output, realtime = "on", size, device_config, device_path, firmware;
-  bool headless = false, json = false;
+  bool headless = false, json = false, full_frames = false;
   double seconds = 0.0, spin_us = kDefaultSpinUs;
 };
 
@@ -106,6 +108,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
   r->add_option("--size", a->size, "microscope view WxH (default: the scenario's)");
   r->add_option("--spin-us", a->spin_us, "spin the last N µs before each haptic deadline (default 150)");
   r->add_flag("--json", a->json, "print the final report as JSON");
+  r->add_flag("--full-frames", a->full_frames, "redraw the whole microscope view every frame (default: only what changed)");
   r->callback([&run, a] {
     run = [a] {
       SimOptions o;
@@ -116,6 +119,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.device_path = a->device_path;
       o.firmware = a->firmware;
       o.headless = a->headless;
+      o.incremental = !a->full_frames;
       o.seconds = a->seconds;
       o.realtime = realtimeFrom(a->realtime);
       o.spin_ns = spinNs(a->spin_us);
@@ -160,6 +164,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
 
   struct TimingArgs {
     double seconds = 10.0, spin_us = kDefaultSpinUs;
+    bool full_frames = false;
     std::string json, plot, scenario, realtime = "on", size = "256x256", device = "sim", device_config, device_path, firmware;
   };
   auto t = std::make_shared<TimingArgs>();
@@ -175,6 +180,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
   c->add_option("--spin-us", t->spin_us, "spin the last N µs before each haptic deadline instead of sleeping (default 150)");
   c->add_option("--device-config", t->device_config, "hid/usb/falcon: device config");
   c->add_option("--device-path", t->device_path, "hid: hidraw node");
+  c->add_flag("--full-frames", t->full_frames, "redraw the whole microscope view every frame (the baseline for cut-to-photon)");
   c->callback([&run, t] {
     run = [t] {
       if (!(t->seconds > 0.0)) throw InputError("--seconds", "must be positive");
@@ -195,6 +201,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.device_config = t->device_config;
       o.device_path = t->device_path;
       o.firmware = t->firmware;
+      o.incremental = !t->full_frames;
       if (std::sscanf(t->size.c_str(), "%dx%d", &o.render_width, &o.render_height) != 2)
         throw InputError("--size", "'" + t->size + "' is not WxH");
       const SimResult res = runSimulation(o);

@@ -9,6 +9,7 @@
 
 #include "render/gl_util.h"
 #include "render/octant_renderer.h"
+#include "render/screen_region.h"
 #include "rt/periodic.h"
 
 namespace microsim {
@@ -18,6 +19,8 @@ RenderLoop::RenderLoop(Llo& llo, const TissueTable& tissues, SceneBuffer& buffer
       tool_mesh_(makeInstrumentMesh(cfg_.tool, cfg_.tool_radius_mm)) {
   changes_.leaves.reserve(4096);
   changes_.split_roots.reserve(1024);
+  changes_.converted.reserve(4096);
+  frame_cuts_.reserve(4096);
 }
 
 RenderLoop::~RenderLoop() {
@@ -55,11 +58,14 @@ size_t RenderLoop::textureBytes() const { return renderer_ ? renderer_->textureB
 void RenderLoop::applyEdits(std::vector<int64_t>* made_ns) {
   changes_.leaves.clear();
   changes_.split_roots.clear();
+  changes_.converted.clear();
+  frame_cuts_.clear();
   CutRecord r;
   size_t n = 0;
   while (buffer_.consumeEditFromRender(r)) {
     // Replaying the haptic thread's record on this copy reproduces its edit exactly.
     (void)carveSphere(llo_, tissues_, r, stats_.removed, &changes_);
+    frame_cuts_.push_back(r);
     if (made_ns) made_ns->push_back(r.time_ns);
     ++n;
   }
@@ -88,6 +94,34 @@ std::vector<Instrument> RenderLoop::instruments() const {
   return {{&tool_mesh_, instrumentPose(tip, axis), colour}};
 }
 
+void RenderLoop::drawEye(int eye, const Camera& cam, const std::vector<Instrument>& inst, FrameTarget& target) {
+  EyeState& e = eyes_[eye];
+  Damage d;
+  if (!cfg_.incremental || !e.valid) d.addFull();
+  for (const CutRecord& c : frame_cuts_) {
+    if (d.full()) break;
+    addCutDamage(d, cam, llo_, c);
+  }
+  addConvertedDamage(d, cam, llo_, changes_);
+  addInstrumentDamage(d, cam, e.drawn_tool);  // where the tool was: uncovered now
+  addInstrumentDamage(d, cam, inst);          // where it is
+  const double all = double(cam.width) * double(cam.height);
+  // Past half the frame a partial redraw saves little: draw it all.
+  const bool whole = d.full() || double(d.area()) > 0.5 * all;
+  if (whole || !d.empty()) {
+    target.setRegions(whole ? std::span<const ScreenRect>() : std::span<const ScreenRect>(d.rects(), size_t(d.count())));
+    renderer_->draw(llo_, cam, inst, cfg_.step_mm, target);
+    target.resolve();
+    target.setRegions({});
+  }
+  if (eye == 0) {
+    redrawn_sum_ += whole ? 1.0 : double(d.area()) / all;
+    if (!whole) stats_.incremental_frames++;
+  }
+  e.valid = true;
+  e.drawn_tool = inst;
+}
+
 void RenderLoop::frame(std::vector<int64_t>& made_ns) {
   const auto t0 = std::chrono::steady_clock::now();
   made_ns.clear();
@@ -102,13 +136,10 @@ void RenderLoop::frame(std::vector<int64_t>& made_ns) {
     Camera l = cfg_.microscope, r = cfg_.microscope;
     l.eye -= right * (cfg_.stereo_base_mm * 0.5);
     r.eye += right * (cfg_.stereo_base_mm * 0.5);
-    renderer_->draw(llo_, l, inst, cfg_.step_mm, *micro_);
-    micro_->resolve();
-    renderer_->draw(llo_, r, inst, cfg_.step_mm, *micro_right_);
-    micro_right_->resolve();
+    drawEye(0, l, inst, *micro_);
+    drawEye(1, r, inst, *micro_right_);
   } else {
-    renderer_->draw(llo_, cfg_.microscope, inst, cfg_.step_mm, *micro_);
-    micro_->resolve();
+    drawEye(0, cfg_.microscope, inst, *micro_);
   }
   if (!cfg_.headless) {
     // The supervisor's wider view, every third frame.
@@ -139,6 +170,7 @@ void RenderLoop::frame(std::vector<int64_t>& made_ns) {
   for (int64_t made : made_ns) stats_.cut_to_photon_ms.push_back(double(photon - made) * 1e-6);
   stats_.frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   stats_.frames++;
+  stats_.redrawn_pixel_fraction = redrawn_sum_ / double(stats_.frames);
 }
 
 void RenderLoop::run(const std::function<bool()>& keep_going) {

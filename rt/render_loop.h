@@ -36,6 +36,9 @@ struct RenderLoopConfig {
   double tool_radius_mm = 2.0;
   MouseInput* mouse = nullptr;  // window mode: the pointer drives this probe input
   std::atomic<int64_t>* stall_until_ns = nullptr;  // tests: the loop sleeps until then
+  // Redraw only the damage rectangle (edited octants, the tool's old and new place)
+  // of the microscope view while its camera and transfer function stay put.
+  bool incremental = true;
 };
 
 struct RenderStats {
@@ -44,6 +47,8 @@ struct RenderStats {
   uint64_t frames = 0, edits_applied = 0, frames_with_cuts = 0;
   uint64_t bytes_uploaded_for_cuts = 0;
   uint64_t late_frames = 0;
+  uint64_t incremental_frames = 0;     // microscope frames redrawn in part
+  double redrawn_pixel_fraction = 0;   // mean over all microscope frames (1: all full)
   RemovalCounts removed;
   ToolState last_tool;
 };
@@ -78,6 +83,16 @@ class RenderLoop {
   std::unique_ptr<OctantRenderer> renderer_;
   std::unique_ptr<FrameTarget> micro_, micro_right_, super_;
   CutChanges changes_;
+  // Incremental microscope frames: per eye, whether the target holds a complete
+  // frame of the current view, and where the tool was drawn in it.
+  struct EyeState {
+    bool valid = false;
+    std::vector<Instrument> drawn_tool;
+  };
+  EyeState eyes_[2];
+  std::vector<CutRecord> frame_cuts_;  // the cuts applied this frame
+  double redrawn_sum_ = 0.0;
+  void drawEye(int eye, const Camera& cam, const std::vector<Instrument>& inst, FrameTarget& target);
   double mouse_depth_mm_ = 0.0;
 };
 

@@ -109,6 +109,7 @@ SimResult runSimulation(const SimOptions& o) {
   rc.tool_radius_mm = sc.tool_radius_mm;
   rc.mouse = o.device == "mouse" ? &mouse : nullptr;
   rc.stall_until_ns = o.stall_until_ns;
+  rc.incremental = o.incremental;
   RenderLoop render(render_llo, tissues, buffer, rc);
 
   auto* sim = dynamic_cast<SimProbe*>(probe.get());

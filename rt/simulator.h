@@ -25,6 +25,7 @@ struct SimOptions {
   bool headless = true;
   double seconds = 0.0;           // 0: until the script ends (sim) or the window closes
   bool loop_script = false;       // repeat the script (timing runs)
+  bool incremental = true;        // redraw only the damaged part of the microscope view
   RealtimeSettings realtime;
   int64_t spin_ns = 0;            // haptic clock: spin this long before each deadline
   int render_width = 0, render_height = 0;  // 0: the scenario's microscope size

@@ -68,6 +68,8 @@ EditStatus carveSphere(Llo& llo, const TissueTable& tissues, const CutRecord& cu
         if (value == 0 && label == 0) continue;
         const double rate = tissues[label].removal_per_s;
         if (rate <= 0.0 && cut.dt_s > 0.0f) continue;
+        const uint32_t before = llo.leafAtCell(x >> s, y >> s, z >> s);
+        const bool was_mean = before != kNoNode && llo.node(before).kind == NodeKind::kMean;
         uint32_t leaf = kNoNode;
         const EditStatus st = llo.ensureBrickAt(x, y, z, &leaf, &onSplit, &sink);
         if (st == EditStatus::kWhite) continue;
@@ -75,6 +77,7 @@ EditStatus carveSphere(Llo& llo, const TissueTable& tissues, const CutRecord& cu
           status = st;
           break;
         }
+        if (was_mean && changes) changes->converted.push_back(leaf);
         const LloNode& n = llo.node(leaf);
         const size_t i = ((size_t(z & m) << s) + size_t(y & m)) << s | size_t(x & m);
         uint8_t* v = llo.brickSamples(n.brick) + i;

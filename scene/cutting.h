@@ -33,6 +33,7 @@ struct RemovalCounts {
 struct CutChanges {
   std::vector<uint32_t> leaves;      // brick leaves whose voxels changed (each once)
   std::vector<CodeKey> split_roots;  // leaves that became interior
+  std::vector<uint32_t> converted;   // mean-only leaves that became voxel bricks
 };
 
 // Removes up to removal_per_s * dt_s intensity units from every voxel whose centre

@@ -2,6 +2,7 @@
 
 #include "render/octant_renderer.h"
 #include "render/reference_renderer.h"
+#include "render/screen_region.h"
 #include "rt/render_setup.h"
 #include "scene/cutting.h"
 #include "scene/llo_encode.h"
@@ -173,6 +174,91 @@ TEST_F(PhantomRender, ACutChangesPixelsOnlyWhereTheSphereProjects) {
     }
   EXPECT_GT(changed, size_t(3.0 * r.radius_mm * r.radius_mm / (mm_per_px * mm_per_px)) / 4);
   test::expectSimilar(after, ReferenceRenderer(cut).render(cam, tf, {}, step), kMinPsnr, "phantom_cut");
+}
+
+// The simulator's incremental microscope frames: after a cut and a tool move, redrawing
+// only the damage rectangle over the last frame gives the picture a full redraw gives.
+TEST_F(PhantomRender, AnIncrementalFrameEqualsAFullRedraw) {
+  const TransferFunction tf = defaultTf();
+  const double step = stepMm({}, llo_->meta());
+  const Mesh tool = makeInstrumentMesh(InstrumentKind::kProbe, 2.0);
+  for (const char* proj : {"parallel", "perspective"}) {
+    SCOPED_TRACE(proj);
+    test::glContext();
+    const Camera cam = view(*llo_, proj, 0, 10, 0, 160);
+    Llo cut = *llo_;
+    OctantRenderer r(cut);
+    r.setTransferFunction(cut, tf);
+    FrameTarget t(cam.width, cam.height);
+    // The tool starts up and to the left, its shaft leaving that way, and moves to the
+    // cut with its shaft to the lower right: two damage rectangles apart.
+    const glm::dvec3 axis1 = glm::normalize(glm::dvec3(1, -0.5, 0.3)), axis2 = glm::normalize(glm::dvec3(1, 0.5, -0.3));
+    const std::vector<Instrument> at1 = {{&tool, instrumentPose({172, 45, 150}, axis1), {0.8f, 0.8f, 0.8f}}};
+    const std::vector<Instrument> at2 = {{&tool, instrumentPose({168, 100, 100}, axis2), {0.8f, 0.8f, 0.8f}}};
+    r.draw(cut, cam, at1, step, t);
+    const Image first = t.read();
+
+    CutRecord c;
+    c.centre_mm[0] = 168.0f;
+    c.centre_mm[1] = 100.0f;
+    c.centre_mm[2] = 100.0f;
+    c.radius_mm = 5.0f;
+    RemovalCounts removed;
+    CutChanges changes;
+    ASSERT_EQ(carveSphere(cut, TissueTable(), c, removed, &changes), EditStatus::kOk);
+    ASSERT_FALSE(changes.leaves.empty() && changes.split_roots.empty());
+    r.applyChanges(cut, changes.leaves, changes.split_roots);
+    Damage d;
+    addCutDamage(d, cam, cut, c);
+    addConvertedDamage(d, cam, cut, changes);
+    addInstrumentDamage(d, cam, at1);
+    addInstrumentDamage(d, cam, at2);
+    ASSERT_FALSE(d.full());
+    ASSERT_LT(d.area(), (long long)(cam.width) * cam.height / 2);  // a real partial frame
+    EXPECT_GE(d.count(), 2);  // the old tool apart from the cut: pixels between them are kept
+    t.setRegions(std::span<const ScreenRect>(d.rects(), size_t(d.count())));
+    r.draw(cut, cam, at2, step, t);
+    t.resolve();
+    t.setRegions({});
+    EXPECT_LT(r.octantsDrawn(), r.octantsDrawn() + r.octantsCulled());  // octants outside were culled
+    const Image incremental = t.read();
+    const Image full = renderGl(cut, cam, tf, step, at2);
+    int worst = 0;
+    size_t changed = 0;
+    for (int y = 0; y < full.height; ++y)
+      for (int x = 0; x < full.width; ++x)
+        for (int k = 0; k < 3; ++k) {
+          worst = std::max(worst, std::abs(int(incremental.pixel(x, y)[k]) - int(full.pixel(x, y)[k])));
+          changed += first.pixel(x, y)[k] != full.pixel(x, y)[k];
+        }
+    EXPECT_GT(changed, 50u);  // the cut and the move did change the picture
+    // Saturated pixels stop at slightly different octants when fewer are drawn (the
+    // mask is refreshed between batches at 99.6 % opacity): a level or two at most.
+    EXPECT_LE(worst, 2);
+    test::expectSimilar(incremental, full, 50.0, std::string("incremental_") + proj);
+  }
+}
+
+TEST(ScreenDamage, RectanglesMergeWhenTheyTouchAndStayWithinTheLimit) {
+  Damage d;
+  d.add({0, 0, 10, 10});
+  d.add({20, 20, 30, 30});
+  EXPECT_EQ(d.count(), 2);
+  d.add({9, 9, 21, 21});  // bridges both
+  ASSERT_EQ(d.count(), 1);
+  EXPECT_EQ(d.rects()[0].x0, 0);
+  EXPECT_EQ(d.rects()[0].x1, 30);
+  for (int i = 0; i < 20; ++i) d.add({100 + 20 * i, 0, 105 + 20 * i, 5});
+  EXPECT_LE(d.count(), Damage::kMax);
+  ScreenRect all;
+  for (int i = 0; i < d.count(); ++i) all = unite(all, d.rects()[i]);
+  EXPECT_EQ(all.x1, 100 + 20 * 19 + 5);  // nothing dropped, only merged
+  Camera cam = Camera::orbit(Projection::kPerspective, {0, 0, 0}, 0, 0, 100, 30, 64, 64, 100);
+  ScreenRect r;
+  EXPECT_FALSE(projectBox(cam, {90, -5, -5}, {110, 5, 5}, 0, r));  // straddles the eye
+  EXPECT_TRUE(projectBox(cam, {-5, -5, -5}, {5, 5, 5}, 0, r));
+  EXPECT_GT(r.area(), 0);
+  EXPECT_LT(r.area(), 64 * 64);
 }
 
 TEST(RenderSeams, ASmoothVolumeRendersWithoutLinesAtBrickBoundaries) {
