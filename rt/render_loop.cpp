@@ -209,6 +209,13 @@ void RenderLoop::run(const std::function<bool()>& keep_going) {
   }
 }
 
+Image RenderLoop::finishFrame() {
+  ensureGl();
+  std::vector<int64_t> made_ns;
+  frame(made_ns);
+  return micro_->read();
+}
+
 Image RenderLoop::snapshot(const Camera& cam) {
   ensureGl();
   FrameTarget target(cam.width, cam.height);

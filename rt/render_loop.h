@@ -62,6 +62,9 @@ class RenderLoop {
   void run(const std::function<bool()>& keep_going);
   // Applies whatever edits are still queued (after the haptic thread stopped).
   void drain();
+  // Draws one more frame as run() does (incremental when it can) and returns the
+  // microscope view as the trainee sees it (left eye in stereo).
+  Image finishFrame();
   // Draws `cam` with the current state into an image (after run()).
   Image snapshot(const Camera& cam);
   const RenderStats& stats() const noexcept { return stats_; }

@@ -139,6 +139,7 @@ SimResult runSimulation(const SimOptions& o) {
   res.edits_lost = res.edits_sent - res.edits_applied;
   const glm::dvec3 sp = render_llo.meta().spacing_mm;
   res.score = computeScore(res.render.removed, initial, tissues, sp.x * sp.y * sp.z);
+  res.microscope_live = render.finishFrame();
   res.microscope = render.snapshot(rc.microscope);
   res.supervisor = render.snapshot(rc.supervisor);
   res.texture_bytes = render.textureBytes();

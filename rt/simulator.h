@@ -42,7 +42,8 @@ struct SimResult {
   size_t full_volume_bytes = 0, texture_bytes = 0;
   double seconds = 0.0;
   std::string probe_name;
-  Image microscope, supervisor;   // final pictures
+  Image microscope, supervisor;   // final pictures, each drawn afresh
+  Image microscope_live;          // the render loop's own last microscope frame (incremental)
   std::string realtime_warning;
 };
 

@@ -83,6 +83,15 @@ TEST(Simulator, ScriptedCutsLookLikeTheSameCutsAppliedOffline) {
   renderer.draw(offline, cam, {}, stepMm({}, offline.meta()), target);
   const Image offline_img = target.read();
   test::expectSimilar(res.supervisor, offline_img, 35.0, "sim_vs_offline_cuts");
+  // The loop's microscope frames were drawn incrementally (only what each frame's cuts
+  // and tool moves damaged): the last one equals a fresh picture of the same state.
+  EXPECT_GT(res.render.incremental_frames, res.render.frames / 2);
+  EXPECT_LT(res.render.redrawn_pixel_fraction, 0.9);
+  test::expectSimilar(res.microscope_live, res.microscope, 45.0, "sim_incremental_vs_fresh");
+  int worst = 0;
+  for (size_t i = 0; i < res.microscope.rgba.size(); ++i)
+    worst = std::max(worst, std::abs(int(res.microscope.rgba[i]) - int(res.microscope_live.rgba[i])));
+  EXPECT_LE(worst, 3);
   // And the cuts show: the uncut phantom looks different.
   const Llo uncut = encodeLlo(makeCraniotomyPhantom(64), {8, 0.0, 0});
   OctantRenderer r2(uncut);
