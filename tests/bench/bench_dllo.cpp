@@ -71,14 +71,19 @@ void BM_DlloStep(benchmark::State& st, const std::string& spec) {
   Series& s = series(spec);
   DlloPlayer player(s.s, TransferFunction());
   size_t bytes = 0, steps = 0;
+  double apply_ms = 0, upload_ms = 0;
   for (auto _ : st) {
     const StepStats one = player.step(true);
     glFinish();
     bytes += one.bytes_uploaded;
+    apply_ms += one.apply_ms;
+    upload_ms += one.upload_ms;
     ++steps;
   }
   storageCounters(st, s);
   st.counters["bytes_per_step"] = double(bytes) / double(steps);
+  st.counters["apply_ms"] = apply_ms / double(steps);
+  st.counters["upload_ms"] = upload_ms / double(steps);
 }
 
 // The naive players' whole-cube texture.
