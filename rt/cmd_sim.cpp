@@ -75,9 +75,12 @@ nlohmann::json report(const SimResult& r) {
             {"score", r.score.score}}}};
 }
 
-// Spinning the last 150 µs before each haptic deadline trades 15% of one core for
-// wake-up latency: on these VMs period error p99 fell from 75 to 29 µs (BENCHMARKS.md).
-constexpr double kDefaultSpinUs = 150.0;
+// Spinning the last 500 µs before each haptic deadline trades half of one core for
+// wake-up latency. Since the microscope view is redrawn incrementally the render
+// thread leaves the CPUs idle for much of each period, and an idle vCPU on these VMs
+// wakes late: with 150 µs the period error p99 was 59-640 µs, with 500 µs 2-35 µs
+// (docs/BENCHMARKS.md). A dedicated haptic core is what a real installation gives it.
+constexpr double kDefaultSpinUs = 500.0;
 
 int64_t spinNs(double us) {
   if (us < 0.0 || us > 900.0) throw InputError("--spin-us", "must be in 0..900");
@@ -106,7 +109,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
   r->add_option("--output", a->output, "folder for report.json, microscope.png, supervisor.png");
   r->add_option("--realtime", a->realtime, "on (try SCHED_FIFO + mlockall, warn if refused), off, enforce");
   r->add_option("--size", a->size, "microscope view WxH (default: the scenario's)");
-  r->add_option("--spin-us", a->spin_us, "spin the last N µs before each haptic deadline (default 150)");
+  r->add_option("--spin-us", a->spin_us, "spin the last N µs before each haptic deadline (default 500)");
   r->add_flag("--json", a->json, "print the final report as JSON");
   r->add_flag("--full-frames", a->full_frames, "redraw the whole microscope view every frame (default: only what changed)");
   r->callback([&run, a] {
@@ -177,7 +180,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
   c->add_option("--size", t->size, "microscope view WxH (default 256x256)");
   c->add_option("--device", t->device, "sim (default), hid, usb, falcon or falcon-emulator: whose per-tick I/O time to measure");
   c->add_option("--firmware", t->firmware, "falcon: firmware image");
-  c->add_option("--spin-us", t->spin_us, "spin the last N µs before each haptic deadline instead of sleeping (default 150)");
+  c->add_option("--spin-us", t->spin_us, "spin the last N µs before each haptic deadline instead of sleeping (default 500)");
   c->add_option("--device-config", t->device_config, "hid/usb/falcon: device config");
   c->add_option("--device-path", t->device_path, "hid: hidraw node");
   c->add_flag("--full-frames", t->full_frames, "redraw the whole microscope view every frame (the baseline for cut-to-photon)");
