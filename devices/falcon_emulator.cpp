@@ -1,23 +1,16 @@
 #include "devices/falcon_emulator.h"
 
-#include <time.h>
-
 #include <cmath>
 #include <cstring>
 #include <thread>
 
 #include "devices/falcon_setup.h"
+#include "devices/probe.h"
 
 namespace microsim {
 namespace {
 
 constexpr int kErrorNoDevice = -4, kErrorTimeout = -7;  // libusb's codes
-
-int64_t monotonicNs() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
 
 }  // namespace
 
@@ -259,7 +252,7 @@ void FalconEmulator::pump(int timeout_us) noexcept {
     }
   }
   if (sink) {
-    sink->onIn(std::span<const uint8_t>(buf, n), monotonicNs());
+    sink->onIn(std::span<const uint8_t>(buf, n), monotonicNowNs());
     return;
   }
   std::this_thread::sleep_for(std::chrono::microseconds(std::min(timeout_us, 1000)));

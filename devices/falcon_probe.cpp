@@ -1,7 +1,5 @@
 #include "devices/falcon_probe.h"
 
-#include <time.h>
-
 #include <chrono>
 
 #include "devices/falcon_setup.h"
@@ -10,19 +8,14 @@
 namespace microsim {
 namespace {
 
-int64_t monotonicNs() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
-
 constexpr int64_t kSendPeriodNs = 1000000;   // one command per millisecond
 constexpr int64_t kWatchdogNs = 10000000;    // haptic silence before the device thread zeroes the force
 constexpr uint8_t kAllHomed = 7;
 
 }  // namespace
 
-FalconProbe::FalconProbe(UsbProbeConfig cfg, std::unique_ptr<UsbPort> port) : cfg_(std::move(cfg)), port_(std::move(port)) {
+FalconProbe::FalconProbe(UsbProbeConfig cfg, std::unique_ptr<UsbPort> port)
+    : cfg_(std::move(cfg)), port_(std::move(port)), watch_(cfg_.timeout_ms) {
   if (!port_) port_ = std::make_unique<UsbLink>(cfg_.vendor_id, cfg_.product_id, cfg_.interface_number);
   caps_.name = cfg_.name;
   caps_.workspace_min_mm = cfg_.workspace_min_mm;
@@ -87,11 +80,11 @@ void FalconProbe::onIn(std::span<const uint8_t> bytes, int64_t now_ns) noexcept 
 
 void FalconProbe::deviceThread() {
   std::array<uint8_t, falcon::kFrameBytes> frame{};
-  int64_t last_send = 0, last_new = monotonicNs(), last_try = 0;
+  int64_t last_send = 0, last_new = monotonicNowNs(), last_try = 0;
   uint64_t last_seq = 0;
   bool in_watchdog = false;
   while (!stop_.load(std::memory_order_acquire)) {
-    const int64_t now = monotonicNs();
+    const int64_t now = monotonicNowNs();
     if (!port_->isOpen()) {
       if (port_->takeArrival() || now - last_try > 500000000) {
         last_try = now;
@@ -113,7 +106,7 @@ void FalconProbe::deviceThread() {
       port_->close();
       dev_snap_.connected = false;
       in_.publish(dev_snap_);
-      last_try = monotonicNs();
+      last_try = monotonicNowNs();
       continue;
     }
     if (now - last_send < kSendPeriodNs) continue;
@@ -148,23 +141,14 @@ void FalconProbe::deviceThread() {
 IoStatus FalconProbe::read(ProbeState& out, int64_t now_ns) noexcept {
   Snapshot s;
   in_.read(s);
-  if (!s.connected) {
-    pose_valid_ = false;
-    return IoStatus::kDisconnected;
-  }
-  if (opened_ns_ == 0) opened_ns_ = now_ns;
-  const int64_t timeout_ns = int64_t(cfg_.timeout_ms * 1e6);
-  const bool bad = s.malformed != seen_malformed_;
-  seen_malformed_ = s.malformed;
-  if (bad) return IoStatus::kMalformed;
-  if (s.frames == 0) return now_ns - opened_ns_ > 10 * timeout_ns ? IoStatus::kTimeout : IoStatus::kNoData;
-  if (now_ns - s.received_ns > timeout_ns) return IoStatus::kTimeout;
+  const IoStatus health = watch_.check(s.connected, s.frames, s.malformed, s.received_ns, now_ns);
+  if (health == IoStatus::kDisconnected) pose_valid_ = false;
+  if (health != IoStatus::kOk) return health;
   if (s.report.homed != kAllHomed) {
     pose_valid_ = false;
     return IoStatus::kDeviceFault;  // not homed yet: no position to trust, no force
   }
-  if (s.frames == seen_frames_) return IoStatus::kNoData;
-  seen_frames_ = s.frames;
+  if (!watch_.fresh(s.frames)) return IoStatus::kNoData;
   const glm::dvec3 theta = falcon::anglesFromEncoders(cfg_.geometry, s.report.encoder);
   glm::dvec3 p;
   if (!falcon::forward(cfg_.geometry, theta, p)) {

@@ -18,6 +18,7 @@
 #include "devices/falcon_protocol.h"
 #include "devices/latest_value.h"
 #include "devices/probe.h"
+#include "devices/stream_watch.h"
 #include "devices/usb_config.h"
 
 namespace microsim {
@@ -67,8 +68,9 @@ class FalconProbe final : public Probe, private UsbInSink {
   std::atomic<uint64_t> frames_{0}, malformed_{0}, reconnects_{0}, loads_{0}, watchdog_{0};
   std::thread thread_;
   // Haptic thread state.
-  uint64_t seen_frames_ = 0, seen_malformed_ = 0, motor_seq_ = 0, seq_ = 0;
-  int64_t opened_ns_ = 0, last_ns_ = 0;
+  StreamWatch watch_;
+  uint64_t motor_seq_ = 0, seq_ = 0;
+  int64_t last_ns_ = 0;
   glm::dvec3 theta_{0.0}, position_{0.0};
   bool pose_valid_ = false;
 };

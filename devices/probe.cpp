@@ -1,5 +1,7 @@
 #include "devices/probe.h"
 
+#include <time.h>
+
 #include <cmath>
 
 namespace microsim {
@@ -14,6 +16,12 @@ const char* ioStatusName(IoStatus s) noexcept {
     case IoStatus::kDeviceFault: return "device-fault";
   }
   return "unknown";
+}
+
+int64_t monotonicNowNs() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
 }
 
 glm::dvec3 clampForce(glm::dvec3 f, double max_force_n) noexcept {

@@ -70,6 +70,10 @@ class Probe {
   virtual void setSafe() noexcept = 0;
 };
 
+// CLOCK_MONOTONIC now [ns]: the clock of read()'s now_ns. Any thread, no system call
+// beyond clock_gettime (vDSO).
+int64_t monotonicNowNs() noexcept;
+
 // Clamps a force to the device's limit (magnitude), keeping its direction. NaN or
 // infinite components give zero force.
 glm::dvec3 clampForce(glm::dvec3 f, double max_force_n) noexcept;

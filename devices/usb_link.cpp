@@ -1,20 +1,11 @@
 #include "devices/usb_link.h"
 
-#include <time.h>
-
 #include <cstdio>
 #include <cstring>
 
+#include "devices/probe.h"
+
 namespace microsim {
-namespace {
-
-int64_t monotonicNs() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
-
-}  // namespace
 
 std::vector<UsbDeviceInfo> listUsbDevices() {
   std::vector<UsbDeviceInfo> out;
@@ -235,7 +226,7 @@ void UsbLink::completeIn(libusb_transfer* t) noexcept {
   switch (t->status) {
     case LIBUSB_TRANSFER_COMPLETED:
       ++counters_.in_transfers;
-      if (sink_) sink_->onIn(std::span<const uint8_t>(t->buffer, size_t(t->actual_length)), monotonicNs());
+      if (sink_) sink_->onIn(std::span<const uint8_t>(t->buffer, size_t(t->actual_length)), monotonicNowNs());
       break;
     case LIBUSB_TRANSFER_NO_DEVICE: lost_ = true; return;
     case LIBUSB_TRANSFER_CANCELLED: return;

@@ -6,7 +6,8 @@
 
 namespace microsim {
 
-UsbProbe::UsbProbe(UsbProbeConfig cfg, std::unique_ptr<UsbPort> port) : cfg_(std::move(cfg)), port_(std::move(port)) {
+UsbProbe::UsbProbe(UsbProbeConfig cfg, std::unique_ptr<UsbPort> port)
+    : cfg_(std::move(cfg)), port_(std::move(port)), watch_(cfg_.timeout_ms) {
   if (!port_) port_ = std::make_unique<UsbLink>(cfg_.vendor_id, cfg_.product_id, cfg_.interface_number);
   caps_.name = cfg_.name;
   caps_.workspace_min_mm = cfg_.workspace_min_mm;
@@ -45,7 +46,6 @@ void UsbProbe::open() {
   if (!connect(why)) throw DeviceError(cfg_.name + ": " + why);
   dev_snap_.connected = true;
   in_.publish(dev_snap_);
-  opened_ns_ = 0;
   thread_ = std::thread([this] { deviceThread(); });
 }
 
@@ -125,17 +125,10 @@ void UsbProbe::deviceThread() {
 IoStatus UsbProbe::read(ProbeState& out, int64_t now_ns) noexcept {
   Snapshot s;
   in_.read(s);
-  if (!s.connected) return IoStatus::kDisconnected;
-  if (opened_ns_ == 0) opened_ns_ = now_ns;
-  const int64_t timeout_ns = int64_t(cfg_.timeout_ms * 1e6);
-  const bool bad = s.rejected != seen_rejected_;
-  seen_rejected_ = s.rejected;
-  if (bad) return IoStatus::kMalformed;
-  if (s.valid == 0) return now_ns - opened_ns_ > 10 * timeout_ns ? IoStatus::kTimeout : IoStatus::kNoData;
-  if (now_ns - s.received_ns > timeout_ns) return IoStatus::kTimeout;
+  const IoStatus health = watch_.check(s.connected, s.valid, s.rejected, s.received_ns, now_ns);
+  if (health != IoStatus::kOk) return health;
   if (s.state.status & 1u) return IoStatus::kDeviceFault;
-  if (s.valid == seen_valid_) return IoStatus::kNoData;
-  seen_valid_ = s.valid;
+  if (!watch_.fresh(s.valid)) return IoStatus::kNoData;
   const glm::dvec3 p(s.state.position_um[0] * 1e-3, s.state.position_um[1] * 1e-3, s.state.position_um[2] * 1e-3);
   const double dt = last_ns_ ? double(now_ns - last_ns_) * 1e-9 : 0.0;
   out.velocity_mm_s = dt > 0 ? (p - last_pos_) / dt : glm::dvec3(0.0);

@@ -13,6 +13,7 @@
 
 #include "devices/latest_value.h"
 #include "devices/probe.h"
+#include "devices/stream_watch.h"
 #include "devices/usb_config.h"
 #include "devices/usb_protocol.h"
 
@@ -69,8 +70,8 @@ class UsbProbe final : public Probe, private UsbInSink {
   std::atomic<int32_t> last_um_[3] = {};
   std::thread thread_;
   // Haptic thread state.
-  uint64_t seen_valid_ = 0, seen_rejected_ = 0, force_seq_ = 0, seq_ = 0;
-  int64_t opened_ns_ = 0;
+  StreamWatch watch_;
+  uint64_t force_seq_ = 0, seq_ = 0;
   glm::dvec3 last_pos_{0.0};
   int64_t last_ns_ = 0;
 };

@@ -153,6 +153,13 @@ struct Rig {
     if (with_file) c.firmware = fw;
     probe = std::make_unique<FalconProbe>(c, std::move(e));
   }
+  // A homed Falcon with its grip at p, opened and streaming: the first good state in s.
+  void startHomedAt(const glm::dvec3& p, ProbeState& s) {
+    emu->setGrip(p);
+    emu->setHomed(7);
+    ASSERT_NO_THROW(probe->open());
+    ASSERT_EQ(readUntil([](IoStatus st) { return st == IoStatus::kOk; }, s), IoStatus::kOk);
+  }
   // Reads as the haptic loop does until pred(status) or the time is up.
   IoStatus readUntil(const std::function<bool(IoStatus)>& pred, ProbeState& s, std::chrono::milliseconds limit = 3s) {
     const auto end = std::chrono::steady_clock::now() + limit;
@@ -188,12 +195,8 @@ TEST(FalconProbe, LoadsTheFirmwareThenReportsNotHomedThenThePosition) {
 
 TEST(FalconProbe, CommandsTheForceThroughTheJacobianClampedToTheDevice) {
   Rig r;
-  const glm::dvec3 grip(5, 8, 120);
-  r.emu->setGrip(grip);
-  r.emu->setHomed(7);
-  ASSERT_NO_THROW(r.probe->open());
   ProbeState s;
-  ASSERT_EQ(r.readUntil([](IoStatus st) { return st == IoStatus::kOk; }, s), IoStatus::kOk);
+  ASSERT_NO_FATAL_FAILURE(r.startHomedAt({5, 8, 120}, s));
   const falcon::Geometry g;
   // The force the emulated arms feel from the motor commands they receive.
   const auto felt = [&]() {
@@ -212,16 +215,17 @@ TEST(FalconProbe, CommandsTheForceThroughTheJacobianClampedToTheDevice) {
     }
     return glm::inverse(a) * tau;
   };
+  // Commands a force for 30 ticks, as the haptic loop would.
+  const auto hold = [&](const glm::dvec3& f) {
+    for (int i = 0; i < 30; ++i) {
+      EXPECT_EQ(r.probe->write(ProbeCommand{f}), IoStatus::kOk);
+      std::this_thread::sleep_for(1ms);
+    }
+  };
   const glm::dvec3 f(1.0, -2.0, 1.5);
-  for (int i = 0; i < 30; ++i) {
-    ASSERT_EQ(r.probe->write(ProbeCommand{f}), IoStatus::kOk);
-    std::this_thread::sleep_for(1ms);
-  }
+  hold(f);
   EXPECT_NEAR(glm::length(felt() - f), 0.0, 0.05);
-  for (int i = 0; i < 30; ++i) {
-    ASSERT_EQ(r.probe->write(ProbeCommand{glm::dvec3(0, 0, 500)}), IoStatus::kOk);
-    std::this_thread::sleep_for(1ms);
-  }
+  hold(glm::dvec3(0, 0, 500));
   EXPECT_LE(glm::length(felt()), r.probe->capabilities().max_force_n + 0.05);
   EXPECT_GT(glm::length(felt()), r.probe->capabilities().max_force_n - 0.5);
   r.probe->setSafe();
@@ -231,11 +235,8 @@ TEST(FalconProbe, CommandsTheForceThroughTheJacobianClampedToTheDevice) {
 
 TEST(FalconProbe, HapticSilenceZeroesTheForceAndMalformedFramesAreReported) {
   Rig r;
-  r.emu->setGrip({0, 0, 110});
-  r.emu->setHomed(7);
-  ASSERT_NO_THROW(r.probe->open());
   ProbeState s;
-  ASSERT_EQ(r.readUntil([](IoStatus st) { return st == IoStatus::kOk; }, s), IoStatus::kOk);
+  ASSERT_NO_FATAL_FAILURE(r.startHomedAt({0, 0, 110}, s));
   ASSERT_EQ(r.probe->write(ProbeCommand{glm::dvec3(0, 0, 2)}), IoStatus::kOk);
   std::this_thread::sleep_for(5ms);
   EXPECT_NE(r.emu->lastCommand().motor[0], 0);
@@ -251,11 +252,8 @@ TEST(FalconProbe, HapticSilenceZeroesTheForceAndMalformedFramesAreReported) {
 
 TEST(FalconProbe, UnplugIsReportedAndReplugReloadsTheFirmware) {
   Rig r;
-  r.emu->setGrip({0, 0, 110});
-  r.emu->setHomed(7);
-  ASSERT_NO_THROW(r.probe->open());
   ProbeState s;
-  ASSERT_EQ(r.readUntil([](IoStatus st) { return st == IoStatus::kOk; }, s), IoStatus::kOk);
+  ASSERT_NO_FATAL_FAILURE(r.startHomedAt({0, 0, 110}, s));
   r.emu->unplug();
   EXPECT_EQ(r.readUntil([](IoStatus st) { return st == IoStatus::kDisconnected; }, s), IoStatus::kDisconnected);
   EXPECT_FALSE(r.emu->firmwareRunning());
