@@ -233,7 +233,6 @@ bool FalconEmulator::send(std::span<const uint8_t> data) noexcept {
     return false;
   }
   receive(data);
-  ++counters_.out_transfers;
   return true;
 }
 
@@ -248,7 +247,6 @@ void FalconEmulator::pump(int timeout_us) noexcept {
       buf[1] = 0x60;
       n = 2 + take(buf + 2, sizeof buf - 2);
       sink = sink_;
-      ++counters_.in_transfers;
     }
   }
   if (sink) {

@@ -51,7 +51,6 @@ class FalconEmulator final : public UsbPort {
   void pump(int timeout_us) noexcept override;
   bool lost() const noexcept override;
   bool takeArrival() noexcept override { return true; }
-  const UsbPortCounters& counters() const noexcept override { return counters_; }
 
  private:
   void receive(std::span<const uint8_t> data);  // host -> device bytes (lock held)
@@ -75,7 +74,6 @@ class FalconEmulator final : public UsbPort {
   falcon::Command last_;
   uint64_t commands_ = 0;
   UsbInSink* sink_ = nullptr;
-  UsbPortCounters counters_;
 };
 
 }  // namespace microsim

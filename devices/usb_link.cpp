@@ -192,15 +192,11 @@ bool UsbLink::startStream(const UsbStreamSpec& spec, UsbInSink* sink) {
 
 bool UsbLink::send(std::span<const uint8_t> data) noexcept {
   if (!handle_ || !out_ || !streaming_ || data.size() != size_t(spec_.out_length)) return false;
-  if (out_busy_) {
-    ++counters_.out_busy;
-    return false;
-  }
+  if (out_busy_) return false;  // the caller's next command supersedes this one
   std::memcpy(out_buf_.data(), data.data(), data.size());
   const int r = libusb_submit_transfer(out_);
   if (r != 0) {
     if (r == LIBUSB_ERROR_NO_DEVICE) lost_ = true;
-    ++counters_.transfer_errors;
     return false;
   }
   out_busy_ = true;
@@ -225,13 +221,11 @@ void UsbLink::completeIn(libusb_transfer* t) noexcept {
   --in_flight_;
   switch (t->status) {
     case LIBUSB_TRANSFER_COMPLETED:
-      ++counters_.in_transfers;
       if (sink_) sink_->onIn(std::span<const uint8_t>(t->buffer, size_t(t->actual_length)), monotonicNowNs());
       break;
     case LIBUSB_TRANSFER_NO_DEVICE: lost_ = true; return;
     case LIBUSB_TRANSFER_CANCELLED: return;
-    case LIBUSB_TRANSFER_TIMED_OUT: ++counters_.timeouts; break;
-    default: ++counters_.transfer_errors; break;  // stall, overflow, error: try again
+    default: break;  // timed out, stall, overflow, error: try again
   }
   if (!streaming_ || lost_) return;
   const int r = libusb_submit_transfer(t);
@@ -242,14 +236,10 @@ void UsbLink::completeIn(libusb_transfer* t) noexcept {
 }
 
 void UsbLink::completeOut(libusb_transfer* t) noexcept {
+  // A command that timed out or failed is superseded by the next one; only a vanished
+  // device matters here.
   out_busy_ = false;
-  switch (t->status) {
-    case LIBUSB_TRANSFER_COMPLETED: ++counters_.out_transfers; break;
-    case LIBUSB_TRANSFER_NO_DEVICE: lost_ = true; break;
-    case LIBUSB_TRANSFER_CANCELLED: break;
-    case LIBUSB_TRANSFER_TIMED_OUT: ++counters_.timeouts; break;
-    default: ++counters_.transfer_errors; break;
-  }
+  if (t->status == LIBUSB_TRANSFER_NO_DEVICE) lost_ = true;
 }
 
 }  // namespace microsim

@@ -37,7 +37,6 @@ class UsbLink final : public UsbPort {
   void pump(int timeout_us) noexcept override;
   bool lost() const noexcept override { return lost_; }
   bool takeArrival() noexcept override;
-  const UsbPortCounters& counters() const noexcept override { return counters_; }
 
  private:
   static void LIBUSB_CALL onTransfer(libusb_transfer* t);
@@ -60,7 +59,6 @@ class UsbLink final : public UsbPort {
   std::vector<uint8_t> in_buf_, out_buf_;
   int in_flight_ = 0;
   bool out_busy_ = false;
-  UsbPortCounters counters_;
 };
 
 }  // namespace microsim

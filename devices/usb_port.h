@@ -35,10 +35,6 @@ class UsbInSink {
   virtual void onIn(std::span<const uint8_t> bytes, int64_t now_ns) noexcept = 0;
 };
 
-struct UsbPortCounters {
-  uint64_t in_transfers = 0, out_transfers = 0, out_busy = 0, transfer_errors = 0, timeouts = 0;
-};
-
 class UsbPort {
  public:
   virtual ~UsbPort() = default;
@@ -68,7 +64,6 @@ class UsbPort {
   // True when the device may have arrived since the last call (hotplug), or when the
   // port cannot tell (no hotplug): the caller then retries open() on its own schedule.
   virtual bool takeArrival() noexcept = 0;
-  virtual const UsbPortCounters& counters() const noexcept = 0;
 };
 
 }  // namespace microsim

@@ -110,7 +110,6 @@ void UsbProbe::deviceThread() {
       if (port_->send(pkt)) {
         sent_seq = f.seq;
         ++wire_seq;
-        sent_.fetch_add(1, std::memory_order_relaxed);
       }
     }
   }

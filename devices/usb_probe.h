@@ -35,7 +35,6 @@ class UsbProbe final : public Probe, private UsbInSink {
   uint64_t rejected() const noexcept { return rejected_.load(std::memory_order_relaxed); }
   uint64_t lostPackets() const noexcept { return lost_.load(std::memory_order_relaxed); }
   uint64_t reconnects() const noexcept { return reconnects_.load(std::memory_order_relaxed); }
-  uint64_t commandsSent() const noexcept { return sent_.load(std::memory_order_relaxed); }
   // The newest valid packet's position [µm] (diagnostics and tests; any thread).
   std::array<int32_t, 3> lastPositionUm() const noexcept {
     return {last_um_[0].load(std::memory_order_relaxed), last_um_[1].load(std::memory_order_relaxed),
@@ -66,7 +65,7 @@ class UsbProbe final : public Probe, private UsbInSink {
   LatestValue<Snapshot> in_;
   LatestValue<Force> out_;
   std::atomic<bool> stop_{false};
-  std::atomic<uint64_t> packets_{0}, rejected_{0}, lost_{0}, reconnects_{0}, sent_{0};
+  std::atomic<uint64_t> packets_{0}, rejected_{0}, lost_{0}, reconnects_{0};
   std::atomic<int32_t> last_um_[3] = {};
   std::thread thread_;
   // Haptic thread state.

@@ -93,12 +93,6 @@ long long Damage::area() const noexcept {
   return a;
 }
 
-ScreenRect Damage::bounds() const noexcept {
-  ScreenRect b;
-  for (int i = 0; i < n_; ++i) b = unite(b, rects_[i]);
-  return b;
-}
-
 void Damage::addBox(const Camera& cam, const glm::dvec3& lo, const glm::dvec3& hi, int pad) noexcept {
   ScreenRect r;
   if (projectBox(cam, lo, hi, pad, r))

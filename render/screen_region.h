@@ -44,7 +44,6 @@ class Damage {
   int count() const noexcept { return n_; }
   const ScreenRect* rects() const noexcept { return rects_; }
   long long area() const noexcept;  // of the rectangles (they do not overlap... much)
-  ScreenRect bounds() const noexcept;
 
  private:
   void mergeOverlaps() noexcept;
