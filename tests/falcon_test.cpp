@@ -165,9 +165,7 @@ struct Rig {
     const auto end = std::chrono::steady_clock::now() + limit;
     IoStatus st = IoStatus::kNoData;
     while (std::chrono::steady_clock::now() < end) {
-      timespec ts{};
-      clock_gettime(CLOCK_MONOTONIC, &ts);
-      st = probe->read(s, int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec);
+      st = probe->read(s, monotonicNowNs());
       if (pred(st)) return st;
       std::this_thread::sleep_for(1ms);
     }

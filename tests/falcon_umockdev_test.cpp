@@ -198,9 +198,7 @@ TEST(FalconUmockdev, RealLibusbBringsUpTheFalconAndStreamsBothWays) {
     IoStatus st = IoStatus::kNoData;
     const auto end = std::chrono::steady_clock::now() + 5s;
     while (std::chrono::steady_clock::now() < end && st != IoStatus::kOk) {
-      timespec ts{};
-      clock_gettime(CLOCK_MONOTONIC, &ts);
-      st = probe.read(s, int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec);
+      st = probe.read(s, monotonicNowNs());
       std::this_thread::sleep_for(1ms);
     }
     ASSERT_EQ(st, IoStatus::kOk);

@@ -220,7 +220,7 @@ TEST_F(PhantomRender, AnIncrementalFrameEqualsAFullRedraw) {
     r.draw(cut, cam, at2, step, t);
     t.resolve();
     t.setRegions({});
-    EXPECT_LT(r.octantsDrawn(), r.octantsDrawn() + r.octantsCulled());  // octants outside were culled
+    EXPECT_GT(r.octantsCulled(), 0u);  // octants outside the rectangles were not drawn
     const Image incremental = t.read();
     const Image full = renderGl(cut, cam, tf, step, at2);
     int worst = 0;

@@ -44,18 +44,12 @@ class Testbed {
   UMockdevTestbed* tb_;
 };
 
-int64_t nowNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
 // Polls the probe as the haptic loop does until it reports a disconnect (or 5 s).
 IoStatus pollUntilDisconnected(UsbProbe& p, int& ok_reads) {
   ProbeState s;
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (std::chrono::steady_clock::now() < end) {
-    timespec ts{};
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    const IoStatus st = p.read(s, int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec);
+    const IoStatus st = p.read(s, monotonicNowNs());
     if (st == IoStatus::kOk) ++ok_reads;
     if (st == IoStatus::kDisconnected) return st;
     std::this_thread::sleep_for(std::chrono::microseconds(500));
@@ -88,7 +82,6 @@ TEST(UsbUmockdev, ReadsReplayedStatesRejectsBadOnesAndReportsTheUnplug) {
   EXPECT_EQ(last[0], 9000);
   EXPECT_EQ(last[1], 20000);
   EXPECT_EQ(last[2], 85500);
-  (void)nowNs;
 }
 
 TEST(UsbUmockdev, ReconnectsWhenTheDeviceComesBack) {
