@@ -10,6 +10,7 @@ add_library(render STATIC
   frame.cpp
   screen_region.cpp
   brick_atlas.cpp
+  cell_table.cpp
   octant_renderer.cpp
   dllo_player.cpp
 )

@@ -14,7 +14,7 @@ BrickAtlas::BrickAtlas(const Llo& llo) {
   // Near-cubic: sx = sy = ceil(cbrt(cap)), then as many z layers as needed.
   const int sx = std::min(per_axis_max, int(std::ceil(std::cbrt(double(cap)))));
   const int sz = int((cap + size_t(sx) * size_t(sx) - 1) / (size_t(sx) * size_t(sx)));
-  if (sz > per_axis_max) throw GlError("brick pool does not fit in a 3D texture");
+  if (sz > per_axis_max || sx > 1023 || sz > 1023) throw GlError("brick pool does not fit in a 3D texture");
   slots_ = {sx, sx, sz};
   const glm::ivec3 size = sizeTexels();
   samples_ = gl::createTexture(GL_TEXTURE_3D);
@@ -39,10 +39,7 @@ BrickAtlas::BrickAtlas(const Llo& llo) {
   gl::check("BrickAtlas");
 }
 
-glm::ivec3 BrickAtlas::slotOrigin(uint32_t s) const noexcept {
-  const int si = int(s);
-  return glm::ivec3(si % slots_.x, (si / slots_.x) % slots_.y, si / (slots_.x * slots_.y)) * slot_edge_;
-}
+glm::ivec3 BrickAtlas::slotOrigin(uint32_t s) const noexcept { return slotCell(s) * slot_edge_; }
 
 size_t BrickAtlas::textureBytes() const noexcept {
   const glm::ivec3 s = sizeTexels();

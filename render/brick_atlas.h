@@ -31,6 +31,11 @@ class BrickAtlas {
   GLuint samples() const noexcept { return samples_.get(); }
   GLuint labels() const noexcept { return labels_.get(); }
   glm::ivec3 slotsPerAxis() const noexcept { return slots_; }
+  // Slot s's position in the atlas, in slots (multiply by slotEdge() for texels).
+  glm::ivec3 slotCell(uint32_t s) const noexcept {
+    const int si = int(s);
+    return {si % slots_.x, (si / slots_.x) % slots_.y, si / (slots_.x * slots_.y)};
+  }
   int slotEdge() const noexcept { return slot_edge_; }
   glm::ivec3 sizeTexels() const noexcept { return slots_ * slot_edge_; }
   size_t textureBytes() const noexcept;

@@ -1,6 +1,7 @@
 #include "render/octant_renderer.h"
 
 #include <glm/gtc/type_ptr.hpp>
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 
@@ -40,8 +41,16 @@ void setupProxyVao(gl::VertexArray& vao, gl::Buffer& cube, gl::Buffer& inst) {
 
 }  // namespace
 
-OctantRenderer::OctantRenderer(const Llo& llo)
-    : order_(llo), atlas_(llo), prog_(gl::program(shaders::kVolumeVs, fragment(shaders::kOctantFs).c_str(), "octant")) {
+OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge)
+    : proxies_(proxies),
+      region_edge_(std::clamp(region_edge, llo.brickEdge(), llo.treeEdge())),
+      order_(llo),
+      atlas_(llo),
+      cells_(llo),
+      prog_(proxies == Proxies::kLeaves
+                ? gl::program(shaders::kVolumeVs, fragment(shaders::kOctantFs).c_str(), "octant")
+                : gl::program(shaders::kVolumeVs, fragment(shaders::kRegionFs).c_str(), "region")) {
+  if ((region_edge_ & (region_edge_ - 1)) != 0) throw GlError("region edge must be a power of two");
   setupProxyVao(vao_, cube_, instance_buf_);
   glVertexArrayVertexBuffer(vao_.get(), 1, instance_buf_.get(), 0, sizeof(Instance));
   uploaded_ += atlas_.uploadAll(llo);
@@ -64,13 +73,26 @@ void OctantRenderer::setTransferFunction(const Llo& llo, const TransferFunction&
   tf_ = tf;
   ensureNodeTables(llo);
   for (uint32_t i = 0; i < llo.nodeSlots(); ++i) refreshVisibility(llo, i);
+  uploaded_ += cells_.updateAll(llo, atlas_, visible_);
 }
 
 size_t OctantRenderer::applyChanges(const Llo& llo, std::span<const uint32_t> changed, std::span<const CodeKey> topology) {
   ensureNodeTables(llo);
   if (!topology.empty()) order_.replaceSubtrees(llo, topology);
   for (uint32_t i : changed) refreshVisibility(llo, i);
-  const size_t bytes = atlas_.uploadChanged(llo, changed, topology);
+  size_t bytes = atlas_.uploadChanged(llo, changed, topology);
+  // The cell table follows: a leaf's kind, slot, mean or visibility may have changed.
+  const int tl = llo.meta().tree_log2;
+  for (uint32_t i : changed) {
+    const LloNode& n = llo.node(i);
+    if (n.kind != NodeKind::kBrick && n.kind != NodeKind::kMean) continue;
+    const glm::ivec3 o = llo.nodeOrigin(n);
+    bytes += cells_.update(llo, atlas_, visible_, o, o + llo.nodeEdge(n));
+  }
+  for (CodeKey k : topology) {
+    const glm::ivec3 o(int(k.originX(tl)), int(k.originY(tl)), int(k.originZ(tl)));
+    bytes += cells_.update(llo, atlas_, visible_, o, o + int(k.edge(tl)));
+  }
   uploaded_ += bytes;
   return bytes;
 }
@@ -100,11 +122,24 @@ void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<I
   }
   const glm::dvec3 sp = llo.meta().spacing_mm;
   culled_ = 0;
+  // Region mode: a leaf smaller than the region edge stands in for its region. A
+  // subtree's leaves are contiguous in any display order, so a region's leaves come
+  // one after another and the region is emitted once, at its first visible leaf.
+  glm::ivec4 last_region(-1);
   auto add = [&](uint32_t i) {
     if (!visible_[i]) return;
     const LloNode& n = llo.node(i);
-    const glm::ivec3 o = llo.nodeOrigin(n);
-    const glm::dvec3 lo = glm::dvec3(o) * sp, hi = glm::dvec3(o + llo.nodeEdge(n)) * sp;
+    glm::ivec3 o = llo.nodeOrigin(n);
+    int edge = llo.nodeEdge(n);
+    if (proxies_ == Proxies::kRegions) {
+      if (edge < region_edge_) {
+        o &= ~(region_edge_ - 1);
+        edge = region_edge_;
+      }
+      if (glm::ivec4(o, edge) == last_region) return;
+      last_region = glm::ivec4(o, edge);
+    }
+    const glm::dvec3 lo = glm::dvec3(o) * sp, hi = glm::dvec3(o + edge) * sp;
     bool inside_any = false;
     for (size_t f = 0; f < n_frusta && !inside_any; ++f) {
       bool inside = true;
@@ -122,8 +157,12 @@ void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<I
       ++culled_;
       return;
     }
-    instances_.push_back({{float(o.x), float(o.y), float(o.z), float(llo.nodeEdge(n))},
-                          {uint32_t(n.kind), n.brick, n.mean, n.label}});
+    uint32_t slot = 0;
+    if (n.kind == NodeKind::kBrick) {
+      const glm::ivec3 c = atlas_.slotCell(n.brick);
+      slot = uint32_t(c.x) | uint32_t(c.y) << 10 | uint32_t(c.z) << 20;
+    }
+    instances_.push_back({{float(o.x), float(o.y), float(o.z), float(edge)}, {uint32_t(n.kind), slot, n.mean, n.label}});
   };
   // The display order is back to front; drawing it reversed (front to back, "under"
   // blending) lets saturated pixels be masked between batches.
@@ -151,10 +190,15 @@ void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<I
   glUniform1i(prog_.uniform("u_atlas"), 2);
   glBindTextureUnit(3, atlas_.labels());
   glUniform1i(prog_.uniform("u_atlas_labels"), 3);
-  glUniform2i(prog_.uniform("u_slots"), atlas_.slotsPerAxis().x, atlas_.slotsPerAxis().y);
   glUniform1i(prog_.uniform("u_slot_edge"), atlas_.slotEdge());
   glUniform3fv(prog_.uniform("u_atlas_size"), 1, glm::value_ptr(glm::vec3(atlas_.sizeTexels())));
   glUniform1i(prog_.uniform("u_has_labels"), llo.meta().has_labels ? 1 : 0);
+  if (proxies_ == Proxies::kRegions) {
+    glBindTextureUnit(5, cells_.texture());
+    glUniform1i(prog_.uniform("u_cells"), 5);
+    glUniform1i(prog_.uniform("u_cells_axis"), cells_.cellsPerAxis());
+    glUniform1i(prog_.uniform("u_brick_edge"), llo.brickEdge());
+  }
   glBindVertexArray(vao_.get());
   // Batches of octants with the saturation mask refreshed between them.
   size_t first = 0, batch = kFirstBatch;
@@ -175,28 +219,47 @@ void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<I
 NaiveRenderer::NaiveRenderer(const Llo& llo)
     : prog_(gl::program(shaders::kVolumeVs, fragment(shaders::kNaiveFs).c_str(), "naive")),
       spacing_(llo.meta().spacing_mm),
-      edge_(llo.treeEdge()) {
+      dims_(llo.meta().dims),
+      has_labels_(llo.meta().has_labels) {
+  // The scan's own extent, not the LLO's padded cube: the baseline marches exactly the
+  // voxels a plain volume renderer would hold.
   std::vector<uint8_t> s, l;
   llo.decodeCube(s, l);
-  volume_ = gl::createTexture(GL_TEXTURE_3D);
-  glTextureStorage3D(volume_.get(), 1, GL_R8, edge_, edge_, edge_);
-  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glTextureSubImage3D(volume_.get(), 0, 0, 0, 0, edge_, edge_, edge_, GL_RED, GL_UNSIGNED_BYTE, s.data());
-  glTextureParameteri(volume_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  glTextureParameteri(volume_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
-    glTextureParameteri(volume_.get(), w, GL_CLAMP_TO_EDGE);
-  labels_ = gl::createTexture(GL_TEXTURE_3D);
-  glTextureStorage3D(labels_.get(), 1, GL_R8UI, edge_, edge_, edge_);
-  glTextureSubImage3D(labels_.get(), 0, 0, 0, 0, edge_, edge_, edge_, GL_RED_INTEGER, GL_UNSIGNED_BYTE, l.data());
-  glTextureParameteri(labels_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-  glTextureParameteri(labels_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-  bytes_ = s.size() * (llo.meta().has_labels ? 2 : 1) + LutTexture::kBytes;
+  const int edge = llo.treeEdge();
+  auto upload = [&](gl::Texture& tex, GLenum internal, GLenum format, const std::vector<uint8_t>& data, GLenum filter) {
+    tex = gl::createTexture(GL_TEXTURE_3D);
+    glTextureStorage3D(tex.get(), 1, internal, dims_.x, dims_.y, dims_.z);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, edge);
+    glPixelStorei(GL_UNPACK_IMAGE_HEIGHT, edge);
+    glTextureSubImage3D(tex.get(), 0, 0, 0, 0, dims_.x, dims_.y, dims_.z, format, GL_UNSIGNED_BYTE, data.data());
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+    glPixelStorei(GL_UNPACK_IMAGE_HEIGHT, 0);
+    glTextureParameteri(tex.get(), GL_TEXTURE_MIN_FILTER, filter);
+    glTextureParameteri(tex.get(), GL_TEXTURE_MAG_FILTER, filter);
+    for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+      glTextureParameteri(tex.get(), w, GL_CLAMP_TO_EDGE);
+  };
+  upload(volume_, GL_R8, GL_RED, s, GL_LINEAR);
+  const size_t voxels = size_t(dims_.x) * size_t(dims_.y) * size_t(dims_.z);
+  if (has_labels_) {
+    upload(labels_, GL_R8UI, GL_RED_INTEGER, l, GL_NEAREST);
+  } else {
+    labels_ = gl::createTexture(GL_TEXTURE_3D);  // every label is 0: a 1-texel stand-in
+    glTextureStorage3D(labels_.get(), 1, GL_R8UI, 1, 1, 1);
+  }
+  bytes_ = voxels * (has_labels_ ? 2 : 1) + LutTexture::kBytes;
   setupProxyVao(vao_, cube_, instance_buf_);
-  const float box[8] = {0, 0, 0, float(edge_), 0, 0, 0, 0};
+  // A cube proxy enclosing the scan; the shader clips each ray to the scan's box.
+  const float box[8] = {0, 0, 0, float(std::max({dims_.x, dims_.y, dims_.z})), 0, 0, 0, 0};
   glNamedBufferStorage(instance_buf_.get(), sizeof(box), box, 0);
   glVertexArrayVertexBuffer(vao_.get(), 1, instance_buf_.get(), 0, sizeof(box));
   gl::check("NaiveRenderer");
+}
+
+size_t NaiveRenderer::denseBytes(const Llo& llo) noexcept {
+  const glm::ivec3 d = llo.meta().dims;
+  return size_t(d.x) * size_t(d.y) * size_t(d.z) * (llo.meta().has_labels ? 2 : 1);
 }
 
 void NaiveRenderer::setTransferFunction(const TransferFunction& tf) { tf_ = tf; }
@@ -211,7 +274,8 @@ void NaiveRenderer::draw(const Camera& cam, const std::vector<Instrument>& instr
   glUniform1i(prog_.uniform("u_volume"), 2);
   glBindTextureUnit(3, labels_.get());
   glUniform1i(prog_.uniform("u_volume_labels"), 3);
-  glUniform1f(prog_.uniform("u_edge"), float(edge_));
+  glUniform3fv(prog_.uniform("u_dims"), 1, glm::value_ptr(glm::vec3(dims_)));
+  glUniform1i(prog_.uniform("u_has_labels"), has_labels_ ? 1 : 0);
   glUniform1i(prog_.uniform("u_early_termination"), early_termination_ ? 1 : 0);
   glBindVertexArray(vao_.get());
   glDrawArraysInstanced(GL_TRIANGLES, 0, GLsizei(unitCube().size()), 1);

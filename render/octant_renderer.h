@@ -1,10 +1,19 @@
 #pragma once
-// The paper's texture-based octant renderer on OpenGL 4.5: every visible LLO leaf is
-// a proxy cube drawn back to front in one instanced draw (instance order is blending
-// order); the fragment shader composites the ray segment inside its cube, from the
-// brick atlas for voxel leaves and in closed form for mean-only leaves. White octants
-// are not stored and octants the transfer function makes transparent are skipped.
-// Opaque instruments are drawn first; the volume stops at their distance.
+// The paper's texture-based octant renderer on OpenGL 4.5. Proxy cubes are drawn in
+// the octree's display order (front to back with "under" blending, which composites
+// as back to front does) in instanced draws; the fragment shader composites the ray
+// segment inside its cube, from the brick atlas for voxel leaves and in closed form
+// for mean-only leaves. White octants are not stored and octants the transfer
+// function makes transparent are skipped. Opaque instruments are drawn first; the
+// volume stops at their distance.
+//
+// Two kinds of proxy, the same picture:
+// - kLeaves: one cube per visible leaf, as the paper draws them.
+// - kRegions (default): one cube per region, the octree node of regionEdge() voxels
+//   (or a bigger leaf), holding visible leaves. Its fragment walks the region's cells
+//   through the CellTable, skipping invisible cells and stopping once opaque. Far
+//   fewer, larger fragments: on llvmpipe a frame of ch2 costs a third to a half of the
+//   leaf proxies' (docs/BENCHMARKS.md).
 //
 // Render thread; GL context current. Allocates at construction and when the tree
 // grows; a frame allocates only when the visible set outgrows its buffers.
@@ -12,14 +21,23 @@
 #include <vector>
 
 #include "render/brick_atlas.h"
+#include "render/cell_table.h"
 #include "render/display_order.h"
 #include "render/frame.h"
 
 namespace microsim {
 
+// What one proxy cube stands for.
+enum class Proxies {
+  kLeaves,   // one per visible leaf, as the paper draws them
+  kRegions,  // one per region (octree node of the region edge) holding visible leaves
+};
+
 class OctantRenderer {
  public:
-  explicit OctantRenderer(const Llo& llo);
+  static constexpr int kDefaultRegionEdge = 64;  // [voxels]
+  // `region_edge` (a power of two, at least the brick edge) matters for kRegions only.
+  explicit OctantRenderer(const Llo& llo, Proxies proxies = Proxies::kRegions, int region_edge = kDefaultRegionEdge);
   void setTransferFunction(const Llo& llo, const TransferFunction& tf);
 
   // After edits to `llo`: `changed` are leaves whose voxels or stats changed,
@@ -30,10 +48,14 @@ class OctantRenderer {
   void draw(const Llo& llo, const Camera& cam, const std::vector<Instrument>& instruments, double step_mm,
             FrameTarget& target);
 
+  Proxies proxies() const noexcept { return proxies_; }
+  int regionEdge() const noexcept { return region_edge_; }
+  // Proxy cubes drawn in the last frame (leaves or regions, by proxies()).
   size_t octantsDrawn() const noexcept { return drawn_; }
   size_t octantsCulled() const noexcept { return culled_; }
   size_t bricksResident() const noexcept { return atlas_.residentBricks(); }
-  size_t textureBytes() const noexcept { return atlas_.textureBytes() + LutTexture::kBytes; }
+  // Atlas, cell table and transfer-function LUT.
+  size_t textureBytes() const noexcept { return atlas_.textureBytes() + cells_.bytes() + LutTexture::kBytes; }
   size_t bytesUploadedTotal() const noexcept { return uploaded_; }
   size_t bytesPerBrick() const noexcept { return atlas_.bytesPerSlot(); }
   const DisplayOrder& displayOrder() const noexcept { return order_; }
@@ -46,11 +68,14 @@ class OctantRenderer {
   void refreshVisibility(const Llo& llo, uint32_t node);
   void ensureNodeTables(const Llo& llo);
 
+  Proxies proxies_;
+  int region_edge_;
   DisplayOrder order_;
   BrickAtlas atlas_;
+  CellTable cells_;
   LutTexture lut_;
   InstrumentPass instruments_;
-  gl::Program prog_;
+  gl::Program prog_;  // the fragment shader of proxies()
   gl::Buffer cube_, instance_buf_;
   gl::VertexArray vao_;
   TransferFunction tf_;
@@ -62,8 +87,8 @@ class OctantRenderer {
   size_t uploaded_ = 0;
 };
 
-// The benchmark's baseline: the whole cube as one 3D texture, ray-marched through
-// every sample of the volume's box (no empty-space skipping, no octree), with the
+// The benchmark's baseline: the whole scan (its own extent, not the LLO's padded
+// cube) as one 3D texture, ray-marched through every sample of the scan's box (no empty-space skipping, no octree), with the
 // same sampling, transfer function and instruments.
 class NaiveRenderer {
  public:
@@ -71,7 +96,10 @@ class NaiveRenderer {
   void setTransferFunction(const TransferFunction& tf);
   void setEarlyTermination(bool on) noexcept { early_termination_ = on; }
   void draw(const Camera& cam, const std::vector<Instrument>& instruments, double step_mm, FrameTarget& target);
+  // Resident bytes: the scan's voxels (and labels), plus the transfer function's LUT.
   size_t textureBytes() const noexcept { return bytes_; }
+  // Bytes of the scan held densely at its own extent (labels included), no LUT.
+  static size_t denseBytes(const Llo& llo) noexcept;
 
  private:
   gl::Texture volume_, labels_;
@@ -82,7 +110,8 @@ class NaiveRenderer {
   gl::VertexArray vao_;
   TransferFunction tf_;
   glm::dvec3 spacing_;
-  int edge_;
+  glm::ivec3 dims_;
+  bool has_labels_;
   size_t bytes_ = 0;
   bool early_termination_ = false;
 };

@@ -41,7 +41,7 @@ void main() {
 inline constexpr const char* kVolumeVs = R"(#version 450 core
 layout(location = 0) in vec3 a_corner;
 layout(location = 1) in vec4 i_box;    // xyz: low corner [voxels], w: edge [voxels]
-layout(location = 2) in uvec4 i_data;  // x: kind (2 mean, 3 brick), y: atlas slot, z: mean, w: label
+layout(location = 2) in uvec4 i_data;  // x: kind (2 mean, 3 brick), y: atlas slot x | y << 10 | z << 20, z: mean, w: label
 uniform mat4 u_view_proj;
 uniform vec3 u_spacing;
 flat out vec4 v_box;
@@ -118,7 +118,6 @@ flat in vec4 v_box;
 flat in uvec4 v_data;
 uniform sampler3D u_atlas;
 uniform usampler3D u_atlas_labels;
-uniform ivec2 u_slots;        // slots along x and y
 uniform int u_slot_edge;      // brick edge + 2 border voxels
 uniform vec3 u_atlas_size;    // texels
 uniform int u_has_labels;     // 0: every label is 0, skip the label fetch
@@ -141,8 +140,7 @@ void main() {
     o_color = vec4(c.rgb * a, a);
     return;
   }
-  int s = int(v_data.y);
-  ivec3 slot = ivec3(s % u_slots.x, (s / u_slots.x) % u_slots.y, s / (u_slots.x * u_slots.y));
+  ivec3 slot = ivec3(int(v_data.y & 1023u), int((v_data.y >> 10) & 1023u), int((v_data.y >> 20) & 1023u));
   vec3 base = vec3(slot * u_slot_edge + 1);
   int edge = u_slot_edge - 2;
   vec3 acc = vec3(0.0);
@@ -164,27 +162,110 @@ void main() {
 }
 )";
 
+// Region proxies: one cube stands for a region of leaves (an octree node of the
+// region edge, or a bigger leaf). The fragment walks the cells its segment crosses,
+// front to back: nothing visible is skipped, a mean-only cell composites in closed
+// form, a brick cell samples its atlas slot; the ray stops once it is opaque.
+inline constexpr const char* kRegionFs = R"(
+layout(early_fragment_tests) in;  // the saturation mask rejects before shading
+flat in vec4 v_box;
+uniform sampler3D u_atlas;
+uniform usampler3D u_atlas_labels;
+uniform usamplerBuffer u_cells;  // see render/cell_table.h
+uniform int u_cells_axis;
+uniform int u_brick_edge;        // cell edge [voxels]
+uniform int u_slot_edge;         // brick edge + 2 border voxels
+uniform vec3 u_atlas_size;       // texels
+uniform int u_has_labels;        // 0: every label is 0, skip the label fetch
+void main() {
+  vec3 o, d;
+  pixelRay(o, d);
+  vec3 lo = v_box.xyz * u_spacing, hi = (v_box.xyz + v_box.w) * u_spacing;
+  float t0, t1;
+  if (!segment(o, d, lo, hi, t0, t1)) discard;
+  // Global sample positions t = (k + phase) * step; this region owns those in [t0, t1).
+  float phase = samplePhase();
+  float k = ceil(t0 / u_step - phase), kend = ceil(t1 / u_step - phase);
+  if (k >= kend) discard;
+  vec3 ov = o / u_spacing, dv = d / u_spacing;  // the ray in voxels
+  float be = float(u_brick_edge);
+  ivec3 cmin = ivec3(v_box.xyz) / u_brick_edge, cmax = (ivec3(v_box.xyz) + int(v_box.w)) / u_brick_edge - 1;
+  vec3 inv_atlas = 1.0 / u_atlas_size;
+  vec3 acc = vec3(0.0);
+  float alpha = 0.0;
+  // One flat loop, one sample or one cell per pass, so that neighbouring pixels'
+  // lanes stay in step. The cell is looked up only when the ray enters it.
+  float kc = k;         // the current cell owns samples [.., kc)
+  ivec3 c = ivec3(0);   // the current cell
+  vec3 base = vec3(0);  // atlas texel of the current cell's voxel 0
+  while (k < kend && alpha < 0.996) {
+    if (k >= kc) {
+      vec3 p = ov + dv * ((k + phase) * u_step);
+      c = clamp(ivec3(floor(p / be)), cmin, cmax);
+      vec3 exit_v = vec3(c + ivec3(greaterThan(dv, vec3(0.0)))) * be;
+      vec3 te = vec3(1e30);
+      if (dv.x != 0.0) te.x = (exit_v.x - ov.x) / dv.x;
+      if (dv.y != 0.0) te.y = (exit_v.y - ov.y) / dv.y;
+      if (dv.z != 0.0) te.z = (exit_v.z - ov.z) / dv.z;
+      kc = clamp(ceil(min(min(te.x, te.y), te.z) / u_step - phase), k + 1.0, kend);
+      uint e = texelFetch(u_cells, (c.z * u_cells_axis + c.y) * u_cells_axis + c.x).r;
+      uint kind = e & 3u;
+      if (kind != 2u) {
+        // Nothing to sample: skip the cell's samples or, for a mean-only cell,
+        // composite them in closed form.
+        if (kind == 1u) {
+          vec4 col = texelFetch(u_lut, ivec2(int((e >> 8) & 255u), int((e >> 16) & 255u)), 0);
+          float a = 1.0 - pow(1.0 - col.a, kc - k);
+          acc += (1.0 - alpha) * a * col.rgb;
+          alpha += (1.0 - alpha) * a;
+        }
+        k = kc;
+        continue;
+      }
+      ivec3 slot = ivec3(int((e >> 2) & 1023u), int((e >> 12) & 1023u), int((e >> 22) & 1023u));
+      base = vec3(slot * u_slot_edge + 1 - c * u_brick_edge);
+    }
+    vec3 pv = ov + dv * ((k + phase) * u_step);
+    vec3 tc = base + pv;
+    float v = texture(u_atlas, tc * inv_atlas).r * 255.0;
+    uint label = 0u;
+    if (u_has_labels != 0) {
+      ivec3 lo_i = ivec3(base) + c * u_brick_edge;
+      label = texelFetch(u_atlas_labels, clamp(ivec3(floor(tc)), lo_i, lo_i + (u_brick_edge - 1)), 0).r;
+    }
+    vec4 col = classify(v, label);
+    acc += (1.0 - alpha) * col.a * col.rgb;
+    alpha += (1.0 - alpha) * col.a;
+    k += 1.0;
+  }
+  if (alpha <= 0.0) discard;
+  o_color = vec4(acc, alpha);
+}
+)";
+
 inline constexpr const char* kNaiveFs = R"(
 uniform sampler3D u_volume;
 uniform usampler3D u_volume_labels;
-uniform float u_edge;          // cube edge [voxels]
+uniform vec3 u_dims;           // the scan's extent [voxels]
+uniform int u_has_labels;      // 0: every label is 0, skip the label fetch
 uniform int u_early_termination;
 void main() {
   vec3 o, d;
   pixelRay(o, d);
   float t0, t1;
-  if (!segment(o, d, vec3(0.0), vec3(u_edge) * u_spacing, t0, t1)) discard;
+  if (!segment(o, d, vec3(0.0), u_dims * u_spacing, t0, t1)) discard;
   float phase = samplePhase();
   float k0 = ceil(t0 / u_step - phase), k1 = ceil(t1 / u_step - phase);
   int n = int(k1 - k0);
   vec3 acc = vec3(0.0);
   float alpha = 0.0;
-  int e = int(u_edge);
+  ivec3 last = ivec3(u_dims) - 1;
   for (int i = 0; i < n; ++i) {
     float t = (k0 + float(i) + phase) * u_step;
     vec3 pv = (o + d * t) / u_spacing;
-    float v = texture(u_volume, pv / u_edge).r * 255.0;
-    uint label = texelFetch(u_volume_labels, clamp(ivec3(floor(pv)), ivec3(0), ivec3(e - 1)), 0).r;
+    float v = texture(u_volume, pv / u_dims).r * 255.0;
+    uint label = 0u;
+    if (u_has_labels != 0) label = texelFetch(u_volume_labels, clamp(ivec3(floor(pv)), ivec3(0), last), 0).r;
     vec4 c = classify(v, label);
     float a = c.a;
     acc += (1.0 - alpha) * a * c.rgb;

@@ -24,6 +24,8 @@ struct RenderArgs {
   std::string instrument;  // name@X,Y,Z[,R] tip position in mm, shaft towards the eye
   bool reference = false, naive = false, json = false, window = false;
   int frames = 5;
+  std::string proxies = "regions";
+  int region_edge = OctantRenderer::kDefaultRegionEdge;
 };
 
 double median(std::vector<double> v) {
@@ -44,6 +46,10 @@ void addRenderCommand(CLI::App& app, Runner& run) {
   c->add_flag("--reference", a->reference, "draw with the CPU reference ray caster");
   c->add_flag("--naive", a->naive, "draw with the naive full-volume GL ray marcher (benchmark baseline)");
   c->add_option("--frames", a->frames, "frames to time for ms_per_frame (default 5)");
+  c->add_option("--proxies", a->proxies, "octant renderer proxies: regions (default) or leaves (one per leaf, as the paper)")
+      ->check(CLI::IsMember({"regions", "leaves"}));
+  c->add_option("--region-edge", a->region_edge, "region proxy edge in voxels, a power of two (default 64)")
+      ->check(CLI::PositiveNumber);
   c->add_option("--min-edge", a->params.min_edge, "LLO minimum leaf edge when encoding (default 8)");
   c->add_option("--variance", a->params.variance, "LLO ν when encoding (default 0)");
   c->add_option("--threshold", a->params.threshold, "LLO white threshold when encoding (default 0)");
@@ -99,7 +105,9 @@ void addRenderCommand(CLI::App& app, Runner& run) {
           j["bricks_resident"] = 0;
           j["texture_bytes"] = r.textureBytes();
         } else {
-          OctantRenderer r(llo);
+          if ((a->region_edge & (a->region_edge - 1)) != 0)
+            throw InputError("--region-edge", std::to_string(a->region_edge) + " is not a power of two");
+          OctantRenderer r(llo, a->proxies == "leaves" ? Proxies::kLeaves : Proxies::kRegions, a->region_edge);
           r.setTransferFunction(llo, tf);
           for (int f = 0; f < std::max(1, a->frames) + 1; ++f) {
             const auto t0 = std::chrono::steady_clock::now();
@@ -108,6 +116,8 @@ void addRenderCommand(CLI::App& app, Runner& run) {
             if (f > 0) times.push_back(msSince(t0));
           }
           j["renderer"] = "octant";
+          j["proxies"] = a->proxies;
+          if (r.proxies() == Proxies::kRegions) j["region_edge"] = r.regionEdge();
           j["octants_drawn"] = r.octantsDrawn();
           j["bricks_resident"] = r.bricksResident();
           j["texture_bytes"] = r.textureBytes();
@@ -117,8 +127,7 @@ void addRenderCommand(CLI::App& app, Runner& run) {
         img = target.read();
       }
       writePng(a->out, img);
-      const int e = llo.treeEdge();
-      j["dense_bytes"] = size_t(e) * size_t(e) * size_t(e) * (llo.meta().has_labels ? 2 : 1);
+      j["dense_bytes"] = NaiveRenderer::denseBytes(llo);  // the scan's own extent
       j["output"] = a->out;
       j["step_mm"] = step;
       if (a->json) std::printf("%s\n", j.dump().c_str());

@@ -1,5 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <array>
+#include <set>
+
+#include "render/cell_table.h"
 #include "render/octant_renderer.h"
 #include "render/reference_renderer.h"
 #include "render/screen_region.h"
@@ -18,10 +22,14 @@ constexpr double kMinPsnr = 35.0;
 
 TransferFunction defaultTf() { return TransferFunction::load(std::string(MICROSIM_SOURCE_DIR) + "/config/tf/default.json"); }
 
+// Both kinds of proxy; regions of 16 voxels so that the 64^3 phantom has 64 of them.
+constexpr Proxies kBothProxies[] = {Proxies::kRegions, Proxies::kLeaves};
+std::string name(Proxies p) { return p == Proxies::kLeaves ? "_leaves" : "_regions"; }
+
 Image renderGl(const Llo& llo, const Camera& cam, const TransferFunction& tf, double step,
-               const std::vector<Instrument>& inst = {}) {
+               const std::vector<Instrument>& inst = {}, Proxies proxies = Proxies::kRegions, int region_edge = 16) {
   test::glContext();
-  OctantRenderer r(llo);
+  OctantRenderer r(llo, proxies, region_edge);
   r.setTransferFunction(llo, tf);
   FrameTarget target(cam.width, cam.height);
   r.draw(llo, cam, inst, step, target);
@@ -60,8 +68,10 @@ TEST_F(PhantomRender, ParallelViewsOfAllEightClassesMatchTheReference) {
     const Camera cam = view(*llo_, "parallel", az, el);
     ASSERT_EQ(DisplayOrder::viewClass(cam.forward()), c);
     classes |= 1 << c;
-    test::expectSimilar(renderGl(*llo_, cam, tf, step), ref.render(cam, tf, {}, step), kMinPsnr,
-                        "phantom_parallel_class" + std::to_string(c));
+    const Image want = ref.render(cam, tf, {}, step);
+    for (Proxies p : kBothProxies)
+      test::expectSimilar(renderGl(*llo_, cam, tf, step, {}, p), want, kMinPsnr,
+                          "phantom_parallel_class" + std::to_string(c) + name(p));
   }
   EXPECT_EQ(classes, 0xff);
 }
@@ -70,8 +80,9 @@ TEST_F(PhantomRender, PerspectiveFromOutsideMatchesTheReference) {
   const TransferFunction tf = defaultTf();
   const double step = stepMm({}, llo_->meta());
   const Camera cam = view(*llo_, "perspective", 40, 30);
-  test::expectSimilar(renderGl(*llo_, cam, tf, step), ReferenceRenderer(*llo_).render(cam, tf, {}, step), kMinPsnr,
-                      "phantom_perspective_outside");
+  const Image want = ReferenceRenderer(*llo_).render(cam, tf, {}, step);
+  for (Proxies p : kBothProxies)
+    test::expectSimilar(renderGl(*llo_, cam, tf, step, {}, p), want, kMinPsnr, "phantom_perspective_outside" + name(p));
 }
 
 TEST_F(PhantomRender, PerspectiveWithTheEyeInsideMatchesTheReference) {
@@ -82,8 +93,9 @@ TEST_F(PhantomRender, PerspectiveWithTheEyeInsideMatchesTheReference) {
   cam.fov_deg = 60;
   const glm::dvec3 ext = glm::dvec3(llo_->meta().dims) * llo_->meta().spacing_mm;
   ASSERT_TRUE(glm::all(glm::greaterThan(cam.eye, glm::dvec3(0))) && glm::all(glm::lessThan(cam.eye, ext)));
-  test::expectSimilar(renderGl(*llo_, cam, tf, step), ReferenceRenderer(*llo_).render(cam, tf, {}, step), kMinPsnr,
-                      "phantom_perspective_inside");
+  const Image want = ReferenceRenderer(*llo_).render(cam, tf, {}, step);
+  for (Proxies p : kBothProxies)
+    test::expectSimilar(renderGl(*llo_, cam, tf, step, {}, p), want, kMinPsnr, "phantom_perspective_inside" + name(p));
 }
 
 TEST_F(PhantomRender, InstrumentsOccludeTheVolumeAsInTheReference) {
@@ -183,59 +195,154 @@ TEST_F(PhantomRender, AnIncrementalFrameEqualsAFullRedraw) {
   const double step = stepMm({}, llo_->meta());
   const Mesh tool = makeInstrumentMesh(InstrumentKind::kProbe, 2.0);
   for (const char* proj : {"parallel", "perspective"}) {
-    SCOPED_TRACE(proj);
-    test::glContext();
-    const Camera cam = view(*llo_, proj, 0, 10, 0, 160);
-    Llo cut = *llo_;
-    OctantRenderer r(cut);
-    r.setTransferFunction(cut, tf);
-    FrameTarget t(cam.width, cam.height);
-    // The tool starts up and to the left, its shaft leaving that way, and moves to the
-    // cut with its shaft to the lower right: two damage rectangles apart.
-    const glm::dvec3 axis1 = glm::normalize(glm::dvec3(1, -0.5, 0.3)), axis2 = glm::normalize(glm::dvec3(1, 0.5, -0.3));
-    const std::vector<Instrument> at1 = {{&tool, instrumentPose({172, 45, 150}, axis1), {0.8f, 0.8f, 0.8f}}};
-    const std::vector<Instrument> at2 = {{&tool, instrumentPose({168, 100, 100}, axis2), {0.8f, 0.8f, 0.8f}}};
-    r.draw(cut, cam, at1, step, t);
-    const Image first = t.read();
+    for (Proxies p : kBothProxies) {
+      SCOPED_TRACE(std::string(proj) + name(p));
+      test::glContext();
+      const Camera cam = view(*llo_, proj, 0, 10, 0, 160);
+      Llo cut = *llo_;
+      OctantRenderer r(cut, p, 16);
+      r.setTransferFunction(cut, tf);
+      FrameTarget t(cam.width, cam.height);
+      // The tool starts up and to the left, its shaft leaving that way, and moves to the
+      // cut with its shaft to the lower right: two damage rectangles apart.
+      const glm::dvec3 axis1 = glm::normalize(glm::dvec3(1, -0.5, 0.3)), axis2 = glm::normalize(glm::dvec3(1, 0.5, -0.3));
+      const std::vector<Instrument> at1 = {{&tool, instrumentPose({172, 45, 150}, axis1), {0.8f, 0.8f, 0.8f}}};
+      const std::vector<Instrument> at2 = {{&tool, instrumentPose({168, 100, 100}, axis2), {0.8f, 0.8f, 0.8f}}};
+      r.draw(cut, cam, at1, step, t);
+      const Image first = t.read();
 
-    CutRecord c;
-    c.centre_mm[0] = 168.0f;
-    c.centre_mm[1] = 100.0f;
-    c.centre_mm[2] = 100.0f;
-    c.radius_mm = 5.0f;
-    RemovalCounts removed;
-    CutChanges changes;
-    ASSERT_EQ(carveSphere(cut, TissueTable(), c, removed, &changes), EditStatus::kOk);
-    ASSERT_FALSE(changes.leaves.empty() && changes.split_roots.empty());
-    r.applyChanges(cut, changes.leaves, changes.split_roots);
-    Damage d;
-    addCutDamage(d, cam, cut, c);
-    addConvertedDamage(d, cam, cut, changes);
-    addInstrumentDamage(d, cam, at1);
-    addInstrumentDamage(d, cam, at2);
-    ASSERT_FALSE(d.full());
-    ASSERT_LT(d.area(), (long long)(cam.width) * cam.height / 2);  // a real partial frame
-    EXPECT_GE(d.count(), 2);  // the old tool apart from the cut: pixels between them are kept
-    t.setRegions(std::span<const ScreenRect>(d.rects(), size_t(d.count())));
-    r.draw(cut, cam, at2, step, t);
-    t.resolve();
-    t.setRegions({});
-    EXPECT_GT(r.octantsCulled(), 0u);  // octants outside the rectangles were not drawn
-    const Image incremental = t.read();
-    const Image full = renderGl(cut, cam, tf, step, at2);
-    int worst = 0;
-    size_t changed = 0;
-    for (int y = 0; y < full.height; ++y)
-      for (int x = 0; x < full.width; ++x)
-        for (int k = 0; k < 3; ++k) {
-          worst = std::max(worst, std::abs(int(incremental.pixel(x, y)[k]) - int(full.pixel(x, y)[k])));
-          changed += first.pixel(x, y)[k] != full.pixel(x, y)[k];
+      CutRecord c;
+      c.centre_mm[0] = 168.0f;
+      c.centre_mm[1] = 100.0f;
+      c.centre_mm[2] = 100.0f;
+      c.radius_mm = 5.0f;
+      RemovalCounts removed;
+      CutChanges changes;
+      ASSERT_EQ(carveSphere(cut, TissueTable(), c, removed, &changes), EditStatus::kOk);
+      ASSERT_FALSE(changes.leaves.empty() && changes.split_roots.empty());
+      r.applyChanges(cut, changes.leaves, changes.split_roots);
+      Damage d;
+      addCutDamage(d, cam, cut, c);
+      addConvertedDamage(d, cam, cut, changes);
+      addInstrumentDamage(d, cam, at1);
+      addInstrumentDamage(d, cam, at2);
+      ASSERT_FALSE(d.full());
+      ASSERT_LT(d.area(), (long long)(cam.width) * cam.height / 2);  // a real partial frame
+      EXPECT_GE(d.count(), 2);  // the old tool apart from the cut: pixels between them are kept
+      t.setRegions(std::span<const ScreenRect>(d.rects(), size_t(d.count())));
+      r.draw(cut, cam, at2, step, t);
+      t.resolve();
+      t.setRegions({});
+      EXPECT_GT(r.octantsCulled(), 0u);  // octants outside the rectangles were not drawn
+      const Image incremental = t.read();
+      const Image full = renderGl(cut, cam, tf, step, at2, p);
+      int worst = 0;
+      size_t changed = 0;
+      for (int y = 0; y < full.height; ++y)
+        for (int x = 0; x < full.width; ++x)
+          for (int k = 0; k < 3; ++k) {
+            worst = std::max(worst, std::abs(int(incremental.pixel(x, y)[k]) - int(full.pixel(x, y)[k])));
+            changed += first.pixel(x, y)[k] != full.pixel(x, y)[k];
+          }
+      EXPECT_GT(changed, 50u);  // the cut and the move did change the picture
+      // Saturated pixels stop at slightly different octants when fewer are drawn (the
+      // mask is refreshed between batches at 99.6 % opacity): a level or two at most.
+      EXPECT_LE(worst, 2);
+      test::expectSimilar(incremental, full, 50.0, std::string("incremental_") + proj + name(p));
+    }
+  }
+}
+
+// The region renderer's cell table mirrors the tree: every cell says what its leaf is
+// (nothing visible, a mean, a brick at its atlas slot), and after a cut only the
+// entries that changed are sent again.
+TEST_F(PhantomRender, TheCellTableFollowsTheTreeThroughACut) {
+  test::glContext();
+  const TransferFunction tf = defaultTf();
+  Llo cut = *llo_;
+  OctantRenderer r(cut, Proxies::kRegions, 16);
+  r.setTransferFunction(cut, tf);
+  BrickAtlas atlas(cut);
+  CellTable cells(cut);
+  std::vector<uint8_t> all_visible(cut.nodeCapacity(), 1);
+  EXPECT_GT(cells.updateAll(cut, atlas, all_visible), 0u);
+  EXPECT_EQ(cells.updateAll(cut, atlas, all_visible), 0u);  // nothing changed, nothing sent
+  auto check = [&](const Llo& llo) {
+    int kinds[3] = {0, 0, 0};
+    const int n = llo.cellsPerAxis();
+    for (int z = 0; z < n; ++z)
+      for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+          const uint32_t e = cells.entry(x, y, z), leaf = llo.leafAtCell(x, y, z);
+          ++kinds[e & 3u];
+          if (leaf == kNoNode) {  // white: not stored, nothing to draw
+            ASSERT_EQ(e, 0u);
+            continue;
+          }
+          const LloNode& node = llo.node(leaf);
+          if (node.kind == NodeKind::kBrick) {
+            const glm::ivec3 s = atlas.slotCell(node.brick);
+            ASSERT_EQ(e, 2u | uint32_t(s.x) << 2 | uint32_t(s.y) << 12 | uint32_t(s.z) << 22) << x << "," << y << "," << z;
+          } else {
+            ASSERT_EQ(e, 1u | uint32_t(node.mean) << 8 | uint32_t(node.label) << 16) << x << "," << y << "," << z;
+          }
         }
-    EXPECT_GT(changed, 50u);  // the cut and the move did change the picture
-    // Saturated pixels stop at slightly different octants when fewer are drawn (the
-    // mask is refreshed between batches at 99.6 % opacity): a level or two at most.
-    EXPECT_LE(worst, 2);
-    test::expectSimilar(incremental, full, 50.0, std::string("incremental_") + proj);
+    EXPECT_GT(kinds[1], 0);
+    EXPECT_GT(kinds[2], 0);
+    EXPECT_GT(kinds[0], 0);
+  };
+  check(cut);
+  CutRecord c;
+  c.centre_mm[0] = 170.0f;
+  c.centre_mm[1] = 100.0f;
+  c.centre_mm[2] = 100.0f;
+  c.radius_mm = 12.0f;
+  RemovalCounts removed;
+  CutChanges changes;
+  ASSERT_EQ(carveSphere(cut, TissueTable(), c, removed, &changes), EditStatus::kOk);
+  atlas.uploadChanged(cut, changes.leaves, changes.split_roots);
+  size_t sent = 0;
+  const int tl = cut.meta().tree_log2;
+  for (uint32_t leaf : changes.leaves) {
+    const glm::ivec3 o = cut.nodeOrigin(cut.node(leaf));
+    sent += cells.update(cut, atlas, all_visible, o, o + cut.nodeEdge(cut.node(leaf)));
+  }
+  for (CodeKey k : changes.split_roots) {
+    const glm::ivec3 o(int(k.originX(tl)), int(k.originY(tl)), int(k.originZ(tl)));
+    sent += cells.update(cut, atlas, all_visible, o, o + int(k.edge(tl)));
+  }
+  check(cut);
+  EXPECT_LT(sent, cells.bytes() / 4);  // runs around the cut, not the table
+}
+
+// Region proxies: a region is drawn once, whatever the number of its visible leaves,
+// and only regions that hold a visible leaf are drawn.
+TEST_F(PhantomRender, EachRegionWithAVisibleLeafIsDrawnOnce) {
+  test::glContext();
+  const TransferFunction tf = defaultTf();
+  for (const char* proj : {"parallel", "perspective"}) {
+    SCOPED_TRACE(proj);
+    const Camera cam = view(*llo_, proj, 30, 20);
+    OctantRenderer regions(*llo_, Proxies::kRegions, 16), leaves(*llo_, Proxies::kLeaves);
+    regions.setTransferFunction(*llo_, tf);
+    leaves.setTransferFunction(*llo_, tf);
+    FrameTarget t(cam.width, cam.height);
+    regions.draw(*llo_, cam, {}, 1.0, t);
+    leaves.draw(*llo_, cam, {}, 1.0, t);
+    std::set<std::array<int, 4>> expected;
+    for (uint32_t i = 0; i < llo_->nodeSlots(); ++i) {
+      const LloNode& n = llo_->node(i);
+      if (n.kind != NodeKind::kBrick && n.kind != NodeKind::kMean) continue;
+      const bool visible = n.kind == NodeKind::kMean ? tf.entry(n.mean, n.label).a > 0.0f
+                                                     : tf.maxAlpha(n.min, n.max, n.label_mask) > 0.0f;
+      if (!visible) continue;
+      const glm::ivec3 o = llo_->nodeOrigin(n);
+      const int e = llo_->nodeEdge(n);
+      if (e >= 16) expected.insert({o.x, o.y, o.z, e});
+      else expected.insert({o.x & ~15, o.y & ~15, o.z & ~15, 16});
+    }
+    EXPECT_EQ(regions.octantsDrawn() + regions.octantsCulled(), expected.size());
+    EXPECT_LT(regions.octantsDrawn(), leaves.octantsDrawn());
   }
 }
 
@@ -316,16 +423,22 @@ TEST_F(HeadRender, RealHeadMatchesTheReferenceInEveryViewKind) {
     const glm::dvec3 d((c & 1) ? 1 : -1, (c & 2) ? 1 : -1, (c & 4) ? 0.7 : -0.7);
     const Camera cam = view(*llo_, "parallel", glm::degrees(std::atan2(-d.y, -d.x)),
                             glm::degrees(std::asin(-d.z / glm::length(d))), 0.0, 96);
-    test::expectSimilar(renderGl(*llo_, cam, tf, step), ref.render(cam, tf, {}, step), kMinPsnr,
-                        "ch2_parallel_class" + std::to_string(c));
+    const Image want = ref.render(cam, tf, {}, step);
+    for (Proxies p : kBothProxies)
+      test::expectSimilar(renderGl(*llo_, cam, tf, step, {}, p, OctantRenderer::kDefaultRegionEdge), want, kMinPsnr,
+                          "ch2_parallel_class" + std::to_string(c) + name(p));
   }
   const Camera outside = view(*llo_, "perspective", 200, 15, 0.0, 128);
-  test::expectSimilar(renderGl(*llo_, outside, tf, step), ref.render(outside, tf, {}, step), kMinPsnr,
-                      "ch2_perspective_outside");
   Camera inside = view(*llo_, "perspective", 120, 10, 40.0, 128);
   inside.fov_deg = 60;
-  test::expectSimilar(renderGl(*llo_, inside, tf, step), ref.render(inside, tf, {}, step), kMinPsnr,
-                      "ch2_perspective_inside");
+  const Image want_outside = ref.render(outside, tf, {}, step), want_inside = ref.render(inside, tf, {}, step);
+  for (Proxies p : kBothProxies) {
+    const int edge = OctantRenderer::kDefaultRegionEdge;
+    test::expectSimilar(renderGl(*llo_, outside, tf, step, {}, p, edge), want_outside, kMinPsnr,
+                        "ch2_perspective_outside" + name(p));
+    test::expectSimilar(renderGl(*llo_, inside, tf, step, {}, p, edge), want_inside, kMinPsnr,
+                        "ch2_perspective_inside" + name(p));
+  }
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 // 512x512 frames of the real head scan (ch2) through the octant renderer against
-// the naive renderer (whole cube as one 3D texture, every sample ray-marched), in the
+// the naive renderer (the whole scan as one 3D texture, every sample ray-marched), in the
 // same program, same camera, transfer function and step. Counters: PSNR of each
 // against the other's picture, octants drawn, resident texture bytes.
 // Run: build/tests/bench/bench_render [--benchmark_min_time=2]
@@ -31,8 +31,10 @@ struct World {
     return makeCamera(a, llo.meta());
   }();
   FrameTarget target{512, 512};
-  OctantRenderer octant{llo};
-  OctantRenderer octant16{llo16};
+  OctantRenderer regions{llo};  // the default: region proxies of 64 voxels
+  OctantRenderer regions32{llo, Proxies::kRegions, 32};
+  OctantRenderer leaves{llo, Proxies::kLeaves};
+  OctantRenderer leaves16{llo16, Proxies::kLeaves};
   NaiveRenderer naive{llo};
   TransferFunction tf[2] = {TransferFunction::load(std::string(MICROSIM_SOURCE_DIR) + "/config/tf/default.json"),
                             TransferFunction::load(std::string(MICROSIM_SOURCE_DIR) + "/config/tf/opaque.json")};
@@ -42,9 +44,17 @@ World& world() {
   return w;
 }
 
-Image drawOctant(World& w, int tf, int edge = 8) {
-  OctantRenderer& r = edge == 16 ? w.octant16 : w.octant;
-  const Llo& llo = edge == 16 ? w.llo16 : w.llo;
+// Renderer 0: regions of 64 voxels; 1: regions of 32; 2: leaves (8^3 bricks); 3: leaves
+// of the 16^3-brick LLO.
+OctantRenderer& renderer(World& w, int k) {
+  OctantRenderer* r[] = {&w.regions, &w.regions32, &w.leaves, &w.leaves16};
+  return *r[k];
+}
+const Llo& lloOf(World& w, int k) { return k == 3 ? w.llo16 : w.llo; }
+
+Image drawOctant(World& w, int tf, int k = 0) {
+  OctantRenderer& r = renderer(w, k);
+  const Llo& llo = lloOf(w, k);
   r.setTransferFunction(llo, w.tf[tf]);
   r.draw(llo, w.cam, {}, 1.0, w.target);
   return w.target.read();
@@ -56,14 +66,14 @@ Image drawNaive(World& w, int tf, bool ert) {
   return w.target.read();
 }
 
-// Args: transfer function (0 translucent default, 1 opaque), brick edge (8 or 16).
+// Args: transfer function (0 translucent default, 1 opaque), renderer (see renderer()).
 void BM_OctantFrame(benchmark::State& s) {
   World& w = world();
-  const int tf = int(s.range(0)), edge = int(s.range(1));
-  OctantRenderer& r = edge == 16 ? w.octant16 : w.octant;
-  const Llo& llo = edge == 16 ? w.llo16 : w.llo;
+  const int tf = int(s.range(0)), k = int(s.range(1));
+  OctantRenderer& r = renderer(w, k);
+  const Llo& llo = lloOf(w, k);
   const Image ref = drawNaive(w, tf, false);
-  const Image mine = drawOctant(w, tf, edge);
+  const Image mine = drawOctant(w, tf, k);
   for (auto _ : s) {
     r.draw(llo, w.cam, {}, 1.0, w.target);
     glFinish();
@@ -71,9 +81,10 @@ void BM_OctantFrame(benchmark::State& s) {
   s.counters["psnr_vs_naive_db"] = psnr(mine, ref);
   s.counters["octants_drawn"] = double(r.octantsDrawn());
   s.counters["texture_bytes"] = double(r.textureBytes());
+  s.counters["dense_bytes"] = double(NaiveRenderer::denseBytes(llo));
   s.counters["fps"] = benchmark::Counter(double(s.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_OctantFrame)->Args({0, 8})->Args({1, 8})->Args({0, 16})->Args({1, 16})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OctantFrame)->ArgsProduct({{0, 1}, {0, 1, 2, 3}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Arg 1: early ray termination (0 off: the plain baseline; 1 on: a stronger one).
 void BM_NaiveFrame(benchmark::State& s) {
