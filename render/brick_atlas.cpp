@@ -46,25 +46,21 @@ size_t BrickAtlas::textureBytes() const noexcept {
   return size_t(s.x) * size_t(s.y) * size_t(s.z) * (has_labels_ ? 2 : 1);
 }
 
-size_t BrickAtlas::upload(const Llo& llo, uint32_t node) {
+size_t BrickAtlas::upload(const Llo& llo, uint32_t node, bool labels) {
   const LloNode& n = llo.node(node);
   const int b = llo.brickEdge(), se = slot_edge_;
   (void)b;
   const glm::ivec3 o = llo.nodeOrigin(n);
-  // Row by row: the border voxels come from the neighbours (or the clamped cube edge,
-  // as the reference clamps), the rest from the brick itself.
-  for (int z = 0; z < se; ++z)
-    for (int y = 0; y < se; ++y) {
-      const size_t d = (size_t(z) * size_t(se) + size_t(y)) * size_t(se);
-      llo.copyRowClamped(o.x - 1, o.y + y - 1, o.z + z - 1, se, staging_.data() + d, staging_labels_.data() + d);
-    }
+  // The border voxels come from the neighbours (or the clamped cube edge, as the
+  // reference clamps), the rest from the brick itself.
+  llo.copyBoxClamped(o - 1, glm::ivec3(se), staging_.data(), staging_labels_.data());
   const glm::ivec3 so = slotOrigin(n.brick);
   if (!is_resident_[n.brick]) {
     is_resident_[n.brick] = 1;
     ++resident_;
   }
   glTextureSubImage3D(samples_.get(), 0, so.x, so.y, so.z, se, se, se, GL_RED, GL_UNSIGNED_BYTE, staging_.data());
-  if (!has_labels_) return bytesPerSlot();
+  if (!has_labels_ || !labels) return staging_.size();
   glTextureSubImage3D(labels_.get(), 0, so.x, so.y, so.z, se, se, se, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
                       staging_labels_.data());
   return bytesPerSlot();
@@ -78,26 +74,31 @@ size_t BrickAtlas::uploadAll(const Llo& llo) {
   return bytes;
 }
 
-size_t BrickAtlas::uploadBox(const Llo& llo, uint32_t node, glm::ivec3 lo, glm::ivec3 hi) {
+size_t BrickAtlas::uploadBox(const Llo& llo, uint32_t node, glm::ivec3 lo, glm::ivec3 hi, bool samples, bool labels) {
   const LloNode& n = llo.node(node);
   const glm::ivec3 pad_lo = llo.nodeOrigin(n) - 1, pad_hi = llo.nodeOrigin(n) + llo.brickEdge() + 1;
   lo = glm::max(lo, pad_lo);
   hi = glm::min(hi, pad_hi);
   if (glm::any(glm::lessThanEqual(hi, lo))) return 0;
   const glm::ivec3 size = hi - lo;
-  size_t k = 0;
-  for (int z = lo.z; z < hi.z; ++z)
-    for (int y = lo.y; y < hi.y; ++y, k += size_t(size.x))
-      llo.copyRowClamped(lo.x, y, z, size.x, staging_.data() + k, staging_labels_.data() + k);
+  const size_t k = size_t(size.x) * size_t(size.y) * size_t(size.z);
+  llo.copyBoxClamped(lo, size, staging_.data(), staging_labels_.data());
   const glm::ivec3 at = slotOrigin(n.brick) + (lo - pad_lo);
-  glTextureSubImage3D(samples_.get(), 0, at.x, at.y, at.z, size.x, size.y, size.z, GL_RED, GL_UNSIGNED_BYTE, staging_.data());
-  if (has_labels_)
+  size_t bytes = 0;
+  if (samples) {
+    glTextureSubImage3D(samples_.get(), 0, at.x, at.y, at.z, size.x, size.y, size.z, GL_RED, GL_UNSIGNED_BYTE,
+                        staging_.data());
+    bytes += k;
+  }
+  if (has_labels_ && labels) {
     glTextureSubImage3D(labels_.get(), 0, at.x, at.y, at.z, size.x, size.y, size.z, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
                         staging_labels_.data());
-  return k * (has_labels_ ? 2 : 1);
+    bytes += k;
+  }
+  return bytes;
 }
 
-size_t BrickAtlas::borderFor(const Llo& llo, glm::ivec3 lo, glm::ivec3 hi) {
+size_t BrickAtlas::borderFor(const Llo& llo, glm::ivec3 lo, glm::ivec3 hi, const BorderChange& change) {
   // Bricks in the ring of cells around [lo, hi) hold copies of its edge voxels.
   const int s = llo.meta().brick_log2, c = llo.cellsPerAxis();
   const glm::ivec3 clo = glm::max((lo >> s) - 1, glm::ivec3(0));
@@ -111,35 +112,43 @@ size_t BrickAtlas::borderFor(const Llo& llo, glm::ivec3 lo, glm::ivec3 hi) {
         const glm::ivec3 o = glm::ivec3(x, y, z) << s;
         const glm::ivec3 b(llo.brickEdge());
         if (glm::all(glm::greaterThanEqual(o, lo)) && glm::all(glm::lessThanEqual(o + b, hi))) continue;  // inside
-        bytes += uploadBox(llo, nb, lo, hi);
+        // The neighbour's side of the region: below, beside or above on each axis.
+        const glm::ivec3 side = glm::ivec3(glm::greaterThanEqual(o, hi)) - glm::ivec3(glm::lessThanEqual(o + b, lo));
+        const uint32_t bit = borderBit(side.x, side.y, side.z);
+        const bool samples = (change.samples & bit) != 0, labels = (change.labels & bit) != 0;
+        if (samples || labels) bytes += uploadBox(llo, nb, lo, hi, samples, labels);
       }
   return bytes;
 }
 
-size_t BrickAtlas::uploadChanged(const Llo& llo, std::span<const uint32_t> leaves, std::span<const CodeKey> regions) {
+size_t BrickAtlas::uploadChanged(const Llo& llo, std::span<const uint32_t> leaves, std::span<const CodeKey> regions,
+                                 std::span<const BorderChange> borders) {
   if (++pass_ == 0) {
     std::fill(stamp_.begin(), stamp_.end(), 0);
     pass_ = 1;
   }
   size_t bytes = 0;
+  const BorderChange all;
   // Changed bricks in full.
-  for (uint32_t leaf : leaves) {
-    const LloNode& n = llo.node(leaf);
+  for (size_t i = 0; i < leaves.size(); ++i) {
+    const LloNode& n = llo.node(leaves[i]);
     if (n.kind != NodeKind::kBrick || stamp_[n.brick] == pass_) continue;
     stamp_[n.brick] = pass_;
-    bytes += upload(llo, leaf);
+    bytes += upload(llo, leaves[i], borders.empty() || !borders[i].labels_in_place);
   }
   // Then the borders of their neighbours.
-  for (uint32_t leaf : leaves) {
-    const LloNode& n = llo.node(leaf);
+  for (size_t i = 0; i < leaves.size(); ++i) {
+    const LloNode& n = llo.node(leaves[i]);
     if (n.kind != NodeKind::kBrick && n.kind != NodeKind::kMean) continue;
+    const BorderChange& change = borders.empty() ? all : borders[i];
+    if ((change.samples | change.labels) == 0) continue;
     const glm::ivec3 lo = llo.nodeOrigin(n);
-    bytes += borderFor(llo, lo, lo + llo.nodeEdge(n));
+    bytes += borderFor(llo, lo, lo + llo.nodeEdge(n), change);
   }
   const int tl = llo.meta().tree_log2;
   for (CodeKey k : regions) {
     const glm::ivec3 lo(int(k.originX(tl)), int(k.originY(tl)), int(k.originZ(tl)));
-    bytes += borderFor(llo, lo, lo + int(k.edge(tl)));
+    bytes += borderFor(llo, lo, lo + int(k.edge(tl)), all);
   }
   gl::check("BrickAtlas::uploadChanged");
   return bytes;

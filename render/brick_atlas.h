@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "render/gl_util.h"
+#include "scene/border_mask.h"
 #include "scene/llo.h"
 
 namespace microsim {
@@ -19,14 +20,19 @@ class BrickAtlas {
   // Allocates slots for the whole pool (llo.brickCapacity(), spare included).
   explicit BrickAtlas(const Llo& llo);
 
-  // Uploads the brick of leaf `node` (kind kBrick) with its border. Returns bytes sent.
-  size_t upload(const Llo& llo, uint32_t node);
+  // Uploads the brick of leaf `node` (kind kBrick) with its border, its labels too
+  // unless `labels` is false. Returns bytes sent.
+  size_t upload(const Llo& llo, uint32_t node, bool labels = true);
   // Uploads every brick leaf.
   size_t uploadAll(const Llo& llo);
   // Re-uploads the given changed brick leaves, and of every brick beside a changed
   // region (a changed leaf, or the root of a replaced subtree) only the border voxels
-  // that mirror that region. Returns bytes sent.
-  size_t uploadChanged(const Llo& llo, std::span<const uint32_t> leaves, std::span<const CodeKey> regions = {});
+  // that mirror that region. `borders`, when given, runs parallel to `leaves` and
+  // limits each leaf's neighbours to the directions it names, samples and labels
+  // apart, and skips the labels of a brick that kept them in place
+  // (scene/border_mask.h). Returns bytes sent.
+  size_t uploadChanged(const Llo& llo, std::span<const uint32_t> leaves, std::span<const CodeKey> regions = {},
+                       std::span<const BorderChange> borders = {});
 
   GLuint samples() const noexcept { return samples_.get(); }
   GLuint labels() const noexcept { return labels_.get(); }
@@ -46,9 +52,10 @@ class BrickAtlas {
 
  private:
   glm::ivec3 slotOrigin(uint32_t slot) const noexcept;
-  // Uploads the part of brick leaf `node`'s padded slot that lies in [lo, hi) (voxels).
-  size_t uploadBox(const Llo& llo, uint32_t node, glm::ivec3 lo, glm::ivec3 hi);
-  size_t borderFor(const Llo& llo, glm::ivec3 lo, glm::ivec3 hi);
+  // Uploads the part of brick leaf `node`'s padded slot that lies in [lo, hi) (voxels),
+  // of the samples, the labels or both.
+  size_t uploadBox(const Llo& llo, uint32_t node, glm::ivec3 lo, glm::ivec3 hi, bool samples, bool labels);
+  size_t borderFor(const Llo& llo, glm::ivec3 lo, glm::ivec3 hi, const BorderChange& change);
   gl::Texture samples_, labels_;
   glm::ivec3 slots_{1};
   int slot_edge_ = 10;

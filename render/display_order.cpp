@@ -45,14 +45,31 @@ void DisplayOrder::rebuild(const Llo& llo) {
     arrays_[size_t(c)].reserve(llo.nodeCount());
     emit(llo, 0, c, arrays_[size_t(c)]);
   }
+  recordEntries(llo);
+}
+
+void DisplayOrder::recordEntries(const Llo& llo) {
+  const size_t cells = size_t(llo.cellsPerAxis()) * size_t(llo.cellsPerAxis()) * size_t(llo.cellsPerAxis());
+  entry_node_.assign(cells, kNoNode);
+  for (const Entry& en : arrays_[0]) entry_node_[en.cell] = en.node;
 }
 
 bool DisplayOrder::replaceSubtrees(const Llo& llo, std::span<const CodeKey> roots_in) {
-  std::vector<CodeKey> roots(roots_in.begin(), roots_in.end());
   const size_t cells = size_t(llo.cellsPerAxis()) * size_t(llo.cellsPerAxis()) * size_t(llo.cellsPerAxis());
   const int cell_level = llo.meta().tree_log2 - llo.meta().brick_log2;
   const uint32_t ce = uint32_t(llo.cellsPerAxis());
   constexpr uint32_t kNone = 0xffffffffu;
+  // A one-cell leaf replaced by a leaf in the same node slot (the pools hand back the
+  // slot just freed) leaves every array as it is: the usual dLLO step.
+  std::vector<CodeKey> roots;
+  for (CodeKey r : roots_in) {
+    if (r.level() == cell_level) {
+      const uint32_t node = llo.leafAtCell(int(r.x()), int(r.y()), int(r.z()));
+      if (node != kNoNode && node == entry_node_[(r.z() * ce + r.y()) * ce + r.x()] && llo.node(node).key == r) continue;
+    }
+    roots.push_back(r);
+  }
+  if (roots.empty()) return true;
   for (int round = 0;; ++round) {
     // Drop roots nested in other roots.
     std::sort(roots.begin(), roots.end(), [](CodeKey a, CodeKey b) { return a.level() < b.level(); });
@@ -111,6 +128,7 @@ bool DisplayOrder::replaceSubtrees(const Llo& llo, std::span<const CodeKey> root
     }
     arr.swap(out);
   }
+  recordEntries(llo);
   return true;
 }
 

@@ -56,6 +56,10 @@ class DisplayOrder {
   static void emit(const Llo& llo, uint32_t node, int view_class, std::vector<Entry>& out);
   std::array<std::vector<Entry>, 8> arrays_;
   std::vector<uint32_t> stamp_;  // per brick cell: which root covers it (scratch)
+  // Per brick cell: the node of the arrays' entry that starts there (kNoNode: none).
+  // A one-cell root whose new leaf reuses that node index changes no entry.
+  std::vector<uint32_t> entry_node_;
+  void recordEntries(const Llo& llo);
 };
 
 }  // namespace microsim

@@ -15,6 +15,8 @@ DlloPlayer::DlloPlayer(const DlloSeries& series, const TransferFunction& tf)
   renderer_->setTransferFunction(working_, tf_);
   changes_.leaves.reserve(4096);
   changes_.roots.reserve(1024);
+  changes_.borders.reserve(4096);
+  changes_.border_roots.reserve(1024);
 }
 
 StepStats DlloPlayer::step(bool loop) {
@@ -23,12 +25,15 @@ StepStats DlloPlayer::step(bool loop) {
   const Dllo& d = series_.deltas[size_t(frame_ - 1)];
   changes_.leaves.clear();
   changes_.roots.clear();
+  changes_.borders.clear();
+  changes_.border_roots.clear();
   const auto t0 = std::chrono::steady_clock::now();
   if (applyDllo(working_, d, &changes_) != ApplyStatus::kOk)
     throw std::runtime_error("dLLO of frame " + std::to_string(frame_ + 1) + " does not apply");
   s.apply_ms = ms(t0);
   const auto t1 = std::chrono::steady_clock::now();
-  s.bytes_uploaded = renderer_->applyChanges(working_, changes_.leaves, changes_.roots);
+  const OctantRenderer::BorderHints hints{changes_.borders, changes_.border_roots};
+  s.bytes_uploaded = renderer_->applyChanges(working_, changes_.leaves, changes_.roots, &hints);
   s.upload_ms = ms(t1);
   for (uint32_t leaf : changes_.leaves) s.bricks_uploaded += working_.node(leaf).kind == NodeKind::kBrick;
   s.changed_octants = d.changed_octants;

@@ -76,11 +76,13 @@ void OctantRenderer::setTransferFunction(const Llo& llo, const TransferFunction&
   uploaded_ += cells_.updateAll(llo, atlas_, visible_);
 }
 
-size_t OctantRenderer::applyChanges(const Llo& llo, std::span<const uint32_t> changed, std::span<const CodeKey> topology) {
+size_t OctantRenderer::applyChanges(const Llo& llo, std::span<const uint32_t> changed, std::span<const CodeKey> topology,
+                                    const BorderHints* hints) {
   ensureNodeTables(llo);
   if (!topology.empty()) order_.replaceSubtrees(llo, topology);
   for (uint32_t i : changed) refreshVisibility(llo, i);
-  size_t bytes = atlas_.uploadChanged(llo, changed, topology);
+  size_t bytes = hints ? atlas_.uploadChanged(llo, changed, hints->roots, hints->leaves)
+                       : atlas_.uploadChanged(llo, changed, topology);
   // The cell table follows: a leaf's kind, slot, mean or visibility may have changed.
   const int tl = llo.meta().tree_log2;
   for (uint32_t i : changed) {

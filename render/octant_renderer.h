@@ -40,10 +40,18 @@ class OctantRenderer {
   explicit OctantRenderer(const Llo& llo, Proxies proxies = Proxies::kRegions, int region_edge = kDefaultRegionEdge);
   void setTransferFunction(const Llo& llo, const TransferFunction& tf);
 
+  // What an edit knows about its neighbours' borders (ApplyChanges has both).
+  struct BorderHints {
+    std::span<const BorderChange> leaves;  // parallel to `changed`
+    std::span<const CodeKey> roots;        // regions whose every neighbour needs borders
+  };
   // After edits to `llo`: `changed` are leaves whose voxels or stats changed,
   // `topology` the roots of subtrees whose shape changed (a split leaf, a replaced
-  // subtree). Re-uploads only the affected bricks; returns the bytes uploaded.
-  size_t applyChanges(const Llo& llo, std::span<const uint32_t> changed, std::span<const CodeKey> topology);
+  // subtree). Re-uploads only the affected bricks and the borders that mirror them:
+  // without hints, every neighbour of `changed` and `topology`; with them, only those
+  // the hints name. Returns the bytes uploaded.
+  size_t applyChanges(const Llo& llo, std::span<const uint32_t> changed, std::span<const CodeKey> topology,
+                      const BorderHints* hints = nullptr);
 
   void draw(const Llo& llo, const Camera& cam, const std::vector<Instrument>& instruments, double step_mm,
             FrameTarget& target);

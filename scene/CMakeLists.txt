@@ -18,6 +18,7 @@ add_library(scene STATIC
   scoring.cpp
   volume4d.cpp
   dllo.cpp
+  border_mask.cpp
   dllo_file.cpp
   dllo_encode.cpp
   mapped_file.cpp

@@ -173,22 +173,62 @@ class Applier {
         if (t == kNoNode) return ApplyStatus::kMismatch;
         freeSubtree(t);
         setSlot(parent, slot, kNoNode);
-        if (ch_) ch_->roots.push_back(key);
+        if (ch_) {
+          ch_->roots.push_back(key);
+          ch_->border_roots.push_back(key);
+        }
         return ApplyStatus::kOk;
       case DlloOp::kReplace: {
+        // A leaf for a leaf: compare before the old one is freed, so that only the
+        // neighbours that mirror a changed voxel get new borders.
+        BorderChange borders;
+        bool labels_differ = true;
+        uint32_t old_brick = kNoBrick;
+        const bool leaf_for_leaf = ch_ && leafForLeaf(t, dn, borders, labels_differ, old_brick);
         freeSubtree(t);
         uint32_t built = kNoNode;
-        const ApplyStatus s = build(parent == kNoNode, dn, key, cursor, built);
+        const ApplyStatus s = build(parent == kNoNode, dn, key, cursor, built, borders);
+        // Labels stay in place when the new brick took the old one's pool slot.
+        if (ch_ && leaf_for_leaf && s == ApplyStatus::kOk && !labels_differ && old_brick != kNoBrick &&
+            t_.node(built).brick == old_brick)
+          ch_->borders.back().labels_in_place = true;
         setSlot(parent, slot, built);
-        if (ch_) ch_->roots.push_back(key);
+        if (ch_) {
+          ch_->roots.push_back(key);
+          if (!leaf_for_leaf) ch_->border_roots.push_back(key);
+        }
         return s;
       }
     }
     return ApplyStatus::kMismatch;
   }
 
-  // Builds the replacement subtree whose top is dn (already consumed).
-  ApplyStatus build(bool is_root, const DlloNode& dn, CodeKey key, size_t& cursor, uint32_t& out) {
+  // Whether old node t and its replacement dn are both leaves; if so, `borders` gets
+  // the borders their difference touches (and old_brick the old brick, if any).
+  bool leafForLeaf(uint32_t t, const DlloNode& dn, BorderChange& borders, bool& labels_differ, uint32_t& old_brick) const {
+    if (t == kNoNode) return false;
+    const LloNode& old = t_.node(t);
+    if (old.kind == NodeKind::kBrick && dn.kind == NodeKind::kBrick && dn.brick < d_.brick_count) {
+      const size_t bv = t_.brickVoxels();
+      borders = changedBorders(t_.brickSamples(old.brick), t_.brickLabels(old.brick),
+                               d_.samples.data() + size_t(dn.brick) * bv,
+                               d_.labels.empty() ? nullptr : d_.labels.data() + size_t(dn.brick) * bv, t_.brickEdge(),
+                               &labels_differ);
+      old_brick = old.brick;
+      return true;
+    }
+    if (old.kind == NodeKind::kMean && dn.kind == NodeKind::kMean) {
+      borders.samples = old.mean == dn.mean ? 0u : kAllBorders;
+      borders.labels = old.label == dn.label ? 0u : kAllBorders;
+      return true;
+    }
+    return false;
+  }
+
+  // Builds the replacement subtree whose top is dn (already consumed); a leaf at the
+  // top gets `top` as its border change, every other leaf all borders.
+  ApplyStatus build(bool is_root, const DlloNode& dn, CodeKey key, size_t& cursor, uint32_t& out,
+                    BorderChange top = {}) {
     const int cell_level = t_.meta().tree_log2 - t_.meta().brick_log2;
     if (dn.op != DlloOp::kReplace || !(dn.key == key)) return ApplyStatus::kMismatch;
     if ((dn.kind == NodeKind::kBrick && key.level() != cell_level) || (dn.kind == NodeKind::kMean && key.level() > cell_level) ||
@@ -230,7 +270,10 @@ class Applier {
       }
     } else {
       t_.mapCells(i);
-      if (ch_) ch_->leaves.push_back(i);
+      if (ch_) {
+        ch_->leaves.push_back(i);
+        ch_->borders.push_back(top);
+      }
     }
     return ApplyStatus::kOk;
   }

@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "scene/border_mask.h"
 #include "scene/llo.h"
 
 namespace microsim {
@@ -55,6 +56,13 @@ Dllo differenceLlo(const Llo& a, const Llo& b, int tolerance = 0);
 struct ApplyChanges {
   std::vector<uint32_t> leaves;   // new or rewritten brick/mean leaves (to upload)
   std::vector<CodeKey> roots;     // roots of replaced or cleared subtrees (display order)
+  // Per entry of `leaves`: the neighbours whose borders mirror a changed voxel (see
+  // scene/border_mask.h). A leaf that replaced a leaf of the same octant is compared
+  // voxel by voxel; any other gets every border.
+  std::vector<BorderChange> borders;
+  // Roots whose whole surroundings need fresh borders: cleared subtrees, and replaced
+  // ones that were not a leaf for a leaf (their new leaves are in `leaves` too).
+  std::vector<CodeKey> border_roots;
   size_t bricks_written = 0;
 };
 

@@ -153,6 +153,63 @@ void Llo::copyRowClamped(int x0, int y, int z, int len, uint8_t* out_s, uint8_t*
   }
 }
 
+namespace {
+// Along one axis: runs of destination voxels whose clamped source coordinates are
+// consecutive and inside one brick cell.
+struct AxisRuns {
+  struct Run {
+    int dst, src, len;
+  };
+  Run run[2 * Llo::kMaxCopyEdge];
+  int count = 0;
+  AxisRuns(int lo, int size, int edge, int brick) noexcept {
+    for (int i = 0; i < size;) {
+      const int v = lo + i;
+      if (v < 0 || v >= edge) {  // clamped: repeats the edge voxel, one at a time
+        run[count++] = {i, std::clamp(v, 0, edge - 1), 1};
+        ++i;
+        continue;
+      }
+      const int len = std::min({size - i, brick - (v & (brick - 1)), edge - v});
+      run[count++] = {i, v, len};
+      i += len;
+    }
+  }
+};
+}  // namespace
+
+void Llo::copyBoxClamped(glm::ivec3 lo, glm::ivec3 size, uint8_t* out_s, uint8_t* out_l) const noexcept {
+  if (size.x > kMaxCopyEdge || size.y > kMaxCopyEdge || size.z > kMaxCopyEdge) {
+    size_t k = 0;
+    for (int z = 0; z < size.z; ++z)
+      for (int y = 0; y < size.y; ++y, k += size_t(size.x))
+        copyRowClamped(lo.x, lo.y + y, lo.z + z, size.x, out_s + k, out_l + k);
+    return;
+  }
+  const int e = treeEdge(), b = brickEdge(), s = meta_.brick_log2, m = b - 1;
+  const AxisRuns rx(lo.x, size.x, e, b), ry(lo.y, size.y, e, b), rz(lo.z, size.z, e, b);
+  const size_t row = size_t(size.x), slice = row * size_t(size.y);
+  for (int iz = 0; iz < rz.count; ++iz)
+    for (int iy = 0; iy < ry.count; ++iy)
+      for (int ix = 0; ix < rx.count; ++ix) {
+        const AxisRuns::Run &a = rx.run[ix], &bb = ry.run[iy], &c = rz.run[iz];
+        const uint32_t leaf = leafAtCell(a.src >> s, bb.src >> s, c.src >> s);
+        const LloNode* n = leaf == kNoNode ? nullptr : &nodes_[leaf];
+        for (int z = 0; z < c.len; ++z)
+          for (int y = 0; y < bb.len; ++y) {
+            const size_t d = size_t(c.dst + z) * slice + size_t(bb.dst + y) * row + size_t(a.dst);
+            if (!n || n->kind != NodeKind::kBrick) {
+              std::memset(out_s + d, n ? n->mean : 0, size_t(a.len));
+              std::memset(out_l + d, n ? n->label : 0, size_t(a.len));
+              continue;
+            }
+            const size_t off = ((size_t((c.src + z) & m) << s) + size_t((bb.src + y) & m)) << s | size_t(a.src & m);
+            std::memcpy(out_s + d, brickSamples(n->brick) + off, size_t(a.len));
+            std::memcpy(out_l + d, brickLabels(n->brick) + off, size_t(a.len));
+          }
+      }
+}
+
 float Llo::sampleTrilinear(glm::vec3 p) const noexcept {
   const float hi = float(treeEdge() - 1);
   const glm::vec3 q = glm::clamp(p - 0.5f, glm::vec3(0.0f), glm::vec3(hi));

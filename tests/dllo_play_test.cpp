@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "render/brick_atlas.h"
+#include "render/display_order.h"
 #include "render/dllo_player.h"
 #include "rt/render_setup.h"
 #include "scene/dllo_encode.h"
@@ -52,6 +54,62 @@ TEST(DlloPlayback, EveryFrameLooksLikeItsOwnLlo) {
   player.seek(s.frames());
   player.step(true);
   EXPECT_EQ(player.frame(), 1);
+}
+
+// The exact check under the pictures: after every step, with the border hints the
+// dLLO gives, each brick's atlas slot holds its leaf and a border equal to its
+// neighbours' voxels (samples and labels), and the display-order arrays equal a fresh
+// pre-traversal; all while sending less than without the hints.
+TEST(DlloPlayback, AfterEveryStepEachSlotHoldsItsBrickAndItsNeighboursBorder) {
+  test::glContext();
+  const DlloSeries s = encode4d(makeBolusPhantom(64, 8), {8, 0.0, 0}, 0);
+  ASSERT_TRUE(s.first.meta().has_labels);
+  Llo working = s.first, unhinted = s.first;
+  BrickAtlas atlas(working), plain(unhinted);
+  atlas.uploadAll(working);
+  plain.uploadAll(unhinted);
+  DisplayOrder order(working);
+  const int se = atlas.slotEdge();
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);  // slot rows are slotEdge() bytes
+  const size_t sv = size_t(se) * size_t(se) * size_t(se);
+  std::vector<uint8_t> want_s(sv), want_l(sv), got_s(sv), got_l(sv);
+  size_t hinted_bytes = 0, plain_bytes = 0, kept_labels = 0;
+  for (size_t k = 0; k <= s.deltas.size(); ++k) {
+    SCOPED_TRACE("frame " + std::to_string(k + 1));
+    if (k > 0) {
+    ApplyChanges ch, ch_plain;
+    ASSERT_EQ(applyDllo(working, s.deltas[k - 1], &ch), ApplyStatus::kOk);
+    ASSERT_EQ(applyDllo(unhinted, s.deltas[k - 1], &ch_plain), ApplyStatus::kOk);
+    ASSERT_EQ(ch.borders.size(), ch.leaves.size());
+    for (const BorderChange& b : ch.borders) kept_labels += b.labels_in_place;
+    order.replaceSubtrees(working, ch.roots);
+    hinted_bytes += atlas.uploadChanged(working, ch.leaves, ch.border_roots, ch.borders);
+    plain_bytes += plain.uploadChanged(unhinted, ch_plain.leaves, ch_plain.roots);
+    }
+    for (uint32_t i = 0; i < working.nodeSlots(); ++i) {
+      const LloNode& n = working.node(i);
+      if (n.kind != NodeKind::kBrick) continue;
+      working.copyBoxClamped(working.nodeOrigin(n) - 1, glm::ivec3(se), want_s.data(), want_l.data());
+      const glm::ivec3 at = atlas.slotCell(n.brick) * se;
+      glGetTextureSubImage(atlas.samples(), 0, at.x, at.y, at.z, se, se, se, GL_RED, GL_UNSIGNED_BYTE, GLsizei(sv),
+                           got_s.data());
+      glGetTextureSubImage(atlas.labels(), 0, at.x, at.y, at.z, se, se, se, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
+                           GLsizei(sv), got_l.data());
+      ASSERT_EQ(got_s, want_s) << "samples of the brick at node " << i;
+      ASSERT_EQ(got_l, want_l) << "labels of the brick at node " << i;
+    }
+    const DisplayOrder fresh(working);
+    for (int c = 0; c < 8; ++c) {
+      const auto &a = order.parallel(c), &b = fresh.parallel(c);
+      ASSERT_EQ(a.size(), b.size());
+      for (size_t j = 0; j < a.size(); ++j) {
+        ASSERT_EQ(a[j].node, b[j].node) << "class " << c << " entry " << j;
+        ASSERT_EQ(a[j].cell, b[j].cell) << "class " << c << " entry " << j;
+      }
+    }
+  }
+  EXPECT_GT(kept_labels, 0u);  // the contrast changes intensities, not labels
+  EXPECT_LT(hinted_bytes * 2, plain_bytes);
 }
 
 }  // namespace

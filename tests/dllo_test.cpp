@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <fstream>
 
 #include "scene/dllo_encode.h"
@@ -128,6 +129,67 @@ TEST(Dllo, TheBolusChangesOnlyWhereTheContrastFlows) {
   const DlloSeries s = encode4d(makeBolusPhantom(64, 16), {8, 0.0, 0}, 0, &st);
   EXPECT_LT(st.dllo_bytes * 4, st.llo_bytes_total);
   for (size_t c : st.changed_octants) EXPECT_GT(c, 0u);
+}
+
+// Border masks: which neighbours mirror a changed voxel.
+TEST(BorderMask, OnlyTheNeighboursThatMirrorAChangeAreNamed) {
+  constexpr int e = 8;
+  std::vector<uint8_t> a(e * e * e, 10), b = a, la(e * e * e, 1), lb = la;
+  auto at = [](int x, int y, int z) { return size_t((z * e + y) * e + x); };
+  bool labels_differ = true;
+  EXPECT_EQ(changedBorders(a.data(), la.data(), b.data(), lb.data(), e, &labels_differ).samples, 0u);
+  EXPECT_FALSE(labels_differ);
+  b[at(3, 4, 5)] = 11;  // inside: no neighbour sees it
+  EXPECT_EQ(changedBorders(a.data(), la.data(), b.data(), lb.data(), e).samples, 0u);
+  b[at(0, 4, 5)] = 11;  // on the -x face: the -x neighbour only
+  EXPECT_EQ(changedBorders(a.data(), la.data(), b.data(), lb.data(), e).samples, borderBit(-1, 0, 0));
+  b[at(7, 7, 3)] = 11;  // on the +x+y edge: +x, +y and the +x+y neighbour
+  EXPECT_EQ(changedBorders(a.data(), la.data(), b.data(), lb.data(), e).samples,
+            borderBit(-1, 0, 0) | borderBit(1, 0, 0) | borderBit(0, 1, 0) | borderBit(1, 1, 0));
+  b = a;
+  b[at(0, 0, 7)] = 11;  // a corner: the seven neighbours around it
+  const uint32_t corner = changedBorders(a.data(), la.data(), b.data(), lb.data(), e).samples;
+  EXPECT_EQ(std::popcount(corner), 7);
+  EXPECT_TRUE(corner & borderBit(-1, -1, 1));
+  EXPECT_FALSE(corner & borderBit(1, 0, 0));
+  // Labels apart from samples.
+  lb[at(4, 7, 2)] = 2;
+  const BorderChange c = changedBorders(a.data(), la.data(), a.data(), lb.data(), e, &labels_differ);
+  EXPECT_EQ(c.samples, 0u);
+  EXPECT_EQ(c.labels, borderBit(0, 1, 0));
+  EXPECT_TRUE(labels_differ);
+  // Null labels read as 0.
+  EXPECT_EQ(changedBorders(a.data(), nullptr, a.data(), la.data(), e).labels, kAllBorders);
+}
+
+// Applying a dLLO says, per rewritten leaf, which borders changed: a brick for a
+// brick is compared voxel by voxel; a new subtree or a cleared one asks for all.
+TEST(BorderMask, ApplyingADlloNamesTheChangedBorders) {
+  const Llo la = lloWith(Fill::kNoisy);
+  // Brick (8..15, 0..7, 0..7) of octant 0 changes inside, and on its +y face.
+  Volume vb = volumeWith(Fill::kNoisy);
+  vb.samples[vb.index(11, 3, 4)] ^= 1;
+  vb.samples[vb.index(12, 7, 2)] ^= 1;
+  const Llo lb = encodeLlo(vb, {8, 0.0, 0}, nullptr, 256, 64);
+  ApplyChanges ch;
+  Llo work = la;
+  ASSERT_EQ(applyDllo(work, differenceLlo(la, lb), &ch), ApplyStatus::kOk);
+  ASSERT_EQ(ch.leaves.size(), 1u);
+  ASSERT_EQ(ch.borders.size(), 1u);
+  EXPECT_EQ(ch.borders[0].samples, borderBit(0, 1, 0));
+  EXPECT_EQ(ch.borders[0].labels, 0u);
+  EXPECT_TRUE(ch.borders[0].labels_in_place);  // same labels, and the pool gave the slot back
+  EXPECT_TRUE(ch.border_roots.empty());        // leaf for leaf: the mask says it all
+  EXPECT_EQ(ch.roots.size(), 1u);              // the display order still hears of it
+  ApplyChanges cleared;
+  Llo work2 = la;
+  ASSERT_EQ(applyDllo(work2, differenceLlo(la, lloWith(Fill::kWhite)), &cleared), ApplyStatus::kOk);
+  EXPECT_EQ(cleared.border_roots.size(), 1u);
+  ApplyChanges split;
+  Llo work3 = lloWith(Fill::kConst2);
+  ASSERT_EQ(applyDllo(work3, differenceLlo(work3, la), &split), ApplyStatus::kOk);
+  EXPECT_EQ(split.border_roots.size(), 1u);  // a mean leaf became a subtree
+  for (const BorderChange& b : split.borders) EXPECT_EQ(b.samples, kAllBorders);
 }
 
 TEST(DlloFile, RoundTripAndDecodeOfAnyFrame) {

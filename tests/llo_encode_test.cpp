@@ -122,6 +122,26 @@ TEST(LloEncode, TrilinearSamplingMatchesTheDenseVolume) {
   EXPECT_EQ(llo.labelAt(16, 16, 16), v.labels[v.index(16, 16, 16)]);
 }
 
+// Box copies (the brick atlas packs slots with them) read exactly what row copies
+// read, clamped at the cube's faces, across mean, brick and white cells.
+TEST(LloEncode, BoxCopiesEqualRowCopiesEverywhere) {
+  const Llo llo = encodeLlo(makeCraniotomyPhantom(64), {8, 4.0, 0});
+  const glm::ivec3 boxes[][2] = {{{-1, -1, -1}, {10, 10, 10}}, {{55, 7, 30}, {10, 10, 10}}, {{60, 60, 60}, {6, 5, 7}},
+                                 {{3, -2, 17}, {1, 9, 8}},     {{20, 30, 40}, {33, 1, 2}},  {{-3, 62, 5}, {70, 4, 3}}};
+  for (const auto& b : boxes) {
+    const glm::ivec3 lo = b[0], size = b[1];
+    const size_t n = size_t(size.x) * size_t(size.y) * size_t(size.z);
+    std::vector<uint8_t> bs(n), bl(n), rs(n), rl(n);
+    llo.copyBoxClamped(lo, size, bs.data(), bl.data());
+    size_t k = 0;
+    for (int z = 0; z < size.z; ++z)
+      for (int y = 0; y < size.y; ++y, k += size_t(size.x))
+        llo.copyRowClamped(lo.x, lo.y + y, lo.z + z, size.x, rs.data() + k, rl.data() + k);
+    EXPECT_EQ(bs, rs) << lo.x << "," << lo.y << "," << lo.z;
+    EXPECT_EQ(bl, rl) << lo.x << "," << lo.y << "," << lo.z;
+  }
+}
+
 TEST(LloEncode, EnsureBrickSplitsAMeanLeafFromThePool) {
   Volume v;
   v.source = "test";

@@ -65,7 +65,9 @@ void storageCounters(benchmark::State& st, const Series& s) {
   st.counters["encode_ms"] = s.encode_ms;
 }
 
-// One step of the DLLO player: apply + upload of changed bricks (+ glFinish).
+// One step of the DLLO player: apply + upload of changed bricks (+ glFinish). The
+// jump back to frame 1 after the last frame (a rebuild from LLO1) is a seek, not a
+// step: it is left out of the timing and the counters.
 void BM_DlloStep(benchmark::State& st, const std::string& spec) {
   glCtx();
   Series& s = series(spec);
@@ -73,7 +75,13 @@ void BM_DlloStep(benchmark::State& st, const std::string& spec) {
   size_t bytes = 0, steps = 0;
   double apply_ms = 0, upload_ms = 0;
   for (auto _ : st) {
-    const StepStats one = player.step(true);
+    if (player.frame() >= player.frames()) {
+      st.PauseTiming();
+      player.seek(1);
+      glFinish();
+      st.ResumeTiming();
+    }
+    const StepStats one = player.step(false);
     glFinish();
     bytes += one.bytes_uploaded;
     apply_ms += one.apply_ms;
