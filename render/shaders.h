@@ -188,8 +188,13 @@ void main() {
   float k = ceil(t0 / u_step - phase), kend = ceil(t1 / u_step - phase);
   if (k >= kend) discard;
   vec3 ov = o / u_spacing, dv = d / u_spacing;  // the ray in voxels
-  float be = float(u_brick_edge);
+  float be = float(u_brick_edge), inv_be = 1.0 / be;
   ivec3 cmin = ivec3(v_box.xyz) / u_brick_edge, cmax = (ivec3(v_box.xyz) + int(v_box.w)) / u_brick_edge - 1;
+  // Per axis: the ray parameter per voxel, and which cell face it leaves through.
+  bvec3 moving = notEqual(dv, vec3(0.0));
+  vec3 inv_dv = vec3(moving.x ? 1.0 / dv.x : 0.0, moving.y ? 1.0 / dv.y : 0.0, moving.z ? 1.0 / dv.z : 0.0);
+  ivec3 ahead = ivec3(greaterThan(dv, vec3(0.0)));
+  float inv_step = 1.0 / u_step;
   vec3 inv_atlas = 1.0 / u_atlas_size;
   vec3 acc = vec3(0.0);
   float alpha = 0.0;
@@ -201,13 +206,10 @@ void main() {
   while (k < kend && alpha < 0.996) {
     if (k >= kc) {
       vec3 p = ov + dv * ((k + phase) * u_step);
-      c = clamp(ivec3(floor(p / be)), cmin, cmax);
-      vec3 exit_v = vec3(c + ivec3(greaterThan(dv, vec3(0.0)))) * be;
-      vec3 te = vec3(1e30);
-      if (dv.x != 0.0) te.x = (exit_v.x - ov.x) / dv.x;
-      if (dv.y != 0.0) te.y = (exit_v.y - ov.y) / dv.y;
-      if (dv.z != 0.0) te.z = (exit_v.z - ov.z) / dv.z;
-      kc = clamp(ceil(min(min(te.x, te.y), te.z) / u_step - phase), k + 1.0, kend);
+      c = clamp(ivec3(floor(p * inv_be)), cmin, cmax);
+      vec3 te = (vec3(c + ahead) * be - ov) * inv_dv;
+      te = mix(vec3(1e30), te, vec3(moving));
+      kc = clamp(ceil(min(min(te.x, te.y), te.z) * inv_step - phase), k + 1.0, kend);
       uint e = texelFetch(u_cells, (c.z * u_cells_axis + c.y) * u_cells_axis + c.x).r;
       uint kind = e & 3u;
       if (kind != 2u) {
