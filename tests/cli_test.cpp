@@ -83,6 +83,14 @@ TEST(Cli, RenderReportsFrameStatistics) {
   for (const char* k : {"ms_per_frame", "octants_drawn", "bricks_resident", "texture_bytes"}) EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_TRUE(test::haveFile(dir.file("p.png")));
   EXPECT_EQ(runMicrosim("render phantom:32 -o " + dir.file("p.png") + " --hide spleen").exit_code, 2);
+  EXPECT_EQ(j["proxies"], "regions");
+  // Either kind of proxy; a region edge that is not a power of two is refused by name.
+  const auto leaves = runMicrosim("render phantom:32 -o " + dir.file("l.png") + " --size 64x64 --json --proxies leaves");
+  ASSERT_EQ(leaves.exit_code, 0) << leaves.output;
+  EXPECT_EQ(nlohmann::json::parse(leaves.output)["proxies"], "leaves");
+  const auto bad = runMicrosim("render phantom:32 -o " + dir.file("p.png") + " --region-edge 48");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--region-edge"), std::string::npos) << bad.output;
 }
 
 TEST(Cli, TimingWritesEveryFigure) {
