@@ -135,5 +135,42 @@ TEST(DisplayOrder, SplicingASubtreeThatWasWhiteFindsItsPlace) {
   }
 }
 
+// A one-cell leaf that comes back in its own node slot changes no entry; one that
+// comes back in another slot (as a dLLO step can leave it) must be spliced in.
+TEST(DisplayOrder, AOneCellLeafInANewNodeSlotIsSplicedIn) {
+  const Volume v = makeCraniotomyPhantom(32);
+  Llo llo = encodeLlo(v, {8, 0.0, 0}, nullptr, 4096, 512);
+  DisplayOrder order(llo);
+  // The first brick leaf, one cell.
+  uint32_t old = kNoNode;
+  for (uint32_t i = 0; i < llo.nodeSlots() && old == kNoNode; ++i)
+    if (llo.node(i).kind == NodeKind::kBrick) old = i;
+  ASSERT_NE(old, kNoNode);
+  const CodeKey key = llo.node(old).key;
+  ASSERT_EQ(key.level(), llo.meta().tree_log2 - llo.meta().brick_log2);
+  // Same slot: nothing to do.
+  order.replaceSubtrees(llo, std::vector<CodeKey>{key});
+  auto expectRebuilt = [&] {
+    const DisplayOrder rebuilt(llo);
+    for (int c = 0; c < 8; ++c) {
+      ASSERT_EQ(order.parallel(c).size(), rebuilt.parallel(c).size());
+      for (size_t i = 0; i < rebuilt.parallel(c).size(); ++i) ASSERT_EQ(order.parallel(c)[i].node, rebuilt.parallel(c)[i].node);
+    }
+  };
+  expectRebuilt();
+  // Another slot: allocate before freeing, so the index differs.
+  const uint32_t parent = llo.find(key.parent());
+  ASSERT_NE(parent, kNoNode);
+  const uint32_t fresh = llo.allocNode();
+  ASSERT_NE(fresh, old);
+  llo.node(fresh) = llo.node(old);
+  for (uint32_t& c : llo.node(parent).children)
+    if (c == old) c = fresh;
+  llo.freeNode(old);
+  llo.mapCells(fresh);
+  order.replaceSubtrees(llo, std::vector<CodeKey>{key});
+  expectRebuilt();
+}
+
 }  // namespace
 }  // namespace microsim
