@@ -11,6 +11,7 @@ namespace microsim {
 namespace {
 
 std::string fragment(const char* body) { return std::string(shaders::kVolumePrelude) + body; }
+std::string proxyFragment(const char* body) { return fragment(shaders::kProxyPrelude) + body; }
 
 // Batches start small and grow by a quarter: the front-most octants saturate many
 // pixels, and a fresh mask then spares the batches behind them (measured on llvmpipe:
@@ -48,8 +49,8 @@ OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge)
       atlas_(llo),
       cells_(llo),
       prog_(proxies == Proxies::kLeaves
-                ? gl::program(shaders::kVolumeVs, fragment(shaders::kOctantFs).c_str(), "octant")
-                : gl::program(shaders::kVolumeVs, fragment(shaders::kRegionFs).c_str(), "region")) {
+                ? gl::program(shaders::kVolumeVs, proxyFragment(shaders::kOctantFs).c_str(), "octant")
+                : gl::program(shaders::kVolumeVs, proxyFragment(shaders::kRegionFs).c_str(), "region")) {
   if ((region_edge_ & (region_edge_ - 1)) != 0) throw GlError("region edge must be a power of two");
   setupProxyVao(vao_, cube_, instance_buf_);
   glVertexArrayVertexBuffer(vao_.get(), 1, instance_buf_.get(), 0, sizeof(Instance));

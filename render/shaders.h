@@ -112,26 +112,38 @@ vec4 classify(float v, uint label) {
 
 )";
 
-inline constexpr const char* kOctantFs = R"(
+// What both kinds of proxy cube share: the box, the atlas, and the samples a pixel's
+// ray owns inside the box.
+inline constexpr const char* kProxyPrelude = R"(
 layout(early_fragment_tests) in;  // the saturation mask rejects before shading
 flat in vec4 v_box;
-flat in uvec4 v_data;
 uniform sampler3D u_atlas;
 uniform usampler3D u_atlas_labels;
 uniform int u_slot_edge;      // brick edge + 2 border voxels
 uniform vec3 u_atlas_size;    // texels
 uniform int u_has_labels;     // 0: every label is 0, skip the label fetch
-void main() {
-  vec3 o, d;
+
+// The pixel's ray and the global sample indices it owns in this box: samples lie at
+// t = (k + phase) * step, and the box owns k in [k0, k1). False when there are none.
+bool proxySamples(out vec3 o, out vec3 d, out float phase, out float k0, out float k1) {
   pixelRay(o, d);
   vec3 lo = v_box.xyz * u_spacing, hi = (v_box.xyz + v_box.w) * u_spacing;
   float t0, t1;
-  if (!segment(o, d, lo, hi, t0, t1)) discard;
-  // Global sample positions t = (k + phase) * step; this octant owns those in [t0, t1).
-  float phase = samplePhase();
-  float k0 = ceil(t0 / u_step - phase), k1 = ceil(t1 / u_step - phase);
+  if (!segment(o, d, lo, hi, t0, t1)) return false;
+  phase = samplePhase();
+  k0 = ceil(t0 / u_step - phase);
+  k1 = ceil(t1 / u_step - phase);
+  return k1 > k0;
+}
+)";
+
+inline constexpr const char* kOctantFs = R"(
+flat in uvec4 v_data;
+void main() {
+  vec3 o, d;
+  float phase, k0, k1;
+  if (!proxySamples(o, d, phase, k0, k1)) discard;
   int n = int(k1 - k0);
-  if (n <= 0) discard;
   if (v_data.x == 2u) {
     // Mean-only leaf: n equal samples composite in closed form.
     vec4 c = texelFetch(u_lut, ivec2(int(v_data.z), int(v_data.w)), 0);
@@ -167,26 +179,13 @@ void main() {
 // front to back: nothing visible is skipped, a mean-only cell composites in closed
 // form, a brick cell samples its atlas slot; the ray stops once it is opaque.
 inline constexpr const char* kRegionFs = R"(
-layout(early_fragment_tests) in;  // the saturation mask rejects before shading
-flat in vec4 v_box;
-uniform sampler3D u_atlas;
-uniform usampler3D u_atlas_labels;
 uniform usamplerBuffer u_cells;  // see render/cell_table.h
 uniform int u_cells_axis;
 uniform int u_brick_edge;        // cell edge [voxels]
-uniform int u_slot_edge;         // brick edge + 2 border voxels
-uniform vec3 u_atlas_size;       // texels
-uniform int u_has_labels;        // 0: every label is 0, skip the label fetch
 void main() {
   vec3 o, d;
-  pixelRay(o, d);
-  vec3 lo = v_box.xyz * u_spacing, hi = (v_box.xyz + v_box.w) * u_spacing;
-  float t0, t1;
-  if (!segment(o, d, lo, hi, t0, t1)) discard;
-  // Global sample positions t = (k + phase) * step; this region owns those in [t0, t1).
-  float phase = samplePhase();
-  float k = ceil(t0 / u_step - phase), kend = ceil(t1 / u_step - phase);
-  if (k >= kend) discard;
+  float phase, k, kend;
+  if (!proxySamples(o, d, phase, k, kend)) discard;
   vec3 ov = o / u_spacing, dv = d / u_spacing;  // the ray in voxels
   float be = float(u_brick_edge), inv_be = 1.0 / be;
   ivec3 cmin = ivec3(v_box.xyz) / u_brick_edge, cmax = (ivec3(v_box.xyz) + int(v_box.w)) / u_brick_edge - 1;

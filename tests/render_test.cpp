@@ -36,6 +36,16 @@ Image renderGl(const Llo& llo, const Camera& cam, const TransferFunction& tf, do
   return target.read();
 }
 
+// A cut sphere at (x, y, z) [mm], radius [mm].
+CutRecord sphere(float x, float y, float z, float radius_mm) {
+  CutRecord c;
+  c.centre_mm[0] = x;
+  c.centre_mm[1] = y;
+  c.centre_mm[2] = z;
+  c.radius_mm = radius_mm;
+  return c;
+}
+
 Camera view(const Llo& llo, const std::string& proj, double az, double el, double dist = 0.0, int size = 128) {
   ViewArgs a;
   a.projection = proj;
@@ -161,11 +171,7 @@ TEST_F(PhantomRender, ACutChangesPixelsOnlyWhereTheSphereProjects) {
   const double step = stepMm({}, llo_->meta());
   const Camera cam = view(*llo_, "parallel", 0, 0);  // looking along -x
   Llo cut = *llo_;
-  CutRecord r;
-  r.centre_mm[0] = 170.0f;  // in the skin and skull on the +x side, facing the eye
-  r.centre_mm[1] = 100.0f;
-  r.centre_mm[2] = 100.0f;
-  r.radius_mm = 12.0f;
+  const CutRecord r = sphere(170, 100, 100, 12);  // in the skin and skull on the +x side, facing the eye
   RemovalCounts removed;
   ASSERT_EQ(carveSphere(cut, TissueTable(), r, removed), EditStatus::kOk);
   EXPECT_GT(removed.removed[kLabelSkin] + removed.removed[kLabelSkull], 100u);
@@ -211,11 +217,7 @@ TEST_F(PhantomRender, AnIncrementalFrameEqualsAFullRedraw) {
       r.draw(cut, cam, at1, step, t);
       const Image first = t.read();
 
-      CutRecord c;
-      c.centre_mm[0] = 168.0f;
-      c.centre_mm[1] = 100.0f;
-      c.centre_mm[2] = 100.0f;
-      c.radius_mm = 5.0f;
+      const CutRecord c = sphere(168, 100, 100, 5);
       RemovalCounts removed;
       CutChanges changes;
       ASSERT_EQ(carveSphere(cut, TissueTable(), c, removed, &changes), EditStatus::kOk);
@@ -292,11 +294,7 @@ TEST_F(PhantomRender, TheCellTableFollowsTheTreeThroughACut) {
     EXPECT_GT(kinds[0], 0);
   };
   check(cut);
-  CutRecord c;
-  c.centre_mm[0] = 170.0f;
-  c.centre_mm[1] = 100.0f;
-  c.centre_mm[2] = 100.0f;
-  c.radius_mm = 12.0f;
+  const CutRecord c = sphere(170, 100, 100, 12);
   RemovalCounts removed;
   CutChanges changes;
   ASSERT_EQ(carveSphere(cut, TissueTable(), c, removed, &changes), EditStatus::kOk);
