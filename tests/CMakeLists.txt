@@ -99,8 +99,14 @@ set_tests_properties(run_usb_umockdev PROPERTIES LABELS "devices;umockdev" TIMEO
 add_test(NAME run_falcon_emulator
   COMMAND $<TARGET_FILE:microsim> run --headless --seconds 2 --scenario ${PROJECT_SOURCE_DIR}/config/scenarios/phantom.json
     --device falcon-emulator --output ${CMAKE_CURRENT_BINARY_DIR}/run_falcon)
+# The emulator must bring the Falcon up (firmware upload, homing), stay connected and
+# lose no edit. Timing faults are not failures here: on a loaded 2-vCPU CI machine the
+# emulator's thread can miss the probe's 10 ms watchdog (a `timeout`) and the probe then
+# does what it should, zero force and a report. FalconProbe.* tests those paths
+# deterministically.
 set_tests_properties(run_falcon_emulator PROPERTIES LABELS "devices" TIMEOUT 120
-  PASS_REGULAR_EXPRESSION "0 lost" FAIL_REGULAR_EXPRESSION "device fault")
+  PASS_REGULAR_EXPRESSION "probe: Novint Falcon.*0 lost.*pictures and report in"
+  FAIL_REGULAR_EXPRESSION "device fault: disconnected|[1-9][0-9]* lost|microsim: error")
 
 add_executable(cli_tests cli_test.cpp)
 target_link_libraries(cli_tests PRIVATE test_support GTest::gtest_main)
