@@ -13,6 +13,13 @@ double ms(std::chrono::steady_clock::time_point t0) {
 DlloPlayer::DlloPlayer(const DlloSeries& series, const TransferFunction& tf)
     : series_(series), tf_(tf), working_(series.first), renderer_(std::make_unique<OctantRenderer>(working_)) {
   renderer_->setTransferFunction(working_, tf_);
+  if (frames() > 1) {
+    Llo last = series_.first;
+    for (size_t i = 0; i < series_.deltas.size(); ++i)
+      if (applyDllo(last, series_.deltas[i]) != ApplyStatus::kOk)
+        throw std::runtime_error("dLLO of frame " + std::to_string(i + 2) + " does not apply");
+    wrap_ = differenceLlo(last, series_.first);
+  }
   changes_.leaves.reserve(4096);
   changes_.roots.reserve(1024);
   changes_.borders.reserve(4096);
@@ -20,16 +27,23 @@ DlloPlayer::DlloPlayer(const DlloSeries& series, const TransferFunction& tf)
 }
 
 StepStats DlloPlayer::step(bool loop) {
+  if (frame_ >= frames()) {
+    if (!loop) return {};
+    if (frames() == 1) return seek(1);
+    return apply(wrap_, 1);
+  }
+  return apply(series_.deltas[size_t(frame_ - 1)], frame_ + 1);
+}
+
+StepStats DlloPlayer::apply(const Dllo& d, int to_frame) {
   StepStats s;
-  if (frame_ >= frames()) return loop ? seek(1) : s;
-  const Dllo& d = series_.deltas[size_t(frame_ - 1)];
   changes_.leaves.clear();
   changes_.roots.clear();
   changes_.borders.clear();
   changes_.border_roots.clear();
   const auto t0 = std::chrono::steady_clock::now();
   if (applyDllo(working_, d, &changes_) != ApplyStatus::kOk)
-    throw std::runtime_error("dLLO of frame " + std::to_string(frame_ + 1) + " does not apply");
+    throw std::runtime_error("dLLO to frame " + std::to_string(to_frame) + " does not apply");
   s.apply_ms = ms(t0);
   const auto t1 = std::chrono::steady_clock::now();
   const OctantRenderer::BorderHints hints{changes_.borders, changes_.border_roots};
@@ -37,7 +51,7 @@ StepStats DlloPlayer::step(bool loop) {
   s.upload_ms = ms(t1);
   for (uint32_t leaf : changes_.leaves) s.bricks_uploaded += working_.node(leaf).kind == NodeKind::kBrick;
   s.changed_octants = d.changed_octants;
-  ++frame_;
+  frame_ = to_frame;
   return s;
 }
 

@@ -4,7 +4,9 @@
 // arrays are spliced, not rebuilt. Seeking backwards rebuilds from LLO1 and re-applies
 // the dLLOs up to the target: dLLOs are small, so replaying k of them costs far less
 // than storing keyframes would in memory (and LLO1 must be kept anyway). The renderer
-// is then rebuilt once for the new tree. Render thread; GL current.
+// is then rebuilt once for the new tree. Looping from the last frame to the first is
+// a step, not a seek: the player differences LLO_N against LLO1 once, at construction,
+// and applies that dLLO at the wrap. Render thread; GL current.
 #include <memory>
 
 #include "render/octant_renderer.h"
@@ -24,6 +26,8 @@ class DlloPlayer {
   int frames() const noexcept { return series_.frames(); }
   // Advances one frame (wrapping to 1 with `loop`, else staying at the last).
   StepStats step(bool loop);
+  // The dLLO from the last frame back to the first (empty for a single frame).
+  const Dllo& wrap() const noexcept { return wrap_; }
   // Jumps to frame k (1-based); backwards rebuilds from LLO1.
   StepStats seek(int k);
   void draw(const Camera& cam, double step_mm, FrameTarget& target, const std::vector<Instrument>& inst = {});
@@ -35,6 +39,8 @@ class DlloPlayer {
   TransferFunction tf_;
   Llo working_;
   std::unique_ptr<OctantRenderer> renderer_;
+  StepStats apply(const Dllo& d, int to_frame);
+  Dllo wrap_;
   ApplyChanges changes_;
   int frame_ = 1;
 };

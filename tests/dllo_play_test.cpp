@@ -50,14 +50,26 @@ TEST(DlloPlayback, EveryFrameLooksLikeItsOwnLlo) {
   fresh3.setTransferFunction(own3, tf);
   fresh3.draw(own3, cam, {}, step, target);
   test::expectSimilar(again, target.read(), 35.0, "dllo_seek3");
-  // Looping wraps to the first frame.
+  // Looping wraps to the first frame with one dLLO step (LLO_N against LLO1), not a
+  // rebuild: less than a whole upload, and the first frame's picture.
   player.seek(s.frames());
-  player.step(true);
+  const StepStats wrap = player.step(true);
   EXPECT_EQ(player.frame(), 1);
+  EXPECT_FALSE(player.wrap().nodes.empty());
+  EXPECT_GT(wrap.bytes_uploaded, 0u);
+  EXPECT_LT(wrap.bytes_uploaded, player.renderer().bytesPerBrick() * player.working().brickCount());
+  player.draw(cam, step, target);
+  const Image wrapped = target.read();
+  const Llo own1 = encodeLlo(v.frame(0), p);
+  OctantRenderer fresh1(own1);
+  fresh1.setTransferFunction(own1, tf);
+  fresh1.draw(own1, cam, {}, step, target);
+  test::expectSimilar(wrapped, target.read(), 35.0, "dllo_wrap");
+  EXPECT_EQ(player.working().decode().samples, own1.decode().samples);
 }
 
-// The exact check under the pictures: after every step, with the border hints the
-// dLLO gives, each brick's atlas slot holds its leaf and a border equal to its
+// The exact check under the pictures: after every step (the loop's wrap included),
+// with the border hints the dLLO gives, each brick's atlas slot holds its leaf and a border equal to its
 // neighbours' voxels (samples and labels), and the display-order arrays equal a fresh
 // pre-traversal; all while sending less than without the hints.
 TEST(DlloPlayback, AfterEveryStepEachSlotHoldsItsBrickAndItsNeighboursBorder) {
@@ -74,17 +86,24 @@ TEST(DlloPlayback, AfterEveryStepEachSlotHoldsItsBrickAndItsNeighboursBorder) {
   const size_t sv = size_t(se) * size_t(se) * size_t(se);
   std::vector<uint8_t> want_s(sv), want_l(sv), got_s(sv), got_l(sv);
   size_t hinted_bytes = 0, plain_bytes = 0, kept_labels = 0;
-  for (size_t k = 0; k <= s.deltas.size(); ++k) {
-    SCOPED_TRACE("frame " + std::to_string(k + 1));
+  // Every dLLO in turn, then the loop's wrap from the last frame back to the first.
+  Llo last = s.first;
+  for (const Dllo& d : s.deltas) ASSERT_EQ(applyDllo(last, d), ApplyStatus::kOk);
+  const Dllo wrap = differenceLlo(last, s.first);
+  std::vector<const Dllo*> steps;
+  for (const Dllo& d : s.deltas) steps.push_back(&d);
+  steps.push_back(&wrap);
+  for (size_t k = 0; k <= steps.size(); ++k) {
+    SCOPED_TRACE("step " + std::to_string(k));
     if (k > 0) {
-    ApplyChanges ch, ch_plain;
-    ASSERT_EQ(applyDllo(working, s.deltas[k - 1], &ch), ApplyStatus::kOk);
-    ASSERT_EQ(applyDllo(unhinted, s.deltas[k - 1], &ch_plain), ApplyStatus::kOk);
-    ASSERT_EQ(ch.borders.size(), ch.leaves.size());
-    for (const BorderChange& b : ch.borders) kept_labels += b.labels_in_place;
-    order.replaceSubtrees(working, ch.roots);
-    hinted_bytes += atlas.uploadChanged(working, ch.leaves, ch.border_roots, ch.borders);
-    plain_bytes += plain.uploadChanged(unhinted, ch_plain.leaves, ch_plain.roots);
+      ApplyChanges ch, ch_plain;
+      ASSERT_EQ(applyDllo(working, *steps[k - 1], &ch), ApplyStatus::kOk);
+      ASSERT_EQ(applyDllo(unhinted, *steps[k - 1], &ch_plain), ApplyStatus::kOk);
+      ASSERT_EQ(ch.borders.size(), ch.leaves.size());
+      for (const BorderChange& b : ch.borders) kept_labels += b.labels_in_place;
+      order.replaceSubtrees(working, ch.roots);
+      hinted_bytes += atlas.uploadChanged(working, ch.leaves, ch.border_roots, ch.borders);
+      plain_bytes += plain.uploadChanged(unhinted, ch_plain.leaves, ch_plain.roots);
     }
     for (uint32_t i = 0; i < working.nodeSlots(); ++i) {
       const LloNode& n = working.node(i);

@@ -9,6 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <chrono>
 #include <map>
 
 #include "render/dllo_player.h"
@@ -65,24 +66,26 @@ void storageCounters(benchmark::State& st, const Series& s) {
   st.counters["encode_ms"] = s.encode_ms;
 }
 
-// One step of the DLLO player: apply + upload of changed bricks (+ glFinish). The
-// jump back to frame 1 after the last frame (a rebuild from LLO1) is a seek, not a
-// step: it is left out of the timing and the counters.
+// One step of the looping DLLO player: apply + upload of changed bricks (+ glFinish).
+// The wrap from the last frame back to the first (the player's dLLO from LLO_N to
+// LLO1, which undoes the whole series at once) is timed apart, as wrap_ms.
 void BM_DlloStep(benchmark::State& st, const std::string& spec) {
   glCtx();
   Series& s = series(spec);
   DlloPlayer player(s.s, TransferFunction());
-  size_t bytes = 0, steps = 0;
-  double apply_ms = 0, upload_ms = 0;
+  size_t bytes = 0, steps = 0, wraps = 0;
+  double apply_ms = 0, upload_ms = 0, wrap_ms = 0;
   for (auto _ : st) {
     if (player.frame() >= player.frames()) {
-      st.PauseTiming();
-      player.seek(1);
+      const StepStats w = player.step(true);
       glFinish();
-      st.ResumeTiming();
+      wrap_ms += w.apply_ms + w.upload_ms;
+      ++wraps;
     }
-    const StepStats one = player.step(false);
+    const auto t0 = std::chrono::steady_clock::now();
+    const StepStats one = player.step(true);
     glFinish();
+    st.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     bytes += one.bytes_uploaded;
     apply_ms += one.apply_ms;
     upload_ms += one.upload_ms;
@@ -92,6 +95,7 @@ void BM_DlloStep(benchmark::State& st, const std::string& spec) {
   st.counters["bytes_per_step"] = double(bytes) / double(steps);
   st.counters["apply_ms"] = apply_ms / double(steps);
   st.counters["upload_ms"] = upload_ms / double(steps);
+  if (wraps > 0) st.counters["wrap_ms"] = wrap_ms / double(wraps);
 }
 
 // The naive players' whole-cube texture.
@@ -140,7 +144,7 @@ void registerAll() {
     if (std::filesystem::exists(d + f)) specs.push_back(d + f);
   for (const std::string& sp : specs) {
     const std::string label = std::filesystem::path(sp).filename().string();
-    benchmark::RegisterBenchmark(("BM_DlloStep/" + label).c_str(), BM_DlloStep, sp)->Unit(benchmark::kMillisecond)->UseRealTime();
+    benchmark::RegisterBenchmark(("BM_DlloStep/" + label).c_str(), BM_DlloStep, sp)->Unit(benchmark::kMillisecond)->UseManualTime();
     benchmark::RegisterBenchmark(("BM_NaiveStep/" + label).c_str(), BM_NaiveStep, sp)->Unit(benchmark::kMillisecond)->UseRealTime();
     benchmark::RegisterBenchmark(("BM_NaiveDecodeStep/" + label).c_str(), BM_NaiveDecodeStep, sp)->Unit(benchmark::kMillisecond)->UseRealTime();
   }
