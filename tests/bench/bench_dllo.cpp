@@ -96,6 +96,12 @@ void BM_DlloStep(benchmark::State& st, const std::string& spec) {
   st.counters["apply_ms"] = apply_ms / double(steps);
   st.counters["upload_ms"] = upload_ms / double(steps);
   if (wraps > 0) st.counters["wrap_ms"] = wrap_ms / double(wraps);
+  // What the wrap saves: seeking back to frame 1 rebuilds from LLO1 (a whole upload).
+  player.seek(player.frames());
+  const auto t0 = std::chrono::steady_clock::now();
+  player.seek(1);
+  glFinish();
+  st.counters["seek_back_ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 // The naive players' whole-cube texture.
