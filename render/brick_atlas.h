@@ -36,7 +36,6 @@ class BrickAtlas {
 
   GLuint samples() const noexcept { return samples_.get(); }
   GLuint labels() const noexcept { return labels_.get(); }
-  glm::ivec3 slotsPerAxis() const noexcept { return slots_; }
   // Slot s's position in the atlas, in slots (multiply by slotEdge() for texels).
   glm::ivec3 slotCell(uint32_t s) const noexcept {
     const int si = int(s);
