@@ -145,10 +145,9 @@ size_t BrickAtlas::uploadChanged(const Llo& llo, std::span<const uint32_t> leave
     const glm::ivec3 lo = llo.nodeOrigin(n);
     bytes += borderFor(llo, lo, lo + llo.nodeEdge(n), change);
   }
-  const int tl = llo.meta().tree_log2;
   for (CodeKey k : regions) {
-    const glm::ivec3 lo(int(k.originX(tl)), int(k.originY(tl)), int(k.originZ(tl)));
-    bytes += borderFor(llo, lo, lo + int(k.edge(tl)), all);
+    const glm::ivec3 lo = llo.keyOrigin(k);
+    bytes += borderFor(llo, lo, lo + llo.keyEdge(k), all);
   }
   gl::check("BrickAtlas::uploadChanged");
   return bytes;

@@ -28,8 +28,8 @@ uint32_t CellTable::encode(const Llo& llo, const BrickAtlas& atlas, std::span<co
   return 2u | (uint32_t(s.x) << 2) | (uint32_t(s.y) << 12) | (uint32_t(s.z) << 22);
 }
 
-size_t CellTable::update(const Llo& llo, const BrickAtlas& atlas, std::span<const uint8_t> visible, glm::ivec3 lo,
-                         glm::ivec3 hi) {
+void CellTable::mark(const Llo& llo, const BrickAtlas& atlas, std::span<const uint8_t> visible, glm::ivec3 lo,
+                     glm::ivec3 hi) {
   const int s = llo.meta().brick_log2;
   const glm::ivec3 clo = glm::max(lo >> s, glm::ivec3(0));
   const glm::ivec3 chi = glm::min(((hi - 1) >> s) + 1, glm::ivec3(cells_));
@@ -42,11 +42,26 @@ size_t CellTable::update(const Llo& llo, const BrickAtlas& atlas, std::span<cons
         shadow_[i] = e;
         dirty_.push_back(uint32_t(i));
       }
+}
+
+size_t CellTable::update(const Llo& llo, const BrickAtlas& atlas, std::span<const uint8_t> visible,
+                         std::span<const uint32_t> leaves, std::span<const CodeKey> roots) {
+  for (uint32_t i : leaves) {
+    const LloNode& n = llo.node(i);
+    if (n.kind != NodeKind::kBrick && n.kind != NodeKind::kMean) continue;
+    const glm::ivec3 o = llo.nodeOrigin(n);
+    mark(llo, atlas, visible, o, o + llo.nodeEdge(n));
+  }
+  for (CodeKey k : roots) {
+    const glm::ivec3 o = llo.keyOrigin(k);
+    mark(llo, atlas, visible, o, o + llo.keyEdge(k));
+  }
   return flush();
 }
 
 size_t CellTable::updateAll(const Llo& llo, const BrickAtlas& atlas, std::span<const uint8_t> visible) {
-  return update(llo, atlas, visible, glm::ivec3(0), glm::ivec3(llo.treeEdge()));
+  mark(llo, atlas, visible, glm::ivec3(0), glm::ivec3(llo.treeEdge()));
+  return flush();
 }
 
 size_t CellTable::flush() {

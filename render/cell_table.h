@@ -22,11 +22,12 @@ class CellTable {
  public:
   explicit CellTable(const Llo& llo);
 
-  // Re-derives the entries of every cell that meets the voxel box [lo, hi) from the
-  // LLO, the atlas's slots and `visible` (per node: 0 when the transfer function makes
-  // it transparent). Uploads the entries that changed; returns the bytes sent.
-  size_t update(const Llo& llo, const BrickAtlas& atlas, std::span<const uint8_t> visible, glm::ivec3 lo,
-                glm::ivec3 hi);
+  // Re-derives, from the LLO, the atlas's slots and `visible` (per node: 0 when the
+  // transfer function makes it transparent), the entries of every cell under the
+  // changed leaves and the roots of changed subtrees, then uploads the entries that
+  // changed in one pass. Returns the bytes sent.
+  size_t update(const Llo& llo, const BrickAtlas& atlas, std::span<const uint8_t> visible,
+                std::span<const uint32_t> leaves, std::span<const CodeKey> roots);
   // The same over the whole cube.
   size_t updateAll(const Llo& llo, const BrickAtlas& atlas, std::span<const uint8_t> visible);
 
@@ -41,6 +42,8 @@ class CellTable {
   size_t index(int cx, int cy, int cz) const noexcept {
     return (size_t(cz) * size_t(cells_) + size_t(cy)) * size_t(cells_) + size_t(cx);
   }
+  // Re-derives the entries of the cells that meet the voxel box [lo, hi).
+  void mark(const Llo& llo, const BrickAtlas& atlas, std::span<const uint8_t> visible, glm::ivec3 lo, glm::ivec3 hi);
   size_t flush();
   int cells_ = 1;
   std::vector<uint32_t> shadow_;

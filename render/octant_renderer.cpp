@@ -85,17 +85,7 @@ size_t OctantRenderer::applyChanges(const Llo& llo, std::span<const uint32_t> ch
   size_t bytes = hints ? atlas_.uploadChanged(llo, changed, hints->roots, hints->leaves)
                        : atlas_.uploadChanged(llo, changed, topology);
   // The cell table follows: a leaf's kind, slot, mean or visibility may have changed.
-  const int tl = llo.meta().tree_log2;
-  for (uint32_t i : changed) {
-    const LloNode& n = llo.node(i);
-    if (n.kind != NodeKind::kBrick && n.kind != NodeKind::kMean) continue;
-    const glm::ivec3 o = llo.nodeOrigin(n);
-    bytes += cells_.update(llo, atlas_, visible_, o, o + llo.nodeEdge(n));
-  }
-  for (CodeKey k : topology) {
-    const glm::ivec3 o(int(k.originX(tl)), int(k.originY(tl)), int(k.originZ(tl)));
-    bytes += cells_.update(llo, atlas_, visible_, o, o + int(k.edge(tl)));
-  }
+  bytes += cells_.update(llo, atlas_, visible_, changed, topology);
   uploaded_ += bytes;
   return bytes;
 }

@@ -151,8 +151,11 @@ class Llo {
   void mapCells(uint32_t i, bool clear = false) noexcept;
   // Edge [voxels] and origin [voxels] of a node.
   int nodeEdge(const LloNode& n) const noexcept { return int(n.key.edge(meta_.tree_log2)); }
-  glm::ivec3 nodeOrigin(const LloNode& n) const noexcept {
-    return {int(n.key.originX(meta_.tree_log2)), int(n.key.originY(meta_.tree_log2)), int(n.key.originZ(meta_.tree_log2))};
+  glm::ivec3 nodeOrigin(const LloNode& n) const noexcept { return keyOrigin(n.key); }
+  // The same for a key, whether or not its node exists.
+  int keyEdge(CodeKey k) const noexcept { return int(k.edge(meta_.tree_log2)); }
+  glm::ivec3 keyOrigin(CodeKey k) const noexcept {
+    return {int(k.originX(meta_.tree_log2)), int(k.originY(meta_.tree_log2)), int(k.originZ(meta_.tree_log2))};
   }
   // Finds the node with key k by descending from the root; kNoNode if absent.
   uint32_t find(CodeKey k) const noexcept;

@@ -23,6 +23,16 @@ TEST(DlloPlayback, EveryFrameLooksLikeItsOwnLlo) {
   const double step = stepMm(a, s.first.meta());
   DlloPlayer player(s, tf);
   FrameTarget target(cam.width, cam.height);
+  // The player's picture against that of frame k's own LLO, drawn fresh.
+  auto expectPlayerShows = [&](int k, const std::string& what) {
+    player.draw(cam, step, target);
+    const Image played = target.read();
+    const Llo own = encodeLlo(v.frame(k - 1), p);
+    OctantRenderer fresh(own);
+    fresh.setTransferFunction(own, tf);
+    fresh.draw(own, cam, {}, step, target);
+    test::expectSimilar(played, target.read(), 35.0, what);
+  };
   size_t full = 0;
   for (int k = 1; k <= s.frames(); ++k) {
     if (k > 1) {
@@ -31,25 +41,13 @@ TEST(DlloPlayback, EveryFrameLooksLikeItsOwnLlo) {
       full = std::max(full, st.bytes_uploaded);
     }
     ASSERT_EQ(player.frame(), k);
-    player.draw(cam, step, target);
-    const Image played = target.read();
-    const Llo own = encodeLlo(v.frame(k - 1), p);
-    OctantRenderer fresh(own);
-    fresh.setTransferFunction(own, tf);
-    fresh.draw(own, cam, {}, step, target);
-    test::expectSimilar(played, target.read(), 35.0, "dllo_frame" + std::to_string(k));
+    expectPlayerShows(k, "dllo_frame" + std::to_string(k));
   }
   // Each step uploaded far less than the whole volume.
   EXPECT_LT(full * 4, size_t(64 * 64 * 64 * 2));
   // Seeking back rebuilds from LLO1 and shows that frame again.
   player.seek(3);
-  player.draw(cam, step, target);
-  const Image again = target.read();
-  const Llo own3 = encodeLlo(v.frame(2), p);
-  OctantRenderer fresh3(own3);
-  fresh3.setTransferFunction(own3, tf);
-  fresh3.draw(own3, cam, {}, step, target);
-  test::expectSimilar(again, target.read(), 35.0, "dllo_seek3");
+  expectPlayerShows(3, "dllo_seek3");
   // Looping wraps to the first frame with one dLLO step (LLO_N against LLO1), not a
   // rebuild: less than a whole upload, and the first frame's picture.
   player.seek(s.frames());
@@ -58,20 +56,14 @@ TEST(DlloPlayback, EveryFrameLooksLikeItsOwnLlo) {
   EXPECT_FALSE(player.wrap().nodes.empty());
   EXPECT_GT(wrap.bytes_uploaded, 0u);
   EXPECT_LT(wrap.bytes_uploaded, player.renderer().bytesPerBrick() * player.working().brickCount());
-  player.draw(cam, step, target);
-  const Image wrapped = target.read();
-  const Llo own1 = encodeLlo(v.frame(0), p);
-  OctantRenderer fresh1(own1);
-  fresh1.setTransferFunction(own1, tf);
-  fresh1.draw(own1, cam, {}, step, target);
-  test::expectSimilar(wrapped, target.read(), 35.0, "dllo_wrap");
-  EXPECT_EQ(player.working().decode().samples, own1.decode().samples);
+  expectPlayerShows(1, "dllo_wrap");
+  EXPECT_EQ(player.working().decode().samples, encodeLlo(v.frame(0), p).decode().samples);
 }
 
 // The exact check under the pictures: after every step (the loop's wrap included),
-// with the border hints the dLLO gives, each brick's atlas slot holds its leaf and a border equal to its
-// neighbours' voxels (samples and labels), and the display-order arrays equal a fresh
-// pre-traversal; all while sending less than without the hints.
+// with the border hints the dLLO gives, each brick's atlas slot holds its leaf and a
+// border equal to its neighbours' voxels (samples and labels), and the display-order
+// arrays equal a fresh pre-traversal; all while sending less than without the hints.
 TEST(DlloPlayback, AfterEveryStepEachSlotHoldsItsBrickAndItsNeighboursBorder) {
   test::glContext();
   const DlloSeries s = encode4d(makeBolusPhantom(64, 8), {8, 0.0, 0}, 0);

@@ -299,16 +299,7 @@ TEST_F(PhantomRender, TheCellTableFollowsTheTreeThroughACut) {
   CutChanges changes;
   ASSERT_EQ(carveSphere(cut, TissueTable(), c, removed, &changes), EditStatus::kOk);
   atlas.uploadChanged(cut, changes.leaves, changes.split_roots);
-  size_t sent = 0;
-  const int tl = cut.meta().tree_log2;
-  for (uint32_t leaf : changes.leaves) {
-    const glm::ivec3 o = cut.nodeOrigin(cut.node(leaf));
-    sent += cells.update(cut, atlas, all_visible, o, o + cut.nodeEdge(cut.node(leaf)));
-  }
-  for (CodeKey k : changes.split_roots) {
-    const glm::ivec3 o(int(k.originX(tl)), int(k.originY(tl)), int(k.originZ(tl)));
-    sent += cells.update(cut, atlas, all_visible, o, o + int(k.edge(tl)));
-  }
+  const size_t sent = cells.update(cut, atlas, all_visible, changes.leaves, changes.split_roots);
   check(cut);
   EXPECT_LT(sent, cells.bytes() / 4);  // runs around the cut, not the table
 }
