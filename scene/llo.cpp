@@ -123,6 +123,20 @@ uint8_t Llo::labelAt(int x, int y, int z) const noexcept {
   return brickLabels(n.brick)[((size_t(z & m) << s) + size_t(y & m)) << s | size_t(x & m)];
 }
 
+namespace {
+// Runs inside a brick row are short (one voxel of border, or a brick's edge); a call
+// to memcpy per run costs more than the copy. Constant sizes inline as one move.
+inline void copyRun(uint8_t* d, const uint8_t* src, int len) noexcept {
+  if (len == 8) std::memcpy(d, src, 8);
+  else if (len < 8) for (int i = 0; i < len; ++i) d[i] = src[i];
+  else std::memcpy(d, src, size_t(len));
+}
+inline void fillRun(uint8_t* d, uint8_t v, int len) noexcept {
+  if (len < 16) for (int i = 0; i < len; ++i) d[i] = v;
+  else std::memset(d, v, size_t(len));
+}
+}  // namespace
+
 void Llo::copyRowClamped(int x0, int y, int z, int len, uint8_t* out_s, uint8_t* out_l) const noexcept {
   const int e = treeEdge(), s = meta_.brick_log2, b = brickEdge(), m = b - 1;
   y = std::clamp(y, 0, e - 1);
@@ -136,17 +150,17 @@ void Llo::copyRowClamped(int x0, int y, int z, int len, uint8_t* out_s, uint8_t*
     if (x0 + i >= 0 && x0 + i < e) run = std::min(len - i, b - (x & m));
     const uint32_t leaf = leafAtCell(x >> s, y >> s, z >> s);
     if (leaf == kNoNode) {
-      std::memset(out_s + i, 0, size_t(run));
-      std::memset(out_l + i, 0, size_t(run));
+      fillRun(out_s + i, 0, run);
+      if (out_l) fillRun(out_l + i, 0, run);
     } else {
       const LloNode& n = nodes_[leaf];
       if (n.kind == NodeKind::kMean) {
-        std::memset(out_s + i, n.mean, size_t(run));
-        std::memset(out_l + i, n.label, size_t(run));
+        fillRun(out_s + i, n.mean, run);
+        if (out_l) fillRun(out_l + i, n.label, run);
       } else {
         const size_t off = ((size_t(z & m) << s) + size_t(y & m)) << s | size_t(x & m);
-        std::memcpy(out_s + i, brickSamples(n.brick) + off, size_t(run));
-        std::memcpy(out_l + i, brickLabels(n.brick) + off, size_t(run));
+        copyRun(out_s + i, brickSamples(n.brick) + off, run);
+        if (out_l) copyRun(out_l + i, brickLabels(n.brick) + off, run);
       }
     }
     i += run;
@@ -183,7 +197,7 @@ void Llo::copyBoxClamped(glm::ivec3 lo, glm::ivec3 size, uint8_t* out_s, uint8_t
     size_t k = 0;
     for (int z = 0; z < size.z; ++z)
       for (int y = 0; y < size.y; ++y, k += size_t(size.x))
-        copyRowClamped(lo.x, lo.y + y, lo.z + z, size.x, out_s + k, out_l + k);
+        copyRowClamped(lo.x, lo.y + y, lo.z + z, size.x, out_s + k, out_l ? out_l + k : nullptr);
     return;
   }
   const int e = treeEdge(), b = brickEdge(), s = meta_.brick_log2, m = b - 1;
@@ -195,17 +209,24 @@ void Llo::copyBoxClamped(glm::ivec3 lo, glm::ivec3 size, uint8_t* out_s, uint8_t
         const AxisRuns::Run &a = rx.run[ix], &bb = ry.run[iy], &c = rz.run[iz];
         const uint32_t leaf = leafAtCell(a.src >> s, bb.src >> s, c.src >> s);
         const LloNode* n = leaf == kNoNode ? nullptr : &nodes_[leaf];
+        if (!n || n->kind != NodeKind::kBrick) {
+          const uint8_t v = n ? n->mean : 0, l = n ? n->label : 0;
+          for (int z = 0; z < c.len; ++z)
+            for (int y = 0; y < bb.len; ++y) {
+              const size_t d = size_t(c.dst + z) * slice + size_t(bb.dst + y) * row + size_t(a.dst);
+              fillRun(out_s + d, v, a.len);
+              if (out_l) fillRun(out_l + d, l, a.len);
+            }
+          continue;
+        }
+        const uint8_t* bs = brickSamples(n->brick);
+        const uint8_t* bl = brickLabels(n->brick);
         for (int z = 0; z < c.len; ++z)
           for (int y = 0; y < bb.len; ++y) {
             const size_t d = size_t(c.dst + z) * slice + size_t(bb.dst + y) * row + size_t(a.dst);
-            if (!n || n->kind != NodeKind::kBrick) {
-              std::memset(out_s + d, n ? n->mean : 0, size_t(a.len));
-              std::memset(out_l + d, n ? n->label : 0, size_t(a.len));
-              continue;
-            }
             const size_t off = ((size_t((c.src + z) & m) << s) + size_t((bb.src + y) & m)) << s | size_t(a.src & m);
-            std::memcpy(out_s + d, brickSamples(n->brick) + off, size_t(a.len));
-            std::memcpy(out_l + d, brickLabels(n->brick) + off, size_t(a.len));
+            copyRun(out_s + d, bs + off, a.len);
+            if (out_l) copyRun(out_l + d, bl + off, a.len);
           }
       }
 }

@@ -115,10 +115,12 @@ class Llo {
   uint8_t labelAt(int x, int y, int z) const noexcept;
   // Copies the row of `len` voxels from (x0, y, z) along +x, coordinates clamped to
   // the cube as trilinear sampling clamps them; one leaf lookup per brick cell.
+  // `labels` may be null to copy the samples alone.
   void copyRowClamped(int x0, int y, int z, int len, uint8_t* samples, uint8_t* labels) const noexcept;
   // Copies the box of `size` voxels from `lo` (x fastest), clamped the same way; one
   // leaf lookup per brick cell the box meets. Boxes up to kMaxCopyEdge on each axis
-  // (a brick slot with its border fits); larger ones fall back to rows.
+  // (a brick slot with its border fits); larger ones fall back to rows. `labels` may
+  // be null.
   static constexpr int kMaxCopyEdge = 64;
   void copyBoxClamped(glm::ivec3 lo, glm::ivec3 size, uint8_t* samples, uint8_t* labels) const noexcept;
   // Trilinear sample at p [voxels] (voxel centres at i + 0.5, clamped to the cube).

@@ -162,6 +162,65 @@ TEST(BorderMask, OnlyTheNeighboursThatMirrorAChangeAreNamed) {
   EXPECT_EQ(changedBorders(a.data(), nullptr, a.data(), la.data(), e).labels, kAllBorders);
 }
 
+// The row-wise, early-out mask against its definition, voxel by voxel: a voxel at
+// (x, y, z) is mirrored by every neighbour (dx, dy, dz) whose face, edge or corner it
+// lies on. Random sparse and dense changes, every brick edge the LLO allows, labels
+// present or null on either side.
+TEST(BorderMask, EqualsTheVoxelByVoxelDefinition) {
+  auto reference = [](const std::vector<uint8_t>& a, const uint8_t* la, const std::vector<uint8_t>& b,
+                      const uint8_t* lb, int e) {
+    BorderChange c{0, 0, false};
+    size_t k = 0;
+    for (int z = 0; z < e; ++z)
+      for (int y = 0; y < e; ++y)
+        for (int x = 0; x < e; ++x, ++k) {
+          const bool ds = a[k] != b[k], dl = (la ? la[k] : 0) != (lb ? lb[k] : 0);
+          for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dx = -1; dx <= 1; ++dx) {
+                if (dx == 0 && dy == 0 && dz == 0) continue;
+                auto on = [e](int i, int d) { return d == 0 || (d < 0 ? i == 0 : i == e - 1); };
+                if (!on(x, dx) || !on(y, dy) || !on(z, dz)) continue;
+                if (ds) c.samples |= borderBit(dx, dy, dz);
+                if (dl) c.labels |= borderBit(dx, dy, dz);
+              }
+        }
+    return c;
+  };
+  uint32_t seed = 1;
+  auto next = [&seed] { return seed = seed * 1664525u + 1013904223u; };
+  for (int e : {1, 2, 4, 8, 16}) {
+    const size_t n = size_t(e) * size_t(e) * size_t(e);
+    for (int trial = 0; trial < 60; ++trial) {
+      std::vector<uint8_t> a(n), b, la(n), lb;
+      for (size_t i = 0; i < n; ++i) {
+        a[i] = uint8_t(next() >> 24);
+        la[i] = uint8_t(next() >> 30);
+      }
+      b = a;
+      lb = la;
+      const int changes = trial % 3 == 0 ? int(n) : 1 + int(next() % 4);  // dense or sparse
+      for (int i = 0; i < changes; ++i) {
+        const size_t at = next() % n;
+        if (next() & 1) b[at] ^= 1;
+        else lb[at] ^= 1;
+      }
+      const uint8_t* labels_a[] = {la.data(), nullptr, la.data()};
+      const uint8_t* labels_b[] = {lb.data(), lb.data(), nullptr};
+      for (int l = 0; l < 3; ++l) {
+        bool differ = false;
+        const BorderChange got = changedBorders(a.data(), labels_a[l], b.data(), labels_b[l], e, &differ);
+        const BorderChange want = reference(a, labels_a[l], b, labels_b[l], e);
+        ASSERT_EQ(got.samples, want.samples) << "edge " << e << " trial " << trial << " labels " << l;
+        ASSERT_EQ(got.labels, want.labels) << "edge " << e << " trial " << trial << " labels " << l;
+        bool any = false;
+        for (size_t i = 0; i < n; ++i) any |= (labels_a[l] ? labels_a[l][i] : 0) != (labels_b[l] ? labels_b[l][i] : 0);
+        EXPECT_EQ(differ, any);
+      }
+    }
+  }
+}
+
 // Applying a dLLO says, per rewritten leaf, which borders changed: a brick for a
 // brick is compared voxel by voxel; a new subtree or a cleared one asks for all.
 TEST(BorderMask, ApplyingADlloNamesTheChangedBorders) {
