@@ -34,6 +34,8 @@ BrickAtlas::BrickAtlas(const Llo& llo) {
   staging_.resize(sv);
   staging_labels_.resize(sv);
   stamp_.assign(cap, 0);
+  pending_.assign(cap, Pending{});
+  owed_.reserve(cap);
   is_resident_.assign(cap, 0);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   gl::check("BrickAtlas");
@@ -53,14 +55,15 @@ size_t BrickAtlas::upload(const Llo& llo, uint32_t node, bool labels) {
   const glm::ivec3 o = llo.nodeOrigin(n);
   // The border voxels come from the neighbours (or the clamped cube edge, as the
   // reference clamps), the rest from the brick itself.
-  llo.copyBoxClamped(o - 1, glm::ivec3(se), staging_.data(), staging_labels_.data());
+  const bool send_labels = has_labels_ && labels;
+  llo.copyBoxClamped(o - 1, glm::ivec3(se), staging_.data(), send_labels ? staging_labels_.data() : nullptr);
   const glm::ivec3 so = slotOrigin(n.brick);
   if (!is_resident_[n.brick]) {
     is_resident_[n.brick] = 1;
     ++resident_;
   }
   glTextureSubImage3D(samples_.get(), 0, so.x, so.y, so.z, se, se, se, GL_RED, GL_UNSIGNED_BYTE, staging_.data());
-  if (!has_labels_ || !labels) return staging_.size();
+  if (!send_labels) return staging_.size();
   glTextureSubImage3D(labels_.get(), 0, so.x, so.y, so.z, se, se, se, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
                       staging_labels_.data());
   return bytesPerSlot();
@@ -82,7 +85,8 @@ size_t BrickAtlas::uploadBox(const Llo& llo, uint32_t node, glm::ivec3 lo, glm::
   if (glm::any(glm::lessThanEqual(hi, lo))) return 0;
   const glm::ivec3 size = hi - lo;
   const size_t k = size_t(size.x) * size_t(size.y) * size_t(size.z);
-  llo.copyBoxClamped(lo, size, staging_.data(), staging_labels_.data());
+  labels = labels && has_labels_;
+  llo.copyBoxClamped(lo, size, staging_.data(), labels ? staging_labels_.data() : nullptr);
   const glm::ivec3 at = slotOrigin(n.brick) + (lo - pad_lo);
   size_t bytes = 0;
   if (samples) {
@@ -90,7 +94,7 @@ size_t BrickAtlas::uploadBox(const Llo& llo, uint32_t node, glm::ivec3 lo, glm::
                         staging_.data());
     bytes += k;
   }
-  if (has_labels_ && labels) {
+  if (labels) {
     glTextureSubImage3D(labels_.get(), 0, at.x, at.y, at.z, size.x, size.y, size.z, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
                         staging_labels_.data());
     bytes += k;
@@ -98,33 +102,48 @@ size_t BrickAtlas::uploadBox(const Llo& llo, uint32_t node, glm::ivec3 lo, glm::
   return bytes;
 }
 
-size_t BrickAtlas::borderFor(const Llo& llo, glm::ivec3 lo, glm::ivec3 hi, const BorderChange& change) {
+void BrickAtlas::borderFor(const Llo& llo, glm::ivec3 lo, glm::ivec3 hi, const BorderChange& change) {
   // Bricks in the ring of cells around [lo, hi) hold copies of its edge voxels.
   const int s = llo.meta().brick_log2, c = llo.cellsPerAxis();
   const glm::ivec3 clo = glm::max((lo >> s) - 1, glm::ivec3(0));
   const glm::ivec3 chi = glm::min(((hi - 1) >> s) + 2, glm::ivec3(c));
-  size_t bytes = 0;
+  const glm::ivec3 b(llo.brickEdge());
   for (int z = clo.z; z < chi.z; ++z)
     for (int y = clo.y; y < chi.y; ++y)
       for (int x = clo.x; x < chi.x; ++x) {
         const uint32_t nb = llo.leafAtCell(x, y, z);
-        if (nb == kNoNode || llo.node(nb).kind != NodeKind::kBrick || stamp_[llo.node(nb).brick] == pass_) continue;
+        if (nb == kNoNode || llo.node(nb).kind != NodeKind::kBrick) continue;
+        const uint32_t brick = llo.node(nb).brick;
+        if (stamp_[brick] == pass_) continue;  // sent whole this pass
         const glm::ivec3 o = glm::ivec3(x, y, z) << s;
-        const glm::ivec3 b(llo.brickEdge());
         if (glm::all(glm::greaterThanEqual(o, lo)) && glm::all(glm::lessThanEqual(o + b, hi))) continue;  // inside
         // The neighbour's side of the region: below, beside or above on each axis.
         const glm::ivec3 side = glm::ivec3(glm::greaterThanEqual(o, hi)) - glm::ivec3(glm::lessThanEqual(o + b, lo));
         const uint32_t bit = borderBit(side.x, side.y, side.z);
         const bool samples = (change.samples & bit) != 0, labels = (change.labels & bit) != 0;
-        if (samples || labels) bytes += uploadBox(llo, nb, lo, hi, samples, labels);
+        if (!samples && !labels) continue;
+        // The part of its padded slot that mirrors the region, merged with what this
+        // pass already owes it: one upload per neighbour, not one per changed leaf.
+        const glm::ivec3 blo = glm::max(lo, o - 1), bhi = glm::min(hi, o + b + 1);
+        if (glm::any(glm::lessThanEqual(bhi, blo))) continue;
+        Pending& p = pending_[brick];
+        if (p.pass != pass_) {
+          p = Pending{pass_, nb, blo, bhi, samples, labels};
+          owed_.push_back(brick);
+          continue;
+        }
+        p.lo = glm::min(p.lo, blo);
+        p.hi = glm::max(p.hi, bhi);
+        p.samples |= samples;
+        p.labels |= labels;
       }
-  return bytes;
 }
 
 size_t BrickAtlas::uploadChanged(const Llo& llo, std::span<const uint32_t> leaves, std::span<const CodeKey> regions,
                                  std::span<const BorderChange> borders) {
   if (++pass_ == 0) {
     std::fill(stamp_.begin(), stamp_.end(), 0);
+    for (Pending& p : pending_) p.pass = 0;
     pass_ = 1;
   }
   size_t bytes = 0;
@@ -136,18 +155,23 @@ size_t BrickAtlas::uploadChanged(const Llo& llo, std::span<const uint32_t> leave
     stamp_[n.brick] = pass_;
     bytes += upload(llo, leaves[i], borders.empty() || !borders[i].labels_in_place);
   }
-  // Then the borders of their neighbours.
+  // Then the borders of their neighbours, gathered per neighbour and sent once each.
+  owed_.clear();
   for (size_t i = 0; i < leaves.size(); ++i) {
     const LloNode& n = llo.node(leaves[i]);
     if (n.kind != NodeKind::kBrick && n.kind != NodeKind::kMean) continue;
     const BorderChange& change = borders.empty() ? all : borders[i];
     if ((change.samples | change.labels) == 0) continue;
     const glm::ivec3 lo = llo.nodeOrigin(n);
-    bytes += borderFor(llo, lo, lo + llo.nodeEdge(n), change);
+    borderFor(llo, lo, lo + llo.nodeEdge(n), change);
   }
   for (CodeKey k : regions) {
     const glm::ivec3 lo = llo.keyOrigin(k);
-    bytes += borderFor(llo, lo, lo + llo.keyEdge(k), all);
+    borderFor(llo, lo, lo + llo.keyEdge(k), all);
+  }
+  for (uint32_t brick : owed_) {
+    const Pending& p = pending_[brick];
+    bytes += uploadBox(llo, p.node, p.lo, p.hi, p.samples, p.labels);
   }
   gl::check("BrickAtlas::uploadChanged");
   return bytes;

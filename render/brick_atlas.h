@@ -27,7 +27,7 @@ class BrickAtlas {
   size_t uploadAll(const Llo& llo);
   // Re-uploads the given changed brick leaves, and of every brick beside a changed
   // region (a changed leaf, or the root of a replaced subtree) only the border voxels
-  // that mirror that region. `borders`, when given, runs parallel to `leaves` and
+  // that mirror that region, in one box per neighbour covering all it mirrors. `borders`, when given, runs parallel to `leaves` and
   // limits each leaf's neighbours to the directions it names, samples and labels
   // apart, and skips the labels of a brick that kept them in place
   // (scene/border_mask.h). Returns bytes sent.
@@ -54,7 +54,16 @@ class BrickAtlas {
   // Uploads the part of brick leaf `node`'s padded slot that lies in [lo, hi) (voxels),
   // of the samples, the labels or both.
   size_t uploadBox(const Llo& llo, uint32_t node, glm::ivec3 lo, glm::ivec3 hi, bool samples, bool labels);
-  size_t borderFor(const Llo& llo, glm::ivec3 lo, glm::ivec3 hi, const BorderChange& change);
+  // Adds to pending_ the border voxels of the bricks around [lo, hi) that mirror it.
+  void borderFor(const Llo& llo, glm::ivec3 lo, glm::ivec3 hi, const BorderChange& change);
+  // A neighbour's border owed in the current uploadChanged() pass: the box (voxels)
+  // that covers every part it mirrors, samples and/or labels.
+  struct Pending {
+    uint32_t pass = 0;
+    uint32_t node = kNoNode;
+    glm::ivec3 lo{0}, hi{0};
+    bool samples = false, labels = false;
+  };
   gl::Texture samples_, labels_;
   glm::ivec3 slots_{1};
   int slot_edge_ = 10;
@@ -63,6 +72,8 @@ class BrickAtlas {
   std::vector<uint8_t> staging_, staging_labels_;
   std::vector<uint32_t> stamp_;  // per pool slot: last uploadChanged() pass that sent it
   uint32_t pass_ = 0;
+  std::vector<Pending> pending_;  // per pool slot
+  std::vector<uint32_t> owed_;    // pool slots with a Pending this pass
   std::vector<uint8_t> is_resident_;
 };
 
