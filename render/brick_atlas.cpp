@@ -62,8 +62,10 @@ size_t BrickAtlas::upload(const Llo& llo, uint32_t node, bool labels) {
     is_resident_[n.brick] = 1;
     ++resident_;
   }
+  ++calls_;
   glTextureSubImage3D(samples_.get(), 0, so.x, so.y, so.z, se, se, se, GL_RED, GL_UNSIGNED_BYTE, staging_.data());
   if (!send_labels) return staging_.size();
+  ++calls_;
   glTextureSubImage3D(labels_.get(), 0, so.x, so.y, so.z, se, se, se, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
                       staging_labels_.data());
   return bytesPerSlot();
@@ -90,11 +92,13 @@ size_t BrickAtlas::uploadBox(const Llo& llo, uint32_t node, glm::ivec3 lo, glm::
   const glm::ivec3 at = slotOrigin(n.brick) + (lo - pad_lo);
   size_t bytes = 0;
   if (samples) {
+    ++calls_;
     glTextureSubImage3D(samples_.get(), 0, at.x, at.y, at.z, size.x, size.y, size.z, GL_RED, GL_UNSIGNED_BYTE,
                         staging_.data());
     bytes += k;
   }
   if (labels) {
+    ++calls_;
     glTextureSubImage3D(labels_.get(), 0, at.x, at.y, at.z, size.x, size.y, size.z, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
                         staging_labels_.data());
     bytes += k;

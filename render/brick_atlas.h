@@ -48,6 +48,9 @@ class BrickAtlas {
     return size_t(slot_edge_) * size_t(slot_edge_) * size_t(slot_edge_) * (has_labels_ ? 2 : 1);
   }
   size_t residentBricks() const noexcept { return resident_; }
+  // Texture upload calls (glTextureSubImage3D) made so far: on a GPU each costs a
+  // driver round of its own, whatever its size.
+  size_t uploadCalls() const noexcept { return calls_; }
 
  private:
   glm::ivec3 slotOrigin(uint32_t slot) const noexcept;
@@ -68,6 +71,7 @@ class BrickAtlas {
   glm::ivec3 slots_{1};
   int slot_edge_ = 10;
   size_t resident_ = 0;
+  size_t calls_ = 0;
   bool has_labels_ = true;
   std::vector<uint8_t> staging_, staging_labels_;
   std::vector<uint32_t> stamp_;  // per pool slot: last uploadChanged() pass that sent it

@@ -73,6 +73,7 @@ size_t CellTable::flush() {
     size_t b = a + 1;
     while (b < dirty_.size() && dirty_[b] - dirty_[b - 1] <= kMergeGap) ++b;
     const uint32_t first = dirty_[a], count = dirty_[b - 1] - first + 1;
+    ++calls_;
     glNamedBufferSubData(buffer_.get(), GLintptr(first) * 4, GLsizeiptr(count) * 4, shadow_.data() + first);
     bytes += size_t(count) * 4;
     a = b;

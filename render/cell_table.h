@@ -34,6 +34,7 @@ class CellTable {
   GLuint texture() const noexcept { return texture_.get(); }
   int cellsPerAxis() const noexcept { return cells_; }
   size_t bytes() const noexcept { return shadow_.size() * sizeof(uint32_t); }
+  size_t uploadCalls() const noexcept { return calls_; }  // buffer updates so far
   uint32_t entry(int cx, int cy, int cz) const noexcept { return shadow_[index(cx, cy, cz)]; }
 
   static uint32_t encode(const Llo& llo, const BrickAtlas& atlas, std::span<const uint8_t> visible, uint32_t leaf);
@@ -46,6 +47,7 @@ class CellTable {
   void mark(const Llo& llo, const BrickAtlas& atlas, std::span<const uint8_t> visible, glm::ivec3 lo, glm::ivec3 hi);
   size_t flush();
   int cells_ = 1;
+  size_t calls_ = 0;
   std::vector<uint32_t> shadow_;
   std::vector<uint32_t> dirty_;  // indices changed since the last flush
   gl::Buffer buffer_;

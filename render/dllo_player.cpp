@@ -47,8 +47,10 @@ StepStats DlloPlayer::apply(const Dllo& d, int to_frame) {
   s.apply_ms = ms(t0);
   const auto t1 = std::chrono::steady_clock::now();
   const OctantRenderer::BorderHints hints{changes_.borders, changes_.border_roots};
+  const size_t calls0 = renderer_->uploadCallsTotal();
   s.bytes_uploaded = renderer_->applyChanges(working_, changes_.leaves, changes_.roots, &hints);
   s.upload_ms = ms(t1);
+  s.upload_calls = renderer_->uploadCallsTotal() - calls0;
   for (uint32_t leaf : changes_.leaves) s.bricks_uploaded += working_.node(leaf).kind == NodeKind::kBrick;
   s.changed_octants = d.changed_octants;
   frame_ = to_frame;
@@ -70,6 +72,7 @@ StepStats DlloPlayer::seek(int k) {
     renderer_->setTransferFunction(working_, tf_);
     s.upload_ms = ms(t1);
     s.bytes_uploaded = renderer_->bytesUploadedTotal();
+    s.upload_calls = renderer_->uploadCallsTotal();
     frame_ = k;
     return s;
   }
@@ -79,6 +82,7 @@ StepStats DlloPlayer::seek(int k) {
     s.upload_ms += one.upload_ms;
     s.bytes_uploaded += one.bytes_uploaded;
     s.bricks_uploaded += one.bricks_uploaded;
+    s.upload_calls += one.upload_calls;
   }
   return s;
 }

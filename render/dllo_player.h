@@ -16,7 +16,7 @@ namespace microsim {
 
 struct StepStats {
   double apply_ms = 0.0, upload_ms = 0.0;
-  size_t bricks_uploaded = 0, bytes_uploaded = 0, changed_octants = 0;
+  size_t bricks_uploaded = 0, bytes_uploaded = 0, upload_calls = 0, changed_octants = 0;
 };
 
 class DlloPlayer {

@@ -65,6 +65,8 @@ class OctantRenderer {
   // Atlas, cell table and transfer-function LUT.
   size_t textureBytes() const noexcept { return atlas_.textureBytes() + cells_.bytes() + LutTexture::kBytes; }
   size_t bytesUploadedTotal() const noexcept { return uploaded_; }
+  // Upload calls so far, atlas and cell table (applyChanges() sends few, large ones).
+  size_t uploadCallsTotal() const noexcept { return atlas_.uploadCalls() + cells_.uploadCalls(); }
   size_t bytesPerBrick() const noexcept { return atlas_.bytesPerSlot(); }
   const DisplayOrder& displayOrder() const noexcept { return order_; }
 

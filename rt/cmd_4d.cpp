@@ -121,7 +121,7 @@ void addFourDCommands(CLI::App& app, Runner& run) {
       DlloPlayer player(s, tf);
       const double fps = p->fps > 0 ? p->fps : (s.frame_seconds > 0 ? 1.0 / s.frame_seconds : 10.0);
       const int steps = p->frames > 0 ? p->frames : (p->loop && !p->headless ? -1 : s.frames() - 1);
-      std::vector<double> apply_ms, frame_ms, bytes, bricks;
+      std::vector<double> apply_ms, frame_ms, bytes, bricks, calls;
       PeriodicClock clock(int64_t(1e9 / fps));
       clock.start(monotonicNs());
       bool paused = false;
@@ -166,6 +166,7 @@ void addFourDCommands(CLI::App& app, Runner& run) {
           apply_ms.push_back(st.apply_ms);
           bytes.push_back(double(st.bytes_uploaded));
           bricks.push_back(double(st.bricks_uploaded));
+          calls.push_back(double(st.upload_calls));
           frame_ms.push_back(msSince(t0));
         }
         (void)clock.waitNext();
@@ -176,6 +177,7 @@ void addFourDCommands(CLI::App& app, Runner& run) {
                           {"frames", s.frames()},
                           {"bricks_uploaded_per_frame", mean(bricks)},
                           {"bytes_uploaded_per_frame", mean(bytes)},
+                          {"upload_calls_per_frame", mean(calls)},
                           {"full_upload_bytes", full},
                           {"apply_ms", {{"mean", mean(apply_ms)}, {"p99", pct(apply_ms, 0.99)}}},
                           {"frame_ms", {{"p50", pct(frame_ms, 0.5)}, {"p99", pct(frame_ms, 0.99)}}},

@@ -69,9 +69,13 @@ TEST(Cli, FourDCommandsReportWhatTheIssueAsks) {
   r = runMicrosim("play " + dir.file("b.dllo") + " --headless --json --fps 200 --size 64x64");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   j = nlohmann::json::parse(r.output);
-  for (const char* k : {"bricks_uploaded_per_frame", "bytes_uploaded_per_frame", "full_upload_bytes", "apply_ms", "frame_ms"})
+  for (const char* k : {"bricks_uploaded_per_frame", "bytes_uploaded_per_frame", "upload_calls_per_frame",
+                        "full_upload_bytes", "apply_ms", "frame_ms"})
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_EQ(j["frames_played"], 5);
+  // The bolus changes every step, so every step sends something, in fewer calls than bytes.
+  EXPECT_GT(j["upload_calls_per_frame"].get<double>(), 0.0);
+  EXPECT_LT(j["upload_calls_per_frame"].get<double>(), j["bytes_uploaded_per_frame"].get<double>());
   EXPECT_EQ(runMicrosim("decode4d " + dir.file("b.dllo") + " --frame 9 -o " + dir.file("x.nii")).exit_code, 2);
 }
 

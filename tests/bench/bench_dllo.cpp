@@ -73,7 +73,7 @@ void BM_DlloStep(benchmark::State& st, const std::string& spec) {
   glCtx();
   Series& s = series(spec);
   DlloPlayer player(s.s, TransferFunction());
-  size_t bytes = 0, steps = 0, wraps = 0;
+  size_t bytes = 0, calls = 0, steps = 0, wraps = 0;
   double apply_ms = 0, upload_ms = 0, wrap_ms = 0;
   for (auto _ : st) {
     if (player.frame() >= player.frames()) {
@@ -87,12 +87,14 @@ void BM_DlloStep(benchmark::State& st, const std::string& spec) {
     glFinish();
     st.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     bytes += one.bytes_uploaded;
+    calls += one.upload_calls;
     apply_ms += one.apply_ms;
     upload_ms += one.upload_ms;
     ++steps;
   }
   storageCounters(st, s);
   st.counters["bytes_per_step"] = double(bytes) / double(steps);
+  st.counters["upload_calls_per_step"] = double(calls) / double(steps);
   st.counters["apply_ms"] = apply_ms / double(steps);
   st.counters["upload_ms"] = upload_ms / double(steps);
   if (wraps > 0) st.counters["wrap_ms"] = wrap_ms / double(wraps);
