@@ -19,6 +19,8 @@ DlloPlayer::DlloPlayer(const DlloSeries& series, const TransferFunction& tf)
       if (applyDllo(last, series_.deltas[i]) != ApplyStatus::kOk)
         throw std::runtime_error("dLLO of frame " + std::to_string(i + 2) + " does not apply");
     wrap_ = differenceLlo(last, series_.first);
+    back_.resize(series_.deltas.size());
+    has_back_.assign(series_.deltas.size(), 0);
   }
   changes_.leaves.reserve(4096);
   changes_.roots.reserve(1024);
@@ -32,17 +34,22 @@ StepStats DlloPlayer::step(bool loop) {
     if (frames() == 1) return seek(1);
     return apply(wrap_, 1);
   }
-  return apply(series_.deltas[size_t(frame_ - 1)], frame_ + 1);
+  // Record the way back the first time this step is played; it never changes.
+  const size_t i = size_t(frame_ - 1);
+  if (has_back_[i]) return apply(series_.deltas[i], frame_ + 1);
+  const StepStats s = apply(series_.deltas[i], frame_ + 1, &back_[i]);
+  has_back_[i] = 1;
+  return s;
 }
 
-StepStats DlloPlayer::apply(const Dllo& d, int to_frame) {
+StepStats DlloPlayer::apply(const Dllo& d, int to_frame, Dllo* undo) {
   StepStats s;
   changes_.leaves.clear();
   changes_.roots.clear();
   changes_.borders.clear();
   changes_.border_roots.clear();
   const auto t0 = std::chrono::steady_clock::now();
-  if (applyDllo(working_, d, &changes_) != ApplyStatus::kOk)
+  if (applyDllo(working_, d, &changes_, undo) != ApplyStatus::kOk)
     throw std::runtime_error("dLLO to frame " + std::to_string(to_frame) + " does not apply");
   s.apply_ms = ms(t0);
   const auto t1 = std::chrono::steady_clock::now();
@@ -60,30 +67,48 @@ StepStats DlloPlayer::apply(const Dllo& d, int to_frame) {
 StepStats DlloPlayer::seek(int k) {
   if (k < 1 || k > frames()) throw std::out_of_range("frame " + std::to_string(k));
   StepStats s;
-  if (k < frame_) {
-    const auto t0 = std::chrono::steady_clock::now();
-    working_ = series_.first;
-    for (int i = 2; i <= k; ++i)
-      if (applyDllo(working_, series_.deltas[size_t(i - 2)]) != ApplyStatus::kOk)
-        throw std::runtime_error("dLLO of frame " + std::to_string(i) + " does not apply");
-    s.apply_ms = ms(t0);
-    const auto t1 = std::chrono::steady_clock::now();
-    renderer_ = std::make_unique<OctantRenderer>(working_);
-    renderer_->setTransferFunction(working_, tf_);
-    s.upload_ms = ms(t1);
-    s.bytes_uploaded = renderer_->bytesUploadedTotal();
-    s.upload_calls = renderer_->uploadCallsTotal();
-    frame_ = k;
-    return s;
-  }
-  while (frame_ < k) {
-    const StepStats one = step(false);
+  last_seek_stepped_ = false;
+  auto add = [&s](const StepStats& one) {
     s.apply_ms += one.apply_ms;
     s.upload_ms += one.upload_ms;
     s.bytes_uploaded += one.bytes_uploaded;
     s.bricks_uploaded += one.bricks_uploaded;
     s.upload_calls += one.upload_calls;
+  };
+  if (k < frame_) {
+    // Back by reverse steps when every one is recorded and together they carry fewer
+    // bricks than the tree holds: each brick sent is one slot, and a rebuild sends
+    // every slot.
+    size_t bricks = 0;
+    bool recorded = true;
+    for (int f = k; f < frame_ && recorded; ++f) {
+      recorded = has_back_[size_t(f - 1)] != 0;
+      if (recorded) bricks += back_[size_t(f - 1)].brick_count;
+    }
+    if (!recorded || bricks >= working_.brickCount()) return rebuild(k);
+    while (frame_ > k) add(apply(back_[size_t(frame_ - 2)], frame_ - 1));
+    last_seek_stepped_ = true;
+    return s;
   }
+  while (frame_ < k) add(step(false));
+  return s;
+}
+
+StepStats DlloPlayer::rebuild(int k) {
+  StepStats s;
+  const auto t0 = std::chrono::steady_clock::now();
+  working_ = series_.first;
+  for (int i = 2; i <= k; ++i)
+    if (applyDllo(working_, series_.deltas[size_t(i - 2)]) != ApplyStatus::kOk)
+      throw std::runtime_error("dLLO of frame " + std::to_string(i) + " does not apply");
+  s.apply_ms = ms(t0);
+  const auto t1 = std::chrono::steady_clock::now();
+  renderer_ = std::make_unique<OctantRenderer>(working_);
+  renderer_->setTransferFunction(working_, tf_);
+  s.upload_ms = ms(t1);
+  s.bytes_uploaded = renderer_->bytesUploadedTotal();
+  s.upload_calls = renderer_->uploadCallsTotal();
+  frame_ = k;
   return s;
 }
 

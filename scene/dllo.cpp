@@ -119,9 +119,16 @@ class Differ {
 
 class Applier {
  public:
-  Applier(Llo& t, const Dllo& d, ApplyChanges* ch) : t_(t), d_(d), ch_(ch) {}
+  Applier(Llo& t, const Dllo& d, ApplyChanges* ch, Dllo* undo) : t_(t), d_(d), ch_(ch), undo_(undo) {}
 
   ApplyStatus run() {
+    if (undo_) {
+      undo_->nodes.clear();
+      undo_->samples.clear();
+      undo_->labels.clear();
+      undo_->brick_count = 0;
+      undo_->changed_octants = 0;
+    }
     if (d_.nodes.empty()) return ApplyStatus::kOk;
     size_t cursor = 0;
     const ApplyStatus s = apply(kNoNode, 0, CodeKey::root(), cursor);
@@ -136,6 +143,48 @@ class Applier {
   }
   void setSlot(uint32_t parent, int slot, uint32_t v) {
     if (parent != kNoNode) t_.node(parent).children[slot] = v;
+  }
+
+  // The undo's record of what is about to be overwritten at `key`: the old subtree
+  // rooted at node i as replace nodes (preorder, bricks copied), or a clear where the
+  // octant was empty.
+  void recordOld(uint32_t i, CodeKey key) {
+    ++undo_->changed_octants;
+    if (i == kNoNode) {
+      DlloNode c;
+      c.key = key;
+      c.op = DlloOp::kClear;
+      c.kind = NodeKind::kEmpty;
+      undo_->nodes.push_back(c);
+      return;
+    }
+    recordSubtree(i);
+  }
+  void recordSubtree(uint32_t i) {
+    const LloNode& n = t_.node(i);
+    DlloNode r;
+    r.key = n.key;
+    r.op = DlloOp::kReplace;
+    r.kind = n.kind;
+    r.min = n.min;
+    r.max = n.max;
+    r.mean = n.mean;
+    r.label = n.label;
+    r.label_mask = n.label_mask;
+    if (n.kind == NodeKind::kInterior)
+      for (int c = 0; c < 8; ++c)
+        if (n.children[c] != kNoNode) r.child_mask = uint8_t(r.child_mask | (1u << c));
+    if (n.kind == NodeKind::kBrick) {
+      const size_t bv = t_.brickVoxels();
+      r.brick = uint32_t(undo_->brick_count++);
+      undo_->samples.insert(undo_->samples.end(), t_.brickSamples(n.brick), t_.brickSamples(n.brick) + bv);
+      if (t_.meta().has_labels)
+        undo_->labels.insert(undo_->labels.end(), t_.brickLabels(n.brick), t_.brickLabels(n.brick) + bv);
+    }
+    undo_->nodes.push_back(r);
+    if (n.kind == NodeKind::kInterior)
+      for (uint32_t c : n.children)
+        if (c != kNoNode) recordSubtree(c);
   }
 
   void freeSubtree(uint32_t i) {
@@ -162,6 +211,13 @@ class Applier {
     switch (dn.op) {
       case DlloOp::kDescend: {
         if (t == kNoNode || t_.node(t).kind != NodeKind::kInterior || dn.child_mask == 0) return ApplyStatus::kMismatch;
+        if (undo_) {
+          DlloNode u;
+          u.key = key;
+          u.op = DlloOp::kDescend;
+          u.child_mask = dn.child_mask;
+          undo_->nodes.push_back(u);
+        }
         for (int c = 0; c < 8; ++c)
           if (dn.child_mask & (1u << c)) {
             const ApplyStatus s = apply(t, c, key.child(c), cursor);
@@ -171,6 +227,7 @@ class Applier {
       }
       case DlloOp::kClear:
         if (t == kNoNode) return ApplyStatus::kMismatch;
+        if (undo_) recordOld(t, key);
         freeSubtree(t);
         setSlot(parent, slot, kNoNode);
         if (ch_) {
@@ -185,6 +242,7 @@ class Applier {
         bool labels_differ = true;
         uint32_t old_brick = kNoBrick;
         const bool leaf_for_leaf = ch_ && leafForLeaf(t, dn, borders, labels_differ, old_brick);
+        if (undo_) recordOld(t, key);
         freeSubtree(t);
         uint32_t built = kNoNode;
         const ApplyStatus s = build(parent == kNoNode, dn, key, cursor, built, borders);
@@ -281,6 +339,7 @@ class Applier {
   Llo& t_;
   const Dllo& d_;
   ApplyChanges* ch_;
+  Dllo* undo_;
 };
 
 }  // namespace
@@ -298,6 +357,8 @@ Dllo differenceLlo(const Llo& a, const Llo& b, int tolerance) {
   return d;
 }
 
-ApplyStatus applyDllo(Llo& working, const Dllo& d, ApplyChanges* changes) { return Applier(working, d, changes).run(); }
+ApplyStatus applyDllo(Llo& working, const Dllo& d, ApplyChanges* changes, Dllo* undo) {
+  return Applier(working, d, changes, undo).run();
+}
 
 }  // namespace microsim

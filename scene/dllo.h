@@ -72,6 +72,11 @@ enum class ApplyStatus : uint8_t { kOk, kMismatch, kNodePoolFull, kBrickPoolFull
 // (no Llo allocation). `changes` may be null; its vectors may grow. A dLLO that does
 // not fit the tree (a descend into a leaf, say) gives kMismatch; the tree is then
 // partly updated and should be rebuilt.
-[[nodiscard]] ApplyStatus applyDllo(Llo& working, const Dllo& d, ApplyChanges* changes = nullptr);
+// `undo`, when given, is overwritten with the reverse dLLO: the subtrees d replaced or
+// cleared, as they were (a clear where an octant was empty), so applying it to the
+// result gives the tree back exactly. It allocates as it grows, and is meaningless
+// unless kOk is returned.
+[[nodiscard]] ApplyStatus applyDllo(Llo& working, const Dllo& d, ApplyChanges* changes = nullptr,
+                                    Dllo* undo = nullptr);
 
 }  // namespace microsim

@@ -124,6 +124,48 @@ TEST(Dllo, RealFourDScansRoundTrip) {
   expectChainExact(loadVolume4D(d + "/functional.nii"), {4, 0.0, 0});
 }
 
+// The reverse dLLO recorded while applying a step gives the tree it started from back,
+// exactly (no difference left between them): for every pair of Table 1's octant
+// fills, and along the bolus and a real 4D scan.
+void expectUndoRestores(const Llo& before, const Dllo& d, const std::string& what) {
+  Llo work = before;
+  Dllo undo;
+  ASSERT_EQ(applyDllo(work, d, nullptr, &undo), ApplyStatus::kOk) << what;
+  EXPECT_EQ(undo.nodes.empty(), d.nodes.empty()) << what;
+  EXPECT_EQ(undo.changed_octants, d.changed_octants) << what;
+  ASSERT_EQ(applyDllo(work, undo), ApplyStatus::kOk) << what;
+  EXPECT_TRUE(differenceLlo(work, before).nodes.empty()) << what;
+  EXPECT_EQ(work.decode().samples, before.decode().samples) << what;
+  EXPECT_EQ(work.nodeCount(), before.nodeCount()) << what;
+  EXPECT_EQ(work.brickCount(), before.brickCount()) << what;
+}
+
+TEST(Dllo, EachStepsUndoGivesThePreviousTreeBack) {
+  const Fill fills[] = {Fill::kWhite, Fill::kConst, Fill::kConst2, Fill::kConst3, Fill::kNoisy, Fill::kNoisy2};
+  for (Fill a : fills)
+    for (Fill b : fills) {
+      const Llo la = lloWith(a);
+      expectUndoRestores(la, differenceLlo(la, lloWith(b)), "fills " + std::to_string(int(a)) + "," + std::to_string(int(b)));
+    }
+  // The whole tree appears and vanishes: a clear and a replace at the root.
+  Volume empty = volumeWith(Fill::kWhite);
+  std::fill(empty.samples.begin(), empty.samples.end(), uint8_t(0));
+  const Llo none = encodeLlo(empty, {8, 0.0, 0}, nullptr, 256, 64), some = lloWith(Fill::kNoisy);
+  expectUndoRestores(none, differenceLlo(none, some), "empty to full");
+  expectUndoRestores(some, differenceLlo(some, none), "full to empty");
+  auto along = [](const DlloSeries& s, const std::string& name) {
+    Llo work = s.first;
+    for (size_t k = 0; k < s.deltas.size(); ++k) {
+      expectUndoRestores(work, s.deltas[k], name + " step " + std::to_string(k + 2));
+      ASSERT_EQ(applyDllo(work, s.deltas[k]), ApplyStatus::kOk);
+    }
+  };
+  along(encode4d(makeBolusPhantom(32, 8), {8, 0.0, 0}, 0), "bolus");
+  const std::string d = MICROSIM_NIBABEL_DATA;
+  MICROSIM_REQUIRE_FILE(d + "/example4d.nii.gz");
+  along(encode4d(loadVolume4D(d + "/example4d.nii.gz"), {8, 0.0, 0}, 0), "example4d");
+}
+
 TEST(Dllo, TheBolusChangesOnlyWhereTheContrastFlows) {
   Encode4dStats st;
   const DlloSeries s = encode4d(makeBolusPhantom(64, 16), {8, 0.0, 0}, 0, &st);

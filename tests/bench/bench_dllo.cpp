@@ -98,12 +98,21 @@ void BM_DlloStep(benchmark::State& st, const std::string& spec) {
   st.counters["apply_ms"] = apply_ms / double(steps);
   st.counters["upload_ms"] = upload_ms / double(steps);
   if (wraps > 0) st.counters["wrap_ms"] = wrap_ms / double(wraps);
-  // What the wrap saves: seeking back to frame 1 rebuilds from LLO1 (a whole upload).
+  // Seeking back: one frame (reverse steps), to frame 1 (reverse steps or a rebuild,
+  // whichever sends less), and the rebuild from LLO1 (a whole upload) for scale.
+  auto timed = [](auto&& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    glFinish();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  };
   player.seek(player.frames());
-  const auto t0 = std::chrono::steady_clock::now();
-  player.seek(1);
-  glFinish();
-  st.counters["seek_back_ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  st.counters["step_back_ms"] = timed([&] { player.seek(player.frames() - 1); });
+  player.seek(player.frames());
+  st.counters["seek_back_ms"] = timed([&] { player.seek(1); });
+  st.counters["seek_back_stepped"] = player.lastSeekStepped() ? 1 : 0;
+  player.seek(player.frames());
+  st.counters["rebuild_ms"] = timed([&] { player.rebuild(1); });
 }
 
 // The naive players' whole-cube texture.
