@@ -1,5 +1,6 @@
 #include "scene/border_mask.h"
 
+#include <bit>
 #include <cstddef>
 #include <cstring>
 
@@ -27,6 +28,34 @@ struct CombineTable {
   }
 };
 constexpr CombineTable kCombine;
+
+// The default 8^3 brick, a row at a time as one 64-bit word (byte x is bits 8x..8x+7
+// on a little-endian machine): the same split into first, middle and last voxel.
+void rows8(const uint8_t* as, const uint8_t* al, const uint8_t* bs, const uint8_t* bl, bool any_label,
+           BorderChange& c) noexcept {
+  constexpr uint64_t kFirst = 0xffu, kLast = uint64_t(0xff) << 56, kMiddle = ~(kFirst | kLast);
+  const auto word = [](const uint8_t* p, size_t k) {
+    uint64_t w = 0;
+    if (p) std::memcpy(&w, p + k, 8);
+    return w;
+  };
+  for (int z = 0; z < 8; ++z)
+    for (int y = 0; y < 8; ++y) {
+      const size_t k = size_t(z * 8 + y) * 8;
+      const uint64_t ds = word(as, k) ^ word(bs, k);
+      const uint64_t dl = any_label ? word(al, k) ^ word(bl, k) : 0;
+      if ((ds | dl) == 0) continue;
+      const uint32_t sy = sides(y, 8), sz = sides(z, 8);
+      const auto add = [&](uint64_t part, uint32_t sx) {
+        const uint32_t m = kCombine.m[sx | sy << 3 | sz << 6];
+        if (ds & part) c.samples |= m;
+        if (dl & part) c.labels |= m;
+      };
+      add(kFirst, sides(0, 8));
+      add(kLast, sides(7, 8));
+      if (sy != 2u || sz != 2u) add(kMiddle, 2u);
+    }
+}
 }  // namespace
 
 BorderChange changedBorders(const uint8_t* a_samples, const uint8_t* a_labels, const uint8_t* b_samples,
@@ -46,6 +75,10 @@ BorderChange changedBorders(const uint8_t* a_samples, const uint8_t* a_labels, c
   }
   if (labels_differ) *labels_differ = any_label;
   if (!any_label && std::memcmp(a_samples, b_samples, n) == 0) return c;
+  if (edge == 8 && std::endian::native == std::endian::little) {
+    rows8(a_samples, a_labels, b_samples, b_labels, any_label, c);
+    return c;
+  }
   // Row by row: a row's voxels split into its first, its middle and its last, which
   // (with the row's y and z) name the neighbours that mirror them. Interior rows
   // matter only at their two ends. The four corner rows go first: between them they

@@ -192,7 +192,56 @@ struct AxisRuns {
 };
 }  // namespace
 
+// A brick cell with its one-voxel border, inside the cube (no clamping): the 27 cells
+// around it are looked up once, then each of the (b+2)^2 rows is its -x voxel, the
+// cell's b voxels and its +x voxel.
+void Llo::copyPaddedCell(glm::ivec3 cell, uint8_t* out_s, uint8_t* out_l) const noexcept {
+  const int b = brickEdge(), s = meta_.brick_log2, se = b + 2;
+  struct Src {
+    const uint8_t* samples;  // null: constant
+    const uint8_t* labels;
+    uint8_t mean, label;
+  } src[27];
+  for (int dz = 0; dz < 3; ++dz)
+    for (int dy = 0; dy < 3; ++dy)
+      for (int dx = 0; dx < 3; ++dx) {
+        const uint32_t leaf = leafAtCell(cell.x + dx - 1, cell.y + dy - 1, cell.z + dz - 1);
+        Src& r = src[dx + 3 * dy + 9 * dz];
+        r = {nullptr, nullptr, 0, 0};
+        if (leaf == kNoNode) continue;
+        const LloNode& n = nodes_[leaf];
+        if (n.kind == NodeKind::kBrick) r = {brickSamples(n.brick), brickLabels(n.brick), 0, 0};
+        else r = {nullptr, nullptr, n.mean, n.label};
+      }
+  // Per padded coordinate: which neighbour (0, 1, 2) and the voxel within it.
+  auto cellOf = [b](int i) { return i == 0 ? 0 : (i == b + 1 ? 2 : 1); };
+  auto localOf = [b](int i) { return i == 0 ? b - 1 : (i == b + 1 ? 0 : i - 1); };
+  size_t d = 0;
+  for (int z = 0; z < se; ++z)
+    for (int y = 0; y < se; ++y, d += size_t(se)) {
+      const int cz = cellOf(z), cy = cellOf(y);
+      const size_t row = (size_t(localOf(z)) << s | size_t(localOf(y))) << s;
+      const Src* r = src + 3 * cy + 9 * cz;
+      // -x voxel, the b middle ones, +x voxel.
+      out_s[d] = r[0].samples ? r[0].samples[row + size_t(b - 1)] : r[0].mean;
+      out_s[d + size_t(b) + 1] = r[2].samples ? r[2].samples[row] : r[2].mean;
+      if (r[1].samples) copyRun(out_s + d + 1, r[1].samples + row, b);
+      else fillRun(out_s + d + 1, r[1].mean, b);
+      if (!out_l) continue;
+      out_l[d] = r[0].labels ? r[0].labels[row + size_t(b - 1)] : r[0].label;
+      out_l[d + size_t(b) + 1] = r[2].labels ? r[2].labels[row] : r[2].label;
+      if (r[1].labels) copyRun(out_l + d + 1, r[1].labels + row, b);
+      else fillRun(out_l + d + 1, r[1].label, b);
+    }
+}
+
 void Llo::copyBoxClamped(glm::ivec3 lo, glm::ivec3 size, uint8_t* out_s, uint8_t* out_l) const noexcept {
+  const int bb2 = brickEdge() + 2;
+  if (size == glm::ivec3(bb2) && ((lo + 1) & (brickEdge() - 1)) == glm::ivec3(0) && glm::all(glm::greaterThanEqual(lo, glm::ivec3(0))) &&
+      glm::all(glm::lessThanEqual(lo + size, glm::ivec3(treeEdge())))) {
+    copyPaddedCell((lo + 1) >> meta_.brick_log2, out_s, out_l);
+    return;
+  }
   if (size.x > kMaxCopyEdge || size.y > kMaxCopyEdge || size.z > kMaxCopyEdge) {
     size_t k = 0;
     for (int z = 0; z < size.z; ++z)

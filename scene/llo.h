@@ -166,6 +166,8 @@ class Llo {
   size_t storedBytes() const noexcept;
 
  private:
+  // copyBoxClamped() for a brick cell padded by one voxel, wholly inside the cube.
+  void copyPaddedCell(glm::ivec3 cell, uint8_t* samples, uint8_t* labels) const noexcept;
   Meta meta_;
   std::vector<LloNode> nodes_;
   size_t node_used_ = 0;

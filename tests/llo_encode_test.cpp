@@ -140,6 +140,25 @@ TEST(LloEncode, BoxCopiesEqualRowCopiesEverywhere) {
     EXPECT_EQ(bs, rs) << lo.x << "," << lo.y << "," << lo.z;
     EXPECT_EQ(bl, rl) << lo.x << "," << lo.y << "," << lo.z;
   }
+  // Every brick cell with its border (the atlas's slot, a path of its own), samples
+  // alone or with labels, wherever it meets no face of the cube.
+  const int b = llo.brickEdge(), se = b + 2, cells = llo.cellsPerAxis();
+  const size_t n = size_t(se) * size_t(se) * size_t(se);
+  std::vector<uint8_t> bs(n), bl(n), only(n), rs(n), rl(n);
+  for (int cz = 1; cz + 1 < cells; ++cz)
+    for (int cy = 1; cy + 1 < cells; ++cy)
+      for (int cx = 1; cx + 1 < cells; ++cx) {
+        const glm::ivec3 lo = glm::ivec3(cx, cy, cz) * b - 1;
+        llo.copyBoxClamped(lo, glm::ivec3(se), bs.data(), bl.data());
+        llo.copyBoxClamped(lo, glm::ivec3(se), only.data(), nullptr);
+        size_t k = 0;
+        for (int z = 0; z < se; ++z)
+          for (int y = 0; y < se; ++y, k += size_t(se))
+            llo.copyRowClamped(lo.x, lo.y + y, lo.z + z, se, rs.data() + k, rl.data() + k);
+        ASSERT_EQ(bs, rs) << "cell " << cx << "," << cy << "," << cz;
+        ASSERT_EQ(bl, rl) << "cell " << cx << "," << cy << "," << cz;
+        ASSERT_EQ(only, rs) << "cell " << cx << "," << cy << "," << cz;
+      }
 }
 
 TEST(LloEncode, EnsureBrickSplitsAMeanLeafFromThePool) {
