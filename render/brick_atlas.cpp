@@ -33,6 +33,9 @@ BrickAtlas::BrickAtlas(const Llo& llo) {
   const size_t sv = size_t(slot_edge_) * size_t(slot_edge_) * size_t(slot_edge_);
   staging_.resize(sv);
   staging_labels_.resize(sv);
+  wide_.resize(sv * kMaxRun);
+  wide_labels_.resize(sv * kMaxRun);
+  whole_.reserve(cap);
   stamp_.assign(cap, 0);
   pending_.assign(cap, Pending{});
   owed_.reserve(cap);
@@ -49,32 +52,56 @@ size_t BrickAtlas::textureBytes() const noexcept {
 }
 
 size_t BrickAtlas::upload(const Llo& llo, uint32_t node, bool labels) {
-  const LloNode& n = llo.node(node);
-  const int b = llo.brickEdge(), se = slot_edge_;
-  (void)b;
-  const glm::ivec3 o = llo.nodeOrigin(n);
-  // The border voxels come from the neighbours (or the clamped cube edge, as the
-  // reference clamps), the rest from the brick itself.
-  const bool send_labels = has_labels_ && labels;
-  llo.copyBoxClamped(o - 1, glm::ivec3(se), staging_.data(), send_labels ? staging_labels_.data() : nullptr);
-  const glm::ivec3 so = slotOrigin(n.brick);
-  if (!is_resident_[n.brick]) {
-    is_resident_[n.brick] = 1;
-    ++resident_;
+  whole_.push_back({llo.node(node).brick, node, has_labels_ && labels});
+  return uploadWhole(llo);
+}
+
+size_t BrickAtlas::uploadWhole(const Llo& llo) {
+  // Slots s, s+1, ... of one atlas row sit side by side in the texture: one upload
+  // each run, staged as one wide box.
+  std::sort(whole_.begin(), whole_.end(), [](const Whole& a, const Whole& b) { return a.brick < b.brick; });
+  const int se = slot_edge_;
+  const size_t slot = size_t(se) * size_t(se) * size_t(se);
+  size_t bytes = 0;
+  for (size_t i = 0; i < whole_.size();) {
+    size_t j = i + 1;
+    while (j < whole_.size() && j - i < kMaxRun && whole_[j].brick == whole_[j - 1].brick + 1 &&
+           whole_[j].brick % uint32_t(slots_.x) != 0 && whole_[j].labels == whole_[i].labels)
+      ++j;
+    const size_t k = j - i;
+    const size_t row = size_t(se) * k;
+    const bool labels = whole_[i].labels;
+    for (size_t m = i; m < j; ++m) {
+      // The border voxels come from the neighbours (or the clamped cube edge, as the
+      // reference clamps), the rest from the brick itself.
+      const size_t at = (m - i) * size_t(se);
+      const glm::ivec3 cell = llo.nodeOrigin(llo.node(whole_[m].node)) >> llo.meta().brick_log2;
+      llo.copyPaddedCell(cell, wide_.data() + at, labels ? wide_labels_.data() + at : nullptr, row, row * size_t(se));
+      if (!is_resident_[whole_[m].brick]) {
+        is_resident_[whole_[m].brick] = 1;
+        ++resident_;
+      }
+    }
+    const glm::ivec3 so = slotOrigin(whole_[i].brick);
+    ++calls_;
+    glTextureSubImage3D(samples_.get(), 0, so.x, so.y, so.z, GLsizei(row), se, se, GL_RED, GL_UNSIGNED_BYTE, wide_.data());
+    bytes += slot * k;
+    if (labels) {
+      ++calls_;
+      glTextureSubImage3D(labels_.get(), 0, so.x, so.y, so.z, GLsizei(row), se, se, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
+                          wide_labels_.data());
+      bytes += slot * k;
+    }
+    i = j;
   }
-  ++calls_;
-  glTextureSubImage3D(samples_.get(), 0, so.x, so.y, so.z, se, se, se, GL_RED, GL_UNSIGNED_BYTE, staging_.data());
-  if (!send_labels) return staging_.size();
-  ++calls_;
-  glTextureSubImage3D(labels_.get(), 0, so.x, so.y, so.z, se, se, se, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
-                      staging_labels_.data());
-  return bytesPerSlot();
+  whole_.clear();
+  return bytes;
 }
 
 size_t BrickAtlas::uploadAll(const Llo& llo) {
-  size_t bytes = 0;
   for (uint32_t i = 0; i < llo.nodeSlots(); ++i)
-    if (llo.node(i).kind == NodeKind::kBrick) bytes += upload(llo, i);
+    if (llo.node(i).kind == NodeKind::kBrick) whole_.push_back({llo.node(i).brick, i, has_labels_});
+  const size_t bytes = uploadWhole(llo);
   gl::check("BrickAtlas::uploadAll");
   return bytes;
 }
@@ -157,8 +184,9 @@ size_t BrickAtlas::uploadChanged(const Llo& llo, std::span<const uint32_t> leave
     const LloNode& n = llo.node(leaves[i]);
     if (n.kind != NodeKind::kBrick || stamp_[n.brick] == pass_) continue;
     stamp_[n.brick] = pass_;
-    bytes += upload(llo, leaves[i], borders.empty() || !borders[i].labels_in_place);
+    whole_.push_back({n.brick, leaves[i], has_labels_ && (borders.empty() || !borders[i].labels_in_place)});
   }
+  bytes += uploadWhole(llo);
   // Then the borders of their neighbours, gathered per neighbour and sent once each.
   owed_.clear();
   for (size_t i = 0; i < leaves.size(); ++i) {

@@ -4,7 +4,8 @@
 // border copied from its neighbours (mean leaves, other bricks, or the clamped cube
 // edge), so hardware trilinear filtering across octant boundaries is seamless.
 // Slot s belongs to pool brick s, so the atlas never needs a free list of its own;
-// uploads are single glTextureSubImage3D calls per slot. Render thread; GL current.
+// slots that are neighbours in one atlas row go up in one glTextureSubImage3D call,
+// other uploads one call per slot or border box. Render thread; GL current.
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -54,6 +55,16 @@ class BrickAtlas {
 
  private:
   glm::ivec3 slotOrigin(uint32_t slot) const noexcept;
+  // Uploads the slots queued in whole_ (then empties it): runs of consecutive slots in
+  // one atlas row go up as one box. Returns bytes sent.
+  size_t uploadWhole(const Llo& llo);
+  struct Whole {
+    uint32_t brick, node;
+    bool labels;
+  };
+  static constexpr size_t kMaxRun = 32;  // slots per upload, at most
+  std::vector<Whole> whole_;
+  std::vector<uint8_t> wide_, wide_labels_;  // a run's staging, kMaxRun slots wide
   // Uploads the part of brick leaf `node`'s padded slot that lies in [lo, hi) (voxels),
   // of the samples, the labels or both.
   size_t uploadBox(const Llo& llo, uint32_t node, glm::ivec3 lo, glm::ivec3 hi, bool samples, bool labels);

@@ -192,11 +192,23 @@ struct AxisRuns {
 };
 }  // namespace
 
-// A brick cell with its one-voxel border, inside the cube (no clamping): the 27 cells
-// around it are looked up once, then each of the (b+2)^2 rows is its -x voxel, the
-// cell's b voxels and its +x voxel.
-void Llo::copyPaddedCell(glm::ivec3 cell, uint8_t* out_s, uint8_t* out_l) const noexcept {
+// Inside the cube (no clamping) the 27 cells around the brick cell are looked up once,
+// then each of the (b+2)^2 rows is its -x voxel, the cell's b voxels and its +x voxel.
+void Llo::copyPaddedCell(glm::ivec3 cell, uint8_t* out_s, uint8_t* out_l, size_t row_stride,
+                         size_t slice_stride) const noexcept {
   const int b = brickEdge(), s = meta_.brick_log2, se = b + 2;
+  if (row_stride == 0) row_stride = size_t(se);
+  if (slice_stride == 0) slice_stride = row_stride * size_t(se);
+  if (glm::any(glm::equal(cell, glm::ivec3(0))) || glm::any(glm::equal(cell, glm::ivec3(cellsPerAxis() - 1)))) {
+    // At a face of the cube: the clamped rows.
+    for (int z = 0; z < se; ++z)
+      for (int y = 0; y < se; ++y) {
+        const size_t d = size_t(z) * slice_stride + size_t(y) * row_stride;
+        const glm::ivec3 o = cell * b - 1;
+        copyRowClamped(o.x, o.y + y, o.z + z, se, out_s + d, out_l ? out_l + d : nullptr);
+      }
+    return;
+  }
   struct Src {
     const uint8_t* samples;  // null: constant
     const uint8_t* labels;
@@ -216,9 +228,9 @@ void Llo::copyPaddedCell(glm::ivec3 cell, uint8_t* out_s, uint8_t* out_l) const 
   // Per padded coordinate: which neighbour (0, 1, 2) and the voxel within it.
   auto cellOf = [b](int i) { return i == 0 ? 0 : (i == b + 1 ? 2 : 1); };
   auto localOf = [b](int i) { return i == 0 ? b - 1 : (i == b + 1 ? 0 : i - 1); };
-  size_t d = 0;
   for (int z = 0; z < se; ++z)
-    for (int y = 0; y < se; ++y, d += size_t(se)) {
+    for (int y = 0; y < se; ++y) {
+      const size_t d = size_t(z) * slice_stride + size_t(y) * row_stride;
       const int cz = cellOf(z), cy = cellOf(y);
       const size_t row = (size_t(localOf(z)) << s | size_t(localOf(y))) << s;
       const Src* r = src + 3 * cy + 9 * cz;

@@ -123,6 +123,12 @@ class Llo {
   // be null.
   static constexpr int kMaxCopyEdge = 64;
   void copyBoxClamped(glm::ivec3 lo, glm::ivec3 size, uint8_t* samples, uint8_t* labels) const noexcept;
+  // The box of brick cell `cell` padded by one voxel on every side (a brick atlas
+  // slot), clamped the same way, into rows `row_stride` bytes apart and slices
+  // `slice_stride` apart (0: packed), so that several slots can be laid side by side.
+  // `labels` may be null.
+  void copyPaddedCell(glm::ivec3 cell, uint8_t* samples, uint8_t* labels, size_t row_stride = 0,
+                      size_t slice_stride = 0) const noexcept;
   // Trilinear sample at p [voxels] (voxel centres at i + 0.5, clamped to the cube).
   float sampleTrilinear(glm::vec3 p) const noexcept;
 
@@ -166,8 +172,6 @@ class Llo {
   size_t storedBytes() const noexcept;
 
  private:
-  // copyBoxClamped() for a brick cell padded by one voxel, wholly inside the cube.
-  void copyPaddedCell(glm::ivec3 cell, uint8_t* samples, uint8_t* labels) const noexcept;
   Meta meta_;
   std::vector<LloNode> nodes_;
   size_t node_used_ = 0;
