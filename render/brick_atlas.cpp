@@ -5,31 +5,35 @@
 
 namespace microsim {
 
+namespace {
+gl::Texture makeTexture(GLenum internal, GLenum filter, glm::ivec3 size) {
+  gl::Texture t = gl::createTexture(GL_TEXTURE_3D);
+  glTextureStorage3D(t.get(), 1, internal, size.x, size.y, size.z);
+  glTextureParameteri(t.get(), GL_TEXTURE_MIN_FILTER, filter);
+  glTextureParameteri(t.get(), GL_TEXTURE_MAG_FILTER, filter);
+  for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R}) glTextureParameteri(t.get(), w, GL_CLAMP_TO_EDGE);
+  return t;
+}
+}  // namespace
+
 BrickAtlas::BrickAtlas(const Llo& llo) {
   slot_edge_ = llo.brickEdge() + 2;
   const size_t cap = std::max<size_t>(1, llo.brickCapacity());
   GLint max3d = 2048;
   glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
-  const int per_axis_max = max3d / slot_edge_;
-  // Near-cubic: sx = sy = ceil(cbrt(cap)), then as many z layers as needed.
-  const int sx = std::min(per_axis_max, int(std::ceil(std::cbrt(double(cap)))));
-  const int sz = int((cap + size_t(sx) * size_t(sx) - 1) / (size_t(sx) * size_t(sx)));
-  if (sz > per_axis_max || sx > 1023 || sz > 1023) throw GlError("brick pool does not fit in a 3D texture");
-  slots_ = {sx, sx, sz};
-  const glm::ivec3 size = sizeTexels();
-  samples_ = gl::createTexture(GL_TEXTURE_3D);
-  glTextureStorage3D(samples_.get(), 1, GL_R8, size.x, size.y, size.z);
-  glTextureParameteri(samples_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  glTextureParameteri(samples_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
-    glTextureParameteri(samples_.get(), w, GL_CLAMP_TO_EDGE);
-  // Without labels every label is 0: a 1-texel stand-in keeps the sampler bound.
+  per_axis_max_ = max3d / slot_edge_;
+  // Near-cubic for the whole pool: sx = sy = ceil(cbrt(cap)); z layers are added as
+  // slots are taken, so the texture grows only along z and no slot ever moves.
+  const int sx = std::min(per_axis_max_, int(std::ceil(std::cbrt(double(cap)))));
+  const int sz_pool = int((cap + size_t(sx) * size_t(sx) - 1) / (size_t(sx) * size_t(sx)));
+  if (sz_pool > per_axis_max_ || sx > 1023 || sz_pool > 1023) throw GlError("brick pool does not fit in a 3D texture");
+  slots_ = {sx, sx, 0};
   has_labels_ = llo.meta().has_labels;
-  labels_ = gl::createTexture(GL_TEXTURE_3D);
-  if (has_labels_) glTextureStorage3D(labels_.get(), 1, GL_R8UI, size.x, size.y, size.z);
-  else glTextureStorage3D(labels_.get(), 1, GL_R8UI, 1, 1, 1);
-  glTextureParameteri(labels_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-  glTextureParameteri(labels_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  // The bricks in use now, and of the spare pool an eighth of them (at least a layer)
+  // for cutting to take before the first growth.
+  const size_t layer = size_t(sx) * size_t(sx);
+  const size_t used = llo.brickCount(), spare = cap - std::min(cap, used);
+  grow(std::max<size_t>(1, used + std::min(spare, std::max(used / 8, layer))));
   const size_t sv = size_t(slot_edge_) * size_t(slot_edge_) * size_t(slot_edge_);
   staging_.resize(sv);
   staging_labels_.resize(sv);
@@ -40,8 +44,40 @@ BrickAtlas::BrickAtlas(const Llo& llo) {
   pending_.assign(cap, Pending{});
   owed_.reserve(cap);
   is_resident_.assign(cap, 0);
+  slot_of_.assign(cap, kNoSlot);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   gl::check("BrickAtlas");
+}
+
+void BrickAtlas::grow(size_t slots) {
+  const size_t layer = size_t(slots_.x) * size_t(slots_.y);
+  const int sz = std::min(per_axis_max_, int((slots + layer - 1) / layer));
+  if (sz <= slots_.z) return;
+  const glm::ivec3 old = sizeTexels();
+  const glm::ivec3 size(slots_.x * slot_edge_, slots_.y * slot_edge_, sz * slot_edge_);
+  gl::Texture samples = makeTexture(GL_R8, GL_LINEAR, size);
+  // Without labels every label is 0: a 1-texel stand-in keeps the sampler bound.
+  gl::Texture labels = makeTexture(GL_R8UI, GL_NEAREST, has_labels_ ? size : glm::ivec3(1));
+  if (old.z > 0) {
+    glCopyImageSubData(samples_.get(), GL_TEXTURE_3D, 0, 0, 0, 0, samples.get(), GL_TEXTURE_3D, 0, 0, 0, 0, old.x, old.y,
+                       old.z);
+    if (has_labels_)
+      glCopyImageSubData(labels_.get(), GL_TEXTURE_3D, 0, 0, 0, 0, labels.get(), GL_TEXTURE_3D, 0, 0, 0, 0, old.x, old.y,
+                         old.z);
+    ++grown_;
+  }
+  samples_ = std::move(samples);
+  labels_ = std::move(labels);
+  slots_.z = sz;
+  gl::check("BrickAtlas::grow");
+}
+
+uint32_t BrickAtlas::slotFor(uint32_t brick) {
+  if (slot_of_[brick] != kNoSlot) return slot_of_[brick];
+  const size_t capacity = size_t(slots_.x) * size_t(slots_.y) * size_t(slots_.z);
+  if (next_slot_ >= capacity) grow(capacity + capacity / 2 + 1);
+  slot_of_[brick] = next_slot_++;
+  return slot_of_[brick];
 }
 
 glm::ivec3 BrickAtlas::slotOrigin(uint32_t s) const noexcept { return slotCell(s) * slot_edge_; }
@@ -52,21 +88,26 @@ size_t BrickAtlas::textureBytes() const noexcept {
 }
 
 size_t BrickAtlas::upload(const Llo& llo, uint32_t node, bool labels) {
-  whole_.push_back({llo.node(node).brick, node, has_labels_ && labels});
+  queue(llo, node, has_labels_ && labels);
   return uploadWhole(llo);
+}
+
+void BrickAtlas::queue(const Llo& llo, uint32_t node, bool labels) {
+  const uint32_t brick = llo.node(node).brick;
+  whole_.push_back({slotFor(brick), brick, node, labels});
 }
 
 size_t BrickAtlas::uploadWhole(const Llo& llo) {
   // Slots s, s+1, ... of one atlas row sit side by side in the texture: one upload
   // each run, staged as one wide box.
-  std::sort(whole_.begin(), whole_.end(), [](const Whole& a, const Whole& b) { return a.brick < b.brick; });
+  std::sort(whole_.begin(), whole_.end(), [](const Whole& a, const Whole& b) { return a.slot < b.slot; });
   const int se = slot_edge_;
   const size_t slot = size_t(se) * size_t(se) * size_t(se);
   size_t bytes = 0;
   for (size_t i = 0; i < whole_.size();) {
     size_t j = i + 1;
-    while (j < whole_.size() && j - i < kMaxRun && whole_[j].brick == whole_[j - 1].brick + 1 &&
-           whole_[j].brick % uint32_t(slots_.x) != 0 && whole_[j].labels == whole_[i].labels)
+    while (j < whole_.size() && j - i < kMaxRun && whole_[j].slot == whole_[j - 1].slot + 1 &&
+           whole_[j].slot % uint32_t(slots_.x) != 0 && whole_[j].labels == whole_[i].labels)
       ++j;
     const size_t k = j - i;
     const size_t row = size_t(se) * k;
@@ -82,7 +123,7 @@ size_t BrickAtlas::uploadWhole(const Llo& llo) {
         ++resident_;
       }
     }
-    const glm::ivec3 so = slotOrigin(whole_[i].brick);
+    const glm::ivec3 so = slotOrigin(whole_[i].slot);
     ++calls_;
     glTextureSubImage3D(samples_.get(), 0, so.x, so.y, so.z, GLsizei(row), se, se, GL_RED, GL_UNSIGNED_BYTE, wide_.data());
     bytes += slot * k;
@@ -100,7 +141,7 @@ size_t BrickAtlas::uploadWhole(const Llo& llo) {
 
 size_t BrickAtlas::uploadAll(const Llo& llo) {
   for (uint32_t i = 0; i < llo.nodeSlots(); ++i)
-    if (llo.node(i).kind == NodeKind::kBrick) whole_.push_back({llo.node(i).brick, i, has_labels_});
+    if (llo.node(i).kind == NodeKind::kBrick) queue(llo, i, has_labels_);
   const size_t bytes = uploadWhole(llo);
   gl::check("BrickAtlas::uploadAll");
   return bytes;
@@ -116,7 +157,7 @@ size_t BrickAtlas::uploadBox(const Llo& llo, uint32_t node, glm::ivec3 lo, glm::
   const size_t k = size_t(size.x) * size_t(size.y) * size_t(size.z);
   labels = labels && has_labels_;
   llo.copyBoxClamped(lo, size, staging_.data(), labels ? staging_labels_.data() : nullptr);
-  const glm::ivec3 at = slotOrigin(n.brick) + (lo - pad_lo);
+  const glm::ivec3 at = slotOrigin(slotFor(n.brick)) + (lo - pad_lo);
   size_t bytes = 0;
   if (samples) {
     ++calls_;
@@ -146,6 +187,11 @@ void BrickAtlas::borderFor(const Llo& llo, glm::ivec3 lo, glm::ivec3 hi, const B
         if (nb == kNoNode || llo.node(nb).kind != NodeKind::kBrick) continue;
         const uint32_t brick = llo.node(nb).brick;
         if (stamp_[brick] == pass_) continue;  // sent whole this pass
+        if (!is_resident_[brick]) {  // never sent: its border alone would leave it empty
+          stamp_[brick] = pass_;
+          (void)upload(llo, nb, has_labels_);
+          continue;
+        }
         const glm::ivec3 o = glm::ivec3(x, y, z) << s;
         if (glm::all(glm::greaterThanEqual(o, lo)) && glm::all(glm::lessThanEqual(o + b, hi))) continue;  // inside
         // The neighbour's side of the region: below, beside or above on each axis.
@@ -184,7 +230,7 @@ size_t BrickAtlas::uploadChanged(const Llo& llo, std::span<const uint32_t> leave
     const LloNode& n = llo.node(leaves[i]);
     if (n.kind != NodeKind::kBrick || stamp_[n.brick] == pass_) continue;
     stamp_[n.brick] = pass_;
-    whole_.push_back({n.brick, leaves[i], has_labels_ && (borders.empty() || !borders[i].labels_in_place)});
+    queue(llo, leaves[i], has_labels_ && (borders.empty() || !borders[i].labels_in_place));
   }
   bytes += uploadWhole(llo);
   // Then the borders of their neighbours, gathered per neighbour and sent once each.

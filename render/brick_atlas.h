@@ -1,11 +1,16 @@
 #pragma once
-// The brick atlas: one slot per brick of the LLO's pool in a 3D texture (R8
-// intensities) and a twin (R8UI labels). Each slot holds the brick plus a one-voxel
-// border copied from its neighbours (mean leaves, other bricks, or the clamped cube
-// edge), so hardware trilinear filtering across octant boundaries is seamless.
-// Slot s belongs to pool brick s, so the atlas never needs a free list of its own;
-// slots that are neighbours in one atlas row go up in one glTextureSubImage3D call,
-// other uploads one call per slot or border box. Render thread; GL current.
+// The brick atlas: one slot per brick in a 3D texture (R8 intensities) and a twin
+// (R8UI labels). Each slot holds the brick plus a one-voxel border copied from its
+// neighbours (mean leaves, other bricks, or the clamped cube edge), so hardware
+// trilinear filtering across octant boundaries is seamless.
+// A pool brick gets a slot the first time it is sent and keeps it; the LLO's pools
+// hand freed bricks back first, so the slots taken follow the bricks in use rather
+// than the whole pool, spare included. The texture holds the bricks in use at
+// construction and an eighth more of the spare (at least one layer of slots), and
+// grows by half along z when it fills: slots never move, so what refers to them (the
+// cell table, the proxies) stays valid. Slots that are neighbours in one atlas row go
+// up in one glTextureSubImage3D call, other uploads one call per slot or border box.
+// Render thread; GL current; allocates when it grows.
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -18,7 +23,7 @@ namespace microsim {
 
 class BrickAtlas {
  public:
-  // Allocates slots for the whole pool (llo.brickCapacity(), spare included).
+  // Sizes the texture for the bricks in use (see above); sends nothing.
   explicit BrickAtlas(const Llo& llo);
 
   // Uploads the brick of leaf `node` (kind kBrick) with its border, its labels too
@@ -35,8 +40,16 @@ class BrickAtlas {
   size_t uploadChanged(const Llo& llo, std::span<const uint32_t> leaves, std::span<const CodeKey> regions = {},
                        std::span<const BorderChange> borders = {});
 
+  // The textures: their names change when the atlas grows, so bind them per frame.
   GLuint samples() const noexcept { return samples_.get(); }
   GLuint labels() const noexcept { return labels_.get(); }
+  static constexpr uint32_t kNoSlot = 0xffffffffu;
+  // The slot of pool brick `brick`, kNoSlot until it is first sent.
+  uint32_t slotOf(uint32_t brick) const noexcept { return slot_of_[brick]; }
+  // Where a sent brick lies in the atlas, in slots.
+  glm::ivec3 brickCell(uint32_t brick) const noexcept { return slotCell(slot_of_[brick]); }
+  size_t slotsTaken() const noexcept { return next_slot_; }
+  size_t timesGrown() const noexcept { return grown_; }
   // Slot s's position in the atlas, in slots (multiply by slotEdge() for texels).
   glm::ivec3 slotCell(uint32_t s) const noexcept {
     const int si = int(s);
@@ -55,11 +68,17 @@ class BrickAtlas {
 
  private:
   glm::ivec3 slotOrigin(uint32_t slot) const noexcept;
+  // The slot of `brick`, taken now if it has none (growing the texture if full).
+  uint32_t slotFor(uint32_t brick);
+  // Adds z layers until the texture holds `slots` slots (up to the 3D texture limit),
+  // copying what it held.
+  void grow(size_t slots);
+  void queue(const Llo& llo, uint32_t node, bool labels);
   // Uploads the slots queued in whole_ (then empties it): runs of consecutive slots in
   // one atlas row go up as one box. Returns bytes sent.
   size_t uploadWhole(const Llo& llo);
   struct Whole {
-    uint32_t brick, node;
+    uint32_t slot, brick, node;
     bool labels;
   };
   static constexpr size_t kMaxRun = 32;  // slots per upload, at most
@@ -83,6 +102,10 @@ class BrickAtlas {
   int slot_edge_ = 10;
   size_t resident_ = 0;
   size_t calls_ = 0;
+  int per_axis_max_ = 1;
+  std::vector<uint32_t> slot_of_;  // per pool brick
+  uint32_t next_slot_ = 0;
+  size_t grown_ = 0;
   bool has_labels_ = true;
   std::vector<uint8_t> staging_, staging_labels_;
   std::vector<uint32_t> stamp_;  // per pool slot: last uploadChanged() pass that sent it

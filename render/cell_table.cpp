@@ -23,8 +23,10 @@ uint32_t CellTable::encode(const Llo& llo, const BrickAtlas& atlas, std::span<co
   if (leaf == kNoNode || !visible[leaf]) return 0;
   const LloNode& n = llo.node(leaf);
   if (n.kind == NodeKind::kMean) return 1u | (uint32_t(n.mean) << 8) | (uint32_t(n.label) << 16);
-  if (n.kind != NodeKind::kBrick) return 0;
-  const glm::ivec3 s = atlas.slotCell(n.brick);
+  // A brick the atlas has not been sent (a caller's slip) reads as nothing, never as
+  // another brick's slot.
+  if (n.kind != NodeKind::kBrick || atlas.slotOf(n.brick) == BrickAtlas::kNoSlot) return 0;
+  const glm::ivec3 s = atlas.brickCell(n.brick);
   return 2u | (uint32_t(s.x) << 2) | (uint32_t(s.y) << 12) | (uint32_t(s.z) << 22);
 }
 

@@ -82,6 +82,17 @@ size_t OctantRenderer::applyChanges(const Llo& llo, std::span<const uint32_t> ch
   ensureNodeTables(llo);
   if (!topology.empty()) order_.replaceSubtrees(llo, topology);
   for (uint32_t i : changed) refreshVisibility(llo, i);
+  // A split or replaced subtree has leaves no edit touched (the mean children of a
+  // split leaf, say), in node slots whose visibility is stale: refresh every leaf
+  // under each root.
+  const int s = llo.meta().brick_log2;
+  for (CodeKey k : topology) {
+    const glm::ivec3 lo = llo.keyOrigin(k) >> s, hi = (llo.keyOrigin(k) + llo.keyEdge(k)) >> s;
+    for (int z = lo.z; z < hi.z; ++z)
+      for (int y = lo.y; y < hi.y; ++y)
+        for (int x = lo.x; x < hi.x; ++x)
+          if (const uint32_t leaf = llo.leafAtCell(x, y, z); leaf != kNoNode) refreshVisibility(llo, leaf);
+  }
   size_t bytes = hints ? atlas_.uploadChanged(llo, changed, hints->roots, hints->leaves)
                        : atlas_.uploadChanged(llo, changed, topology);
   // The cell table follows: a leaf's kind, slot, mean or visibility may have changed.
@@ -152,7 +163,7 @@ void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<I
     }
     uint32_t slot = 0;
     if (n.kind == NodeKind::kBrick) {
-      const glm::ivec3 c = atlas_.slotCell(n.brick);
+      const glm::ivec3 c = atlas_.brickCell(n.brick);
       slot = uint32_t(c.x) | uint32_t(c.y) << 10 | uint32_t(c.z) << 20;
     }
     instances_.push_back({{float(o.x), float(o.y), float(o.z), float(edge)}, {uint32_t(n.kind), slot, n.mean, n.label}});

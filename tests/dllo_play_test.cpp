@@ -163,7 +163,7 @@ TEST(DlloPlayback, AfterEveryStepEachSlotHoldsItsBrickAndItsNeighboursBorder) {
       const LloNode& n = working.node(i);
       if (n.kind != NodeKind::kBrick) continue;
       working.copyBoxClamped(working.nodeOrigin(n) - 1, glm::ivec3(se), want_s.data(), want_l.data());
-      const glm::ivec3 at = atlas.slotCell(n.brick) * se;
+      const glm::ivec3 at = atlas.brickCell(n.brick) * se;
       glGetTextureSubImage(atlas.samples(), 0, at.x, at.y, at.z, se, se, se, GL_RED, GL_UNSIGNED_BYTE, GLsizei(sv),
                            got_s.data());
       glGetTextureSubImage(atlas.labels(), 0, at.x, at.y, at.z, se, se, se, GL_RED_INTEGER, GL_UNSIGNED_BYTE,

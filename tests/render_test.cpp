@@ -265,6 +265,7 @@ TEST_F(PhantomRender, TheCellTableFollowsTheTreeThroughACut) {
   OctantRenderer r(cut, Proxies::kRegions, 16);
   r.setTransferFunction(cut, tf);
   BrickAtlas atlas(cut);
+  atlas.uploadAll(cut);  // gives every brick its slot
   CellTable cells(cut);
   std::vector<uint8_t> all_visible(cut.nodeCapacity(), 1);
   EXPECT_GT(cells.updateAll(cut, atlas, all_visible), 0u);
@@ -283,7 +284,7 @@ TEST_F(PhantomRender, TheCellTableFollowsTheTreeThroughACut) {
           }
           const LloNode& node = llo.node(leaf);
           if (node.kind == NodeKind::kBrick) {
-            const glm::ivec3 s = atlas.slotCell(node.brick);
+            const glm::ivec3 s = atlas.brickCell(node.brick);
             ASSERT_EQ(e, 2u | uint32_t(s.x) << 2 | uint32_t(s.y) << 12 | uint32_t(s.z) << 22) << x << "," << y << "," << z;
           } else {
             ASSERT_EQ(e, 1u | uint32_t(node.mean) << 8 | uint32_t(node.label) << 16) << x << "," << y << "," << z;
@@ -302,6 +303,105 @@ TEST_F(PhantomRender, TheCellTableFollowsTheTreeThroughACut) {
   const size_t sent = cells.update(cut, atlas, all_visible, changes.leaves, changes.split_roots);
   check(cut);
   EXPECT_LT(sent, cells.bytes() / 4);  // runs around the cut, not the table
+}
+
+// Brain of one intensity: the root is one mean leaf, and each cut splits it further
+// and turns the cells its sphere crosses into bricks.
+Volume uniformBlock(int edge) {
+  Volume v;
+  v.source = "block";
+  v.dims = glm::ivec3(edge);
+  v.samples.assign(v.voxelCount(), 100);
+  v.labels.assign(v.voxelCount(), kLabelBrain);
+  return v;
+}
+
+// A cut splits mean leaves into children no edit names (the halves of the block that
+// the sphere misses): they must stay visible, for either kind of proxy.
+TEST(CutRender, TheUntouchedChildrenOfASplitLeafStayVisible) {
+  test::glContext();
+  const TransferFunction tf = defaultTf();
+  for (Proxies p : kBothProxies) {
+    Llo cut = encodeLlo(uniformBlock(64), {8, 0.0, 0}, nullptr, 4096, 512);
+    ASSERT_EQ(cut.nodeCount(), 1u);
+    OctantRenderer r(cut, p);
+    r.setTransferFunction(cut, tf);
+    const float mid = float(32 * cut.meta().spacing_mm.x);
+    RemovalCounts removed;
+    CutChanges changes;
+    ASSERT_EQ(carveSphere(cut, TissueTable(), sphere(mid, mid, mid, float(4 * cut.meta().spacing_mm.x)), removed, &changes),
+              EditStatus::kOk);
+    r.applyChanges(cut, changes.leaves, changes.split_roots);
+    const Camera cam = view(cut, "perspective", 40, 25);
+    FrameTarget t(cam.width, cam.height);
+    r.draw(cut, cam, {}, 1.0, t);
+    const Image incremental = t.read();
+    OctantRenderer fresh(cut, p);
+    fresh.setTransferFunction(cut, tf);
+    fresh.draw(cut, cam, {}, 1.0, t);
+    test::expectSimilar(incremental, t.read(), 60.0, std::string("split_block") + name(p));
+  }
+}
+
+// The atlas holds the bricks in use, not the whole pool: cuts that turn spare bricks
+// into leaves make it grow, and through that growth every live brick keeps a slot of
+// its own holding its voxels and border, and the picture stays that of a fresh
+// renderer of the cut tree.
+TEST_F(PhantomRender, TheAtlasGrowsAsCutsTakeSpareBricksAndKeepsEverySlot) {
+  test::glContext();
+  Llo cut = encodeLlo(uniformBlock(128), {8, 0.0, 0}, nullptr, 65536, 8192);
+  ASSERT_EQ(cut.brickCount(), 0u);
+  const TransferFunction tf = defaultTf();
+  OctantRenderer r(cut);
+  r.setTransferFunction(cut, tf);
+  BrickAtlas atlas(cut);
+  atlas.uploadAll(cut);
+  const size_t full_pool = cut.brickCapacity() * atlas.bytesPerSlot();
+  EXPECT_LT(atlas.textureBytes() * 8, full_pool);  // the spare pool is not held
+  // Cuts all over the head until the atlas has grown twice.
+  const glm::dvec3 ext = glm::dvec3(cut.meta().dims) * cut.meta().spacing_mm;
+  uint32_t seed = 5;
+  auto unit = [&seed] { return double((seed = seed * 1664525u + 1013904223u) >> 8) / double(1u << 24); };
+  int cuts = 0;
+  for (; cuts < 1000 && atlas.timesGrown() < 2; ++cuts) {
+    const CutRecord c = sphere(float(ext.x * (0.2 + 0.6 * unit())), float(ext.y * (0.2 + 0.6 * unit())),
+                               float(ext.z * (0.2 + 0.6 * unit())), float(4.0 * cut.meta().spacing_mm.x));
+    RemovalCounts removed;
+    CutChanges changes;
+    if (carveSphere(cut, TissueTable(), c, removed, &changes) != EditStatus::kOk) break;
+    atlas.uploadChanged(cut, changes.leaves, changes.split_roots);
+    r.applyChanges(cut, changes.leaves, changes.split_roots);
+  }
+  ASSERT_GE(atlas.timesGrown(), 2u) << cuts << " cuts, bricks " << cut.brickCount() << ", slots " << atlas.slotsTaken()
+                                    << ", texture " << atlas.textureBytes() / atlas.bytesPerSlot();
+  const int se = atlas.slotEdge();
+  const size_t sv = size_t(se) * size_t(se) * size_t(se);
+  std::vector<uint8_t> want_s(sv), want_l(sv), got_s(sv), got_l(sv);
+  std::set<uint32_t> slots;
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  for (uint32_t i = 0; i < cut.nodeSlots(); ++i) {
+    const LloNode& n = cut.node(i);
+    if (n.kind != NodeKind::kBrick) continue;
+    ASSERT_NE(atlas.slotOf(n.brick), BrickAtlas::kNoSlot) << "node " << i;
+    ASSERT_TRUE(slots.insert(atlas.slotOf(n.brick)).second) << "two bricks share slot " << atlas.slotOf(n.brick);
+    cut.copyBoxClamped(cut.nodeOrigin(n) - 1, glm::ivec3(se), want_s.data(), want_l.data());
+    const glm::ivec3 at = atlas.brickCell(n.brick) * se;
+    glGetTextureSubImage(atlas.samples(), 0, at.x, at.y, at.z, se, se, se, GL_RED, GL_UNSIGNED_BYTE, GLsizei(sv),
+                         got_s.data());
+    glGetTextureSubImage(atlas.labels(), 0, at.x, at.y, at.z, se, se, se, GL_RED_INTEGER, GL_UNSIGNED_BYTE, GLsizei(sv),
+                         got_l.data());
+    ASSERT_EQ(got_s, want_s) << "samples of the brick at node " << i;
+    ASSERT_EQ(got_l, want_l) << "labels of the brick at node " << i;
+  }
+  EXPECT_LE(atlas.slotsTaken() * atlas.bytesPerSlot(), atlas.textureBytes());
+  const Camera cam = view(cut, "perspective", 40, 25);
+  FrameTarget t(cam.width, cam.height);
+  r.draw(cut, cam, {}, 1.0, t);
+  const Image grown = t.read();
+  OctantRenderer fresh(cut);
+  fresh.setTransferFunction(cut, tf);
+  fresh.draw(cut, cam, {}, 1.0, t);
+  test::expectSimilar(grown, t.read(), 60.0, "atlas_grown");
 }
 
 // Region proxies: a region is drawn once, whatever the number of its visible leaves,
