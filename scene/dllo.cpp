@@ -5,6 +5,35 @@
 
 namespace microsim {
 namespace {
+// Appends the subtree of `t` rooted at node i to `out` as replace nodes (preorder,
+// children in order, bricks copied): what a dLLO carries for an octant B replaced, and
+// what an undo carries for the octant it overwrote.
+void appendSubtree(const Llo& t, uint32_t i, Dllo& out) {
+  const LloNode& n = t.node(i);
+  DlloNode d;
+  d.key = n.key;
+  d.op = DlloOp::kReplace;
+  d.kind = n.kind;
+  d.min = n.min;
+  d.max = n.max;
+  d.mean = n.mean;
+  d.label = n.label;
+  d.label_mask = n.label_mask;
+  if (n.kind == NodeKind::kBrick) {
+    d.brick = uint32_t(out.brick_count++);
+    const size_t bv = t.brickVoxels();
+    out.samples.insert(out.samples.end(), t.brickSamples(n.brick), t.brickSamples(n.brick) + bv);
+    if (t.meta().has_labels) out.labels.insert(out.labels.end(), t.brickLabels(n.brick), t.brickLabels(n.brick) + bv);
+  }
+  if (n.kind == NodeKind::kInterior)
+    for (int c = 0; c < 8; ++c)
+      if (n.children[c] != kNoNode) d.child_mask |= uint8_t(1u << c);
+  out.nodes.push_back(d);
+  if (n.kind == NodeKind::kInterior)
+    for (int c = 0; c < 8; ++c)
+      if (n.children[c] != kNoNode) appendSubtree(t, n.children[c], out);
+}
+
 
 constexpr size_t kRecordBytes = 24;
 
@@ -85,31 +114,7 @@ class Differ {
   }
 
  private:
-  void replace(uint32_t ib) {
-    const LloNode& n = b_.node(ib);
-    DlloNode d;
-    d.key = n.key;
-    d.op = DlloOp::kReplace;
-    d.kind = n.kind;
-    d.min = n.min;
-    d.max = n.max;
-    d.mean = n.mean;
-    d.label = n.label;
-    d.label_mask = n.label_mask;
-    if (n.kind == NodeKind::kBrick) {
-      d.brick = uint32_t(out_.brick_count++);
-      const size_t bv = b_.brickVoxels();
-      out_.samples.insert(out_.samples.end(), b_.brickSamples(n.brick), b_.brickSamples(n.brick) + bv);
-      if (b_.meta().has_labels) out_.labels.insert(out_.labels.end(), b_.brickLabels(n.brick), b_.brickLabels(n.brick) + bv);
-    }
-    if (n.kind == NodeKind::kInterior)
-      for (int c = 0; c < 8; ++c)
-        if (n.children[c] != kNoNode) d.child_mask |= uint8_t(1u << c);
-    out_.nodes.push_back(d);
-    if (n.kind == NodeKind::kInterior)
-      for (int c = 0; c < 8; ++c)
-        if (n.children[c] != kNoNode) replace(n.children[c]);
-  }
+  void replace(uint32_t ib) { appendSubtree(b_, ib, out_); }
 
   const Llo& a_;
   const Llo& b_;
@@ -158,35 +163,8 @@ class Applier {
       undo_->nodes.push_back(c);
       return;
     }
-    recordSubtree(i);
+    appendSubtree(t_, i, *undo_);
   }
-  void recordSubtree(uint32_t i) {
-    const LloNode& n = t_.node(i);
-    DlloNode r;
-    r.key = n.key;
-    r.op = DlloOp::kReplace;
-    r.kind = n.kind;
-    r.min = n.min;
-    r.max = n.max;
-    r.mean = n.mean;
-    r.label = n.label;
-    r.label_mask = n.label_mask;
-    if (n.kind == NodeKind::kInterior)
-      for (int c = 0; c < 8; ++c)
-        if (n.children[c] != kNoNode) r.child_mask = uint8_t(r.child_mask | (1u << c));
-    if (n.kind == NodeKind::kBrick) {
-      const size_t bv = t_.brickVoxels();
-      r.brick = uint32_t(undo_->brick_count++);
-      undo_->samples.insert(undo_->samples.end(), t_.brickSamples(n.brick), t_.brickSamples(n.brick) + bv);
-      if (t_.meta().has_labels)
-        undo_->labels.insert(undo_->labels.end(), t_.brickLabels(n.brick), t_.brickLabels(n.brick) + bv);
-    }
-    undo_->nodes.push_back(r);
-    if (n.kind == NodeKind::kInterior)
-      for (uint32_t c : n.children)
-        if (c != kNoNode) recordSubtree(c);
-  }
-
   void freeSubtree(uint32_t i) {
     if (i == kNoNode) return;
     LloNode& n = t_.node(i);
