@@ -140,8 +140,14 @@ size_t BrickAtlas::uploadWhole(const Llo& llo) {
 }
 
 size_t BrickAtlas::uploadAll(const Llo& llo) {
+  // Slots in the pool's brick order, which the encoder fills in space-filling order:
+  // bricks that are neighbours in the volume stay near in the atlas (texture caches).
+  std::vector<uint32_t> nodes;
+  nodes.reserve(llo.brickCount());
   for (uint32_t i = 0; i < llo.nodeSlots(); ++i)
-    if (llo.node(i).kind == NodeKind::kBrick) queue(llo, i, has_labels_);
+    if (llo.node(i).kind == NodeKind::kBrick) nodes.push_back(i);
+  std::sort(nodes.begin(), nodes.end(), [&llo](uint32_t a, uint32_t b) { return llo.node(a).brick < llo.node(b).brick; });
+  for (uint32_t i : nodes) queue(llo, i, has_labels_);
   const size_t bytes = uploadWhole(llo);
   gl::check("BrickAtlas::uploadAll");
   return bytes;
