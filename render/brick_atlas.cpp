@@ -43,7 +43,6 @@ BrickAtlas::BrickAtlas(const Llo& llo) {
   stamp_.assign(cap, 0);
   pending_.assign(cap, Pending{});
   owed_.reserve(cap);
-  is_resident_.assign(cap, 0);
   slot_of_.assign(cap, kNoSlot);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   gl::check("BrickAtlas");
@@ -118,10 +117,6 @@ size_t BrickAtlas::uploadWhole(const Llo& llo) {
       const size_t at = (m - i) * size_t(se);
       const glm::ivec3 cell = llo.nodeOrigin(llo.node(whole_[m].node)) >> llo.meta().brick_log2;
       llo.copyPaddedCell(cell, wide_.data() + at, labels ? wide_labels_.data() + at : nullptr, row, row * size_t(se));
-      if (!is_resident_[whole_[m].brick]) {
-        is_resident_[whole_[m].brick] = 1;
-        ++resident_;
-      }
     }
     const glm::ivec3 so = slotOrigin(whole_[i].slot);
     ++calls_;
@@ -193,7 +188,7 @@ void BrickAtlas::borderFor(const Llo& llo, glm::ivec3 lo, glm::ivec3 hi, const B
         if (nb == kNoNode || llo.node(nb).kind != NodeKind::kBrick) continue;
         const uint32_t brick = llo.node(nb).brick;
         if (stamp_[brick] == pass_) continue;  // sent whole this pass
-        if (!is_resident_[brick]) {  // never sent: its border alone would leave it empty
+        if (slot_of_[brick] == kNoSlot) {  // never sent: its border alone would leave it empty
           stamp_[brick] = pass_;
           (void)upload(llo, nb, has_labels_);
           continue;

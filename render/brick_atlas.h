@@ -48,7 +48,6 @@ class BrickAtlas {
   uint32_t slotOf(uint32_t brick) const noexcept { return slot_of_[brick]; }
   // Where a sent brick lies in the atlas, in slots.
   glm::ivec3 brickCell(uint32_t brick) const noexcept { return slotCell(slot_of_[brick]); }
-  size_t slotsTaken() const noexcept { return next_slot_; }
   size_t timesGrown() const noexcept { return grown_; }
   // Slot s's position in the atlas, in slots (multiply by slotEdge() for texels).
   glm::ivec3 slotCell(uint32_t s) const noexcept {
@@ -61,7 +60,8 @@ class BrickAtlas {
   size_t bytesPerSlot() const noexcept {
     return size_t(slot_edge_) * size_t(slot_edge_) * size_t(slot_edge_) * (has_labels_ ? 2 : 1);
   }
-  size_t residentBricks() const noexcept { return resident_; }
+  // Bricks with a slot (each sent at least once).
+  size_t residentBricks() const noexcept { return next_slot_; }
   // Texture upload calls (glTextureSubImage3D) made so far: on a GPU each costs a
   // driver round of its own, whatever its size.
   size_t uploadCalls() const noexcept { return calls_; }
@@ -100,7 +100,6 @@ class BrickAtlas {
   gl::Texture samples_, labels_;
   glm::ivec3 slots_{1};
   int slot_edge_ = 10;
-  size_t resident_ = 0;
   size_t calls_ = 0;
   int per_axis_max_ = 1;
   std::vector<uint32_t> slot_of_;  // per pool brick
@@ -112,7 +111,6 @@ class BrickAtlas {
   uint32_t pass_ = 0;
   std::vector<Pending> pending_;  // per pool slot
   std::vector<uint32_t> owed_;    // pool slots with a Pending this pass
-  std::vector<uint8_t> is_resident_;
 };
 
 }  // namespace microsim

@@ -372,7 +372,7 @@ TEST_F(PhantomRender, TheAtlasGrowsAsCutsTakeSpareBricksAndKeepsEverySlot) {
     atlas.uploadChanged(cut, changes.leaves, changes.split_roots);
     r.applyChanges(cut, changes.leaves, changes.split_roots);
   }
-  ASSERT_GE(atlas.timesGrown(), 2u) << cuts << " cuts, bricks " << cut.brickCount() << ", slots " << atlas.slotsTaken()
+  ASSERT_GE(atlas.timesGrown(), 2u) << cuts << " cuts, bricks " << cut.brickCount() << ", slots " << atlas.residentBricks()
                                     << ", texture " << atlas.textureBytes() / atlas.bytesPerSlot();
   const int se = atlas.slotEdge();
   const size_t sv = size_t(se) * size_t(se) * size_t(se);
@@ -393,7 +393,7 @@ TEST_F(PhantomRender, TheAtlasGrowsAsCutsTakeSpareBricksAndKeepsEverySlot) {
     ASSERT_EQ(got_s, want_s) << "samples of the brick at node " << i;
     ASSERT_EQ(got_l, want_l) << "labels of the brick at node " << i;
   }
-  EXPECT_LE(atlas.slotsTaken() * atlas.bytesPerSlot(), atlas.textureBytes());
+  EXPECT_LE(atlas.residentBricks() * atlas.bytesPerSlot(), atlas.textureBytes());
   const Camera cam = view(cut, "perspective", 40, 25);
   FrameTarget t(cam.width, cam.height);
   r.draw(cut, cam, {}, 1.0, t);
