@@ -20,7 +20,6 @@ DlloPlayer::DlloPlayer(const DlloSeries& series, const TransferFunction& tf)
         throw std::runtime_error("dLLO of frame " + std::to_string(i + 2) + " does not apply");
     wrap_ = differenceLlo(last, series_.first);
     back_.resize(series_.deltas.size());
-    has_back_.assign(series_.deltas.size(), 0);
   }
   changes_.leaves.reserve(4096);
   changes_.roots.reserve(1024);
@@ -34,11 +33,13 @@ StepStats DlloPlayer::step(bool loop) {
     if (frames() == 1) return seek(1);
     return apply(wrap_, 1);
   }
-  // Record the way back the first time this step is played; it never changes.
+  // Record the way back the first time this step is played; it never changes. Every
+  // frame is reached by playing the steps before it, so back_[0..recorded_) covers
+  // every frame below the furthest one reached.
   const size_t i = size_t(frame_ - 1);
-  if (has_back_[i]) return apply(series_.deltas[i], frame_ + 1);
+  if (i < recorded_) return apply(series_.deltas[i], frame_ + 1);
   const StepStats s = apply(series_.deltas[i], frame_ + 1, &back_[i]);
-  has_back_[i] = 1;
+  recorded_ = i + 1;
   return s;
 }
 
@@ -76,16 +77,12 @@ StepStats DlloPlayer::seek(int k) {
     s.upload_calls += one.upload_calls;
   };
   if (k < frame_) {
-    // Back by reverse steps when every one is recorded and together they carry fewer
-    // bricks than the tree holds: each brick sent is one slot, and a rebuild sends
-    // every slot.
+    // Back by reverse steps (all recorded on the way here) when together they carry
+    // fewer bricks than the tree holds: each brick sent is one slot, and a rebuild
+    // sends every slot.
     size_t bricks = 0;
-    bool recorded = true;
-    for (int f = k; f < frame_ && recorded; ++f) {
-      recorded = has_back_[size_t(f - 1)] != 0;
-      if (recorded) bricks += back_[size_t(f - 1)].brick_count;
-    }
-    if (!recorded || bricks >= working_.brickCount()) return rebuild(k);
+    for (int f = k; f < frame_; ++f) bricks += back_[size_t(f - 1)].brick_count;
+    if (bricks >= working_.brickCount()) return rebuild(k);
     while (frame_ > k) add(apply(back_[size_t(frame_ - 2)], frame_ - 1));
     last_seek_stepped_ = true;
     return s;

@@ -3,13 +3,13 @@
 // changed subtrees are re-uploaded, through the same path as cutting; the display-order
 // arrays are spliced, not rebuilt.
 //
-// Each forward step also records its reverse dLLO (the subtrees it replaced, as they
-// were), so stepping or seeking back is a run of steps too, uploading only what
-// changed, once every step between has been played and their reverse dLLOs together
-// carry fewer bricks than the tree holds (a rebuild uploads every brick). Otherwise seeking back rebuilds from LLO1 and
-// re-applies the dLLOs up to the target (dLLOs are small, so replaying k of them costs
-// less than keyframes would in memory, and LLO1 must be kept anyway), then rebuilds the
-// renderer once for the new tree. Looping from the last frame to the first is a step,
+// Each forward step also records its reverse dLLO, the first time it is played (the
+// subtrees it replaced, as they were). Stepping or seeking back is then a run of steps
+// too, uploading only what changed, while their reverse dLLOs together carry fewer
+// bricks than the tree holds (a rebuild uploads every brick). Otherwise seeking back
+// rebuilds from LLO1 and re-applies the dLLOs up to the target (dLLOs are small, so
+// replaying k of them costs less than keyframes would in memory, and LLO1 must be kept
+// anyway), then rebuilds the renderer once for the new tree. Looping from the last frame to the first is a step,
 // not a seek: the player differences LLO_N against LLO1 once, at construction, and
 // applies that dLLO at the wrap. Render thread; GL current; allocates while it records
 // reverse dLLOs of frames not yet played.
@@ -36,8 +36,7 @@ class DlloPlayer {
   // The dLLO from the last frame back to the first (empty for a single frame).
   const Dllo& wrap() const noexcept { return wrap_; }
   // Jumps to frame k (1-based): forwards by steps; backwards by reverse steps where
-  // they are recorded and carry fewer bricks than a rebuild sends, else by a rebuild
-  // from LLO1.
+  // they carry fewer bricks than a rebuild sends, else by a rebuild from LLO1.
   StepStats seek(int k);
   // Rebuilds the working LLO at frame k from LLO1 and the renderer from it: a whole
   // upload (what seek() does when the reverse steps would send more).
@@ -55,8 +54,8 @@ class DlloPlayer {
   std::unique_ptr<OctantRenderer> renderer_;
   StepStats apply(const Dllo& d, int to_frame, Dllo* undo = nullptr);
   Dllo wrap_;
-  std::vector<Dllo> back_;           // back_[k - 1]: frame k + 1 to frame k
-  std::vector<uint8_t> has_back_;    // whether back_[k - 1] is recorded
+  std::vector<Dllo> back_;  // back_[k - 1]: frame k + 1 to frame k
+  size_t recorded_ = 0;     // back_[0..recorded_) are recorded
   bool last_seek_stepped_ = false;
   ApplyChanges changes_;
   int frame_ = 1;
