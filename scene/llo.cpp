@@ -248,10 +248,11 @@ void Llo::copyPaddedCell(glm::ivec3 cell, uint8_t* out_s, uint8_t* out_l, size_t
 }
 
 void Llo::copyBoxClamped(glm::ivec3 lo, glm::ivec3 size, uint8_t* out_s, uint8_t* out_l) const noexcept {
-  const int bb2 = brickEdge() + 2;
-  if (size == glm::ivec3(bb2) && ((lo + 1) & (brickEdge() - 1)) == glm::ivec3(0) && glm::all(glm::greaterThanEqual(lo, glm::ivec3(0))) &&
-      glm::all(glm::lessThanEqual(lo + size, glm::ivec3(treeEdge())))) {
-    copyPaddedCell((lo + 1) >> meta_.brick_log2, out_s, out_l);
+  // A brick cell with its border (an atlas slot).
+  const glm::ivec3 cell = (lo + 1) >> meta_.brick_log2;
+  if (size == glm::ivec3(brickEdge() + 2) && ((lo + 1) & (brickEdge() - 1)) == glm::ivec3(0) &&
+      glm::all(glm::greaterThanEqual(cell, glm::ivec3(0))) && glm::all(glm::lessThan(cell, glm::ivec3(cellsPerAxis())))) {
+    copyPaddedCell(cell, out_s, out_l);
     return;
   }
   if (size.x > kMaxCopyEdge || size.y > kMaxCopyEdge || size.z > kMaxCopyEdge) {

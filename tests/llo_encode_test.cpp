@@ -141,16 +141,22 @@ TEST(LloEncode, BoxCopiesEqualRowCopiesEverywhere) {
     EXPECT_EQ(bl, rl) << lo.x << "," << lo.y << "," << lo.z;
   }
   // Every brick cell with its border (the atlas's slot, a path of its own), samples
-  // alone or with labels, wherever it meets no face of the cube.
+  // alone or with labels, clamped where it meets a face of the cube, and laid in a
+  // wider box as the atlas lays runs of slots.
   const int b = llo.brickEdge(), se = b + 2, cells = llo.cellsPerAxis();
   const size_t n = size_t(se) * size_t(se) * size_t(se);
-  std::vector<uint8_t> bs(n), bl(n), only(n), rs(n), rl(n);
-  for (int cz = 1; cz + 1 < cells; ++cz)
-    for (int cy = 1; cy + 1 < cells; ++cy)
-      for (int cx = 1; cx + 1 < cells; ++cx) {
+  std::vector<uint8_t> bs(n), bl(n), only(n), rs(n), rl(n), wide(3 * n);
+  for (int cz = 0; cz < cells; ++cz)
+    for (int cy = 0; cy < cells; ++cy)
+      for (int cx = 0; cx < cells; ++cx) {
         const glm::ivec3 lo = glm::ivec3(cx, cy, cz) * b - 1;
         llo.copyBoxClamped(lo, glm::ivec3(se), bs.data(), bl.data());
         llo.copyBoxClamped(lo, glm::ivec3(se), only.data(), nullptr);
+        llo.copyPaddedCell({cx, cy, cz}, wide.data() + se, nullptr, 3 * size_t(se), 3 * size_t(se) * size_t(se));
+        for (size_t row = 0; row < size_t(se) * size_t(se); ++row)
+          ASSERT_TRUE(std::equal(only.begin() + std::ptrdiff_t(row * size_t(se)), only.begin() + std::ptrdiff_t((row + 1) * size_t(se)),
+                                 wide.begin() + std::ptrdiff_t(row * 3 * size_t(se) + size_t(se))))
+              << "row " << row << " of cell " << cx << "," << cy << "," << cz;
         size_t k = 0;
         for (int z = 0; z < se; ++z)
           for (int y = 0; y < se; ++y, k += size_t(se))
