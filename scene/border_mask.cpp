@@ -79,47 +79,33 @@ BorderChange changedBorders(const uint8_t* a_samples, const uint8_t* a_labels, c
     rows8(a_samples, a_labels, b_samples, b_labels, any_label, c);
     return c;
   }
-  // Row by row: a row's voxels split into its first, its middle and its last, which
-  // (with the row's y and z) name the neighbours that mirror them. Interior rows
-  // matter only at their two ends. The four corner rows go first: between them they
-  // can name all 26 directions, and once every direction is named the rest is moot.
+  // Other edges row by row: a row's voxels split into its first, its middle and its
+  // last, which (with the row's y and z) name the neighbours that mirror them.
+  // Interior rows matter only at their two ends.
   const auto differ = [](const uint8_t* a, const uint8_t* b, int x0, int x1) {
     for (int x = x0; x < x1; ++x)
       if (a[x] != b[x]) return true;
     return false;
   };
-  const auto row = [&](int y, int z) {
-    const size_t k = (size_t(z) * size_t(edge) + size_t(y)) * size_t(edge);
-    const uint32_t sy = sides(y, edge), sz = sides(z, edge);
-    const bool face = sy != 2u || sz != 2u;
-    // x ranges: [0, 1), [1, edge - 1), [edge - 1, edge); one voxel when edge is 1.
-    const int ranges[3][2] = {{0, 1}, {1, edge - 1}, {edge - 1, edge}};
-    for (int r = 0; r < 3; ++r) {
-      if (r == 1 && !face) continue;
-      const int x0 = ranges[r][0], x1 = ranges[r][1];
-      if (x1 <= x0 || (r == 2 && edge == 1)) continue;
-      const bool sample = differ(a_samples + k, b_samples + k, x0, x1);
-      const bool label =
-          any_label && differ(a_labels ? a_labels + k : kZeros, b_labels ? b_labels + k : kZeros, x0, x1);
-      if (!sample && !label) continue;
-      const uint32_t sx = r == 1 ? 2u : sides(x0, edge);
-      const uint32_t m = kCombine.m[sx | sy << 3 | sz << 6];
-      if (sample) c.samples |= m;
-      if (label) c.labels |= m;
+  // x ranges: [0, 1), [1, edge - 1), [edge - 1, edge); one voxel when edge is 1.
+  const int ranges[3][2] = {{0, 1}, {1, edge - 1}, {edge - 1, edge}};
+  for (int z = 0; z < edge; ++z)
+    for (int y = 0; y < edge; ++y) {
+      const size_t k = (size_t(z) * size_t(edge) + size_t(y)) * size_t(edge);
+      const uint32_t sy = sides(y, edge), sz = sides(z, edge);
+      const bool face = sy != 2u || sz != 2u;
+      for (int r = 0; r < 3; ++r) {
+        const int x0 = ranges[r][0], x1 = ranges[r][1];
+        if ((r == 1 && !face) || x1 <= x0 || (r == 2 && edge == 1)) continue;
+        const bool sample = differ(a_samples + k, b_samples + k, x0, x1);
+        const bool label =
+            any_label && differ(a_labels ? a_labels + k : kZeros, b_labels ? b_labels + k : kZeros, x0, x1);
+        if (!sample && !label) continue;
+        const uint32_t m = kCombine.m[(r == 1 ? 2u : sides(x0, edge)) | sy << 3 | sz << 6];
+        if (sample) c.samples |= m;
+        if (label) c.labels |= m;
+      }
     }
-  };
-  const auto full = [&] { return c.samples == kAllBorders && (!any_label || c.labels == kAllBorders); };
-  const int last = edge - 1;
-  const auto corner = [last](int y, int z) { return (y == 0 || y == last) && (z == 0 || z == last); };
-  row(0, 0);
-  if (last > 0) {
-    row(last, 0);
-    row(0, last);
-    row(last, last);
-  }
-  for (int z = 0; z < edge && !full(); ++z)
-    for (int y = 0; y < edge; ++y)
-      if (!corner(y, z)) row(y, z);
   return c;
 }
 
