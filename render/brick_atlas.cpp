@@ -16,17 +16,18 @@ gl::Texture makeTexture(GLenum internal, GLenum filter, glm::ivec3 size) {
 }
 }  // namespace
 
-BrickAtlas::BrickAtlas(const Llo& llo) {
-  slot_edge_ = llo.brickEdge() + 2;
+BrickAtlas::BrickAtlas(const Llo& llo, AtlasBorders borders) {
+  border_ = borders == AtlasBorders::kNone ? 0 : 1;
+  slot_edge_ = llo.brickEdge() + 2 * border_;
   const size_t cap = std::max<size_t>(1, llo.brickCapacity());
   GLint max3d = 2048;
   glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
-  per_axis_max_ = max3d / slot_edge_;
+  per_axis_max_ = std::min(kMaxSlotsPerAxis, max3d / slot_edge_);
   // Near-cubic for the whole pool: sx = sy = ceil(cbrt(cap)); z layers are added as
   // slots are taken, so the texture grows only along z and no slot ever moves.
   const int sx = std::min(per_axis_max_, int(std::ceil(std::cbrt(double(cap)))));
   const int sz_pool = int((cap + size_t(sx) * size_t(sx) - 1) / (size_t(sx) * size_t(sx)));
-  if (sz_pool > per_axis_max_ || sx > 1023 || sz_pool > 1023) throw GlError("brick pool does not fit in a 3D texture");
+  if (sz_pool > per_axis_max_) throw GlError("brick pool does not fit in a 3D texture");
   slots_ = {sx, sx, 0};
   has_labels_ = llo.meta().has_labels;
   // The bricks in use now, and of the spare pool an eighth of them (at least a layer)
@@ -112,11 +113,8 @@ size_t BrickAtlas::uploadWhole(const Llo& llo) {
     const size_t row = size_t(se) * k;
     const bool labels = whole_[i].labels;
     for (size_t m = i; m < j; ++m) {
-      // The border voxels come from the neighbours (or the clamped cube edge, as the
-      // reference clamps), the rest from the brick itself.
       const size_t at = (m - i) * size_t(se);
-      const glm::ivec3 cell = llo.nodeOrigin(llo.node(whole_[m].node)) >> llo.meta().brick_log2;
-      llo.copyPaddedCell(cell, wide_.data() + at, labels ? wide_labels_.data() + at : nullptr, row, row * size_t(se));
+      stageSlot(llo, whole_[m].node, wide_.data() + at, labels ? wide_labels_.data() + at : nullptr, row, row * size_t(se));
     }
     const glm::ivec3 so = slotOrigin(whole_[i].slot);
     ++calls_;
@@ -132,6 +130,26 @@ size_t BrickAtlas::uploadWhole(const Llo& llo) {
   }
   whole_.clear();
   return bytes;
+}
+
+void BrickAtlas::stageSlot(const Llo& llo, uint32_t node, uint8_t* samples, uint8_t* labels, size_t row,
+                           size_t slice) const {
+  const LloNode& n = llo.node(node);
+  if (border_ == 1) {
+    // The border voxels come from the neighbours (or the clamped cube edge, as the
+    // reference clamps), the rest from the brick itself.
+    llo.copyPaddedCell(llo.nodeOrigin(n) >> llo.meta().brick_log2, samples, labels, row, slice);
+    return;
+  }
+  const size_t b = size_t(llo.brickEdge());
+  const uint8_t* s = llo.brickSamples(n.brick);
+  const uint8_t* l = llo.brickLabels(n.brick);
+  for (size_t z = 0; z < b; ++z)
+    for (size_t y = 0; y < b; ++y) {
+      const size_t from = (z * b + y) * b, to = z * slice + y * row;
+      std::copy_n(s + from, b, samples + to);
+      if (labels) std::copy_n(l + from, b, labels + to);
+    }
 }
 
 size_t BrickAtlas::uploadAll(const Llo& llo) {
@@ -234,6 +252,10 @@ size_t BrickAtlas::uploadChanged(const Llo& llo, std::span<const uint32_t> leave
     queue(llo, leaves[i], has_labels_ && (borders.empty() || !borders[i].labels_in_place));
   }
   bytes += uploadWhole(llo);
+  if (border_ == 0) {  // no copies of the changed voxels lie anywhere else
+    gl::check("BrickAtlas::uploadChanged");
+    return bytes;
+  }
   // Then the borders of their neighbours, gathered per neighbour and sent once each.
   owed_.clear();
   for (size_t i = 0; i < leaves.size(); ++i) {

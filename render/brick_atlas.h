@@ -1,8 +1,15 @@
 #pragma once
 // The brick atlas: one slot per brick in a 3D texture (R8 intensities) and a twin
-// (R8UI labels). Each slot holds the brick plus a one-voxel border copied from its
-// neighbours (mean leaves, other bricks, or the clamped cube edge), so hardware
-// trilinear filtering across octant boundaries is seamless.
+// (R8UI labels). Filtering across octant boundaries stays seamless in one of two ways
+// (AtlasBorders):
+// - kCopied: each slot holds the brick plus a one-voxel border copied from its
+//   neighbours (mean leaves, other bricks, or the clamped cube edge), so one hardware
+//   trilinear fetch serves every sample. A brick's edits are re-sent into its
+//   neighbours' borders too. For 8^3 bricks a slot is 1.95x its brick.
+// - kNone: each slot holds the brick alone. Within half a voxel of a brick face the
+//   shader reads the neighbour's face layer from the neighbour's own slot (found
+//   through the CellTable) and blends the layers, which is the same trilinear sample.
+//   An edit re-sends only its own bricks.
 // A pool brick gets a slot the first time it is sent and keeps it; the LLO's pools
 // hand freed bricks back first, so the slots taken follow the bricks in use rather
 // than the whole pool, spare included. The texture holds the bricks in use at
@@ -21,22 +28,28 @@
 
 namespace microsim {
 
+enum class AtlasBorders {
+  kCopied,  // slots of brick edge + 2, borders copied from the neighbours
+  kNone,    // slots of the brick edge; the shader fetches across faces
+};
+
 class BrickAtlas {
  public:
   // Sizes the texture for the bricks in use (see above); sends nothing.
-  explicit BrickAtlas(const Llo& llo);
+  explicit BrickAtlas(const Llo& llo, AtlasBorders borders = AtlasBorders::kCopied);
 
-  // Uploads the brick of leaf `node` (kind kBrick) with its border, its labels too
+  // Uploads the brick of leaf `node` (kind kBrick) with its border if any, its labels too
   // unless `labels` is false. Returns bytes sent.
   size_t upload(const Llo& llo, uint32_t node, bool labels = true);
   // Uploads every brick leaf.
   size_t uploadAll(const Llo& llo);
-  // Re-uploads the given changed brick leaves, and of every brick beside a changed
-  // region (a changed leaf, or the root of a replaced subtree) only the border voxels
-  // that mirror that region, in one box per neighbour covering all it mirrors. `borders`, when given, runs parallel to `leaves` and
-  // limits each leaf's neighbours to the directions it names, samples and labels
-  // apart, and skips the labels of a brick that kept them in place
-  // (scene/border_mask.h). Returns bytes sent.
+  // Re-uploads the given changed brick leaves and, with copied borders, of every brick
+  // beside a changed region (a changed leaf, or the root of a replaced subtree) only
+  // the border voxels that mirror that region, in one box per neighbour covering all
+  // it mirrors. `borders`, when given, runs parallel to `leaves`: it limits each
+  // leaf's neighbours to the directions it names, samples and labels apart, and skips
+  // the labels of a brick that kept them in place (scene/border_mask.h). Returns bytes
+  // sent.
   size_t uploadChanged(const Llo& llo, std::span<const uint32_t> leaves, std::span<const CodeKey> regions = {},
                        std::span<const BorderChange> borders = {});
 
@@ -55,6 +68,11 @@ class BrickAtlas {
     return {si % slots_.x, (si / slots_.x) % slots_.y, si / (slots_.x * slots_.y)};
   }
   int slotEdge() const noexcept { return slot_edge_; }
+  // Voxels of border on each side of a slot's brick: 1 (kCopied) or 0 (kNone).
+  int border() const noexcept { return border_; }
+  AtlasBorders borders() const noexcept { return border_ == 0 ? AtlasBorders::kNone : AtlasBorders::kCopied; }
+  // Slots per atlas axis at most: the cell table's 9-bit fields.
+  static constexpr int kMaxSlotsPerAxis = 511;
   glm::ivec3 sizeTexels() const noexcept { return slots_ * slot_edge_; }
   size_t textureBytes() const noexcept;
   size_t bytesPerSlot() const noexcept {
@@ -84,6 +102,9 @@ class BrickAtlas {
   static constexpr size_t kMaxRun = 32;  // slots per upload, at most
   std::vector<Whole> whole_;
   std::vector<uint8_t> wide_, wide_labels_;  // a run's staging, kMaxRun slots wide
+  // Copies brick leaf `node`'s slot (its border too, if any) into `samples` (and
+  // `labels` unless null) at the given strides.
+  void stageSlot(const Llo& llo, uint32_t node, uint8_t* samples, uint8_t* labels, size_t row, size_t slice) const;
   // Uploads the part of brick leaf `node`'s padded slot that lies in [lo, hi) (voxels),
   // of the samples, the labels or both.
   size_t uploadBox(const Llo& llo, uint32_t node, glm::ivec3 lo, glm::ivec3 hi, bool samples, bool labels);
@@ -100,6 +121,7 @@ class BrickAtlas {
   gl::Texture samples_, labels_;
   glm::ivec3 slots_{1};
   int slot_edge_ = 10;
+  int border_ = 1;
   size_t calls_ = 0;
   int per_axis_max_ = 1;
   std::vector<uint32_t> slot_of_;  // per pool brick

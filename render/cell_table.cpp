@@ -20,14 +20,15 @@ CellTable::CellTable(const Llo& llo) : cells_(llo.cellsPerAxis()) {
 }
 
 uint32_t CellTable::encode(const Llo& llo, const BrickAtlas& atlas, std::span<const uint8_t> visible, uint32_t leaf) {
-  if (leaf == kNoNode || !visible[leaf]) return 0;
+  if (leaf == kNoNode) return 0;
   const LloNode& n = llo.node(leaf);
-  if (n.kind == NodeKind::kMean) return 1u | (uint32_t(n.mean) << 8) | (uint32_t(n.label) << 16);
+  const uint32_t shown = visible[leaf] ? kVisible : 0u;
+  if (n.kind == NodeKind::kMean) return kMean | shown | (uint32_t(n.mean) << 8) | (uint32_t(n.label) << 16);
   // A brick the atlas has not been sent (a caller's slip) reads as nothing, never as
   // another brick's slot.
   if (n.kind != NodeKind::kBrick || atlas.slotOf(n.brick) == BrickAtlas::kNoSlot) return 0;
   const glm::ivec3 s = atlas.brickCell(n.brick);
-  return 2u | (uint32_t(s.x) << 2) | (uint32_t(s.y) << 12) | (uint32_t(s.z) << 22);
+  return kBrick | shown | (uint32_t(s.x) << 3) | (uint32_t(s.y) << 12) | (uint32_t(s.z) << 21);
 }
 
 void CellTable::mark(const Llo& llo, const BrickAtlas& atlas, std::span<const uint8_t> visible, glm::ivec3 lo,

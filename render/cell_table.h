@@ -2,9 +2,12 @@
 // The cell table: one 32-bit entry per brick-sized cell of the LLO's cube, saying what
 // a ray meets there, so one proxy can stand for a whole region of leaves and its
 // fragment walks the cells front to back (skipping, closed form or sampling). Entry:
-//   bits 0-1  kind: 0 nothing visible, 1 mean-only, 2 brick
+//   bits 0-1  kind: 0 white (not stored, every voxel 0), 1 mean-only, 2 brick
+//   bit 2     visible: the transfer function gives some voxel of the leaf opacity
 //   mean:  bits 8-15 value, bits 16-23 label
-//   brick: bits 2-11, 12-21, 22-31 the atlas slot's x, y, z (in slots)
+//   brick: bits 3-11, 12-20, 21-29 the atlas slot's x, y, z (in slots)
+// Invisible leaves keep their value or slot: a borderless atlas reads a neighbour's
+// voxels across a brick face whether or not the neighbour itself is drawn.
 // Held in a GL buffer texture (usamplerBuffer, x fastest) with a CPU shadow; updates
 // send only the runs of entries that changed. Render thread; GL current. Allocates at
 // construction; update() allocates only while its dirty list grows.
@@ -37,6 +40,7 @@ class CellTable {
   size_t uploadCalls() const noexcept { return calls_; }  // buffer updates so far
   uint32_t entry(int cx, int cy, int cz) const noexcept { return shadow_[index(cx, cy, cz)]; }
 
+  static constexpr uint32_t kKindMask = 3u, kMean = 1u, kBrick = 2u, kVisible = 4u;
   static uint32_t encode(const Llo& llo, const BrickAtlas& atlas, std::span<const uint8_t> visible, uint32_t leaf);
 
  private:

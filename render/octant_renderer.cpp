@@ -11,7 +11,13 @@ namespace microsim {
 namespace {
 
 std::string fragment(const char* body) { return std::string(shaders::kVolumePrelude) + body; }
-std::string proxyFragment(const char* body) { return fragment(shaders::kProxyPrelude) + body; }
+// A proxy shader for an atlas with `border` voxels of border per slot: the define
+// goes right after the #version line.
+std::string proxyFragment(const char* body, int border) {
+  std::string s = fragment(shaders::kProxyPrelude) + body;
+  s.insert(s.find('\n') + 1, "#define MS_BORDER " + std::to_string(border) + "\n");
+  return s;
+}
 
 // Batches start small and grow by a quarter: the front-most octants saturate many
 // pixels, and a fresh mask then spares the batches behind them (measured on llvmpipe:
@@ -42,15 +48,15 @@ void setupProxyVao(gl::VertexArray& vao, gl::Buffer& cube, gl::Buffer& inst) {
 
 }  // namespace
 
-OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge)
+OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge, AtlasBorders borders)
     : proxies_(proxies),
       region_edge_(std::clamp(region_edge, llo.brickEdge(), llo.treeEdge())),
       order_(llo),
-      atlas_(llo),
+      atlas_(llo, borders),
       cells_(llo),
       prog_(proxies == Proxies::kLeaves
-                ? gl::program(shaders::kVolumeVs, proxyFragment(shaders::kOctantFs).c_str(), "octant")
-                : gl::program(shaders::kVolumeVs, proxyFragment(shaders::kRegionFs).c_str(), "region")) {
+                ? gl::program(shaders::kVolumeVs, proxyFragment(shaders::kOctantFs, atlas_.border()).c_str(), "octant")
+                : gl::program(shaders::kVolumeVs, proxyFragment(shaders::kRegionFs, atlas_.border()).c_str(), "region")) {
   if ((region_edge_ & (region_edge_ - 1)) != 0) throw GlError("region edge must be a power of two");
   setupProxyVao(vao_, cube_, instance_buf_);
   glVertexArrayVertexBuffer(vao_.get(), 1, instance_buf_.get(), 0, sizeof(Instance));
@@ -197,12 +203,11 @@ void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<I
   glUniform1i(prog_.uniform("u_slot_edge"), atlas_.slotEdge());
   glUniform3fv(prog_.uniform("u_atlas_size"), 1, glm::value_ptr(glm::vec3(atlas_.sizeTexels())));
   glUniform1i(prog_.uniform("u_has_labels"), llo.meta().has_labels ? 1 : 0);
-  if (proxies_ == Proxies::kRegions) {
-    glBindTextureUnit(5, cells_.texture());
-    glUniform1i(prog_.uniform("u_cells"), 5);
-    glUniform1i(prog_.uniform("u_cells_axis"), cells_.cellsPerAxis());
-    glUniform1i(prog_.uniform("u_brick_edge"), llo.brickEdge());
-  }
+  // Region proxies walk the cell table; a borderless atlas reads neighbours through it.
+  glBindTextureUnit(5, cells_.texture());
+  glUniform1i(prog_.uniform("u_cells"), 5);
+  glUniform1i(prog_.uniform("u_cells_axis"), cells_.cellsPerAxis());
+  glUniform1i(prog_.uniform("u_brick_edge"), llo.brickEdge());
   glBindVertexArray(vao_.get());
   // Batches of octants with the saturation mask refreshed between them.
   size_t first = 0, batch = kFirstBatch;

@@ -36,8 +36,10 @@ enum class Proxies {
 class OctantRenderer {
  public:
   static constexpr int kDefaultRegionEdge = 64;  // [voxels]
-  // `region_edge` (a power of two, at least the brick edge) matters for kRegions only.
-  explicit OctantRenderer(const Llo& llo, Proxies proxies = Proxies::kRegions, int region_edge = kDefaultRegionEdge);
+  // `region_edge` (a power of two, at least the brick edge) matters for kRegions only;
+  // `borders` picks how the atlas keeps filtering seamless (render/brick_atlas.h).
+  explicit OctantRenderer(const Llo& llo, Proxies proxies = Proxies::kRegions, int region_edge = kDefaultRegionEdge,
+                          AtlasBorders borders = AtlasBorders::kCopied);
   void setTransferFunction(const Llo& llo, const TransferFunction& tf);
 
   // What an edit knows about its neighbours' borders (ApplyChanges has both).
@@ -58,6 +60,7 @@ class OctantRenderer {
 
   Proxies proxies() const noexcept { return proxies_; }
   int regionEdge() const noexcept { return region_edge_; }
+  AtlasBorders borders() const noexcept { return atlas_.borders(); }
   // Proxy cubes drawn in the last frame (leaves or regions, by proxies()).
   size_t octantsDrawn() const noexcept { return drawn_; }
   size_t octantsCulled() const noexcept { return culled_; }

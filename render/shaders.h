@@ -119,9 +119,66 @@ layout(early_fragment_tests) in;  // the saturation mask rejects before shading
 flat in vec4 v_box;
 uniform sampler3D u_atlas;
 uniform usampler3D u_atlas_labels;
-uniform int u_slot_edge;      // brick edge + 2 border voxels
+uniform int u_slot_edge;      // brick edge + 2 * MS_BORDER
 uniform vec3 u_atlas_size;    // texels
 uniform int u_has_labels;     // 0: every label is 0, skip the label fetch
+uniform usamplerBuffer u_cells;  // see render/cell_table.h
+uniform int u_cells_axis;
+uniform int u_brick_edge;        // cell edge [voxels]
+
+uint cellEntry(ivec3 c) { return texelFetch(u_cells, (c.z * u_cells_axis + c.y) * u_cells_axis + c.x).r; }
+// The atlas texel of a slot's voxel 0, past its border (entry: render/cell_table.h).
+vec3 slotVoxel0(uint e) {
+  ivec3 s = ivec3(int((e >> 3) & 511u), int((e >> 12) & 511u), int((e >> 21) & 511u));
+  return vec3(s * u_slot_edge + MS_BORDER);
+}
+
+// The trilinear sample (0-255) at local position l [voxels] of cell c, whose slot's
+// voxel 0 is atlas texel v0.
+float volumeSample(ivec3 c, vec3 v0, vec3 l, vec3 inv_atlas) {
+#if MS_BORDER == 0
+  // Without borders: within half a voxel of a face, lc is l clamped to the voxel
+  // centres and w the weight of the neighbour's face layer on each such (near) axis.
+  // The own cell is sampled at lc and each neighbour cell met on its face layer (a
+  // texel centre on the near axes, so the hardware filter blends only the others);
+  // blending them by w gives the trilinear sample. Away from faces w is 0 and the
+  // loop has no pass: one fetch, as with copied borders.
+  float be = float(u_brick_edge);
+  vec3 lc = clamp(l, vec3(0.5), vec3(be - 0.5));
+  vec3 w = abs(l - lc);
+  ivec3 off = ivec3(sign(l - lc));
+  // No neighbour beyond the cube: the edge layer repeats, as the reference clamps.
+  bvec3 outside = greaterThan(uvec3(c + off), uvec3(u_cells_axis - 1));
+  w = mix(w, vec3(0.0), outside);
+  off = mix(off, ivec3(0), outside);
+  ivec3 near = ivec3(notEqual(off, ivec3(0)));
+  vec3 ln = lc - vec3(off) * (be - 1.0);  // the neighbour's face layer, in its own cell
+  float v = (1.0 - w.x) * (1.0 - w.y) * (1.0 - w.z) * textureLod(u_atlas, (v0 + lc) * inv_atlas, 0.0).r;
+  // Corner m's bits go to the near axes in order: one pass per neighbour cell met.
+  int corners = 1 << (near.x + near.y + near.z);
+  for (int m = 1; m < corners; ++m) {
+    int j = near.x;
+    ivec3 b = ivec3(m & near.x, (m >> j) & near.y, 0);
+    j += near.y;
+    b.z = (m >> j) & near.z;
+    vec3 wt = mix(1.0 - w, w, vec3(b));
+    uint e = cellEntry(c + off * b);
+    uint kind = e & 3u;
+    float s = kind == 2u ? textureLod(u_atlas, (slotVoxel0(e) + mix(lc, ln, vec3(b))) * inv_atlas, 0.0).r
+                         : (kind == 1u ? float((e >> 8) & 255u) / 255.0 : 0.0);
+    v += wt.x * wt.y * wt.z * s;
+  }
+  return v * 255.0;
+#else
+  return textureLod(u_atlas, (v0 + l) * inv_atlas, 0.0).r * 255.0;
+#endif
+}
+
+// The label at local position l of the cell whose slot's voxel 0 is v0 (nearest).
+uint volumeLabel(vec3 v0, vec3 l) {
+  if (u_has_labels == 0) return 0u;
+  return texelFetch(u_atlas_labels, ivec3(v0) + clamp(ivec3(floor(l)), ivec3(0), ivec3(u_brick_edge - 1)), 0).r;
+}
 
 // The pixel's ray and the global sample indices it owns in this box: samples lie at
 // t = (k + phase) * step, and the box owns k in [k0, k1). False when there are none.
@@ -153,20 +210,17 @@ void main() {
     return;
   }
   ivec3 slot = ivec3(int(v_data.y & 1023u), int((v_data.y >> 10) & 1023u), int((v_data.y >> 20) & 1023u));
-  vec3 base = vec3(slot * u_slot_edge + 1);
-  int edge = u_slot_edge - 2;
+  vec3 v0 = vec3(slot * u_slot_edge + MS_BORDER);
+  ivec3 c = ivec3(v_box.xyz) / u_brick_edge;
+  vec3 inv_atlas = 1.0 / u_atlas_size;
   vec3 acc = vec3(0.0);
   float alpha = 0.0;
   for (int i = 0; i < n; ++i) {
     float t = (k0 + float(i) + phase) * u_step;
     vec3 pv = (o + d * t) / u_spacing - v_box.xyz;  // voxels inside the brick
-    vec3 tc = base + pv;
-    float v = texture(u_atlas, tc / u_atlas_size).r * 255.0;
-    uint label = 0u;
-    if (u_has_labels != 0) label = texelFetch(u_atlas_labels, ivec3(base) + clamp(ivec3(floor(pv)), ivec3(0), ivec3(edge - 1)), 0).r;
-    vec4 c = classify(v, label);
-    float a = c.a;
-    acc += (1.0 - alpha) * a * c.rgb;
+    vec4 col = classify(volumeSample(c, v0, pv, inv_atlas), volumeLabel(v0, pv));
+    float a = col.a;
+    acc += (1.0 - alpha) * a * col.rgb;
     alpha += (1.0 - alpha) * a;
   }
   if (alpha <= 0.0) discard;
@@ -179,9 +233,6 @@ void main() {
 // front to back: nothing visible is skipped, a mean-only cell composites in closed
 // form, a brick cell samples its atlas slot; the ray stops once it is opaque.
 inline constexpr const char* kRegionFs = R"(
-uniform usamplerBuffer u_cells;  // see render/cell_table.h
-uniform int u_cells_axis;
-uniform int u_brick_edge;        // cell edge [voxels]
 void main() {
   vec3 o, d;
   float phase, k, kend;
@@ -201,7 +252,8 @@ void main() {
   // lanes stay in step. The cell is looked up only when the ray enters it.
   float kc = k;         // the current cell owns samples [.., kc)
   ivec3 c = ivec3(0);   // the current cell
-  vec3 base = vec3(0);  // atlas texel of the current cell's voxel 0
+  vec3 v0 = vec3(0);    // atlas texel of the current cell's voxel 0
+  vec3 cell0 = vec3(0); // the current cell's voxel 0 in the volume
   while (k < kend && alpha < 0.996) {
     if (k >= kc) {
       vec3 p = ov + dv * ((k + phase) * u_step);
@@ -209,12 +261,12 @@ void main() {
       vec3 te = (vec3(c + ahead) * be - ov) * inv_dv;
       te = mix(vec3(1e30), te, vec3(moving));
       kc = clamp(ceil(min(min(te.x, te.y), te.z) * inv_step - phase), k + 1.0, kend);
-      uint e = texelFetch(u_cells, (c.z * u_cells_axis + c.y) * u_cells_axis + c.x).r;
+      uint e = cellEntry(c);
       uint kind = e & 3u;
-      if (kind != 2u) {
-        // Nothing to sample: skip the cell's samples or, for a mean-only cell,
-        // composite them in closed form.
-        if (kind == 1u) {
+      if (kind != 2u || (e & 4u) == 0u) {
+        // Nothing to sample: skip the cell's samples or, for a visible mean-only
+        // cell, composite them in closed form.
+        if (kind == 1u && (e & 4u) != 0u) {
           vec4 col = texelFetch(u_lut, ivec2(int((e >> 8) & 255u), int((e >> 16) & 255u)), 0);
           float a = 1.0 - pow(1.0 - col.a, kc - k);
           acc += (1.0 - alpha) * a * col.rgb;
@@ -223,18 +275,11 @@ void main() {
         k = kc;
         continue;
       }
-      ivec3 slot = ivec3(int((e >> 2) & 1023u), int((e >> 12) & 1023u), int((e >> 22) & 1023u));
-      base = vec3(slot * u_slot_edge + 1 - c * u_brick_edge);
+      v0 = slotVoxel0(e);
+      cell0 = vec3(c * u_brick_edge);
     }
-    vec3 pv = ov + dv * ((k + phase) * u_step);
-    vec3 tc = base + pv;
-    float v = texture(u_atlas, tc * inv_atlas).r * 255.0;
-    uint label = 0u;
-    if (u_has_labels != 0) {
-      ivec3 lo_i = ivec3(base) + c * u_brick_edge;
-      label = texelFetch(u_atlas_labels, clamp(ivec3(floor(tc)), lo_i, lo_i + (u_brick_edge - 1)), 0).r;
-    }
-    vec4 col = classify(v, label);
+    vec3 l = ov + dv * ((k + phase) * u_step) - cell0;
+    vec4 col = classify(volumeSample(c, v0, l, inv_atlas), volumeLabel(v0, l));
     acc += (1.0 - alpha) * col.a * col.rgb;
     alpha += (1.0 - alpha) * col.a;
     k += 1.0;

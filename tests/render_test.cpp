@@ -22,14 +22,24 @@ constexpr double kMinPsnr = 35.0;
 
 TransferFunction defaultTf() { return TransferFunction::load(std::string(MICROSIM_SOURCE_DIR) + "/config/tf/default.json"); }
 
-// Both kinds of proxy; regions of 16 voxels so that the 64^3 phantom has 64 of them.
-constexpr Proxies kBothProxies[] = {Proxies::kRegions, Proxies::kLeaves};
-std::string name(Proxies p) { return p == Proxies::kLeaves ? "_leaves" : "_regions"; }
+// Both kinds of proxy over both atlas layouts; regions of 16 voxels so that the 64^3
+// phantom has 64 of them.
+struct Variant {
+  Proxies proxies = Proxies::kRegions;
+  AtlasBorders borders = AtlasBorders::kCopied;
+};
+constexpr Variant kVariants[] = {{Proxies::kRegions, AtlasBorders::kCopied},
+                                 {Proxies::kLeaves, AtlasBorders::kCopied},
+                                 {Proxies::kRegions, AtlasBorders::kNone},
+                                 {Proxies::kLeaves, AtlasBorders::kNone}};
+constexpr AtlasBorders kBothBorders[] = {AtlasBorders::kCopied, AtlasBorders::kNone};
+std::string name(AtlasBorders b) { return b == AtlasBorders::kNone ? "_borderless" : ""; }
+std::string name(Variant v) { return (v.proxies == Proxies::kLeaves ? "_leaves" : "_regions") + name(v.borders); }
 
 Image renderGl(const Llo& llo, const Camera& cam, const TransferFunction& tf, double step,
-               const std::vector<Instrument>& inst = {}, Proxies proxies = Proxies::kRegions, int region_edge = 16) {
+               const std::vector<Instrument>& inst = {}, Variant v = {}, int region_edge = 16) {
   test::glContext();
-  OctantRenderer r(llo, proxies, region_edge);
+  OctantRenderer r(llo, v.proxies, region_edge, v.borders);
   r.setTransferFunction(llo, tf);
   FrameTarget target(cam.width, cam.height);
   r.draw(llo, cam, inst, step, target);
@@ -79,7 +89,7 @@ TEST_F(PhantomRender, ParallelViewsOfAllEightClassesMatchTheReference) {
     ASSERT_EQ(DisplayOrder::viewClass(cam.forward()), c);
     classes |= 1 << c;
     const Image want = ref.render(cam, tf, {}, step);
-    for (Proxies p : kBothProxies)
+    for (Variant p : kVariants)
       test::expectSimilar(renderGl(*llo_, cam, tf, step, {}, p), want, kMinPsnr,
                           "phantom_parallel_class" + std::to_string(c) + name(p));
   }
@@ -91,7 +101,7 @@ TEST_F(PhantomRender, PerspectiveFromOutsideMatchesTheReference) {
   const double step = stepMm({}, llo_->meta());
   const Camera cam = view(*llo_, "perspective", 40, 30);
   const Image want = ReferenceRenderer(*llo_).render(cam, tf, {}, step);
-  for (Proxies p : kBothProxies)
+  for (Variant p : kVariants)
     test::expectSimilar(renderGl(*llo_, cam, tf, step, {}, p), want, kMinPsnr, "phantom_perspective_outside" + name(p));
 }
 
@@ -104,7 +114,7 @@ TEST_F(PhantomRender, PerspectiveWithTheEyeInsideMatchesTheReference) {
   const glm::dvec3 ext = glm::dvec3(llo_->meta().dims) * llo_->meta().spacing_mm;
   ASSERT_TRUE(glm::all(glm::greaterThan(cam.eye, glm::dvec3(0))) && glm::all(glm::lessThan(cam.eye, ext)));
   const Image want = ReferenceRenderer(*llo_).render(cam, tf, {}, step);
-  for (Proxies p : kBothProxies)
+  for (Variant p : kVariants)
     test::expectSimilar(renderGl(*llo_, cam, tf, step, {}, p), want, kMinPsnr, "phantom_perspective_inside" + name(p));
 }
 
@@ -175,23 +185,28 @@ TEST_F(PhantomRender, ACutChangesPixelsOnlyWhereTheSphereProjects) {
   RemovalCounts removed;
   ASSERT_EQ(carveSphere(cut, TissueTable(), r, removed), EditStatus::kOk);
   EXPECT_GT(removed.removed[kLabelSkin] + removed.removed[kLabelSkull], 100u);
-  const Image before = renderGl(*llo_, cam, tf, step), after = renderGl(cut, cam, tf, step);
-  // Parallel projection along x: the sphere covers |y - yc|, |z - zc| <= r (+ one voxel of filtering).
-  const double mm_per_px = cam.ortho_height_mm / cam.height;
-  const double margin = r.radius_mm + 2.0 * llo_->meta().spacing_mm.x;
-  size_t changed = 0;
-  for (int py = 0; py < after.height; ++py)
-    for (int px = 0; px < after.width; ++px) {
-      glm::dvec3 o, d;
-      cam.ray(px, py, o, d);
-      const double dy = o.y - r.centre_mm[1], dz = o.z - r.centre_mm[2];
-      bool diff = false;
-      for (int c = 0; c < 3; ++c) diff |= before.pixel(px, py)[c] != after.pixel(px, py)[c];
-      changed += diff;
-      if (diff) { EXPECT_LT(std::sqrt(dy * dy + dz * dz), margin) << "pixel " << px << "," << py; }
-    }
-  EXPECT_GT(changed, size_t(3.0 * r.radius_mm * r.radius_mm / (mm_per_px * mm_per_px)) / 4);
-  test::expectSimilar(after, ReferenceRenderer(cut).render(cam, tf, {}, step), kMinPsnr, "phantom_cut");
+  const Image want = ReferenceRenderer(cut).render(cam, tf, {}, step);
+  for (AtlasBorders b : kBothBorders) {
+    SCOPED_TRACE(name(b));
+    const Image before = renderGl(*llo_, cam, tf, step, {}, {Proxies::kRegions, b});
+    const Image after = renderGl(cut, cam, tf, step, {}, {Proxies::kRegions, b});
+    // Parallel projection along x: the sphere covers |y - yc|, |z - zc| <= r (+ one voxel of filtering).
+    const double mm_per_px = cam.ortho_height_mm / cam.height;
+    const double margin = r.radius_mm + 2.0 * llo_->meta().spacing_mm.x;
+    size_t changed = 0;
+    for (int py = 0; py < after.height; ++py)
+      for (int px = 0; px < after.width; ++px) {
+        glm::dvec3 o, d;
+        cam.ray(px, py, o, d);
+        const double dy = o.y - r.centre_mm[1], dz = o.z - r.centre_mm[2];
+        bool diff = false;
+        for (int c = 0; c < 3; ++c) diff |= before.pixel(px, py)[c] != after.pixel(px, py)[c];
+        changed += diff;
+        if (diff) { EXPECT_LT(std::sqrt(dy * dy + dz * dz), margin) << "pixel " << px << "," << py; }
+      }
+    EXPECT_GT(changed, size_t(3.0 * r.radius_mm * r.radius_mm / (mm_per_px * mm_per_px)) / 4);
+    test::expectSimilar(after, want, kMinPsnr, "phantom_cut" + name(b));
+  }
 }
 
 // The simulator's incremental microscope frames: after a cut and a tool move, redrawing
@@ -201,12 +216,12 @@ TEST_F(PhantomRender, AnIncrementalFrameEqualsAFullRedraw) {
   const double step = stepMm({}, llo_->meta());
   const Mesh tool = makeInstrumentMesh(InstrumentKind::kProbe, 2.0);
   for (const char* proj : {"parallel", "perspective"}) {
-    for (Proxies p : kBothProxies) {
+    for (Variant p : kVariants) {
       SCOPED_TRACE(std::string(proj) + name(p));
       test::glContext();
       const Camera cam = view(*llo_, proj, 0, 10, 0, 160);
       Llo cut = *llo_;
-      OctantRenderer r(cut, p, 16);
+      OctantRenderer r(cut, p.proxies, 16, p.borders);
       r.setTransferFunction(cut, tf);
       FrameTarget t(cam.width, cam.height);
       // The tool starts up and to the left, its shaft leaving that way, and moves to the
@@ -267,9 +282,11 @@ TEST_F(PhantomRender, TheCellTableFollowsTheTreeThroughACut) {
   BrickAtlas atlas(cut);
   atlas.uploadAll(cut);  // gives every brick its slot
   CellTable cells(cut);
-  std::vector<uint8_t> all_visible(cut.nodeCapacity(), 1);
-  EXPECT_GT(cells.updateAll(cut, atlas, all_visible), 0u);
-  EXPECT_EQ(cells.updateAll(cut, atlas, all_visible), 0u);  // nothing changed, nothing sent
+  // Every third node hidden, as a transfer function would hide some.
+  std::vector<uint8_t> visible(cut.nodeCapacity());
+  for (size_t i = 0; i < visible.size(); ++i) visible[i] = i % 3 != 0;
+  EXPECT_GT(cells.updateAll(cut, atlas, visible), 0u);
+  EXPECT_EQ(cells.updateAll(cut, atlas, visible), 0u);  // nothing changed, nothing sent
   auto check = [&](const Llo& llo) {
     int kinds[3] = {0, 0, 0};
     const int n = llo.cellsPerAxis();
@@ -277,17 +294,20 @@ TEST_F(PhantomRender, TheCellTableFollowsTheTreeThroughACut) {
       for (int y = 0; y < n; ++y)
         for (int x = 0; x < n; ++x) {
           const uint32_t e = cells.entry(x, y, z), leaf = llo.leafAtCell(x, y, z);
-          ++kinds[e & 3u];
+          ++kinds[e & CellTable::kKindMask];
           if (leaf == kNoNode) {  // white: not stored, nothing to draw
             ASSERT_EQ(e, 0u);
             continue;
           }
           const LloNode& node = llo.node(leaf);
+          // Invisible leaves keep their slot or value, for a borderless atlas's neighbours.
+          const uint32_t shown = visible[leaf] ? CellTable::kVisible : 0u;
           if (node.kind == NodeKind::kBrick) {
             const glm::ivec3 s = atlas.brickCell(node.brick);
-            ASSERT_EQ(e, 2u | uint32_t(s.x) << 2 | uint32_t(s.y) << 12 | uint32_t(s.z) << 22) << x << "," << y << "," << z;
+            ASSERT_EQ(e, 2u | shown | uint32_t(s.x) << 3 | uint32_t(s.y) << 12 | uint32_t(s.z) << 21)
+                << x << "," << y << "," << z;
           } else {
-            ASSERT_EQ(e, 1u | uint32_t(node.mean) << 8 | uint32_t(node.label) << 16) << x << "," << y << "," << z;
+            ASSERT_EQ(e, 1u | shown | uint32_t(node.mean) << 8 | uint32_t(node.label) << 16) << x << "," << y << "," << z;
           }
         }
     EXPECT_GT(kinds[1], 0);
@@ -300,7 +320,7 @@ TEST_F(PhantomRender, TheCellTableFollowsTheTreeThroughACut) {
   CutChanges changes;
   ASSERT_EQ(carveSphere(cut, TissueTable(), c, removed, &changes), EditStatus::kOk);
   atlas.uploadChanged(cut, changes.leaves, changes.split_roots);
-  const size_t sent = cells.update(cut, atlas, all_visible, changes.leaves, changes.split_roots);
+  const size_t sent = cells.update(cut, atlas, visible, changes.leaves, changes.split_roots);
   check(cut);
   EXPECT_LT(sent, cells.bytes() / 4);  // runs around the cut, not the table
 }
@@ -321,10 +341,10 @@ Volume uniformBlock(int edge) {
 TEST(CutRender, TheUntouchedChildrenOfASplitLeafStayVisible) {
   test::glContext();
   const TransferFunction tf = defaultTf();
-  for (Proxies p : kBothProxies) {
+  for (Variant p : kVariants) {
     Llo cut = encodeLlo(uniformBlock(64), {8, 0.0, 0}, nullptr, 4096, 512);
     ASSERT_EQ(cut.nodeCount(), 1u);
-    OctantRenderer r(cut, p);
+    OctantRenderer r(cut, p.proxies, OctantRenderer::kDefaultRegionEdge, p.borders);
     r.setTransferFunction(cut, tf);
     const float mid = float(32 * cut.meta().spacing_mm.x);
     RemovalCounts removed;
@@ -336,7 +356,7 @@ TEST(CutRender, TheUntouchedChildrenOfASplitLeafStayVisible) {
     FrameTarget t(cam.width, cam.height);
     r.draw(cut, cam, {}, 1.0, t);
     const Image incremental = t.read();
-    OctantRenderer fresh(cut, p);
+    OctantRenderer fresh(cut, p.proxies, OctantRenderer::kDefaultRegionEdge, p.borders);
     fresh.setTransferFunction(cut, tf);
     fresh.draw(cut, cam, {}, 1.0, t);
     test::expectSimilar(incremental, t.read(), 60.0, std::string("split_block") + name(p));
@@ -348,62 +368,64 @@ TEST(CutRender, TheUntouchedChildrenOfASplitLeafStayVisible) {
 // its own holding its voxels and border, and the picture stays that of a fresh
 // renderer of the cut tree.
 TEST_F(PhantomRender, TheAtlasGrowsAsCutsTakeSpareBricksAndKeepsEverySlot) {
-  test::glContext();
-  Llo cut = encodeLlo(uniformBlock(128), {8, 0.0, 0}, nullptr, 65536, 8192);
-  ASSERT_EQ(cut.brickCount(), 0u);
-  const TransferFunction tf = defaultTf();
-  OctantRenderer r(cut);
-  r.setTransferFunction(cut, tf);
-  BrickAtlas atlas(cut);
-  atlas.uploadAll(cut);
-  const size_t full_pool = cut.brickCapacity() * atlas.bytesPerSlot();
-  EXPECT_LT(atlas.textureBytes() * 8, full_pool);  // the spare pool is not held
-  // Cuts all over the head until the atlas has grown twice.
-  const glm::dvec3 ext = glm::dvec3(cut.meta().dims) * cut.meta().spacing_mm;
-  uint32_t seed = 5;
-  auto unit = [&seed] { return double((seed = seed * 1664525u + 1013904223u) >> 8) / double(1u << 24); };
-  int cuts = 0;
-  for (; cuts < 1000 && atlas.timesGrown() < 2; ++cuts) {
-    const CutRecord c = sphere(float(ext.x * (0.2 + 0.6 * unit())), float(ext.y * (0.2 + 0.6 * unit())),
-                               float(ext.z * (0.2 + 0.6 * unit())), float(4.0 * cut.meta().spacing_mm.x));
-    RemovalCounts removed;
-    CutChanges changes;
-    if (carveSphere(cut, TissueTable(), c, removed, &changes) != EditStatus::kOk) break;
-    atlas.uploadChanged(cut, changes.leaves, changes.split_roots);
-    r.applyChanges(cut, changes.leaves, changes.split_roots);
+  for (AtlasBorders borders : kBothBorders) {
+    SCOPED_TRACE(name(borders));
+    test::glContext();
+    Llo cut = encodeLlo(uniformBlock(128), {8, 0.0, 0}, nullptr, 65536, 8192);
+    ASSERT_EQ(cut.brickCount(), 0u);
+    const TransferFunction tf = defaultTf();
+    OctantRenderer r(cut, Proxies::kRegions, OctantRenderer::kDefaultRegionEdge, borders);
+    r.setTransferFunction(cut, tf);
+    BrickAtlas atlas(cut, borders);
+    atlas.uploadAll(cut);
+    const size_t full_pool = cut.brickCapacity() * atlas.bytesPerSlot();
+    EXPECT_LT(atlas.textureBytes() * 8, full_pool);  // the spare pool is not held
+    // Cuts all over the head until the atlas has grown twice.
+    const glm::dvec3 ext = glm::dvec3(cut.meta().dims) * cut.meta().spacing_mm;
+    uint32_t seed = 5;
+    auto unit = [&seed] { return double((seed = seed * 1664525u + 1013904223u) >> 8) / double(1u << 24); };
+    int cuts = 0;
+    for (; cuts < 1000 && atlas.timesGrown() < 2; ++cuts) {
+      const CutRecord c = sphere(float(ext.x * (0.2 + 0.6 * unit())), float(ext.y * (0.2 + 0.6 * unit())),
+                                 float(ext.z * (0.2 + 0.6 * unit())), float(4.0 * cut.meta().spacing_mm.x));
+      RemovalCounts removed;
+      CutChanges changes;
+      if (carveSphere(cut, TissueTable(), c, removed, &changes) != EditStatus::kOk) break;
+      atlas.uploadChanged(cut, changes.leaves, changes.split_roots);
+      r.applyChanges(cut, changes.leaves, changes.split_roots);
+    }
+    ASSERT_GE(atlas.timesGrown(), 2u) << cuts << " cuts, bricks " << cut.brickCount() << ", slots " << atlas.residentBricks()
+                                      << ", texture " << atlas.textureBytes() / atlas.bytesPerSlot();
+    const int se = atlas.slotEdge();
+    const size_t sv = size_t(se) * size_t(se) * size_t(se);
+    std::vector<uint8_t> want_s(sv), want_l(sv), got_s(sv), got_l(sv);
+    std::set<uint32_t> slots;
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    for (uint32_t i = 0; i < cut.nodeSlots(); ++i) {
+      const LloNode& n = cut.node(i);
+      if (n.kind != NodeKind::kBrick) continue;
+      ASSERT_NE(atlas.slotOf(n.brick), BrickAtlas::kNoSlot) << "node " << i;
+      ASSERT_TRUE(slots.insert(atlas.slotOf(n.brick)).second) << "two bricks share slot " << atlas.slotOf(n.brick);
+      cut.copyBoxClamped(cut.nodeOrigin(n) - atlas.border(), glm::ivec3(se), want_s.data(), want_l.data());
+      const glm::ivec3 at = atlas.brickCell(n.brick) * se;
+      glGetTextureSubImage(atlas.samples(), 0, at.x, at.y, at.z, se, se, se, GL_RED, GL_UNSIGNED_BYTE, GLsizei(sv),
+                           got_s.data());
+      glGetTextureSubImage(atlas.labels(), 0, at.x, at.y, at.z, se, se, se, GL_RED_INTEGER, GL_UNSIGNED_BYTE, GLsizei(sv),
+                           got_l.data());
+      ASSERT_EQ(got_s, want_s) << "samples of the brick at node " << i;
+      ASSERT_EQ(got_l, want_l) << "labels of the brick at node " << i;
+    }
+    EXPECT_LE(atlas.residentBricks() * atlas.bytesPerSlot(), atlas.textureBytes());
+    const Camera cam = view(cut, "perspective", 40, 25);
+    FrameTarget t(cam.width, cam.height);
+    r.draw(cut, cam, {}, 1.0, t);
+    const Image grown = t.read();
+    OctantRenderer fresh(cut, Proxies::kRegions, OctantRenderer::kDefaultRegionEdge, borders);
+    fresh.setTransferFunction(cut, tf);
+    fresh.draw(cut, cam, {}, 1.0, t);
+    test::expectSimilar(grown, t.read(), 60.0, "atlas_grown" + name(borders));
   }
-  ASSERT_GE(atlas.timesGrown(), 2u) << cuts << " cuts, bricks " << cut.brickCount() << ", slots " << atlas.residentBricks()
-                                    << ", texture " << atlas.textureBytes() / atlas.bytesPerSlot();
-  const int se = atlas.slotEdge();
-  const size_t sv = size_t(se) * size_t(se) * size_t(se);
-  std::vector<uint8_t> want_s(sv), want_l(sv), got_s(sv), got_l(sv);
-  std::set<uint32_t> slots;
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  for (uint32_t i = 0; i < cut.nodeSlots(); ++i) {
-    const LloNode& n = cut.node(i);
-    if (n.kind != NodeKind::kBrick) continue;
-    ASSERT_NE(atlas.slotOf(n.brick), BrickAtlas::kNoSlot) << "node " << i;
-    ASSERT_TRUE(slots.insert(atlas.slotOf(n.brick)).second) << "two bricks share slot " << atlas.slotOf(n.brick);
-    cut.copyBoxClamped(cut.nodeOrigin(n) - 1, glm::ivec3(se), want_s.data(), want_l.data());
-    const glm::ivec3 at = atlas.brickCell(n.brick) * se;
-    glGetTextureSubImage(atlas.samples(), 0, at.x, at.y, at.z, se, se, se, GL_RED, GL_UNSIGNED_BYTE, GLsizei(sv),
-                         got_s.data());
-    glGetTextureSubImage(atlas.labels(), 0, at.x, at.y, at.z, se, se, se, GL_RED_INTEGER, GL_UNSIGNED_BYTE, GLsizei(sv),
-                         got_l.data());
-    ASSERT_EQ(got_s, want_s) << "samples of the brick at node " << i;
-    ASSERT_EQ(got_l, want_l) << "labels of the brick at node " << i;
-  }
-  EXPECT_LE(atlas.residentBricks() * atlas.bytesPerSlot(), atlas.textureBytes());
-  const Camera cam = view(cut, "perspective", 40, 25);
-  FrameTarget t(cam.width, cam.height);
-  r.draw(cut, cam, {}, 1.0, t);
-  const Image grown = t.read();
-  OctantRenderer fresh(cut);
-  fresh.setTransferFunction(cut, tf);
-  fresh.draw(cut, cam, {}, 1.0, t);
-  test::expectSimilar(grown, t.read(), 60.0, "atlas_grown");
 }
-
 // Region proxies: a region is drawn once, whatever the number of its visible leaves,
 // and only regions that hold a visible leaf are drawn.
 TEST_F(PhantomRender, EachRegionWithAVisibleLeafIsDrawnOnce) {
@@ -478,18 +500,22 @@ TEST(RenderSeams, ASmoothVolumeRendersWithoutLinesAtBrickBoundaries) {
   a.elevation_deg = 0;
   a.size = "256x256";
   const Camera cam = makeCamera(a, llo.meta());
-  const Image img = renderGl(llo, cam, tf, 0.5);
   const Image ref = ReferenceRenderer(llo).render(cam, tf, {}, 0.5);
-  test::expectSimilar(img, ref, 45.0, "seams_ramp");
-  // Second differences along each row stay as small as the reference's.
-  int worst = 0, worst_ref = 0;
-  for (int y = 64; y < 192; ++y)
-    for (int x = 1; x < 255; ++x) {
-      auto g = [&](const Image& im, int xx) { return int(im.pixel(xx, y)[1]); };
-      worst = std::max(worst, std::abs(g(img, x + 1) - 2 * g(img, x) + g(img, x - 1)));
-      worst_ref = std::max(worst_ref, std::abs(g(ref, x + 1) - 2 * g(ref, x) + g(ref, x - 1)));
-    }
-  EXPECT_LE(worst, worst_ref + 1) << "a seam: second difference " << worst << " vs reference " << worst_ref;
+  // Copied borders, or none (the shader reads across faces): both kinds of proxy.
+  for (Variant variant : kVariants) {
+    SCOPED_TRACE(name(variant));
+    const Image img = renderGl(llo, cam, tf, 0.5, {}, variant);
+    test::expectSimilar(img, ref, 45.0, "seams_ramp" + name(variant));
+    // Second differences along each row stay as small as the reference's.
+    int worst = 0, worst_ref = 0;
+    for (int y = 64; y < 192; ++y)
+      for (int x = 1; x < 255; ++x) {
+        auto g = [&](const Image& im, int xx) { return int(im.pixel(xx, y)[1]); };
+        worst = std::max(worst, std::abs(g(img, x + 1) - 2 * g(img, x) + g(img, x - 1)));
+        worst_ref = std::max(worst_ref, std::abs(g(ref, x + 1) - 2 * g(ref, x) + g(ref, x - 1)));
+      }
+    EXPECT_LE(worst, worst_ref + 1) << "a seam: second difference " << worst << " vs reference " << worst_ref;
+  }
 }
 
 class HeadRender : public ::testing::Test {
@@ -513,7 +539,7 @@ TEST_F(HeadRender, RealHeadMatchesTheReferenceInEveryViewKind) {
     const Camera cam = view(*llo_, "parallel", glm::degrees(std::atan2(-d.y, -d.x)),
                             glm::degrees(std::asin(-d.z / glm::length(d))), 0.0, 96);
     const Image want = ref.render(cam, tf, {}, step);
-    for (Proxies p : kBothProxies)
+    for (Variant p : kVariants)
       test::expectSimilar(renderGl(*llo_, cam, tf, step, {}, p, OctantRenderer::kDefaultRegionEdge), want, kMinPsnr,
                           "ch2_parallel_class" + std::to_string(c) + name(p));
   }
@@ -521,7 +547,7 @@ TEST_F(HeadRender, RealHeadMatchesTheReferenceInEveryViewKind) {
   Camera inside = view(*llo_, "perspective", 120, 10, 40.0, 128);
   inside.fov_deg = 60;
   const Image want_outside = ref.render(outside, tf, {}, step), want_inside = ref.render(inside, tf, {}, step);
-  for (Proxies p : kBothProxies) {
+  for (Variant p : kVariants) {
     const int edge = OctantRenderer::kDefaultRegionEdge;
     test::expectSimilar(renderGl(*llo_, outside, tf, step, {}, p, edge), want_outside, kMinPsnr,
                         "ch2_perspective_outside" + name(p));
