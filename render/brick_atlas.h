@@ -22,16 +22,12 @@
 #include <span>
 #include <vector>
 
+#include "render/atlas_borders.h"
 #include "render/gl_util.h"
 #include "scene/border_mask.h"
 #include "scene/llo.h"
 
 namespace microsim {
-
-enum class AtlasBorders {
-  kCopied,  // slots of brick edge + 2, borders copied from the neighbours
-  kNone,    // slots of the brick edge; the shader fetches across faces
-};
 
 class BrickAtlas {
  public:

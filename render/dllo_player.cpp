@@ -10,8 +10,12 @@ double ms(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-DlloPlayer::DlloPlayer(const DlloSeries& series, const TransferFunction& tf)
-    : series_(series), tf_(tf), working_(series.first), renderer_(std::make_unique<OctantRenderer>(working_)) {
+DlloPlayer::DlloPlayer(const DlloSeries& series, const TransferFunction& tf, AtlasBorders borders)
+    : series_(series),
+      tf_(tf),
+      borders_(borders),
+      working_(series.first),
+      renderer_(std::make_unique<OctantRenderer>(working_, Proxies::kRegions, OctantRenderer::kDefaultRegionEdge, borders)) {
   renderer_->setTransferFunction(working_, tf_);
   if (frames() > 1) {
     Llo last = series_.first;
@@ -100,7 +104,7 @@ StepStats DlloPlayer::rebuild(int k) {
       throw std::runtime_error("dLLO of frame " + std::to_string(i) + " does not apply");
   s.apply_ms = ms(t0);
   const auto t1 = std::chrono::steady_clock::now();
-  renderer_ = std::make_unique<OctantRenderer>(working_);
+  renderer_ = std::make_unique<OctantRenderer>(working_, Proxies::kRegions, OctantRenderer::kDefaultRegionEdge, borders_);
   renderer_->setTransferFunction(working_, tf_);
   s.upload_ms = ms(t1);
   s.bytes_uploaded = renderer_->bytesUploadedTotal();

@@ -28,7 +28,9 @@ struct StepStats {
 
 class DlloPlayer {
  public:
-  DlloPlayer(const DlloSeries& series, const TransferFunction& tf);
+  // `borders` picks the renderer's atlas layout (render/brick_atlas.h): without
+  // borders a step re-sends only the changed bricks, never a neighbour's border.
+  DlloPlayer(const DlloSeries& series, const TransferFunction& tf, AtlasBorders borders = AtlasBorders::kCopied);
   int frame() const noexcept { return frame_; }  // 1-based
   int frames() const noexcept { return series_.frames(); }
   // Advances one frame (wrapping to 1 with `loop`, else staying at the last).
@@ -50,6 +52,7 @@ class DlloPlayer {
  private:
   const DlloSeries& series_;
   TransferFunction tf_;
+  AtlasBorders borders_;
   Llo working_;
   std::unique_ptr<OctantRenderer> renderer_;
   StepStats apply(const Dllo& d, int to_frame, Dllo* undo = nullptr);

@@ -42,6 +42,10 @@ void addViewOptions(CLI::App* c, ViewArgs& v) {
   c->add_option("--tf", v.tf, "transfer function JSON (default config/tf/default.json)");
   c->add_option("--hide", v.hide, "labels to hide, by name or number: skin,skull,...");
   c->add_option("--step", v.step_mm, "sample spacing along rays [mm] (default: smallest voxel spacing)");
+  c->add_option("--atlas-borders", v.atlas_borders,
+                "brick atlas slots: copied (a one-voxel border copied from the neighbours, default) or none (the "
+                "brick alone, about half the texture; the shader reads the neighbours across faces)")
+      ->check(CLI::IsMember({"copied", "none"}));
 }
 
 Llo loadOrEncode(const VolumeArgs& v, const LloParams& params, size_t spare_nodes, size_t spare_bricks) {

@@ -30,7 +30,7 @@ struct VolumeArgs {
   SourceOptions options() const;
 };
 
-// The camera and transfer-function options shared by render and play.
+// The camera, transfer-function and atlas options shared by render and play.
 void addViewOptions(CLI::App* cmd, ViewArgs& view);
 
 // Loads an .llo file, or encodes any other volume argument with `params`.

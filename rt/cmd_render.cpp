@@ -25,7 +25,6 @@ struct RenderArgs {
   bool reference = false, naive = false, json = false, window = false;
   int frames = 5;
   std::string proxies = "regions";
-  std::string borders = "copied";
   int region_edge = OctantRenderer::kDefaultRegionEdge;
 };
 
@@ -51,10 +50,6 @@ void addRenderCommand(CLI::App& app, Runner& run) {
       ->check(CLI::IsMember({"regions", "leaves"}));
   c->add_option("--region-edge", a->region_edge, "region proxy edge in voxels, a power of two (default 64)")
       ->check(CLI::PositiveNumber);
-  c->add_option("--atlas-borders", a->borders,
-                 "brick atlas slots: copied (a one-voxel border copied from the neighbours, default) or none "
-                 "(the brick alone; the shader reads the neighbours across faces)")
-      ->check(CLI::IsMember({"copied", "none"}));
   c->add_option("--min-edge", a->params.min_edge, "LLO minimum leaf edge when encoding (default 8)");
   c->add_option("--variance", a->params.variance, "LLO ν when encoding (default 0)");
   c->add_option("--threshold", a->params.threshold, "LLO white threshold when encoding (default 0)");
@@ -113,7 +108,7 @@ void addRenderCommand(CLI::App& app, Runner& run) {
           if ((a->region_edge & (a->region_edge - 1)) != 0)
             throw InputError("--region-edge", std::to_string(a->region_edge) + " is not a power of two");
           OctantRenderer r(llo, a->proxies == "leaves" ? Proxies::kLeaves : Proxies::kRegions, a->region_edge,
-                           a->borders == "none" ? AtlasBorders::kNone : AtlasBorders::kCopied);
+                           atlasBorders(a->view.atlas_borders, "--atlas-borders"));
           r.setTransferFunction(llo, tf);
           for (int f = 0; f < std::max(1, a->frames) + 1; ++f) {
             const auto t0 = std::chrono::steady_clock::now();
@@ -123,7 +118,7 @@ void addRenderCommand(CLI::App& app, Runner& run) {
           }
           j["renderer"] = "octant";
           j["proxies"] = a->proxies;
-          j["atlas_borders"] = a->borders;
+          j["atlas_borders"] = a->view.atlas_borders;
           if (r.proxies() == Proxies::kRegions) j["region_edge"] = r.regionEdge();
           j["octants_drawn"] = r.octantsDrawn();
           j["bricks_resident"] = r.bricksResident();

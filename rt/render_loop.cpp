@@ -45,7 +45,8 @@ void RenderLoop::ensureGl() {
       static_cast<RenderLoop*>(glfwGetWindowUserPointer(win))->mouse_depth_mm_ += dy * 1.0;
     });
   }
-  renderer_ = std::make_unique<OctantRenderer>(llo_);
+  renderer_ =
+      std::make_unique<OctantRenderer>(llo_, Proxies::kRegions, OctantRenderer::kDefaultRegionEdge, cfg_.atlas_borders);
   renderer_->setTransferFunction(llo_, cfg_.tf);
   micro_ = std::make_unique<FrameTarget>(cfg_.microscope.width, cfg_.microscope.height);
   if (!cfg_.headless && cfg_.stereo_base_mm > 0)

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "devices/mouse_probe.h"
+#include "render/atlas_borders.h"
 #include "render/camera.h"
 #include "render/image.h"
 #include "render/instruments.h"
@@ -39,6 +40,7 @@ struct RenderLoopConfig {
   // Redraw only the damage rectangle (edited octants, the tool's old and new place)
   // of the microscope view while its camera and transfer function stay put.
   bool incremental = true;
+  AtlasBorders atlas_borders = AtlasBorders::kCopied;  // render/brick_atlas.h
 };
 
 struct RenderStats {

@@ -49,6 +49,12 @@ TransferFunction makeTransferFunction(const ViewArgs& a) {
   return tf;
 }
 
+AtlasBorders atlasBorders(const std::string& name, const std::string& field) {
+  if (name == "copied") return AtlasBorders::kCopied;
+  if (name == "none") return AtlasBorders::kNone;
+  throw InputError(field, "'" + name + "' is not an atlas border kind (copied or none)");
+}
+
 double stepMm(const ViewArgs& a, const Llo::Meta& meta) {
   if (a.step_mm < 0.0 || !std::isfinite(a.step_mm)) throw InputError("--step", "must be > 0 mm");
   const double smallest = std::min(meta.spacing_mm.x, std::min(meta.spacing_mm.y, meta.spacing_mm.z));

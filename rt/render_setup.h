@@ -4,6 +4,7 @@
 // Shared by `microsim render`, `run` and `play`. Setup time.
 #include <string>
 
+#include "render/atlas_borders.h"
 #include "render/camera.h"
 #include "render/transfer_function.h"
 #include "scene/llo.h"
@@ -19,11 +20,14 @@ struct ViewArgs {
   std::string tf;            // empty: config/tf/default.json if present, else a grey ramp
   std::string hide;
   double step_mm = 0.0;      // 0: the smallest voxel spacing
+  std::string atlas_borders = "copied";
 };
 
 Camera makeCamera(const ViewArgs& a, const Llo::Meta& meta);
 TransferFunction makeTransferFunction(const ViewArgs& a);
 double stepMm(const ViewArgs& a, const Llo::Meta& meta);
+// "copied" or "none" (render/brick_atlas.h); anything else is an InputError naming `field`.
+AtlasBorders atlasBorders(const std::string& name, const std::string& field);
 // The project's config/ folder (next to the executable's source tree, or ./config).
 std::string configPath(const std::string& relative);
 

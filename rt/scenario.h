@@ -9,6 +9,7 @@
 #include <string>
 #include <string_view>
 
+#include "render/atlas_borders.h"
 #include "render/instruments.h"
 #include "scene/llo.h"
 #include "scene/volume_source.h"
@@ -33,6 +34,7 @@ struct Scenario {
   double tool_radius_mm = 2.0;
   ViewSpec microscope, supervisor;
   size_t spare_nodes = 16384, spare_bricks = 8192;
+  AtlasBorders atlas_borders = AtlasBorders::kCopied;  // the renderer's brick atlas
   std::string file;               // where it was read from
 };
 

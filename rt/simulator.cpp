@@ -106,6 +106,7 @@ SimResult runSimulation(const SimOptions& o) {
   rc.step_mm = stepMm({}, render_llo.meta());
   rc.tf = tf;
   rc.tool = sc.tool;
+  rc.atlas_borders = sc.atlas_borders;
   rc.tool_radius_mm = sc.tool_radius_mm;
   rc.mouse = o.device == "mouse" ? &mouse : nullptr;
   rc.stall_until_ns = o.stall_until_ns;

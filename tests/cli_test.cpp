@@ -92,6 +92,14 @@ TEST(Cli, RenderReportsFrameStatistics) {
   const auto leaves = runMicrosim("render phantom:32 -o " + dir.file("l.png") + " --size 64x64 --json --proxies leaves");
   ASSERT_EQ(leaves.exit_code, 0) << leaves.output;
   EXPECT_EQ(nlohmann::json::parse(leaves.output)["proxies"], "leaves");
+  // Without atlas borders the same bricks hold less texture; a kind it does not know is refused.
+  const auto bare = runMicrosim("render phantom:32 -o " + dir.file("b.png") + " --size 64x64 --json --atlas-borders none");
+  ASSERT_EQ(bare.exit_code, 0) << bare.output;
+  const auto jb = nlohmann::json::parse(bare.output), jl = nlohmann::json::parse(leaves.output);
+  EXPECT_EQ(jb["atlas_borders"], "none");
+  EXPECT_EQ(jb["bricks_resident"], jl["bricks_resident"]);
+  EXPECT_LT(jb["texture_bytes"].get<double>(), jl["texture_bytes"].get<double>());
+  EXPECT_EQ(runMicrosim("render phantom:32 -o " + dir.file("b.png") + " --atlas-borders thin").exit_code, 2);
   const auto bad = runMicrosim("render phantom:32 -o " + dir.file("p.png") + " --region-edge 48");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.output.find("--region-edge"), std::string::npos) << bad.output;

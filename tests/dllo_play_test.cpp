@@ -11,64 +11,69 @@
 namespace microsim {
 namespace {
 
+// Either atlas layout: the borderless player is held to the picture of a fresh
+// renderer with copied borders.
 TEST(DlloPlayback, EveryFrameLooksLikeItsOwnLlo) {
   test::glContext();
-  const Volume4D v = makeBolusPhantom(64, 8);
-  const LloParams p{8, 0.0, 0};
-  const DlloSeries s = encode4d(v, p, 0);
-  TransferFunction tf = TransferFunction::parse(
-      R"({"intensity": [[0,0,0,0,0],[60,0.6,0.5,0.5,0.02],[120,0.9,0.8,0.8,0.1],[255,1,0.3,0.2,0.9]]})", "tf");
-  ViewArgs a;
-  a.size = "128x128";
-  const Camera cam = makeCamera(a, s.first.meta());
-  const double step = stepMm(a, s.first.meta());
-  DlloPlayer player(s, tf);
-  FrameTarget target(cam.width, cam.height);
-  // The player's picture against that of frame k's own LLO, drawn fresh.
-  auto expectPlayerShows = [&](int k, const std::string& what) {
-    player.draw(cam, step, target);
-    const Image played = target.read();
-    const Llo own = encodeLlo(v.frame(k - 1), p);
-    OctantRenderer fresh(own);
-    fresh.setTransferFunction(own, tf);
-    fresh.draw(own, cam, {}, step, target);
-    test::expectSimilar(played, target.read(), 35.0, what);
-  };
-  size_t full = 0;
-  for (int k = 1; k <= s.frames(); ++k) {
-    if (k > 1) {
-      const StepStats st = player.step(false);
-      EXPECT_GT(st.bytes_uploaded, 0u);
-      full = std::max(full, st.bytes_uploaded);
+  for (AtlasBorders borders : {AtlasBorders::kCopied, AtlasBorders::kNone}) {
+    SCOPED_TRACE(borders == AtlasBorders::kNone ? "borderless" : "copied");
+    const std::string tag = borders == AtlasBorders::kNone ? "_borderless" : "";
+    const Volume4D v = makeBolusPhantom(64, 8);
+    const LloParams p{8, 0.0, 0};
+    const DlloSeries s = encode4d(v, p, 0);
+    TransferFunction tf = TransferFunction::parse(
+        R"({"intensity": [[0,0,0,0,0],[60,0.6,0.5,0.5,0.02],[120,0.9,0.8,0.8,0.1],[255,1,0.3,0.2,0.9]]})", "tf");
+    ViewArgs a;
+    a.size = "128x128";
+    const Camera cam = makeCamera(a, s.first.meta());
+    const double step = stepMm(a, s.first.meta());
+    DlloPlayer player(s, tf, borders);
+    FrameTarget target(cam.width, cam.height);
+    // The player's picture against that of frame k's own LLO, drawn fresh.
+    auto expectPlayerShows = [&](int k, const std::string& what) {
+      player.draw(cam, step, target);
+      const Image played = target.read();
+      const Llo own = encodeLlo(v.frame(k - 1), p);
+      OctantRenderer fresh(own);
+      fresh.setTransferFunction(own, tf);
+      fresh.draw(own, cam, {}, step, target);
+      test::expectSimilar(played, target.read(), 35.0, what + tag);
+    };
+    size_t full = 0;
+    for (int k = 1; k <= s.frames(); ++k) {
+      if (k > 1) {
+        const StepStats st = player.step(false);
+        EXPECT_GT(st.bytes_uploaded, 0u);
+        full = std::max(full, st.bytes_uploaded);
+      }
+      ASSERT_EQ(player.frame(), k);
+      expectPlayerShows(k, "dllo_frame" + std::to_string(k));
     }
-    ASSERT_EQ(player.frame(), k);
-    expectPlayerShows(k, "dllo_frame" + std::to_string(k));
+    // Each step uploaded far less than the whole volume.
+    EXPECT_LT(full * 4, size_t(64 * 64 * 64 * 2));
+    // Seeking back, every step on the way played: reverse steps, less than a whole
+    // upload, and that frame again, exactly.
+    const size_t whole = player.renderer().bytesPerBrick() * player.working().brickCount();
+    const StepStats back = player.seek(3);
+    EXPECT_TRUE(player.lastSeekStepped());
+    EXPECT_GT(back.bytes_uploaded, 0u);
+    EXPECT_LT(back.bytes_uploaded, whole);
+    EXPECT_TRUE(differenceLlo(player.working(), encodeLlo(v.frame(2), p)).nodes.empty());
+    expectPlayerShows(3, "dllo_seek3");
+    player.seek(s.frames());  // forwards again over recorded steps
+    expectPlayerShows(s.frames(), "dllo_seek_last");
+    // Looping wraps to the first frame with one dLLO step (LLO_N against LLO1), not a
+    // rebuild: less than a whole upload, and the first frame's picture.
+    player.seek(s.frames());
+    const StepStats wrap = player.step(true);
+    EXPECT_EQ(player.frame(), 1);
+    EXPECT_FALSE(player.wrap().nodes.empty());
+    EXPECT_GT(wrap.bytes_uploaded, 0u);
+    EXPECT_LT(wrap.bytes_uploaded, player.renderer().bytesPerBrick() * player.working().brickCount());
+    expectPlayerShows(1, "dllo_wrap");
+    EXPECT_EQ(player.working().decode().samples, encodeLlo(v.frame(0), p).decode().samples);
   }
-  // Each step uploaded far less than the whole volume.
-  EXPECT_LT(full * 4, size_t(64 * 64 * 64 * 2));
-  // Seeking back, every step on the way played: reverse steps, less than a whole
-  // upload, and that frame again, exactly.
-  const size_t whole = player.renderer().bytesPerBrick() * player.working().brickCount();
-  const StepStats back = player.seek(3);
-  EXPECT_TRUE(player.lastSeekStepped());
-  EXPECT_GT(back.bytes_uploaded, 0u);
-  EXPECT_LT(back.bytes_uploaded, whole);
-  EXPECT_TRUE(differenceLlo(player.working(), encodeLlo(v.frame(2), p)).nodes.empty());
-  expectPlayerShows(3, "dllo_seek3");
-  player.seek(s.frames());  // forwards again over recorded steps
-  expectPlayerShows(s.frames(), "dllo_seek_last");
-  // Looping wraps to the first frame with one dLLO step (LLO_N against LLO1), not a
-  // rebuild: less than a whole upload, and the first frame's picture.
-  player.seek(s.frames());
-  const StepStats wrap = player.step(true);
-  EXPECT_EQ(player.frame(), 1);
-  EXPECT_FALSE(player.wrap().nodes.empty());
-  EXPECT_GT(wrap.bytes_uploaded, 0u);
-  EXPECT_LT(wrap.bytes_uploaded, player.renderer().bytesPerBrick() * player.working().brickCount());
-  expectPlayerShows(1, "dllo_wrap");
-  EXPECT_EQ(player.working().decode().samples, encodeLlo(v.frame(0), p).decode().samples);
 }
-
 // Frames of fresh noise in half the volume change half the bricks each step, so going
 // back five steps would send more than a rebuild: the player rebuilds from LLO1 then,
 // and steps back for one; both land on the frame's own tree and picture.
@@ -116,15 +121,22 @@ TEST(DlloPlayback, SeekingBackStepsOrRebuildsWhicheverSendsLess) {
 // reverse steps of seeking back included), with the border hints the dLLO gives, each
 // brick's atlas slot holds its leaf and a border equal to its neighbours' voxels
 // (samples and labels), and the display-order arrays equal a fresh pre-traversal; all
-// while sending less than without the hints.
+// while sending less than without the hints. A borderless atlas fed the same steps
+// holds each brick alone in its slot and sends less still.
 TEST(DlloPlayback, AfterEveryStepEachSlotHoldsItsBrickAndItsNeighboursBorder) {
   test::glContext();
   const DlloSeries s = encode4d(makeBolusPhantom(64, 8), {8, 0.0, 0}, 0);
   ASSERT_TRUE(s.first.meta().has_labels);
-  Llo working = s.first, unhinted = s.first;
-  BrickAtlas atlas(working), plain(unhinted);
+  Llo working = s.first, unhinted = s.first, borderless = s.first;
+  BrickAtlas atlas(working), plain(unhinted), bare(borderless, AtlasBorders::kNone);
   atlas.uploadAll(working);
   plain.uploadAll(unhinted);
+  bare.uploadAll(borderless);
+  const int be = bare.slotEdge();
+  ASSERT_EQ(be, borderless.brickEdge());
+  const size_t bv = size_t(be) * size_t(be) * size_t(be);
+  std::vector<uint8_t> bare_s(bv), bare_l(bv), bare_got_s(bv), bare_got_l(bv);
+  size_t bare_bytes = 0;
   DisplayOrder order(working);
   const int se = atlas.slotEdge();
   glPixelStorei(GL_PACK_ALIGNMENT, 1);  // slot rows are slotEdge() bytes
@@ -153,6 +165,9 @@ TEST(DlloPlayback, AfterEveryStepEachSlotHoldsItsBrickAndItsNeighboursBorder) {
       ApplyChanges ch, ch_plain;
       ASSERT_EQ(applyDllo(working, *steps[k - 1], &ch, record[k - 1]), ApplyStatus::kOk);
       ASSERT_EQ(applyDllo(unhinted, *steps[k - 1], &ch_plain), ApplyStatus::kOk);
+      ApplyChanges ch_bare;
+      ASSERT_EQ(applyDllo(borderless, *steps[k - 1], &ch_bare), ApplyStatus::kOk);
+      bare_bytes += bare.uploadChanged(borderless, ch_bare.leaves, ch_bare.border_roots, ch_bare.borders);
       ASSERT_EQ(ch.borders.size(), ch.leaves.size());
       for (const BorderChange& b : ch.borders) kept_labels += b.labels_in_place;
       order.replaceSubtrees(working, ch.roots);
@@ -171,6 +186,18 @@ TEST(DlloPlayback, AfterEveryStepEachSlotHoldsItsBrickAndItsNeighboursBorder) {
       ASSERT_EQ(got_s, want_s) << "samples of the brick at node " << i;
       ASSERT_EQ(got_l, want_l) << "labels of the brick at node " << i;
     }
+    for (uint32_t i = 0; i < borderless.nodeSlots(); ++i) {
+      const LloNode& n = borderless.node(i);
+      if (n.kind != NodeKind::kBrick) continue;
+      borderless.copyBoxClamped(borderless.nodeOrigin(n), glm::ivec3(be), bare_s.data(), bare_l.data());
+      const glm::ivec3 at = bare.brickCell(n.brick) * be;
+      glGetTextureSubImage(bare.samples(), 0, at.x, at.y, at.z, be, be, be, GL_RED, GL_UNSIGNED_BYTE, GLsizei(bv),
+                           bare_got_s.data());
+      glGetTextureSubImage(bare.labels(), 0, at.x, at.y, at.z, be, be, be, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
+                           GLsizei(bv), bare_got_l.data());
+      ASSERT_EQ(bare_got_s, bare_s) << "samples of the borderless brick at node " << i;
+      ASSERT_EQ(bare_got_l, bare_l) << "labels of the borderless brick at node " << i;
+    }
     const DisplayOrder fresh(working);
     for (int c = 0; c < 8; ++c) {
       const auto &a = order.parallel(c), &b = fresh.parallel(c);
@@ -184,6 +211,7 @@ TEST(DlloPlayback, AfterEveryStepEachSlotHoldsItsBrickAndItsNeighboursBorder) {
   EXPECT_TRUE(differenceLlo(working, s.first).nodes.empty());  // back at frame 1
   EXPECT_GT(kept_labels, 0u);  // the contrast changes intensities, not labels
   EXPECT_LT(hinted_bytes * 2, plain_bytes);
+  EXPECT_LT(bare_bytes, hinted_bytes);
 }
 
 }  // namespace

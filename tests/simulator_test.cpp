@@ -163,6 +163,17 @@ TEST(Scenario, TheDefaultScenarioLoadsAndBadOnesNameTheField) {
     EXPECT_NE(std::string(e.what()).find("microscope.fov_deg"), std::string::npos) << e.what();
   }
   EXPECT_THROW(ProbeScript::parse(R"({"waypoints": [{"position_mm": [1, 2]}]})", "p.json"), InputError);
+  // The atlas layout is named, and an unknown one is refused by field.
+  EXPECT_EQ(s.atlas_borders, AtlasBorders::kCopied);
+  const std::string variants = R"("variants": [{"volume": "phantom:64", "probe_script": "x.json"}])";
+  EXPECT_EQ(parseScenario(R"({"atlas_borders": "none", )" + variants + "}", "s.json", ".").atlas_borders,
+            AtlasBorders::kNone);
+  try {
+    parseScenario(R"({"atlas_borders": "thin", )" + variants + "}", "s.json", ".");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("atlas_borders"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

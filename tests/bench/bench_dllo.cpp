@@ -69,10 +69,12 @@ void storageCounters(benchmark::State& st, const Series& s) {
 // One step of the looping DLLO player: apply + upload of changed bricks (+ glFinish).
 // The wrap from the last frame back to the first (the player's dLLO from LLO_N to
 // LLO1, which undoes the whole series at once) is timed apart, as wrap_ms.
-void BM_DlloStep(benchmark::State& st, const std::string& spec) {
+// BM_DlloStepBorderless: the same over a borderless atlas, which re-sends only the
+// changed bricks, never a neighbour's border.
+void BM_DlloStep(benchmark::State& st, const std::string& spec, AtlasBorders borders) {
   glCtx();
   Series& s = series(spec);
-  DlloPlayer player(s.s, TransferFunction());
+  DlloPlayer player(s.s, TransferFunction(), borders);
   size_t bytes = 0, calls = 0, steps = 0, wraps = 0;
   double apply_ms = 0, upload_ms = 0, wrap_ms = 0;
   for (auto _ : st) {
@@ -161,7 +163,12 @@ void registerAll() {
     if (std::filesystem::exists(d + f)) specs.push_back(d + f);
   for (const std::string& sp : specs) {
     const std::string label = std::filesystem::path(sp).filename().string();
-    benchmark::RegisterBenchmark(("BM_DlloStep/" + label).c_str(), BM_DlloStep, sp)->Unit(benchmark::kMillisecond)->UseManualTime();
+    benchmark::RegisterBenchmark(("BM_DlloStep/" + label).c_str(), BM_DlloStep, sp, AtlasBorders::kCopied)
+        ->Unit(benchmark::kMillisecond)
+        ->UseManualTime();
+    benchmark::RegisterBenchmark(("BM_DlloStepBorderless/" + label).c_str(), BM_DlloStep, sp, AtlasBorders::kNone)
+        ->Unit(benchmark::kMillisecond)
+        ->UseManualTime();
     benchmark::RegisterBenchmark(("BM_NaiveStep/" + label).c_str(), BM_NaiveStep, sp)->Unit(benchmark::kMillisecond)->UseRealTime();
     benchmark::RegisterBenchmark(("BM_NaiveDecodeStep/" + label).c_str(), BM_NaiveDecodeStep, sp)->Unit(benchmark::kMillisecond)->UseRealTime();
   }

@@ -35,6 +35,7 @@ struct World {
   OctantRenderer regions32{llo, Proxies::kRegions, 32};
   OctantRenderer leaves{llo, Proxies::kLeaves};
   OctantRenderer leaves16{llo16, Proxies::kLeaves};
+  OctantRenderer borderless{llo, Proxies::kRegions, OctantRenderer::kDefaultRegionEdge, AtlasBorders::kNone};
   NaiveRenderer naive{llo};
   TransferFunction tf[2] = {TransferFunction::load(std::string(MICROSIM_SOURCE_DIR) + "/config/tf/default.json"),
                             TransferFunction::load(std::string(MICROSIM_SOURCE_DIR) + "/config/tf/opaque.json")};
@@ -45,9 +46,9 @@ World& world() {
 }
 
 // Renderer 0: regions of 64 voxels; 1: regions of 32; 2: leaves (8^3 bricks); 3: leaves
-// of the 16^3-brick LLO.
+// of the 16^3-brick LLO; 4: regions of 64 over a borderless atlas.
 OctantRenderer& renderer(World& w, int k) {
-  OctantRenderer* r[] = {&w.regions, &w.regions32, &w.leaves, &w.leaves16};
+  OctantRenderer* r[] = {&w.regions, &w.regions32, &w.leaves, &w.leaves16, &w.borderless};
   return *r[k];
 }
 const Llo& lloOf(World& w, int k) { return k == 3 ? w.llo16 : w.llo; }
@@ -81,10 +82,11 @@ void BM_OctantFrame(benchmark::State& s) {
   s.counters["psnr_vs_naive_db"] = psnr(mine, ref);
   s.counters["octants_drawn"] = double(r.octantsDrawn());
   s.counters["texture_bytes"] = double(r.textureBytes());
+  s.counters["brick_bytes"] = double(r.bricksResident() * r.bytesPerBrick());  // the slots in use
   s.counters["dense_bytes"] = double(NaiveRenderer::denseBytes(llo));
   s.counters["fps"] = benchmark::Counter(double(s.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_OctantFrame)->ArgsProduct({{0, 1}, {0, 1, 2, 3}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OctantFrame)->ArgsProduct({{0, 1}, {0, 1, 2, 3, 4}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Arg 1: early ray termination (0 off: the plain baseline; 1 on: a stronger one).
 void BM_NaiveFrame(benchmark::State& s) {
