@@ -50,8 +50,7 @@ TransferFunction makeTransferFunction(const ViewArgs& a) {
 }
 
 AtlasBorders atlasBorders(const std::string& name, const std::string& field) {
-  if (name == "copied") return AtlasBorders::kCopied;
-  if (name == "none") return AtlasBorders::kNone;
+  if (const auto b = atlasBordersNamed(name)) return *b;
   throw InputError(field, "'" + name + "' is not an atlas border kind (copied or none)");
 }
 

@@ -96,9 +96,9 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
   s.spare_bricks = size_t(r.num(j, "spare_bricks", 0, 1e7, double(s.spare_bricks), ""));
   if (j.contains("atlas_borders")) {
     const std::string b = r.str(j, "atlas_borders", "", false);
-    if (b != "copied" && b != "none")
-      throw InputError(path, "field 'atlas_borders': '" + b + "' is not copied or none");
-    s.atlas_borders = b == "none" ? AtlasBorders::kNone : AtlasBorders::kCopied;
+    const auto named = atlasBordersNamed(b);
+    if (!named) throw InputError(path, "field 'atlas_borders': '" + b + "' is not copied or none");
+    s.atlas_borders = *named;
   }
   if (j.contains("tool")) {
     const json& t = j["tool"];

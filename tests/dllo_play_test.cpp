@@ -132,16 +132,8 @@ TEST(DlloPlayback, AfterEveryStepEachSlotHoldsItsBrickAndItsNeighboursBorder) {
   atlas.uploadAll(working);
   plain.uploadAll(unhinted);
   bare.uploadAll(borderless);
-  const int be = bare.slotEdge();
-  ASSERT_EQ(be, borderless.brickEdge());
-  const size_t bv = size_t(be) * size_t(be) * size_t(be);
-  std::vector<uint8_t> bare_s(bv), bare_l(bv), bare_got_s(bv), bare_got_l(bv);
   size_t bare_bytes = 0;
   DisplayOrder order(working);
-  const int se = atlas.slotEdge();
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);  // slot rows are slotEdge() bytes
-  const size_t sv = size_t(se) * size_t(se) * size_t(se);
-  std::vector<uint8_t> want_s(sv), want_l(sv), got_s(sv), got_l(sv);
   size_t hinted_bytes = 0, plain_bytes = 0, kept_labels = 0;
   // Every dLLO in turn (recording the reverse ones), the loop's wrap from the last
   // frame back to the first, every dLLO again, then the reverse dLLOs back to frame 1.
@@ -174,30 +166,9 @@ TEST(DlloPlayback, AfterEveryStepEachSlotHoldsItsBrickAndItsNeighboursBorder) {
       hinted_bytes += atlas.uploadChanged(working, ch.leaves, ch.border_roots, ch.borders);
       plain_bytes += plain.uploadChanged(unhinted, ch_plain.leaves, ch_plain.roots);
     }
-    for (uint32_t i = 0; i < working.nodeSlots(); ++i) {
-      const LloNode& n = working.node(i);
-      if (n.kind != NodeKind::kBrick) continue;
-      working.copyBoxClamped(working.nodeOrigin(n) - 1, glm::ivec3(se), want_s.data(), want_l.data());
-      const glm::ivec3 at = atlas.brickCell(n.brick) * se;
-      glGetTextureSubImage(atlas.samples(), 0, at.x, at.y, at.z, se, se, se, GL_RED, GL_UNSIGNED_BYTE, GLsizei(sv),
-                           got_s.data());
-      glGetTextureSubImage(atlas.labels(), 0, at.x, at.y, at.z, se, se, se, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
-                           GLsizei(sv), got_l.data());
-      ASSERT_EQ(got_s, want_s) << "samples of the brick at node " << i;
-      ASSERT_EQ(got_l, want_l) << "labels of the brick at node " << i;
-    }
-    for (uint32_t i = 0; i < borderless.nodeSlots(); ++i) {
-      const LloNode& n = borderless.node(i);
-      if (n.kind != NodeKind::kBrick) continue;
-      borderless.copyBoxClamped(borderless.nodeOrigin(n), glm::ivec3(be), bare_s.data(), bare_l.data());
-      const glm::ivec3 at = bare.brickCell(n.brick) * be;
-      glGetTextureSubImage(bare.samples(), 0, at.x, at.y, at.z, be, be, be, GL_RED, GL_UNSIGNED_BYTE, GLsizei(bv),
-                           bare_got_s.data());
-      glGetTextureSubImage(bare.labels(), 0, at.x, at.y, at.z, be, be, be, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
-                           GLsizei(bv), bare_got_l.data());
-      ASSERT_EQ(bare_got_s, bare_s) << "samples of the borderless brick at node " << i;
-      ASSERT_EQ(bare_got_l, bare_l) << "labels of the borderless brick at node " << i;
-    }
+    test::expectSlotsHoldTheirBricks(working, atlas);
+    test::expectSlotsHoldTheirBricks(borderless, bare);
+    if (HasFatalFailure()) return;
     const DisplayOrder fresh(working);
     for (int c = 0; c < 8; ++c) {
       const auto &a = order.parallel(c), &b = fresh.parallel(c);

@@ -1,6 +1,7 @@
 #include "tests/gl_test_support.h"
 
 #include <filesystem>
+#include <set>
 
 namespace microsim::test {
 
@@ -27,6 +28,28 @@ void expectSimilar(const Image& actual, const Image& expected, double min_db, co
   writePng(base + "_expected.png", expected);
   writePng(base + "_diff.png", diffImage(actual, expected));
   ADD_FAILURE() << name << ": PSNR " << db << " dB < " << min_db << " dB; pictures in " << base << "_*.png";
+}
+
+void expectSlotsHoldTheirBricks(const Llo& llo, const BrickAtlas& atlas) {
+  const int se = atlas.slotEdge();
+  const size_t sv = size_t(se) * size_t(se) * size_t(se);
+  std::vector<uint8_t> want_s(sv), want_l(sv), got_s(sv), got_l(sv);
+  std::set<uint32_t> slots;
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);  // slot rows are slotEdge() bytes
+  for (uint32_t i = 0; i < llo.nodeSlots(); ++i) {
+    const LloNode& n = llo.node(i);
+    if (n.kind != NodeKind::kBrick) continue;
+    ASSERT_NE(atlas.slotOf(n.brick), BrickAtlas::kNoSlot) << "node " << i;
+    ASSERT_TRUE(slots.insert(atlas.slotOf(n.brick)).second) << "two bricks share slot " << atlas.slotOf(n.brick);
+    llo.copyBoxClamped(llo.nodeOrigin(n) - atlas.border(), glm::ivec3(se), want_s.data(), want_l.data());
+    const glm::ivec3 at = atlas.brickCell(n.brick) * se;
+    glGetTextureSubImage(atlas.samples(), 0, at.x, at.y, at.z, se, se, se, GL_RED, GL_UNSIGNED_BYTE, GLsizei(sv),
+                         got_s.data());
+    glGetTextureSubImage(atlas.labels(), 0, at.x, at.y, at.z, se, se, se, GL_RED_INTEGER, GL_UNSIGNED_BYTE, GLsizei(sv),
+                         got_l.data());
+    ASSERT_EQ(got_s, want_s) << "samples of the brick at node " << i;
+    ASSERT_EQ(got_l, want_l) << "labels of the brick at node " << i;
+  }
 }
 
 }  // namespace microsim::test

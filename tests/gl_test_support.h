@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "render/brick_atlas.h"
 #include "render/gl_context.h"
 #include "render/image.h"
 
@@ -16,5 +17,9 @@ GlContext& glContext();
 // <artifacts>/<name>_{actual,expected,diff}.png and says where.
 void expectSimilar(const Image& actual, const Image& expected, double min_db, const std::string& name);
 std::string artifactDir();
+// Asserts that every brick leaf of `llo` has a slot of its own in `atlas` holding what
+// it should: its brick and, with copied borders, its neighbours' voxels around it
+// (samples and labels), read back from the textures.
+void expectSlotsHoldTheirBricks(const Llo& llo, const BrickAtlas& atlas);
 
 }  // namespace microsim::test

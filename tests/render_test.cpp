@@ -396,25 +396,8 @@ TEST_F(PhantomRender, TheAtlasGrowsAsCutsTakeSpareBricksAndKeepsEverySlot) {
     }
     ASSERT_GE(atlas.timesGrown(), 2u) << cuts << " cuts, bricks " << cut.brickCount() << ", slots " << atlas.residentBricks()
                                       << ", texture " << atlas.textureBytes() / atlas.bytesPerSlot();
-    const int se = atlas.slotEdge();
-    const size_t sv = size_t(se) * size_t(se) * size_t(se);
-    std::vector<uint8_t> want_s(sv), want_l(sv), got_s(sv), got_l(sv);
-    std::set<uint32_t> slots;
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    for (uint32_t i = 0; i < cut.nodeSlots(); ++i) {
-      const LloNode& n = cut.node(i);
-      if (n.kind != NodeKind::kBrick) continue;
-      ASSERT_NE(atlas.slotOf(n.brick), BrickAtlas::kNoSlot) << "node " << i;
-      ASSERT_TRUE(slots.insert(atlas.slotOf(n.brick)).second) << "two bricks share slot " << atlas.slotOf(n.brick);
-      cut.copyBoxClamped(cut.nodeOrigin(n) - atlas.border(), glm::ivec3(se), want_s.data(), want_l.data());
-      const glm::ivec3 at = atlas.brickCell(n.brick) * se;
-      glGetTextureSubImage(atlas.samples(), 0, at.x, at.y, at.z, se, se, se, GL_RED, GL_UNSIGNED_BYTE, GLsizei(sv),
-                           got_s.data());
-      glGetTextureSubImage(atlas.labels(), 0, at.x, at.y, at.z, se, se, se, GL_RED_INTEGER, GL_UNSIGNED_BYTE, GLsizei(sv),
-                           got_l.data());
-      ASSERT_EQ(got_s, want_s) << "samples of the brick at node " << i;
-      ASSERT_EQ(got_l, want_l) << "labels of the brick at node " << i;
-    }
+    test::expectSlotsHoldTheirBricks(cut, atlas);
+    if (HasFatalFailure()) return;
     EXPECT_LE(atlas.residentBricks() * atlas.bytesPerSlot(), atlas.textureBytes());
     const Camera cam = view(cut, "perspective", 40, 25);
     FrameTarget t(cam.width, cam.height);
