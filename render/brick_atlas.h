@@ -66,7 +66,6 @@ class BrickAtlas {
   int slotEdge() const noexcept { return slot_edge_; }
   // Voxels of border on each side of a slot's brick: 1 (kCopied) or 0 (kNone).
   int border() const noexcept { return border_; }
-  AtlasBorders borders() const noexcept { return border_ == 0 ? AtlasBorders::kNone : AtlasBorders::kCopied; }
   // Slots per atlas axis at most: the cell table's 9-bit fields.
   static constexpr int kMaxSlotsPerAxis = 511;
   glm::ivec3 sizeTexels() const noexcept { return slots_ * slot_edge_; }

@@ -60,7 +60,6 @@ class OctantRenderer {
 
   Proxies proxies() const noexcept { return proxies_; }
   int regionEdge() const noexcept { return region_edge_; }
-  AtlasBorders borders() const noexcept { return atlas_.borders(); }
   // Proxy cubes drawn in the last frame (leaves or regions, by proxies()).
   size_t octantsDrawn() const noexcept { return drawn_; }
   size_t octantsCulled() const noexcept { return culled_; }
