@@ -271,16 +271,16 @@ void InstrumentPass::draw(const Camera& cam, const std::vector<Instrument>& inst
   gl::check("InstrumentPass::draw");
 }
 
-LutTexture::LutTexture() {
+LutTexture::LutTexture(bool labels) : rows_(labels ? TransferFunction::kLabels : 1) {
   tex_ = gl::createTexture(GL_TEXTURE_2D);
-  glTextureStorage2D(tex_.get(), 1, GL_RGBA32F, TransferFunction::kIntensities, TransferFunction::kLabels);
+  glTextureStorage2D(tex_.get(), 1, GL_RGBA32F, TransferFunction::kIntensities, rows_);
 }
 
 void LutTexture::upload(const TransferFunction& tf, double step_mm) {
   if (version_ == tf.version() && step_mm == step_mm_) return;
   const TransferFunction c = tf.correctedFor(step_mm);
-  glTextureSubImage2D(tex_.get(), 0, 0, 0, TransferFunction::kIntensities, TransferFunction::kLabels, GL_RGBA, GL_FLOAT,
-                      c.table().data());
+  // Rows are labels, so the first rows_ of the table are the ones held.
+  glTextureSubImage2D(tex_.get(), 0, 0, 0, TransferFunction::kIntensities, rows_, GL_RGBA, GL_FLOAT, c.table().data());
   version_ = tf.version();
   step_mm_ = step_mm;
   gl::check("LutTexture::upload");

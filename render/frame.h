@@ -71,15 +71,18 @@ class InstrumentPass {
   std::map<const Mesh*, GpuMesh> meshes_;
 };
 
+// The transfer function as a texture: intensity across, one row per label (RGBA32F).
+// A volume without labels has only label 0, so it holds that row alone (4 KB, not 1 MB).
 class LutTexture {
  public:
-  LutTexture();
+  explicit LutTexture(bool labels);
   // Uploads tf corrected for step_mm; skipped when neither changed since the last call.
   void upload(const TransferFunction& tf, double step_mm);
   GLuint get() const noexcept { return tex_.get(); }
-  static constexpr size_t kBytes = size_t(TransferFunction::kIntensities) * TransferFunction::kLabels * 16;
+  size_t bytes() const noexcept { return size_t(TransferFunction::kIntensities) * size_t(rows_) * 16; }
 
  private:
+  int rows_;
   gl::Texture tex_;
   uint64_t version_ = 0;
   double step_mm_ = 0.0;

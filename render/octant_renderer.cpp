@@ -54,6 +54,7 @@ OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge,
       order_(llo),
       atlas_(llo, borders),
       cells_(llo),
+      lut_(llo.meta().has_labels),
       prog_(proxies == Proxies::kLeaves
                 ? gl::program(shaders::kVolumeVs, proxyFragment(shaders::kOctantFs, atlas_.border()).c_str(), "octant")
                 : gl::program(shaders::kVolumeVs, proxyFragment(shaders::kRegionFs, atlas_.border()).c_str(), "region")) {
@@ -226,7 +227,8 @@ void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<I
 }
 
 NaiveRenderer::NaiveRenderer(const Llo& llo)
-    : prog_(gl::program(shaders::kVolumeVs, fragment(shaders::kNaiveFs).c_str(), "naive")),
+    : lut_(llo.meta().has_labels),
+      prog_(gl::program(shaders::kVolumeVs, fragment(shaders::kNaiveFs).c_str(), "naive")),
       spacing_(llo.meta().spacing_mm),
       dims_(llo.meta().dims),
       has_labels_(llo.meta().has_labels) {
@@ -257,7 +259,7 @@ NaiveRenderer::NaiveRenderer(const Llo& llo)
     labels_ = gl::createTexture(GL_TEXTURE_3D);  // every label is 0: a 1-texel stand-in
     glTextureStorage3D(labels_.get(), 1, GL_R8UI, 1, 1, 1);
   }
-  bytes_ = voxels * (has_labels_ ? 2 : 1) + LutTexture::kBytes;
+  bytes_ = voxels * (has_labels_ ? 2 : 1) + lut_.bytes();
   setupProxyVao(vao_, cube_, instance_buf_);
   // A cube proxy enclosing the scan; the shader clips each ray to the scan's box.
   const float box[8] = {0, 0, 0, float(std::max({dims_.x, dims_.y, dims_.z})), 0, 0, 0, 0};

@@ -65,7 +65,7 @@ class OctantRenderer {
   size_t octantsCulled() const noexcept { return culled_; }
   size_t bricksResident() const noexcept { return atlas_.residentBricks(); }
   // Atlas, cell table and transfer-function LUT.
-  size_t textureBytes() const noexcept { return atlas_.textureBytes() + cells_.bytes() + LutTexture::kBytes; }
+  size_t textureBytes() const noexcept { return atlas_.textureBytes() + cells_.bytes() + lut_.bytes(); }
   size_t bytesUploadedTotal() const noexcept { return uploaded_; }
   // Upload calls so far, atlas and cell table (applyChanges() sends few, large ones).
   size_t uploadCallsTotal() const noexcept { return atlas_.uploadCalls() + cells_.uploadCalls(); }

@@ -61,7 +61,7 @@ uniform int u_perspective;
 uniform float u_tan_half_fov, u_aspect, u_ortho_half_h, u_near;
 uniform float u_step;
 uniform vec3 u_spacing;
-uniform sampler2D u_lut;   // 256 x 256: intensity x label, straight RGB, opacity corrected for u_step
+uniform sampler2D u_lut;   // 256 x labels (256, or 1 for a volume without labels): intensity x label, straight RGB, opacity corrected for u_step
 uniform sampler2D u_tmax;  // per pixel: distance to the nearest instrument
 layout(location = 0) out vec4 o_color;
 

@@ -499,6 +499,8 @@ TEST(RenderSeams, ASmoothVolumeRendersWithoutLinesAtBrickBoundaries) {
       }
     EXPECT_LE(worst, worst_ref + 1) << "a seam: second difference " << worst << " vs reference " << worst_ref;
   }
+  // The ramp has no labels: the transfer function's table holds label 0's row alone.
+  EXPECT_EQ(NaiveRenderer(llo).textureBytes(), NaiveRenderer::denseBytes(llo) + TransferFunction::kIntensities * 16);
 }
 
 class HeadRender : public ::testing::Test {
