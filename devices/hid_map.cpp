@@ -1,16 +1,12 @@
 #include "devices/hid_map.h"
 
-#include <nlohmann/json.hpp>
-
+#include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include "devices/config_fields.h"
 #include "scene/error.h"
 
 namespace microsim {
-using nlohmann::json;
 
 namespace {
 
@@ -34,117 +30,105 @@ int64_t readField(const uint8_t* p, FieldType t) noexcept {
   return 0;
 }
 
-struct P : cfg::Fields {
-  FieldType type(const json& o, const std::string& at) const {
-    const std::string t = o.contains("type") && o["type"].is_string() ? o["type"].get<std::string>() : "";
-    if (t == "int8") return FieldType::kInt8;
-    if (t == "uint8") return FieldType::kUint8;
-    if (t == "int16") return FieldType::kInt16;
-    if (t == "uint16") return FieldType::kUint16;
-    if (t == "int32") return FieldType::kInt32;
-    fail(at + "type", "expected int8, uint8, int16, uint16 or int32");
-  }
-  int axis(const json& o, const std::string& at) const {
-    static const char* names[6] = {"x", "y", "z", "rx", "ry", "rz"};
-    if (o.contains("axis") && o["axis"].is_string())
-      for (int i = 0; i < 6; ++i)
-        if (o["axis"] == names[i]) return i;
-    fail(at + "axis", "expected x, y, z, rx, ry or rz");
-  }
-  HidReportLayout layout(const json& r, const std::string& at, bool output) const {
-    if (!r.is_object()) fail(at, "expected an object");
-    HidReportLayout l;
-    l.id = uint8_t(num(r, "id", at + ".", 0, 255, 0));
-    l.length = int(num(r, "length", at + ".", 1, 1024, -1));
-    if (l.length < 1) fail(at + ".length", "required (bytes, including the report id)");
-    const char* axes_key = output ? "force" : "axes";
-    if (r.contains(axes_key)) {
-      if (!r[axes_key].is_array()) fail(at + "." + axes_key, "expected an array");
-      for (size_t i = 0; i < r[axes_key].size(); ++i) {
-        const json& f = r[axes_key][i];
-        const std::string fa = at + "." + axes_key + "[" + std::to_string(i) + "].";
-        if (!f.is_object()) fail(fa, "expected an object");
-        HidField h;
-        h.axis = axis(f, fa);
-        if (output && h.axis > 2) fail(fa + "axis", "force has only x, y, z");
-        h.offset = int(num(f, "offset", fa, 0, 1023, -1));
-        if (h.offset < 0) fail(fa + "offset", "required");
-        h.type = type(f, fa);
-        h.scale = num(f, "scale", fa, -1e9, 1e9, 1.0);
-        if (h.offset + fieldBytes(h.type) > l.length) fail(fa + "offset", "field runs past the report's length");
-        l.axes.push_back(h);
-      }
+// The keys of a HID device map (HidMap), its report layouts (HidReportLayout), their
+// fields (HidField) and buttons (HidButton).
+constexpr std::string_view kHidKeys[]{"name", "backend", "match", "usage_page", "usage", "mode", "rate_mm_s", "max_force_n",
+                             "max_stiffness_n_per_mm", "workspace_mm", "reports", "output"};
+constexpr std::string_view kMatchKeys[]{"vendor_id", "product_id"};
+constexpr std::string_view kReportKeys[]{"id", "length", "axes", "buttons"};
+constexpr std::string_view kOutputKeys[]{"id", "length", "force"};
+constexpr std::string_view kAxisKeys[]{"axis", "offset", "type", "scale"};
+constexpr std::string_view kButtonKeys[]{"button", "offset", "bit"};
+
+FieldType fieldType(const cfg::Object& f) {
+  const std::string t = f.choice("type", {"int8", "uint8", "int16", "uint16", "int32"}, "");
+  if (t == "int8") return FieldType::kInt8;
+  if (t == "uint8") return FieldType::kUint8;
+  if (t == "int16") return FieldType::kInt16;
+  if (t == "uint16") return FieldType::kUint16;
+  if (t == "int32") return FieldType::kInt32;
+  f.fail("type", "required: int8, uint8, int16, uint16 or int32");
+}
+
+HidReportLayout layout(const cfg::Object& r, bool output) {
+  HidReportLayout l;
+  l.id = uint8_t(r.integer("id", 0, 255, 0));
+  l.length = int(r.integer("length", 1, 1024, -1));
+  if (l.length < 1) r.fail("length", "required (bytes, including the report id)");
+  const char* axes_key = output ? "force" : "axes";
+  if (r.has(axes_key)) {
+    const cfg::Json& axes = r.array(axes_key, 0, "an array");
+    for (size_t i = 0; i < axes.size(); ++i) {
+      const cfg::Object f = r.element(axes_key, i, kAxisKeys);
+      static constexpr std::string_view kAxes[]{"x", "y", "z", "rx", "ry", "rz"};
+      const std::string name = f.choice("axis", kAxes, "");
+      if (name.empty()) f.fail("axis", "required: x, y, z, rx, ry or rz");
+      HidField h;
+      h.axis = int(std::find(std::begin(kAxes), std::end(kAxes), std::string_view(name)) - std::begin(kAxes));
+      if (output && h.axis > 2) f.fail("axis", "force has only x, y, z");
+      h.offset = int(f.integer("offset", 0, 1023, -1));
+      if (h.offset < 0) f.fail("offset", "required");
+      h.type = fieldType(f);
+      h.scale = f.number("scale", -1e9, 1e9, 1.0);
+      if (h.offset + fieldBytes(h.type) > l.length) f.fail("offset", "field runs past the report's length");
+      l.axes.push_back(h);
     }
-    if (!output && r.contains("buttons")) {
-      if (!r["buttons"].is_array()) fail(at + ".buttons", "expected an array");
-      for (size_t i = 0; i < r["buttons"].size(); ++i) {
-        const json& b = r["buttons"][i];
-        const std::string ba = at + ".buttons[" + std::to_string(i) + "].";
-        if (!b.is_object()) fail(ba, "expected an object");
-        HidButton h;
-        h.offset = int(num(b, "offset", ba, 0, 1023, -1));
-        h.bit = int(num(b, "bit", ba, 0, 7, 0));
-        if (h.offset < 0 || h.offset >= l.length) fail(ba + "offset", "required, inside the report");
-        const std::string name = b.contains("button") && b["button"].is_string() ? b["button"].get<std::string>() : "";
-        if (name == "cut") h.button = kButtonCut;
-        else if (name == "clutch") h.button = kButtonClutch;
-        else fail(ba + "button", "expected cut or clutch");
-        l.buttons.push_back(h);
-      }
-    }
-    return l;
   }
-};
+  if (!output && r.has("buttons")) {
+    const cfg::Json& buttons = r.array("buttons", 0, "an array");
+    for (size_t i = 0; i < buttons.size(); ++i) {
+      const cfg::Object b = r.element("buttons", i, kButtonKeys);
+      HidButton h;
+      h.offset = int(b.integer("offset", 0, 1023, -1));
+      h.bit = int(b.integer("bit", 0, 7, 0));
+      if (h.offset < 0 || h.offset >= l.length) b.fail("offset", "required, inside the report");
+      const std::string name = b.choice("button", {"cut", "clutch"}, "");
+      if (name.empty()) b.fail("button", "required: cut or clutch");
+      h.button = name == "cut" ? kButtonCut : kButtonClutch;
+      l.buttons.push_back(h);
+    }
+  }
+  return l;
+}
 
 }  // namespace
 
 HidMap HidMap::parse(std::string_view text, const std::string& source) {
-  const json j = json::parse(text, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) throw InputError(source, "not a JSON object");
-  const P p{{source}};
+  const cfg::Json j = cfg::parseObjectText(text, source);
+  const cfg::Object p(j, source, "", kHidKeys);
   HidMap m;
-  if (j.contains("name") && j["name"].is_string()) m.name = j["name"].get<std::string>();
-  if (j.contains("backend") && j["backend"] != "hid") p.fail("backend", "expected \"hid\"");
-  if (!j.contains("match") || !j["match"].is_array() || j["match"].empty()) p.fail("match", "expected [{vendor_id, product_id}, ...]");
-  for (size_t i = 0; i < j["match"].size(); ++i) {
-    const json& e = j["match"][i];
-    const std::string at = "match[" + std::to_string(i) + "].";
-    if (!e.is_object()) p.fail(at, "expected an object");
-    m.match.push_back({p.id(e, "vendor_id", at), p.id(e, "product_id", at)});
+  m.name = p.text("name", m.name);
+  p.choice("backend", {"hid"}, "hid");
+  const cfg::Json& match = p.array("match", 1, "[{vendor_id, product_id}, ...]");
+  for (size_t i = 0; i < match.size(); ++i) {
+    const cfg::Object e = p.element("match", i, kMatchKeys);
+    m.match.push_back({cfg::deviceId(e, "vendor_id"), cfg::deviceId(e, "product_id")});
   }
-  m.usage_page = int(p.num(j, "usage_page", "", 0, 0xffff, -1));
-  m.usage = int(p.num(j, "usage", "", 0, 0xffff, -1));
-  if (j.contains("mode")) {
-    if (j["mode"] == "rate") m.rate_mode = true;
-    else if (j["mode"] != "position") p.fail("mode", "expected rate or position");
-  }
-  m.rate_mm_s = p.num(j, "rate_mm_s", "", 0, 1e5, m.rate_mm_s);
-  m.max_force_n = p.num(j, "max_force_n", "", 0, 100, 0);
-  m.max_stiffness_n_per_mm = p.num(j, "max_stiffness_n_per_mm", "", 0, 100, m.max_force_n > 0 ? 1.0 : 0.0);
-  p.workspace(j, m.workspace_min_mm, m.workspace_max_mm);
-  if (!j.contains("reports") || !j["reports"].is_array() || j["reports"].empty()) p.fail("reports", "expected a non-empty array");
-  for (size_t i = 0; i < j["reports"].size(); ++i) {
-    HidReportLayout l = p.layout(j["reports"][i], "reports[" + std::to_string(i) + "]", false);
+  m.usage_page = int(p.integer("usage_page", 0, 0xffff, -1));
+  m.usage = int(p.integer("usage", 0, 0xffff, -1));
+  m.rate_mode = p.choice("mode", {"position", "rate"}, "position") == "rate";
+  m.rate_mm_s = p.number("rate_mm_s", 0, 1e5, m.rate_mm_s);
+  m.max_force_n = p.number("max_force_n", 0, 100, 0);
+  m.max_stiffness_n_per_mm = p.number("max_stiffness_n_per_mm", 0, 100, m.max_force_n > 0 ? 1.0 : 0.0);
+  cfg::workspace(p, m.workspace_min_mm, m.workspace_max_mm);
+  const cfg::Json& reports = p.array("reports", 1, "a non-empty array");
+  for (size_t i = 0; i < reports.size(); ++i) {
+    HidReportLayout l = layout(p.element("reports", i, kReportKeys), false);
+    const std::string at = "reports[" + std::to_string(i) + "].id";
     for (const HidReportLayout& o : m.reports)
-      if (o.id == l.id) p.fail("reports[" + std::to_string(i) + "].id", "two layouts for report " + std::to_string(l.id));
+      if (o.id == l.id) throw InputError(source, "field '" + at + "': two layouts for report " + std::to_string(l.id));
     if ((l.id == 0) != (m.reports.empty() || m.reports.front().id == 0) && !m.reports.empty())
-      p.fail("reports[" + std::to_string(i) + "].id", "mixes reports with and without ids");
+      throw InputError(source, "field '" + at + "': mixes reports with and without ids");
     m.reports.push_back(std::move(l));
   }
-  if (j.contains("output")) {
-    m.output = p.layout(j["output"], "output", true);
+  if (p.has("output")) {
+    m.output = layout(p.child("output", kOutputKeys), true);
     m.has_output = true;
   }
   return m;
 }
 
-HidMap HidMap::load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open device config");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse(ss.str(), path);
-}
+HidMap HidMap::load(const std::string& path) { return parse(cfg::readTextFile(path, "device config"), path); }
 
 bool HidMap::matches(uint16_t vid, uint16_t pid, int page, int use) const noexcept {
   if (usage_page >= 0 && page >= 0 && page != usage_page) return false;

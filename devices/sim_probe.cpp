@@ -1,12 +1,9 @@
 #include "devices/sim_probe.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
+#include "scene/config_reader.h"
 #include "scene/error.h"
 
 namespace microsim {
@@ -32,66 +29,51 @@ double ProbeScript::duration_s() const noexcept {
   return t;
 }
 
+// The keys of a probe script (config/probe/*.json), its waypoints and its faults
+// (ProbeScript).
+constexpr std::string_view kScriptKeys[]{"waypoints", "loop", "max_force_n", "max_stiffness_n_per_mm", "faults"};
+constexpr std::string_view kWaypointKeys[]{"position_mm", "speed_mm_s", "dwell_s", "cut"};
+constexpr std::string_view kFaultKeys[]{"latency_ticks", "jitter_mm", "drop_probability", "seed", "disconnects"};
+
 ProbeScript ProbeScript::parse(std::string_view text, const std::string& source) {
-  using nlohmann::json;
-  const json j = json::parse(text, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) throw InputError(source, "not a JSON object");
+  const cfg::Json j = cfg::parseObjectText(text, source);
+  const cfg::Object top(j, source, "", kScriptKeys);
   ProbeScript s;
-  auto num = [&](const json& v, const std::string& f, double lo, double hi) {
-    if (!v.is_number() || !(v.get<double>() >= lo && v.get<double>() <= hi))
-      throw InputError(source, "field '" + f + "': expected a number in " + std::to_string(lo) + ".." + std::to_string(hi));
-    return v.get<double>();
-  };
-  if (!j.contains("waypoints") || !j["waypoints"].is_array() || j["waypoints"].empty())
-    throw InputError(source, "field 'waypoints': expected a non-empty array");
-  for (size_t i = 0; i < j["waypoints"].size(); ++i) {
-    const json& w = j["waypoints"][i];
-    const std::string f = "waypoints[" + std::to_string(i) + "]";
-    if (!w.is_object() || !w.contains("position_mm") || !w["position_mm"].is_array() || w["position_mm"].size() != 3)
-      throw InputError(source, "field '" + f + ".position_mm': expected [x, y, z]");
+  const cfg::Json& wps = top.array("waypoints", 1, "a non-empty array");
+  for (size_t i = 0; i < wps.size(); ++i) {
+    const cfg::Object w = top.element("waypoints", i, kWaypointKeys);
     Waypoint p;
-    for (int a = 0; a < 3; ++a) p.position_mm[a] = num(w["position_mm"][size_t(a)], f + ".position_mm", -1e4, 1e4);
-    if (w.contains("speed_mm_s")) p.speed_mm_s = num(w["speed_mm_s"], f + ".speed_mm_s", 1e-3, 1e4);
-    if (w.contains("dwell_s")) p.dwell_s = num(w["dwell_s"], f + ".dwell_s", 0, 1e5);
-    if (w.contains("cut")) {
-      if (!w["cut"].is_boolean()) throw InputError(source, "field '" + f + ".cut': expected true or false");
-      p.cut = w["cut"].get<bool>();
-    }
+    p.position_mm = w.vec3("position_mm", -1e4, 1e4);
+    p.speed_mm_s = w.number("speed_mm_s", 1e-3, 1e4, p.speed_mm_s);
+    p.dwell_s = w.number("dwell_s", 0, 1e5, p.dwell_s);
+    p.cut = w.flag("cut", p.cut);
     s.waypoints.push_back(p);
   }
-  if (j.contains("loop")) {
-    if (!j["loop"].is_boolean()) throw InputError(source, "field 'loop': expected true or false");
-    s.loop = j["loop"].get<bool>();
-  }
-  if (j.contains("max_force_n")) s.max_force_n = num(j["max_force_n"], "max_force_n", 0, 100);
-  if (j.contains("max_stiffness_n_per_mm")) s.max_stiffness_n_per_mm = num(j["max_stiffness_n_per_mm"], "max_stiffness_n_per_mm", 0, 100);
-  if (j.contains("faults")) {
-    const json& f = j["faults"];
-    if (!f.is_object()) throw InputError(source, "field 'faults': expected an object");
-    if (f.contains("latency_ticks")) s.latency_ticks = int(num(f["latency_ticks"], "faults.latency_ticks", 0, 1000));
-    if (f.contains("jitter_mm")) s.jitter_mm = num(f["jitter_mm"], "faults.jitter_mm", 0, 100);
-    if (f.contains("drop_probability")) s.drop_probability = num(f["drop_probability"], "faults.drop_probability", 0, 1);
-    if (f.contains("seed")) s.seed = uint32_t(num(f["seed"], "faults.seed", 0, 4294967295.0));
-    if (f.contains("disconnects")) {
-      if (!f["disconnects"].is_array()) throw InputError(source, "field 'faults.disconnects': expected [[start_s, duration_s], ...]");
-      for (size_t i = 0; i < f["disconnects"].size(); ++i) {
-        const json& d = f["disconnects"][i];
-        const std::string fd = "faults.disconnects[" + std::to_string(i) + "]";
-        if (!d.is_array() || d.size() != 2) throw InputError(source, "field '" + fd + "': expected [start_s, duration_s]");
-        s.disconnects.push_back({num(d[0], fd + "[0]", 0, 1e6), num(d[1], fd + "[1]", 0, 1e6)});
+  s.loop = top.flag("loop", s.loop);
+  s.max_force_n = top.number("max_force_n", 0, 100, s.max_force_n);
+  s.max_stiffness_n_per_mm = top.number("max_stiffness_n_per_mm", 0, 100, s.max_stiffness_n_per_mm);
+  if (top.has("faults")) {
+    const cfg::Object f = top.child("faults", kFaultKeys);
+    s.latency_ticks = int(f.integer("latency_ticks", 0, 1000, s.latency_ticks));
+    s.jitter_mm = f.number("jitter_mm", 0, 100, s.jitter_mm);
+    s.drop_probability = f.number("drop_probability", 0, 1, s.drop_probability);
+    s.seed = uint32_t(f.integer("seed", 0, 4294967295LL, s.seed));
+    if (f.has("disconnects")) {
+      const cfg::Json& d = f.array("disconnects", 0, "[[start_s, duration_s], ...]");
+      for (size_t i = 0; i < d.size(); ++i) {
+        const std::string fd = f.field("disconnects") + "[" + std::to_string(i) + "]";
+        if (!d[i].is_array() || d[i].size() != 2) throw InputError(source, "field '" + fd + "': expected [start_s, duration_s]");
+        for (size_t k = 0; k < 2; ++k)
+          if (!d[i][k].is_number() || !(d[i][k].get<double>() >= 0.0 && d[i][k].get<double>() <= 1e6))
+            throw InputError(source, "field '" + fd + "[" + std::to_string(k) + "]': expected a number in 0..1000000");
+        s.disconnects.push_back({d[i][0].get<double>(), d[i][1].get<double>()});
       }
     }
   }
   return s;
 }
 
-ProbeScript ProbeScript::load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open probe script");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse(ss.str(), path);
-}
+ProbeScript ProbeScript::load(const std::string& path) { return parse(cfg::readTextFile(path, "probe script"), path); }
 
 SimProbe::SimProbe(ProbeScript script) : script_(std::move(script)) {
   caps_.name = "simulated probe";

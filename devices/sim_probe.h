@@ -51,6 +51,7 @@ class SimProbe final : public Probe {
   IoStatus read(ProbeState& out, int64_t now_ns) noexcept override;
   IoStatus write(const ProbeCommand& cmd) noexcept override;
   void setSafe() noexcept override;
+  const ProbeScript& script() const noexcept { return script_; }
 
   // Where the script puts the probe at t seconds after start (no faults applied).
   ProbeState scripted(double t_s) const noexcept;

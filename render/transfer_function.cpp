@@ -1,17 +1,14 @@
 #include "render/transfer_function.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
+#include "scene/config_reader.h"
 #include "scene/error.h"
 
 namespace microsim {
-using nlohmann::json;
 
 TransferFunction::TransferFunction() : ramp_(kIntensities), lut_(size_t(kLabels) * kIntensities) {
   for (int i = 0; i < kIntensities; ++i) {
@@ -88,26 +85,29 @@ void TransferFunction::hide(const std::string& list) {
   rebuild();
 }
 
+// The keys of a transfer-function file (config/tf/*.json) and of each label's style
+// (LabelStyle).
+constexpr std::string_view kTfKeys[]{"reference_step_mm", "intensity", "labels"};
+constexpr std::string_view kLabelStyleKeys[]{"name", "color", "opacity", "visible"};
+
 TransferFunction TransferFunction::parse(std::string_view text, const std::string& source) {
-  const json j = json::parse(text, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) throw InputError(source, "not a JSON object");
+  const cfg::Json j = cfg::parseObjectText(text, source);
+  const cfg::Object top(j, source, "", kTfKeys);
   TransferFunction tf;
-  auto num = [&](const json& v, const std::string& field, double lo, double hi) {
-    if (!v.is_number() || !(v.get<double>() >= lo && v.get<double>() <= hi))
-      throw InputError(source, "field '" + field + "': expected a number in " + std::to_string(lo) + ".." + std::to_string(hi));
-    return v.get<double>();
-  };
-  if (j.contains("reference_step_mm")) tf.reference_step_mm_ = num(j["reference_step_mm"], "reference_step_mm", 1e-3, 1e3);
-  if (!j.contains("intensity") || !j["intensity"].is_array() || j["intensity"].size() < 2)
-    throw InputError(source, "field 'intensity': expected at least two control points [v, r, g, b, a]");
+  tf.reference_step_mm_ = top.number("reference_step_mm", 1e-3, 1e3, tf.reference_step_mm_);
+  const cfg::Json& ramp = top.array("intensity", 2, "at least two control points [v, r, g, b, a]");
   std::vector<std::array<double, 5>> pts;
-  for (size_t k = 0; k < j["intensity"].size(); ++k) {
-    const json& p = j["intensity"][k];
+  for (size_t k = 0; k < ramp.size(); ++k) {
     const std::string f = "intensity[" + std::to_string(k) + "]";
+    const cfg::Json& p = ramp[k];
     if (!p.is_array() || p.size() != 5) throw InputError(source, "field '" + f + "': expected [v, r, g, b, a]");
     std::array<double, 5> a{};
-    a[0] = num(p[0], f + "[0]", 0, 255);
-    for (int c = 1; c < 5; ++c) a[size_t(c)] = num(p[size_t(c)], f + "[" + std::to_string(c) + "]", 0, 1);
+    for (size_t c = 0; c < 5; ++c) {
+      const double hi = c == 0 ? 255.0 : 1.0;
+      if (!p[c].is_number() || !(p[c].get<double>() >= 0.0 && p[c].get<double>() <= hi))
+        throw InputError(source, "field '" + f + "[" + std::to_string(c) + "]': expected a number in 0.." + cfg::formatNumber(hi));
+      a[c] = p[c].get<double>();
+    }
     if (!pts.empty() && a[0] <= pts.back()[0]) throw InputError(source, "field '" + f + "': intensities must ascend");
     pts.push_back(a);
   }
@@ -125,40 +125,24 @@ TransferFunction TransferFunction::parse(std::string_view text, const std::strin
     }
     tf.ramp_[size_t(i)] = glm::vec4(c);
   }
-  if (j.contains("labels")) {
-    if (!j["labels"].is_object()) throw InputError(source, "field 'labels': expected an object keyed by label number");
-    for (const auto& [key, val] : j["labels"].items()) {
-      const std::string f = "labels." + key;
-      if (key.empty() || key.size() > 3 || !std::all_of(key.begin(), key.end(), ::isdigit) || std::stoi(key) > 255)
-        throw InputError(source, "field '" + f + "': key must be a label number 0..255");
-      if (!val.is_object()) throw InputError(source, "field '" + f + "': expected an object");
-      LabelStyle& s = tf.labels_[size_t(std::stoi(key))];
-      if (val.contains("name")) {
-        if (!val["name"].is_string()) throw InputError(source, "field '" + f + ".name': expected a string");
-        s.name = val["name"].get<std::string>();
+  if (top.has("labels")) {
+    top.eachLabel("labels", kLabelStyleKeys, [&](int label, const cfg::Object& o) {
+      LabelStyle& s = tf.labels_[size_t(label)];
+      s.name = o.text("name", s.name);
+      if (o.has("color")) {
+        const std::vector<double> c = o.numbers("color", 3, 0.0, 1.0, "[r, g, b]");
+        s.color = glm::vec3(float(c[0]), float(c[1]), float(c[2]));
       }
-      if (val.contains("color")) {
-        const json& c = val["color"];
-        if (!c.is_array() || c.size() != 3) throw InputError(source, "field '" + f + ".color': expected [r, g, b]");
-        for (int ch = 0; ch < 3; ++ch) s.color[ch] = float(num(c[size_t(ch)], f + ".color", 0, 1));
-      }
-      if (val.contains("opacity")) s.opacity = float(num(val["opacity"], f + ".opacity", 0, 16));
-      if (val.contains("visible")) {
-        if (!val["visible"].is_boolean()) throw InputError(source, "field '" + f + ".visible': expected true or false");
-        s.visible = val["visible"].get<bool>();
-      }
-    }
+      s.opacity = float(o.number("opacity", 0.0, 16.0, s.opacity));
+      s.visible = o.flag("visible", s.visible);
+    });
   }
   tf.rebuild();
   return tf;
 }
 
 TransferFunction TransferFunction::load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open transfer function");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse(ss.str(), path);
+  return parse(cfg::readTextFile(path, "transfer function"), path);
 }
 
 }  // namespace microsim

@@ -5,6 +5,8 @@ add_library(rt STATIC
   cmd_sim.cpp
   cmd_4d.cpp
   cmd_devices.cpp
+  cmd_check.cpp
+  progress.cpp
   histogram.cpp
   periodic.cpp
   realtime.cpp

@@ -11,6 +11,7 @@
 #include "render/dllo_player.h"
 #include "render/gl_util.h"
 #include "rt/cli_common.h"
+#include "rt/progress.h"
 #include "rt/periodic.h"
 #include "rt/render_setup.h"
 #include "scene/dllo_encode.h"
@@ -31,7 +32,7 @@ struct Encode4dArgs {
   std::string input, out, window;
   LloParams params;
   int tolerance = 0;
-  bool json = false;
+  bool json = false, quiet = false;
 };
 
 struct PlayArgs {
@@ -55,6 +56,7 @@ void addFourDCommands(CLI::App& app, Runner& run) {
   c->add_option("--tolerance", e->tolerance, "τ: leaves whose samples differ by at most τ are unchanged (default 0)");
   c->add_option("--window", e->window, "intensity window LO,HI for every frame");
   c->add_flag("--json", e->json, "print statistics as JSON");
+  c->add_flag("--quiet", e->quiet, "no progress line");
   c->callback([&run, e] {
     run = [e] {
       IntensityWindow w;
@@ -64,12 +66,18 @@ void addFourDCommands(CLI::App& app, Runner& run) {
           throw InputError("--window", "'" + e->window + "' is not LO,HI");
         wp = &w;
       }
+      Progress progress("encode4d " + e->input, 0, "frames", progressMode(e->quiet, e->json));
+      progress.update(0, "reading the frames");
       const Volume4D v = loadVolume4D(e->input, wp);
+      progress.setTotal(v.count);
       Encode4dStats st;
       const auto t0 = std::chrono::steady_clock::now();
-      const DlloSeries s = encode4d(v, e->params, e->tolerance, &st);
+      const DlloSeries s = encode4d(v, e->params, e->tolerance, &st, [&](int done) {
+        progress.update(done, done == v.count ? "writing" : "encoding and differencing");
+      });
       const double ms = msSince(t0);
       writeDllo(e->out, s);
+      progress.finish(v.count, "written to " + e->out);
       std::vector<double> changed(st.changed_octants.begin(), st.changed_octants.end());
       nlohmann::json j = {{"input", e->input},          {"output", e->out},
                           {"frames", s.frames()},       {"llo_bytes_total", st.llo_bytes_total},

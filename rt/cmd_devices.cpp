@@ -18,6 +18,7 @@ namespace {
 struct DeviceConfigs {
   std::vector<std::pair<std::string, HidMap>> hid;
   std::vector<std::pair<std::string, UsbProbeConfig>> usb;  // usb and falcon backends
+  std::vector<std::string> errors;                           // configs that did not load
 };
 
 DeviceConfigs deviceConfigs(const std::string& dir) {
@@ -37,7 +38,8 @@ DeviceConfigs deviceConfigs(const std::string& dir) {
       else
         throw InputError(f, "field 'backend': '" + backend + "' is not hid, usb or falcon");
     } catch (const InputError& err) {
-      std::fprintf(stderr, "warning: %s\n", err.what());
+      std::fprintf(stderr, "microsim: error: %s\n", err.what());
+      out.errors.push_back(err.what());
     }
   }
   return out;
@@ -60,7 +62,12 @@ void addDeviceCommands(CLI::App& app, Runner& run) {
   c->callback([&run, json_out, dir] {
     run = [json_out, dir] {
       const DeviceConfigs configs = deviceConfigs(dir->empty() ? configPath("devices") : *dir);
-      nlohmann::json j = {{"hid", nlohmann::json::array()}, {"usb", nlohmann::json::array()}, {"gpio", nlohmann::json::array()}};
+      nlohmann::json j = {{"hid", nlohmann::json::array()},
+                          {"usb", nlohmann::json::array()},
+                          {"gpio", nlohmann::json::array()},
+                          {"config_errors", configs.errors}};
+      // The devices are still listed when a config is bad, but the exit code says so.
+      const int rc = configs.errors.empty() ? kExitOk : kExitBadInput;
       for (const HidDeviceInfo& d : listHidDevices()) {
         nlohmann::json e = {{"path", d.path},           {"vendor_id", hex4(d.vendor_id)}, {"product_id", hex4(d.product_id)},
                             {"usage_page", d.usage_page}, {"usage", d.usage},              {"interface", d.interface_number},
@@ -100,7 +107,7 @@ void addDeviceCommands(CLI::App& app, Runner& run) {
       }
       if (*json_out) {
         std::printf("%s\n", j.dump().c_str());
-        return kExitOk;
+        return rc;
       }
       std::printf("HID devices (%zu):\n", j["hid"].size());
       for (const auto& e : j["hid"])
@@ -119,7 +126,7 @@ void addDeviceCommands(CLI::App& app, Runner& run) {
       for (const auto& e : j["gpio"])
         std::printf("  %s (%s), %d lines\n", e["name"].get<std::string>().c_str(), e["label"].get<std::string>().c_str(),
                     e["lines"].get<int>());
-      return kExitOk;
+      return rc;
     };
   });
 }

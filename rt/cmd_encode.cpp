@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rt/cli_common.h"
+#include "rt/progress.h"
 #include "scene/llo_encode.h"
 #include "scene/llo_file.h"
 #include "scene/nifti_io.h"
@@ -15,7 +16,7 @@ struct EncodeArgs {
   VolumeArgs vol;
   std::string out;
   LloParams params;
-  bool json = false;
+  bool json = false, quiet = false;
 };
 
 struct Errors {
@@ -62,17 +63,27 @@ void addEncodeCommands(CLI::App& app, Runner& run) {
   e->add_option("--variance", enc->params.variance, "ν: mean-leaf error bound (mean squared, in sample units^2; default 0: exact)");
   e->add_option("--threshold", enc->params.threshold, "samples <= T with label 0 are transparent and not stored (-1 keeps all; default 0)");
   e->add_flag("--json", enc->json, "print statistics as one JSON object");
+  e->add_flag("--quiet", enc->quiet, "no progress line");
   e->callback([&run, enc] {
     run = [enc] {
+      // Percent of the whole job: reading is the first fifth, the octree the next
+      // three, writing and the round-trip check the last.
+      Progress progress("encode " + enc->vol.input, 100, "%", progressMode(enc->quiet, enc->json));
+      progress.update(0, "reading the volume");
       const auto t_load = std::chrono::steady_clock::now();
       const Volume v = loadVolume(enc->vol.input, enc->vol.options());
       const double load_ms = msSince(t_load);
       EncodeCounts counts;
       const auto t0 = std::chrono::steady_clock::now();
-      const Llo llo = encodeLlo(v, enc->params, &counts);
+      const Llo llo = encodeLlo(v, enc->params, &counts, 0, 0, [&](double f) {
+        progress.update(20.0 + 60.0 * f, "building the octree of " + dimsText(v.dims) + " voxels");
+      });
       const double encode_ms = msSince(t0);
+      progress.update(80.0, "writing " + enc->out);
       writeLlo(enc->out, llo);
+      progress.update(90.0, "checking the round trip");
       const Errors err = compare(v, llo.decode());
+      progress.finish(100.0, "written to " + enc->out);
       const size_t llo_bytes = readLloInfo(enc->out).file_bytes;
       const int pe = llo.treeEdge();
       nlohmann::json j = {{"input", enc->vol.input},

@@ -7,6 +7,7 @@
 
 #include "render/image.h"
 #include "rt/cli_common.h"
+#include "rt/progress.h"
 #include "rt/render_setup.h"
 #include "rt/simulator.h"
 #include "rt/svg_plot.h"
@@ -82,6 +83,14 @@ nlohmann::json report(const SimResult& r) {
 // (docs/BENCHMARKS.md). A dedicated haptic core is what a real installation gives it.
 constexpr double kDefaultSpinUs = 500.0;
 
+// The run's live figures, as its progress line shows them.
+std::string liveFigures(uint64_t edits, double tumour_fraction, double p99_us) {
+  char b[160];
+  std::snprintf(b, sizeof b, "edits %llu, tumour removed %.1f %%, period error p99 %.0f us", (unsigned long long)edits,
+                100.0 * tumour_fraction, p99_us);
+  return b;
+}
+
 int64_t spinNs(double us) {
   if (us < 0.0 || us > 900.0) throw InputError("--spin-us", "must be in 0..900");
   return int64_t(us * 1000.0);
@@ -89,7 +98,7 @@ int64_t spinNs(double us) {
 
 struct RunArgs {
   std::string scenario, device = "sim", probe_script, output, realtime = "on", size, device_config, device_path, firmware;
-  bool headless = false, json = false, full_frames = false;
+  bool headless = false, json = false, full_frames = false, quiet = false;
   double seconds = 0.0, spin_us = kDefaultSpinUs;
 };
 
@@ -111,6 +120,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
   r->add_option("--size", a->size, "microscope view WxH (default: the scenario's)");
   r->add_option("--spin-us", a->spin_us, "spin the last N µs before each haptic deadline (default 500)");
   r->add_flag("--json", a->json, "print the final report as JSON");
+  r->add_flag("--quiet", a->quiet, "no progress line");
   r->add_flag("--full-frames", a->full_frames, "redraw the whole microscope view every frame (default: only what changed)");
   r->callback([&run, a] {
     run = [a] {
@@ -128,9 +138,14 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.spin_ns = spinNs(a->spin_us);
       if (!a->size.empty() && std::sscanf(a->size.c_str(), "%dx%d", &o.render_width, &o.render_height) != 2)
         throw InputError("--size", "'" + a->size + "' is not WxH");
-      if (!a->json)
-        o.on_second = [](double s) { std::fprintf(stderr, "\r  %5.0f s", s); };
+      Progress progress("run", o.seconds, "s", progressMode(a->quiet, a->json));
+      o.on_progress = [&progress](const LiveFigures& f) {
+        progress.setTotal(f.total_seconds);
+        progress.update(f.seconds, liveFigures(f.edits, f.tumour_removed_fraction, f.period_error_p99_us));
+      };
       const SimResult res = runSimulation(o);
+      progress.finish(res.seconds, liveFigures(res.edits_sent, res.score.tumour_removed_fraction,
+                                               res.haptic.period_error_us.quantile(0.99)));
       const nlohmann::json j = report(res);
       if (!a->output.empty()) {
         std::filesystem::create_directories(a->output);
@@ -141,7 +156,6 @@ void addSimCommands(CLI::App& app, Runner& run) {
       if (a->json) {
         std::printf("%s\n", j.dump().c_str());
       } else {
-        std::fprintf(stderr, "\n");
         if (!res.realtime_warning.empty()) std::printf("warning: %s\n", res.realtime_warning.c_str());
         std::printf("scenario %s on %s, probe: %s, %.1f s\n", res.scenario.name.c_str(), res.scenario.volume.c_str(),
                     res.probe_name.c_str(), res.seconds);
@@ -167,7 +181,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
 
   struct TimingArgs {
     double seconds = 10.0, spin_us = kDefaultSpinUs;
-    bool full_frames = false;
+    bool full_frames = false, quiet = false;
     std::string json, plot, scenario, realtime = "on", size = "256x256", device = "sim", device_config, device_path, firmware;
   };
   auto t = std::make_shared<TimingArgs>();
@@ -184,15 +198,22 @@ void addSimCommands(CLI::App& app, Runner& run) {
   c->add_option("--device-config", t->device_config, "hid/usb/falcon: device config");
   c->add_option("--device-path", t->device_path, "hid: hidraw node");
   c->add_flag("--full-frames", t->full_frames, "redraw the whole microscope view every frame (the baseline for cut-to-photon)");
+  c->add_flag("--quiet", t->quiet, "no progress lines");
   c->callback([&run, t] {
     run = [t] {
       if (!(t->seconds > 0.0)) throw InputError("--seconds", "must be positive");
       const RealtimeSettings rts = realtimeFrom(t->realtime);
-      std::fprintf(stderr, "baseline: bare 1 kHz loop for %.0f s...\n", t->seconds);
+      const Progress::Mode mode = progressMode(t->quiet, false);
       RealtimeReport base_rt;
       const int64_t spin_ns = spinNs(t->spin_us);
-      const Histogram base = runBareLoop(t->seconds, 1000000, spin_ns, rts, &base_rt);
-      std::fprintf(stderr, "system: haptics + scripted cutting + rendering for %.0f s...\n", t->seconds);
+      Progress base_progress("timing, baseline (bare 1 kHz loop)", t->seconds, "s", mode);
+      const Histogram base = runBareLoop(t->seconds, 1000000, spin_ns, rts, &base_rt, [&](double s) {
+        base_progress.update(s);
+      });
+      char base_line[96];
+      std::snprintf(base_line, sizeof base_line, "period error p99 %.0f us, p99.9 %.0f us", base.quantile(0.99), base.quantile(0.999));
+      base_progress.finish(t->seconds, base_line);
+      Progress progress("timing, system (haptics + scripted cutting + rendering)", t->seconds, "s", mode);
       SimOptions o;
       o.scenario = t->scenario.empty() ? configPath("scenarios/craniotomy.json") : t->scenario;
       o.headless = true;
@@ -207,7 +228,12 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.incremental = !t->full_frames;
       if (std::sscanf(t->size.c_str(), "%dx%d", &o.render_width, &o.render_height) != 2)
         throw InputError("--size", "'" + t->size + "' is not WxH");
+      o.on_progress = [&progress](const LiveFigures& f) {
+        progress.update(f.seconds, liveFigures(f.edits, f.tumour_removed_fraction, f.period_error_p99_us));
+      };
       const SimResult res = runSimulation(o);
+      progress.finish(res.seconds, liveFigures(res.edits_sent, res.score.tumour_removed_fraction,
+                                               res.haptic.period_error_us.quantile(0.99)));
       nlohmann::json j = report(res);
       j["baseline_period_error_us"] = quantiles(base);
       j["baseline_late_ticks_over_1ms"] = base.countAbove(1000.0);

@@ -1,6 +1,7 @@
 #include "rt/haptic_loop.h"
 
 #include <algorithm>
+#include <chrono>
 
 #include "rt/alloc_count.h"
 
@@ -164,9 +165,10 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns) noexcept {
 }
 
 Histogram runBareLoop(double seconds, int64_t period_ns, int64_t spin_ns, const RealtimeSettings& rt,
-                      RealtimeReport* report) {
+                      RealtimeReport* report, const std::function<void(double)>& on_progress) {
   Histogram h(20000);
   RealtimeReport rep;
+  std::atomic<bool> done{false};
   std::thread t([&] {
     rep = applyRealtime(rt);
     PeriodicClock clock(period_ns, spin_ns);
@@ -178,7 +180,14 @@ Histogram runBareLoop(double seconds, int64_t period_ns, int64_t spin_ns, const 
       if (k.woke_ns >= end) break;
       h.add(double(k.woke_ns - k.deadline_ns) * 1e-3);
     }
+    done.store(true, std::memory_order_release);
   });
+  // Progress only: the loop's end is its own deadline, and join() waits for it.
+  const int64_t t0 = monotonicNs();
+  while (on_progress && !done.load(std::memory_order_acquire)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    on_progress(double(monotonicNs() - t0) * 1e-9);
+  }
   t.join();
   if (report) *report = rep;
   return h;

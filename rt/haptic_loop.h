@@ -7,6 +7,7 @@
 // and leaves the safe state when the device reports again (force ramps back in).
 #include <array>
 #include <atomic>
+#include <functional>
 #include <thread>
 
 #include "devices/probe.h"
@@ -64,6 +65,9 @@ class HapticLoop {
   BlackBox& blackbox() noexcept { return blackbox_; }
   // Live counters, any thread.
   uint64_t ticksLive() const noexcept { return ticks_live_.load(std::memory_order_relaxed); }
+  // The period error's q-quantile so far [µs], read while the loop runs (the
+  // histogram is single-writer atomic); reads 40,000 counters, so call it rarely.
+  double periodErrorQuantileLive(double q) const noexcept { return stats_.period_error_us.quantile(q); }
   void setCutEnabled(bool on) noexcept { cut_enabled_.store(on, std::memory_order_relaxed); }
 
  private:
@@ -88,7 +92,9 @@ class HapticLoop {
 
 // The machine's own baseline: the same clock and scheduler settings, no work.
 // Runs on a new thread for `seconds` and returns its period-error histogram [µs].
+// The calling thread waits, calling on_progress(seconds so far) about ten times a
+// second when it is given.
 Histogram runBareLoop(double seconds, int64_t period_ns, int64_t spin_ns, const RealtimeSettings& rt,
-                      RealtimeReport* report = nullptr);
+                      RealtimeReport* report = nullptr, const std::function<void(double)>& on_progress = {});
 
 }  // namespace microsim

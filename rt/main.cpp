@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   cli::addSimCommands(app, run);
   cli::addFourDCommands(app, run);
   cli::addDeviceCommands(app, run);
+  cli::addCheckCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

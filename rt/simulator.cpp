@@ -116,15 +116,23 @@ SimResult runSimulation(const SimOptions& o) {
   auto* sim = dynamic_cast<SimProbe*>(probe.get());
   if (!sim && o.seconds <= 0.0 && o.headless)
     throw InputError("--seconds", "a headless run with a real device needs a duration");
+  const glm::dvec3 sp = render_llo.meta().spacing_mm;
+  const double voxel_mm3 = sp.x * sp.y * sp.z;
+  LiveFigures live;
+  live.total_seconds = o.seconds > 0.0 ? o.seconds : (sim && !o.loop_script && o.headless ? sim->script().duration_s() : 0.0);
   const auto t0 = std::chrono::steady_clock::now();
-  double last_report = 0.0;
+  double last_report = -1.0;
   haptic.start();
   res.realtime_warning = haptic.stats().realtime.warning;  // written before running_ was set
   render.run([&] {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (o.on_second && s - last_report >= 1.0) {
+    if (o.on_progress && s - last_report >= 0.1) {
       last_report = s;
-      o.on_second(s);
+      live.seconds = s;
+      live.edits = buffer.editsSent();
+      live.tumour_removed_fraction = computeScore(render.stats().removed, initial, tissues, voxel_mm3).tumour_removed_fraction;
+      live.period_error_p99_us = haptic.periodErrorQuantileLive(0.99);
+      o.on_progress(live);
     }
     if (o.seconds > 0.0) return s < o.seconds;
     if (sim) return !sim->finished(monotonicNs());
@@ -138,8 +146,7 @@ SimResult runSimulation(const SimOptions& o) {
   res.edits_sent = buffer.editsSent();
   res.edits_applied = res.render.edits_applied;
   res.edits_lost = res.edits_sent - res.edits_applied;
-  const glm::dvec3 sp = render_llo.meta().spacing_mm;
-  res.score = computeScore(res.render.removed, initial, tissues, sp.x * sp.y * sp.z);
+  res.score = computeScore(res.render.removed, initial, tissues, voxel_mm3);
   res.microscope_live = render.finishFrame();
   res.microscope = render.snapshot(rc.microscope);
   res.supervisor = render.snapshot(rc.supervisor);

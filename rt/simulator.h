@@ -15,6 +15,15 @@
 
 namespace microsim {
 
+// What a running session shows on its progress line (main thread, while running).
+struct LiveFigures {
+  double seconds = 0.0;        // since the haptic thread started
+  double total_seconds = 0.0;  // when the run will end; 0 when not known (a window, a real device)
+  uint64_t edits = 0;          // cut records the haptic thread has sent
+  double tumour_removed_fraction = 0.0;
+  double period_error_p99_us = 0.0;
+};
+
 struct SimOptions {
   std::string scenario;           // scenario JSON
   std::string device = "sim";     // sim | mouse | hid | usb | falcon
@@ -30,8 +39,10 @@ struct SimOptions {
   int64_t spin_ns = 0;            // haptic clock: spin this long before each deadline
   int render_width = 0, render_height = 0;  // 0: the scenario's microscope size
   std::atomic<int64_t>* stall_until_ns = nullptr;  // tests: stall the render thread
-  std::function<void(double seconds_in)> on_second;  // called about once a second (main thread)
+  // Called about ten times a second on the main thread with the live figures.
+  std::function<void(const LiveFigures&)> on_progress;
 };
+
 
 struct SimResult {
   Scenario scenario;

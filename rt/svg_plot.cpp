@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <vector>
 #include <stdexcept>
 
 namespace microsim {
@@ -14,7 +15,7 @@ void writePeriodErrorSvg(const std::string& path, const Histogram& sys, const Hi
   const double bw = max_us / bins;
   auto binned = [&](const Histogram& h) {
     std::vector<double> v(bins + 1, 0.0);
-    for (size_t b = 0; b < h.bins().size(); ++b) v[std::min<size_t>(size_t(double(b) / bw), bins)] += double(h.bins()[b]);
+    for (size_t b = 0; b < h.binCount(); ++b) v[std::min<size_t>(size_t(double(b) / bw), bins)] += double(h.bin(b));
     return v;
   };
   const std::vector<double> s = binned(sys), b = binned(base);

@@ -1,5 +1,6 @@
 add_library(scene STATIC
   error.cpp
+  config_reader.cpp
   volume.cpp
   volume_window.cpp
   nifti_io.cpp
@@ -27,4 +28,5 @@ add_library(scene STATIC
 target_include_directories(scene PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(scene
   PUBLIC microsim_warnings
-  PRIVATE microsim_nifti gdcmMSFF nlohmann_json::nlohmann_json ZLIB::ZLIB)
+  PUBLIC nlohmann_json::nlohmann_json
+  PRIVATE microsim_nifti gdcmMSFF ZLIB::ZLIB)

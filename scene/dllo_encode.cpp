@@ -6,12 +6,14 @@
 
 namespace microsim {
 
-DlloSeries encode4d(const Volume4D& v, const LloParams& p, int tolerance, Encode4dStats* stats) {
+DlloSeries encode4d(const Volume4D& v, const LloParams& p, int tolerance, Encode4dStats* stats,
+                    const std::function<void(int)>& on_frame) {
   if (v.count < 2) throw InputError(v.source, "a 4D series needs at least two frames");
   if (tolerance < 0 || tolerance > 255) throw InputError("--tolerance", "must be in 0..255");
   Encode4dStats st;
   const Volume first = v.frame(0);
   Llo prev = encodeLlo(first, p);  // LLO1
+  if (on_frame) on_frame(1);
   st.raw_bytes = first.voxelCount() * size_t(v.count);
   st.llo_bytes_total = prev.storedBytes();
   DlloSeries s;
@@ -35,6 +37,7 @@ DlloSeries encode4d(const Volume4D& v, const LloParams& p, int tolerance, Encode
       working.reserveSpare(d.nodes.size() + 64, d.brick_count + 64);
     if (applyDllo(working, d) != ApplyStatus::kOk) throw std::runtime_error("internal error: a fresh dLLO does not apply");
     deltas.push_back(std::move(d));
+    if (on_frame) on_frame(k + 1);
   }
   s.node_capacity = peak_nodes;
   s.brick_capacity = peak_bricks;

@@ -17,6 +17,8 @@ struct Encode4dStats {
   size_t raw_bytes = 0;                 // frames x voxels
 };
 
-DlloSeries encode4d(const Volume4D& v, const LloParams& p, int tolerance, Encode4dStats* stats = nullptr);
+// on_frame, when given, is called with the number of frames encoded so far, after each.
+DlloSeries encode4d(const Volume4D& v, const LloParams& p, int tolerance, Encode4dStats* stats = nullptr,
+                    const std::function<void(int frames_done)>& on_frame = {});
 
 }  // namespace microsim

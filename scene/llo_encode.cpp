@@ -27,7 +27,28 @@ struct Stats {
 
 class Encoder {
  public:
-  Encoder(const Volume& v, const LloParams& p, int n, int l) : v_(v), p_(p), n_(n), l_(l) {}
+  Encoder(const Volume& v, const LloParams& p, int n, int l, const std::function<void(double)>& on_progress)
+      : v_(v), p_(p), n_(n), l_(l), on_progress_(on_progress) {}
+
+  // The share of the work each pass takes, for the progress fraction: reading the
+  // voxels into the pyramid's base is half, counting a tenth, building the rest.
+  static constexpr double kBaseShare = 0.5, kCountShare = 0.1;
+  void progress(double fraction) {
+    if (!on_progress_) return;
+    const int pct = int(fraction * 100.0);
+    if (pct == last_pct_) return;
+    last_pct_ = pct;
+    on_progress_(std::min(fraction, 1.0));
+  }
+  // Builds from the root, reporting the share of the cube covered as it goes.
+  uint32_t build(Llo& llo, EncodeCounts& counts) {
+    covered_ = 0.0;
+    building_ = true;
+    const uint32_t root = visit(CodeKey::root(), true, &llo, counts);
+    building_ = false;
+    progress(1.0);
+    return root;
+  }
 
   void buildPyramid() {
     const int cl = n_ - l_;  // level of brick-sized cells
@@ -58,11 +79,12 @@ class Encoder {
   // Returns the node index when building (kNoNode for white).
   uint32_t visit(CodeKey k, bool build, Llo* llo, EncodeCounts& counts) {
     const Stats& s = stats(k);
+    const int edge = int(k.edge(n_));
     if (isWhite(s)) {
       counts.white_dropped++;
+      covered(edge);
       return kNoNode;
     }
-    const int edge = int(k.edge(n_));
     const bool homogeneous = s.lmin == s.lmax && mse(s, edge) <= maxMse();
     const bool leaf = homogeneous || edge == (1 << l_);
     uint32_t idx = kNoNode;
@@ -95,6 +117,7 @@ class Encoder {
           llo->mapCells(idx);
         }
       }
+      covered(edge);
       return idx;
     }
     if (build) llo->node(idx).kind = NodeKind::kInterior;
@@ -106,6 +129,12 @@ class Encoder {
   }
 
  private:
+  void covered(int edge) {
+    if (!building_ || !on_progress_) return;
+    covered_ += double(edge) * edge * edge;
+    const double cube = std::ldexp(1.0, 3 * n_);
+    progress(kBaseShare + kCountShare + (1.0 - kBaseShare - kCountShare) * covered_ / cube);
+  }
   const Stats& stats(CodeKey k) const {
     const size_t e = size_t(1) << k.level();
     return levels_[size_t(k.level())][(size_t(k.z()) * e + k.y()) * e + k.x()];
@@ -128,12 +157,13 @@ class Encoder {
     return p_.variance <= 0.0 ? 0.0 : std::nextafter(p_.variance, 0.0);
   }
 
-  void cellStats(std::vector<Stats>& cells, int c) const {
+  void cellStats(std::vector<Stats>& cells, int c) {
     const int b = 1 << l_;
     const glm::ivec3 d = v_.dims;
     const bool labels = v_.hasLabels();
     // Rows of the real extent: accumulate each brick-wide run into its cell.
-    for (int z = 0; z < d.z; ++z)
+    for (int z = 0; z < d.z; ++z) {
+      progress(kBaseShare * double(z) / double(d.z));
       for (int y = 0; y < d.y; ++y) {
         const uint8_t* row = v_.samples.data() + v_.index(0, y, z);
         const uint8_t* lrow = labels ? v_.labels.data() + v_.index(0, y, z) : nullptr;
@@ -169,6 +199,7 @@ class Encoder {
           }
         }
       }
+    }
     // Padding voxels (outside the real extent) are zero with label 0.
     const size_t per_cell = size_t(b) * size_t(b) * size_t(b);
     for (int cz = 0; cz < c; ++cz)
@@ -212,12 +243,16 @@ class Encoder {
   const LloParams& p_;
   int n_, l_;
   std::vector<std::vector<Stats>> levels_;
+  const std::function<void(double)>& on_progress_;
+  int last_pct_ = -1;
+  double covered_ = 0.0;
+  bool building_ = false;
 };
 
 }  // namespace
 
 Llo encodeLlo(const Volume& v, const LloParams& params, EncodeCounts* counts_out, size_t spare_nodes,
-              size_t spare_bricks) {
+              size_t spare_bricks, const std::function<void(double)>& on_progress) {
   validateVolume(v);
   const int b = params.min_edge;
   if (b < 1 || b > 64 || (b & (b - 1)) != 0)
@@ -230,10 +265,11 @@ Llo encodeLlo(const Volume& v, const LloParams& params, EncodeCounts* counts_out
   while ((1 << l) < b) ++l;
   const int n = std::max(paddedLog2(v.dims), l);
 
-  Encoder enc(v, params, n, l);
+  Encoder enc(v, params, n, l, on_progress);
   enc.buildPyramid();
   EncodeCounts counts;
   enc.visit(CodeKey::root(), false, nullptr, counts);
+  enc.progress(Encoder::kBaseShare + Encoder::kCountShare);
 
   Llo::Meta meta;
   meta.dims = v.dims;
@@ -246,7 +282,7 @@ Llo encodeLlo(const Volume& v, const LloParams& params, EncodeCounts* counts_out
   meta.has_labels = v.hasLabels();
   Llo llo(meta, std::max<size_t>(counts.nodes, 1) + spare_nodes, counts.voxel_leaves + spare_bricks);
   EncodeCounts built;
-  enc.visit(CodeKey::root(), true, &llo, built);
+  enc.build(llo, built);
   if (counts_out) *counts_out = built;
   return llo;
 }

@@ -1,19 +1,17 @@
 #include "scene/raw_reader.h"
 
-#include <nlohmann/json.hpp>
-
 #include <bit>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "scene/config_reader.h"
 #include "scene/error.h"
 #include "scene/volume_window.h"
 
 namespace microsim {
 namespace fs = std::filesystem;
-using nlohmann::json;
 
 size_t RawSpec::bytesPerVoxel() const noexcept {
   if (type == "uint8" || type == "int8") return 1;
@@ -44,64 +42,46 @@ void decodeAs(std::string_view bytes, size_t n, bool swap, std::vector<float>& o
   }
 }
 
-glm::ivec3 readDims(const json& j, const std::string& source) {
-  if (!j.contains("dims") || !j["dims"].is_array() || j["dims"].size() != 3)
-    throw InputError(source, "field 'dims': expected an array of 3 positive integers");
-  glm::ivec3 d;
-  for (int a = 0; a < 3; ++a) {
-    const json& e = j["dims"][a];
-    if (!e.is_number_integer() || e.get<int64_t>() < 1 || e.get<int64_t>() > 4096)
-      throw InputError(source, "field 'dims[" + std::to_string(a) + "]': expected an integer in 1..4096");
-    d[a] = int(e.get<int64_t>());
-  }
-  return d;
-}
+// The keys of a raw volume's JSON sidecar (RawSpec).
+constexpr std::string_view kSidecarKeys[]{"dims", "type", "endian", "spacing_mm", "offset", "file", "labels"};
 
 }  // namespace
 
 RawSpec parseRawSidecar(std::string_view text, const std::string& source, const std::string& base_dir) {
-  json j = json::parse(text, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) throw InputError(source, "not a JSON object");
+  const cfg::Json j = cfg::parseObjectText(text, source);
+  const cfg::Object o(j, source, "", kSidecarKeys);
   RawSpec s;
-  s.dims = readDims(j, source);
-  if (j.contains("type")) {
-    if (!j["type"].is_string()) throw InputError(source, "field 'type': expected a string");
-    s.type = j["type"].get<std::string>();
-    if (s.type != "uint8" && s.type != "int8" && s.type != "uint16" && s.type != "int16" && s.type != "int32" &&
-        s.type != "float32")
-      throw InputError(source, "field 'type': '" + s.type + "' is not one of uint8, int8, uint16, int16, int32, float32");
+  const cfg::Json& dims = o.array("dims", 3, "an array of 3 positive integers");
+  if (dims.size() != 3) o.fail("dims", "expected an array of 3 positive integers");
+  for (size_t a = 0; a < 3; ++a) {
+    const cfg::Json& e = dims[a];
+    if (!e.is_number_integer() || e.get<int64_t>() < 1 || e.get<int64_t>() > 4096)
+      throw InputError(source, "field 'dims[" + std::to_string(a) + "]': expected an integer in 1..4096");
+    s.dims[int(a)] = int(e.get<int64_t>());
   }
-  if (j.contains("endian")) {
-    const json& e = j["endian"];
-    if (!e.is_string() || (e != "little" && e != "big"))
-      throw InputError(source, "field 'endian': expected \"little\" or \"big\"");
-    s.big_endian = e == "big";
-  }
-  if (j.contains("spacing_mm")) {
-    const json& sp = j["spacing_mm"];
-    if (!sp.is_array() || sp.size() != 3) throw InputError(source, "field 'spacing_mm': expected 3 numbers");
+  s.type = o.choice("type", {"uint8", "int8", "uint16", "int16", "int32", "float32"}, s.type);
+  s.big_endian = o.choice("endian", {"little", "big"}, "little") == "big";
+  if (o.has("spacing_mm")) {
+    const std::vector<double> sp = o.numbers("spacing_mm", 3, 0.0, 1e4, "3 numbers");
     for (int a = 0; a < 3; ++a) {
-      if (!sp[a].is_number() || !(sp[a].get<double>() > 0.0) || !(sp[a].get<double>() < 1e4))
+      if (!(sp[size_t(a)] > 0.0) || !(sp[size_t(a)] < 1e4))
         throw InputError(source, "field 'spacing_mm[" + std::to_string(a) + "]': expected a positive number of mm");
-      s.spacing_mm[a] = sp[a].get<double>();
+      s.spacing_mm[a] = sp[size_t(a)];
     }
   }
-  if (j.contains("offset")) {
-    if (!j["offset"].is_number_unsigned()) throw InputError(source, "field 'offset': expected a non-negative integer");
-    s.offset = j["offset"].get<size_t>();
+  if (o.has("offset")) {
+    if (!o.at("offset").is_number_unsigned()) o.fail("offset", "expected a non-negative integer");
+    s.offset = o.at("offset").get<size_t>();
   }
   auto resolve = [&](const std::string& f) { return fs::path(f).is_absolute() ? f : (fs::path(base_dir) / f).string(); };
-  if (j.contains("file")) {
-    if (!j["file"].is_string() || j["file"].get<std::string>().empty())
-      throw InputError(source, "field 'file': expected a file name");
-    s.file = resolve(j["file"].get<std::string>());
+  if (o.has("file")) {
+    const std::string f = o.requiredText("file");
+    if (f.empty()) o.fail("file", "expected a file name");
+    s.file = resolve(f);
   } else {
     s.file = fs::path(source).replace_extension(".raw").string();
   }
-  if (j.contains("labels")) {
-    if (!j["labels"].is_string()) throw InputError(source, "field 'labels': expected a file name");
-    s.labels_file = resolve(j["labels"].get<std::string>());
-  }
+  if (o.has("labels")) s.labels_file = resolve(o.requiredText("labels"));
   return s;
 }
 

@@ -20,6 +20,8 @@ packages=(
   libhidapi-dev libusb-1.0-0-dev libgpiod-dev umockdev libumockdev-dev
   # real data: a head MRI with label atlases, small 3D/4D NIfTI test files
   mricron-data python3-nibabel
+  # config schemas (config/schema/) are checked against the shipped files in the tests
+  python3-jsonschema
 )
 
 SUDO=""

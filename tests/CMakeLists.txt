@@ -16,6 +16,7 @@ target_compile_definitions(test_support PUBLIC ${MICROSIM_DATA_DEFS})
 # scene: no GL, no threads
 add_executable(scene_tests
   code_key_test.cpp
+  config_reader_test.cpp
   nifti_test.cpp
   dicom_test.cpp
   raw_test.cpp
@@ -39,7 +40,7 @@ target_link_libraries(render_tests PRIVATE render rt test_support GTest::gtest_m
 gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS render TIMEOUT 600)
 
 # rt: lock-free buffers, loops, haptics (no GL): also built under ThreadSanitizer
-add_executable(rt_tests rt_primitives_test.cpp haptic_test.cpp $<TARGET_OBJECTS:alloc_count>)
+add_executable(rt_tests rt_primitives_test.cpp haptic_test.cpp progress_test.cpp $<TARGET_OBJECTS:alloc_count>)
 target_link_libraries(rt_tests PRIVATE rt test_support GTest::gtest_main)
 gtest_discover_tests(rt_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "rt;threads" TIMEOUT 300)
 
@@ -47,6 +48,15 @@ gtest_discover_tests(rt_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "rt;threads
 add_executable(sim_tests simulator_test.cpp gl_test_support.cpp $<TARGET_OBJECTS:alloc_count>)
 target_link_libraries(sim_tests PRIVATE rt test_support GTest::gtest_main)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS sim TIMEOUT 600)
+
+# every kind of config file: typos refused, shipped files load; and the schemas in
+# config/schema held to the C++ readers (Debian's python3-jsonschema)
+add_executable(config_tests config_kinds_test.cpp)
+target_link_libraries(config_tests PRIVATE rt test_support GTest::gtest_main)
+gtest_discover_tests(config_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS config)
+add_test(NAME config_schemas
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/config_schema_test.py $<TARGET_FILE:microsim> ${PROJECT_SOURCE_DIR}/config)
+set_tests_properties(config_schemas PROPERTIES LABELS config TIMEOUT 300)
 
 # devices: report decoding and device logic without hardware
 add_executable(device_tests hid_map_test.cpp usb_gpio_test.cpp falcon_test.cpp)

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -50,7 +52,7 @@ TEST(Cli, BadInputExitsWithTwoAndNamesTheFile) {
 }
 
 TEST(Cli, EverySubcommandHasHelp) {
-  for (const char* c : {"encode", "decode", "info", "render", "run", "timing", "encode4d", "decode4d", "play"}) {
+  for (const char* c : {"encode", "decode", "info", "render", "run", "timing", "encode4d", "decode4d", "play", "check"}) {
     const auto r = runMicrosim(std::string(c) + " --help");
     EXPECT_EQ(r.exit_code, 0) << c;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << c;
@@ -119,6 +121,99 @@ TEST(Cli, TimingWritesEveryFigure) {
   for (const char* q : {"p50", "p99", "p999", "max"}) EXPECT_TRUE(j["period_error_us"].contains(q)) << q;
   EXPECT_EQ(j["edits_lost"], 0);
   EXPECT_TRUE(test::haveFile(dir.file("t.svg")));
+}
+
+// A copy of a shipped config with `from` replaced by `to`, written to `path` (which
+// keeps the shipped file's folder name, so relative paths and kinds still resolve).
+void writeEdited(const std::string& shipped, const std::string& path, const std::string& from, const std::string& to) {
+  std::ifstream in(std::string(MICROSIM_SOURCE_DIR) + "/config/" + shipped);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = text.find(from);
+  ASSERT_NE(at, std::string::npos) << from;
+  text.replace(at, from.size(), to);
+  std::ofstream(path) << text;
+}
+
+TEST(Cli, TyposInConfigsStopTheCommandThatReadsThem) {
+  test::TempDir dir;
+  const std::string cfg = std::string(MICROSIM_SOURCE_DIR) + "/config";
+  // The scenario's relative paths resolve against the folder above it, so the copy
+  // sits in a scenarios/ folder beside links to the shipped files.
+  std::filesystem::create_directories(dir.file("scenarios"));
+  for (const char* f : {"tissues.json", "tf", "probe"}) std::filesystem::create_symlink(cfg + "/" + f, dir.file(f));
+  writeEdited("scenarios/phantom.json", dir.file("scenarios/a.json"), "\"spare_bricks\"", "\"spare_brickz\"");
+  writeEdited("scenarios/phantom.json", dir.file("scenarios/b.json"), "\"radius_mm\"", "\"radius_mn\"");
+  auto r = runMicrosim("run --headless --seconds 1 --scenario " + dir.file("scenarios/a.json"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("a.json: field 'spare_brickz': unknown key; did you mean 'spare_bricks'?"), std::string::npos)
+      << r.output;
+  r = runMicrosim("run --headless --seconds 1 --scenario " + dir.file("scenarios/b.json"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("b.json: field 'tool.radius_mn': unknown key; did you mean 'radius_mm'?"), std::string::npos)
+      << r.output;
+
+  writeEdited("tf/opaque.json", dir.file("opacty.json"), "\"color\": [1.0, 0.78, 0.65]",
+              "\"color\": [1.0, 0.78, 0.65], \"opacty\": 0.2");
+  r = runMicrosim("render phantom:32 -o " + dir.file("p.png") + " --tf " + dir.file("opacty.json"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("opacty.json: field 'labels.1.opacty': unknown key; did you mean 'opacity'?"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(test::haveFile(dir.file("p.png")));
+
+  // check reads each file as the simulator would, names every bad one, and exits 2.
+  r = runMicrosim("check " + dir.file("scenarios/a.json") + " " + cfg + "/tf/default.json " + dir.file("opacty.json") +
+                  " --kind scenario");
+  EXPECT_EQ(r.exit_code, 2);
+  r = runMicrosim("check " + dir.file("scenarios/a.json") + " " + dir.file("scenarios/b.json") + " " + cfg + "/tissues.json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("spare_brickz"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("tool.radius_mn"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("tissues.json: ok"), std::string::npos) << r.output;
+
+  // devices lists what it finds, but a bad config in its folder makes it exit 2.
+  std::filesystem::create_directories(dir.file("devices"));
+  writeEdited("devices/microsim_usb_probe.json", dir.file("devices/usb.json"), "\"in_flight\"", "\"inflight\"");
+  r = runMicrosim("devices --json --config-dir " + dir.file("devices"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("field 'inflight': unknown key; did you mean 'in_flight'?"), std::string::npos) << r.output;
+}
+
+TEST(Cli, LongCommandsShowProgressAPersonCanRead) {
+  const std::string scenario = " --scenario " + std::string(MICROSIM_SOURCE_DIR) + "/config/scenarios/phantom.json --size 64x64";
+  // In a log (here a pipe): a plain line every 5 s with elapsed against total, the ETA
+  // and the live figures, then the last line.
+  auto r = runMicrosim("run --headless --seconds 6 --realtime off" + scenario);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find('\r'), std::string::npos) << r.output;
+  size_t lines = 0;
+  for (size_t at = r.output.find("\nrun: "); at != std::string::npos; at = r.output.find("\nrun: ", at + 1)) ++lines;
+  if (r.output.rfind("run: ", 0) == 0) ++lines;
+  EXPECT_GE(lines, 2u) << r.output;  // one after 5 s, and the last
+  EXPECT_NE(r.output.find(" / 6.0 s ("), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(", ETA "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("run: 6.0 s / 6.0 s (100%), took"), std::string::npos) << r.output;
+  for (const char* f : {"; edits ", ", tumour removed ", ", period error p99 "})
+    EXPECT_NE(r.output.find(f), std::string::npos) << f << "\n" << r.output;
+  // --quiet: none of it.
+  r = runMicrosim("run --headless --seconds 6 --realtime off --quiet" + scenario);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("run: "), std::string::npos) << r.output;
+  // On a terminal (script(1) gives the command a pty): one line redrawn in place.
+  r = test::runCommand("script -qec \"" + std::string(MICROSIM_BINARY) + " run --headless --seconds 2 --realtime off" + scenario +
+                       "\" /dev/null");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\rrun: [#"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\033[K"), std::string::npos) << r.output;
+}
+
+TEST(Cli, CheckReadsEveryShippedConfig) {
+  const std::string cfg = std::string(MICROSIM_SOURCE_DIR) + "/config";
+  std::string files;
+  for (const char* folder : {"scenarios", "tf", "probe", "devices"})
+    for (const auto& e : std::filesystem::directory_iterator(cfg + "/" + folder)) files += " " + e.path().string();
+  const auto r = runMicrosim("check" + files + " " + cfg + "/tissues.json");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), std::count(files.begin(), files.end(), ' ') + 1) << r.output;
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
 #include <thread>
 
 #include "rt/blackbox.h"
@@ -88,6 +90,31 @@ TEST(Histogram, QuantilesAndOverflow) {
   EXPECT_EQ(h.quantile(0.99), 11.0);
   EXPECT_EQ(h.quantile(1.0), 5000.0);
   EXPECT_EQ(h.countAbove(50), 1u);
+}
+
+// The progress line reads the haptic thread's period-error histogram while it is
+// written: one writer, a reader on another thread (ThreadSanitizer checks the race).
+TEST(Histogram, ReadsWhileOneThreadWrites) {
+  Histogram h(1000);
+  std::atomic<bool> done{false};
+  double seen_p99 = 0.0;
+  std::thread reader([&] {
+    while (!done.load(std::memory_order_acquire)) {
+      const double q = h.quantile(0.99);
+      EXPECT_LE(q, 1001.0);
+      seen_p99 = std::max(seen_p99, q);
+    }
+  });
+  for (int i = 0; i < 200000; ++i) h.add(double(i % 100));
+  done.store(true, std::memory_order_release);
+  reader.join();
+  EXPECT_EQ(h.count(), 200000u);
+  EXPECT_EQ(h.quantile(0.99), 99.0);  // 0..99 µs, 2000 each: the 99th percentile's bin ends at 99
+  EXPECT_LE(seen_p99, 99.0);
+  const Histogram copy = h;  // a copy reads the same counts
+  EXPECT_EQ(copy.count(), h.count());
+  EXPECT_EQ(copy.quantile(0.5), h.quantile(0.5));
+  EXPECT_EQ(copy.bin(42), 2000u);
 }
 
 TEST(PeriodicClock, SkipsAheadInsteadOfBursting) {

@@ -121,8 +121,8 @@ TEST(Simulator, NoEditIsLostAcrossATenSecondRenderStall) {
   o.loop_script = true;
   o.stall_until_ns = &stall;
   bool armed = false;
-  o.on_second = [&](double s) {
-    if (!armed && s >= 0.9) {  // from about 1 s: the render thread sleeps for 10 s
+  o.on_progress = [&](const LiveFigures& f) {
+    if (!armed && f.seconds >= 0.9) {  // from about 1 s: the render thread sleeps for 10 s
       stall = monotonicNs() + 10'000'000'000LL;
       armed = true;
     }

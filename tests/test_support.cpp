@@ -24,9 +24,11 @@ TempDir::~TempDir() {
   std::filesystem::remove_all(path_, ec);
 }
 
-RunResult runMicrosim(const std::string& args) {
+RunResult runMicrosim(const std::string& args) { return runCommand(std::string(MICROSIM_BINARY) + " " + args); }
+
+RunResult runCommand(const std::string& command) {
   RunResult r;
-  const std::string cmd = std::string(MICROSIM_BINARY) + " " + args + " 2>&1";
+  const std::string cmd = command + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
   std::array<char, 4096> buf;

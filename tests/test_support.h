@@ -24,6 +24,8 @@ struct RunResult {
 };
 // Runs the microsim binary with `args` (shell-quoted by the caller).
 RunResult runMicrosim(const std::string& args);
+// Runs a shell command line the same way.
+RunResult runCommand(const std::string& command);
 
 }  // namespace microsim::test
 
