@@ -7,22 +7,25 @@ cd "$(dirname "$0")/.."
 jobs=$(nproc)
 export CTEST_OUTPUT_ON_FAILURE=1
 
+# Every option each stage relies on is passed, so that whatever an earlier command
+# (scripts/run.sh configures build/ without tests) left in a build folder's cache, the
+# whole suite is built; and every ctest call refuses to find no tests.
 echo "== build (RelWithDebInfo, -Werror)"
-scripts/build.sh build -DMICROSIM_WERROR=ON
+scripts/build.sh build -DMICROSIM_WERROR=ON -DMICROSIM_TESTS=ON -DMICROSIM_BENCH=ON -DMICROSIM_SANITIZE= -DMICROSIM_FUZZ=OFF
 echo "== tests"
-xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build -j "$jobs"
+xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build -j "$jobs" --no-tests=error
 
 echo "== ASan + UBSan"
-scripts/build.sh build-asan -DMICROSIM_WERROR=ON -DMICROSIM_SANITIZE=address -DMICROSIM_BENCH=OFF
+scripts/build.sh build-asan -DMICROSIM_WERROR=ON -DMICROSIM_SANITIZE=address -DMICROSIM_TESTS=ON -DMICROSIM_BENCH=OFF -DMICROSIM_FUZZ=OFF
 ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build-asan -j "$jobs" -LE slow
+  xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build-asan -j "$jobs" -LE slow --no-tests=error
 
 echo "== ThreadSanitizer (lock-free buffers, haptic thread, device threads)"
-BUILD_TARGET=rt_tests scripts/build.sh build-tsan -DMICROSIM_SANITIZE=thread -DMICROSIM_BENCH=OFF
+BUILD_TARGET=rt_tests scripts/build.sh build-tsan -DMICROSIM_SANITIZE=thread -DMICROSIM_TESTS=ON -DMICROSIM_BENCH=OFF -DMICROSIM_FUZZ=OFF
 BUILD_TARGET=device_tests scripts/build.sh build-tsan
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build-tsan/tests/rt_tests
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build-tsan/tests/device_tests
 
 echo "== libFuzzer smoke run (clang-14)"
-CC=clang-14 CXX=clang++-14 BUILD_TARGET=fuzz_all scripts/build.sh build-fuzz -DMICROSIM_FUZZ=ON -DMICROSIM_TESTS=OFF -DMICROSIM_BENCH=OFF
-ctest --test-dir build-fuzz -L fuzz -j "$jobs"
+CC=clang-14 CXX=clang++-14 BUILD_TARGET=fuzz_all scripts/build.sh build-fuzz -DMICROSIM_FUZZ=ON -DMICROSIM_TESTS=OFF -DMICROSIM_BENCH=OFF -DMICROSIM_SANITIZE=
+ctest --test-dir build-fuzz -L fuzz -j "$jobs" --no-tests=error
