@@ -250,7 +250,7 @@ void FalconEmulator::pump(int timeout_us) noexcept {
     }
   }
   if (sink) {
-    sink->onIn(std::span<const uint8_t>(buf, n), monotonicNowNs());
+    sink->onIn(std::span<const uint8_t>(buf, n), monotonicNs());
     return;
   }
   std::this_thread::sleep_for(std::chrono::microseconds(std::min(timeout_us, 1000)));

@@ -80,11 +80,11 @@ void FalconProbe::onIn(std::span<const uint8_t> bytes, int64_t now_ns) noexcept 
 
 void FalconProbe::deviceThread() {
   std::array<uint8_t, falcon::kFrameBytes> frame{};
-  int64_t last_send = 0, last_new = monotonicNowNs(), last_try = 0;
+  int64_t last_send = 0, last_new = monotonicNs(), last_try = 0;
   uint64_t last_seq = 0;
   bool in_watchdog = false;
   while (!stop_.load(std::memory_order_acquire)) {
-    const int64_t now = monotonicNowNs();
+    const int64_t now = monotonicNs();
     if (!port_->isOpen()) {
       if (port_->takeArrival() || now - last_try > 500000000) {
         last_try = now;
@@ -106,7 +106,7 @@ void FalconProbe::deviceThread() {
       port_->close();
       dev_snap_.connected = false;
       in_.publish(dev_snap_);
-      last_try = monotonicNowNs();
+      last_try = monotonicNs();
       continue;
     }
     if (now - last_send < kSendPeriodNs) continue;

@@ -22,6 +22,18 @@ class LibgpiodLine final : public GpioLine {
 
 }  // namespace
 
+std::vector<GpioChipInfo> listGpioChips() {
+  std::vector<GpioChipInfo> out;
+  gpiod_chip_iter* it = gpiod_chip_iter_new();
+  if (!it) return out;
+  gpiod_chip* chip;
+  gpiod_foreach_chip(it, chip) {
+    out.push_back({gpiod_chip_name(chip), gpiod_chip_label(chip), int(gpiod_chip_num_lines(chip))});
+  }
+  gpiod_chip_iter_free(it);
+  return out;
+}
+
 std::unique_ptr<GpioLine> openGpioLine(const GpioLineSpec& s, bool output, const std::string& consumer) {
   gpiod_chip* chip = gpiod_chip_open_lookup(s.chip.c_str());
   if (!chip) throw DeviceError("GPIO chip '" + s.chip + "' not found (see `microsim devices`)");

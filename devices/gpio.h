@@ -8,6 +8,7 @@
 // Line reads and writes are single ioctls: bounded, no allocation, no lock.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "devices/probe.h"
 
@@ -41,6 +42,14 @@ struct GpioLineSpec {
   int offset = -1;
   bool active_low = false;
 };
+
+// A GPIO chip the kernel offers (libgpiod), for `microsim devices`.
+struct GpioChipInfo {
+  std::string name, label;
+  int lines = 0;
+};
+// Every chip this process may open; empty without gpiolib or access. Setup time.
+std::vector<GpioChipInfo> listGpioChips();
 
 // Requests a line from libgpiod (setup time); throws DeviceError naming the chip and line.
 std::unique_ptr<GpioLine> openGpioLine(const GpioLineSpec& spec, bool output, const std::string& consumer);

@@ -18,12 +18,6 @@ const char* ioStatusName(IoStatus s) noexcept {
   return "unknown";
 }
 
-int64_t monotonicNowNs() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
-
 glm::dvec3 clampForce(glm::dvec3 f, double max_force_n) noexcept {
   if (!std::isfinite(f.x) || !std::isfinite(f.y) || !std::isfinite(f.z) || !(max_force_n > 0.0)) return glm::dvec3(0.0);
   const double m = glm::length(f);

@@ -15,6 +15,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "devices/clock.h"
+
 namespace microsim {
 
 class DeviceError : public std::runtime_error {
@@ -64,15 +66,12 @@ class Probe {
   virtual ~Probe() = default;
   virtual void open() = 0;
   virtual const ProbeCapabilities& capabilities() const noexcept = 0;
-  // now_ns: CLOCK_MONOTONIC time of this tick [ns].
+  // now_ns: monotonicNs() (devices/clock.h) of this tick [ns].
   [[nodiscard]] virtual IoStatus read(ProbeState& out, int64_t now_ns) noexcept = 0;
   [[nodiscard]] virtual IoStatus write(const ProbeCommand& cmd) noexcept = 0;
   virtual void setSafe() noexcept = 0;
 };
 
-// CLOCK_MONOTONIC now [ns]: the clock of read()'s now_ns. Any thread, no system call
-// beyond clock_gettime (vDSO).
-int64_t monotonicNowNs() noexcept;
 
 // Clamps a force to the device's limit (magnitude), keeping its direction. NaN or
 // infinite components give zero force.

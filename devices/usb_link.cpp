@@ -221,7 +221,7 @@ void UsbLink::completeIn(libusb_transfer* t) noexcept {
   --in_flight_;
   switch (t->status) {
     case LIBUSB_TRANSFER_COMPLETED:
-      if (sink_) sink_->onIn(std::span<const uint8_t>(t->buffer, size_t(t->actual_length)), monotonicNowNs());
+      if (sink_) sink_->onIn(std::span<const uint8_t>(t->buffer, size_t(t->actual_length)), monotonicNs());
       break;
     case LIBUSB_TRANSFER_NO_DEVICE: lost_ = true; return;
     case LIBUSB_TRANSFER_CANCELLED: return;

@@ -7,6 +7,8 @@
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
+#include <utility>
+
 #include <cstdlib>
 #include <stdexcept>
 
@@ -83,6 +85,10 @@ std::unique_ptr<GlContext> GlContext::createWindow(int width, int height, const 
   std::unique_ptr<GlContext> c(new GlContext);
   c->kind_ = Kind::kWindow;
   c->window_ = w;
+  glfwSetWindowUserPointer(w, c.get());
+  glfwSetScrollCallback(w, [](GLFWwindow* win, double, double dy) {
+    static_cast<GlContext*>(glfwGetWindowUserPointer(win))->scroll_ += dy;
+  });
   return c;
 }
 
@@ -105,6 +111,62 @@ void GlContext::makeCurrent() {
 
 void GlContext::swapBuffers() {
   if (window_) glfwSwapBuffers(window_);
+}
+
+bool GlContext::pollEvents() {
+  if (!window_) return true;
+  glfwPollEvents();
+  return !glfwWindowShouldClose(window_);
+}
+
+bool GlContext::keyDown(Key k) const {
+  if (!window_) return false;
+  int key = GLFW_KEY_UNKNOWN;
+  switch (k) {
+    case Key::kEscape: key = GLFW_KEY_ESCAPE; break;
+    case Key::kSpace: key = GLFW_KEY_SPACE; break;
+    case Key::kLeft: key = GLFW_KEY_LEFT; break;
+    case Key::kRight: key = GLFW_KEY_RIGHT; break;
+    case Key::kHome: key = GLFW_KEY_HOME; break;
+    case Key::kL: key = GLFW_KEY_L; break;
+  }
+  return glfwGetKey(window_, key) == GLFW_PRESS;
+}
+
+bool GlContext::leftButtonDown() const {
+  return window_ && glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
+}
+
+glm::dvec2 GlContext::cursorPos() const {
+  glm::dvec2 p(0.0);
+  if (window_) glfwGetCursorPos(window_, &p.x, &p.y);
+  return p;
+}
+
+double GlContext::takeScroll() { return std::exchange(scroll_, 0.0); }
+
+void GlContext::setTitle(const std::string& title) {
+  if (window_) glfwSetWindowTitle(window_, title.c_str());
+}
+
+glm::ivec2 GlContext::framebufferSize() const {
+  glm::ivec2 s(0);
+  if (window_) glfwGetFramebufferSize(window_, &s.x, &s.y);
+  return s;
+}
+
+void GlContext::present(std::span<const Tile> tiles) {
+  if (!window_) return;
+  const glm::ivec2 fb = framebufferSize();
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glViewport(0, 0, fb.x, fb.y);
+  glClearColor(0.05f, 0.05f, 0.06f, 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT);
+  // GL's window origin is the bottom left; tiles are placed from the top left.
+  for (const Tile& t : tiles)
+    glBlitNamedFramebuffer(t.framebuffer, 0, 0, 0, t.size.x, t.size.y, t.at.x, fb.y - t.at.y - t.size.y, t.at.x + t.size.x,
+                           fb.y - t.at.y, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glfwSwapBuffers(window_);
 }
 
 std::string GlContext::describe() const {

@@ -10,6 +10,9 @@
 
 namespace microsim::gl {
 
+// Waits until every GL command issued so far has finished (frame timing, cut-to-photon).
+inline void finish() { glFinish(); }
+
 // Throws GlError naming `where` when glGetError reports anything.
 void check(const char* where);
 // Compiles and links; throws GlError with the driver's log.

@@ -4,15 +4,10 @@
 // to the next future deadline and counts the missed ones instead of bursting to catch
 // up. waitNext() blocks only in the kernel's sleep; it never allocates.
 #include <cstdint>
-#include <ctime>
+
+#include "devices/clock.h"
 
 namespace microsim {
-
-inline int64_t monotonicNs() noexcept {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return int64_t(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
-}
 
 class PeriodicClock {
  public:

@@ -28,5 +28,6 @@ add_library(scene STATIC
 target_include_directories(scene PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(scene
   PUBLIC microsim_warnings
-  PUBLIC nlohmann_json::nlohmann_json
-  PRIVATE microsim_nifti gdcmMSFF ZLIB::ZLIB)
+  # nlohmann/json shows in scene/config_reader.h: the targets that parse configs
+  # (devices, render, sim) link it themselves; rt, which parses none, does not.
+  PRIVATE nlohmann_json::nlohmann_json microsim_nifti gdcmMSFF ZLIB::ZLIB)

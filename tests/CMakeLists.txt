@@ -25,7 +25,7 @@ add_executable(scene_tests
   llo_file_test.cpp
   dllo_test.cpp
 )
-target_link_libraries(scene_tests PRIVATE scene test_support microsim_nifti gdcmMSFF GTest::gtest_main)
+target_link_libraries(scene_tests PRIVATE scene test_support microsim_nifti gdcmMSFF nlohmann_json::nlohmann_json GTest::gtest_main)
 gtest_discover_tests(scene_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS scene)
 
 # render: GL through headless EGL (llvmpipe without a GPU), CPU reference, display order
@@ -36,23 +36,23 @@ add_executable(render_tests
   transfer_function_test.cpp
   dllo_play_test.cpp
 )
-target_link_libraries(render_tests PRIVATE render rt test_support GTest::gtest_main)
+target_link_libraries(render_tests PRIVATE render sim test_support GTest::gtest_main)
 gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS render TIMEOUT 600)
 
 # rt: lock-free buffers, loops, haptics (no GL): also built under ThreadSanitizer
-add_executable(rt_tests rt_primitives_test.cpp haptic_test.cpp progress_test.cpp $<TARGET_OBJECTS:alloc_count>)
+add_executable(rt_tests rt_primitives_test.cpp haptic_test.cpp $<TARGET_OBJECTS:alloc_count>)
 target_link_libraries(rt_tests PRIVATE rt test_support GTest::gtest_main)
 gtest_discover_tests(rt_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "rt;threads" TIMEOUT 300)
 
 # the whole simulator, headless GL
 add_executable(sim_tests simulator_test.cpp gl_test_support.cpp $<TARGET_OBJECTS:alloc_count>)
-target_link_libraries(sim_tests PRIVATE rt test_support GTest::gtest_main)
+target_link_libraries(sim_tests PRIVATE sim test_support GTest::gtest_main)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS sim TIMEOUT 600)
 
 # every kind of config file: typos refused, shipped files load; and the schemas in
 # config/schema held to the C++ readers (Debian's python3-jsonschema)
 add_executable(config_tests config_kinds_test.cpp)
-target_link_libraries(config_tests PRIVATE rt test_support GTest::gtest_main)
+target_link_libraries(config_tests PRIVATE sim test_support GTest::gtest_main)
 gtest_discover_tests(config_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS config)
 add_test(NAME config_schemas
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/config_schema_test.py $<TARGET_FILE:microsim> ${PROJECT_SOURCE_DIR}/config)
@@ -118,8 +118,8 @@ set_tests_properties(run_falcon_emulator PROPERTIES LABELS "devices" TIMEOUT 120
   PASS_REGULAR_EXPRESSION "probe: Novint Falcon.*0 lost.*pictures and report in"
   FAIL_REGULAR_EXPRESSION "device fault: disconnected|[1-9][0-9]* lost|microsim: error")
 
-add_executable(cli_tests cli_test.cpp)
-target_link_libraries(cli_tests PRIVATE test_support GTest::gtest_main)
+add_executable(cli_tests cli_test.cpp progress_test.cpp)
+target_link_libraries(cli_tests PRIVATE cli test_support GTest::gtest_main)
 add_dependencies(cli_tests microsim)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
 

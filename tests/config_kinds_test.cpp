@@ -9,7 +9,7 @@
 #include "devices/sim_probe.h"
 #include "devices/usb_config.h"
 #include "render/transfer_function.h"
-#include "rt/scenario.h"
+#include "rt/sim/scenario.h"
 #include "scene/config_reader.h"
 #include "scene/error.h"
 #include "scene/raw_reader.h"

@@ -3,7 +3,7 @@
 #include "render/brick_atlas.h"
 #include "render/display_order.h"
 #include "render/dllo_player.h"
-#include "rt/render_setup.h"
+#include "rt/sim/view_setup.h"
 #include "scene/dllo_encode.h"
 #include "scene/phantom.h"
 #include "tests/gl_test_support.h"

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <thread>
 
@@ -165,7 +166,7 @@ struct Rig {
     const auto end = std::chrono::steady_clock::now() + limit;
     IoStatus st = IoStatus::kNoData;
     while (std::chrono::steady_clock::now() < end) {
-      st = probe->read(s, monotonicNowNs());
+      st = probe->read(s, monotonicNs());
       if (pred(st)) return st;
       std::this_thread::sleep_for(1ms);
     }
@@ -213,36 +214,38 @@ TEST(FalconProbe, CommandsTheForceThroughTheJacobianClampedToTheDevice) {
     }
     return glm::inverse(a) * tau;
   };
-  // Commands a force for 30 ticks, as the haptic loop would.
-  const auto hold = [&](const glm::dvec3& f) {
-    for (int i = 0; i < 30; ++i) {
+  // Commands a force each millisecond, as the haptic loop would, until the emulated
+  // arms feel what `reached` asks for; every force felt on the way is within the limit.
+  const double limit = r.probe->capabilities().max_force_n;
+  const auto holdUntil = [&](const glm::dvec3& f, const std::function<bool(glm::dvec3)>& reached) {
+    return test::eventually([&] {
       EXPECT_EQ(r.probe->write(ProbeCommand{f}), IoStatus::kOk);
-      std::this_thread::sleep_for(1ms);
-    }
+      const glm::dvec3 now = felt();
+      EXPECT_LE(glm::length(now), limit + 0.05);
+      return reached(now);
+    });
   };
   const glm::dvec3 f(1.0, -2.0, 1.5);
-  hold(f);
-  EXPECT_NEAR(glm::length(felt() - f), 0.0, 0.05);
-  hold(glm::dvec3(0, 0, 500));
-  EXPECT_LE(glm::length(felt()), r.probe->capabilities().max_force_n + 0.05);
-  EXPECT_GT(glm::length(felt()), r.probe->capabilities().max_force_n - 0.5);
+  EXPECT_TRUE(holdUntil(f, [&](glm::dvec3 felt_n) { return glm::length(felt_n - f) < 0.05; }));
+  EXPECT_TRUE(holdUntil(glm::dvec3(0, 0, 500), [&](glm::dvec3 felt_n) { return glm::length(felt_n) > limit - 0.5; }));
   r.probe->setSafe();
-  std::this_thread::sleep_for(20ms);
-  EXPECT_EQ(glm::length(felt()), 0.0);
+  EXPECT_TRUE(test::eventually([&] { return glm::length(felt()) == 0.0; }));
 }
 
 TEST(FalconProbe, HapticSilenceZeroesTheForceAndMalformedFramesAreReported) {
   Rig r;
   ProbeState s;
   ASSERT_NO_FATAL_FAILURE(r.startHomedAt({0, 0, 110}, s));
-  ASSERT_EQ(r.probe->write(ProbeCommand{glm::dvec3(0, 0, 2)}), IoStatus::kOk);
-  std::this_thread::sleep_for(5ms);
-  EXPECT_NE(r.emu->lastCommand().motor[0], 0);
-  std::this_thread::sleep_for(60ms);  // the haptic thread stopped publishing
-  EXPECT_EQ(r.emu->lastCommand().motor[0], 0);
-  EXPECT_EQ(r.emu->lastCommand().motor[1], 0);
-  EXPECT_EQ(r.emu->lastCommand().motor[2], 0);
-  EXPECT_GE(r.probe->watchdogStops(), 1u);
+  // While the haptic thread publishes, the force goes out ...
+  EXPECT_TRUE(test::eventually([&] {
+    EXPECT_EQ(r.probe->write(ProbeCommand{glm::dvec3(0, 0, 2)}), IoStatus::kOk);
+    return r.emu->lastCommand().motor[0] != 0;
+  }));
+  // ... and once it stops, the device thread's watchdog zeroes it.
+  EXPECT_TRUE(test::eventually([&] {
+    const falcon::Command c = r.emu->lastCommand();
+    return c.motor[0] == 0 && c.motor[1] == 0 && c.motor[2] == 0 && r.probe->watchdogStops() >= 1;
+  }));
   r.emu->corruptNextReply();
   EXPECT_EQ(r.readUntil([](IoStatus st) { return st == IoStatus::kMalformed; }, s), IoStatus::kMalformed);
   EXPECT_GE(r.probe->malformed(), 1u);

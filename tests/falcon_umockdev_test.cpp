@@ -198,7 +198,7 @@ TEST(FalconUmockdev, RealLibusbBringsUpTheFalconAndStreamsBothWays) {
     IoStatus st = IoStatus::kNoData;
     const auto end = std::chrono::steady_clock::now() + 5s;
     while (std::chrono::steady_clock::now() < end && st != IoStatus::kOk) {
-      st = probe.read(s, monotonicNowNs());
+      st = probe.read(s, monotonicNs());
       std::this_thread::sleep_for(1ms);
     }
     ASSERT_EQ(st, IoStatus::kOk);

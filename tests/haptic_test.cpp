@@ -8,6 +8,7 @@
 #include "scene/contact.h"
 #include "scene/llo_encode.h"
 #include "scene/phantom.h"
+#include "tests/test_support.h"
 
 namespace microsim {
 namespace {
@@ -107,10 +108,12 @@ TEST(Haptic, TheHapticThreadAllocatesNothingAfterStart) {
   probe.open();
   HapticLoop h(probe, llo, tissues, buf, quiet());
   h.start();
-  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  // Until it has ticked for two simulated seconds and cut into the skull (splitting
+  // leaves into bricks from the pool).
+  EXPECT_TRUE(test::eventually([&] { return h.ticksLive() >= 2000 && buf.editsSent() > 50; }));
   h.stop();
-  EXPECT_GT(h.stats().ticks, 1000u);
-  EXPECT_GT(h.stats().edits_made, 50u);  // it was cutting, splitting leaves into bricks
+  EXPECT_GE(h.stats().ticks, 2000u);
+  EXPECT_GT(h.stats().edits_made, 50u);
   EXPECT_EQ(h.stats().allocations_after_start, 0u);
   // The counter works: this thread allocates.
   const uint64_t before = threadAllocations();
@@ -121,7 +124,7 @@ TEST(Haptic, TheHapticThreadAllocatesNothingAfterStart) {
 
 // The haptic thread cuts continuously while the consumer stalls; afterwards every edit
 // arrives in order and replaying them makes the consumer's copy identical.
-void stallTest(int stall_ms) {
+void stallTest(uint64_t stall_ticks) {
   Llo llo = phantomLlo();
   Llo copy = llo;
   const TissueTable tissues;
@@ -134,9 +137,8 @@ void stallTest(int stall_ms) {
   probe.open();
   HapticLoop h(probe, llo, tissues, buf, quiet());
   h.start();
-  const uint64_t t0 = h.ticksLive();
-  std::this_thread::sleep_for(std::chrono::milliseconds(stall_ms));  // the render side does nothing
-  const uint64_t during = h.ticksLive() - t0;
+  // The render side does nothing for `stall_ticks` haptic ticks.
+  EXPECT_TRUE(test::eventually([&] { return h.ticksLive() >= stall_ticks; }));
   h.stop();
   RemovalCounts counts;
   CutRecord r;
@@ -145,11 +147,9 @@ void stallTest(int stall_ms) {
     ASSERT_EQ(r.sequence, expect_seq++);
     (void)carveSphere(copy, tissues, r, counts);
   }
-  EXPECT_GT(buf.editsSent(), uint64_t(stall_ms) / 4);
+  EXPECT_GT(buf.editsSent(), stall_ticks / 4);  // it cut most ticks of the stall
   EXPECT_EQ(buf.editsSent(), buf.editsConsumed());
   EXPECT_EQ(h.stats().cuts_paused_ring_full, 0u);
-  // The haptic thread kept ticking while nobody consumed (generous: a noisy VM).
-  EXPECT_GT(during, uint64_t(stall_ms) / 2);
   const Volume a = llo.decode(), b = copy.decode();
   EXPECT_EQ(a.samples, b.samples);
   EXPECT_EQ(a.labels, b.labels);

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <string>
 
-#include "rt/progress.h"
+#include "rt/cli/progress.h"
 
 namespace microsim::cli {
 namespace {

@@ -7,7 +7,7 @@
 #include "render/octant_renderer.h"
 #include "render/reference_renderer.h"
 #include "render/screen_region.h"
-#include "rt/render_setup.h"
+#include "rt/sim/view_setup.h"
 #include "scene/cutting.h"
 #include "scene/llo_encode.h"
 #include "scene/nifti_io.h"

@@ -3,9 +3,9 @@
 #include <fstream>
 
 #include "render/octant_renderer.h"
-#include "rt/render_setup.h"
+#include "rt/sim/view_setup.h"
 #include "devices/sim_probe.h"
-#include "rt/simulator.h"
+#include "rt/sim/simulator.h"
 #include "scene/error.h"
 #include "scene/llo_encode.h"
 #include "scene/phantom.h"

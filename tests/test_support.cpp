@@ -1,5 +1,7 @@
 #include "tests/test_support.h"
 
+#include <thread>
+
 #include <sys/wait.h>
 
 #include <array>
@@ -22,6 +24,15 @@ TempDir::TempDir() {
 TempDir::~TempDir() {
   std::error_code ec;
   std::filesystem::remove_all(path_, ec);
+}
+
+bool eventually(const std::function<bool()>& condition, std::chrono::milliseconds limit) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (!condition()) {
+    if (std::chrono::steady_clock::now() >= end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return true;
 }
 
 RunResult runMicrosim(const std::string& args) { return runCommand(std::string(MICROSIM_BINARY) + " " + args); }

@@ -1,4 +1,6 @@
 #pragma once
+#include <chrono>
+#include <functional>
 // Helpers shared by microsim's tests: data locations, temp folders, running the CLI.
 #include <filesystem>
 #include <string>
@@ -24,6 +26,11 @@ struct RunResult {
 };
 // Runs the microsim binary with `args` (shell-quoted by the caller).
 RunResult runMicrosim(const std::string& args);
+// Polls `condition` (about every millisecond) until it holds or `limit` has passed;
+// returns whether it held. For waiting on another thread by what it does, not by how
+// long it should take: the limit is only a backstop against a hang.
+bool eventually(const std::function<bool()>& condition, std::chrono::milliseconds limit = std::chrono::seconds(30));
+
 // Runs a shell command line the same way.
 RunResult runCommand(const std::string& command);
 

@@ -49,7 +49,7 @@ IoStatus pollUntilDisconnected(UsbProbe& p, int& ok_reads) {
   ProbeState s;
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (std::chrono::steady_clock::now() < end) {
-    const IoStatus st = p.read(s, monotonicNowNs());
+    const IoStatus st = p.read(s, monotonicNs());
     if (st == IoStatus::kOk) ++ok_reads;
     if (st == IoStatus::kDisconnected) return st;
     std::this_thread::sleep_for(std::chrono::microseconds(500));

@@ -4,10 +4,10 @@ target_link_libraries(bench_llo PRIVATE scene benchmark::benchmark)
 target_compile_definitions(bench_llo PRIVATE MICROSIM_CH2="/usr/share/mricron/templates/ch2.nii.gz")
 
 add_executable(bench_render bench_render.cpp)
-target_link_libraries(bench_render PRIVATE render rt benchmark::benchmark)
+target_link_libraries(bench_render PRIVATE render sim benchmark::benchmark)
 target_compile_definitions(bench_render PRIVATE MICROSIM_CH2="/usr/share/mricron/templates/ch2.nii.gz"
   MICROSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench_dllo bench_dllo.cpp)
-target_link_libraries(bench_dllo PRIVATE render rt benchmark::benchmark)
+target_link_libraries(bench_dllo PRIVATE render sim benchmark::benchmark)
 target_compile_definitions(bench_dllo PRIVATE MICROSIM_NIBABEL_DATA="/usr/lib/python3/dist-packages/nibabel/tests/data")

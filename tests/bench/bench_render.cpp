@@ -10,7 +10,7 @@
 
 #include "render/gl_util.h"
 #include "render/octant_renderer.h"
-#include "rt/render_setup.h"
+#include "rt/sim/view_setup.h"
 #include "scene/llo_encode.h"
 #include "scene/nifti_io.h"
 #include "scene/phantom.h"

@@ -7,7 +7,7 @@
 #include "devices/sim_probe.h"
 #include "devices/usb_config.h"
 #include "render/transfer_function.h"
-#include "rt/scenario.h"
+#include "rt/sim/scenario.h"
 #include "scene/error.h"
 #include "scene/tissue.h"
 

@@ -1,6 +1,4 @@
 // microsim encode4d / decode4d / play: 4D scans through the Dynamic LLO.
-#define GLFW_INCLUDE_NONE
-#include <GLFW/glfw3.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -10,10 +8,10 @@
 
 #include "render/dllo_player.h"
 #include "render/gl_util.h"
-#include "rt/cli_common.h"
-#include "rt/progress.h"
+#include "rt/cli/cli_common.h"
+#include "rt/cli/progress.h"
 #include "rt/periodic.h"
-#include "rt/render_setup.h"
+#include "rt/sim/view_setup.h"
 #include "scene/dllo_encode.h"
 #include "scene/error.h"
 #include "scene/nifti_io.h"
@@ -62,8 +60,7 @@ void addFourDCommands(CLI::App& app, Runner& run) {
       IntensityWindow w;
       const IntensityWindow* wp = nullptr;
       if (!e->window.empty()) {
-        if (std::sscanf(e->window.c_str(), "%lf,%lf", &w.lo, &w.hi) != 2 || !(w.hi > w.lo))
-          throw InputError("--window", "'" + e->window + "' is not LO,HI");
+        w = parseWindow(e->window, "--window");
         wp = &w;
       }
       Progress progress("encode4d " + e->input, 0, "frames", progressMode(e->quiet, e->json));
@@ -139,17 +136,16 @@ void addFourDCommands(CLI::App& app, Runner& run) {
         StepStats st;
         bool advanced = false;
         if (!p->headless) {
-          glfwPollEvents();
-          GLFWwindow* w = ctx->window();
-          if (glfwWindowShouldClose(w) || glfwGetKey(w, GLFW_KEY_ESCAPE) == GLFW_PRESS) break;
+          using Key = GlContext::Key;
+          if (!ctx->pollEvents() || ctx->keyDown(Key::kEscape)) break;
           static bool space_was = false, right_was = false, left_was = false, l_was = false;
-          const bool space = glfwGetKey(w, GLFW_KEY_SPACE) == GLFW_PRESS, right = glfwGetKey(w, GLFW_KEY_RIGHT) == GLFW_PRESS,
-                     left = glfwGetKey(w, GLFW_KEY_LEFT) == GLFW_PRESS, l = glfwGetKey(w, GLFW_KEY_L) == GLFW_PRESS;
+          const bool space = ctx->keyDown(Key::kSpace), right = ctx->keyDown(Key::kRight), left = ctx->keyDown(Key::kLeft),
+                     l = ctx->keyDown(Key::kL);
           if (space && !space_was) paused = !paused;
           if (l && !l_was) loop = !loop;
           if (right && !right_was) { st = player.step(loop); advanced = true; }
           if (left && !left_was && player.frame() > 1) { st = player.seek(player.frame() - 1); advanced = true; }
-          if (glfwGetKey(w, GLFW_KEY_HOME) == GLFW_PRESS) { st = player.seek(1); advanced = true; }
+          if (ctx->keyDown(Key::kHome)) { st = player.seek(1); advanced = true; }
           space_was = space; right_was = right; left_was = left; l_was = l;
         }
         if (!paused && !advanced) {
@@ -161,15 +157,12 @@ void addFourDCommands(CLI::App& app, Runner& run) {
         player.draw(cam, step_mm, target);
         if (!p->headless) {
           target.resolve();
-          glBindFramebuffer(GL_FRAMEBUFFER, 0);
-          glBlitNamedFramebuffer(target.resultFramebuffer(), 0, 0, 0, cam.width, cam.height, 0, 0, cam.width, cam.height,
-                                 GL_COLOR_BUFFER_BIT, GL_NEAREST);
-          ctx->swapBuffers();
-          glfwSetWindowTitle(ctx->window(), ("microsim play: frame " + std::to_string(player.frame()) + "/" +
-                                             std::to_string(player.frames()) + (paused ? " (paused)" : ""))
-                                                .c_str());
+          const GlContext::Tile tile{target.resultFramebuffer(), {cam.width, cam.height}, {0, 0}};
+          ctx->present(std::span(&tile, 1));
+          ctx->setTitle("microsim play: frame " + std::to_string(player.frame()) + "/" + std::to_string(player.frames()) +
+                        (paused ? " (paused)" : ""));
         }
-        glFinish();
+        gl::finish();
         if (advanced) {
           apply_ms.push_back(st.apply_ms);
           bytes.push_back(double(st.bytes_uploaded));

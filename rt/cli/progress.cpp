@@ -1,4 +1,4 @@
-#include "rt/progress.h"
+#include "rt/cli/progress.h"
 
 #include <sys/ioctl.h>
 #include <unistd.h>

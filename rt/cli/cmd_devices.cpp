@@ -2,14 +2,14 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <gpiod.h>
 #include <nlohmann/json.hpp>
 
+#include "devices/gpio.h"
 #include "devices/hid_probe.h"
 #include "devices/usb_config.h"
 #include "devices/usb_link.h"
-#include "rt/cli_common.h"
-#include "rt/render_setup.h"
+#include "rt/cli/cli_common.h"
+#include "rt/sim/view_setup.h"
 #include "scene/error.h"
 
 namespace microsim::cli {
@@ -96,15 +96,8 @@ void addDeviceCommands(CLI::App& app, Runner& run) {
             }
         j["usb"].push_back(e);
       }
-      gpiod_chip_iter* it = gpiod_chip_iter_new();
-      if (it) {
-        gpiod_chip* chip;
-        gpiod_foreach_chip(it, chip) {
-          j["gpio"].push_back({{"name", gpiod_chip_name(chip)}, {"label", gpiod_chip_label(chip)},
-                               {"lines", gpiod_chip_num_lines(chip)}});
-        }
-        gpiod_chip_iter_free(it);
-      }
+      for (const GpioChipInfo& g : listGpioChips())
+        j["gpio"].push_back({{"name", g.name}, {"label", g.label}, {"lines", g.lines}});
       if (*json_out) {
         std::printf("%s\n", j.dump().c_str());
         return rc;

@@ -2,12 +2,14 @@
 // Building a view from command-line style settings: camera orbit defaults that frame
 // the volume, the transfer function with hidden labels, the default sample step.
 // Shared by `microsim render`, `run` and `play`. Setup time.
+#include <optional>
 #include <string>
 
 #include "render/atlas_borders.h"
 #include "render/camera.h"
 #include "render/transfer_function.h"
 #include "scene/llo.h"
+#include "scene/volume.h"
 
 namespace microsim {
 
@@ -24,6 +26,15 @@ struct ViewArgs {
 };
 
 Camera makeCamera(const ViewArgs& a, const Llo::Meta& meta);
+// An orbit camera about `target` (the volume's centre when absent). At distance 0 it
+// frames the whole volume: a perspective eye far enough for the bounding sphere to fill
+// the field of view, a parallel one just outside the sphere.
+Camera frameVolume(Projection p, const std::optional<glm::dvec3>& target, double azimuth_deg, double elevation_deg,
+                   double distance_mm, double fov_deg, glm::ivec2 size, const Llo::Meta& meta);
+// "WxH", 16..8192 pixels a side; an InputError naming `field` otherwise.
+glm::ivec2 parseSize(const std::string& text, const std::string& field);
+// "LO,HI" with HI > LO; an InputError naming `field` otherwise.
+IntensityWindow parseWindow(const std::string& text, const std::string& field);
 TransferFunction makeTransferFunction(const ViewArgs& a);
 double stepMm(const ViewArgs& a, const Llo::Meta& meta);
 // "copied" or "none" (render/brick_atlas.h); anything else is an InputError naming `field`.

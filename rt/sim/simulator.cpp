@@ -1,4 +1,4 @@
-#include "rt/simulator.h"
+#include "rt/sim/simulator.h"
 
 #include <chrono>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include "devices/usb_probe.h"
 #include "devices/mouse_probe.h"
 #include "devices/sim_probe.h"
-#include "rt/render_setup.h"
+#include "rt/sim/view_setup.h"
 #include "scene/error.h"
 #include "scene/llo_encode.h"
 #include "scene/llo_file.h"
@@ -18,12 +18,8 @@
 namespace microsim {
 
 Camera cameraFor(const ViewSpec& v, const Llo::Meta& meta) {
-  const glm::dvec3 extent = glm::dvec3(meta.dims) * meta.spacing_mm;
-  const glm::dvec3 target = v.has_target ? v.target_mm : extent * 0.5;
-  const double radius = glm::length(extent) * 0.5;
-  const double dist = v.distance_mm > 0 ? v.distance_mm : radius / std::sin(glm::radians(v.fov_deg) * 0.5);
-  return Camera::orbit(Projection::kPerspective, target, v.azimuth_deg, v.elevation_deg, dist, v.fov_deg, v.width,
-                       v.height, 2.0 * radius);
+  return frameVolume(Projection::kPerspective, v.has_target ? std::optional(v.target_mm) : std::nullopt, v.azimuth_deg,
+                     v.elevation_deg, v.distance_mm, v.fov_deg, {v.width, v.height}, meta);
 }
 
 SimResult runSimulation(const SimOptions& o) {

@@ -1,4 +1,4 @@
-#include "rt/cli_common.h"
+#include "rt/cli/cli_common.h"
 
 #include <sstream>
 
@@ -21,14 +21,7 @@ SourceOptions VolumeArgs::options() const {
   o.labels = labels;
   o.brain_mask = brain_mask;
   if (!tumour.empty()) o.tumour = parseSphere(tumour, "--tumour");
-  if (!window.empty()) {
-    std::istringstream in(window);
-    IntensityWindow w;
-    char comma = 0;
-    if (!(in >> w.lo >> comma >> w.hi) || comma != ',' || !(w.hi > w.lo))
-      throw InputError("--window", "'" + window + "' is not LO,HI with HI > LO");
-    o.window = w;
-  }
+  if (!window.empty()) o.window = parseWindow(window, "--window");
   return o;
 }
 

@@ -3,7 +3,7 @@
 #include <exception>
 
 #include "devices/probe.h"
-#include "rt/cli_common.h"
+#include "rt/cli/cli_common.h"
 #include "scene/error.h"
 
 int main(int argc, char** argv) {

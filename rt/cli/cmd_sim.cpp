@@ -6,11 +6,11 @@
 #include <nlohmann/json.hpp>
 
 #include "render/image.h"
-#include "rt/cli_common.h"
-#include "rt/progress.h"
-#include "rt/render_setup.h"
-#include "rt/simulator.h"
-#include "rt/svg_plot.h"
+#include "rt/cli/cli_common.h"
+#include "rt/cli/progress.h"
+#include "rt/sim/view_setup.h"
+#include "rt/sim/simulator.h"
+#include "rt/cli/svg_plot.h"
 #include "scene/error.h"
 
 namespace microsim::cli {
@@ -136,8 +136,11 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.seconds = a->seconds;
       o.realtime = realtimeFrom(a->realtime);
       o.spin_ns = spinNs(a->spin_us);
-      if (!a->size.empty() && std::sscanf(a->size.c_str(), "%dx%d", &o.render_width, &o.render_height) != 2)
-        throw InputError("--size", "'" + a->size + "' is not WxH");
+      if (!a->size.empty()) {
+        const glm::ivec2 size = parseSize(a->size, "--size");
+        o.render_width = size.x;
+        o.render_height = size.y;
+      }
       Progress progress("run", o.seconds, "s", progressMode(a->quiet, a->json));
       o.on_progress = [&progress](const LiveFigures& f) {
         progress.setTotal(f.total_seconds);
@@ -226,8 +229,9 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.device_path = t->device_path;
       o.firmware = t->firmware;
       o.incremental = !t->full_frames;
-      if (std::sscanf(t->size.c_str(), "%dx%d", &o.render_width, &o.render_height) != 2)
-        throw InputError("--size", "'" + t->size + "' is not WxH");
+      const glm::ivec2 size = parseSize(t->size, "--size");
+      o.render_width = size.x;
+      o.render_height = size.y;
       o.on_progress = [&progress](const LiveFigures& f) {
         progress.update(f.seconds, liveFigures(f.edits, f.tumour_removed_fraction, f.period_error_p99_us));
       };

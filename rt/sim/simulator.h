@@ -9,8 +9,8 @@
 
 #include "devices/probe.h"
 #include "rt/haptic_loop.h"
-#include "rt/render_loop.h"
-#include "rt/scenario.h"
+#include "rt/sim/render_loop.h"
+#include "rt/sim/scenario.h"
 #include "scene/scoring.h"
 
 namespace microsim {

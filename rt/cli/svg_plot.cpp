@@ -1,4 +1,4 @@
-#include "rt/svg_plot.h"
+#include "rt/cli/svg_plot.h"
 
 #include <algorithm>
 #include <cmath>

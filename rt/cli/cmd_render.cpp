@@ -7,8 +7,8 @@
 #include "render/gl_util.h"
 #include "render/octant_renderer.h"
 #include "render/reference_renderer.h"
-#include "rt/cli_common.h"
-#include "rt/render_setup.h"
+#include "rt/cli/cli_common.h"
+#include "rt/sim/view_setup.h"
 #include "scene/cutting.h"
 #include "scene/error.h"
 
@@ -97,7 +97,7 @@ void addRenderCommand(CLI::App& app, Runner& run) {
           for (int f = 0; f < std::max(1, a->frames) + 1; ++f) {
             const auto t0 = std::chrono::steady_clock::now();
             r.draw(cam, instruments, step, target);
-            glFinish();
+            gl::finish();
             if (f > 0) times.push_back(msSince(t0));  // frame 0 warms up shaders and caches
           }
           j["renderer"] = "naive";
@@ -113,7 +113,7 @@ void addRenderCommand(CLI::App& app, Runner& run) {
           for (int f = 0; f < std::max(1, a->frames) + 1; ++f) {
             const auto t0 = std::chrono::steady_clock::now();
             r.draw(llo, cam, instruments, step, target);
-            glFinish();
+            gl::finish();
             if (f > 0) times.push_back(msSince(t0));
           }
           j["renderer"] = "octant";

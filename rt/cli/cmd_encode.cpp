@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "rt/cli_common.h"
-#include "rt/progress.h"
+#include "rt/cli/cli_common.h"
+#include "rt/cli/progress.h"
 #include "scene/llo_encode.h"
 #include "scene/llo_file.h"
 #include "scene/nifti_io.h"

@@ -1,7 +1,4 @@
-#include "rt/render_loop.h"
-
-#define GLFW_INCLUDE_NONE
-#include <GLFW/glfw3.h>
+#include "rt/sim/render_loop.h"
 
 #include <algorithm>
 #include <chrono>
@@ -13,6 +10,9 @@
 #include "rt/periodic.h"
 
 namespace microsim {
+namespace {
+constexpr double kMmPerWheelStep = 1.0;  // the mouse probe's depth per wheel step
+}  // namespace
 
 RenderLoop::RenderLoop(Llo& llo, const TissueTable& tissues, SceneBuffer& buffer, RenderLoopConfig cfg)
     : llo_(llo), tissues_(tissues), buffer_(buffer), cfg_(std::move(cfg)),
@@ -40,10 +40,6 @@ void RenderLoop::ensureGl() {
     const int w = cfg_.microscope.width * (cfg_.stereo_base_mm > 0 ? 2 : 1) + cfg_.supervisor.width;
     const int h = std::max(cfg_.microscope.height, cfg_.supervisor.height);
     ctx_ = GlContext::createWindow(w, h, "microsim: microscope | supervisor console");
-    glfwSetWindowUserPointer(ctx_->window(), this);
-    glfwSetScrollCallback(ctx_->window(), [](GLFWwindow* win, double, double dy) {
-      static_cast<RenderLoop*>(glfwGetWindowUserPointer(win))->mouse_depth_mm_ += dy * 1.0;
-    });
   }
   renderer_ =
       std::make_unique<OctantRenderer>(llo_, Proxies::kRegions, OctantRenderer::kDefaultRegionEdge, cfg_.atlas_borders);
@@ -148,25 +144,15 @@ void RenderLoop::frame(std::vector<int64_t>& made_ns) {
       renderer_->draw(llo_, cfg_.supervisor, inst, cfg_.step_mm, *super_);
       super_->resolve();
     }
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    int fw, fh;
-    glfwGetFramebufferSize(ctx_->window(), &fw, &fh);
-    glViewport(0, 0, fw, fh);
-    glClearColor(0.05f, 0.05f, 0.06f, 1.0f);
-    glClear(GL_COLOR_BUFFER_BIT);
-    const int mw = cfg_.microscope.width, mh = cfg_.microscope.height;
-    glBlitNamedFramebuffer(micro_->resultFramebuffer(), 0, 0, 0, mw, mh, 0, fh - mh, mw, fh, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-    int x = mw;
-    if (micro_right_) {
-      glBlitNamedFramebuffer(micro_right_->resultFramebuffer(), 0, 0, 0, mw, mh, x, fh - mh, x + mw, fh,
-                             GL_COLOR_BUFFER_BIT, GL_NEAREST);
-      x += mw;
-    }
-    glBlitNamedFramebuffer(super_->resultFramebuffer(), 0, 0, 0, cfg_.supervisor.width, cfg_.supervisor.height, x,
-                           fh - cfg_.supervisor.height, x + cfg_.supervisor.width, fh, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-    ctx_->swapBuffers();
+    // The stereo pair (or the one microscope view), then the supervisor's, side by side.
+    const glm::ivec2 m(cfg_.microscope.width, cfg_.microscope.height);
+    std::vector<GlContext::Tile> tiles{{micro_->resultFramebuffer(), m, {0, 0}}};
+    if (micro_right_) tiles.push_back({micro_right_->resultFramebuffer(), m, {m.x, 0}});
+    tiles.push_back({super_->resultFramebuffer(), {cfg_.supervisor.width, cfg_.supervisor.height},
+                     {m.x * int(tiles.size()), 0}});
+    ctx_->present(tiles);
   }
-  glFinish();
+  gl::finish();
   const int64_t photon = monotonicNs();
   for (int64_t made : made_ns) stats_.cut_to_photon_ms.push_back(double(photon - made) * 1e-6);
   stats_.frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
@@ -186,22 +172,21 @@ void RenderLoop::run(const std::function<bool()>& keep_going) {
       while (monotonicNs() < until) std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     if (!cfg_.headless) {
-      glfwPollEvents();
-      if (glfwWindowShouldClose(ctx_->window())) break;
+      if (!ctx_->pollEvents()) break;
+      mouse_depth_mm_ += ctx_->takeScroll() * kMmPerWheelStep;
       if (cfg_.mouse) {
         // The pointer over the microscope view picks a point at the wheel's depth
         // around the microscope target; the left button cuts.
-        double mx, my;
-        glfwGetCursorPos(ctx_->window(), &mx, &my);
+        const glm::dvec2 pos = ctx_->cursorPos();
         glm::dvec3 o, d;
-        cfg_.microscope.ray(std::clamp(mx, 0.0, double(cfg_.microscope.width - 1)),
-                            std::clamp(my, 0.0, double(cfg_.microscope.height - 1)), o, d);
+        cfg_.microscope.ray(std::clamp(pos.x, 0.0, double(cfg_.microscope.width - 1)),
+                            std::clamp(pos.y, 0.0, double(cfg_.microscope.height - 1)), o, d);
         const double depth = glm::length(cfg_.microscope.target - cfg_.microscope.eye) + mouse_depth_mm_;
         const glm::dvec3 p = o + d * depth;
         cfg_.mouse->x_mm.store(p.x);
         cfg_.mouse->y_mm.store(p.y);
         cfg_.mouse->z_mm.store(p.z);
-        cfg_.mouse->buttons.store(glfwGetMouseButton(ctx_->window(), GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS ? kButtonCut : 0u);
+        cfg_.mouse->buttons.store(ctx_->leftButtonDown() ? kButtonCut : 0u);
       }
     }
     frame(made_ns);

@@ -1,4 +1,4 @@
-#include "rt/scenario.h"
+#include "rt/sim/scenario.h"
 
 #include <filesystem>
 #include <optional>

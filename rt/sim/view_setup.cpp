@@ -1,4 +1,4 @@
-#include "rt/render_setup.h"
+#include "rt/sim/view_setup.h"
 
 #include <algorithm>
 #include <cmath>
@@ -20,25 +20,43 @@ std::string configPath(const std::string& relative) {
   return (fs::path(MICROSIM_CONFIG_DIR) / relative).string();
 }
 
+glm::ivec2 parseSize(const std::string& text, const std::string& field) {
+  int w = 0, h = 0;
+  char x = 0;
+  std::istringstream in(text);
+  if (!(in >> w >> x >> h) || x != 'x' || !(in >> std::ws).eof() || w < 16 || h < 16 || w > 8192 || h > 8192)
+    throw InputError(field, "'" + text + "' is not WxH with 16..8192 pixels a side");
+  return {w, h};
+}
+
+IntensityWindow parseWindow(const std::string& text, const std::string& field) {
+  std::istringstream in(text);
+  IntensityWindow w;
+  char comma = 0;
+  if (!(in >> w.lo >> comma >> w.hi) || comma != ',' || !(in >> std::ws).eof() || !(w.hi > w.lo))
+    throw InputError(field, "'" + text + "' is not LO,HI with HI > LO");
+  return w;
+}
+
+Camera frameVolume(Projection p, const std::optional<glm::dvec3>& target, double azimuth_deg, double elevation_deg,
+                   double distance_mm, double fov_deg, glm::ivec2 size, const Llo::Meta& meta) {
+  const glm::dvec3 extent = glm::dvec3(meta.dims) * meta.spacing_mm;
+  const double radius = glm::length(extent) * 0.5;
+  const double fit = radius / std::sin(glm::radians(fov_deg) * 0.5);
+  const double dist = distance_mm > 0.0 ? distance_mm : (p == Projection::kPerspective ? fit : 2.0 * radius + 10.0);
+  return Camera::orbit(p, target.value_or(extent * 0.5), azimuth_deg, elevation_deg, dist, fov_deg, size.x, size.y,
+                       2.0 * radius);
+}
+
 Camera makeCamera(const ViewArgs& a, const Llo::Meta& meta) {
   Projection p;
   if (a.projection == "perspective") p = Projection::kPerspective;
   else if (a.projection == "parallel") p = Projection::kParallel;
   else throw InputError("--projection", "'" + a.projection + "' is not parallel or perspective");
-  int w = 0, h = 0;
-  char x = 0;
-  std::istringstream in(a.size);
-  if (!(in >> w >> x >> h) || x != 'x' || w < 16 || h < 16 || w > 8192 || h > 8192)
-    throw InputError("--size", "'" + a.size + "' is not WxH with 16..8192 pixels a side");
+  const glm::ivec2 size = parseSize(a.size, "--size");
   if (!(a.fov_deg > 1.0 && a.fov_deg < 170.0)) throw InputError("--fov", "must be between 1 and 170 degrees");
   if (a.distance_mm < 0.0 || !std::isfinite(a.distance_mm)) throw InputError("--distance", "must be >= 0 mm");
-  const glm::dvec3 extent = glm::dvec3(meta.dims) * meta.spacing_mm;
-  const glm::dvec3 centre = extent * 0.5;
-  const double radius = glm::length(extent) * 0.5;
-  const double fit = radius / std::sin(glm::radians(a.fov_deg) * 0.5);
-  const double dist = a.distance_mm > 0.0 ? a.distance_mm : (p == Projection::kPerspective ? fit : 2.0 * radius + 10.0);
-  Camera c = Camera::orbit(p, centre, a.azimuth_deg, a.elevation_deg, dist, a.fov_deg, w, h, 2.0 * radius);
-  return c;
+  return frameVolume(p, std::nullopt, a.azimuth_deg, a.elevation_deg, a.distance_mm, a.fov_deg, size, meta);
 }
 
 TransferFunction makeTransferFunction(const ViewArgs& a) {

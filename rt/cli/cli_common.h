@@ -5,7 +5,7 @@
 #include <functional>
 #include <string>
 
-#include "rt/render_setup.h"
+#include "rt/sim/view_setup.h"
 #include "scene/llo.h"
 #include "scene/volume_source.h"
 

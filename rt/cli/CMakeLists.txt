@@ -1,0 +1,19 @@
+# cli: the microsim command line, one file per subcommand.
+add_library(cli STATIC
+  cli_common.cpp
+  cmd_encode.cpp
+  cmd_render.cpp
+  cmd_sim.cpp
+  cmd_4d.cpp
+  cmd_devices.cpp
+  cmd_check.cpp
+  progress.cpp
+  svg_plot.cpp
+)
+target_include_directories(cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cli PUBLIC sim microsim_warnings PRIVATE nlohmann_json::nlohmann_json)
+
+add_executable(microsim main.cpp $<TARGET_OBJECTS:alloc_count>)
+target_link_libraries(microsim PRIVATE cli)
+# Where the README and the scripts have always found it.
+set_target_properties(microsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/rt)

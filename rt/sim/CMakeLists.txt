@@ -1,0 +1,12 @@
+# sim: the running simulator's wiring over the real-time core. Scenarios, the views
+# they ask for, the 30 Hz render loop and runSimulation(). GL stays behind render/'s
+# headers.
+add_library(sim STATIC
+  scenario.cpp
+  view_setup.cpp
+  render_loop.cpp
+  simulator.cpp
+)
+target_include_directories(sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(sim PRIVATE MICROSIM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+target_link_libraries(sim PUBLIC rt render devices scene microsim_warnings nlohmann_json::nlohmann_json)
