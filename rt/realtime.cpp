@@ -6,36 +6,70 @@
 
 #include <cerrno>
 #include <cstring>
-#include <stdexcept>
+
+#include "scene/error.h"
 
 namespace microsim {
+namespace {
 
-RealtimeReport applyRealtime(const RealtimeSettings& s) {
+// "" when granted, else why not.
+std::string lockMemory() {
+  return mlockall(MCL_CURRENT | MCL_FUTURE) == 0 ? std::string() : std::string(std::strerror(errno));
+}
+
+std::string setFifo(int priority) {
+  sched_param p{};
+  p.sched_priority = priority;
+  const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+  return e == 0 ? std::string() : std::string(std::strerror(e));
+}
+
+constexpr const char* kHowToGrant = "run as root, or grant CAP_SYS_NICE (or an RLIMIT_RTPRIO) and CAP_IPC_LOCK (or an RLIMIT_MEMLOCK)";
+
+}  // namespace
+
+RealtimeReport applyRealtime(const RealtimeSettings& s) noexcept {
   RealtimeReport r;
   if (!s.enable) return r;
-  std::string refused;
-  if (s.lock_memory) {
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) r.locked = true;
-    else refused += std::string("mlockall: ") + std::strerror(errno) + "; ";
-  }
-  sched_param p{};
-  p.sched_priority = s.priority;
-  const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
-  if (e == 0) r.fifo = true;
-  else refused += std::string("SCHED_FIFO: ") + std::strerror(e) + "; ";
-  if (s.cpu >= 0) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(s.cpu, &set);
-    const int a = pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
-    if (a == 0) r.pinned = true;
-    else refused += "affinity to CPU " + std::to_string(s.cpu) + ": " + std::strerror(a) + "; ";
-  }
-  if (!refused.empty()) {
-    r.warning = "real-time settings not granted (" + refused + "timing will suffer; run as root or grant CAP_SYS_NICE and RLIMIT_MEMLOCK)";
-    if (s.enforce) throw std::runtime_error(r.warning);
+  try {
+    std::string refused;
+    if (s.lock_memory) {
+      const std::string why = lockMemory();
+      r.locked = why.empty();
+      if (!r.locked) refused += "mlockall: " + why + "; ";
+    }
+    const std::string why = setFifo(s.priority);
+    r.fifo = why.empty();
+    if (!r.fifo) refused += "SCHED_FIFO: " + why + "; ";
+    if (s.cpu >= 0) {
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      CPU_SET(s.cpu, &set);
+      const int a = pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+      r.pinned = a == 0;
+      if (!r.pinned) refused += "affinity to CPU " + std::to_string(s.cpu) + ": " + std::strerror(a) + "; ";
+    }
+    if (!refused.empty())
+      r.warning = "real-time settings not granted (" + refused + "timing will suffer; " + kHowToGrant + ")";
+  } catch (...) {
+    r.warning = "real-time settings: out of memory while reporting";  // setup time; the thread still runs
   }
   return r;
+}
+
+void requireRealtime(const RealtimeSettings& s) {
+  if (!s.enable || !s.enforce) return;
+  int policy = 0;
+  sched_param was{};
+  pthread_getschedparam(pthread_self(), &policy, &was);
+  const std::string fifo = setFifo(s.priority);
+  if (fifo.empty()) pthread_setschedparam(pthread_self(), policy, &was);  // back to what it was: always permitted
+  const std::string lock = s.lock_memory ? lockMemory() : std::string();
+  if (fifo.empty() && lock.empty()) return;
+  std::string what;
+  if (!fifo.empty()) what = "SCHED_FIFO at priority " + std::to_string(s.priority) + " (" + fifo + ")";
+  if (!lock.empty()) what += (what.empty() ? "" : " and ") + std::string("mlockall (") + lock + ")";
+  throw InputError("--realtime enforce", "refused: " + what + "; " + kHowToGrant + ", or use --realtime on to run with a warning");
 }
 
 }  // namespace microsim

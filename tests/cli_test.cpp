@@ -206,6 +206,30 @@ TEST(Cli, LongCommandsShowProgressAPersonCanRead) {
   EXPECT_NE(r.output.find("\033[K"), std::string::npos) << r.output;
 }
 
+// An unprivileged user: no capabilities, no real-time priority, 64 KiB of lockable memory.
+std::string unprivileged(const std::string& args) {
+  return "sh -c 'ulimit -r 0 && ulimit -l 64 && exec setpriv --inh-caps=-all --bounding-set=-all --no-new-privs " +
+         std::string(MICROSIM_BINARY) + " " + args + "'";
+}
+
+TEST(Cli, EnforcedRealtimeThatIsRefusedExitsWithTwoBeforeAnyThreadStarts) {
+  const std::string scenario = " --scenario " + std::string(MICROSIM_SOURCE_DIR) + "/config/scenarios/phantom.json --size 64x64";
+  for (const std::string cmd : {"run --headless --seconds 1", "timing --seconds 1"}) {
+    const auto r = test::runCommand(unprivileged(cmd + " --realtime enforce" + scenario));
+    EXPECT_EQ(r.exit_code, 2) << cmd << "\n" << r.output;
+    EXPECT_NE(r.output.find("--realtime enforce: refused: SCHED_FIFO at priority 80 ("), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(" and mlockall ("), std::string::npos) << r.output;
+    // Nothing ran: no haptic figures, no baseline.
+    EXPECT_EQ(r.output.find("haptics:"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("period_error_us"), std::string::npos) << r.output;
+  }
+  // Asked for but not enforced: the same refusal is a warning, and the run goes on.
+  const auto r = test::runCommand(unprivileged("run --headless --seconds 1 --realtime on" + scenario));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: real-time settings not granted (mlockall:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("SCHED_FIFO:"), std::string::npos) << r.output;
+}
+
 TEST(Cli, CheckReadsEveryShippedConfig) {
   const std::string cfg = std::string(MICROSIM_SOURCE_DIR) + "/config";
   std::string files;

@@ -206,6 +206,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
     run = [t] {
       if (!(t->seconds > 0.0)) throw InputError("--seconds", "must be positive");
       const RealtimeSettings rts = realtimeFrom(t->realtime);
+      requireRealtime(rts);  // before the baseline's thread starts
       const Progress::Mode mode = progressMode(t->quiet, false);
       RealtimeReport base_rt;
       const int64_t spin_ns = spinNs(t->spin_us);

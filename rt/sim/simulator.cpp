@@ -23,6 +23,7 @@ Camera cameraFor(const ViewSpec& v, const Llo::Meta& meta) {
 }
 
 SimResult runSimulation(const SimOptions& o) {
+  requireRealtime(o.realtime);  // before any thread (device or haptic) starts
   SimResult res;
   res.scenario = loadScenario(o.scenario);
   const Scenario& sc = res.scenario;
