@@ -129,6 +129,7 @@ bool GlContext::keyDown(Key k) const {
     case Key::kRight: key = GLFW_KEY_RIGHT; break;
     case Key::kHome: key = GLFW_KEY_HOME; break;
     case Key::kL: key = GLFW_KEY_L; break;
+    case Key::kB: key = GLFW_KEY_B; break;
   }
   return glfwGetKey(window_, key) == GLFW_PRESS;
 }

@@ -1,15 +1,21 @@
 #pragma once
 // The black-box recorder: the last N haptic ticks in a ring allocated at start.
 // The haptic thread records every tick (noexcept, no allocation, no lock). A dump
-// (after a fault, or on request) freezes the ring: the haptic thread stops recording
-// at its next tick, another thread copies the frozen ring and writes it out, then the
-// ring thaws. The haptic thread never waits for the dump.
+// freezes the ring: at the start of each device fault (the haptic thread itself), or on
+// request (a key, SIGUSR1: any thread, and async-signal-safe). The haptic thread stops
+// recording at its next tick; the simulator's main thread copies the frozen ring,
+// writes it out as CSV (BlackBoxDumper, rt/sim) and thaws it, re-arming it for the
+// next fault or request. The haptic thread never waits for the dump; the ticks made
+// while it is frozen (one render frame, about 33) are not recorded.
 #include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 namespace microsim {
+
+// Why the ring froze.
+enum class FreezeReason : uint8_t { kNone = 0, kDeviceFault = 1, kRequest = 2 };
 
 struct TickRecord {
   uint64_t tick = 0;
@@ -32,17 +38,24 @@ class BlackBox {
   BlackBox(const BlackBox&) = delete;
   BlackBox& operator=(const BlackBox&) = delete;
 
-  // Haptic thread.
+  // Haptic thread. A ring already frozen stays frozen with its first reason.
   void record(const TickRecord& r) noexcept;
-  void freezeFromHaptic() noexcept { frozen_.store(true, std::memory_order_release); }
+  void freezeFromHaptic(FreezeReason why) noexcept {
+    if (frozen_.load(std::memory_order_relaxed)) return;
+    reason_.store(why, std::memory_order_relaxed);
+    frozen_.store(true, std::memory_order_release);
+  }
   // Haptic thread, once per tick: honours a pending request by freezing.
   void pollRequest() noexcept {
-    if (requested_.exchange(false, std::memory_order_acq_rel)) freezeFromHaptic();
+    if (requested_.exchange(false, std::memory_order_acq_rel)) freezeFromHaptic(FreezeReason::kRequest);
   }
 
-  // Any other thread.
+  // Any other thread; requestDump() is also async-signal-safe (one lock-free store).
   void requestDump() noexcept { requested_.store(true, std::memory_order_release); }
   bool frozen() const noexcept { return frozen_.load(std::memory_order_acquire); }
+  // Why it froze; meaningful while frozen().
+  FreezeReason reason() const noexcept { return reason_.load(std::memory_order_relaxed); }
+  size_t capacity() const noexcept { return ring_.size(); }
   // Copies the frozen ring (oldest first) and thaws it. Returns false when the ring
   // is not frozen. Allocates.
   bool takeSnapshot(std::vector<TickRecord>& out);
@@ -54,6 +67,8 @@ class BlackBox {
   uint64_t written_ = 0;  // haptic thread's count; read by the dumper only while frozen
   std::atomic<bool> frozen_{false};
   std::atomic<bool> requested_{false};
+  std::atomic<FreezeReason> reason_{FreezeReason::kNone};
+  static_assert(std::atomic<bool>::is_always_lock_free, "requestDump() runs in a signal handler");
 };
 
 }  // namespace microsim

@@ -40,7 +40,7 @@ void HapticLoop::run() {
   while (!stop_.load(std::memory_order_acquire)) {
     const PeriodicClock::Tick t = clock.waitNext();
     stats_.period_error_us.add(double(t.woke_ns - t.deadline_ns) * 1e-3);
-    tick(t.woke_ns, t.dt_ns);
+    tick(t.woke_ns, t.dt_ns, t.woke_ns - t.deadline_ns);
   }
   stats_.overruns = clock.overruns();
   stats_.allocations_after_start = threadAllocations() - allocs_at_start;
@@ -48,11 +48,11 @@ void HapticLoop::run() {
   running_.store(false, std::memory_order_release);
 }
 
-void HapticLoop::tick(int64_t now, int64_t dt_ns) noexcept {
-  blackbox_.pollRequest();
+void HapticLoop::tick(int64_t now, int64_t dt_ns, int64_t period_error_ns) noexcept {
   TickRecord rec;
   rec.tick = stats_.ticks;
   rec.time_ns = now;
+  rec.period_error_ns = int32_t(std::clamp<int64_t>(period_error_ns, INT32_MIN, INT32_MAX));
 
   // 1. Probe input.
   const int64_t io0 = monotonicNs();
@@ -73,15 +73,18 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns) noexcept {
   }
   const bool fault = st == IoStatus::kDisconnected || st == IoStatus::kTimeout || st == IoStatus::kMalformed ||
                      st == IoStatus::kDeviceFault;
+  bool fault_began = false;
   if (fault) {
     // Safe state first, within this tick; then count and report.
     probe_.setSafe();
-    if (!in_fault_) stats_.fault_episodes[size_t(st)]++;
+    if (!in_fault_) {
+      stats_.fault_episodes[size_t(st)]++;
+      fault_began = true;
+    }
     in_fault_ = true;
     stats_.fault_ticks[size_t(st)]++;
     safe_ = true;
     last_fault_ = uint8_t(st);
-    if (!blackbox_.frozen()) blackbox_.freezeFromHaptic();  // keep the ticks that led here
   } else if (st == IoStatus::kOk) {
     in_fault_ = false;
     if (safe_) {
@@ -160,6 +163,10 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns) noexcept {
   rec.io_status = uint8_t(st);
   rec.safe = ts.safe;
   blackbox_.record(rec);
+  // After recording, so that the dump ends with this tick: the start of a fault keeps
+  // the ticks that led to it; a request (key, SIGUSR1) the ticks up to now.
+  if (fault_began) blackbox_.freezeFromHaptic(FreezeReason::kDeviceFault);
+  blackbox_.pollRequest();
   stats_.ticks++;
   ticks_live_.store(stats_.ticks, std::memory_order_relaxed);
 }

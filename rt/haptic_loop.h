@@ -26,7 +26,7 @@ struct HapticConfig {
   int64_t spin_ns = 0;             // spin the last part of each wait
   RealtimeSettings realtime;
   double tool_radius_mm = 2.0;
-  size_t blackbox_ticks = 10000;   // the last 10 s
+  size_t blackbox_ticks = 10000;   // the black box keeps the last 10 s
   int no_data_timeout_ticks = 50;  // this many ticks without a report is a timeout fault
   int force_ramp_ticks = 100;      // after a fault clears, force returns over this many ticks
   glm::dvec3 device_offset_mm{0.0};  // scene = device * scale + offset
@@ -57,8 +57,9 @@ class HapticLoop {
   void stop();
   bool running() const noexcept { return running_.load(std::memory_order_acquire); }
 
-  // One tick at time now_ns (the thread calls this; tests may call it directly).
-  void tick(int64_t now_ns, int64_t dt_ns) noexcept;
+  // One tick at time now_ns, dt_ns after the previous one, period_error_ns after its
+  // deadline (the thread calls this; tests may call it directly).
+  void tick(int64_t now_ns, int64_t dt_ns, int64_t period_error_ns = 0) noexcept;
 
   // Safe to read after stop(), or from the haptic thread itself.
   const HapticStats& stats() const noexcept { return stats_; }

@@ -230,6 +230,20 @@ TEST(Cli, EnforcedRealtimeThatIsRefusedExitsWithTwoBeforeAnyThreadStarts) {
   EXPECT_NE(r.output.find("SCHED_FIFO:"), std::string::npos) << r.output;
 }
 
+TEST(Cli, RunWritesTheBlackBoxAtADeviceFaultAndSaysWhere) {
+  test::TempDir dir;
+  std::ofstream(dir.file("faulty.json")) << R"({"faults": {"disconnects": [[0.5, 0.2]]}, "waypoints": [
+      {"position_mm": [136, 118, 200]}, {"position_mm": [136, 118, 190], "speed_mm_s": 5}]})";
+  const auto r = runMicrosim("run --headless --seconds 1.5 --realtime off --scenario " + std::string(MICROSIM_SOURCE_DIR) +
+                             "/config/scenarios/phantom.json --size 64x64 --probe-script " + dir.file("faulty.json") +
+                             " --output " + dir.file("out"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string file = dir.file("out") + "/blackbox-001-device-fault.csv";
+  EXPECT_NE(r.output.find("written to " + file + " (device fault)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("black-box dump: " + file), std::string::npos) << r.output;
+  EXPECT_TRUE(test::haveFile(file));
+}
+
 TEST(Cli, CheckReadsEveryShippedConfig) {
   const std::string cfg = std::string(MICROSIM_SOURCE_DIR) + "/config";
   std::string files;

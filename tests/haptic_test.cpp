@@ -72,7 +72,7 @@ TEST(Haptic, ADisconnectGivesZeroForceWithinOneTickAndIsReported) {
       {"position_mm": [100, 100, 230]}, {"position_mm": [100, 100, 175], "speed_mm_s": 40, "dwell_s": 10}]})"));
   probe.open();
   HapticLoop h(probe, llo, tissues, buf, quiet());
-  for (int k = 0; k < 1999; ++k) h.tick(int64_t(k) * 1000000, 1000000);
+  for (int k = 0; k < 1999; ++k) h.tick(int64_t(k) * 1000000, 1000000, k == 1990 ? 250000 : 0);
   ASSERT_GT(glm::length(probe.lastForce()), 0.1);  // pressing on the skin
   h.tick(int64_t(2000) * 1000000, 1000000);        // first tick of the disconnect
   EXPECT_EQ(glm::length(probe.lastForce()), 0.0);
@@ -81,8 +81,27 @@ TEST(Haptic, ADisconnectGivesZeroForceWithinOneTickAndIsReported) {
   ASSERT_TRUE(buf.consumeToolFromRender(t));
   EXPECT_EQ(t.safe, 1);
   EXPECT_EQ(t.fault, uint8_t(IoStatus::kDisconnected));
-  EXPECT_TRUE(h.blackbox().frozen());  // the ticks before the fault are kept
-  for (int k = 2001; k < 2600; ++k) h.tick(int64_t(k) * 1000000, 1000000);
+  // The black box froze at the start of the fault: its dump ends with the fault's
+  // first tick, and every field of a record is filled.
+  ASSERT_TRUE(h.blackbox().frozen());
+  EXPECT_EQ(h.blackbox().reason(), FreezeReason::kDeviceFault);
+  std::vector<TickRecord> dump;
+  ASSERT_TRUE(h.blackbox().takeSnapshot(dump));  // ... and thaws, re-armed
+  ASSERT_EQ(dump.size(), 2000u);  // every tick so far: fewer than the ring holds
+  EXPECT_EQ(dump.back().tick, 1999u);
+  EXPECT_EQ(dump.back().io_status, uint8_t(IoStatus::kDisconnected));
+  EXPECT_EQ(dump.back().safe, 1);
+  const TickRecord& before = dump[dump.size() - 2];
+  EXPECT_EQ(before.io_status, uint8_t(IoStatus::kOk));
+  EXPECT_GT(std::abs(before.force_n[2]), 0.1f);
+  EXPECT_GT(before.device_mm[2], 100.0f);
+  EXPECT_GT(before.proxy_mm[2], before.device_mm[2]);  // the proxy stays on the skin
+  EXPECT_EQ(before.time_ns, int64_t(1998) * 1000000);
+  EXPECT_EQ(before.period_error_ns, 0);
+  EXPECT_EQ(dump[1990].period_error_ns, 250000);
+  h.tick(int64_t(2001) * 1000000, 1000000, 42000);  // the same fault goes on: no new dump
+  EXPECT_FALSE(h.blackbox().frozen());
+  for (int k = 2002; k < 2600; ++k) h.tick(int64_t(k) * 1000000, 1000000);
   EXPECT_GT(glm::length(probe.lastForce()), 0.1);  // back, force ramped in again
   EXPECT_EQ(h.stats().fault_ticks[size_t(IoStatus::kDisconnected)], 500u);
 }

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <csignal>
+
 #include <fstream>
 
 #include "render/octant_renderer.h"
@@ -142,11 +144,57 @@ TEST(Simulator, NoEditIsLostAcrossATenSecondRenderStall) {
 TEST(Simulator, DeviceFaultsAreSurvivedAndReported) {
   test::glContext();
   GhostScenario g(R"("faults": {"disconnects": [[0.3, 0.2]], "drop_probability": 0.05}, )");
-  const SimResult res = runSimulation(headless(g.path));
+  SimOptions o = headless(g.path);
+  o.output_dir = g.dir.file("out");
+  std::vector<std::string> notes;
+  o.on_note = [&](const std::string& n) { notes.push_back(n); };
+  const SimResult res = runSimulation(o);
   EXPECT_EQ(res.haptic.fault_episodes[size_t(IoStatus::kDisconnected)], 1u);
   EXPECT_GE(res.haptic.fault_ticks[size_t(IoStatus::kDisconnected)], 150u);
   EXPECT_GT(res.render.frames, 5u);  // kept running
   EXPECT_EQ(res.edits_lost, 0u);
+  // The disconnect's start wrote the black box out, once, and said where.
+  ASSERT_EQ(res.blackbox_files.size(), 1u);
+  EXPECT_EQ(res.blackbox_files[0], g.dir.file("out") + "/blackbox-001-device-fault.csv");
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("written to " + res.blackbox_files[0] + " (device fault)"), std::string::npos) << notes[0];
+  std::ifstream csv(res.blackbox_files[0]);
+  std::string header, line, last;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("tick,time_ns,period_error_us,", 0), 0u) << header;
+  size_t rows = 0;
+  while (std::getline(csv, line)) {
+    last = line;
+    ++rows;
+  }
+  EXPECT_GT(rows, 250u);  // the ticks of the 0.3 s before it
+  // The last row is the fault's first tick: io_status disconnected, safe.
+  EXPECT_NE(last.find("," + std::to_string(int(IoStatus::kDisconnected)) + ",1,"), std::string::npos) << last;
+}
+
+TEST(Simulator, SigusrOneWritesTheBlackBoxAndRearmsIt) {
+  test::glContext();
+  GhostScenario g;
+  SimOptions o = headless(g.path);
+  o.output_dir = g.dir.file("out");
+  int raised = 0;
+  o.on_progress = [&](const LiveFigures& f) {
+    // Twice, a while apart: the first dump must have re-armed the box for the second.
+    if ((raised == 0 && f.seconds > 0.5) || (raised == 1 && f.seconds > 1.0)) {
+      std::raise(SIGUSR1);
+      ++raised;
+    }
+  };
+  const SimResult res = runSimulation(o);
+  ASSERT_EQ(raised, 2);
+  ASSERT_EQ(res.blackbox_files.size(), 2u);
+  EXPECT_EQ(res.blackbox_files[1], g.dir.file("out") + "/blackbox-002-request.csv");
+  for (const std::string& f : res.blackbox_files) EXPECT_TRUE(test::haveFile(f)) << f;
+  EXPECT_EQ(res.haptic.allocations_after_start, 0u);
+  // The handler is gone with the run: SIGUSR1 is back to what it was.
+  struct sigaction now {};
+  sigaction(SIGUSR1, nullptr, &now);
+  EXPECT_EQ(now.sa_handler, SIG_DFL);
 }
 
 TEST(Scenario, TheDefaultScenarioLoadsAndBadOnesNameTheField) {

@@ -68,6 +68,7 @@ nlohmann::json report(const SimResult& r) {
            r.render.frames_with_cuts ? double(r.render.bytes_uploaded_for_cuts) / double(r.render.frames_with_cuts) : 0.0},
           {"full_volume_bytes", r.full_volume_bytes},
           {"texture_bytes", r.texture_bytes},
+          {"blackbox_dumps", r.blackbox_files},
           {"realtime", {{"fifo", h.realtime.fifo}, {"mlock", h.realtime.locked}, {"warning", h.realtime.warning}}},
           {"score",
            {{"tumour_removed_fraction", r.score.tumour_removed_fraction},
@@ -146,6 +147,8 @@ void addSimCommands(CLI::App& app, Runner& run) {
         progress.setTotal(f.total_seconds);
         progress.update(f.seconds, liveFigures(f.edits, f.tumour_removed_fraction, f.period_error_p99_us));
       };
+      o.output_dir = a->output;
+      o.on_note = [&progress](const std::string& line) { progress.note(line); };
       const SimResult res = runSimulation(o);
       progress.finish(res.seconds, liveFigures(res.edits_sent, res.score.tumour_removed_fraction,
                                                res.haptic.period_error_us.quantile(0.99)));
@@ -176,6 +179,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
                         (unsigned long long)res.haptic.fault_episodes[size_t(s)]);
         std::printf("score: %.1f  (tumour removed %.1f%% = %.0f mm3, healthy tissue removed %.0f mm3)\n", res.score.score,
                     100.0 * res.score.tumour_removed_fraction, res.score.tumour_removed_mm3, res.score.healthy_removed_mm3);
+        for (const std::string& f : res.blackbox_files) std::printf("black-box dump: %s\n", f.c_str());
         if (!a->output.empty()) std::printf("pictures and report in %s/\n", a->output.c_str());
       }
       return res.edits_lost == 0 ? kExitOk : kExitFailure;
@@ -236,6 +240,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.on_progress = [&progress](const LiveFigures& f) {
         progress.update(f.seconds, liveFigures(f.edits, f.tumour_removed_fraction, f.period_error_p99_us));
       };
+      o.on_note = [&progress](const std::string& line) { progress.note(line); };
       const SimResult res = runSimulation(o);
       progress.finish(res.seconds, liveFigures(res.edits_sent, res.score.tumour_removed_fraction,
                                                res.haptic.period_error_us.quantile(0.99)));

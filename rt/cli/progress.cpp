@@ -103,6 +103,15 @@ Progress::Mode progressMode(bool quiet, bool json, std::FILE* out) {
 
 void Progress::update(double done, const std::string& figures) { draw(done, figures, false); }
 
+void Progress::note(const std::string& text) {
+  if (mode_ == Mode::kQuiet) return;
+  if (open_line_) std::fputs("\r\033[K", out_);
+  std::fprintf(out_, "%s\n", text.c_str());
+  std::fflush(out_);
+  open_line_ = false;
+  last_draw_ = {};  // redraw the progress line at the next update
+}
+
 void Progress::finish(double done, const std::string& figures) {
   if (total_ > 0.0 && unit_ == "s") total_ = std::max(total_, done);
   draw(done, figures, true);

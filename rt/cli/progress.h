@@ -25,6 +25,10 @@ class Progress {
   // Cheap to call often: draws at most every 100 ms on a terminal, every 5 s in a
   // log. A job that ends within half a second (terminal) or 5 s (log) draws nothing.
   void update(double done, const std::string& figures = {});
+  // A line of its own between progress lines ("black box: ... written to ..."): on a
+  // terminal it replaces the progress line, which the next update() redraws below it.
+  // Printed whatever the mode but kQuiet.
+  void note(const std::string& text);
   // The last line, when any was drawn: done, with the final figures; ends the
   // terminal line.
   void finish(double done, const std::string& figures = {});

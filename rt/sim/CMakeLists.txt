@@ -6,6 +6,7 @@ add_library(sim STATIC
   view_setup.cpp
   render_loop.cpp
   simulator.cpp
+  blackbox_dump.cpp
 )
 target_include_directories(sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(sim PRIVATE MICROSIM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

@@ -174,6 +174,9 @@ void RenderLoop::run(const std::function<bool()>& keep_going) {
     if (!cfg_.headless) {
       if (!ctx_->pollEvents()) break;
       mouse_depth_mm_ += ctx_->takeScroll() * kMmPerWheelStep;
+      const bool dump_key = ctx_->keyDown(GlContext::Key::kB);
+      if (dump_key && !dump_key_was_down_ && cfg_.blackbox) cfg_.blackbox->requestDump();
+      dump_key_was_down_ = dump_key;
       if (cfg_.mouse) {
         // The pointer over the microscope view picks a point at the wheel's depth
         // around the microscope target; the left button cuts.

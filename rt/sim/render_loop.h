@@ -16,6 +16,7 @@
 #include "render/image.h"
 #include "render/instruments.h"
 #include "render/transfer_function.h"
+#include "rt/blackbox.h"
 #include "rt/scene_buffer.h"
 #include "scene/tissue.h"
 
@@ -41,6 +42,7 @@ struct RenderLoopConfig {
   // of the microscope view while its camera and transfer function stay put.
   bool incremental = true;
   AtlasBorders atlas_borders = AtlasBorders::kCopied;  // render/brick_atlas.h
+  BlackBox* blackbox = nullptr;  // window: the B key asks it for a dump
 };
 
 struct RenderStats {
@@ -99,6 +101,7 @@ class RenderLoop {
   double redrawn_sum_ = 0.0;
   void drawEye(int eye, const Camera& cam, const std::vector<Instrument>& inst, FrameTarget& target);
   double mouse_depth_mm_ = 0.0;
+  bool dump_key_was_down_ = false;
 };
 
 }  // namespace microsim

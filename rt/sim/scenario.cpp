@@ -14,7 +14,8 @@ namespace {
 // The keys of a scenario file (Scenario), and of its parts: encoding (LloParams), the
 // tool, each variant, and a view (ViewSpec).
 constexpr std::string_view kScenarioKeys[]{"name",        "tissues",      "tf",            "microscope_tf", "encode",
-                                           "tool",        "spare_nodes",  "spare_bricks",  "atlas_borders", "variants"};
+                                           "tool",        "spare_nodes",  "spare_bricks",  "atlas_borders", "variants",
+                                           "blackbox_seconds"};
 constexpr std::string_view kEncodeKeys[]{"min_edge", "variance", "threshold"};
 constexpr std::string_view kToolKeys[]{"kind", "radius_mm"};
 constexpr std::string_view kVariantKeys[]{"volume", "labels", "brain_mask", "tumour", "probe_script", "microscope", "supervisor"};
@@ -100,6 +101,7 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
   }
   s.spare_nodes = size_t(top.integer("spare_nodes", 0, 10000000, int64_t(s.spare_nodes)));
   s.spare_bricks = size_t(top.integer("spare_bricks", 0, 10000000, int64_t(s.spare_bricks)));
+  s.blackbox_seconds = top.number("blackbox_seconds", 0.1, 600, s.blackbox_seconds);
   if (top.has("atlas_borders")) s.atlas_borders = *atlasBordersNamed(top.choice("atlas_borders", {"copied", "none"}, ""));
   if (top.has("tool")) {
     const cfg::Object t = top.child("tool", kToolKeys);

@@ -35,6 +35,7 @@ struct Scenario {
   ViewSpec microscope, supervisor;
   size_t spare_nodes = 16384, spare_bricks = 8192;
   AtlasBorders atlas_borders = AtlasBorders::kCopied;  // the renderer's brick atlas
+  double blackbox_seconds = 10.0;  // how much of the haptic history a black-box dump holds
   std::string file;               // where it was read from
 };
 

@@ -10,6 +10,7 @@
 #include "devices/usb_probe.h"
 #include "devices/mouse_probe.h"
 #include "devices/sim_probe.h"
+#include "rt/sim/blackbox_dump.h"
 #include "rt/sim/view_setup.h"
 #include "scene/error.h"
 #include "scene/llo_encode.h"
@@ -88,7 +89,10 @@ SimResult runSimulation(const SimOptions& o) {
   hc.realtime = o.realtime;
   hc.spin_ns = o.spin_ns;
   hc.tool_radius_mm = sc.tool_radius_mm;
+  hc.blackbox_ticks = size_t(sc.blackbox_seconds * 1e9 / double(hc.period_ns) + 0.5);
   HapticLoop haptic(*probe, haptic_llo, tissues, buffer, hc);
+  BlackBoxDumper dumper(haptic.blackbox(), o.output_dir, o.on_note);
+  dumper.listenForSignal();
 
   RenderLoopConfig rc;
   rc.headless = o.headless;
@@ -108,6 +112,7 @@ SimResult runSimulation(const SimOptions& o) {
   rc.mouse = o.device == "mouse" ? &mouse : nullptr;
   rc.stall_until_ns = o.stall_until_ns;
   rc.incremental = o.incremental;
+  rc.blackbox = &haptic.blackbox();
   RenderLoop render(render_llo, tissues, buffer, rc);
 
   auto* sim = dynamic_cast<SimProbe*>(probe.get());
@@ -123,6 +128,7 @@ SimResult runSimulation(const SimOptions& o) {
   res.realtime_warning = haptic.stats().realtime.warning;  // written before running_ was set
   render.run([&] {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    (void)dumper.poll();
     if (o.on_progress && s - last_report >= 0.1) {
       last_report = s;
       live.seconds = s;
@@ -136,6 +142,8 @@ SimResult runSimulation(const SimOptions& o) {
     return true;
   });
   haptic.stop();
+  (void)dumper.poll();  // a fault in the last frame
+  res.blackbox_files = dumper.files();
   render.drain();
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   res.haptic = haptic.stats();

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "devices/probe.h"
 #include "rt/haptic_loop.h"
@@ -41,6 +42,10 @@ struct SimOptions {
   std::atomic<int64_t>* stall_until_ns = nullptr;  // tests: stall the render thread
   // Called about ten times a second on the main thread with the live figures.
   std::function<void(const LiveFigures&)> on_progress;
+  // Where black-box dumps go (a device fault, the B key, SIGUSR1); "" is the current
+  // folder. Each dump is also told to on_note (main thread), as it is written.
+  std::string output_dir;
+  std::function<void(const std::string&)> on_note;
 };
 
 
@@ -56,6 +61,7 @@ struct SimResult {
   Image microscope, supervisor;   // final pictures, each drawn afresh
   Image microscope_live;          // the render loop's own last microscope frame (incremental)
   std::string realtime_warning;
+  std::vector<std::string> blackbox_files;  // the dumps written, in order
 };
 
 SimResult runSimulation(const SimOptions& opts);
