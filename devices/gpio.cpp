@@ -74,6 +74,7 @@ IoStatus GpioPanel::read(ProbeState& out, int64_t now_ns) noexcept {
   if (foot_) {
     const int v = foot_->get();
     if (v < 0) ++line_errors_;
+    out.buttons &= ~uint32_t(kButtonCut);  // the pedal, not the handpiece, decides
     if (foot_db_.update(v > 0)) extra |= kButtonCut;
   }
   if (clutch_) {

@@ -6,7 +6,9 @@
 // interface the logic runs on: libgpiod (v1 API, Debian 12) on hardware, FakeGpioLine
 // in tests (this kernel has no gpiolib, so nothing else can run the logic in CI).
 // Line reads and writes are single ioctls: bounded, no allocation, no lock.
+#include <atomic>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,16 +26,19 @@ class GpioLine {
 
 class FakeGpioLine final : public GpioLine {
  public:
-  int get() noexcept override { return fail ? -1 : value; }
+  int get() noexcept override { return fail ? -1 : value.load(); }
   int set(int v) noexcept override {
     if (fail) return -1;
+    if (v && !value.load()) ++rises;
     value = v;
     ++writes;
     return 0;
   }
-  int value = 0;
-  bool fail = false;
-  uint64_t writes = 0;
+  // Relaxed atomics: a test thread sets an input or reads an output while the haptic
+  // thread uses the line.
+  std::atomic<int> value{0};
+  std::atomic<bool> fail{false};
+  std::atomic<uint64_t> writes{0}, rises{0};  // every set(); each 0 -> 1
 };
 
 struct GpioLineSpec {
@@ -41,6 +46,15 @@ struct GpioLineSpec {
   std::string name;   // line name, or empty to use offset
   int offset = -1;
   bool active_low = false;
+  // "gpiochip0:17" or "gpiochip0:FOOTSWITCH", for messages.
+  std::string describe() const { return chip + ":" + (name.empty() ? std::to_string(offset) : name); }
+};
+
+// The operating table's lines, as a scenario names them; absent roles are not used.
+struct GpioPanelSpec {
+  std::optional<GpioLineSpec> footswitch, clutch, tick, fault;
+  int debounce_ticks = 5;
+  bool any() const noexcept { return footswitch || clutch || tick || fault; }
 };
 
 // A GPIO chip the kernel offers (libgpiod), for `microsim devices`.
@@ -74,9 +88,13 @@ class Debouncer {
   bool state_ = false;
 };
 
-// Wraps a probe: ORs the footswitch (cut) and clutch into its buttons, toggles the
-// tick line on every read, raises the fault line while the probe is in its safe
-// state or a line fails. Every call is bounded and allocation-free.
+// Wraps a probe. With a footswitch, the footswitch alone is the cut button: the tool
+// cuts only while it is held, whatever the device's own cut button says (a drill's
+// pedal; the handpiece has none). The clutch line ORs into the clutch button (the
+// haptic loop then moves the device without moving the tool). The tick line toggles
+// on every read, for a scope; the fault line is high while the probe is in its safe
+// state. A line that fails is counted, never fatal. Every call is bounded and
+// allocation-free. Any line may be null (not configured).
 class GpioPanel final : public Probe {
  public:
   GpioPanel(std::unique_ptr<Probe> inner, std::unique_ptr<GpioLine> footswitch, std::unique_ptr<GpioLine> clutch,

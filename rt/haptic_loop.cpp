@@ -13,8 +13,7 @@ HapticLoop::HapticLoop(Probe& probe, Llo& llo, const TissueTable& tissues, Scene
       tissues_(tissues),
       buffer_(buffer),
       cfg_(cfg),
-      contact_(llo, tissues, ContactParams{probe.capabilities().has_force() ? probe.capabilities().max_force_n : 0.0,
-                                           probe.capabilities().max_stiffness_n_per_mm, 48}),
+      contact_(llo, tissues, ContactParams{probe.capabilities().max_stiffness_n_per_mm}),
       blackbox_(cfg.blackbox_ticks) {}
 
 HapticLoop::~HapticLoop() { stop(); }
@@ -65,9 +64,19 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns, int64_t period_error_ns) noexc
     no_data_ticks_ = 0;
   }
   if (st == IoStatus::kOk) {
-    s.position_mm = s.position_mm * cfg_.device_scale + cfg_.device_offset_mm;
+    s.position_mm = s.position_mm * cfg_.device_scale + cfg_.device_offset_mm + clutch_offset_mm_;
     s.velocity_mm_s *= cfg_.device_scale;
     if (!have_state_) contact_.reset(s.position_mm);
+    // Clutch: the device moves, the tool stays where it was when the clutch closed.
+    // The device-to-scene offset follows the device, so that on release the tool goes
+    // on from where it stopped rather than jumping to where the device now is.
+    if ((s.buttons & kButtonClutch) && have_state_) {
+      if (!clutched_) clutch_anchor_mm_ = state_.position_mm;
+      clutch_offset_mm_ += clutch_anchor_mm_ - s.position_mm;
+      s.position_mm = clutch_anchor_mm_;
+      s.velocity_mm_s = glm::dvec3(0.0);
+    }
+    clutched_ = (s.buttons & kButtonClutch) && have_state_;
     state_ = s;
     have_state_ = true;
   }
@@ -96,8 +105,9 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns, int64_t period_error_ns) noexc
   // 2. Contact, force and cutting.
   ContactResult c;
   glm::dvec3 force(0.0);
-  if (have_state_ && !safe_) {
+  if (have_state_ && !safe_ && !clutched_) {
     c = contact_.update(state_.position_mm, state_.velocity_mm_s);
+    last_proxy_mm_ = c.proxy_mm;
     const double ramp = std::min(1.0, double(++since_recovery_) / double(std::max(1, cfg_.force_ramp_ticks)));
     force = clampForce(c.force_n * ramp, probe_.capabilities().max_force_n);
     const bool cutting = (state_.buttons & kButtonCut) && cut_enabled_.load(std::memory_order_relaxed) && !stats_.pool_full;
@@ -140,7 +150,9 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns, int64_t period_error_ns) noexc
     ts.device_mm[a] = state_.position_mm[a];
     ts.force_n[a] = force[a];
   }
-  if (!have_state_ || safe_)
+  if (clutched_)  // the tool holds still while the device is re-centred
+    for (int a = 0; a < 3; ++a) ts.proxy_mm[a] = last_proxy_mm_[a];
+  else if (!have_state_ || safe_)
     for (int a = 0; a < 3; ++a) ts.proxy_mm[a] = state_.position_mm[a];
   ts.tick = stats_.ticks;
   ts.time_ns = now;

@@ -29,7 +29,7 @@ struct HapticConfig {
   size_t blackbox_ticks = 10000;   // the black box keeps the last 10 s
   int no_data_timeout_ticks = 50;  // this many ticks without a report is a timeout fault
   int force_ramp_ticks = 100;      // after a fault clears, force returns over this many ticks
-  glm::dvec3 device_offset_mm{0.0};  // scene = device * scale + offset
+  glm::dvec3 device_offset_mm{0.0};  // scene = device * scale + offset (+ what the clutch moved)
   double device_scale = 1.0;
 };
 
@@ -83,6 +83,10 @@ class HapticLoop {
   HapticStats stats_;
   ProbeState state_;
   bool have_state_ = false, safe_ = true, in_fault_ = false;
+  // Clutch: held since the last tick; the tool's place when it closed; what it has
+  // moved the device-to-scene mapping by; the last contact's proxy (the tool drawn).
+  bool clutched_ = false;
+  glm::dvec3 clutch_anchor_mm_{0.0}, clutch_offset_mm_{0.0}, last_proxy_mm_{0.0};
   int no_data_ticks_ = 0, since_recovery_ = 0;
   uint32_t cut_sequence_ = 0;
   uint8_t last_fault_ = 0;

@@ -63,8 +63,6 @@ ContactResult ProxyContact::update(glm::dvec3 device, glm::dvec3 velocity) noexc
     // Damping along the penetration direction only, so that sliding stays free.
     const glm::dvec3 dir = stretch / glm::length(stretch);
     f -= t.damping_n_s_per_mm * glm::dot(velocity, dir) * dir;
-    const double mag = glm::length(f);
-    if (mag > p_.max_force_n) f *= p_.max_force_n / mag;
     if (!std::isfinite(f.x + f.y + f.z)) f = glm::dvec3(0.0);
     r.force_n = f;
   }

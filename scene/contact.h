@@ -11,9 +11,11 @@
 
 namespace microsim {
 
+// The contact model's force is the tissue's spring and damper, unclamped: the haptic
+// loop alone clamps what it commands to the device's force limit, so that one place
+// holds that rule.
 struct ContactParams {
-  double max_force_n = 8.0;               // device limit
-  double max_stiffness_n_per_mm = 3.0;    // device limit: tissue stiffness is capped to it
+  double max_stiffness_n_per_mm = 3.0;    // device limit: tissue stiffness is capped to it (stability)
   int max_substeps = 48;                  // proxy moves of a quarter voxel per tick
 };
 

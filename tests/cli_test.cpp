@@ -244,6 +244,40 @@ TEST(Cli, RunWritesTheBlackBoxAtADeviceFaultAndSaysWhere) {
   EXPECT_TRUE(test::haveFile(file));
 }
 
+TEST(Cli, TheScenariosGpioLinesAreOpenedByRunTimingAndDevices) {
+  // This kernel has no gpiolib: every line fails to open, and each command says which.
+  test::TempDir dir;
+  const std::string cfg = std::string(MICROSIM_SOURCE_DIR) + "/config";
+  std::filesystem::create_directories(dir.file("scenarios"));
+  for (const char* f : {"tissues.json", "tf", "probe"}) std::filesystem::create_symlink(cfg + "/" + f, dir.file(f));
+  writeEdited("scenarios/phantom.json", dir.file("scenarios/gpio.json"), "\"spare_nodes\"",
+              R"("gpio": {"footswitch": {"chip": "gpiochip0", "offset": 17, "active_low": true},
+                         "fault": {"chip": "gpiochip0", "name": "FAULT"}}, "spare_nodes")");
+  const std::string sc = " --scenario " + dir.file("scenarios/gpio.json");
+  for (const std::string cmd : {"run --headless --seconds 1 --realtime off", "timing --seconds 1 --realtime off"}) {
+    const auto r = runMicrosim(cmd + sc);
+    EXPECT_EQ(r.exit_code, 1) << cmd << "\n" << r.output;
+    EXPECT_NE(r.output.find("the scenario's GPIO footswitch line (gpiochip0:17)"), std::string::npos) << r.output;
+  }
+  const auto r = runMicrosim("devices --json" + sc);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  ASSERT_EQ(j["gpio_lines"].size(), 2u);
+  EXPECT_EQ(j["gpio_lines"][0]["role"], "footswitch");
+  EXPECT_EQ(j["gpio_lines"][0]["direction"], "input");
+  EXPECT_EQ(j["gpio_lines"][0]["active_low"], true);
+  EXPECT_EQ(j["gpio_lines"][1]["line"], "gpiochip0:FAULT");
+  EXPECT_EQ(j["gpio_lines"][1]["ok"], false);
+  EXPECT_NE(j["gpio_lines"][1]["error"].get<std::string>().find("gpiochip0"), std::string::npos);
+  // A line named both ways is a config error, found before anything opens.
+  writeEdited("scenarios/phantom.json", dir.file("scenarios/both.json"), "\"spare_nodes\"",
+              R"("gpio": {"tick": {"chip": "gpiochip0", "offset": 3, "name": "TICK"}}, "spare_nodes")");
+  const auto both = runMicrosim("check " + dir.file("scenarios/both.json"));
+  EXPECT_EQ(both.exit_code, 2);
+  EXPECT_NE(both.output.find("field 'gpio.tick.name': give the line's offset or its name, one of them"), std::string::npos)
+      << both.output;
+}
+
 TEST(Cli, CheckReadsEveryShippedConfig) {
   const std::string cfg = std::string(MICROSIM_SOURCE_DIR) + "/config";
   std::string files;

@@ -70,8 +70,11 @@ def generate(node, root, path, objects):
     node = resolve(node, root)
     if "properties" in node or "patternProperties" in node:
         out = {}
+        # Keys that exclude one another ("offset" or "name") name the ones to leave out.
+        skip = set(node.get("x-microsim-generate-without", []))
         for key, sub in node.get("properties", {}).items():
-            out[key] = generate(sub, root, path + [key], objects)
+            if key not in skip:
+                out[key] = generate(sub, root, path + [key], objects)
         for _pattern, sub in node.get("patternProperties", {}).items():
             key = node["propertyNames"]["examples"][0]
             out[key] = generate(sub, root, path + [key], objects)

@@ -33,7 +33,7 @@ HapticConfig quiet() {
 TEST(Contact, ProxyStaysOutsideSolidTissueAndPushesBack) {
   const Llo llo = phantomLlo();
   const TissueTable tissues;
-  ProxyContact c(llo, tissues, ContactParams{10.0, 3.0, 48});
+  ProxyContact c(llo, tissues, ContactParams{3.0});
   c.reset({100, 100, 240});
   ContactResult r;
   for (int i = 0; i < 200; ++i) r = c.update({100, 100, 170}, {0, 0, 0});  // device 20 mm into the head
@@ -41,27 +41,92 @@ TEST(Contact, ProxyStaysOutsideSolidTissueAndPushesBack) {
   EXPECT_FALSE(c.solid(r.proxy_mm));
   EXPECT_GT(r.proxy_mm.z, 180.0);  // held at the skin
   EXPECT_GT(r.force_n.z, 0.0);     // pushing the device back out
-  EXPECT_LE(glm::length(r.force_n), 10.0 + 1e-9);
+  // The spring is not clamped here (the haptic loop clamps to the device): deeper, more.
+  ContactResult deeper;
+  for (int i = 0; i < 200; ++i) deeper = c.update({100, 100, 150}, {0, 0, 0});
+  EXPECT_NEAR(glm::length(deeper.force_n) / glm::length(deeper.proxy_mm - glm::dvec3(100, 100, 150)),
+              glm::length(r.force_n) / glm::length(r.proxy_mm - glm::dvec3(100, 100, 170)), 1e-9);
+  EXPECT_GT(glm::length(deeper.force_n), glm::length(r.force_n));
   // In free air there is no force.
   for (int i = 0; i < 200; ++i) r = c.update({100, 100, 230}, {0, 0, 0});
   EXPECT_NEAR(glm::length(r.force_n), 0.0, 1e-9);
 }
 
+// A device that takes whatever force it is sent (no clamp of its own, unlike SimProbe),
+// at a position and with buttons the test sets: what the loop commands is what it sees.
+class ManualProbe final : public Probe {
+ public:
+  explicit ManualProbe(double max_force_n) {
+    caps_.max_force_n = max_force_n;
+    caps_.max_stiffness_n_per_mm = 3.0;
+  }
+  void open() override {}
+  const ProbeCapabilities& capabilities() const noexcept override { return caps_; }
+  IoStatus read(ProbeState& out, int64_t) noexcept override {
+    out.position_mm = position_mm;
+    out.buttons = buttons;
+    out.sequence = ++sequence_;
+    return IoStatus::kOk;
+  }
+  IoStatus write(const ProbeCommand& cmd) noexcept override {
+    commanded_n = cmd.force_n;
+    return IoStatus::kOk;
+  }
+  void setSafe() noexcept override { commanded_n = glm::dvec3(0.0); }
+  glm::dvec3 position_mm{0.0}, commanded_n{0.0};
+  uint32_t buttons = 0;
+
+ private:
+  ProbeCapabilities caps_;
+  uint64_t sequence_ = 0;
+};
+
 TEST(Haptic, ForceIsClampedToTheDeviceLimit) {
   Llo llo = phantomLlo();
   const TissueTable tissues;
   SceneBuffer buf;
-  SimProbe probe(script(kIntoSkull));
-  probe.open();
+  ManualProbe probe(2.0);
+  probe.position_mm = {100, 100, 230};  // above the head
   HapticLoop h(probe, llo, tissues, buf, quiet());
   h.setCutEnabled(false);
   double max_force = 0.0;
   for (int k = 0; k < 3000; ++k) {
+    if (k >= 200) probe.position_mm.z = std::max(160.0, probe.position_mm.z - 0.05);  // 50 mm/s into the skull
     h.tick(int64_t(k) * 1000000, 1000000);
-    max_force = std::max(max_force, glm::length(probe.lastForce()));
+    max_force = std::max(max_force, glm::length(probe.commanded_n));
   }
-  EXPECT_GT(max_force, 1.9);   // deep in the skull the spring saturates...
-  EXPECT_LE(max_force, 2.0);   // ...at the script's 2 N limit
+  // 28 mm into bone at up to 3 N/mm asks for far more than 2 N: the loop sends 2 N.
+  EXPECT_GT(max_force, 1.99);
+  EXPECT_LE(max_force, 2.0 + 1e-9);
+}
+
+TEST(Haptic, TheClutchMovesTheDeviceWithoutMovingTheTool) {
+  Llo llo = phantomLlo();
+  const TissueTable tissues;
+  SceneBuffer buf;
+  ManualProbe probe(2.0);
+  probe.position_mm = {100, 100, 240};  // in free air above the head
+  HapticLoop h(probe, llo, tissues, buf, quiet());
+  int64_t k = 0;
+  ToolState t;
+  auto run = [&](int ticks, glm::dvec3 step_mm) {
+    for (int i = 0; i < ticks; ++i, ++k) {
+      probe.position_mm += step_mm;
+      h.tick(k * 1000000, 1000000);
+    }
+    ASSERT_TRUE(buf.consumeToolFromRender(t));
+  };
+  run(200, glm::dvec3(0.0));  // the force ramp after start
+  EXPECT_NEAR(t.proxy_mm[0], 100.0, 1e-6);
+  probe.buttons = kButtonClutch;  // hold the clutch and bring the device 20 mm back
+  run(100, {-0.2, 0, 0});
+  EXPECT_NEAR(t.proxy_mm[0], 100.0, 1e-6);  // the tool stayed
+  EXPECT_NEAR(t.device_mm[0], 100.0, 1e-6);
+  EXPECT_EQ(glm::length(probe.commanded_n), 0.0);
+  probe.buttons = 0;  // release, then move 5 mm: the tool goes on from where it was
+  run(50, {0.1, 0, 0});
+  EXPECT_NEAR(t.proxy_mm[0], 105.0, 1e-6);
+  EXPECT_NEAR(probe.position_mm.x, 85.0, 1e-6);  // while the device itself is 15 mm short of it
 }
 
 TEST(Haptic, ADisconnectGivesZeroForceWithinOneTickAndIsReported) {

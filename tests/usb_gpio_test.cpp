@@ -83,7 +83,7 @@ TEST(Gpio, DebouncingIgnoresBounces) {
   for (size_t i = 0; i < std::size(raw); ++i) EXPECT_EQ(d.update(raw[i]), want[i]) << i;
 }
 
-TEST(Gpio, PanelAddsFootswitchAndClutchTogglesTheTickLineAndRaisesTheFaultLine) {
+TEST(Gpio, PanelGatesCutsByTheFootswitchAddsTheClutchTogglesTheTickLineAndRaisesTheFaultLine) {
   auto foot = std::make_unique<FakeGpioLine>(), clutch = std::make_unique<FakeGpioLine>(),
        tick = std::make_unique<FakeGpioLine>(), fault = std::make_unique<FakeGpioLine>();
   FakeGpioLine *f = foot.get(), *c = clutch.get(), *t = tick.get(), *x = fault.get();
@@ -101,6 +101,18 @@ TEST(Gpio, PanelAddsFootswitchAndClutchTogglesTheTickLineAndRaisesTheFaultLine) 
   EXPECT_EQ(x->value, 1);
   (void)panel.write(ProbeCommand{});
   EXPECT_EQ(x->value, 0);
+  // The footswitch is the cut button: released, no cut, though the script cuts.
+  auto cutting = std::make_unique<SimProbe>(
+      ProbeScript::parse(R"({"waypoints": [{"position_mm": [1, 2, 3], "cut": true}]})", "s"));
+  auto pedal = std::make_unique<FakeGpioLine>();
+  FakeGpioLine* p = pedal.get();
+  GpioPanel gated(std::move(cutting), std::move(pedal), nullptr, nullptr, nullptr, 2);
+  gated.open();
+  for (int k = 0; k < 4; ++k) ASSERT_EQ(gated.read(s, k * 1000000), IoStatus::kOk);
+  EXPECT_FALSE(s.buttons & kButtonCut);
+  p->value = 1;
+  for (int k = 4; k < 8; ++k) ASSERT_EQ(gated.read(s, k * 1000000), IoStatus::kOk);
+  EXPECT_TRUE(s.buttons & kButtonCut);
   c->fail = true;  // a line failure is counted, never fatal
   (void)panel.read(s, 5000000);
   EXPECT_EQ(panel.lineErrors(), 1u);

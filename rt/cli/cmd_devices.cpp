@@ -9,6 +9,7 @@
 #include "devices/usb_config.h"
 #include "devices/usb_link.h"
 #include "rt/cli/cli_common.h"
+#include "rt/sim/scenario.h"
 #include "rt/sim/view_setup.h"
 #include "scene/error.h"
 
@@ -56,11 +57,13 @@ std::string hex4(unsigned v) {
 void addDeviceCommands(CLI::App& app, Runner& run) {
   auto json_out = std::make_shared<bool>(false);
   auto dir = std::make_shared<std::string>();
+  auto scenario = std::make_shared<std::string>();
   CLI::App* c = app.add_subcommand("devices", "list HID, USB and GPIO devices and the config that matches each");
   c->add_flag("--json", *json_out, "print as JSON");
   c->add_option("--config-dir", *dir, "device configs to match against (default config/devices)");
-  c->callback([&run, json_out, dir] {
-    run = [json_out, dir] {
+  c->add_option("--scenario", *scenario, "whose GPIO lines to try (default config/scenarios/craniotomy.json)");
+  c->callback([&run, json_out, dir, scenario] {
+    run = [json_out, dir, scenario] {
       const DeviceConfigs configs = deviceConfigs(dir->empty() ? configPath("devices") : *dir);
       nlohmann::json j = {{"hid", nlohmann::json::array()},
                           {"usb", nlohmann::json::array()},
@@ -98,6 +101,25 @@ void addDeviceCommands(CLI::App& app, Runner& run) {
       }
       for (const GpioChipInfo& g : listGpioChips())
         j["gpio"].push_back({{"name", g.name}, {"label", g.label}, {"lines", g.lines}});
+      // The scenario's panel lines, each opened as run would and released again.
+      j["gpio_lines"] = nlohmann::json::array();
+      const Scenario sc = loadScenario(scenario->empty() ? configPath("scenarios/craniotomy.json") : *scenario);
+      const std::pair<const char*, const std::optional<GpioLineSpec>*> roles[] = {
+          {"footswitch", &sc.gpio.footswitch}, {"clutch", &sc.gpio.clutch}, {"tick", &sc.gpio.tick}, {"fault", &sc.gpio.fault}};
+      for (const auto& [role, spec] : roles) {
+        if (!*spec) continue;
+        const bool output = std::string(role) == "tick" || std::string(role) == "fault";
+        nlohmann::json e = {{"role", role}, {"line", (*spec)->describe()}, {"direction", output ? "output" : "input"},
+                            {"active_low", (*spec)->active_low}};
+        try {
+          (void)openGpioLine(**spec, output, "microsim devices");
+          e["ok"] = true;
+        } catch (const DeviceError& err) {
+          e["ok"] = false;
+          e["error"] = err.what();
+        }
+        j["gpio_lines"].push_back(e);
+      }
       if (*json_out) {
         std::printf("%s\n", j.dump().c_str());
         return rc;
@@ -119,6 +141,11 @@ void addDeviceCommands(CLI::App& app, Runner& run) {
       for (const auto& e : j["gpio"])
         std::printf("  %s (%s), %d lines\n", e["name"].get<std::string>().c_str(), e["label"].get<std::string>().c_str(),
                     e["lines"].get<int>());
+      std::printf("the scenario's GPIO lines (%zu)%s\n", j["gpio_lines"].size(), j["gpio_lines"].empty() ? " (none configured)" : ":");
+      for (const auto& e : j["gpio_lines"])
+        std::printf("  %-10s %s %s: %s\n", e["role"].get<std::string>().c_str(), e["line"].get<std::string>().c_str(),
+                    e["direction"].get<std::string>().c_str(),
+                    e["ok"].get<bool>() ? "ok" : e["error"].get<std::string>().c_str());
       return rc;
     };
   });

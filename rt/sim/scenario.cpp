@@ -15,12 +15,28 @@ namespace {
 // tool, each variant, and a view (ViewSpec).
 constexpr std::string_view kScenarioKeys[]{"name",        "tissues",      "tf",            "microscope_tf", "encode",
                                            "tool",        "spare_nodes",  "spare_bricks",  "atlas_borders", "variants",
-                                           "blackbox_seconds"};
+                                           "blackbox_seconds", "gpio"};
 constexpr std::string_view kEncodeKeys[]{"min_edge", "variance", "threshold"};
 constexpr std::string_view kToolKeys[]{"kind", "radius_mm"};
 constexpr std::string_view kVariantKeys[]{"volume", "labels", "brain_mask", "tumour", "probe_script", "microscope", "supervisor"};
 constexpr std::string_view kViewKeys[]{"target_mm", "azimuth_deg", "elevation_deg", "distance_mm", "fov_deg",
                                        "width",     "height",      "stereo_base_mm"};
+
+constexpr std::string_view kGpioKeys[]{"footswitch", "clutch", "tick", "fault", "debounce_ticks"};
+constexpr std::string_view kGpioLineKeys[]{"chip", "offset", "name", "active_low"};
+
+std::optional<GpioLineSpec> readGpioLine(const cfg::Object& gpio, std::string_view role) {
+  if (!gpio.has(role)) return std::nullopt;
+  const cfg::Object o = gpio.child(role, kGpioLineKeys);
+  GpioLineSpec l;
+  l.chip = o.requiredText("chip");
+  if (l.chip.empty()) o.fail("chip", "required: gpiochipN, a /dev/gpiochipN path or a chip label");
+  l.offset = int(o.integer("offset", 0, 1023, -1));
+  l.name = o.text("name", "");
+  if ((l.offset < 0) == l.name.empty()) o.fail(l.name.empty() ? "offset" : "name", "give the line's offset or its name, one of them");
+  l.active_low = o.flag("active_low", false);
+  return l;
+}
 
 std::string resolvePath(const std::string& s, const std::string& base) {
   if (s.empty() || s.rfind("phantom:", 0) == 0 || fs::path(s).is_absolute()) return s;
@@ -102,6 +118,14 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
   s.spare_nodes = size_t(top.integer("spare_nodes", 0, 10000000, int64_t(s.spare_nodes)));
   s.spare_bricks = size_t(top.integer("spare_bricks", 0, 10000000, int64_t(s.spare_bricks)));
   s.blackbox_seconds = top.number("blackbox_seconds", 0.1, 600, s.blackbox_seconds);
+  if (top.has("gpio")) {
+    const cfg::Object g = top.child("gpio", kGpioKeys);
+    s.gpio.footswitch = readGpioLine(g, "footswitch");
+    s.gpio.clutch = readGpioLine(g, "clutch");
+    s.gpio.tick = readGpioLine(g, "tick");
+    s.gpio.fault = readGpioLine(g, "fault");
+    s.gpio.debounce_ticks = int(g.integer("debounce_ticks", 1, 1000, s.gpio.debounce_ticks));
+  }
   if (top.has("atlas_borders")) s.atlas_borders = *atlasBordersNamed(top.choice("atlas_borders", {"copied", "none"}, ""));
   if (top.has("tool")) {
     const cfg::Object t = top.child("tool", kToolKeys);

@@ -9,6 +9,7 @@
 #include <string>
 #include <string_view>
 
+#include "devices/gpio.h"
 #include "render/atlas_borders.h"
 #include "render/instruments.h"
 #include "scene/llo.h"
@@ -36,6 +37,7 @@ struct Scenario {
   size_t spare_nodes = 16384, spare_bricks = 8192;
   AtlasBorders atlas_borders = AtlasBorders::kCopied;  // the renderer's brick atlas
   double blackbox_seconds = 10.0;  // how much of the haptic history a black-box dump holds
+  GpioPanelSpec gpio;              // the operating table's lines (devices/gpio.h); none by default
   std::string file;               // where it was read from
 };
 

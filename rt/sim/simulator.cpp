@@ -6,6 +6,7 @@
 
 #include "devices/falcon_emulator.h"
 #include "devices/falcon_probe.h"
+#include "devices/gpio.h"
 #include "devices/hid_probe.h"
 #include "devices/usb_probe.h"
 #include "devices/mouse_probe.h"
@@ -17,6 +18,74 @@
 #include "scene/llo_file.h"
 
 namespace microsim {
+
+namespace {
+
+// The Falcon emulator's grip starts homed on all three arms (bits 0-2 of the homing mask).
+constexpr uint8_t kAllArmsHomed = 0b111;
+
+// The probe the options ask for (not yet opened). Setup time; throws InputError for a
+// bad choice or config.
+std::unique_ptr<Probe> makeProbe(const SimOptions& o, const Scenario& sc, const glm::dvec3& extent_mm, MouseInput& mouse) {
+  if (o.device == "sim") {
+    ProbeScript script = ProbeScript::load(o.probe_script.empty() ? sc.probe_script : o.probe_script);
+    if (o.loop_script) script.loop = true;
+    return std::make_unique<SimProbe>(std::move(script));
+  }
+  if (o.device == "mouse") {
+    if (o.headless) throw InputError("--device mouse", "the mouse needs a window (drop --headless)");
+    return std::make_unique<MouseProbe>(mouse, glm::dvec3(0.0), extent_mm);
+  }
+  if (o.device == "hid") {
+    if (o.device_config.empty()) throw InputError("--device hid", "needs --device-config FILE (see config/devices/)");
+    return std::make_unique<HidProbe>(HidMap::load(o.device_config), o.device_path);
+  }
+  if (o.device == "usb" || o.device == "falcon" || o.device == "falcon-emulator") {
+    const std::string backend = o.device == "usb" ? "usb" : "falcon";
+    const std::string file = !o.device_config.empty()
+                                 ? o.device_config
+                                 : configPath("devices/" + std::string(backend == "usb" ? "microsim_usb_probe.json" : "novint_falcon.json"));
+    UsbProbeConfig cfg = UsbProbeConfig::load(file);
+    if (cfg.backend != backend)
+      throw InputError(file, "field 'backend': is \"" + cfg.backend + "\", but --device " + o.device + " was asked for");
+    if (!o.firmware.empty()) cfg.firmware = o.firmware;
+    if (o.device == "usb") return std::make_unique<UsbProbe>(std::move(cfg));
+    if (o.device == "falcon") return std::make_unique<FalconProbe>(std::move(cfg));
+    // The Falcon backend against its USB-level emulator: homed, firmware running, the
+    // grip at rest in the middle of the workspace. For trying a config and for timing
+    // the backend without the device.
+    auto emu = std::make_unique<FalconEmulator>(cfg.geometry);
+    emu->setFirmwareRunning();
+    emu->setHomed(kAllArmsHomed);
+    emu->setGrip(0.5 * (cfg.workspace_min_mm + cfg.workspace_max_mm));
+    return std::make_unique<FalconProbe>(std::move(cfg), std::move(emu));
+  }
+  throw InputError("--device", "'" + o.device + "' is not a probe this build knows (sim, mouse, hid, usb, falcon, falcon-emulator)");
+}
+
+// The probe behind the scenario's GPIO panel: footswitch, clutch, tick and fault lines.
+std::unique_ptr<Probe> withGpioPanel(std::unique_ptr<Probe> probe, const GpioPanelSpec& spec, const GpioLineOpener& open_line) {
+  const GpioLineOpener open = open_line ? open_line : [](const GpioLineSpec& l, bool output) {
+    return openGpioLine(l, output, "microsim");
+  };
+  auto line = [&](const std::optional<GpioLineSpec>& l, bool output, const char* role) -> std::unique_ptr<GpioLine> {
+    if (!l) return nullptr;
+    try {
+      return open(*l, output);
+    } catch (const DeviceError& e) {
+      throw DeviceError(std::string("the scenario's GPIO ") + role + " line (" + l->describe() + "): " + e.what());
+    }
+  };
+  // In this order, so that the first bad line is the one reported.
+  auto foot = line(spec.footswitch, false, "footswitch");
+  auto clutch = line(spec.clutch, false, "clutch");
+  auto tick = line(spec.tick, true, "tick");
+  auto fault = line(spec.fault, true, "fault");
+  return std::make_unique<GpioPanel>(std::move(probe), std::move(foot), std::move(clutch), std::move(tick), std::move(fault),
+                                     spec.debounce_ticks);
+}
+
+}  // namespace
 
 Camera cameraFor(const ViewSpec& v, const Llo::Meta& meta) {
   return frameVolume(Projection::kPerspective, v.has_target ? std::optional(v.target_mm) : std::nullopt, v.azimuth_deg,
@@ -43,44 +112,11 @@ SimResult runSimulation(const SimOptions& o) {
   const int e = haptic_llo.treeEdge();
   res.full_volume_bytes = size_t(e) * size_t(e) * size_t(e) * (haptic_llo.meta().has_labels ? 2 : 1);
 
-  std::unique_ptr<Probe> probe;
   MouseInput mouse;
-  if (o.device == "sim") {
-    ProbeScript script = ProbeScript::load(o.probe_script.empty() ? sc.probe_script : o.probe_script);
-    if (o.loop_script) script.loop = true;
-    probe = std::make_unique<SimProbe>(std::move(script));
-  } else if (o.device == "mouse") {
-    if (o.headless) throw InputError("--device mouse", "the mouse needs a window (drop --headless)");
-    const glm::dvec3 ext = glm::dvec3(haptic_llo.meta().dims) * haptic_llo.meta().spacing_mm;
-    probe = std::make_unique<MouseProbe>(mouse, glm::dvec3(0.0), ext);
-  } else if (o.device == "hid") {
-    if (o.device_config.empty()) throw InputError("--device hid", "needs --device-config FILE (see config/devices/)");
-    probe = std::make_unique<HidProbe>(HidMap::load(o.device_config), o.device_path);
-  } else if (o.device == "usb" || o.device == "falcon" || o.device == "falcon-emulator") {
-    const std::string backend = o.device == "usb" ? "usb" : "falcon";
-    const std::string file =
-        !o.device_config.empty() ? o.device_config : configPath("devices/" + std::string(backend == "usb" ? "microsim_usb_probe.json" : "novint_falcon.json"));
-    UsbProbeConfig cfg = UsbProbeConfig::load(file);
-    if (cfg.backend != backend)
-      throw InputError(file, "field 'backend': is \"" + cfg.backend + "\", but --device " + o.device + " was asked for");
-    if (!o.firmware.empty()) cfg.firmware = o.firmware;
-    if (o.device == "usb") {
-      probe = std::make_unique<UsbProbe>(std::move(cfg));
-    } else if (o.device == "falcon") {
-      probe = std::make_unique<FalconProbe>(std::move(cfg));
-    } else {
-      // The Falcon backend against its USB-level emulator: homed, firmware running,
-      // the grip at rest in the middle of the workspace. For trying a config and for
-      // timing the backend without the device.
-      auto emu = std::make_unique<FalconEmulator>(cfg.geometry);
-      emu->setFirmwareRunning();
-      emu->setHomed(7);
-      emu->setGrip(0.5 * (cfg.workspace_min_mm + cfg.workspace_max_mm));
-      probe = std::make_unique<FalconProbe>(std::move(cfg), std::move(emu));
-    }
-  } else {
-    throw InputError("--device", "'" + o.device + "' is not a probe this build knows (sim, mouse, hid, usb, falcon, falcon-emulator)");
-  }
+  const glm::dvec3 extent = glm::dvec3(haptic_llo.meta().dims) * haptic_llo.meta().spacing_mm;
+  std::unique_ptr<Probe> probe = makeProbe(o, sc, extent, mouse);
+  auto* sim = dynamic_cast<SimProbe*>(probe.get());  // before the panel wraps it
+  if (sc.gpio.any()) probe = withGpioPanel(std::move(probe), sc.gpio, o.open_gpio_line);
   probe->open();
   res.probe_name = probe->capabilities().name;
 
@@ -115,7 +151,6 @@ SimResult runSimulation(const SimOptions& o) {
   rc.blackbox = &haptic.blackbox();
   RenderLoop render(render_llo, tissues, buffer, rc);
 
-  auto* sim = dynamic_cast<SimProbe*>(probe.get());
   if (!sim && o.seconds <= 0.0 && o.headless)
     throw InputError("--seconds", "a headless run with a real device needs a duration");
   const glm::dvec3 sp = render_llo.meta().spacing_mm;

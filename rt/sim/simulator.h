@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "devices/gpio.h"
 #include "devices/probe.h"
 #include "rt/haptic_loop.h"
 #include "rt/sim/render_loop.h"
@@ -24,6 +25,9 @@ struct LiveFigures {
   double tumour_removed_fraction = 0.0;
   double period_error_p99_us = 0.0;
 };
+
+// Opens one GPIO line (output or input); the default asks libgpiod (openGpioLine).
+using GpioLineOpener = std::function<std::unique_ptr<GpioLine>(const GpioLineSpec&, bool output)>;
 
 struct SimOptions {
   std::string scenario;           // scenario JSON
@@ -46,6 +50,8 @@ struct SimOptions {
   // folder. Each dump is also told to on_note (main thread), as it is written.
   std::string output_dir;
   std::function<void(const std::string&)> on_note;
+  // How the scenario's GPIO lines are opened: empty for libgpiod; tests give fakes.
+  GpioLineOpener open_gpio_line;
 };
 
 
