@@ -120,7 +120,16 @@ TEST(Cli, TimingWritesEveryFigure) {
     EXPECT_TRUE(j.contains(k)) << k;
   for (const char* q : {"p50", "p99", "p999", "max"}) EXPECT_TRUE(j["period_error_us"].contains(q)) << q;
   EXPECT_EQ(j["edits_lost"], 0);
-  EXPECT_TRUE(test::haveFile(dir.file("t.svg")));
+  // The printed summary and the plot's legend give p50, p99, p99.9, max and the late
+  // ticks of both; the plot has the percentile distribution to 99.999 % and ticked axes.
+  EXPECT_NE(r.output.find("haptic period error [us]    p50     p99   p99.9      max   ticks > 1 ms"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("  baseline (bare loop)"), std::string::npos) << r.output;
+  std::ifstream svg_in(dir.file("t.svg"));
+  const std::string svg((std::istreambuf_iterator<char>(svg_in)), std::istreambuf_iterator<char>());
+  for (const char* want : {"system: p50 ", "baseline bare loop, same run: p50 ", " · p99.9 ", " ticks > 1 ms", ">99.999%<",
+                           ">99.9%<", ">percentile<", "ticks per bin, log", "period error [µs], log"})
+    EXPECT_NE(svg.find(want), std::string::npos) << want;
 }
 
 // A copy of a shipped config with `from` replaced by `to`, written to `path` (which

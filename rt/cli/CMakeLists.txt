@@ -8,7 +8,7 @@ add_library(cli STATIC
   cmd_devices.cpp
   cmd_check.cpp
   progress.cpp
-  svg_plot.cpp
+  timing_report.cpp
 )
 target_include_directories(cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(cli PUBLIC sim microsim_warnings PRIVATE nlohmann_json::nlohmann_json)

@@ -10,7 +10,7 @@
 #include "rt/cli/progress.h"
 #include "rt/sim/view_setup.h"
 #include "rt/sim/simulator.h"
-#include "rt/cli/svg_plot.h"
+#include "rt/cli/timing_report.h"
 #include "scene/error.h"
 
 namespace microsim::cli {
@@ -253,6 +253,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       if (!t->plot.empty())
         writePeriodErrorSvg(t->plot, res.haptic.period_error_us, base, "microsim timing: 1 kHz haptic period error");
       std::printf("%s\n", j.dump(2).c_str());
+      std::fprintf(stderr, "%s", periodErrorSummary(res.haptic.period_error_us, base).c_str());
       return res.edits_lost == 0 ? kExitOk : kExitFailure;
     };
   });
