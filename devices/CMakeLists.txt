@@ -8,6 +8,7 @@ add_library(devices STATIC
   usb_link.cpp
   usb_config.cpp
   usb_probe.cpp
+  port_upkeep.cpp
   config_fields.cpp
   falcon_protocol.cpp
   falcon_kinematics.cpp

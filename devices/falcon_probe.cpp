@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "devices/falcon_setup.h"
+#include "devices/port_upkeep.h"
 #include "devices/usb_link.h"
 
 namespace microsim {
@@ -80,35 +81,28 @@ void FalconProbe::onIn(std::span<const uint8_t> bytes, int64_t now_ns) noexcept 
 
 void FalconProbe::deviceThread() {
   std::array<uint8_t, falcon::kFrameBytes> frame{};
-  int64_t last_send = 0, last_new = monotonicNs(), last_try = 0;
+  int64_t last_send = 0, last_new = monotonicNs();
   uint64_t last_seq = 0;
   bool in_watchdog = false;
+  PortUpkeep upkeep;
+  upkeep.retry_ns = 500'000'000;  // a bring-up uploads firmware: try less often
+  upkeep.open_pump_us = 500;
+  const std::function<bool()> reconnect = [this] {
+    try {
+      bringUp();
+    } catch (const DeviceError&) {
+      return false;  // still absent or not ready: read() keeps reporting the disconnect
+    }
+    reconnects_.fetch_add(1, std::memory_order_relaxed);
+    return true;
+  };
+  const std::function<void(bool)> changed = [this](bool up) {
+    dev_snap_.connected = up;
+    in_.publish(dev_snap_);
+  };
   while (!stop_.load(std::memory_order_acquire)) {
     const int64_t now = monotonicNs();
-    if (!port_->isOpen()) {
-      if (port_->takeArrival() || now - last_try > 500000000) {
-        last_try = now;
-        try {
-          bringUp();
-          reconnects_.fetch_add(1, std::memory_order_relaxed);
-          dev_snap_.connected = true;
-          in_.publish(dev_snap_);
-          continue;
-        } catch (const DeviceError&) {
-          // Still absent or not ready: try again later; read() keeps reporting the disconnect.
-        }
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-      continue;
-    }
-    port_->pump(500);
-    if (port_->lost()) {
-      port_->close();
-      dev_snap_.connected = false;
-      in_.publish(dev_snap_);
-      last_try = monotonicNs();
-      continue;
-    }
+    if (!upkeep.keep(*port_, reconnect, changed)) continue;
     if (now - last_send < kSendPeriodNs) continue;
     Motors m;
     out_.read(m);
@@ -133,8 +127,7 @@ void FalconProbe::deviceThread() {
   }
   if (port_->isOpen()) {  // leave the arms unpowered
     falcon::encodeCommand(falcon::Command{}, frame);
-    for (int i = 0; i < 20 && !port_->send(frame); ++i) port_->pump(1000);
-    port_->pump(2000);
+    PortUpkeep::sendFinal(*port_, frame);
   }
 }
 

@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "devices/port_upkeep.h"
 #include "devices/usb_link.h"
 
 namespace microsim {
@@ -74,35 +75,26 @@ void UsbProbe::onIn(std::span<const uint8_t> bytes, int64_t now_ns) noexcept {
 }
 
 void UsbProbe::deviceThread() {
-  using Clock = std::chrono::steady_clock;
   std::array<uint8_t, usbproto::kForceBytes> pkt{};
   uint64_t sent_seq = 0;
   uint8_t wire_seq = 0;
-  auto last_try = Clock::now();
+  PortUpkeep upkeep;
+  upkeep.retry_ns = 200'000'000;
+  upkeep.closed_pump_us = 10000;  // hotplug events arrive here
+  upkeep.open_pump_us = 1000;
+  upkeep.last_try_ns = monotonicNs();
+  const std::function<bool()> reconnect = [this] {
+    std::string why;
+    if (!connect(why)) return false;
+    reconnects_.fetch_add(1, std::memory_order_relaxed);
+    return true;
+  };
+  const std::function<void(bool)> changed = [this](bool up) {
+    dev_snap_.connected = up;
+    in_.publish(dev_snap_);
+  };
   while (!stop_.load(std::memory_order_acquire)) {
-    if (!port_->isOpen()) {
-      port_->pump(10000);  // hotplug events arrive here
-      if (port_->takeArrival() || Clock::now() - last_try > std::chrono::milliseconds(200)) {
-        last_try = Clock::now();
-        std::string why;
-        if (connect(why)) {
-          reconnects_.fetch_add(1, std::memory_order_relaxed);
-          dev_snap_.connected = true;
-          in_.publish(dev_snap_);
-          continue;
-        }
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-      continue;
-    }
-    port_->pump(1000);
-    if (port_->lost()) {
-      port_->close();
-      dev_snap_.connected = false;
-      in_.publish(dev_snap_);
-      last_try = Clock::now();
-      continue;
-    }
+    if (!upkeep.keep(*port_, reconnect, changed)) continue;
     Force f;
     out_.read(f);
     if (cfg_.force_output && f.seq != sent_seq) {
@@ -116,8 +108,7 @@ void UsbProbe::deviceThread() {
   // Leave the device commanded to zero force, not to its last value.
   if (port_->isOpen() && cfg_.force_output) {
     usbproto::encodeForce(wire_seq, glm::dvec3(0.0), false, pkt);
-    for (int i = 0; i < 20 && !port_->send(pkt); ++i) port_->pump(1000);
-    port_->pump(2000);
+    PortUpkeep::sendFinal(*port_, pkt);
   }
 }
 

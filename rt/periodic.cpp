@@ -4,9 +4,20 @@
 
 namespace microsim {
 
+void MonotonicClockSource::sleepUntil(int64_t t_ns) noexcept {
+  const timespec ts{time_t(t_ns / 1000000000LL), long(t_ns % 1000000000LL)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+MonotonicClockSource& MonotonicClockSource::instance() noexcept {
+  static MonotonicClockSource s;
+  return s;
+}
+
 PeriodicClock::Tick PeriodicClock::waitNext() noexcept {
   Tick t{};
-  int64_t now = monotonicNs();
+  int64_t now = source_.now();
   uint32_t skipped = 0;
   // Late: skip the deadlines already past, counting them.
   while (next_ <= now - period_) {
@@ -15,12 +26,8 @@ PeriodicClock::Tick PeriodicClock::waitNext() noexcept {
   }
   overruns_ += skipped;
   const int64_t sleep_until = next_ - spin_;
-  if (sleep_until > now) {
-    timespec ts{time_t(sleep_until / 1000000000LL), long(sleep_until % 1000000000LL)};
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-    }
-  }
-  while ((now = monotonicNs()) < next_) {
+  if (sleep_until > now) source_.sleepUntil(sleep_until);
+  while ((now = source_.now()) < next_) {
   }
   t.deadline_ns = next_;
   t.woke_ns = now;

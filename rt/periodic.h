@@ -9,10 +9,30 @@
 
 namespace microsim {
 
+// Where a PeriodicClock reads the time and sleeps: the monotonic clock and
+// clock_nanosleep, or a test's own time.
+class ClockSource {
+ public:
+  virtual ~ClockSource() = default;
+  virtual int64_t now() noexcept = 0;
+  // Blocks until now() >= t_ns (it may wake later, never earlier).
+  virtual void sleepUntil(int64_t t_ns) noexcept = 0;
+};
+
+// CLOCK_MONOTONIC and clock_nanosleep(TIMER_ABSTIME), retried across signals.
+class MonotonicClockSource final : public ClockSource {
+ public:
+  int64_t now() noexcept override { return monotonicNs(); }
+  void sleepUntil(int64_t t_ns) noexcept override;
+  static MonotonicClockSource& instance() noexcept;
+};
+
 class PeriodicClock {
  public:
   // period_ns > 0; spin_ns: the final part of each wait spent spinning (0: pure sleep).
-  PeriodicClock(int64_t period_ns, int64_t spin_ns = 0) noexcept : period_(period_ns), spin_(spin_ns) {}
+  // `source` must outlive the clock.
+  PeriodicClock(int64_t period_ns, int64_t spin_ns = 0, ClockSource& source = MonotonicClockSource::instance()) noexcept
+      : period_(period_ns), spin_(spin_ns), source_(source) {}
   void start(int64_t now_ns) noexcept { next_ = now_ns + period_; }
 
   struct Tick {
@@ -28,6 +48,7 @@ class PeriodicClock {
 
  private:
   int64_t period_, spin_;
+  ClockSource& source_;
   int64_t next_ = 0, last_woke_ = 0;
   uint64_t overruns_ = 0;
 };

@@ -2,11 +2,14 @@
 // A bounded single-producer single-consumer ring (the rigtorp/SPSCQueue shape):
 // capacity fixed at construction, no copy or move, each index on its own cache line,
 // memory orders written out. tryPush/tryPop are wait-free, noexcept and never
-// allocate: the producer may be the 1 kHz haptic thread. Debug builds check that one
-// thread produces and one consumes.
+// allocate: the producer may be the 1 kHz haptic thread. With kCheckThreads (on in
+// debug builds) each side remembers the first thread that used it and aborts with a
+// message when another thread does (moodycamel's re-entrancy guard): one relaxed
+// compare-exchange per call.
 #include <atomic>
-#include <cassert>
 #include <cstddef>
+#include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <new>
 #include <thread>
@@ -15,8 +18,13 @@
 namespace microsim {
 
 inline constexpr size_t kCacheLine = 64;
+#ifdef NDEBUG
+inline constexpr bool kSpscCheckThreadsByDefault = false;
+#else
+inline constexpr bool kSpscCheckThreadsByDefault = true;
+#endif
 
-template <typename T>
+template <typename T, bool kCheckThreads = kSpscCheckThreadsByDefault>
 class SpscRing {
   static_assert(std::is_trivially_copyable_v<T>, "ring slots are copied with plain stores");
 
@@ -28,7 +36,7 @@ class SpscRing {
 
   // Producer thread. False when full (nothing written).
   [[nodiscard]] bool tryPush(const T& v) noexcept {
-    checkThread(producer_);
+    checkThread(producer_, "producer");
     const size_t w = write_.load(std::memory_order_relaxed);
     size_t next = w + 1;
     if (next == slots_) next = 0;
@@ -43,7 +51,7 @@ class SpscRing {
 
   // Consumer thread. False when empty.
   [[nodiscard]] bool tryPop(T& out) noexcept {
-    checkThread(consumer_);
+    checkThread(consumer_, "consumer");
     const size_t r = read_.load(std::memory_order_relaxed);
     if (r == write_cache_) {
       write_cache_ = write_.load(std::memory_order_acquire);
@@ -66,19 +74,18 @@ class SpscRing {
   size_t capacity() const noexcept { return slots_ - 1; }
 
  private:
-#ifndef NDEBUG
   using Owner = std::atomic<std::thread::id>;
-  static void checkThread(Owner& o) noexcept {
-    std::thread::id none{};
-    const std::thread::id me = std::this_thread::get_id();
-    if (!o.compare_exchange_strong(none, me, std::memory_order_relaxed)) assert(none == me && "SPSC ring used by two threads on one side");
+  static void checkThread(Owner& o, const char* side) noexcept {
+    if constexpr (kCheckThreads) {
+      std::thread::id none{};
+      const std::thread::id me = std::this_thread::get_id();
+      if (!o.compare_exchange_strong(none, me, std::memory_order_relaxed) && none != me) {
+        std::fprintf(stderr, "SPSC ring: a second thread used the %s side\n", side);
+        std::abort();
+      }
+    }
   }
   Owner producer_{}, consumer_{};
-#else
-  struct Owner {};
-  static void checkThread(Owner&) noexcept {}
-  Owner producer_, consumer_;
-#endif
   const size_t slots_;
   std::unique_ptr<T[]> buf_;
   alignas(kCacheLine) std::atomic<size_t> write_{0};

@@ -241,5 +241,37 @@ void stallTest(uint64_t stall_ticks) {
 
 TEST(SceneBuffer, NoEditIsLostAcrossAShortStall) { stallTest(1500); }
 
+// A ring of four slots that nobody empties: after four cuts the haptic thread pauses
+// cutting (and counts it) rather than make an edit it cannot send; once the ring is
+// emptied it cuts again, and the consumer's copy matches the haptic thread's LLO.
+TEST(SceneBuffer, AFullRingPausesCuttingAndLosesNothing) {
+  Llo llo = phantomLlo();
+  Llo copy = llo;
+  const TissueTable tissues;
+  SceneBuffer buf(4);
+  SimProbe probe(script(kIntoSkull));
+  probe.open();
+  HapticLoop h(probe, llo, tissues, buf, quiet());
+  int64_t k = 0;
+  while (h.stats().cuts_paused_ring_full == 0 && k < 5000) ++k, h.tick(k * 1000000, 1000000);
+  ASSERT_GT(h.stats().cuts_paused_ring_full, 0u) << "the script never cut";
+  EXPECT_EQ(buf.editsSent(), 4u);
+  EXPECT_EQ(h.stats().edits_made, 4u);
+  for (int i = 0; i < 10; ++i) ++k, h.tick(k * 1000000, 1000000);
+  EXPECT_EQ(buf.editsSent(), 4u);  // still paused: no edit was made
+  EXPECT_GE(h.stats().cuts_paused_ring_full, 11u);
+  RemovalCounts counts;
+  CutRecord r;
+  auto drain = [&] {
+    while (buf.consumeEditFromRender(r)) (void)carveSphere(copy, tissues, r, counts);
+  };
+  drain();
+  for (int i = 0; i < 3; ++i) ++k, h.tick(k * 1000000, 1000000);
+  EXPECT_GT(buf.editsSent(), 4u);  // cutting again
+  drain();
+  EXPECT_EQ(buf.editsSent(), buf.editsConsumed());
+  EXPECT_EQ(llo.decode().samples, copy.decode().samples);
+}
+
 }  // namespace
 }  // namespace microsim

@@ -9,6 +9,7 @@
 #include "devices/latest_value.h"
 #include "rt/periodic.h"
 #include "rt/spsc_ring.h"
+#include "rt/scene_buffer.h"
 
 namespace microsim {
 namespace {
@@ -117,17 +118,87 @@ TEST(Histogram, ReadsWhileOneThreadWrites) {
   EXPECT_EQ(copy.bin(42), 2000u);
 }
 
+// A clock the test drives: sleeping wakes `late_ns` after the asked time.
+class FakeClock final : public ClockSource {
+ public:
+  int64_t now() noexcept override { return t; }
+  void sleepUntil(int64_t until) noexcept override {
+    ++sleeps;
+    t = std::max(t, until + late_ns);
+  }
+  int64_t t = 1'000'000'000, late_ns = 0;
+  int sleeps = 0;
+};
+
+TEST(PeriodicClock, KeepsAbsoluteDeadlinesAndReportsLateness) {
+  FakeClock f;
+  PeriodicClock c(1000000, 0, f);
+  c.start(f.t);
+  f.late_ns = 30000;  // every wake-up 30 µs late
+  PeriodicClock::Tick prev = c.waitNext();
+  EXPECT_EQ(prev.deadline_ns, 1'001'000'000);
+  EXPECT_EQ(prev.woke_ns - prev.deadline_ns, 30000);
+  for (int i = 0; i < 5; ++i) {
+    const PeriodicClock::Tick t = c.waitNext();
+    EXPECT_EQ(t.deadline_ns - prev.deadline_ns, 1000000);  // lateness does not accumulate
+    EXPECT_EQ(t.dt_ns, 1000000);
+    EXPECT_EQ(t.skipped, 0u);
+    prev = t;
+  }
+  EXPECT_EQ(f.sleeps, 6);
+}
+
 TEST(PeriodicClock, SkipsAheadInsteadOfBursting) {
-  PeriodicClock c(1000000);
-  c.start(monotonicNs());
-  (void)c.waitNext();
-  std::this_thread::sleep_for(std::chrono::milliseconds(6));  // miss about five deadlines
+  FakeClock f;
+  PeriodicClock c(1000000, 0, f);
+  c.start(f.t);
+  const PeriodicClock::Tick first = c.waitNext();
+  f.t += 5'500'000;  // the tick's work took 5.5 ms
   const PeriodicClock::Tick t = c.waitNext();
-  EXPECT_GE(t.skipped, 4u);
-  EXPECT_EQ(c.overruns(), t.skipped);
+  // The four deadlines more than a period past are skipped and counted; the fifth,
+  // half a period past, runs at once (late) instead of waiting for the sixth.
+  EXPECT_EQ(t.skipped, 4u);
+  EXPECT_EQ(c.overruns(), 4u);
+  EXPECT_EQ(t.deadline_ns, first.deadline_ns + 5 * 1000000);
+  EXPECT_EQ(t.woke_ns - t.deadline_ns, 500000);
   // The next tick is a full period later, not immediately.
   const PeriodicClock::Tick u = c.waitNext();
   EXPECT_EQ(u.deadline_ns - t.deadline_ns, 1000000);
+  EXPECT_EQ(u.skipped, 0u);
+}
+
+TEST(PeriodicClock, SpinsTheLastPartOfTheWait) {
+  FakeClock f;
+  struct Spy final : ClockSource {
+    FakeClock& inner;
+    int64_t slept_to = 0;
+    explicit Spy(FakeClock& i) : inner(i) {}
+    int64_t now() noexcept override { return inner.t += 1000; }  // each read costs 1 µs
+    void sleepUntil(int64_t until) noexcept override {
+      slept_to = until;
+      inner.sleepUntil(until);
+    }
+  } spy(f);
+  PeriodicClock s(1000000, 200000, spy);  // sleep to 200 µs before the deadline, then spin
+  s.start(f.t);
+  const PeriodicClock::Tick t = s.waitNext();
+  EXPECT_EQ(spy.slept_to, t.deadline_ns - 200000);
+  EXPECT_GE(t.woke_ns, t.deadline_ns);
+  EXPECT_LT(t.woke_ns - t.deadline_ns, 2000);  // spun up to the deadline, not past it by much
+}
+
+TEST(SpscRingDeathTest, ASecondProducerThreadAborts) {
+  // Re-run the binary for the child rather than fork a process with threads (which
+  // ThreadSanitizer refuses).
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  SpscRing<int, /*kCheckThreads=*/true> r(8);
+  ASSERT_TRUE(r.tryPush(1));  // this thread is the producer now
+  EXPECT_DEATH(
+      {
+        std::thread other([&] { (void)r.tryPush(2); });
+        other.join();
+      },
+      "a second thread used the producer side");
 }
 
 TEST(BlackBox, FreezesOnRequestAndKeepsTheLastTicks) {
