@@ -111,16 +111,20 @@ size_t OctantRenderer::applyChanges(const Llo& llo, std::span<const uint32_t> ch
 void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<Instrument>& instruments, double step,
                           FrameTarget& target) {
   instruments_.draw(cam, instruments, target);
-  instances_.clear();
-  // View-frustum planes (Gribb-Hartmann) in world mm: octants wholly outside are
-  // not drawn, which matters for the microscope's close-up. An incremental frame
-  // keeps only octants that meet the frustum of one of its damage rectangles.
+  collectInstances(llo, cam, Frusta(cam, target));
+  drawn_ = instances_.size();
+  target.beginVolume();
+  if (!instances_.empty()) drawInstances(llo, cam, step, target);
+}
+
+OctantRenderer::Frusta::Frusta(const Camera& cam, const FrameTarget& target) {
+  // Gribb-Hartmann planes in world mm, from the view-projection matrix and each
+  // rectangle's NDC bounds.
   const glm::dmat4 vp = cam.proj() * cam.view();
   const std::span<const ScreenRect> regions = target.regions();
   const ScreenRect whole{0, 0, target.width(), target.height()};
-  const size_t n_frusta = regions.empty() ? 1 : regions.size();
-  glm::dvec4 planes[Damage::kMax][6];
-  for (size_t f = 0; f < n_frusta; ++f) {
+  count = regions.empty() ? 1 : regions.size();
+  for (size_t f = 0; f < count; ++f) {
     const ScreenRect& r = regions.empty() ? whole : regions[f];
     const double lo_ndc[3] = {2.0 * r.x0 / target.width() - 1.0, 2.0 * r.y0 / target.height() - 1.0, -1.0};
     const double hi_ndc[3] = {2.0 * r.x1 / target.width() - 1.0, 2.0 * r.y1 / target.height() - 1.0, 1.0};
@@ -131,6 +135,26 @@ void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<I
       planes[f][2 * k + 1] = hi_ndc[k] * w - row;  // x_clip <= hi * w_clip
     }
   }
+}
+
+bool OctantRenderer::Frusta::meets(const glm::dvec3& lo, const glm::dvec3& hi) const noexcept {
+  for (size_t f = 0; f < count; ++f) {
+    bool inside = true;
+    for (const glm::dvec4& pl : planes[f]) {
+      // The box corner farthest along the plane's normal.
+      const glm::dvec3 p(pl.x >= 0 ? hi.x : lo.x, pl.y >= 0 ? hi.y : lo.y, pl.z >= 0 ? hi.z : lo.z);
+      if (pl.x * p.x + pl.y * p.y + pl.z * p.z + pl.w < 0) {
+        inside = false;
+        break;
+      }
+    }
+    if (inside) return true;
+  }
+  return false;
+}
+
+void OctantRenderer::collectInstances(const Llo& llo, const Camera& cam, const Frusta& frusta) {
+  instances_.clear();
   const glm::dvec3 sp = llo.meta().spacing_mm;
   culled_ = 0;
   // Region mode: a leaf smaller than the region edge stands in for its region. A
@@ -150,21 +174,7 @@ void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<I
       if (glm::ivec4(o, edge) == last_region) return;
       last_region = glm::ivec4(o, edge);
     }
-    const glm::dvec3 lo = glm::dvec3(o) * sp, hi = glm::dvec3(o + edge) * sp;
-    bool inside_any = false;
-    for (size_t f = 0; f < n_frusta && !inside_any; ++f) {
-      bool inside = true;
-      for (const glm::dvec4& pl : planes[f]) {
-        // The box corner farthest along the plane's normal.
-        const glm::dvec3 p(pl.x >= 0 ? hi.x : lo.x, pl.y >= 0 ? hi.y : lo.y, pl.z >= 0 ? hi.z : lo.z);
-        if (pl.x * p.x + pl.y * p.y + pl.z * p.z + pl.w < 0) {
-          inside = false;
-          break;
-        }
-      }
-      inside_any = inside;
-    }
-    if (!inside_any) {
+    if (!frusta.meets(glm::dvec3(o) * sp, glm::dvec3(o + edge) * sp)) {
       ++culled_;
       return;
     }
@@ -185,9 +195,9 @@ void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<I
     DisplayOrder::perspective(llo, cam.eye / llo.meta().spacing_mm, scratch_order_);
     for (auto it = scratch_order_.rbegin(); it != scratch_order_.rend(); ++it) add(*it);
   }
-  drawn_ = instances_.size();
-  target.beginVolume();
-  if (instances_.empty()) return;
+}
+
+void OctantRenderer::drawInstances(const Llo& llo, const Camera& cam, double step, FrameTarget& target) {
   const GLsizeiptr bytes = GLsizeiptr(instances_.size() * sizeof(Instance));
   if (instances_.size() > instance_capacity_) {
     instance_capacity_ = instances_.size() * 3 / 2;

@@ -79,6 +79,18 @@ class OctantRenderer {
   };
   void refreshVisibility(const Llo& llo, uint32_t node);
   void ensureNodeTables(const Llo& llo);
+  // The view's frustum, or one per damage rectangle of an incremental frame: octants
+  // that meet none are not drawn (the microscope's close-up culls most of the head).
+  struct Frusta {
+    Frusta(const Camera& cam, const FrameTarget& target);
+    bool meets(const glm::dvec3& lo_mm, const glm::dvec3& hi_mm) const noexcept;
+    glm::dvec4 planes[Damage::kMax][6];
+    size_t count = 0;
+  };
+  // The visible octants that meet the frusta, front to back, into instances_.
+  void collectInstances(const Llo& llo, const Camera& cam, const Frusta& frusta);
+  // Draws instances_ in batches, masking saturated pixels between them.
+  void drawInstances(const Llo& llo, const Camera& cam, double step_mm, FrameTarget& target);
 
   Proxies proxies_;
   int region_edge_;

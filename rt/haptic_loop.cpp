@@ -48,94 +48,21 @@ void HapticLoop::run() {
 }
 
 void HapticLoop::tick(int64_t now, int64_t dt_ns, int64_t period_error_ns) noexcept {
-  TickRecord rec;
-  rec.tick = stats_.ticks;
-  rec.time_ns = now;
-  rec.period_error_ns = int32_t(std::clamp<int64_t>(period_error_ns, INT32_MIN, INT32_MAX));
-
-  // 1. Probe input.
   const int64_t io0 = monotonicNs();
-  ProbeState s;
-  IoStatus st = probe_.read(s, now);
+  const IoStatus st = readProbe(now);
   int64_t io_ns = monotonicNs() - io0;
-  if (st == IoStatus::kNoData) {
-    if (++no_data_ticks_ > cfg_.no_data_timeout_ticks) st = IoStatus::kTimeout;
-  } else {
-    no_data_ticks_ = 0;
-  }
-  if (st == IoStatus::kOk) {
-    s.position_mm = s.position_mm * cfg_.device_scale + cfg_.device_offset_mm + clutch_offset_mm_;
-    s.velocity_mm_s *= cfg_.device_scale;
-    if (!have_state_) contact_.reset(s.position_mm);
-    // Clutch: the device moves, the tool stays where it was when the clutch closed.
-    // The device-to-scene offset follows the device, so that on release the tool goes
-    // on from where it stopped rather than jumping to where the device now is.
-    if ((s.buttons & kButtonClutch) && have_state_) {
-      if (!clutched_) clutch_anchor_mm_ = state_.position_mm;
-      clutch_offset_mm_ += clutch_anchor_mm_ - s.position_mm;
-      s.position_mm = clutch_anchor_mm_;
-      s.velocity_mm_s = glm::dvec3(0.0);
-    }
-    clutched_ = (s.buttons & kButtonClutch) && have_state_;
-    state_ = s;
-    have_state_ = true;
-  }
-  const bool fault = st == IoStatus::kDisconnected || st == IoStatus::kTimeout || st == IoStatus::kMalformed ||
-                     st == IoStatus::kDeviceFault;
-  bool fault_began = false;
-  if (fault) {
-    // Safe state first, within this tick; then count and report.
-    probe_.setSafe();
-    if (!in_fault_) {
-      stats_.fault_episodes[size_t(st)]++;
-      fault_began = true;
-    }
-    in_fault_ = true;
-    stats_.fault_ticks[size_t(st)]++;
-    safe_ = true;
-    last_fault_ = uint8_t(st);
-  } else if (st == IoStatus::kOk) {
-    in_fault_ = false;
-    if (safe_) {
-      safe_ = false;
-      since_recovery_ = 0;
-    }
-  }
+  const bool fault_began = updateSafety(st);
 
-  // 2. Contact, force and cutting.
   ContactResult c;
   glm::dvec3 force(0.0);
+  bool cutting = false;
   if (have_state_ && !safe_ && !clutched_) {
     c = contact_.update(state_.position_mm, state_.velocity_mm_s);
     last_proxy_mm_ = c.proxy_mm;
     const double ramp = std::min(1.0, double(++since_recovery_) / double(std::max(1, cfg_.force_ramp_ticks)));
     force = clampForce(c.force_n * ramp, probe_.capabilities().max_force_n);
-    const bool cutting = (state_.buttons & kButtonCut) && cut_enabled_.load(std::memory_order_relaxed) && !stats_.pool_full;
-    if (cutting) {
-      if (!buffer_.hasRoomFromHaptic()) {
-        stats_.cuts_paused_ring_full++;  // never cut what cannot be sent
-      } else {
-        CutRecord r;
-        r.tick = stats_.ticks;
-        r.time_ns = now;
-        // The tool cuts where it presses: from the proxy (on the surface) up to one
-        // tool radius towards the device (inside the tissue).
-        const glm::dvec3 push = state_.position_mm - c.proxy_mm;
-        const double depth = glm::length(push);
-        const glm::dvec3 centre = depth > 1e-9 ? c.proxy_mm + push * (std::min(depth, cfg_.tool_radius_mm) / depth) : c.proxy_mm;
-        for (int a = 0; a < 3; ++a) r.centre_mm[a] = float(centre[a]);
-        r.radius_mm = float(cfg_.tool_radius_mm);
-        r.dt_s = float(double(dt_ns) * 1e-9);
-        const uint64_t touched = stats_.removed.voxels_touched;
-        const EditStatus es = carveSphere(llo_, tissues_, r, stats_.removed);
-        if (es == EditStatus::kNodePoolFull || es == EditStatus::kBrickPoolFull) stats_.pool_full = true;
-        if (stats_.removed.voxels_touched != touched) {
-          r.sequence = cut_sequence_++;
-          if (buffer_.publishEditFromHaptic(r)) stats_.edits_made++;
-        }
-      }
-      rec.cutting = 1;
-    }
+    cutting = (state_.buttons & kButtonCut) && cut_enabled_.load(std::memory_order_relaxed) && !stats_.pool_full;
+    if (cutting) cut(c, now, dt_ns);
   }
   const int64_t w0 = monotonicNs();
   const IoStatus wst = safe_ ? IoStatus::kOk : probe_.write(ProbeCommand{force});
@@ -143,28 +70,14 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns, int64_t period_error_ns) noexc
   io_ns += monotonicNs() - w0;
   stats_.io_us.add(double(io_ns) * 1e-3);
 
-  // 3. Publish and record.
-  ToolState ts;
-  for (int a = 0; a < 3; ++a) {
-    ts.proxy_mm[a] = c.proxy_mm[a];
-    ts.device_mm[a] = state_.position_mm[a];
-    ts.force_n[a] = force[a];
-  }
-  if (clutched_)  // the tool holds still while the device is re-centred
-    for (int a = 0; a < 3; ++a) ts.proxy_mm[a] = last_proxy_mm_[a];
-  else if (!have_state_ || safe_)
-    for (int a = 0; a < 3; ++a) ts.proxy_mm[a] = state_.position_mm[a];
-  ts.tick = stats_.ticks;
-  ts.time_ns = now;
-  ts.buttons = state_.buttons;
-  ts.safe = safe_ ? 1 : 0;
-  ts.fault = last_fault_;
-  ts.pool_full = stats_.pool_full ? 1 : 0;
-  ts.in_contact = c.in_contact ? 1 : 0;
-  buffer_.publishToolFromHaptic(ts);
-
+  const ToolState ts = publishTool(c, force, now);
   const int64_t end = monotonicNs();
   stats_.work_us.add(double(end - now) * 1e-3);
+
+  TickRecord rec;
+  rec.tick = stats_.ticks;
+  rec.time_ns = now;
+  rec.period_error_ns = int32_t(std::clamp<int64_t>(period_error_ns, INT32_MIN, INT32_MAX));
   rec.work_ns = int32_t(std::min<int64_t>(end - now, INT32_MAX));
   for (int a = 0; a < 3; ++a) {
     rec.device_mm[a] = float(ts.device_mm[a]);
@@ -174,6 +87,7 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns, int64_t period_error_ns) noexc
   rec.buttons = state_.buttons;
   rec.io_status = uint8_t(st);
   rec.safe = ts.safe;
+  rec.cutting = cutting ? 1 : 0;
   blackbox_.record(rec);
   // After recording, so that the dump ends with this tick: the start of a fault keeps
   // the ticks that led to it; a request (key, SIGUSR1) the ticks up to now.
@@ -181,6 +95,104 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns, int64_t period_error_ns) noexc
   blackbox_.pollRequest();
   stats_.ticks++;
   ticks_live_.store(stats_.ticks, std::memory_order_relaxed);
+}
+
+IoStatus HapticLoop::readProbe(int64_t now) noexcept {
+  ProbeState s;
+  IoStatus st = probe_.read(s, now);
+  if (st == IoStatus::kNoData) {
+    if (++no_data_ticks_ > cfg_.no_data_timeout_ticks) st = IoStatus::kTimeout;
+  } else {
+    no_data_ticks_ = 0;
+  }
+  if (st != IoStatus::kOk) return st;
+  s.position_mm = s.position_mm * cfg_.device_scale + cfg_.device_offset_mm + clutch_offset_mm_;
+  s.velocity_mm_s *= cfg_.device_scale;
+  if (!have_state_) contact_.reset(s.position_mm);
+  // Clutch: the device moves, the tool stays where it was when the clutch closed. The
+  // device-to-scene offset follows the device, so that on release the tool goes on
+  // from where it stopped rather than jumping to where the device now is.
+  const bool clutch = (s.buttons & kButtonClutch) && have_state_;
+  if (clutch) {
+    if (!clutched_) clutch_anchor_mm_ = state_.position_mm;
+    clutch_offset_mm_ += clutch_anchor_mm_ - s.position_mm;
+    s.position_mm = clutch_anchor_mm_;
+    s.velocity_mm_s = glm::dvec3(0.0);
+  }
+  clutched_ = clutch;
+  state_ = s;
+  have_state_ = true;
+  return st;
+}
+
+bool HapticLoop::updateSafety(IoStatus st) noexcept {
+  const bool fault = st == IoStatus::kDisconnected || st == IoStatus::kTimeout || st == IoStatus::kMalformed ||
+                     st == IoStatus::kDeviceFault;
+  if (fault) {
+    // Safe state first, within this tick; then count and report.
+    probe_.setSafe();
+    const bool began = !in_fault_;
+    if (began) stats_.fault_episodes[size_t(st)]++;
+    in_fault_ = true;
+    stats_.fault_ticks[size_t(st)]++;
+    safe_ = true;
+    last_fault_ = uint8_t(st);
+    return began;
+  }
+  if (st == IoStatus::kOk) {
+    in_fault_ = false;
+    if (safe_) {
+      safe_ = false;
+      since_recovery_ = 0;  // the force ramps back in
+    }
+  }
+  return false;
+}
+
+void HapticLoop::cut(const ContactResult& c, int64_t now, int64_t dt_ns) noexcept {
+  if (!buffer_.hasRoomFromHaptic()) {
+    stats_.cuts_paused_ring_full++;  // never cut what cannot be sent
+    return;
+  }
+  CutRecord r;
+  r.tick = stats_.ticks;
+  r.time_ns = now;
+  // The tool cuts where it presses: from the proxy (on the surface) up to one tool
+  // radius towards the device (inside the tissue).
+  const glm::dvec3 push = state_.position_mm - c.proxy_mm;
+  const double depth = glm::length(push);
+  const glm::dvec3 centre = depth > 1e-9 ? c.proxy_mm + push * (std::min(depth, cfg_.tool_radius_mm) / depth) : c.proxy_mm;
+  for (int a = 0; a < 3; ++a) r.centre_mm[a] = float(centre[a]);
+  r.radius_mm = float(cfg_.tool_radius_mm);
+  r.dt_s = float(double(dt_ns) * 1e-9);
+  const uint64_t touched = stats_.removed.voxels_touched;
+  const EditStatus es = carveSphere(llo_, tissues_, r, stats_.removed);
+  if (es == EditStatus::kNodePoolFull || es == EditStatus::kBrickPoolFull) stats_.pool_full = true;
+  if (stats_.removed.voxels_touched != touched) {
+    r.sequence = cut_sequence_++;
+    if (buffer_.publishEditFromHaptic(r)) stats_.edits_made++;
+  }
+}
+
+ToolState HapticLoop::publishTool(const ContactResult& c, const glm::dvec3& force, int64_t now) noexcept {
+  ToolState ts;
+  // The tool drawn: the proxy on the surface; where it stopped while the clutch is
+  // held; the device itself before the first report or in the safe state.
+  const glm::dvec3 tool = clutched_ ? last_proxy_mm_ : (!have_state_ || safe_) ? state_.position_mm : c.proxy_mm;
+  for (int a = 0; a < 3; ++a) {
+    ts.proxy_mm[a] = tool[a];
+    ts.device_mm[a] = state_.position_mm[a];
+    ts.force_n[a] = force[a];
+  }
+  ts.tick = stats_.ticks;
+  ts.time_ns = now;
+  ts.buttons = state_.buttons;
+  ts.safe = safe_ ? 1 : 0;
+  ts.fault = last_fault_;
+  ts.pool_full = stats_.pool_full ? 1 : 0;
+  ts.in_contact = c.in_contact ? 1 : 0;
+  buffer_.publishToolFromHaptic(ts);
+  return ts;
 }
 
 Histogram runBareLoop(double seconds, int64_t period_ns, int64_t spin_ns, const RealtimeSettings& rt,

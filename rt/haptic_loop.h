@@ -73,6 +73,11 @@ class HapticLoop {
 
  private:
   void run();
+  // The steps of a tick, in order (haptic thread; noexcept, no allocation).
+  IoStatus readProbe(int64_t now_ns) noexcept;  // reads, maps to the scene, applies the clutch
+  bool updateSafety(IoStatus st) noexcept;      // safe state on a fault; true when one began
+  void cut(const ContactResult& c, int64_t now_ns, int64_t dt_ns) noexcept;
+  ToolState publishTool(const ContactResult& c, const glm::dvec3& force_n, int64_t now_ns) noexcept;
   Probe& probe_;
   Llo& llo_;
   const TissueTable& tissues_;

@@ -189,15 +189,23 @@ TEST(Simulator, TheScenariosGpioPanelGatesCutsTicksAndSignalsFaults) {
       "fault": {"chip": "gpiochip0", "name": "FAULT"}, "debounce_ticks": 3}, )");
     std::ofstream(g.path) << text;
   }
+  // The panel owns the lines it opens and drops them with the run: it gets a handle
+  // to a line the test keeps.
+  struct Handle final : GpioLine {
+    std::shared_ptr<FakeGpioLine> line;
+    explicit Handle(std::shared_ptr<FakeGpioLine> l) : line(std::move(l)) {}
+    int get() noexcept override { return line->get(); }
+    int set(int v) noexcept override { return line->set(v); }
+  };
   for (const bool pressed : {false, true}) {
-    std::map<std::string, FakeGpioLine*> lines;
+    std::map<std::string, std::shared_ptr<FakeGpioLine>> lines;
     SimOptions o = headless(g.path);
-    o.open_gpio_line = [&](const GpioLineSpec& l, bool output) {
-      auto f = std::make_unique<FakeGpioLine>();
+    o.open_gpio_line = [&](const GpioLineSpec& l, bool output) -> std::unique_ptr<GpioLine> {
+      auto f = std::make_shared<FakeGpioLine>();
       if (l.name == "FOOT") f->value = pressed ? 1 : 0;
       EXPECT_EQ(output, l.name != "FOOT") << l.describe();
-      lines[l.describe()] = f.get();
-      return f;
+      lines[l.describe()] = f;
+      return std::make_unique<Handle>(f);
     };
     const SimResult res = runSimulation(o);
     ASSERT_EQ(lines.size(), 3u);
