@@ -221,13 +221,23 @@ std::string unprivileged(const std::string& args) {
          std::string(MICROSIM_BINARY) + " " + args + "'";
 }
 
+// AddressSanitizer intercepts mlockall and makes it succeed (it cannot lock its shadow
+// memory), so under ASan only SCHED_FIFO can be refused.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kMlockallIntercepted = true;
+#else
+constexpr bool kMlockallIntercepted = false;
+#endif
+
 TEST(Cli, EnforcedRealtimeThatIsRefusedExitsWithTwoBeforeAnyThreadStarts) {
   const std::string scenario = " --scenario " + std::string(MICROSIM_SOURCE_DIR) + "/config/scenarios/phantom.json --size 64x64";
   for (const std::string cmd : {"run --headless --seconds 1", "timing --seconds 1"}) {
     const auto r = test::runCommand(unprivileged(cmd + " --realtime enforce" + scenario));
     EXPECT_EQ(r.exit_code, 2) << cmd << "\n" << r.output;
     EXPECT_NE(r.output.find("--realtime enforce: refused: SCHED_FIFO at priority 80 ("), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find(" and mlockall ("), std::string::npos) << r.output;
+    if (!kMlockallIntercepted) {
+      EXPECT_NE(r.output.find(" and mlockall ("), std::string::npos) << r.output;
+    }
     // Nothing ran: no haptic figures, no baseline.
     EXPECT_EQ(r.output.find("haptics:"), std::string::npos) << r.output;
     EXPECT_EQ(r.output.find("period_error_us"), std::string::npos) << r.output;
@@ -235,7 +245,10 @@ TEST(Cli, EnforcedRealtimeThatIsRefusedExitsWithTwoBeforeAnyThreadStarts) {
   // Asked for but not enforced: the same refusal is a warning, and the run goes on.
   const auto r = test::runCommand(unprivileged("run --headless --seconds 1 --realtime on" + scenario));
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("warning: real-time settings not granted (mlockall:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("warning: real-time settings not granted ("), std::string::npos) << r.output;
+  if (!kMlockallIntercepted) {
+    EXPECT_NE(r.output.find("(mlockall:"), std::string::npos) << r.output;
+  }
   EXPECT_NE(r.output.find("SCHED_FIFO:"), std::string::npos) << r.output;
 }
 
