@@ -50,7 +50,8 @@ Json parseObjectText(std::string_view text, const std::string& source) {
   Json j;
   try {
     j = Json::parse(text);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {
+    // A syntax error, or a number too large for a double (out_of_range 406).
     // nlohmann's message carries "line L, column C"; keep that part.
     std::string what = e.what();
     const size_t at = what.find("line ");

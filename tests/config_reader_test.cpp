@@ -96,6 +96,8 @@ TEST(ConfigReader, ParseErrorsNameTheFileAndPlace) {
   const std::string e = errorOf("{\n  \"name\": \"x\",\n}");
   EXPECT_NE(e.find("s.json: not valid JSON at line 3"), std::string::npos) << e;
   EXPECT_NE(errorOf("[1, 2]").find("expected a JSON object at the top level, found an array"), std::string::npos);
+  // A number beyond a double's range is bad input too, not a crash (found by fuzz_raw_sidecar).
+  EXPECT_NE(errorOf(R"({"spare_bricks": 77770011698e227460})").find("s.json: not valid JSON"), std::string::npos);
 }
 
 }  // namespace
