@@ -2,6 +2,7 @@ add_library(render STATIC
   png_io.cpp
   transfer_function.cpp
   camera.cpp
+  lighting.cpp
   instruments.cpp
   display_order.cpp
   reference_renderer.cpp

@@ -104,8 +104,10 @@ StepStats DlloPlayer::rebuild(int k) {
       throw std::runtime_error("dLLO of frame " + std::to_string(i) + " does not apply");
   s.apply_ms = ms(t0);
   const auto t1 = std::chrono::steady_clock::now();
+  const Lighting light = renderer_->lighting();
   renderer_ = std::make_unique<OctantRenderer>(working_, Proxies::kRegions, OctantRenderer::kDefaultRegionEdge, borders_);
   renderer_->setTransferFunction(working_, tf_);
+  renderer_->setLighting(light);
   s.upload_ms = ms(t1);
   s.bytes_uploaded = renderer_->bytesUploadedTotal();
   s.upload_calls = renderer_->uploadCallsTotal();

@@ -274,6 +274,8 @@ void InstrumentPass::draw(const Camera& cam, const std::vector<Instrument>& inst
 LutTexture::LutTexture(bool labels) : rows_(labels ? TransferFunction::kLabels : 1) {
   tex_ = gl::createTexture(GL_TEXTURE_2D);
   glTextureStorage2D(tex_.get(), 1, GL_RGBA32F, TransferFunction::kIntensities, rows_);
+  materials_ = gl::createTexture(GL_TEXTURE_2D);
+  glTextureStorage2D(materials_.get(), 1, GL_RGBA32F, TransferFunction::kLabels, 1);
 }
 
 void LutTexture::upload(const TransferFunction& tf, double step_mm) {
@@ -281,13 +283,19 @@ void LutTexture::upload(const TransferFunction& tf, double step_mm) {
   const TransferFunction c = tf.correctedFor(step_mm);
   // Rows are labels, so the first rows_ of the table are the ones held.
   glTextureSubImage2D(tex_.get(), 0, 0, 0, TransferFunction::kIntensities, rows_, GL_RGBA, GL_FLOAT, c.table().data());
+  std::vector<glm::vec4> m(TransferFunction::kLabels);
+  for (int l = 0; l < TransferFunction::kLabels; ++l) {
+    const Material& x = tf.material(uint8_t(l));
+    m[size_t(l)] = glm::vec4(x.ambient, x.diffuse, x.specular, x.shininess);
+  }
+  glTextureSubImage2D(materials_.get(), 0, 0, 0, TransferFunction::kLabels, 1, GL_RGBA, GL_FLOAT, m.data());
   version_ = tf.version();
   step_mm_ = step_mm;
   gl::check("LutTexture::upload");
 }
 
 void setVolumeUniforms(GLuint p, const Camera& cam, const TransferFunction& tf, double step, glm::dvec3 spacing,
-                       LutTexture& lut, const FrameTarget& target) {
+                       LutTexture& lut, const FrameTarget& target, const Lighting& light) {
   lut.upload(tf, step);
   auto u = [p](const char* n) { return glGetUniformLocation(p, n); };
   const glm::dvec3 f = cam.forward();
@@ -311,6 +319,12 @@ void setVolumeUniforms(GLuint p, const Camera& cam, const TransferFunction& tf, 
   glUniform1i(u("u_lut"), 0);
   glBindTextureUnit(1, target.distanceTexture());
   glUniform1i(u("u_tmax"), 1);
+  if (light.on) {
+    glBindTextureUnit(6, lut.materials());
+    glUniform1i(u("u_material"), 6);
+    glUniform1i(u("u_coaxial"), light.coaxial ? 1 : 0);
+    glUniform3fv(u("u_light"), 1, glm::value_ptr(glm::vec3(light.towardsLight(cam))));
+  }
 }
 
 const std::vector<glm::vec3>& unitCube() {

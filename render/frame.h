@@ -79,19 +79,23 @@ class LutTexture {
   // Uploads tf corrected for step_mm; skipped when neither changed since the last call.
   void upload(const TransferFunction& tf, double step_mm);
   GLuint get() const noexcept { return tex_.get(); }
-  size_t bytes() const noexcept { return size_t(TransferFunction::kIntensities) * size_t(rows_) * 16; }
+  // Per label: ambient, diffuse, specular, shininess (lit programs read it).
+  GLuint materials() const noexcept { return materials_.get(); }
+  size_t bytes() const noexcept { return size_t(TransferFunction::kIntensities) * size_t(rows_) * 16 + kMaterialBytes; }
 
  private:
+  static constexpr size_t kMaterialBytes = size_t(TransferFunction::kLabels) * 16;
   int rows_;
-  gl::Texture tex_;
+  gl::Texture tex_, materials_;
   uint64_t version_ = 0;
   double step_mm_ = 0.0;
 };
 
 // Sets the prelude's uniforms (camera rays, step, spacing), uploads the LUT corrected
-// for the step when needed and binds it to unit 0 and the distance texture to unit 1.
+// for the step when needed and binds it to unit 0 and the distance texture to unit 1;
+// for a lit program, the light and the materials (unit 6).
 void setVolumeUniforms(GLuint prog, const Camera& cam, const TransferFunction& tf, double step_mm,
-                       glm::dvec3 spacing_mm, LutTexture& lut, const FrameTarget& target);
+                       glm::dvec3 spacing_mm, LutTexture& lut, const FrameTarget& target, const Lighting& light);
 
 // A unit cube as 36 vertices (12 triangles, outward winding), for proxy geometry.
 const std::vector<glm::vec3>& unitCube();

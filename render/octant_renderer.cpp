@@ -10,11 +10,15 @@
 namespace microsim {
 namespace {
 
-std::string fragment(const char* body) { return std::string(shaders::kVolumePrelude) + body; }
-// A proxy shader for an atlas with `border` voxels of border per slot: the define
-// goes right after the #version line.
-std::string proxyFragment(const char* body, int border) {
-  std::string s = fragment(shaders::kProxyPrelude) + body;
+// A volume shader, lit or not: the defines go right after the #version line.
+std::string fragment(const char* body, bool lit) {
+  std::string s = std::string(shaders::kVolumePrelude) + body;
+  s.insert(s.find('\n') + 1, std::string("#define MS_SHADING ") + (lit ? "1" : "0") + "\n");
+  return s;
+}
+// A proxy shader for an atlas with `border` voxels of border per slot.
+std::string proxyFragment(const char* body, int border, bool lit) {
+  std::string s = fragment((std::string(shaders::kProxyPrelude) + body).c_str(), lit);
   s.insert(s.find('\n') + 1, "#define MS_BORDER " + std::to_string(border) + "\n");
   return s;
 }
@@ -55,15 +59,26 @@ OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge,
       atlas_(llo, borders),
       cells_(llo),
       lut_(llo.meta().has_labels),
-      prog_(proxies == Proxies::kLeaves
-                ? gl::program(shaders::kVolumeVs, proxyFragment(shaders::kOctantFs, atlas_.border()).c_str(), "octant")
-                : gl::program(shaders::kVolumeVs, proxyFragment(shaders::kRegionFs, atlas_.border()).c_str(), "region")) {
+      prog_(compile(false)) {
   if ((region_edge_ & (region_edge_ - 1)) != 0) throw GlError("region edge must be a power of two");
   setupProxyVao(vao_, cube_, instance_buf_);
   glVertexArrayVertexBuffer(vao_.get(), 1, instance_buf_.get(), 0, sizeof(Instance));
   uploaded_ += atlas_.uploadAll(llo);
   setTransferFunction(llo, tf_);
   gl::check("OctantRenderer");
+}
+
+gl::Program OctantRenderer::compile(bool lit) const {
+  return gl::Program(proxies_ == Proxies::kLeaves
+             ? gl::program(shaders::kVolumeVs, proxyFragment(shaders::kOctantFs, atlas_.border(), lit).c_str(),
+                           lit ? "octant, lit" : "octant")
+             : gl::program(shaders::kVolumeVs, proxyFragment(shaders::kRegionFs, atlas_.border(), lit).c_str(),
+                           lit ? "region, lit" : "region"));
+}
+
+void OctantRenderer::setLighting(const Lighting& light) {
+  if (light.on && !prog_lit_.get()) prog_lit_ = compile(true);
+  light_ = light;
 }
 
 void OctantRenderer::ensureNodeTables(const Llo& llo) {
@@ -204,21 +219,22 @@ void OctantRenderer::drawInstances(const Llo& llo, const Camera& cam, double ste
     glNamedBufferData(instance_buf_.get(), GLsizeiptr(instance_capacity_ * sizeof(Instance)), nullptr, GL_STREAM_DRAW);
   }
   glNamedBufferSubData(instance_buf_.get(), 0, bytes, instances_.data());
-  const GLuint p = prog_.get();
+  const gl::Program& prog = light_.on ? prog_lit_ : prog_;
+  const GLuint p = prog.get();
   glUseProgram(p);
-  setVolumeUniforms(p, cam, tf_, step, llo.meta().spacing_mm, lut_, target);
+  setVolumeUniforms(p, cam, tf_, step, llo.meta().spacing_mm, lut_, target, light_);
   glBindTextureUnit(2, atlas_.samples());
-  glUniform1i(prog_.uniform("u_atlas"), 2);
+  glUniform1i(prog.uniform("u_atlas"), 2);
   glBindTextureUnit(3, atlas_.labels());
-  glUniform1i(prog_.uniform("u_atlas_labels"), 3);
-  glUniform1i(prog_.uniform("u_slot_edge"), atlas_.slotEdge());
-  glUniform3fv(prog_.uniform("u_atlas_size"), 1, glm::value_ptr(glm::vec3(atlas_.sizeTexels())));
-  glUniform1i(prog_.uniform("u_has_labels"), llo.meta().has_labels ? 1 : 0);
+  glUniform1i(prog.uniform("u_atlas_labels"), 3);
+  glUniform1i(prog.uniform("u_slot_edge"), atlas_.slotEdge());
+  glUniform3fv(prog.uniform("u_atlas_size"), 1, glm::value_ptr(glm::vec3(atlas_.sizeTexels())));
+  glUniform1i(prog.uniform("u_has_labels"), llo.meta().has_labels ? 1 : 0);
   // Region proxies walk the cell table; a borderless atlas reads neighbours through it.
   glBindTextureUnit(5, cells_.texture());
-  glUniform1i(prog_.uniform("u_cells"), 5);
-  glUniform1i(prog_.uniform("u_cells_axis"), cells_.cellsPerAxis());
-  glUniform1i(prog_.uniform("u_brick_edge"), llo.brickEdge());
+  glUniform1i(prog.uniform("u_cells"), 5);
+  glUniform1i(prog.uniform("u_cells_axis"), cells_.cellsPerAxis());
+  glUniform1i(prog.uniform("u_brick_edge"), llo.brickEdge());
   glBindVertexArray(vao_.get());
   // Batches of octants with the saturation mask refreshed between them.
   size_t first = 0, batch = kFirstBatch;
@@ -238,7 +254,7 @@ void OctantRenderer::drawInstances(const Llo& llo, const Camera& cam, double ste
 
 NaiveRenderer::NaiveRenderer(const Llo& llo)
     : lut_(llo.meta().has_labels),
-      prog_(gl::program(shaders::kVolumeVs, fragment(shaders::kNaiveFs).c_str(), "naive")),
+      prog_(gl::program(shaders::kVolumeVs, fragment(shaders::kNaiveFs, false).c_str(), "naive")),
       spacing_(llo.meta().spacing_mm),
       dims_(llo.meta().dims),
       has_labels_(llo.meta().has_labels) {
@@ -285,19 +301,26 @@ size_t NaiveRenderer::denseBytes(const Llo& llo) noexcept {
 
 void NaiveRenderer::setTransferFunction(const TransferFunction& tf) { tf_ = tf; }
 
+void NaiveRenderer::setLighting(const Lighting& light) {
+  if (light.on && !prog_lit_.get())
+    prog_lit_ = gl::Program(gl::program(shaders::kVolumeVs, fragment(shaders::kNaiveFs, true).c_str(), "naive, lit"));
+  light_ = light;
+}
+
 void NaiveRenderer::draw(const Camera& cam, const std::vector<Instrument>& instruments, double step, FrameTarget& target) {
   instruments_.draw(cam, instruments, target);
   target.beginVolume();
-  const GLuint p = prog_.get();
+  const gl::Program& prog = light_.on ? prog_lit_ : prog_;
+  const GLuint p = prog.get();
   glUseProgram(p);
-  setVolumeUniforms(p, cam, tf_, step, spacing_, lut_, target);
+  setVolumeUniforms(p, cam, tf_, step, spacing_, lut_, target, light_);
   glBindTextureUnit(2, volume_.get());
-  glUniform1i(prog_.uniform("u_volume"), 2);
+  glUniform1i(prog.uniform("u_volume"), 2);
   glBindTextureUnit(3, labels_.get());
-  glUniform1i(prog_.uniform("u_volume_labels"), 3);
-  glUniform3fv(prog_.uniform("u_dims"), 1, glm::value_ptr(glm::vec3(dims_)));
-  glUniform1i(prog_.uniform("u_has_labels"), has_labels_ ? 1 : 0);
-  glUniform1i(prog_.uniform("u_early_termination"), early_termination_ ? 1 : 0);
+  glUniform1i(prog.uniform("u_volume_labels"), 3);
+  glUniform3fv(prog.uniform("u_dims"), 1, glm::value_ptr(glm::vec3(dims_)));
+  glUniform1i(prog.uniform("u_has_labels"), has_labels_ ? 1 : 0);
+  glUniform1i(prog.uniform("u_early_termination"), early_termination_ ? 1 : 0);
   glBindVertexArray(vao_.get());
   glDrawArraysInstanced(GL_TRIANGLES, 0, GLsizei(unitCube().size()), 1);
   gl::check("NaiveRenderer::draw");

@@ -41,6 +41,10 @@ class OctantRenderer {
   explicit OctantRenderer(const Llo& llo, Proxies proxies = Proxies::kRegions, int region_edge = kDefaultRegionEdge,
                           AtlasBorders borders = AtlasBorders::kCopied);
   void setTransferFunction(const Llo& llo, const TransferFunction& tf);
+  // Gradient lighting (render/lighting.h); off by default. The first time it is
+  // turned on the lit program is compiled.
+  void setLighting(const Lighting& light);
+  const Lighting& lighting() const noexcept { return light_; }
 
   // What an edit knows about its neighbours' borders (ApplyChanges has both).
   struct BorderHints {
@@ -77,6 +81,7 @@ class OctantRenderer {
     float box[4];
     uint32_t data[4];
   };
+  gl::Program compile(bool lit) const;
   void refreshVisibility(const Llo& llo, uint32_t node);
   void ensureNodeTables(const Llo& llo);
   // The view's frustum, or one per damage rectangle of an incremental frame: octants
@@ -99,10 +104,11 @@ class OctantRenderer {
   CellTable cells_;
   LutTexture lut_;
   InstrumentPass instruments_;
-  gl::Program prog_;  // the fragment shader of proxies()
+  gl::Program prog_, prog_lit_;  // the fragment shader of proxies(), unlit and lit
   gl::Buffer cube_, instance_buf_;
   gl::VertexArray vao_;
   TransferFunction tf_;
+  Lighting light_;
   std::vector<uint8_t> visible_;
   std::vector<uint32_t> scratch_order_;
   std::vector<Instance> instances_;
@@ -119,6 +125,7 @@ class NaiveRenderer {
   explicit NaiveRenderer(const Llo& llo);
   void setTransferFunction(const TransferFunction& tf);
   void setEarlyTermination(bool on) noexcept { early_termination_ = on; }
+  void setLighting(const Lighting& light);  // as OctantRenderer::setLighting
   void draw(const Camera& cam, const std::vector<Instrument>& instruments, double step_mm, FrameTarget& target);
   // Resident bytes: the scan's voxels (and labels), plus the transfer function's LUT.
   size_t textureBytes() const noexcept { return bytes_; }
@@ -129,10 +136,11 @@ class NaiveRenderer {
   gl::Texture volume_, labels_;
   LutTexture lut_;
   InstrumentPass instruments_;
-  gl::Program prog_;
+  gl::Program prog_, prog_lit_;
   gl::Buffer cube_, instance_buf_;
   gl::VertexArray vao_;
   TransferFunction tf_;
+  Lighting light_;
   glm::dvec3 spacing_;
   glm::ivec3 dims_;
   bool has_labels_;

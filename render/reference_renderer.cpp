@@ -30,16 +30,28 @@ float ReferenceRenderer::sample(glm::dvec3 p) const noexcept {
   return float(v);
 }
 
+glm::dvec3 ReferenceRenderer::gradientMm(glm::dvec3 p) const noexcept {
+  constexpr double h = kGradientHalfStepVoxels;
+  glm::dvec3 g;
+  for (int a = 0; a < 3; ++a) {
+    glm::dvec3 e(0.0);
+    e[a] = h;
+    g[a] = (double(sample(p + e)) - double(sample(p - e))) / (2.0 * h * spacing_[a]);
+  }
+  return g;
+}
+
 uint8_t ReferenceRenderer::label(glm::dvec3 p) const noexcept {
   const glm::ivec3 i = glm::clamp(glm::ivec3(glm::floor(p)), glm::ivec3(0), glm::ivec3(edge_ - 1));
   return labels_[(size_t(i.z) * size_t(edge_) + size_t(i.y)) * size_t(edge_) + size_t(i.x)];
 }
 
 Image ReferenceRenderer::render(const Camera& cam, const TransferFunction& tf, const std::vector<Instrument>& inst,
-                                double step) const {
+                                double step, const Lighting& light) const {
   Image img(cam.width, cam.height);
   const glm::dvec3 box = glm::dvec3(edge_) * spacing_;
   const TransferFunction ctf = tf.correctedFor(step);
+  const glm::dvec3 towards_light = light.towardsLight(cam);
   auto rows = [&](int y0, int y1) {
     for (int py = y0; py < y1; ++py)
       for (int px = 0; px < cam.width; ++px) {
@@ -72,8 +84,14 @@ Image ReferenceRenderer::render(const Camera& cam, const TransferFunction& tf, c
             if (t >= tb) break;
             if (t < ta) continue;
             const glm::dvec3 p = (o + d * t) / spacing_;
-            const glm::vec4 c = ctf.classify(sample(p), label(p));
+            const uint8_t l = label(p);
+            glm::vec4 c = ctf.classify(sample(p), l);
             if (c.a <= 0.0f) continue;
+            if (light.on && (1.0 - alpha) * c.a >= kMinShadeWeight) {
+              const glm::vec3 lit = shadeSample(glm::vec3(c), gradientMm(p), tf.material(l),
+                                                light.coaxial ? -d : towards_light, -d);
+              c = glm::vec4(lit, c.a);
+            }
             const double a = c.a;
             acc += (1.0 - alpha) * a * glm::dvec3(c);
             alpha += (1.0 - alpha) * a;

@@ -8,6 +8,7 @@
 #include "render/camera.h"
 #include "render/image.h"
 #include "render/instruments.h"
+#include "render/lighting.h"
 #include "render/transfer_function.h"
 #include "scene/llo.h"
 
@@ -16,12 +17,14 @@ namespace microsim {
 class ReferenceRenderer {
  public:
   explicit ReferenceRenderer(const Llo& llo);
-  // step_mm: sample spacing along rays [mm].
+  // step_mm: sample spacing along rays [mm]; light: gradient lighting as the GL
+  // renderers do it (render/lighting.h), off by default.
   Image render(const Camera& cam, const TransferFunction& tf, const std::vector<Instrument>& instruments,
-               double step_mm) const;
+               double step_mm, const Lighting& light = {}) const;
 
  private:
   float sample(glm::dvec3 p_vox) const noexcept;
+  glm::dvec3 gradientMm(glm::dvec3 p_vox) const noexcept;  // [intensity per mm]
   uint8_t label(glm::dvec3 p_vox) const noexcept;
   int edge_ = 0;
   glm::dvec3 spacing_{1.0};

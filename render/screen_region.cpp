@@ -107,7 +107,9 @@ namespace microsim {
 
 void addCutDamage(Damage& d, const Camera& cam, const Llo& llo, const CutRecord& cut) noexcept {
   const glm::dvec3 c(cut.centre_mm[0], cut.centre_mm[1], cut.centre_mm[2]);
-  const glm::dvec3 reach = glm::dvec3(cut.radius_mm) + llo.meta().spacing_mm;
+  // A voxel changed by the cut moves samples up to a voxel away (trilinear), and the
+  // lighting's gradient reads half a voxel further: two voxels cover both.
+  const glm::dvec3 reach = glm::dvec3(cut.radius_mm) + 2.0 * llo.meta().spacing_mm;
   d.addBox(cam, c - reach, c + reach, 2);
 }
 
@@ -117,7 +119,7 @@ void addConvertedDamage(Damage& d, const Camera& cam, const Llo& llo, const CutC
     if (d.full()) return;
     const LloNode& n = llo.node(i);
     const glm::ivec3 o = llo.nodeOrigin(n);
-    d.addBox(cam, (glm::dvec3(o) - 1.0) * sp, (glm::dvec3(o + llo.nodeEdge(n)) + 1.0) * sp, 2);
+    d.addBox(cam, (glm::dvec3(o) - 2.0) * sp, (glm::dvec3(o + llo.nodeEdge(n)) + 2.0) * sp, 2);  // as above
   }
 }
 

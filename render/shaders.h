@@ -110,6 +110,30 @@ vec4 classify(float v, uint label) {
   return a + (b - a) * f;
 }
 
+#if MS_SHADING
+// Blinn-Phong on the gradient, mirroring shadeSample() in render/lighting.h (which
+// explains the constants). Compiled in only for lit programs: no uniform branch in
+// an unlit frame's loop.
+uniform sampler2D u_material;  // 256 x 1: ambient, diffuse, specular, shininess per label
+uniform vec3 u_light;          // towards a directional light (world)
+uniform int u_coaxial;         // 1: the light sits at the eye and shines along each ray
+const float kMinGradient = 6.0, kMinShadeWeight = 1.0 / 4096.0, kHalfStep = 0.5;
+vec3 lightFor(vec3 d) { return u_coaxial != 0 ? -d : u_light; }
+vec3 shadeSample(vec3 rgb, vec3 g, uint label, vec3 L, vec3 V) {
+  float len = length(g);
+  float w = smoothstep(kMinGradient, 2.0 * kMinGradient, len);
+  if (w <= 0.0) return rgb;
+  vec3 n = -g / len;
+  if (dot(n, V) < 0.0) n = -n;
+  vec4 m = texelFetch(u_material, ivec2(int(label), 0), 0);
+  float diff = max(dot(n, L), 0.0);
+  vec3 h = normalize(L + V);
+  float spec = m.z * pow(max(dot(n, h), 0.0), m.w);
+  vec3 lit = min(rgb * (m.x + m.y * diff) + spec, vec3(1.0));
+  return mix(rgb, lit, w);
+}
+#endif
+
 )";
 
 // What both kinds of proxy cube share: the box, the atlas, and the samples a pixel's
@@ -174,6 +198,19 @@ float volumeSample(ivec3 c, vec3 v0, vec3 l, vec3 inv_atlas) {
 #endif
 }
 
+#if MS_SHADING
+// The field's gradient [intensity per mm] at local position l of cell c: central
+// differences half a voxel either side, through volumeSample, so that they read
+// across brick faces exactly as the samples do, in both atlas layouts.
+vec3 gradientAt(ivec3 c, vec3 v0, vec3 l, vec3 inv_atlas) {
+  vec3 g;
+  g.x = volumeSample(c, v0, l + vec3(kHalfStep, 0.0, 0.0), inv_atlas) - volumeSample(c, v0, l - vec3(kHalfStep, 0.0, 0.0), inv_atlas);
+  g.y = volumeSample(c, v0, l + vec3(0.0, kHalfStep, 0.0), inv_atlas) - volumeSample(c, v0, l - vec3(0.0, kHalfStep, 0.0), inv_atlas);
+  g.z = volumeSample(c, v0, l + vec3(0.0, 0.0, kHalfStep), inv_atlas) - volumeSample(c, v0, l - vec3(0.0, 0.0, kHalfStep), inv_atlas);
+  return g / (2.0 * kHalfStep * u_spacing);
+}
+#endif
+
 // The label at local position l of the cell whose slot's voxel 0 is v0 (nearest).
 uint volumeLabel(vec3 v0, vec3 l) {
   if (u_has_labels == 0) return 0u;
@@ -215,10 +252,17 @@ void main() {
   vec3 inv_atlas = 1.0 / u_atlas_size;
   vec3 acc = vec3(0.0);
   float alpha = 0.0;
+#if MS_SHADING
+  vec3 L = lightFor(d);
+#endif
   for (int i = 0; i < n; ++i) {
     float t = (k0 + float(i) + phase) * u_step;
     vec3 pv = (o + d * t) / u_spacing - v_box.xyz;  // voxels inside the brick
-    vec4 col = classify(volumeSample(c, v0, pv, inv_atlas), volumeLabel(v0, pv));
+    uint label = volumeLabel(v0, pv);
+    vec4 col = classify(volumeSample(c, v0, pv, inv_atlas), label);
+#if MS_SHADING
+    if ((1.0 - alpha) * col.a >= kMinShadeWeight) col.rgb = shadeSample(col.rgb, gradientAt(c, v0, pv, inv_atlas), label, L, -d);
+#endif
     float a = col.a;
     acc += (1.0 - alpha) * a * col.rgb;
     alpha += (1.0 - alpha) * a;
@@ -248,6 +292,9 @@ void main() {
   vec3 inv_atlas = 1.0 / u_atlas_size;
   vec3 acc = vec3(0.0);
   float alpha = 0.0;
+#if MS_SHADING
+  vec3 L = lightFor(d);
+#endif
   // One flat loop, one sample or one cell per pass, so that neighbouring pixels'
   // lanes stay in step. The cell is looked up only when the ray enters it.
   float kc = k;         // the current cell owns samples [.., kc)
@@ -279,7 +326,11 @@ void main() {
       cell0 = vec3(c * u_brick_edge);
     }
     vec3 l = ov + dv * ((k + phase) * u_step) - cell0;
-    vec4 col = classify(volumeSample(c, v0, l, inv_atlas), volumeLabel(v0, l));
+    uint label = volumeLabel(v0, l);
+    vec4 col = classify(volumeSample(c, v0, l, inv_atlas), label);
+#if MS_SHADING
+    if ((1.0 - alpha) * col.a >= kMinShadeWeight) col.rgb = shadeSample(col.rgb, gradientAt(c, v0, l, inv_atlas), label, L, -d);
+#endif
     acc += (1.0 - alpha) * col.a * col.rgb;
     alpha += (1.0 - alpha) * col.a;
     k += 1.0;
@@ -306,6 +357,10 @@ void main() {
   vec3 acc = vec3(0.0);
   float alpha = 0.0;
   ivec3 last = ivec3(u_dims) - 1;
+#if MS_SHADING
+  vec3 L = lightFor(d);
+  vec3 inv_dims = 1.0 / u_dims;
+#endif
   for (int i = 0; i < n; ++i) {
     float t = (k0 + float(i) + phase) * u_step;
     vec3 pv = (o + d * t) / u_spacing;
@@ -313,6 +368,15 @@ void main() {
     uint label = 0u;
     if (u_has_labels != 0) label = texelFetch(u_volume_labels, clamp(ivec3(floor(pv)), ivec3(0), last), 0).r;
     vec4 c = classify(v, label);
+#if MS_SHADING
+    if ((1.0 - alpha) * c.a >= kMinShadeWeight) {
+      vec3 g;
+      g.x = texture(u_volume, (pv + vec3(kHalfStep, 0.0, 0.0)) * inv_dims).r - texture(u_volume, (pv - vec3(kHalfStep, 0.0, 0.0)) * inv_dims).r;
+      g.y = texture(u_volume, (pv + vec3(0.0, kHalfStep, 0.0)) * inv_dims).r - texture(u_volume, (pv - vec3(0.0, kHalfStep, 0.0)) * inv_dims).r;
+      g.z = texture(u_volume, (pv + vec3(0.0, 0.0, kHalfStep)) * inv_dims).r - texture(u_volume, (pv - vec3(0.0, 0.0, kHalfStep)) * inv_dims).r;
+      c.rgb = shadeSample(c.rgb, g * 255.0 / (2.0 * kHalfStep * u_spacing), label, L, -d);
+    }
+#endif
     float a = c.a;
     acc += (1.0 - alpha) * a * c.rgb;
     alpha += (1.0 - alpha) * a;

@@ -87,8 +87,18 @@ void TransferFunction::hide(const std::string& list) {
 
 // The keys of a transfer-function file (config/tf/*.json) and of each label's style
 // (LabelStyle).
-constexpr std::string_view kTfKeys[]{"reference_step_mm", "intensity", "labels"};
-constexpr std::string_view kLabelStyleKeys[]{"name", "color", "opacity", "visible"};
+constexpr std::string_view kTfKeys[]{"reference_step_mm", "intensity", "shading", "labels"};
+constexpr std::string_view kLabelStyleKeys[]{"name", "color", "opacity", "visible", "shading"};
+constexpr std::string_view kShadingKeys[]{"ambient", "diffuse", "specular", "shininess"};
+
+// The fields `o` names, over `m`.
+Material readMaterial(const cfg::Object& o, Material m) {
+  m.ambient = float(o.number("ambient", 0.0, 1.0, m.ambient));
+  m.diffuse = float(o.number("diffuse", 0.0, 1.0, m.diffuse));
+  m.specular = float(o.number("specular", 0.0, 1.0, m.specular));
+  m.shininess = float(o.number("shininess", 1.0, 256.0, m.shininess));
+  return m;
+}
 
 TransferFunction TransferFunction::parse(std::string_view text, const std::string& source) {
   const cfg::Json j = cfg::parseObjectText(text, source);
@@ -125,9 +135,13 @@ TransferFunction TransferFunction::parse(std::string_view text, const std::strin
     }
     tf.ramp_[size_t(i)] = glm::vec4(c);
   }
+  Material base;
+  if (top.has("shading")) base = readMaterial(top.child("shading", kShadingKeys), base);
+  for (LabelStyle& s : tf.labels_) s.material = base;
   if (top.has("labels")) {
     top.eachLabel("labels", kLabelStyleKeys, [&](int label, const cfg::Object& o) {
       LabelStyle& s = tf.labels_[size_t(label)];
+      if (o.has("shading")) s.material = readMaterial(o.child("shading", kShadingKeys), base);
       s.name = o.text("name", s.name);
       if (o.has("color")) {
         const std::vector<double> c = o.numbers("color", 3, 0.0, 1.0, "[r, g, b]");

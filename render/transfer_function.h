@@ -8,14 +8,19 @@
 //   { "reference_step_mm": 1.0,               // Δs₀: the step the opacities are for
 //     "intensity": [[v, r, g, b, a], ...],    // control points, v in 0..255, rgba in 0..1,
 //                                             // linearly interpolated, v ascending
-//     "labels": { "1": {"name": "skin", "color": [r, g, b], "opacity": 1.0, "visible": true}, ... } }
-// Labels not listed keep colour (1, 1, 1), opacity 1 and are visible.
+//     "shading": {"ambient": a, "diffuse": d, "specular": s, "shininess": n},  // optional
+//     "labels": { "1": {"name": "skin", "color": [r, g, b], "opacity": 1.0, "visible": true,
+//                       "shading": {...}}, ... } }
+// Labels not listed keep colour (1, 1, 1), opacity 1 and are visible. A label's
+// "shading" overrides the fields it names of the top-level one (render/lighting.h).
 #include <array>
 #include <cstdint>
 #include <glm/glm.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "render/lighting.h"
 
 namespace microsim {
 
@@ -43,6 +48,8 @@ class TransferFunction {
 
   // Straight (not premultiplied) RGBA of a sample with integer intensity i and label l.
   glm::vec4 entry(int i, uint8_t l) const noexcept { return lut_[size_t(l) * kIntensities + size_t(i)]; }
+  // The lighting coefficients of label l.
+  const Material& material(uint8_t l) const noexcept { return labels_[l].material; }
   // Linear in intensity between integer entries, as both renderers sample it.
   glm::vec4 classify(float intensity, uint8_t l) const noexcept;
   // A copy whose opacities are corrected for sampling every step_mm instead of the
@@ -61,6 +68,7 @@ class TransferFunction {
     glm::vec3 color{1.0f};
     float opacity = 1.0f;
     bool visible = true;
+    Material material;
   };
   void rebuild();
   std::vector<glm::vec4> ramp_;  // kIntensities entries

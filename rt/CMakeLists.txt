@@ -6,6 +6,8 @@ add_library(rt STATIC
   histogram.cpp
   periodic.cpp
   realtime.cpp
+  cpu_plan.cpp
+  thread_usage.cpp
   blackbox.cpp
   haptic_loop.cpp
 )

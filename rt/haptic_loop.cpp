@@ -32,8 +32,10 @@ void HapticLoop::stop() {
 
 void HapticLoop::run() {
   stats_.realtime = applyRealtime(cfg_.realtime);
+  prefaultStack();
   PeriodicClock clock(cfg_.period_ns, cfg_.spin_ns);
   const uint64_t allocs_at_start = threadAllocations();
+  const ThreadUsage usage_at_start = threadUsage();
   running_.store(true, std::memory_order_release);
   clock.start(monotonicNs());
   while (!stop_.load(std::memory_order_acquire)) {
@@ -42,6 +44,7 @@ void HapticLoop::run() {
     tick(t.woke_ns, t.dt_ns, t.woke_ns - t.deadline_ns);
   }
   stats_.overruns = clock.overruns();
+  stats_.usage = threadUsage() - usage_at_start;
   stats_.allocations_after_start = threadAllocations() - allocs_at_start;
   probe_.setSafe();
   running_.store(false, std::memory_order_release);
@@ -196,13 +199,15 @@ ToolState HapticLoop::publishTool(const ContactResult& c, const glm::dvec3& forc
 }
 
 Histogram runBareLoop(double seconds, int64_t period_ns, int64_t spin_ns, const RealtimeSettings& rt,
-                      RealtimeReport* report, const std::function<void(double)>& on_progress) {
+                      BareLoopInfo* info, const std::function<void(double)>& on_progress) {
   Histogram h(20000);
-  RealtimeReport rep;
+  BareLoopInfo rep;
   std::atomic<bool> done{false};
   std::thread t([&] {
-    rep = applyRealtime(rt);
+    rep.realtime = applyRealtime(rt);
+    prefaultStack();
     PeriodicClock clock(period_ns, spin_ns);
+    const ThreadUsage usage_at_start = threadUsage();
     const int64_t start = monotonicNs();
     clock.start(start);
     const int64_t end = start + int64_t(seconds * 1e9);
@@ -211,6 +216,7 @@ Histogram runBareLoop(double seconds, int64_t period_ns, int64_t spin_ns, const 
       if (k.woke_ns >= end) break;
       h.add(double(k.woke_ns - k.deadline_ns) * 1e-3);
     }
+    rep.usage = threadUsage() - usage_at_start;
     done.store(true, std::memory_order_release);
   });
   // Progress only: the loop's end is its own deadline, and join() waits for it.
@@ -220,7 +226,7 @@ Histogram runBareLoop(double seconds, int64_t period_ns, int64_t spin_ns, const 
     on_progress(double(monotonicNs() - t0) * 1e-9);
   }
   t.join();
-  if (report) *report = rep;
+  if (info) *info = rep;
   return h;
 }
 

@@ -15,6 +15,7 @@
 #include "rt/histogram.h"
 #include "rt/periodic.h"
 #include "rt/realtime.h"
+#include "rt/thread_usage.h"
 #include "rt/scene_buffer.h"
 #include "scene/contact.h"
 #include "scene/cutting.h"
@@ -42,6 +43,7 @@ struct HapticStats {
   uint64_t allocations_after_start = 0;
   bool pool_full = false;
   RealtimeReport realtime;
+  ThreadUsage usage;  // the haptic thread's faults and context switches over its loop
   RemovalCounts removed;
 };
 
@@ -100,11 +102,17 @@ class HapticLoop {
   std::thread thread_;
 };
 
+// What the bare loop's thread was granted, and what the kernel counted against it.
+struct BareLoopInfo {
+  RealtimeReport realtime;
+  ThreadUsage usage;
+};
+
 // The machine's own baseline: the same clock and scheduler settings, no work.
 // Runs on a new thread for `seconds` and returns its period-error histogram [µs].
 // The calling thread waits, calling on_progress(seconds so far) about ten times a
 // second when it is given.
 Histogram runBareLoop(double seconds, int64_t period_ns, int64_t spin_ns, const RealtimeSettings& rt,
-                      RealtimeReport* report = nullptr, const std::function<void(double)>& on_progress = {});
+                      BareLoopInfo* info = nullptr, const std::function<void(double)>& on_progress = {});
 
 }  // namespace microsim

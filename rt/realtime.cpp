@@ -30,18 +30,19 @@ constexpr const char* kHowToGrant = "run as root, or grant CAP_SYS_NICE (or an R
 
 RealtimeReport applyRealtime(const RealtimeSettings& s) noexcept {
   RealtimeReport r;
-  if (!s.enable) return r;
   try {
     std::string refused;
-    if (s.lock_memory) {
+    if (s.enable && s.lock_memory) {
       const std::string why = lockMemory();
       r.locked = why.empty();
       if (!r.locked) refused += "mlockall: " + why + "; ";
     }
-    const std::string why = setFifo(s.priority);
-    r.fifo = why.empty();
-    if (!r.fifo) refused += "SCHED_FIFO: " + why + "; ";
-    if (s.cpu >= 0) {
+    if (s.enable) {
+      const std::string why = setFifo(s.priority);
+      r.fifo = why.empty();
+      if (!r.fifo) refused += "SCHED_FIFO: " + why + "; ";
+    }
+    if (s.cpu >= 0) {  // affinity is not a privilege: it applies with enable off too
       cpu_set_t set;
       CPU_ZERO(&set);
       CPU_SET(s.cpu, &set);
@@ -55,6 +56,13 @@ RealtimeReport applyRealtime(const RealtimeSettings& s) noexcept {
     r.warning = "real-time settings: out of memory while reporting";  // setup time; the thread still runs
   }
   return r;
+}
+
+void prefaultStack() noexcept {
+  constexpr size_t kBytes = 256 * 1024;
+  unsigned char page[kBytes];
+  for (size_t i = 0; i < kBytes; i += 4096) page[i] = 0;
+  asm volatile("" : : "r"(page) : "memory");  // the stores happen: the compiler may not drop them
 }
 
 void requireRealtime(const RealtimeSettings& s) {

@@ -6,7 +6,7 @@
 namespace microsim {
 
 struct RealtimeSettings {
-  bool enable = true;      // try SCHED_FIFO + mlockall
+  bool enable = true;      // try SCHED_FIFO + mlockall (cpu applies either way)
   bool enforce = false;    // refuse to start (requireRealtime) instead of warning
   int priority = 80;       // SCHED_FIFO priority 1..99
   int cpu = -1;            // pin to this CPU, -1: no pinning
@@ -29,5 +29,9 @@ RealtimeReport applyRealtime(const RealtimeSettings& s) noexcept;
 // both) and why. The check leaves the memory locked (as the haptic thread would) and
 // the calling thread's scheduling as it was. Does nothing otherwise.
 void requireRealtime(const RealtimeSettings& s);
+
+// Touches the next 256 KiB of the calling thread's stack, so that the loop that
+// follows takes no page fault for it, whether or not mlockall was granted.
+void prefaultStack() noexcept;
 
 }  // namespace microsim

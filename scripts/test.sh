@@ -17,7 +17,11 @@ xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build -j "$jobs" --no-t
 
 echo "== ASan + UBSan"
 scripts/build.sh build-asan -DMICROSIM_WERROR=ON -DMICROSIM_SANITIZE=address -DMICROSIM_TESTS=ON -DMICROSIM_BENCH=OFF -DMICROSIM_FUZZ=OFF
-ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+# intercept_tls_get_addr=0: GCC 12's sanitizer runtime mistakes a dynamic TLS block
+# (Mesa's) that happens to start 16 bytes into a page for a pre-2.25 glibc header, and
+# LeakSanitizer's tracer then segfaults at exit after the test has passed
+# ("Tracer caught signal 11"); fixed in GCC 14 / LLVM 17.
+ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0:intercept_tls_get_addr=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build-asan -j "$jobs" -LE slow --no-tests=error
 
 echo "== ThreadSanitizer (lock-free buffers, haptic thread, device threads)"

@@ -21,6 +21,23 @@ namespace {
 constexpr double kMinPsnr = 35.0;
 
 TransferFunction defaultTf() { return TransferFunction::load(std::string(MICROSIM_SOURCE_DIR) + "/config/tf/default.json"); }
+TransferFunction opaqueTf() { return TransferFunction::load(std::string(MICROSIM_SOURCE_DIR) + "/config/tf/opaque.json"); }
+
+Lighting coaxial() {
+  Lighting l;
+  l.on = true;
+  return l;
+}
+
+Image renderNaive(const Llo& llo, const Camera& cam, const TransferFunction& tf, double step, const Lighting& light) {
+  test::glContext();
+  NaiveRenderer r(llo);
+  r.setTransferFunction(tf);
+  r.setLighting(light);
+  FrameTarget target(cam.width, cam.height);
+  r.draw(cam, {}, step, target);
+  return target.read();
+}
 
 // Both kinds of proxy over both atlas layouts; regions of 16 voxels so that the 64^3
 // phantom has 64 of them.
@@ -37,10 +54,12 @@ std::string name(AtlasBorders b) { return b == AtlasBorders::kNone ? "_borderles
 std::string name(Variant v) { return (v.proxies == Proxies::kLeaves ? "_leaves" : "_regions") + name(v.borders); }
 
 Image renderGl(const Llo& llo, const Camera& cam, const TransferFunction& tf, double step,
-               const std::vector<Instrument>& inst = {}, Variant v = {}, int region_edge = 16) {
+               const std::vector<Instrument>& inst = {}, Variant v = {}, int region_edge = 16,
+               const Lighting& light = {}) {
   test::glContext();
   OctantRenderer r(llo, v.proxies, region_edge, v.borders);
   r.setTransferFunction(llo, tf);
+  r.setLighting(light);
   FrameTarget target(cam.width, cam.height);
   r.draw(llo, cam, inst, step, target);
   return target.read();
@@ -116,6 +135,53 @@ TEST_F(PhantomRender, PerspectiveWithTheEyeInsideMatchesTheReference) {
   const Image want = ReferenceRenderer(*llo_).render(cam, tf, {}, step);
   for (Variant p : kVariants)
     test::expectSimilar(renderGl(*llo_, cam, tf, step, {}, p), want, kMinPsnr, "phantom_perspective_inside" + name(p));
+}
+
+// Lit pictures: every view kind, both proxy kinds, both atlas layouts, the naive
+// renderer, a translucent and an opaque transfer function.
+TEST_F(PhantomRender, LitViewsMatchTheLitReference) {
+  const double step = stepMm({}, llo_->meta());
+  ReferenceRenderer ref(*llo_);
+  Camera inside = view(*llo_, "perspective", 60, 20, 30.0);
+  inside.fov_deg = 60;
+  const std::pair<const char*, Camera> views[] = {{"parallel", view(*llo_, "parallel", 35, 40)},
+                                                  {"parallel_below", view(*llo_, "parallel", -120, -30)},
+                                                  {"perspective_outside", view(*llo_, "perspective", 40, 30)},
+                                                  {"perspective_inside", inside}};
+  for (const auto& [tf_name, tf] : {std::pair{"default", defaultTf()}, std::pair{"opaque", opaqueTf()}})
+    for (const auto& [view_name, cam] : views) {
+      const std::string what = std::string("phantom_lit_") + tf_name + "_" + view_name;
+      const Image want = ref.render(cam, tf, {}, step, coaxial());
+      for (Variant p : kVariants)
+        test::expectSimilar(renderGl(*llo_, cam, tf, step, {}, p, 16, coaxial()), want, kMinPsnr, what + name(p));
+      test::expectSimilar(renderNaive(*llo_, cam, tf, step, coaxial()), want, kMinPsnr, what + "_naive");
+    }
+}
+
+TEST_F(PhantomRender, AMovedLightChangesThePictureAndShadingOffIsUnlit) {
+  const TransferFunction tf = opaqueTf();
+  const double step = stepMm({}, llo_->meta());
+  const Camera cam = view(*llo_, "perspective", 40, 30);
+  const Image unlit = renderGl(*llo_, cam, tf, step);
+  Lighting off = directionalLight("60,0", "test");
+  off.on = false;
+  const Image off_pic = renderGl(*llo_, cam, tf, step, {}, {}, 16, off);
+  EXPECT_EQ(off_pic.rgba, unlit.rgba) << "shading off draws the unlit picture exactly";
+  const Image ahead = renderGl(*llo_, cam, tf, step, {}, {}, 16, directionalLight("0,0", "test"));
+  const Image moved = renderGl(*llo_, cam, tf, step, {}, {}, 16, directionalLight("60,0", "test"));
+  EXPECT_LT(psnr(ahead, unlit), 30.0) << "lighting changes the picture";
+  EXPECT_LT(psnr(moved, ahead), 30.0) << "a light moved by 60 degrees changes the picture";
+  // ... and the reference agrees on the moved light.
+  test::expectSimilar(moved, ReferenceRenderer(*llo_).render(cam, tf, {}, step, directionalLight("60,0", "test")),
+                      kMinPsnr, "phantom_lit_light60");
+  // The picture lit from the right is brighter on the right half than lit from ahead.
+  auto half = [](const Image& im, bool right) {
+    double s = 0;
+    for (int y = 0; y < im.height; ++y)
+      for (int x = right ? im.width / 2 : 0; x < (right ? im.width : im.width / 2); ++x) s += im.pixel(x, y)[1];
+    return s;
+  };
+  EXPECT_GT(half(moved, true) / half(moved, false), half(ahead, true) / half(ahead, false));
 }
 
 TEST_F(PhantomRender, InstrumentsOccludeTheVolumeAsInTheReference) {
@@ -215,14 +281,17 @@ TEST_F(PhantomRender, AnIncrementalFrameEqualsAFullRedraw) {
   const TransferFunction tf = defaultTf();
   const double step = stepMm({}, llo_->meta());
   const Mesh tool = makeInstrumentMesh(InstrumentKind::kProbe, 2.0);
+  for (const Lighting& light : {Lighting{}, coaxial()})
   for (const char* proj : {"parallel", "perspective"}) {
     for (Variant p : kVariants) {
-      SCOPED_TRACE(std::string(proj) + name(p));
+      const std::string lit = light.on ? "_lit" : "";
+      SCOPED_TRACE(std::string(proj) + name(p) + lit);
       test::glContext();
       const Camera cam = view(*llo_, proj, 0, 10, 0, 160);
       Llo cut = *llo_;
       OctantRenderer r(cut, p.proxies, 16, p.borders);
       r.setTransferFunction(cut, tf);
+      r.setLighting(light);
       FrameTarget t(cam.width, cam.height);
       // The tool starts up and to the left, its shaft leaving that way, and moves to the
       // cut with its shaft to the lower right: two damage rectangles apart.
@@ -252,7 +321,7 @@ TEST_F(PhantomRender, AnIncrementalFrameEqualsAFullRedraw) {
       t.setRegions({});
       EXPECT_GT(r.octantsCulled(), 0u);  // octants outside the rectangles were not drawn
       const Image incremental = t.read();
-      const Image full = renderGl(cut, cam, tf, step, at2, p);
+      const Image full = renderGl(cut, cam, tf, step, at2, p, 16, light);
       int worst = 0;
       size_t changed = 0;
       for (int y = 0; y < full.height; ++y)
@@ -265,7 +334,7 @@ TEST_F(PhantomRender, AnIncrementalFrameEqualsAFullRedraw) {
       // Saturated pixels stop at slightly different octants when fewer are drawn (the
       // mask is refreshed between batches at 99.6 % opacity): a level or two at most.
       EXPECT_LE(worst, 2);
-      test::expectSimilar(incremental, full, 50.0, std::string("incremental_") + proj + name(p));
+      test::expectSimilar(incremental, full, 50.0, std::string("incremental_") + proj + name(p) + lit);
     }
   }
 }
@@ -464,31 +533,42 @@ TEST(ScreenDamage, RectanglesMergeWhenTheyTouchAndStayWithinTheLimit) {
 
 TEST(RenderSeams, ASmoothVolumeRendersWithoutLinesAtBrickBoundaries) {
   // A smooth ramp across many 8^3 bricks, drawn face-on: every row of pixels must
-  // change smoothly, with no step at the brick edges.
+  // change smoothly, with no step at the brick edges. Its gradient, 10 per mm along x
+  // and along y (the view), is steep enough to be lit everywhere.
   Volume v;
   v.source = "ramp";
   v.dims = glm::ivec3(64);
-  v.spacing_mm = glm::dvec3(1.0);
+  v.spacing_mm = glm::dvec3(0.1);
   v.samples.resize(v.voxelCount());
   for (int z = 0; z < 64; ++z)
     for (int y = 0; y < 64; ++y)
       for (int x = 0; x < 64; ++x)
-        v.samples[v.index(x, y, z)] = uint8_t(40 + 2 * x + (y % 2));  // noise keeps every brick a voxel brick
+        v.samples[v.index(x, y, z)] = uint8_t(40 + x + y + (z % 2));  // noise keeps every brick a voxel brick
   const Llo llo = encodeLlo(v, {8, 0.0, 0});
   ASSERT_GT(llo.brickCount(), 100u);
-  TransferFunction tf = TransferFunction::parse(R"({"intensity": [[0,0,0,0,0],[255,1,1,1,0.05]]})", "ramp");
+  TransferFunction tf =
+      TransferFunction::parse(R"({"reference_step_mm": 0.1, "intensity": [[0,0,0,0,0],[255,1,1,1,0.05]]})", "ramp");
+  const double step = 0.05;  // half a voxel
   ViewArgs a;
   a.projection = "parallel";
   a.azimuth_deg = -90;  // looking along +y, x runs across the image
   a.elevation_deg = 0;
   a.size = "256x256";
   const Camera cam = makeCamera(a, llo.meta());
-  const Image ref = ReferenceRenderer(llo).render(cam, tf, {}, 0.5);
+  const Image ref_unlit = ReferenceRenderer(llo).render(cam, tf, {}, step);
   // Copied borders, or none (the shader reads across faces): both kinds of proxy.
+  // Lit, the ramp's gradient is the same everywhere: a seam in the gradient (a face
+  // read wrongly by the central differences) would show as a line of other shade.
+  const Image ref_lit = ReferenceRenderer(llo).render(cam, tf, {}, step, coaxial());
+  for (const Lighting& light : {Lighting{}, coaxial()})
   for (Variant variant : kVariants) {
-    SCOPED_TRACE(name(variant));
-    const Image img = renderGl(llo, cam, tf, 0.5, {}, variant);
-    test::expectSimilar(img, ref, 45.0, "seams_ramp" + name(variant));
+    SCOPED_TRACE(name(variant) + (light.on ? "_lit" : ""));
+    const Image img = renderGl(llo, cam, tf, step, {}, variant, 16, light);
+    const Image& ref = light.on ? ref_lit : ref_unlit;
+    // Lit, the gradient of this one-level noise is at the mercy of the GPU's filter
+    // precision (llvmpipe blends 8-bit texels with 8-bit weights): the bar is the
+    // lit one, and the seam test is the second differences below.
+    test::expectSimilar(img, ref, light.on ? kMinPsnr : 45.0, "seams_ramp" + name(variant) + (light.on ? "_lit" : ""));
     // Second differences along each row stay as small as the reference's.
     int worst = 0, worst_ref = 0;
     for (int y = 64; y < 192; ++y)
@@ -499,8 +579,10 @@ TEST(RenderSeams, ASmoothVolumeRendersWithoutLinesAtBrickBoundaries) {
       }
     EXPECT_LE(worst, worst_ref + 1) << "a seam: second difference " << worst << " vs reference " << worst_ref;
   }
-  // The ramp has no labels: the transfer function's table holds label 0's row alone.
-  EXPECT_EQ(NaiveRenderer(llo).textureBytes(), NaiveRenderer::denseBytes(llo) + TransferFunction::kIntensities * 16);
+  // The ramp has no labels: the transfer function's table holds label 0's row alone,
+  // beside one material per label.
+  EXPECT_EQ(NaiveRenderer(llo).textureBytes(), NaiveRenderer::denseBytes(llo) + TransferFunction::kIntensities * 16 +
+                                                   TransferFunction::kLabels * 16);
 }
 
 class HeadRender : public ::testing::Test {
@@ -538,6 +620,23 @@ TEST_F(HeadRender, RealHeadMatchesTheReferenceInEveryViewKind) {
                         "ch2_perspective_outside" + name(p));
     test::expectSimilar(renderGl(*llo_, inside, tf, step, {}, p, edge), want_inside, kMinPsnr,
                         "ch2_perspective_inside" + name(p));
+  }
+}
+
+TEST_F(HeadRender, LitRealHeadMatchesTheLitReference) {
+  const TransferFunction tf = opaqueTf();
+  const double step = 1.0;
+  ReferenceRenderer ref(*llo_);
+  const Camera outside = view(*llo_, "perspective", 200, 15, 0.0, 128);
+  const Camera above = view(*llo_, "parallel", 20, 70, 0.0, 96);
+  Camera inside = view(*llo_, "perspective", 120, 10, 40.0, 128);
+  inside.fov_deg = 60;
+  const int edge = OctantRenderer::kDefaultRegionEdge;
+  for (const auto& [what, cam] : {std::pair{"outside", outside}, std::pair{"above", above}, std::pair{"inside", inside}}) {
+    const Image want = ref.render(cam, tf, {}, step, coaxial());
+    for (Variant p : kVariants)
+      test::expectSimilar(renderGl(*llo_, cam, tf, step, {}, p, edge, coaxial()), want, kMinPsnr,
+                          std::string("ch2_lit_") + what + name(p));
   }
 }
 

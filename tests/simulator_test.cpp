@@ -65,10 +65,20 @@ SimOptions headless(const std::string& scenario) {
 TEST(Simulator, ScriptedCutsLookLikeTheSameCutsAppliedOffline) {
   test::glContext();
   GhostScenario g;
-  const SimResult res = runSimulation(headless(g.path));
+  SimOptions o = headless(g.path);
+  // The haptic thread alone on the last CPU (as --haptic-cpu N), where there are two.
+  const std::vector<int> cpus = allowedCpus();
+  if (cpus.size() >= 2) o.haptic_cpu = std::to_string(cpus.back());
+  const SimResult res = runSimulation(o);
   ASSERT_EQ(res.edits_lost, 0u);
   ASSERT_GT(res.edits_applied, 100u);
   EXPECT_EQ(res.haptic.allocations_after_start, 0u);
+  if (cpus.size() >= 2) {
+    EXPECT_EQ(res.cpus.haptic_cpu, cpus.back());
+    EXPECT_TRUE(res.haptic.realtime.pinned) << res.haptic.realtime.warning;
+    EXPECT_EQ(allowedCpus(), cpus) << "the main thread's mask is put back";
+  }
+  EXPECT_EQ(res.haptic.usage.major_faults, 0) << "the haptic thread waited on the disk";
   test::glContext();  // the simulator's context is gone; ours again
   // Offline: the same spheres removed at once, as `microsim render --cut` does.
   Llo offline = encodeLlo(makeCraniotomyPhantom(64), {8, 0.0, 0}, nullptr, 8192, 4096);
@@ -82,6 +92,8 @@ TEST(Simulator, ScriptedCutsLookLikeTheSameCutsAppliedOffline) {
   }
   OctantRenderer renderer(offline);
   renderer.setTransferFunction(offline, TransferFunction::load(kConfig + "/tf/opaque.json"));
+  renderer.setLighting(SimOptions().lighting);  // the simulator's: the coaxial light
+  EXPECT_TRUE(renderer.lighting().on && renderer.lighting().coaxial);
   const Camera cam = cameraFor(res.scenario.supervisor, offline.meta());
   FrameTarget target(cam.width, cam.height);
   renderer.draw(offline, cam, {}, stepMm({}, offline.meta()), target);
@@ -102,6 +114,7 @@ TEST(Simulator, ScriptedCutsLookLikeTheSameCutsAppliedOffline) {
   const Llo uncut = encodeLlo(makeCraniotomyPhantom(64), {8, 0.0, 0});
   OctantRenderer r2(uncut);
   r2.setTransferFunction(uncut, TransferFunction::load(kConfig + "/tf/opaque.json"));
+  r2.setLighting(SimOptions().lighting);
   r2.draw(uncut, cam, {}, stepMm({}, uncut.meta()), target);
   const Image uncut_img = target.read();
   size_t differ = 0;

@@ -39,6 +39,10 @@ void addViewOptions(CLI::App* c, ViewArgs& v) {
                 "brick atlas slots: copied (a one-voxel border copied from the neighbours, default) or none (the "
                 "brick alone, about half the texture; the shader reads the neighbours across faces)")
       ->check(CLI::IsMember({"copied", "none"}));
+  c->add_option("--shading", v.shading, "gradient lighting (Blinn-Phong): on (default) or off");
+  c->add_option("--light", v.light,
+                "a directional light AZ,EL degrees right of and above the view direction (default: the microscope's "
+                "coaxial light, at the eye)");
 }
 
 Llo loadOrEncode(const VolumeArgs& v, const LloParams& params, size_t spare_nodes, size_t spare_bricks) {

@@ -124,6 +124,7 @@ void addFourDCommands(CLI::App& app, Runner& run) {
           p->headless ? GlContext::createHeadless() : GlContext::createWindow(cam.width, cam.height, "microsim play: " + p->input);
       FrameTarget target(cam.width, cam.height);
       DlloPlayer player(s, tf, atlasBorders(p->view.atlas_borders, "--atlas-borders"));
+      player.renderer().setLighting(makeLighting(p->view));
       const double fps = p->fps > 0 ? p->fps : (s.frame_seconds > 0 ? 1.0 / s.frame_seconds : 10.0);
       const int steps = p->frames > 0 ? p->frames : (p->loop && !p->headless ? -1 : s.frames() - 1);
       std::vector<double> apply_ms, frame_ms, bytes, bricks, calls;

@@ -57,6 +57,7 @@ void addRenderCommand(CLI::App& app, Runner& run) {
   c->callback([&run, a] {
     run = [a] {
       const TransferFunction tf = makeTransferFunction(a->view);
+      const Lighting light = makeLighting(a->view);
       Llo llo = loadOrEncode(a->vol, a->params, 1024 + 64 * a->cuts.size(), 512 + 64 * a->cuts.size());
       const Camera cam = makeCamera(a->view, llo.meta());
       const double step = stepMm(a->view, llo.meta());
@@ -84,7 +85,7 @@ void addRenderCommand(CLI::App& app, Runner& run) {
       Image img;
       if (a->reference) {
         const auto t0 = std::chrono::steady_clock::now();
-        img = ReferenceRenderer(llo).render(cam, tf, instruments, step);
+        img = ReferenceRenderer(llo).render(cam, tf, instruments, step, light);
         j["ms_per_frame"] = msSince(t0);
         j["renderer"] = "reference";
       } else {
@@ -94,6 +95,7 @@ void addRenderCommand(CLI::App& app, Runner& run) {
         if (a->naive) {
           NaiveRenderer r(llo);
           r.setTransferFunction(tf);
+          r.setLighting(light);
           for (int f = 0; f < std::max(1, a->frames) + 1; ++f) {
             const auto t0 = std::chrono::steady_clock::now();
             r.draw(cam, instruments, step, target);
@@ -110,6 +112,7 @@ void addRenderCommand(CLI::App& app, Runner& run) {
           OctantRenderer r(llo, a->proxies == "leaves" ? Proxies::kLeaves : Proxies::kRegions, a->region_edge,
                            atlasBorders(a->view.atlas_borders, "--atlas-borders"));
           r.setTransferFunction(llo, tf);
+          r.setLighting(light);
           for (int f = 0; f < std::max(1, a->frames) + 1; ++f) {
             const auto t0 = std::chrono::steady_clock::now();
             r.draw(llo, cam, instruments, step, target);
@@ -132,6 +135,8 @@ void addRenderCommand(CLI::App& app, Runner& run) {
       j["dense_bytes"] = NaiveRenderer::denseBytes(llo);  // the scan's own extent
       j["output"] = a->out;
       j["step_mm"] = step;
+      j["shading"] = light.on;
+      j["light"] = light.coaxial ? std::string("coaxial") : a->view.light;
       if (a->json) std::printf("%s\n", j.dump().c_str());
       else std::printf("%s: %s renderer, %.1f ms per frame\n", a->out.c_str(), j["renderer"].get<std::string>().c_str(),
                        j["ms_per_frame"].get<double>());

@@ -34,6 +34,13 @@ RealtimeSettings realtimeFrom(const std::string& mode) {
   return s;
 }
 
+nlohmann::json usage(const ThreadUsage& u) {
+  return {{"minor_faults", u.minor_faults},
+          {"major_faults", u.major_faults},
+          {"voluntary_switches", u.voluntary_switches},
+          {"involuntary_switches", u.involuntary_switches}};
+}
+
 nlohmann::json report(const SimResult& r) {
   const HapticStats& h = r.haptic;
   nlohmann::json faults = nlohmann::json::object();
@@ -69,7 +76,14 @@ nlohmann::json report(const SimResult& r) {
           {"full_volume_bytes", r.full_volume_bytes},
           {"texture_bytes", r.texture_bytes},
           {"blackbox_dumps", r.blackbox_files},
-          {"realtime", {{"fifo", h.realtime.fifo}, {"mlock", h.realtime.locked}, {"warning", h.realtime.warning}}},
+          {"realtime",
+           {{"fifo", h.realtime.fifo},
+            {"mlock", h.realtime.locked},
+            {"pinned", h.realtime.pinned},
+            {"haptic_cpu", r.cpus.haptic_cpu},
+            {"other_cpus", r.cpus.others},
+            {"warning", h.realtime.warning}}},
+          {"haptic_thread", usage(h.usage)},
           {"score",
            {{"tumour_removed_fraction", r.score.tumour_removed_fraction},
             {"tumour_removed_mm3", r.score.tumour_removed_mm3},
@@ -97,8 +111,12 @@ int64_t spinNs(double us) {
   return int64_t(us * 1000.0);
 }
 
+constexpr const char* kHapticCpuHelp =
+    "auto (default: with 4+ CPUs the haptic thread alone on the highest, all other threads on the rest), off, or a CPU number";
+
 struct RunArgs {
-  std::string scenario, device = "sim", probe_script, output, realtime = "on", size, device_config, device_path, firmware;
+  std::string scenario, device = "sim", probe_script, output, realtime = "on", size, device_config, device_path, firmware,
+      haptic_cpu = "auto";
   bool headless = false, json = false, full_frames = false, quiet = false;
   double seconds = 0.0, spin_us = kDefaultSpinUs;
 };
@@ -119,6 +137,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
   r->add_option("--output", a->output, "folder for report.json, microscope.png, supervisor.png");
   r->add_option("--realtime", a->realtime, "on (try SCHED_FIFO + mlockall, warn if refused), off, enforce");
   r->add_option("--size", a->size, "microscope view WxH (default: the scenario's)");
+  r->add_option("--haptic-cpu", a->haptic_cpu, kHapticCpuHelp);
   r->add_option("--spin-us", a->spin_us, "spin the last N µs before each haptic deadline (default 500)");
   r->add_flag("--json", a->json, "print the final report as JSON");
   r->add_flag("--quiet", a->quiet, "no progress line");
@@ -136,6 +155,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.incremental = !a->full_frames;
       o.seconds = a->seconds;
       o.realtime = realtimeFrom(a->realtime);
+      o.haptic_cpu = a->haptic_cpu;
       o.spin_ns = spinNs(a->spin_us);
       if (!a->size.empty()) {
         const glm::ivec2 size = parseSize(a->size, "--size");
@@ -189,7 +209,8 @@ void addSimCommands(CLI::App& app, Runner& run) {
   struct TimingArgs {
     double seconds = 10.0, spin_us = kDefaultSpinUs;
     bool full_frames = false, quiet = false;
-    std::string json, plot, scenario, realtime = "on", size = "256x256", device = "sim", device_config, device_path, firmware;
+    std::string json, plot, scenario, realtime = "on", size = "256x256", device = "sim", device_config, device_path, firmware,
+        haptic_cpu = "auto";
   };
   auto t = std::make_shared<TimingArgs>();
   CLI::App* c = app.add_subcommand("timing", "timing test with the simulated probe: a bare-loop baseline, then the full system");
@@ -199,6 +220,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
   c->add_option("--scenario", t->scenario, "scenario JSON (default config/scenarios/craniotomy.json)");
   c->add_option("--realtime", t->realtime, "on, off or enforce (default on)");
   c->add_option("--size", t->size, "microscope view WxH (default 256x256)");
+  c->add_option("--haptic-cpu", t->haptic_cpu, kHapticCpuHelp);
   c->add_option("--device", t->device, "sim (default), hid, usb, falcon or falcon-emulator: whose per-tick I/O time to measure");
   c->add_option("--firmware", t->firmware, "falcon: firmware image");
   c->add_option("--spin-us", t->spin_us, "spin the last N µs before each haptic deadline instead of sleeping (default 500)");
@@ -209,13 +231,16 @@ void addSimCommands(CLI::App& app, Runner& run) {
   c->callback([&run, t] {
     run = [t] {
       if (!(t->seconds > 0.0)) throw InputError("--seconds", "must be positive");
-      const RealtimeSettings rts = realtimeFrom(t->realtime);
+      RealtimeSettings rts = realtimeFrom(t->realtime);
       requireRealtime(rts);  // before the baseline's thread starts
+      // The baseline runs where the system's haptic thread will.
+      RealtimeSettings base_rts = rts;
+      base_rts.cpu = planCpus(t->haptic_cpu, allowedCpus()).haptic_cpu;
       const Progress::Mode mode = progressMode(t->quiet, false);
-      RealtimeReport base_rt;
+      BareLoopInfo base_info;
       const int64_t spin_ns = spinNs(t->spin_us);
       Progress base_progress("timing, baseline (bare 1 kHz loop)", t->seconds, "s", mode);
-      const Histogram base = runBareLoop(t->seconds, 1000000, spin_ns, rts, &base_rt, [&](double s) {
+      const Histogram base = runBareLoop(t->seconds, 1000000, spin_ns, base_rts, &base_info, [&](double s) {
         base_progress.update(s);
       });
       char base_line[96];
@@ -228,6 +253,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.seconds = t->seconds;
       o.loop_script = true;
       o.realtime = rts;
+      o.haptic_cpu = t->haptic_cpu;
       o.spin_ns = spin_ns;
       o.device = t->device;
       o.device_config = t->device_config;
@@ -247,6 +273,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       nlohmann::json j = report(res);
       j["baseline_period_error_us"] = quantiles(base);
       j["baseline_late_ticks_over_1ms"] = base.countAbove(1000.0);
+      j["baseline_thread"] = usage(base_info.usage);
       j["spin_us"] = t->spin_us;
       j["p999_over_baseline"] = base.quantile(0.999) > 0 ? res.haptic.period_error_us.quantile(0.999) / base.quantile(0.999) : 0.0;
       if (!t->json.empty()) std::ofstream(t->json) << j.dump(2) << "\n";

@@ -44,6 +44,7 @@ void RenderLoop::ensureGl() {
   renderer_ =
       std::make_unique<OctantRenderer>(llo_, Proxies::kRegions, OctantRenderer::kDefaultRegionEdge, cfg_.atlas_borders);
   renderer_->setTransferFunction(llo_, cfg_.tf);
+  renderer_->setLighting(cfg_.lighting);
   micro_ = std::make_unique<FrameTarget>(cfg_.microscope.width, cfg_.microscope.height);
   if (!cfg_.headless && cfg_.stereo_base_mm > 0)
     micro_right_ = std::make_unique<FrameTarget>(cfg_.microscope.width, cfg_.microscope.height);

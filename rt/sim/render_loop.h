@@ -34,6 +34,7 @@ struct RenderLoopConfig {
   double stereo_base_mm = 0.0; // > 0 in a window: left/right eyes this far apart
   double step_mm = 1.0;
   TransferFunction tf;
+  Lighting lighting;           // both views (render/lighting.h)
   InstrumentKind tool = InstrumentKind::kProbe;
   double tool_radius_mm = 2.0;
   MouseInput* mouse = nullptr;  // window mode: the pointer drives this probe input

@@ -1,6 +1,7 @@
 #include "rt/sim/simulator.h"
 
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 
@@ -85,6 +86,13 @@ std::unique_ptr<Probe> withGpioPanel(std::unique_ptr<Probe> probe, const GpioPan
                                      spec.debounce_ticks);
 }
 
+// llvmpipe sizes its rasteriser pool from the machine's CPU count; with the haptic
+// CPU taken, ask for as many as are left (unless the user chose a number).
+void useRenderCpus(const CpuPlan& cpus) {
+  if (cpus.others.empty()) return;
+  setenv("LP_NUM_THREADS", std::to_string(cpus.others.size()).c_str(), /*overwrite=*/0);
+}
+
 }  // namespace
 
 Camera cameraFor(const ViewSpec& v, const Llo::Meta& meta) {
@@ -95,6 +103,11 @@ Camera cameraFor(const ViewSpec& v, const Llo::Meta& meta) {
 SimResult runSimulation(const SimOptions& o) {
   requireRealtime(o.realtime);  // before any thread (device or haptic) starts
   SimResult res;
+  // Before any thread starts, so that the device threads and Mesa's workers inherit
+  // the confinement and the haptic thread's CPU is left to it.
+  res.cpus = planCpus(o.haptic_cpu, allowedCpus());
+  const ConfineToOthers confine(res.cpus);
+  useRenderCpus(res.cpus);
   res.scenario = loadScenario(o.scenario);
   const Scenario& sc = res.scenario;
   const TissueTable tissues = sc.tissues.empty() ? TissueTable() : TissueTable::load(sc.tissues);
@@ -123,6 +136,7 @@ SimResult runSimulation(const SimOptions& o) {
   SceneBuffer buffer;
   HapticConfig hc;
   hc.realtime = o.realtime;
+  hc.realtime.cpu = res.cpus.haptic_cpu;
   hc.spin_ns = o.spin_ns;
   hc.tool_radius_mm = sc.tool_radius_mm;
   hc.blackbox_ticks = size_t(sc.blackbox_seconds * 1e9 / double(hc.period_ns) + 0.5);
@@ -142,6 +156,7 @@ SimResult runSimulation(const SimOptions& o) {
   rc.stereo_base_mm = micro.stereo_base_mm;
   rc.step_mm = stepMm({}, render_llo.meta());
   rc.tf = tf;
+  rc.lighting = o.lighting;
   rc.tool = sc.tool;
   rc.atlas_borders = sc.atlas_borders;
   rc.tool_radius_mm = sc.tool_radius_mm;

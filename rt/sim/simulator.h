@@ -10,6 +10,7 @@
 
 #include "devices/gpio.h"
 #include "devices/probe.h"
+#include "rt/cpu_plan.h"
 #include "rt/haptic_loop.h"
 #include "rt/sim/render_loop.h"
 #include "rt/sim/scenario.h"
@@ -40,7 +41,11 @@ struct SimOptions {
   double seconds = 0.0;           // 0: until the script ends (sim) or the window closes
   bool loop_script = false;       // repeat the script (timing runs)
   bool incremental = true;        // redraw only the damaged part of the microscope view
+  Lighting lighting{.on = true};  // the microscope's coaxial light (render/lighting.h)
   RealtimeSettings realtime;
+  // "auto": with kAutoPinCpus or more CPUs, the haptic thread alone on the highest and every
+  // other thread (render, llvmpipe, devices) on the rest; "off"; or a CPU number.
+  std::string haptic_cpu = "auto";
   int64_t spin_ns = 0;            // haptic clock: spin this long before each deadline
   int render_width = 0, render_height = 0;  // 0: the scenario's microscope size
   std::atomic<int64_t>* stall_until_ns = nullptr;  // tests: stall the render thread
@@ -67,6 +72,7 @@ struct SimResult {
   Image microscope, supervisor;   // final pictures, each drawn afresh
   Image microscope_live;          // the render loop's own last microscope frame (incremental)
   std::string realtime_warning;
+  CpuPlan cpus;  // what the run's threads were given
   std::vector<std::string> blackbox_files;  // the dumps written, in order
 };
 

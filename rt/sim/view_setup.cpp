@@ -78,4 +78,11 @@ double stepMm(const ViewArgs& a, const Llo::Meta& meta) {
   return a.step_mm > 0.0 ? a.step_mm : smallest;
 }
 
+Lighting makeLighting(const ViewArgs& a) {
+  if (a.shading != "on" && a.shading != "off") throw InputError("--shading", "'" + a.shading + "' is not on or off");
+  Lighting l = a.light.empty() ? Lighting{} : directionalLight(a.light, "--light");
+  l.on = a.shading == "on";
+  return l;
+}
+
 }  // namespace microsim

@@ -23,6 +23,8 @@ struct ViewArgs {
   std::string hide;
   double step_mm = 0.0;      // 0: the smallest voxel spacing
   std::string atlas_borders = "copied";
+  std::string shading = "on";  // gradient lighting: on or off
+  std::string light;           // "AZ,EL" degrees from the view direction; empty: coaxial
 };
 
 Camera makeCamera(const ViewArgs& a, const Llo::Meta& meta);
@@ -37,6 +39,9 @@ glm::ivec2 parseSize(const std::string& text, const std::string& field);
 IntensityWindow parseWindow(const std::string& text, const std::string& field);
 TransferFunction makeTransferFunction(const ViewArgs& a);
 double stepMm(const ViewArgs& a, const Llo::Meta& meta);
+// --shading and --light: coaxial lighting unless a direction is given; an InputError
+// naming the option for anything else.
+Lighting makeLighting(const ViewArgs& a);
 // "copied" or "none" (render/brick_atlas.h); anything else is an InputError naming `field`.
 AtlasBorders atlasBorders(const std::string& name, const std::string& field);
 // The project's config/ folder (next to the executable's source tree, or ./config).
