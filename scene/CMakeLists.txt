@@ -7,6 +7,7 @@ add_library(scene STATIC
   dicom_reader.cpp
   raw_reader.cpp
   phantom.cpp
+  vessel.cpp
   volume_source.cpp
   byte_io.h
   llo.cpp

@@ -16,17 +16,20 @@ LabelCounts countLabels(const Llo& llo) {
 Score computeScore(const RemovalCounts& removed, const LabelCounts& initial, const TissueTable& tissues,
                    double voxel_mm3) noexcept {
   Score s;
-  uint64_t target = 0, target_removed = 0, healthy = 0;
+  uint64_t target = 0, target_removed = 0, healthy = 0, approach = 0;
   for (int l = 1; l < 256; ++l) {
     if (tissues[uint8_t(l)].target) {
       target += initial[size_t(l)];
       target_removed += removed.removed[l];
+    } else if (tissues[uint8_t(l)].approach) {
+      approach += removed.removed[l];
     } else {
       healthy += removed.removed[l];
     }
   }
   s.tumour_removed_mm3 = double(target_removed) * voxel_mm3;
   s.healthy_removed_mm3 = double(healthy) * voxel_mm3;
+  s.approach_removed_mm3 = double(approach) * voxel_mm3;
   if (target > 0) {
     s.tumour_removed_fraction = double(target_removed) / double(target);
     s.score = 100.0 * std::max(0.0, s.tumour_removed_fraction - double(healthy) / double(target));

@@ -6,8 +6,9 @@
 //   { "tissues": { "4": {"name": "brain", "stiffness_n_per_mm": 0.15, "damping_n_s_per_mm": 0.001,
 //                        "removal_per_s": 3000, "target": false}, ... } }
 // removal_per_s: intensity units removed per second of tool contact (0: cannot be cut).
-// target: true for what the trainee should remove (the tumour); scoring counts the
-// rest as healthy tissue harmed.
+// target: true for what the trainee should remove (the tumour).
+// approach: true for what the way in must go through (skin, skull, the dura and CSF):
+// scoring reports it apart and counts the rest (brain, vessel) as healthy tissue harmed.
 #include <array>
 #include <string>
 #include <string_view>
@@ -20,6 +21,7 @@ struct TissueProps {
   double damping_n_s_per_mm = 0.0;
   double removal_per_s = 0.0;
   bool target = false;
+  bool approach = false;
   bool solid() const noexcept { return stiffness_n_per_mm > 0.0; }
 };
 

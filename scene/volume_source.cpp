@@ -64,6 +64,7 @@ Volume loadVolume(const std::string& spec, const SourceOptions& opts) {
   if (!opts.labels.empty()) v.labels = readNiftiLabels(opts.labels, v.dims);
   if (!opts.brain_mask.empty()) segmentHead(v, readNiftiLabels(opts.brain_mask, v.dims));
   if (opts.tumour) insertTumour(v, opts.tumour->centre_mm, opts.tumour->radius_mm);
+  if (opts.vessel) insertVessel(v, *opts.vessel);
   return v;
 }
 

@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 
+#include "scene/vessel.h"
 #include "scene/volume.h"
 
 namespace microsim {
@@ -18,6 +19,7 @@ struct SourceOptions {
   std::string brain_mask;                 // brain mask NIfTI: segment the head into tissues
   std::optional<IntensityWindow> window;  // overrides the default window
   std::optional<TumourSpec> tumour;       // inserted after labels
+  std::optional<VesselSpec> vessel;       // inserted after the tumour, through brain only
 };
 
 Volume loadVolume(const std::string& spec, const SourceOptions& opts = {});

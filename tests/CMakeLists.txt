@@ -21,6 +21,8 @@ add_executable(scene_tests
   dicom_test.cpp
   raw_test.cpp
   phantom_test.cpp
+  vessel_test.cpp
+  scoring_test.cpp
   llo_encode_test.cpp
   llo_file_test.cpp
   dllo_test.cpp

@@ -13,6 +13,8 @@
 #include "scene/error.h"
 #include "scene/llo_encode.h"
 #include "scene/phantom.h"
+#include "scene/vessel.h"
+#include "scene/volume_source.h"
 #include "tests/gl_test_support.h"
 #include "tests/test_support.h"
 
@@ -283,6 +285,41 @@ TEST(Scenario, TheDefaultScenarioLoadsAndBadOnesNameTheField) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("atlas_borders"), std::string::npos) << e.what();
   }
+}
+
+// The shipped craniotomy on ch2: the vessel runs through the brain past the tumour,
+// close enough to be at risk and apart from it.
+TEST(Scenario, TheCraniotomyVesselLiesInBrainBesideTheTumour) {
+  MICROSIM_REQUIRE_FILE(MICROSIM_CH2);
+  const Scenario s = loadScenario(kConfig + "/scenarios/craniotomy.json");
+  ASSERT_EQ(s.volume, MICROSIM_CH2);
+  ASSERT_TRUE(s.source.vessel && s.source.tumour);
+  const Volume v = loadVolume(s.volume, s.source);
+  const glm::dvec3 sp = v.spacing_mm;
+  std::vector<glm::dvec3> vessel, tumour;
+  for (int z = 0; z < v.dims.z; ++z)
+    for (int y = 0; y < v.dims.y; ++y)
+      for (int x = 0; x < v.dims.x; ++x) {
+        const uint8_t l = v.labels[v.index(x, y, z)];
+        const glm::dvec3 p = (glm::dvec3(x, y, z) + 0.5) * sp;
+        if (l == kLabelVessel) vessel.push_back(p);
+        if (l == kLabelTumour) tumour.push_back(p);
+      }
+  // Its volume: the tube along the curve, less what falls outside the brain mask.
+  const std::vector<glm::dvec3> line = vesselCentreline(*s.source.vessel, 0.25);
+  double length = 0;
+  for (size_t i = 1; i < line.size(); ++i) length += glm::length(line[i] - line[i - 1]);
+  const double r = s.source.vessel->radius_mm;
+  const double tube = 3.14159265 * r * r * length, mm3 = double(vessel.size()) * sp.x * sp.y * sp.z;
+  EXPECT_GT(length, 50.0);
+  EXPECT_GT(mm3, 0.7 * tube) << "most of the vessel lies in brain";
+  EXPECT_LT(mm3, 1.15 * tube);
+  // Its distance from the tumour: at risk (a few mm), never touching.
+  double closest = 1e9;
+  for (const glm::dvec3& a : vessel)
+    for (const glm::dvec3& b : tumour) closest = std::min(closest, glm::length(a - b));
+  EXPECT_GE(closest, 2.0);
+  EXPECT_LE(closest, 5.0);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@ add_library(cli STATIC
   cmd_4d.cpp
   cmd_devices.cpp
   cmd_check.cpp
+  cmd_labels.cpp
   progress.cpp
   timing_report.cpp
 )

@@ -22,6 +22,7 @@ void addSimCommands(CLI::App& app, Runner& run);
 void addFourDCommands(CLI::App& app, Runner& run);
 void addDeviceCommands(CLI::App& app, Runner& run);
 void addCheckCommand(CLI::App& app, Runner& run);
+void addLabelsCommand(CLI::App& app, Runner& run);
 
 // Options that name a volume, shared by encode and render.
 struct VolumeArgs {

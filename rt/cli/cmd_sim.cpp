@@ -88,6 +88,7 @@ nlohmann::json report(const SimResult& r) {
            {{"tumour_removed_fraction", r.score.tumour_removed_fraction},
             {"tumour_removed_mm3", r.score.tumour_removed_mm3},
             {"healthy_removed_mm3", r.score.healthy_removed_mm3},
+            {"approach_removed_mm3", r.score.approach_removed_mm3},
             {"score", r.score.score}}}};
 }
 
@@ -197,8 +198,11 @@ void addSimCommands(CLI::App& app, Runner& run) {
           if (res.haptic.fault_episodes[size_t(s)])
             std::printf("device fault: %s, %llu times (probe put in its safe state each time)\n", ioStatusName(IoStatus(s)),
                         (unsigned long long)res.haptic.fault_episodes[size_t(s)]);
-        std::printf("score: %.1f  (tumour removed %.1f%% = %.0f mm3, healthy tissue removed %.0f mm3)\n", res.score.score,
-                    100.0 * res.score.tumour_removed_fraction, res.score.tumour_removed_mm3, res.score.healthy_removed_mm3);
+        std::printf(
+            "score: %.1f  (tumour removed %.1f%% = %.0f mm3, healthy tissue removed %.0f mm3; the approach took %.0f mm3 "
+            "of skin, bone and CSF)\n",
+            res.score.score, 100.0 * res.score.tumour_removed_fraction, res.score.tumour_removed_mm3,
+            res.score.healthy_removed_mm3, res.score.approach_removed_mm3);
         for (const std::string& f : res.blackbox_files) std::printf("black-box dump: %s\n", f.c_str());
         if (!a->output.empty()) std::printf("pictures and report in %s/\n", a->output.c_str());
       }

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   cli::addFourDCommands(app, run);
   cli::addDeviceCommands(app, run);
   cli::addCheckCommand(app, run);
+  cli::addLabelsCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

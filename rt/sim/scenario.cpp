@@ -18,7 +18,9 @@ constexpr std::string_view kScenarioKeys[]{"name",        "tissues",      "tf", 
                                            "blackbox_seconds", "gpio"};
 constexpr std::string_view kEncodeKeys[]{"min_edge", "variance", "threshold"};
 constexpr std::string_view kToolKeys[]{"kind", "radius_mm"};
-constexpr std::string_view kVariantKeys[]{"volume", "labels", "brain_mask", "tumour", "probe_script", "microscope", "supervisor"};
+constexpr std::string_view kVariantKeys[]{"volume",       "labels",     "brain_mask", "tumour",
+                                          "vessel",       "probe_script", "microscope", "supervisor"};
+constexpr std::string_view kVesselKeys[]{"path_mm", "radius_mm", "intensity"};
 constexpr std::string_view kViewKeys[]{"target_mm", "azimuth_deg", "elevation_deg", "distance_mm", "fov_deg",
                                        "width",     "height",      "stereo_base_mm"};
 
@@ -69,8 +71,23 @@ bool available(const std::string& volume) {
 struct Variant {
   std::string volume, labels, brain_mask, probe_script;
   std::optional<TumourSpec> tumour;
+  std::optional<VesselSpec> vessel;
   ViewSpec microscope, supervisor;
 };
+
+VesselSpec readVessel(const cfg::Object& o) {
+  VesselSpec s;
+  const cfg::Json& path = o.array("path_mm", 2, "at least two points [x, y, z]");
+  for (size_t i = 0; i < path.size(); ++i) {
+    const cfg::Json& p = path[i];
+    if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() || !p[2].is_number())
+      throw InputError(o.source(), "field '" + o.field("path_mm") + "[" + std::to_string(i) + "]': expected [x, y, z] in mm");
+    s.path_mm.emplace_back(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+  }
+  s.radius_mm = o.number("radius_mm", 0.2, 10.0, s.radius_mm);
+  s.intensity = uint8_t(o.integer("intensity", 0, 255, s.intensity));
+  return s;
+}
 
 Variant readVariant(const cfg::Object& v, const std::string& base) {
   Variant r;
@@ -85,6 +102,11 @@ Variant readVariant(const cfg::Object& v, const std::string& base) {
     ts.radius_mm = t[3];
     if (!(ts.radius_mm > 0.0)) v.fail("tumour", "radius must be positive");
     r.tumour = ts;
+  }
+  if (v.has("vessel")) {
+    if (r.labels.empty() && r.brain_mask.empty() && r.volume.rfind("phantom:", 0) != 0)
+      v.fail("vessel", "needs labels or a brain_mask: the vessel runs through labelled brain");
+    r.vessel = readVessel(v.child("vessel", kVesselKeys));
   }
   r.probe_script = resolvePath(v.requiredText("probe_script"), base);
   if (r.probe_script.empty()) v.fail("probe_script", "required");
@@ -143,6 +165,7 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
   s.source.labels = chosen->labels;
   s.source.brain_mask = chosen->brain_mask;
   s.source.tumour = chosen->tumour;
+  s.source.vessel = chosen->vessel;
   s.probe_script = chosen->probe_script;
   s.microscope = chosen->microscope;
   s.supervisor = chosen->supervisor;

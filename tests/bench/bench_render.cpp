@@ -103,6 +103,40 @@ void BM_NaiveFrame(benchmark::State& s) {
 }
 BENCHMARK(BM_NaiveFrame)->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// What lighting costs. Args: transfer function (0 translucent, 1 opaque), lighting (0
+// off, 1 the coaxial light), renderer (0 the default octant renderer, 1 the naive one
+// with early termination). Counter: PSNR against the other renderer's picture, lit alike.
+void BM_LitFrame(benchmark::State& s) {
+  World& w = world();
+  const int tf = int(s.range(0));
+  Lighting light;
+  light.on = s.range(1) != 0;
+  const bool naive = s.range(2) != 0;
+  w.regions.setTransferFunction(w.llo, w.tf[tf]);
+  w.regions.setLighting(light);
+  w.naive.setTransferFunction(w.tf[tf]);
+  w.naive.setEarlyTermination(true);
+  w.naive.setLighting(light);
+  auto draw = [&] {
+    if (naive) w.naive.draw(w.cam, {}, 1.0, w.target);
+    else w.regions.draw(w.llo, w.cam, {}, 1.0, w.target);
+  };
+  draw();
+  const Image mine = w.target.read();
+  if (naive) w.regions.draw(w.llo, w.cam, {}, 1.0, w.target);
+  else w.naive.draw(w.cam, {}, 1.0, w.target);
+  const Image other = w.target.read();
+  for (auto _ : s) {
+    draw();
+    glFinish();
+  }
+  s.counters["psnr_vs_other_db"] = psnr(mine, other);
+  s.counters["fps"] = benchmark::Counter(double(s.iterations()), benchmark::Counter::kIsRate);
+  w.regions.setLighting({});  // the other benchmarks draw unlit
+  w.naive.setLighting({});
+}
+BENCHMARK(BM_LitFrame)->ArgsProduct({{0, 1}, {0, 1}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
 
 int main(int argc, char** argv) {
