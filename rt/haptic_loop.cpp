@@ -41,6 +41,7 @@ void HapticLoop::run() {
   while (!stop_.load(std::memory_order_acquire)) {
     const PeriodicClock::Tick t = clock.waitNext();
     stats_.period_error_us.add(double(t.woke_ns - t.deadline_ns) * 1e-3);
+    stats_.late.count(t.deadline_ns, t.woke_ns, t.sleep_late_ns, t.max_spin_gap_ns);
     tick(t.woke_ns, t.dt_ns, t.woke_ns - t.deadline_ns);
   }
   stats_.overruns = clock.overruns();
@@ -215,6 +216,7 @@ Histogram runBareLoop(double seconds, int64_t period_ns, int64_t spin_ns, const 
       const PeriodicClock::Tick k = clock.waitNext();
       if (k.woke_ns >= end) break;
       h.add(double(k.woke_ns - k.deadline_ns) * 1e-3);
+      rep.late.count(k.deadline_ns, k.woke_ns, k.sleep_late_ns, k.max_spin_gap_ns);
     }
     rep.usage = threadUsage() - usage_at_start;
     done.store(true, std::memory_order_release);

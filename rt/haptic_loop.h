@@ -44,6 +44,7 @@ struct HapticStats {
   bool pool_full = false;
   RealtimeReport realtime;
   ThreadUsage usage;  // the haptic thread's faults and context switches over its loop
+  LateTicks late;     // its late ticks by cause
   RemovalCounts removed;
 };
 
@@ -106,6 +107,7 @@ class HapticLoop {
 struct BareLoopInfo {
   RealtimeReport realtime;
   ThreadUsage usage;
+  LateTicks late;
 };
 
 // The machine's own baseline: the same clock and scheduler settings, no work.

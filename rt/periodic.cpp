@@ -26,8 +26,14 @@ PeriodicClock::Tick PeriodicClock::waitNext() noexcept {
   }
   overruns_ += skipped;
   const int64_t sleep_until = next_ - spin_;
-  if (sleep_until > now) source_.sleepUntil(sleep_until);
-  while ((now = source_.now()) < next_) {
+  if (sleep_until > now) {
+    source_.sleepUntil(sleep_until);
+    now = source_.now();
+    t.sleep_late_ns = now > next_ ? now - next_ : 0;
+  }
+  for (int64_t prev = now; now < next_; prev = now) {
+    now = source_.now();
+    if (now - prev > t.max_spin_gap_ns) t.max_spin_gap_ns = now - prev;
   }
   t.deadline_ns = next_;
   t.woke_ns = now;

@@ -27,6 +27,24 @@ class MonotonicClockSource final : public ClockSource {
   static MonotonicClockSource& instance() noexcept;
 };
 
+// Late ticks by where they lost their time (see PeriodicClock::Tick). Counted by the
+// loop's own thread; no allocation.
+struct LateTicks {
+  static constexpr int64_t kLateNs = 250000;  // later than this counts
+  uint64_t in_sleep = 0;  // the sleep itself returned after the deadline
+  uint64_t in_spin = 0;   // the thread woke in time and lost its CPU while spinning
+  uint64_t other = 0;     // neither (a deadline already past when the wait began)
+  int64_t max_spin_gap_ns = 0;
+  void count(int64_t deadline_ns, int64_t woke_ns, int64_t sleep_late_ns, int64_t spin_gap_ns) noexcept {
+    if (spin_gap_ns > max_spin_gap_ns) max_spin_gap_ns = spin_gap_ns;
+    const int64_t late = woke_ns - deadline_ns;
+    if (late <= kLateNs) return;
+    if (2 * sleep_late_ns >= late) ++in_sleep;
+    else if (2 * spin_gap_ns >= late) ++in_spin;
+    else ++other;
+  }
+};
+
 class PeriodicClock {
  public:
   // period_ns > 0; spin_ns: the final part of each wait spent spinning (0: pure sleep).
@@ -40,6 +58,12 @@ class PeriodicClock {
     int64_t woke_ns;      // when it actually started
     int64_t dt_ns;        // since the previous tick started
     uint32_t skipped;     // deadlines missed before this one
+    // Where a late tick lost its time. The sleep returned this long after the deadline
+    // (0 when it returned in time: a timer or scheduling delay otherwise); while
+    // spinning, two successive clock reads were at most this far apart (a running
+    // thread that lost its CPU: an interrupt, a preemption, or the hypervisor).
+    int64_t sleep_late_ns;
+    int64_t max_spin_gap_ns;
   };
   // Sleeps until the next deadline and returns its timing.
   Tick waitNext() noexcept;

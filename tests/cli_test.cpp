@@ -5,6 +5,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "scene/nifti_io.h"
+#include "scene/volume_source.h"
 #include "tests/test_support.h"
 
 namespace microsim {
@@ -105,6 +107,45 @@ TEST(Cli, RenderReportsFrameStatistics) {
   const auto bad = runMicrosim("render phantom:32 -o " + dir.file("p.png") + " --region-edge 48");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.output.find("--region-edge"), std::string::npos) << bad.output;
+}
+
+TEST(Cli, RenderLightsByDefaultAndRefusesABadLight) {
+  test::TempDir dir;
+  const std::string base = "render phantom:32 --size 48x48 --frames 1 --json -o ";
+  const auto lit = runMicrosim(base + dir.file("lit.png"));
+  ASSERT_EQ(lit.exit_code, 0) << lit.output;
+  EXPECT_EQ(nlohmann::json::parse(lit.output)["shading"], true);
+  EXPECT_EQ(nlohmann::json::parse(lit.output)["light"], "coaxial");
+  const auto side = runMicrosim(base + dir.file("side.png") + " --light 60,10");
+  ASSERT_EQ(side.exit_code, 0) << side.output;
+  EXPECT_EQ(nlohmann::json::parse(side.output)["light"], "60,10");
+  const auto off = runMicrosim(base + dir.file("off.png") + " --shading off");
+  ASSERT_EQ(off.exit_code, 0) << off.output;
+  EXPECT_EQ(nlohmann::json::parse(off.output)["shading"], false);
+  for (const char* bad : {" --light 200,0", " --light up", " --shading maybe"}) {
+    const auto r = runMicrosim(base + dir.file("x.png") + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
+    EXPECT_NE(r.output.find(std::string(bad).substr(1, 7)), std::string::npos) << r.output;
+  }
+}
+
+TEST(Cli, LabelsWritesTheScenariosLabelVolumeAndItsNames) {
+  test::TempDir dir;
+  const std::string scenario = std::string(MICROSIM_SOURCE_DIR) + "/config/scenarios/craniotomy.json";
+  const auto r = runMicrosim("labels " + scenario + " -o " + dir.file("labels.nii.gz") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  for (const char* tissue : {"skin", "skull", "brain", "tumour", "vessel"})
+    EXPECT_GT(j["labels"][tissue]["voxels"].get<double>(), 0) << tissue;
+  // The volume opens as NIfTI on the scan's grid and holds the same counts.
+  const Volume scan = loadVolume(j["volume"].get<std::string>());
+  const std::vector<uint8_t> labels = readNiftiLabels(dir.file("labels.nii.gz"), scan.dims);
+  EXPECT_EQ(double(std::count(labels.begin(), labels.end(), uint8_t(5))), j["labels"]["vessel"]["voxels"].get<double>());
+  std::ifstream table(dir.file("labels.labels.txt"));
+  const std::string text((std::istreambuf_iterator<char>(table)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"vessel\""), std::string::npos) << text;
+  EXPECT_NE(text.find("\"tumour\""), std::string::npos) << text;
+  EXPECT_EQ(runMicrosim("labels " + dir.file("none.json") + " -o " + dir.file("x.nii.gz")).exit_code, 2);
 }
 
 TEST(Cli, TimingWritesEveryFigure) {

@@ -187,6 +187,39 @@ TEST(PeriodicClock, SpinsTheLastPartOfTheWait) {
   EXPECT_LT(t.woke_ns - t.deadline_ns, 2000);  // spun up to the deadline, not past it by much
 }
 
+TEST(PeriodicClock, SaysWhereALateTickLostItsTime) {
+  // A sleep that returns 400 µs late is the sleep's fault.
+  FakeClock f;
+  PeriodicClock c(1000000, 0, f);
+  c.start(f.t);
+  f.late_ns = 400000;
+  const PeriodicClock::Tick slept = c.waitNext();
+  EXPECT_EQ(slept.sleep_late_ns, 400000);
+  LateTicks late;
+  late.count(slept.deadline_ns, slept.woke_ns, slept.sleep_late_ns, slept.max_spin_gap_ns);
+  EXPECT_EQ(late.in_sleep, 1u);
+  // A thread that wakes in time to spin but whose clock then jumps 600 µs between two
+  // reads lost its CPU while running.
+  struct Jumpy final : ClockSource {
+    int64_t t = 1'000'000'000;
+    int reads = 0;
+    int64_t now() noexcept override { return t += (++reads == 3 ? 600000 : 1000); }
+    void sleepUntil(int64_t until) noexcept override { t = std::max(t, until); }
+  } jumpy;
+  PeriodicClock s(1000000, 200000, jumpy);
+  s.start(jumpy.t);
+  const PeriodicClock::Tick spun = s.waitNext();
+  EXPECT_EQ(spun.sleep_late_ns, 0);
+  EXPECT_EQ(spun.max_spin_gap_ns, 600000);
+  EXPECT_GT(spun.woke_ns - spun.deadline_ns, LateTicks::kLateNs);
+  late.count(spun.deadline_ns, spun.woke_ns, spun.sleep_late_ns, spun.max_spin_gap_ns);
+  EXPECT_EQ(late.in_spin, 1u);
+  EXPECT_EQ(late.max_spin_gap_ns, 600000);
+  // On time is not counted.
+  late.count(0, 1000, 0, 1000);
+  EXPECT_EQ(late.in_sleep + late.in_spin + late.other, 2u);
+}
+
 TEST(SpscRingDeathTest, ASecondProducerThreadAborts) {
   // Re-run the binary for the child rather than fork a process with threads (which
   // ThreadSanitizer refuses).

@@ -41,6 +41,14 @@ nlohmann::json usage(const ThreadUsage& u) {
           {"involuntary_switches", u.involuntary_switches}};
 }
 
+nlohmann::json lateTicks(const LateTicks& l) {
+  return {{"over_us", double(LateTicks::kLateNs) * 1e-3},
+          {"in_sleep", l.in_sleep},
+          {"in_spin", l.in_spin},
+          {"other", l.other},
+          {"max_spin_gap_us", double(l.max_spin_gap_ns) * 1e-3}};
+}
+
 nlohmann::json report(const SimResult& r) {
   const HapticStats& h = r.haptic;
   nlohmann::json faults = nlohmann::json::object();
@@ -84,6 +92,7 @@ nlohmann::json report(const SimResult& r) {
             {"other_cpus", r.cpus.others},
             {"warning", h.realtime.warning}}},
           {"haptic_thread", usage(h.usage)},
+          {"late_ticks", lateTicks(h.late)},
           {"score",
            {{"tumour_removed_fraction", r.score.tumour_removed_fraction},
             {"tumour_removed_mm3", r.score.tumour_removed_mm3},
@@ -278,6 +287,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       j["baseline_period_error_us"] = quantiles(base);
       j["baseline_late_ticks_over_1ms"] = base.countAbove(1000.0);
       j["baseline_thread"] = usage(base_info.usage);
+      j["baseline_late_ticks"] = lateTicks(base_info.late);
       j["spin_us"] = t->spin_us;
       j["p999_over_baseline"] = base.quantile(0.999) > 0 ? res.haptic.period_error_us.quantile(0.999) / base.quantile(0.999) : 0.0;
       if (!t->json.empty()) std::ofstream(t->json) << j.dump(2) << "\n";

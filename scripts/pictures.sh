@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Makes the pictures the README shows, into docs/pictures/: the microscope and
+# supervisor views at the end of the scripted craniotomy on ch2 (the run.sh job), and
+# the head unlit, under the coaxial light and under a light from the side. Needs
+# mricron-data (scripts/install-deps.sh installs it).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ch2=/usr/share/mricron/templates/ch2.nii.gz
+mask=/usr/share/mricron/templates/ch2bet.nii.gz
+[[ -f $ch2 ]] || { echo "pictures.sh: $ch2 is missing: install mricron-data" >&2; exit 2; }
+scripts/build.sh build -DMICROSIM_TESTS=OFF -DMICROSIM_BENCH=OFF
+out=docs/pictures
+mkdir -p "$out" build/pictures
+build/rt/microsim run --headless --quiet --output build/pictures
+cp build/pictures/microscope.png "$out/craniotomy_microscope.png"
+cp build/pictures/supervisor.png "$out/craniotomy_supervisor.png"
+view=(--brain-mask "$mask" --tumour 120,130,122,10 --tf config/tf/opaque.json --size 320x320 --azimuth 200 --elevation 20 --frames 1)
+build/rt/microsim render "$ch2" "${view[@]}" --shading off -o "$out/head_unlit.png"
+build/rt/microsim render "$ch2" "${view[@]}" -o "$out/head_lit.png"
+build/rt/microsim render "$ch2" "${view[@]}" --light 60,30 -o "$out/head_light_60_30.png"
+echo "pictures in $out/"
