@@ -141,10 +141,33 @@ void segmentHead(Volume& v, const std::vector<uint8_t>& brain_mask) {
       seed(m.x, m.y, m.z);
     }
   }
+  // The head's outer shell is skin whatever its intensity: the partial-volume voxels
+  // between air and scalp are darker than the scalp and would otherwise be labelled
+  // bone, which speckles the skin's surface with bone colour.
+  constexpr uint8_t kShellVoxels = 2;
+  std::vector<uint8_t> shell(n, 0);  // 1..kShellVoxels: steps from air (6-connected)
+  std::deque<std::pair<glm::ivec3, uint8_t>> front;
+  for (int z = 0; z < v.dims.z; ++z)
+    for (int y = 0; y < v.dims.y; ++y)
+      for (int x = 0; x < v.dims.x; ++x)
+        if (air[v.index(x, y, z)]) front.push_back({{x, y, z}, uint8_t(0)});
+  while (!front.empty()) {
+    const auto [p, d] = front.front();
+    front.pop_front();
+    if (d == kShellVoxels) continue;
+    for (const glm::ivec3& s : steps) {
+      const glm::ivec3 m = p + s;
+      if (glm::any(glm::lessThan(m, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(m, v.dims))) continue;
+      const size_t j = v.index(m.x, m.y, m.z);
+      if (air[j] || shell[j] || brain_mask[j]) continue;
+      shell[j] = uint8_t(d + 1);
+      front.push_back({m, uint8_t(d + 1)});
+    }
+  }
   for (size_t i = 0; i < n; ++i) {
     if (brain_mask[i]) v.labels[i] = v.samples[i] < kCsfBelow ? kLabelCsf : kLabelBrain;
     else if (air[i]) v.labels[i] = kLabelNone;
-    else v.labels[i] = v.samples[i] >= kSkinAbove ? kLabelSkin : kLabelSkull;
+    else v.labels[i] = shell[i] || v.samples[i] >= kSkinAbove ? kLabelSkin : kLabelSkull;
   }
 }
 

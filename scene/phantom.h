@@ -17,7 +17,8 @@ void insertTumour(Volume& v, glm::dvec3 centre_mm, double radius_mm);
 
 // Labels a real head scan: `brain_mask` (non-zero inside the brain, same grid) marks
 // brain; dark voxels inside it become CSF; outside it, air is the dark region connected
-// to the volume border, bright tissue is skin and dark tissue is skull. Replaces labels.
+// to the volume border, the two voxels under the air and bright tissue are skin, and
+// dark tissue is skull. Replaces labels.
 void segmentHead(Volume& v, const std::vector<uint8_t>& brain_mask);
 
 // A deterministic 32-bit hash of voxel coordinates, for reproducible noise.

@@ -5,7 +5,7 @@ surgeon opens the head over a tumour (the tumour of config/scenarios/craniotomy.
 
 1. the bone window: a disc of WINDOW_MM diameter over the tumour, skin and skull taken
    down in layers of LAYER_MM by a raster of passes LINE_MM apart (at this point on ch2
-   the scalp is at z = 161 mm and the brain starts at z = 139 mm);
+   the scalp is at z = 161 mm, the bone ends at z = 140 mm and the brain begins);
 2. the dura: one narrower layer just under the bone;
 3. the way down: a corticotomy of CORRIDOR_MM to the tumour's top (z = 132 mm);
 4. the tumour: rings that hollow it out from the top down.
@@ -20,9 +20,9 @@ CENTRE = (120.0, 130.0)
 WINDOW_MM = 24.0      # the bone window's diameter (2-3 cm)
 LINE_MM = 2.8         # raster pass spacing (the tool is a 2 mm-radius ball)
 LAYER_MM = 3.5
-SCALP_Z, BONE_END_Z = 161.0, 139.0
-DURA_Z = 136.5
-CORRIDOR_MM = 12.0
+SCALP_Z, BONE_END_Z = 161.0, 142.0
+DURA_Z = 139.5
+CORRIDOR_MM = 10.0
 TUMOUR_TOP_Z, TUMOUR_Z, TUMOUR_R = 132.0, 122.0, 10.0
 FAST, CUT = 30.0, 30.0  # mm/s: moving in air, cutting
 
@@ -64,7 +64,7 @@ def waypoints():
         w += raster(z, WINDOW_MM, CUT, flip)
         z -= LAYER_MM
         flip = not flip
-    w += raster(DURA_Z, WINDOW_MM - 4.0, CUT, flip)  # the dura, inside the bone edge
+    w += raster(DURA_Z, WINDOW_MM - 6.0, CUT, flip)  # the dura, inside the bone edge
     z = DURA_Z - LAYER_MM
     while z > TUMOUR_TOP_Z - 0.5:               # through the cortex to the tumour
         w += raster(z, CORRIDOR_MM, CUT * 0.6, flip)

@@ -14,7 +14,7 @@ mkdir -p "$out" build/pictures
 build/rt/microsim run --headless --quiet --output build/pictures
 cp build/pictures/microscope.png "$out/craniotomy_microscope.png"
 cp build/pictures/supervisor.png "$out/craniotomy_supervisor.png"
-view=(--brain-mask "$mask" --tumour 120,130,122,10 --tf config/tf/opaque.json --size 320x320 --azimuth 200 --elevation 20 --frames 1)
+view=(--brain-mask "$mask" --tumour 120,130,122,10 --tf config/tf/opaque.json --size 320x320 --azimuth 30 --elevation 25 --frames 1)
 build/rt/microsim render "$ch2" "${view[@]}" --shading off -o "$out/head_unlit.png"
 build/rt/microsim render "$ch2" "${view[@]}" -o "$out/head_lit.png"
 build/rt/microsim render "$ch2" "${view[@]}" --light 60,30 -o "$out/head_light_60_30.png"

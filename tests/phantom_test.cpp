@@ -65,6 +65,23 @@ TEST(Phantom, SegmentsTheRealHeadWithItsBrainMask) {
   EXPECT_EQ(v.labels[v.index(0, 0, 0)], kLabelNone);  // corner is air
   EXPECT_GT(n[kLabelCsf], 10000u);  // ventricles and sulci
   EXPECT_EQ(v.labels[v.index(60, 108, 90)], kLabelBrain);
+  // The head's surface is skin all over: no voxel beside the air is bone.
+  size_t surface = 0, bone_on_surface = 0;
+  for (int z = 1; z + 1 < v.dims.z; ++z)
+    for (int y = 1; y + 1 < v.dims.y; ++y)
+      for (int x = 1; x + 1 < v.dims.x; ++x) {
+        const uint8_t l = v.labels[v.index(x, y, z)];
+        if (l == kLabelNone) continue;
+        bool by_air = false;
+        for (const glm::ivec3 d : {glm::ivec3(1, 0, 0), glm::ivec3(-1, 0, 0), glm::ivec3(0, 1, 0), glm::ivec3(0, -1, 0),
+                                   glm::ivec3(0, 0, 1), glm::ivec3(0, 0, -1)})
+          by_air |= v.labels[v.index(x + d.x, y + d.y, z + d.z)] == kLabelNone;
+        if (!by_air) continue;
+        ++surface;
+        bone_on_surface += l == kLabelSkull;
+      }
+  EXPECT_GT(surface, 50000u);
+  EXPECT_EQ(bone_on_surface, 0u);
 }
 
 }  // namespace
