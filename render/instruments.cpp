@@ -1,5 +1,6 @@
 #include "render/instruments.h"
 
+#include <algorithm>
 #include <cmath>
 #include <glm/gtc/constants.hpp>
 
@@ -33,42 +34,55 @@ void lathe(Mesh& m, const std::vector<glm::vec2>& profile, int segments, glm::ve
 
 InstrumentKind instrumentKindFromName(const std::string& name) {
   if (name == "probe") return InstrumentKind::kProbe;
+  if (name == "sucker") return InstrumentKind::kSucker;
   if (name == "scalpel") return InstrumentKind::kScalpel;
   if (name == "forceps") return InstrumentKind::kForceps;
   if (name == "needle") return InstrumentKind::kNeedle;
-  throw InputError("instrument", "unknown instrument '" + name + "' (probe, scalpel, forceps, needle)");
+  throw InputError("instrument", "unknown instrument '" + name + "' (probe, sucker, scalpel, forceps, needle)");
 }
 
-Mesh makeInstrumentMesh(InstrumentKind kind, double tip_radius_mm) {
+Mesh makeInstrumentMesh(InstrumentKind kind, const InstrumentSize& size) {
   Mesh m;
-  const float r = float(tip_radius_mm);
+  const float r = float(size.tip_radius_mm);
+  const float len = float(size.shaft_length_mm);
+  // The shaft's radius: the size's, or the kind's own proportion of the tip.
+  auto shaft = [&](float proportion) { return size.shaft_radius_mm > 0.0 ? float(size.shaft_radius_mm) : proportion * r; };
   switch (kind) {
     case InstrumentKind::kProbe: {
-      // A ball tip of radius r on a shaft of radius r/2, 60 mm long.
+      // A ball tip of radius r on a shaft (r/2 by default).
       std::vector<glm::vec2> prof;
       const int rings = 8;
       for (int i = 0; i <= rings; ++i) {
         const float a = glm::pi<float>() * (float(i) / rings - 0.5f);
         prof.push_back({r * std::cos(a), r * std::sin(a)});
       }
-      prof.push_back({0.5f * r, r});
-      prof.push_back({0.5f * r, 60.0f});
-      prof.push_back({0.0f, 60.0f});
+      prof.push_back({std::min(shaft(0.5f), r), r});
+      prof.push_back({std::min(shaft(0.5f), r), len});
+      prof.push_back({0.0f, len});
       lathe(m, prof, 16);
       break;
     }
+    case InstrumentKind::kSucker: {
+      // A suction tube: an open mouth of outer radius r (its wall a third of r thick,
+      // the bore visible 3r deep), meeting the shaft's radius between 4r and 6r up.
+      const float bore = 0.66f * r;
+      lathe(m, {{bore, 3.0f * r}, {bore, 0.0f}, {r, 0.0f}, {r, 4.0f * r}, {shaft(1.0f), 6.0f * r},
+                {shaft(1.0f), len}, {0.0f, len}},
+            16);
+      break;
+    }
     case InstrumentKind::kNeedle:
-      lathe(m, {{0.0f, 0.0f}, {0.3f * r, 4.0f * r}, {0.3f * r, 70.0f}, {0.0f, 70.0f}}, 10);
+      lathe(m, {{0.0f, 0.0f}, {shaft(0.3f), 4.0f * r}, {shaft(0.3f), len}, {0.0f, len}}, 10);
       break;
     case InstrumentKind::kScalpel:
       // A flattened cone blade on a handle.
-      lathe(m, {{0.0f, 0.0f}, {2.0f * r, 6.0f * r}, {0.6f * r, 8.0f * r}, {0.6f * r, 70.0f}, {0.0f, 70.0f}}, 12,
+      lathe(m, {{0.0f, 0.0f}, {2.0f * r, 6.0f * r}, {shaft(0.6f), 8.0f * r}, {shaft(0.6f), len}, {0.0f, len}}, 12,
             {1.0f, 0.25f});
       break;
     case InstrumentKind::kForceps: {
       // Two slender jaws, slightly apart.
       Mesh jaw;
-      lathe(jaw, {{0.0f, 0.0f}, {0.4f * r, 2.0f * r}, {0.4f * r, 60.0f}, {0.0f, 60.0f}}, 8);
+      lathe(jaw, {{0.0f, 0.0f}, {shaft(0.4f), 2.0f * r}, {shaft(0.4f), len}, {0.0f, len}}, 8);
       for (float side : {-1.0f, 1.0f})
         for (size_t i = 0; i < jaw.positions.size(); ++i) {
           glm::vec3 p = jaw.positions[i];

@@ -1,6 +1,7 @@
 #pragma once
 // Surgical instruments as simple opaque meshes (the paper's "simple geometrical
-// objects"): probe tip, scalpel, forceps, needle. Built at setup (allocates); the
+// objects"): a ball-tipped probe, a sucker, a scalpel, forceps, a needle. Built at
+// setup (allocates); the
 // CPU intersection is for the reference renderer. Units: mm; each mesh's tip is at
 // its local origin and its shaft runs along local +z.
 #include <glm/glm.hpp>
@@ -14,10 +15,24 @@ struct Mesh {
   std::vector<glm::vec3> normals;    // one per vertex, equal over each triangle (flat)
 };
 
-enum class InstrumentKind { kProbe, kScalpel, kForceps, kNeedle };
-// Throws InputError for an unknown name ("probe", "scalpel", "forceps", "needle").
+enum class InstrumentKind { kProbe, kSucker, kScalpel, kForceps, kNeedle };
+// Throws InputError for an unknown name ("probe", "sucker", "scalpel", "forceps", "needle").
 InstrumentKind instrumentKindFromName(const std::string& name);
-Mesh makeInstrumentMesh(InstrumentKind kind, double tip_radius_mm);
+
+// An instrument's size [mm]. The tip radius is the cutting radius (a probe's ball, a
+// sucker's outer radius); a shaft radius of 0 means the kind's own proportion of the
+// tip radius.
+struct InstrumentSize {
+  double tip_radius_mm = 2.0;
+  double shaft_radius_mm = 0.0;
+  double shaft_length_mm = 60.0;
+};
+Mesh makeInstrumentMesh(InstrumentKind kind, const InstrumentSize& size);
+inline Mesh makeInstrumentMesh(InstrumentKind kind, double tip_radius_mm) {
+  InstrumentSize s;
+  s.tip_radius_mm = tip_radius_mm;
+  return makeInstrumentMesh(kind, s);
+}
 
 struct Instrument {
   const Mesh* mesh = nullptr;

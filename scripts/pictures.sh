@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 ch2=/usr/share/mricron/templates/ch2.nii.gz
 mask=/usr/share/mricron/templates/ch2bet.nii.gz
 [[ -f $ch2 ]] || { echo "pictures.sh: $ch2 is missing: install mricron-data" >&2; exit 2; }
-scripts/build.sh build -DMICROSIM_TESTS=OFF -DMICROSIM_BENCH=OFF
+scripts/build.sh build  # as configured: a developer's test build keeps its tests
 out=docs/pictures
 mkdir -p "$out" build/pictures
 build/rt/microsim run --headless --quiet --output build/pictures

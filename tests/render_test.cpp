@@ -9,6 +9,7 @@
 #include "render/screen_region.h"
 #include "rt/sim/view_setup.h"
 #include "scene/cutting.h"
+#include "scene/error.h"
 #include "scene/llo_encode.h"
 #include "scene/nifti_io.h"
 #include "scene/phantom.h"
@@ -197,11 +198,60 @@ TEST_F(PhantomRender, InstrumentsOccludeTheVolumeAsInTheReference) {
   const std::vector<Instrument> inst = {{&probe, instrumentPose(tip, across), {0.8f, 0.8f, 0.85f}}};
   const Image with = renderGl(*llo_, cam, tf, step, inst);
   test::expectSimilar(with, ReferenceRenderer(*llo_).render(cam, tf, inst, step), 30.0, "phantom_instrument");
+  // A sucker of the scenario's size, its tip in the tissue: the parts inside are hidden
+  // as in the reference, lit or not.
+  InstrumentSize size;
+  size.tip_radius_mm = 2.5;
+  size.shaft_radius_mm = 1.5;
+  size.shaft_length_mm = 90;
+  const Mesh sucker = makeInstrumentMesh(InstrumentKind::kSucker, size);
+  const glm::dvec3 deep = centre + towards_eye * 60.0 + glm::dvec3(0, 0, 10);
+  const std::vector<Instrument> in_tissue = {
+      {&sucker, instrumentPose(deep, glm::normalize(towards_eye + across)), {0.8f, 0.8f, 0.85f}}};
+  for (const Lighting& light : {Lighting{}, coaxial()})
+    test::expectSimilar(renderGl(*llo_, cam, tf, step, in_tissue, {}, 16, light),
+                        ReferenceRenderer(*llo_).render(cam, tf, in_tissue, step, light), 30.0,
+                        std::string("phantom_sucker_in_tissue") + (light.on ? "_lit" : ""));
   // The instrument changes the picture where it stands.
   const Image without = renderGl(*llo_, cam, tf, step);
   size_t changed = 0;
   for (size_t i = 0; i < with.rgba.size(); i += 4) changed += with.rgba[i] != without.rgba[i];
   EXPECT_GT(changed, 15u);  // a 60 mm shaft at about 3 mm per pixel
+}
+
+// Every kind is built to the size asked for: the tip at the origin, the shaft along
+// +z to its length, the tip's and the shaft's radii.
+TEST(Instruments, EveryKindHasTheSizeAskedFor) {
+  InstrumentSize size;
+  size.tip_radius_mm = 2.0;
+  size.shaft_radius_mm = 1.2;
+  size.shaft_length_mm = 75;
+  for (const char* name : {"probe", "sucker", "scalpel", "forceps", "needle"}) {
+    SCOPED_TRACE(name);
+    const Mesh m = makeInstrumentMesh(instrumentKindFromName(name), size);
+    ASSERT_FALSE(m.positions.empty());
+    ASSERT_EQ(m.positions.size(), m.normals.size());
+    float zlo = 1e9f, zhi = -1e9f, top_radius = 0.0f;
+    for (const glm::vec3& p : m.positions) {
+      zlo = std::min(zlo, p.z);
+      zhi = std::max(zhi, p.z);
+    }
+    for (const glm::vec3& p : m.positions)
+      if (p.z > zhi - 1.0f) top_radius = std::max(top_radius, glm::length(glm::vec2(p)));
+    EXPECT_NEAR(zlo, name == std::string("probe") ? -2.0f : 0.0f, 1e-4f);  // the ball reaches below its centre
+    EXPECT_NEAR(zhi, 75.0f, 1e-4f);
+    if (std::string(name) != "forceps") {  // the jaws sit apart
+      EXPECT_NEAR(top_radius, 1.2f, 0.01f);
+    }
+  }
+  // The probe's ball and the sucker's mouth have the tip radius.
+  for (InstrumentKind k : {InstrumentKind::kProbe, InstrumentKind::kSucker}) {
+    float widest = 0.0f;
+    for (const glm::vec3& p : makeInstrumentMesh(k, size).positions)
+      if (p.z < 3.0f) widest = std::max(widest, glm::length(glm::vec2(p)));
+    EXPECT_NEAR(widest, 2.0f, 0.01f);
+  }
+  EXPECT_THROW(instrumentKindFromName("scissors"), InputError);
 }
 
 TEST_F(PhantomRender, HidingALabelRemovesItAndNothingElse) {

@@ -42,7 +42,7 @@ void addRenderCommand(CLI::App& app, Runner& run) {
   c->add_option("-o,--output", a->out, "output PNG")->required();
   addViewOptions(c, a->view);
   c->add_option("--cut", a->cuts, "remove tissue in a sphere X,Y,Z,R [mm] before drawing (repeatable)");
-  c->add_option("--instrument", a->instrument, "draw an instrument: probe|scalpel|forceps|needle@X,Y,Z,R [mm]");
+  c->add_option("--instrument", a->instrument, "draw an instrument: probe|sucker|scalpel|forceps|needle@X,Y,Z,R [mm]");
   c->add_flag("--reference", a->reference, "draw with the CPU reference ray caster");
   c->add_flag("--naive", a->naive, "draw with the naive full-volume GL ray marcher (benchmark baseline)");
   c->add_option("--frames", a->frames, "frames to time for ms_per_frame (default 5)");

@@ -16,7 +16,7 @@ constexpr double kMmPerWheelStep = 1.0;  // the mouse probe's depth per wheel st
 
 RenderLoop::RenderLoop(Llo& llo, const TissueTable& tissues, SceneBuffer& buffer, RenderLoopConfig cfg)
     : llo_(llo), tissues_(tissues), buffer_(buffer), cfg_(std::move(cfg)),
-      tool_mesh_(makeInstrumentMesh(cfg_.tool, cfg_.tool_radius_mm)) {
+      tool_mesh_(makeInstrumentMesh(cfg_.tool, cfg_.tool_size)) {
   changes_.leaves.reserve(4096);
   changes_.split_roots.reserve(1024);
   changes_.converted.reserve(4096);

@@ -36,7 +36,7 @@ struct RenderLoopConfig {
   TransferFunction tf;
   Lighting lighting;           // both views (render/lighting.h)
   InstrumentKind tool = InstrumentKind::kProbe;
-  double tool_radius_mm = 2.0;
+  InstrumentSize tool_size;  // [mm]
   MouseInput* mouse = nullptr;  // window mode: the pointer drives this probe input
   std::atomic<int64_t>* stall_until_ns = nullptr;  // tests: the loop sleeps until then
   // Redraw only the damage rectangle (edited octants, the tool's old and new place)

@@ -17,7 +17,7 @@ constexpr std::string_view kScenarioKeys[]{"name",        "tissues",      "tf", 
                                            "tool",        "spare_nodes",  "spare_bricks",  "atlas_borders", "variants",
                                            "blackbox_seconds", "gpio"};
 constexpr std::string_view kEncodeKeys[]{"min_edge", "variance", "threshold"};
-constexpr std::string_view kToolKeys[]{"kind", "radius_mm"};
+constexpr std::string_view kToolKeys[]{"kind", "radius_mm", "shaft_radius_mm", "shaft_length_mm"};
 constexpr std::string_view kVariantKeys[]{"volume",       "labels",     "brain_mask", "tumour",
                                           "vessel",       "probe_script", "microscope", "supervisor"};
 constexpr std::string_view kVesselKeys[]{"path_mm", "radius_mm", "intensity"};
@@ -151,8 +151,11 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
   if (top.has("atlas_borders")) s.atlas_borders = *atlasBordersNamed(top.choice("atlas_borders", {"copied", "none"}, ""));
   if (top.has("tool")) {
     const cfg::Object t = top.child("tool", kToolKeys);
-    if (t.has("kind")) s.tool = instrumentKindFromName(t.choice("kind", {"probe", "scalpel", "forceps", "needle"}, ""));
+    if (t.has("kind"))
+      s.tool = instrumentKindFromName(t.choice("kind", {"probe", "sucker", "scalpel", "forceps", "needle"}, ""));
     s.tool_radius_mm = t.number("radius_mm", 0.1, 50, s.tool_radius_mm);
+    s.tool_shaft_radius_mm = t.number("shaft_radius_mm", 0.1, 50, s.tool_shaft_radius_mm);
+    s.tool_shaft_length_mm = t.number("shaft_length_mm", 5, 500, s.tool_shaft_length_mm);
   }
   const cfg::Json& variants = top.array("variants", 1, "a non-empty array");
   std::optional<Variant> chosen;

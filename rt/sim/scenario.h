@@ -32,7 +32,9 @@ struct Scenario {
   LloParams encode;
   std::string tissues, tf, microscope_tf, probe_script;
   InstrumentKind tool = InstrumentKind::kProbe;
-  double tool_radius_mm = 2.0;
+  double tool_radius_mm = 2.0;        // the tip: what cuts and touches
+  double tool_shaft_radius_mm = 0.0;  // 0: the kind's own proportion of the tip
+  double tool_shaft_length_mm = 60.0;
   ViewSpec microscope, supervisor;
   size_t spare_nodes = 16384, spare_bricks = 8192;
   AtlasBorders atlas_borders = AtlasBorders::kCopied;  // the renderer's brick atlas

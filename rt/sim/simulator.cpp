@@ -159,7 +159,7 @@ SimResult runSimulation(const SimOptions& o) {
   rc.lighting = o.lighting;
   rc.tool = sc.tool;
   rc.atlas_borders = sc.atlas_borders;
-  rc.tool_radius_mm = sc.tool_radius_mm;
+  rc.tool_size = {sc.tool_radius_mm, sc.tool_shaft_radius_mm, sc.tool_shaft_length_mm};
   rc.mouse = o.device == "mouse" ? &mouse : nullptr;
   rc.stall_until_ns = o.stall_until_ns;
   rc.incremental = o.incremental;
