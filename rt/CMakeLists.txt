@@ -20,4 +20,5 @@ add_library(alloc_count OBJECT alloc_count.cpp)
 target_include_directories(alloc_count PUBLIC ${PROJECT_SOURCE_DIR})
 
 add_subdirectory(sim)  # the simulator's wiring: scenario, render loop, simulator
+add_subdirectory(results)  # training results per trainee (SQLite)
 add_subdirectory(cli)  # the command line: one file per subcommand, and main

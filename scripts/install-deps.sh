@@ -22,6 +22,8 @@ packages=(
   mricron-data python3-nibabel
   # config schemas (config/schema/) are checked against the shipped files in the tests
   python3-jsonschema
+  # training results: every session's row in an embedded SQLite database
+  libsqlite3-dev
 )
 
 SUDO=""

@@ -1,6 +1,9 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Runs the tests start store their sessions here, not in the user's data folder.
+set(MICROSIM_TEST_ENV "XDG_DATA_HOME=${CMAKE_BINARY_DIR}/test-data")
+
 set(MICROSIM_DATA_DEFS
   MICROSIM_CH2="/usr/share/mricron/templates/ch2.nii.gz"
   MICROSIM_MRICRON_DIR="/usr/share/mricron/templates"
@@ -28,7 +31,7 @@ add_executable(scene_tests
   dllo_test.cpp
 )
 target_link_libraries(scene_tests PRIVATE scene test_support microsim_nifti gdcmMSFF nlohmann_json::nlohmann_json GTest::gtest_main)
-gtest_discover_tests(scene_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS scene)
+gtest_discover_tests(scene_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS scene)
 
 # render: GL through headless EGL (llvmpipe without a GPU), CPU reference, display order
 add_executable(render_tests
@@ -39,23 +42,23 @@ add_executable(render_tests
   dllo_play_test.cpp
 )
 target_link_libraries(render_tests PRIVATE render sim test_support GTest::gtest_main)
-gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS render TIMEOUT 600)
+gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS render TIMEOUT 600)
 
 # rt: lock-free buffers, loops, haptics (no GL): also built under ThreadSanitizer
 add_executable(rt_tests rt_primitives_test.cpp cpu_plan_test.cpp haptic_test.cpp $<TARGET_OBJECTS:alloc_count>)
 target_link_libraries(rt_tests PRIVATE rt test_support GTest::gtest_main)
-gtest_discover_tests(rt_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "rt;threads" TIMEOUT 300)
+gtest_discover_tests(rt_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS "rt;threads" TIMEOUT 300)
 
 # the whole simulator, headless GL
 add_executable(sim_tests simulator_test.cpp gl_test_support.cpp $<TARGET_OBJECTS:alloc_count>)
 target_link_libraries(sim_tests PRIVATE sim test_support GTest::gtest_main)
-gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS sim TIMEOUT 600)
+gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS sim TIMEOUT 600)
 
 # every kind of config file: typos refused, shipped files load; and the schemas in
 # config/schema held to the C++ readers (Debian's python3-jsonschema)
 add_executable(config_tests config_kinds_test.cpp)
 target_link_libraries(config_tests PRIVATE sim test_support GTest::gtest_main)
-gtest_discover_tests(config_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS config)
+gtest_discover_tests(config_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS config)
 add_test(NAME config_schemas
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/config_schema_test.py $<TARGET_FILE:microsim> ${PROJECT_SOURCE_DIR}/config)
 set_tests_properties(config_schemas PROPERTIES LABELS config TIMEOUT 300)
@@ -63,7 +66,7 @@ set_tests_properties(config_schemas PROPERTIES LABELS config TIMEOUT 300)
 # devices: report decoding and device logic without hardware
 add_executable(device_tests hid_map_test.cpp usb_gpio_test.cpp falcon_test.cpp)
 target_link_libraries(device_tests PRIVATE devices test_support GTest::gtest_main)
-gtest_discover_tests(device_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS devices)
+gtest_discover_tests(device_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS devices)
 
 # devices under umockdev: the real hidapi backend against an emulated hidraw device
 find_program(UMOCKDEV_WRAPPER umockdev-wrapper REQUIRED)
@@ -120,11 +123,18 @@ set_tests_properties(run_falcon_emulator PROPERTIES LABELS "devices" TIMEOUT 120
   PASS_REGULAR_EXPRESSION "probe: Novint Falcon.*0 lost.*pictures and report in"
   FAIL_REGULAR_EXPRESSION "device fault: disconnected|[1-9][0-9]* lost|microsim: error")
 
+# the results database (SQLite)
+add_executable(results_tests results_test.cpp)
+target_link_libraries(results_tests PRIVATE results test_support GTest::gtest_main)
+gtest_discover_tests(results_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS results)
+
 add_executable(cli_tests cli_test.cpp progress_test.cpp)
 target_link_libraries(cli_tests PRIVATE cli test_support GTest::gtest_main)
 add_dependencies(cli_tests microsim)
-gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
+gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS cli)
 
 if(MICROSIM_BENCH)
   add_subdirectory(bench)
 endif()
+
+set_tests_properties(config_schemas hid_umockdev usb_umockdev devices_command_umockdev devices_command_usb_umockdev run_usb_umockdev run_falcon_emulator PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}")

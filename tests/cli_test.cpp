@@ -148,6 +148,38 @@ TEST(Cli, LabelsWritesTheScenariosLabelVolumeAndItsNames) {
   EXPECT_EQ(runMicrosim("labels " + dir.file("none.json") + " -o " + dir.file("x.nii.gz")).exit_code, 2);
 }
 
+TEST(Cli, RunStoresTheSessionAndResultsListsIt) {
+  test::TempDir dir;
+  const std::string db = dir.file("centre/results.sqlite");
+  const std::string scenario = " --scenario " + std::string(MICROSIM_SOURCE_DIR) + "/config/scenarios/phantom.json";
+  const auto r = runMicrosim("run --headless --seconds 1 --realtime off --quiet --json --trainee 'T-042' --results " + db +
+                             scenario);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
+  EXPECT_EQ(j["results"]["trainee"], "T-042");
+  EXPECT_EQ(j["results"]["session"], 1);
+  ASSERT_EQ(runMicrosim("results --results " + db + " --mark-expert 'T-042'").exit_code, 0);
+  const auto list = runMicrosim("results --results " + db + " --trainee T-042 --json");
+  ASSERT_EQ(list.exit_code, 0) << list.output;
+  const auto l = nlohmann::json::parse(list.output);
+  ASSERT_EQ(l["sessions"].size(), 1u);
+  const auto& s = l["sessions"][0];
+  EXPECT_EQ(s["trainee"], "T-042");
+  EXPECT_EQ(s["expert"], true);
+  EXPECT_NE(s["scenario"].get<std::string>().find("phantom.json"), std::string::npos);
+  for (const char* k : {"tumour_removed_fraction", "healthy_removed_mm3", "approach_removed_mm3", "score"})
+    EXPECT_TRUE(s["metrics"].contains(k)) << k;
+  EXPECT_TRUE(s.contains("recording"));
+  const auto csv = runMicrosim("results --results " + db + " --csv");
+  EXPECT_NE(csv.output.find("\n1,T-042,1,"), std::string::npos) << csv.output;
+  // A target that is not a results database stops the run before it starts.
+  std::ofstream(dir.file("notes.txt")) << "not a database, but text long enough to have a header of sorts";
+  const auto bad = runMicrosim("run --headless --seconds 1 --realtime off --results " + dir.file("notes.txt") + scenario);
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("notes.txt"), std::string::npos) << bad.output;
+  EXPECT_EQ(runMicrosim("results --results postgresql://localhost/x").exit_code, 2);
+}
+
 TEST(Cli, TimingWritesEveryFigure) {
   test::TempDir dir;
   const auto r = runMicrosim("timing --seconds 1 --size 64x64 --realtime off --json " + dir.file("t.json") + " --plot " +

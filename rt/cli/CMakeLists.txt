@@ -8,11 +8,13 @@ add_library(cli STATIC
   cmd_devices.cpp
   cmd_check.cpp
   cmd_labels.cpp
+  cmd_results.cpp
+  session_results.cpp
   progress.cpp
   timing_report.cpp
 )
 target_include_directories(cli PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(cli PUBLIC sim microsim_warnings PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(cli PUBLIC sim results microsim_warnings PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(microsim main.cpp $<TARGET_OBJECTS:alloc_count>)
 target_link_libraries(microsim PRIVATE cli)

@@ -23,6 +23,7 @@ void addFourDCommands(CLI::App& app, Runner& run);
 void addDeviceCommands(CLI::App& app, Runner& run);
 void addCheckCommand(CLI::App& app, Runner& run);
 void addLabelsCommand(CLI::App& app, Runner& run);
+void addResultsCommand(CLI::App& app, Runner& run);
 
 // Options that name a volume, shared by encode and render.
 struct VolumeArgs {

@@ -8,6 +8,7 @@
 #include "render/image.h"
 #include "rt/cli/cli_common.h"
 #include "rt/cli/progress.h"
+#include "rt/cli/session_results.h"
 #include "rt/sim/view_setup.h"
 #include "rt/sim/simulator.h"
 #include "rt/cli/timing_report.h"
@@ -129,6 +130,7 @@ struct RunArgs {
       haptic_cpu = "auto";
   bool headless = false, json = false, full_frames = false, quiet = false;
   double seconds = 0.0, spin_us = kDefaultSpinUs;
+  ResultsArgs results;
 };
 
 }  // namespace
@@ -152,8 +154,11 @@ void addSimCommands(CLI::App& app, Runner& run) {
   r->add_flag("--json", a->json, "print the final report as JSON");
   r->add_flag("--quiet", a->quiet, "no progress line");
   r->add_flag("--full-frames", a->full_frames, "redraw the whole microscope view every frame (default: only what changed)");
+  a->results.add(r);
   r->callback([&run, a] {
     run = [a] {
+      ResultsDb db = openResults(a->results);
+      const std::string started = utcNow();
       SimOptions o;
       o.scenario = a->scenario.empty() ? configPath("scenarios/craniotomy.json") : a->scenario;
       o.device = a->device;
@@ -182,7 +187,9 @@ void addSimCommands(CLI::App& app, Runner& run) {
       const SimResult res = runSimulation(o);
       progress.finish(res.seconds, liveFigures(res.edits_sent, res.score.tumour_removed_fraction,
                                                res.haptic.period_error_us.quantile(0.99)));
-      const nlohmann::json j = report(res);
+      const SessionRow stored = storeSession(db, a->results, o, res, started);
+      nlohmann::json j = report(res);
+      j["results"] = {{"database", db.target()}, {"session", stored.id}, {"trainee", stored.trainee}};
       if (!a->output.empty()) {
         std::filesystem::create_directories(a->output);
         writePng(a->output + "/microscope.png", res.microscope);
@@ -213,6 +220,8 @@ void addSimCommands(CLI::App& app, Runner& run) {
             res.score.score, 100.0 * res.score.tumour_removed_fraction, res.score.tumour_removed_mm3,
             res.score.healthy_removed_mm3, res.score.approach_removed_mm3);
         for (const std::string& f : res.blackbox_files) std::printf("black-box dump: %s\n", f.c_str());
+        std::printf("results: session %lld of trainee %s in %s\n", (long long)stored.id, stored.trainee.c_str(),
+                    db.target().c_str());
         if (!a->output.empty()) std::printf("pictures and report in %s/\n", a->output.c_str());
       }
       return res.edits_lost == 0 ? kExitOk : kExitFailure;
@@ -224,6 +233,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
     bool full_frames = false, quiet = false;
     std::string json, plot, scenario, realtime = "on", size = "256x256", device = "sim", device_config, device_path, firmware,
         haptic_cpu = "auto";
+    ResultsArgs results;
   };
   auto t = std::make_shared<TimingArgs>();
   CLI::App* c = app.add_subcommand("timing", "timing test with the simulated probe: a bare-loop baseline, then the full system");
@@ -241,9 +251,12 @@ void addSimCommands(CLI::App& app, Runner& run) {
   c->add_option("--device-path", t->device_path, "hid: hidraw node");
   c->add_flag("--full-frames", t->full_frames, "redraw the whole microscope view every frame (the baseline for cut-to-photon)");
   c->add_flag("--quiet", t->quiet, "no progress lines");
+  t->results.add(c);
   c->callback([&run, t] {
     run = [t] {
       if (!(t->seconds > 0.0)) throw InputError("--seconds", "must be positive");
+      ResultsDb db = openResults(t->results);
+      const std::string started = utcNow();
       RealtimeSettings rts = realtimeFrom(t->realtime);
       requireRealtime(rts);  // before the baseline's thread starts
       // The baseline runs where the system's haptic thread will.
@@ -283,7 +296,9 @@ void addSimCommands(CLI::App& app, Runner& run) {
       const SimResult res = runSimulation(o);
       progress.finish(res.seconds, liveFigures(res.edits_sent, res.score.tumour_removed_fraction,
                                                res.haptic.period_error_us.quantile(0.99)));
+      const SessionRow stored = storeSession(db, t->results, o, res, started);
       nlohmann::json j = report(res);
+      j["results"] = {{"database", db.target()}, {"session", stored.id}, {"trainee", stored.trainee}};
       j["baseline_period_error_us"] = quantiles(base);
       j["baseline_late_ticks_over_1ms"] = base.countAbove(1000.0);
       j["baseline_thread"] = usage(base_info.usage);

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   cli::addDeviceCommands(app, run);
   cli::addCheckCommand(app, run);
   cli::addLabelsCommand(app, run);
+  cli::addResultsCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,92 @@
+// microsim results: the sessions stored in the results database, per trainee, as a
+// table, JSON or CSV; and marking a trainee as an expert (the reference set).
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "rt/cli/cli_common.h"
+#include "rt/results/results_db.h"
+#include "scene/error.h"
+
+namespace microsim::cli {
+namespace {
+
+struct ResultsCommandArgs {
+  std::string results, trainee, expert, not_expert;
+  bool json = false, csv = false;
+};
+
+// RFC 4180: quoted when it holds a comma, a quote or a line break; quotes doubled.
+std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+nlohmann::json toJson(const SessionRow& r, bool expert) {
+  return {{"id", r.id},
+          {"trainee", r.trainee},
+          {"expert", expert},
+          {"started_at", r.started_at},
+          {"scenario", r.scenario},
+          {"volume", r.volume},
+          {"device", r.device},
+          {"seconds", r.seconds},
+          {"metrics",
+           {{"tumour_removed_fraction", r.tumour_removed_fraction},
+            {"tumour_removed_mm3", r.tumour_removed_mm3},
+            {"healthy_removed_mm3", r.healthy_removed_mm3},
+            {"approach_removed_mm3", r.approach_removed_mm3},
+            {"score", r.score},
+            {"edits", r.edits},
+            {"edits_lost", r.edits_lost},
+            {"period_error_p99_us", r.period_error_p99_us}}},
+          {"recording", r.recording_path},
+          {"recording_checksum", r.recording_checksum}};
+}
+
+}  // namespace
+
+void addResultsCommand(CLI::App& app, Runner& run) {
+  auto a = std::make_shared<ResultsCommandArgs>();
+  CLI::App* c = app.add_subcommand("results", "list the training sessions stored in the results database");
+  c->add_option("--results", a->results, "results database: a SQLite file (default " + ResultsDb::defaultPath() + ")");
+  c->add_option("--trainee", a->trainee, "only this trainee's sessions");
+  c->add_option("--mark-expert", a->expert, "mark this trainee as an expert (their sessions are the reference)");
+  c->add_option("--unmark-expert", a->not_expert, "mark this trainee as not an expert");
+  c->add_flag("--json", a->json, "print the sessions as JSON");
+  c->add_flag("--csv", a->csv, "print the sessions as CSV (RFC 4180)");
+  c->callback([&run, a] {
+    run = [a] {
+      if (a->json && a->csv) throw InputError("--csv", "give --json or --csv, not both");
+      ResultsDb db = ResultsDb::open(a->results.empty() ? ResultsDb::defaultPath() : a->results);
+      if (!a->expert.empty()) db.setExpert(a->expert, true);
+      if (!a->not_expert.empty()) db.setExpert(a->not_expert, false);
+      const std::vector<SessionRow> rows =
+          db.sessions(a->trainee.empty() ? std::nullopt : std::optional<std::string>(a->trainee));
+      if (a->json) {
+        nlohmann::json j = {{"results", db.target()}, {"schema_version", db.schemaVersion()}, {"sessions", nlohmann::json::array()}};
+        for (const SessionRow& r : rows) j["sessions"].push_back(toJson(r, db.isExpert(r.trainee)));
+        std::printf("%s\n", j.dump(2).c_str());
+      } else if (a->csv) {
+        std::printf("id,trainee,expert,started_at,scenario,device,seconds,tumour_removed_fraction,healthy_removed_mm3,"
+                    "approach_removed_mm3,score,recording\n");
+        for (const SessionRow& r : rows)
+          std::printf("%lld,%s,%d,%s,%s,%s,%.3f,%.4f,%.1f,%.1f,%.2f,%s\n", (long long)r.id, csvField(r.trainee).c_str(),
+                      db.isExpert(r.trainee) ? 1 : 0, r.started_at.c_str(), csvField(r.scenario).c_str(),
+                      csvField(r.device).c_str(), r.seconds, r.tumour_removed_fraction, r.healthy_removed_mm3,
+                      r.approach_removed_mm3, r.score, csvField(r.recording_path).c_str());
+      } else {
+        std::printf("%s: %zu sessions\n", db.target().c_str(), rows.size());
+        std::printf("%5s  %-20s  %-20s  %7s  %7s  %9s  %6s\n", "id", "trainee", "started (UTC)", "seconds", "tumour%",
+                    "harm mm3", "score");
+        for (const SessionRow& r : rows)
+          std::printf("%5lld  %-20s  %-20s  %7.1f  %7.1f  %9.0f  %6.1f\n", (long long)r.id, r.trainee.c_str(),
+                      r.started_at.c_str(), r.seconds, 100.0 * r.tumour_removed_fraction, r.healthy_removed_mm3, r.score);
+      }
+      return kExitOk;
+    };
+  });
+}
+
+}  // namespace microsim::cli

@@ -1,0 +1,49 @@
+#include "rt/cli/session_results.h"
+
+#include <ctime>
+
+#include "scene/error.h"
+
+namespace microsim::cli {
+
+void ResultsArgs::add(CLI::App* cmd) {
+  cmd->add_option("--trainee", trainee, "pseudonymous trainee id the session is stored under (default anonymous)");
+  cmd->add_option("--results", results, "results database: a SQLite file (default " + ResultsDb::defaultPath() + ")");
+}
+
+std::string utcNow() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char b[32];
+  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return b;
+}
+
+ResultsDb openResults(const ResultsArgs& a) {
+  if (a.trainee.empty()) throw InputError("--trainee", "empty: give a pseudonymous trainee id");
+  return ResultsDb::open(a.results.empty() ? ResultsDb::defaultPath() : a.results);
+}
+
+SessionRow storeSession(ResultsDb& db, const ResultsArgs& a, const SimOptions& o, const SimResult& r,
+                        const std::string& started_at) {
+  SessionRow row;
+  row.trainee = a.trainee;
+  row.started_at = started_at;
+  row.scenario = r.scenario.file;
+  row.volume = r.scenario.volume;
+  row.device = o.device + (r.probe_name.empty() ? "" : " (" + r.probe_name + ")");
+  row.seconds = r.seconds;
+  row.tumour_removed_fraction = r.score.tumour_removed_fraction;
+  row.tumour_removed_mm3 = r.score.tumour_removed_mm3;
+  row.healthy_removed_mm3 = r.score.healthy_removed_mm3;
+  row.approach_removed_mm3 = r.score.approach_removed_mm3;
+  row.score = r.score.score;
+  row.edits = r.edits_sent;
+  row.edits_lost = r.edits_lost;
+  row.period_error_p99_us = r.haptic.period_error_us.quantile(0.99);
+  row.id = db.addSession(row);
+  return row;
+}
+
+}  // namespace microsim::cli

@@ -1,0 +1,7 @@
+# results: every training session's row in a database (SQLite, embedded). Setup-time
+# I/O on the main thread; nothing here runs on the haptic thread.
+add_library(results STATIC
+  results_db.cpp
+)
+target_include_directories(results PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(results PUBLIC scene microsim_warnings PRIVATE PkgConfig::SQLITE3)

@@ -1,0 +1,70 @@
+#pragma once
+// Training results: one row per session, per pseudonymous trainee, in a database that
+// migrates itself to the schema this build knows (a table records each migration).
+// SQLite is the embedded default: one file, nothing to set up; several stations may
+// write one file at once (WAL journal, a busy timeout: no write is lost). Values go
+// in through bound parameters, so an id with quotes or SQL in it is stored as given.
+// Main thread, setup time: opens files, allocates, blocks on the disk. Throws
+// InputError naming the database for a bad target and DatabaseError on failure.
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace microsim {
+
+class DatabaseError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct SessionRow {
+  int64_t id = 0;                 // assigned when stored
+  std::string trainee;            // pseudonymous id, as given
+  std::string started_at;         // UTC, ISO 8601 ("2026-12-15T09:30:00Z")
+  std::string scenario, volume, device;
+  double seconds = 0.0;
+  double tumour_removed_fraction = 0.0, tumour_removed_mm3 = 0.0;
+  double healthy_removed_mm3 = 0.0, approach_removed_mm3 = 0.0;
+  double score = 0.0;
+  uint64_t edits = 0, edits_lost = 0;
+  double period_error_p99_us = 0.0;
+  std::string recording_path, recording_checksum;  // empty until sessions are recorded
+};
+
+class ResultsDb {
+ public:
+  static constexpr int kSchemaVersion = 1;
+
+  // target: a file path (SQLite; its folder is created). A postgresql:// URL is
+  // refused with an InputError saying PostgreSQL is not supported by this build.
+  static ResultsDb open(const std::string& target);
+  // The default file: $XDG_DATA_HOME/microsim/results.sqlite, else
+  // $HOME/.local/share/microsim/results.sqlite.
+  static std::string defaultPath();
+
+  ResultsDb(ResultsDb&&) noexcept;
+  ResultsDb& operator=(ResultsDb&&) noexcept;
+  ~ResultsDb();
+
+  int schemaVersion() const;
+  // Stores the row (the trainee is added if new); returns its id.
+  int64_t addSession(const SessionRow& row);
+  // Marks a trainee as an expert (a reference for percentiles), adding them if new.
+  void setExpert(const std::string& trainee, bool expert);
+  bool isExpert(const std::string& trainee) const;
+  // Sessions in the order stored, of one trainee or of all.
+  std::vector<SessionRow> sessions(const std::optional<std::string>& trainee = std::nullopt) const;
+  const std::string& target() const noexcept { return target_; }
+
+  struct Handle;  // the engine's connection (results_db.cpp)
+
+ private:
+  ResultsDb(std::unique_ptr<Handle> h, std::string target);
+  void migrate();
+  std::unique_ptr<Handle> h_;
+  std::string target_;
+};
+
+}  // namespace microsim

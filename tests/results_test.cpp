@@ -1,0 +1,114 @@
+// The results database: migrations, rows stored as given, two writers at once.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <set>
+#include <thread>
+
+#include "rt/results/results_db.h"
+#include "scene/error.h"
+#include "tests/test_support.h"
+
+namespace microsim {
+namespace {
+
+SessionRow row(const std::string& trainee, double score) {
+  SessionRow r;
+  r.trainee = trainee;
+  r.started_at = "2026-12-15T09:00:00Z";
+  r.scenario = "config/scenarios/craniotomy.json";
+  r.volume = "phantom:64";
+  r.device = "sim";
+  r.seconds = 12.5;
+  r.tumour_removed_fraction = 0.5;
+  r.score = score;
+  r.edits = 1234;
+  return r;
+}
+
+TEST(ResultsDb, MigratesOnceAndKeepsRowsAcrossOpens) {
+  test::TempDir dir;
+  const std::string path = dir.file("sub/results.sqlite");  // its folder is made
+  {
+    ResultsDb db = ResultsDb::open(path);
+    EXPECT_EQ(db.schemaVersion(), ResultsDb::kSchemaVersion);
+    EXPECT_EQ(db.addSession(row("t1", 40)), 1);
+    EXPECT_EQ(db.addSession(row("t2", 60)), 2);
+  }
+  ResultsDb again = ResultsDb::open(path);  // a second open migrates nothing
+  EXPECT_EQ(again.schemaVersion(), ResultsDb::kSchemaVersion);
+  const std::vector<SessionRow> all = again.sessions();
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[1].trainee, "t2");
+  EXPECT_DOUBLE_EQ(all[1].score, 60.0);
+  EXPECT_EQ(all[0].edits, 1234u);
+  EXPECT_EQ(again.sessions(std::string("t1")).size(), 1u);
+  EXPECT_TRUE(again.sessions(std::string("nobody")).empty());
+  again.setExpert("t2", true);
+  EXPECT_TRUE(again.isExpert("t2"));
+  EXPECT_FALSE(again.isExpert("t1"));
+}
+
+TEST(ResultsDb, NamesWithQuotesOrSqlAreStoredAsGiven) {
+  test::TempDir dir;
+  ResultsDb db = ResultsDb::open(dir.file("r.sqlite"));
+  const std::string nasty = "o'brien\"; DROP TABLE sessions; --\n\xc3\xa9";
+  SessionRow r = row(nasty, 10);
+  r.scenario = "it's \"quoted\"";
+  db.addSession(r);
+  const std::vector<SessionRow> got = db.sessions(nasty);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].trainee, nasty);
+  EXPECT_EQ(got[0].scenario, r.scenario);
+  EXPECT_EQ(db.sessions().size(), 1u) << "the table is still there";
+}
+
+TEST(ResultsDb, BadTargetsAreRefusedByName) {
+  test::TempDir dir;
+  std::ofstream(dir.file("notes.txt")) << "this is not a database, just some text that is long enough to have a header";
+  EXPECT_THROW(ResultsDb::open(dir.file("notes.txt")), InputError);
+  EXPECT_THROW(ResultsDb::open("postgresql://localhost/microsim"), InputError);
+  EXPECT_THROW(ResultsDb::open(""), InputError);
+  ResultsDb db = ResultsDb::open(dir.file("r.sqlite"));
+  EXPECT_THROW(db.addSession(row("", 1)), InputError) << "a session needs a trainee";
+}
+
+TEST(ResultsDb, TwoStationsWritingAtOnceLoseNothing) {
+  test::TempDir dir;
+  const std::string path = dir.file("shared.sqlite");
+  ResultsDb::open(path);  // created and migrated once, as a centre would
+  constexpr int kEach = 150;
+  // Two processes (two stations), each with its own connection, writing at once.
+  pid_t kids[2];
+  for (int k = 0; k < 2; ++k) {
+    kids[k] = fork();
+    ASSERT_GE(kids[k], 0);
+    if (kids[k] == 0) {
+      int rc = 0;
+      try {
+        ResultsDb db = ResultsDb::open(path);
+        for (int i = 0; i < kEach; ++i) db.addSession(row("station" + std::to_string(k), i));
+      } catch (...) {
+        rc = 1;
+      }
+      _exit(rc);
+    }
+  }
+  for (pid_t p : kids) {
+    int status = 0;
+    ASSERT_EQ(waitpid(p, &status, 0), p);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  }
+  const std::vector<SessionRow> all = ResultsDb::open(path).sessions();
+  ASSERT_EQ(all.size(), size_t(2 * kEach));
+  std::set<int64_t> ids;
+  for (const SessionRow& r : all) ids.insert(r.id);
+  EXPECT_EQ(ids.size(), all.size());
+  EXPECT_EQ(ResultsDb::open(path).sessions(std::string("station1")).size(), size_t(kEach));
+}
+
+}  // namespace
+}  // namespace microsim
