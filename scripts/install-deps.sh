@@ -24,6 +24,8 @@ packages=(
   python3-jsonschema
   # training results: every session's row in an embedded SQLite database
   libsqlite3-dev
+  # ... and a training centre's PostgreSQL server (the tests start a real one)
+  libpqxx-dev postgresql
 )
 
 SUDO=""

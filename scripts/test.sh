@@ -7,6 +7,15 @@ cd "$(dirname "$0")/.."
 jobs=$(nproc)
 export CTEST_OUTPUT_ON_FAILURE=1
 
+# A real PostgreSQL server for the results tests (Debian's postgresql, initdb into a
+# temporary folder, a Unix socket there, no TCP), stopped when this script ends.
+pgroot=$(mktemp -d)
+chmod 755 "$pgroot"
+MICROSIM_TEST_POSTGRES=$(scripts/postgres-server.sh start "$pgroot/pg")
+export MICROSIM_TEST_POSTGRES MICROSIM_REQUIRE_POSTGRES=1
+trap 'scripts/postgres-server.sh stop "$pgroot/pg" || true; rm -rf "$pgroot"' EXIT
+echo "== PostgreSQL for the results tests: $MICROSIM_TEST_POSTGRES"
+
 # Every option each stage relies on is passed, so that whatever an earlier command
 # (scripts/run.sh configures build/ without tests) left in a build folder's cache, the
 # whole suite is built; and every ctest call refuses to find no tests.

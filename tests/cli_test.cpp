@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -177,7 +179,30 @@ TEST(Cli, RunStoresTheSessionAndResultsListsIt) {
   const auto bad = runMicrosim("run --headless --seconds 1 --realtime off --results " + dir.file("notes.txt") + scenario);
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("notes.txt"), std::string::npos) << bad.output;
-  EXPECT_EQ(runMicrosim("results --results postgresql://localhost/x").exit_code, 2);
+  EXPECT_EQ(runMicrosim("results --results 'postgresql:///x?host=" + dir.path().string() + "'").exit_code, 2)
+      << "no server there";
+}
+
+// The same through a training centre's PostgreSQL server (the one scripts/test.sh
+// starts), two stations at once.
+TEST(Cli, TwoStationsStoreTheirSessionsInPostgresql) {
+  const char* url = std::getenv("MICROSIM_TEST_POSTGRES");
+  if (!url || !*url) {
+    const char* req = std::getenv("MICROSIM_REQUIRE_POSTGRES");
+    if (req && std::string(req) == "1") FAIL() << "MICROSIM_TEST_POSTGRES is not set";
+    GTEST_SKIP() << "no PostgreSQL server (MICROSIM_TEST_POSTGRES unset)";
+  }
+  const std::string trainee = "cli-" + std::to_string(getpid());
+  const std::string scenario = " --scenario " + std::string(MICROSIM_SOURCE_DIR) + "/config/scenarios/phantom.json";
+  const std::string run = std::string(MICROSIM_BINARY) + " run --headless --seconds 1 --realtime off --quiet --trainee " +
+                          trainee + " --results '" + url + "'" + scenario + " > /dev/null";
+  const auto both = test::runCommand(run + " & a=$!; " + run + " & b=$!; wait $a && wait $b");
+  ASSERT_EQ(both.exit_code, 0) << both.output;
+  const auto list = runMicrosim("results --results '" + std::string(url) + "' --trainee " + trainee + " --json");
+  ASSERT_EQ(list.exit_code, 0) << list.output;
+  const auto j = nlohmann::json::parse(list.output);
+  EXPECT_EQ(j["sessions"].size(), 2u) << list.output;
+  EXPECT_EQ(j["schema_version"], 1);
 }
 
 TEST(Cli, TimingWritesEveryFigure) {

@@ -4,9 +4,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <cstdlib>
 #include <fstream>
+#include <pqxx/pqxx>
 #include <set>
-#include <thread>
 
 #include "rt/results/results_db.h"
 #include "scene/error.h"
@@ -29,9 +31,48 @@ SessionRow row(const std::string& trainee, double score) {
   return r;
 }
 
-TEST(ResultsDb, MigratesOnceAndKeepsRowsAcrossOpens) {
-  test::TempDir dir;
-  const std::string path = dir.file("sub/results.sqlite");  // its folder is made
+// Each test runs on both engines: SQLite in a temporary file, and PostgreSQL in a
+// fresh database on the server scripts/test.sh starts (MICROSIM_TEST_POSTGRES, a URL
+// to its postgres database). Without that server the PostgreSQL runs are skipped,
+// unless MICROSIM_REQUIRE_POSTGRES=1 (as the test script sets), when they fail.
+class Engines : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    if (GetParam() != "postgresql") return;
+    const char* base = std::getenv("MICROSIM_TEST_POSTGRES");
+    if (!base || !*base) {
+      const char* req = std::getenv("MICROSIM_REQUIRE_POSTGRES");
+      if (req && std::string(req) == "1") FAIL() << "MICROSIM_TEST_POSTGRES is not set: no server to test against";
+      GTEST_SKIP() << "no PostgreSQL server (MICROSIM_TEST_POSTGRES unset)";
+    }
+    base_ = base;
+  }
+  void TearDown() override {
+    for (const std::string& db : made_) {
+      pqxx::connection c(base_);
+      pqxx::nontransaction(c).exec("DROP DATABASE IF EXISTS " + db + " WITH (FORCE)");
+    }
+  }
+  // A new, empty results database of this engine.
+  std::string freshTarget(const std::string& name) {
+    if (GetParam() == "sqlite") return dir_.file(name + ".sqlite");
+    static std::atomic<int> n{0};
+    const std::string db = "microsim_test_" + std::to_string(getpid()) + "_" + std::to_string(n++);
+    pqxx::connection c(base_);
+    pqxx::nontransaction(c).exec("CREATE DATABASE " + db);
+    made_.push_back(db);
+    const size_t at = base_.find("/postgres?");
+    return base_.substr(0, at) + "/" + db + base_.substr(at + 9);
+  }
+  test::TempDir dir_;
+  std::string base_;
+  std::vector<std::string> made_;
+};
+INSTANTIATE_TEST_SUITE_P(ResultsDb, Engines, ::testing::Values("sqlite", "postgresql"),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+
+TEST_P(Engines, MigratesOnceAndKeepsRowsAcrossOpens) {
+  const std::string path = GetParam() == "sqlite" ? dir_.file("sub/results.sqlite") : freshTarget("m");  // its folder is made
   {
     ResultsDb db = ResultsDb::open(path);
     EXPECT_EQ(db.schemaVersion(), ResultsDb::kSchemaVersion);
@@ -52,9 +93,8 @@ TEST(ResultsDb, MigratesOnceAndKeepsRowsAcrossOpens) {
   EXPECT_FALSE(again.isExpert("t1"));
 }
 
-TEST(ResultsDb, NamesWithQuotesOrSqlAreStoredAsGiven) {
-  test::TempDir dir;
-  ResultsDb db = ResultsDb::open(dir.file("r.sqlite"));
+TEST_P(Engines, NamesWithQuotesOrSqlAreStoredAsGiven) {
+  ResultsDb db = ResultsDb::open(freshTarget("q"));
   const std::string nasty = "o'brien\"; DROP TABLE sessions; --\n\xc3\xa9";
   SessionRow r = row(nasty, 10);
   r.scenario = "it's \"quoted\"";
@@ -66,20 +106,25 @@ TEST(ResultsDb, NamesWithQuotesOrSqlAreStoredAsGiven) {
   EXPECT_EQ(db.sessions().size(), 1u) << "the table is still there";
 }
 
-TEST(ResultsDb, BadTargetsAreRefusedByName) {
+TEST(ResultsDbTargets, BadTargetsAreRefusedByName) {
   test::TempDir dir;
   std::ofstream(dir.file("notes.txt")) << "this is not a database, just some text that is long enough to have a header";
   EXPECT_THROW(ResultsDb::open(dir.file("notes.txt")), InputError);
-  EXPECT_THROW(ResultsDb::open("postgresql://localhost/microsim"), InputError);
+  // No server at that socket: refused by name, not a crash.
+  try {
+    ResultsDb::open("postgresql:///microsim?host=" + dir.path().string() + "&connect_timeout=2");
+    ADD_FAILURE() << "connected to nothing";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot connect"), std::string::npos) << e.what();
+  }
   EXPECT_THROW(ResultsDb::open(""), InputError);
   ResultsDb db = ResultsDb::open(dir.file("r.sqlite"));
   EXPECT_THROW(db.addSession(row("", 1)), InputError) << "a session needs a trainee";
 }
 
-TEST(ResultsDb, TwoStationsWritingAtOnceLoseNothing) {
-  test::TempDir dir;
-  const std::string path = dir.file("shared.sqlite");
-  ResultsDb::open(path);  // created and migrated once, as a centre would
+TEST_P(Engines, TwoStationsWritingAtOnceLoseNothing) {
+  // Both stations open a database nobody has migrated yet: they migrate it once.
+  const std::string path = freshTarget("shared");
   constexpr int kEach = 150;
   // Two processes (two stations), each with its own connection, writing at once.
   pid_t kids[2];

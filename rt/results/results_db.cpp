@@ -1,133 +1,15 @@
 #include "rt/results/results_db.h"
 
-#include <sqlite3.h>
-
 #include <cstdlib>
 #include <filesystem>
 
+#include "rt/results/results_engine.h"
 #include "scene/error.h"
 
 namespace microsim {
-namespace {
 
-// Each migration takes the schema from version i to i + 1. Append; never edit one
-// that has shipped.
-constexpr const char* kMigrations[] = {
-    // 1: trainees and their sessions.
-    R"sql(
-    CREATE TABLE trainees (
-      id TEXT PRIMARY KEY,
-      expert INTEGER NOT NULL DEFAULT 0
-    );
-    CREATE TABLE sessions (
-      id INTEGER PRIMARY KEY AUTOINCREMENT,
-      trainee_id TEXT NOT NULL REFERENCES trainees(id),
-      started_at TEXT NOT NULL,
-      scenario TEXT NOT NULL,
-      volume TEXT NOT NULL,
-      device TEXT NOT NULL,
-      seconds REAL NOT NULL,
-      tumour_removed_fraction REAL NOT NULL,
-      tumour_removed_mm3 REAL NOT NULL,
-      healthy_removed_mm3 REAL NOT NULL,
-      approach_removed_mm3 REAL NOT NULL,
-      score REAL NOT NULL,
-      edits INTEGER NOT NULL,
-      edits_lost INTEGER NOT NULL,
-      period_error_p99_us REAL NOT NULL,
-      recording_path TEXT NOT NULL DEFAULT '',
-      recording_checksum TEXT NOT NULL DEFAULT ''
-    );
-    CREATE INDEX sessions_by_trainee ON sessions(trainee_id, id);
-    )sql",
-};
-static_assert(std::size(kMigrations) == size_t(ResultsDb::kSchemaVersion));
-
-constexpr int kBusyTimeoutMs = 15000;  // another station's write: wait, do not fail
-
-}  // namespace
-
-struct ResultsDb::Handle {
-  sqlite3* db = nullptr;
-  ~Handle() {
-    if (db) sqlite3_close_v2(db);
-  }
-  [[noreturn]] void fail(const std::string& what) const {
-    throw DatabaseError(std::string(sqlite3_db_filename(db, "main") ? sqlite3_db_filename(db, "main") : "results") +
-                        ": " + what + ": " + sqlite3_errmsg(db));
-  }
-  void exec(const char* sql) const {
-    char* err = nullptr;
-    if (sqlite3_exec(db, sql, nullptr, nullptr, &err) != SQLITE_OK) {
-      const std::string msg = err ? err : "unknown error";
-      sqlite3_free(err);
-      fail(std::string("executing SQL (") + msg + ")");
-    }
-  }
-};
-
-namespace {
-
-// A prepared statement; finalized on scope exit.
-class Stmt {
- public:
-  Stmt(const ResultsDb::Handle& h, const char* sql) : h_(h) {
-    if (sqlite3_prepare_v2(h.db, sql, -1, &s_, nullptr) != SQLITE_OK) h.fail("preparing a statement");
-  }
-  ~Stmt() { sqlite3_finalize(s_); }
-  Stmt& text(int i, const std::string& v) {
-    check(sqlite3_bind_text(s_, i, v.data(), int(v.size()), SQLITE_TRANSIENT));
-    return *this;
-  }
-  Stmt& real(int i, double v) {
-    check(sqlite3_bind_double(s_, i, v));
-    return *this;
-  }
-  Stmt& integer(int i, int64_t v) {
-    check(sqlite3_bind_int64(s_, i, v));
-    return *this;
-  }
-  bool step() {  // true: a row
-    const int rc = sqlite3_step(s_);
-    if (rc == SQLITE_ROW) return true;
-    if (rc != SQLITE_DONE) h_.fail("stepping a statement");
-    return false;
-  }
-  std::string columnText(int i) const {
-    const unsigned char* t = sqlite3_column_text(s_, i);
-    return t ? std::string(reinterpret_cast<const char*>(t), size_t(sqlite3_column_bytes(s_, i))) : std::string();
-  }
-  double columnReal(int i) const { return sqlite3_column_double(s_, i); }
-  int64_t columnInt(int i) const { return sqlite3_column_int64(s_, i); }
-
- private:
-  void check(int rc) const {
-    if (rc != SQLITE_OK) h_.fail("binding a value");
-  }
-  const ResultsDb::Handle& h_;
-  sqlite3_stmt* s_ = nullptr;
-};
-
-// BEGIN IMMEDIATE ... COMMIT, rolled back if not committed.
-class WriteTransaction {
- public:
-  explicit WriteTransaction(const ResultsDb::Handle& h) : h_(h) { h_.exec("BEGIN IMMEDIATE"); }
-  ~WriteTransaction() {
-    if (!done_) sqlite3_exec(h_.db, "ROLLBACK", nullptr, nullptr, nullptr);
-  }
-  void commit() {
-    h_.exec("COMMIT");
-    done_ = true;
-  }
-
- private:
-  const ResultsDb::Handle& h_;
-  bool done_ = false;
-};
-
-}  // namespace
-
-ResultsDb::ResultsDb(std::unique_ptr<Handle> h, std::string target) : h_(std::move(h)), target_(std::move(target)) {}
+ResultsDb::ResultsDb(std::unique_ptr<ResultsEngine> e, std::string target, bool postgres)
+    : e_(std::move(e)), target_(std::move(target)), postgres_(postgres) {}
 ResultsDb::ResultsDb(ResultsDb&&) noexcept = default;
 ResultsDb& ResultsDb::operator=(ResultsDb&&) noexcept = default;
 ResultsDb::~ResultsDb() = default;
@@ -142,115 +24,21 @@ std::string ResultsDb::defaultPath() {
 }
 
 ResultsDb ResultsDb::open(const std::string& target) {
+  if (target.empty()) throw InputError("--results", "empty: give a SQLite file or a postgresql:// URL");
   if (target.rfind("postgresql://", 0) == 0 || target.rfind("postgres://", 0) == 0)
-    throw InputError("--results", "'" + target + "': PostgreSQL results are not supported by this build yet; give a "
-                                                 "SQLite file");
-  if (target.empty()) throw InputError("--results", "empty: give a SQLite file");
-  const std::filesystem::path p(target);
-  std::error_code ec;
-  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path(), ec);
-  auto h = std::make_unique<Handle>();
-  if (sqlite3_open_v2(target.c_str(), &h->db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
-                      nullptr) != SQLITE_OK) {
-    const std::string why = h->db ? sqlite3_errmsg(h->db) : "out of memory";
-    throw InputError(target, "cannot open the results database: " + why);
-  }
-  sqlite3_busy_timeout(h->db, kBusyTimeoutMs);
-  // Not a database at all (a text file, a truncated one): say so by name.
-  char* err = nullptr;
-  if (sqlite3_exec(h->db, "PRAGMA journal_mode=WAL; PRAGMA foreign_keys=ON;", nullptr, nullptr, &err) != SQLITE_OK) {
-    const std::string why = err ? err : "unknown error";
-    sqlite3_free(err);
-    throw InputError(target, "not a results database: " + why);
-  }
-  ResultsDb db(std::move(h), target);
-  db.migrate();
-  return db;
+    return ResultsDb(openPostgres(target), target, true);
+  return ResultsDb(openSqlite(target), target, false);
 }
 
-void ResultsDb::migrate() {
-  WriteTransaction tx(*h_);
-  h_->exec("CREATE TABLE IF NOT EXISTS schema_migrations (version INTEGER PRIMARY KEY, applied_at TEXT NOT NULL)");
-  int have = 0;
-  {
-    Stmt s(*h_, "SELECT COALESCE(MAX(version), 0) FROM schema_migrations");
-    if (s.step()) have = int(s.columnInt(0));
-  }
-  if (have > kSchemaVersion)
-    throw InputError(target_, "results schema version " + std::to_string(have) + " is newer than this build's (" +
-                                  std::to_string(kSchemaVersion) + "): use a newer microsim");
-  for (int v = have; v < kSchemaVersion; ++v) {
-    h_->exec(kMigrations[v]);
-    Stmt(*h_, "INSERT INTO schema_migrations (version, applied_at) VALUES (?, strftime('%Y-%m-%dT%H:%M:%SZ','now'))")
-        .integer(1, v + 1)
-        .step();
-  }
-  tx.commit();
+int ResultsDb::schemaVersion() const { return e_->schemaVersion(); }
+
+int64_t ResultsDb::addSession(const SessionRow& row) {
+  if (row.trainee.empty()) throw InputError("--trainee", "empty: give a pseudonymous trainee id");
+  return e_->addSession(row);
 }
 
-int ResultsDb::schemaVersion() const {
-  Stmt s(*h_, "SELECT COALESCE(MAX(version), 0) FROM schema_migrations");
-  return s.step() ? int(s.columnInt(0)) : 0;
-}
-
-int64_t ResultsDb::addSession(const SessionRow& r) {
-  if (r.trainee.empty()) throw InputError("--trainee", "empty: give a pseudonymous trainee id");
-  WriteTransaction tx(*h_);
-  Stmt(*h_, "INSERT OR IGNORE INTO trainees (id) VALUES (?)").text(1, r.trainee).step();
-  Stmt s(*h_,
-         "INSERT INTO sessions (trainee_id, started_at, scenario, volume, device, seconds, tumour_removed_fraction, "
-         "tumour_removed_mm3, healthy_removed_mm3, approach_removed_mm3, score, edits, edits_lost, "
-         "period_error_p99_us, recording_path, recording_checksum) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
-  s.text(1, r.trainee).text(2, r.started_at).text(3, r.scenario).text(4, r.volume).text(5, r.device);
-  s.real(6, r.seconds).real(7, r.tumour_removed_fraction).real(8, r.tumour_removed_mm3);
-  s.real(9, r.healthy_removed_mm3).real(10, r.approach_removed_mm3).real(11, r.score);
-  s.integer(12, int64_t(r.edits)).integer(13, int64_t(r.edits_lost)).real(14, r.period_error_p99_us);
-  s.text(15, r.recording_path).text(16, r.recording_checksum);
-  s.step();
-  const int64_t id = sqlite3_last_insert_rowid(h_->db);
-  tx.commit();
-  return id;
-}
-
-void ResultsDb::setExpert(const std::string& trainee, bool expert) {
-  WriteTransaction tx(*h_);
-  Stmt(*h_, "INSERT OR IGNORE INTO trainees (id) VALUES (?)").text(1, trainee).step();
-  Stmt(*h_, "UPDATE trainees SET expert = ? WHERE id = ?").integer(1, expert ? 1 : 0).text(2, trainee).step();
-  tx.commit();
-}
-
-bool ResultsDb::isExpert(const std::string& trainee) const {
-  Stmt s(*h_, "SELECT expert FROM trainees WHERE id = ?");
-  s.text(1, trainee);
-  return s.step() && s.columnInt(0) != 0;
-}
-
-std::vector<SessionRow> ResultsDb::sessions(const std::optional<std::string>& trainee) const {
-  Stmt s(*h_, trainee ? "SELECT * FROM sessions WHERE trainee_id = ? ORDER BY id" : "SELECT * FROM sessions ORDER BY id");
-  if (trainee) s.text(1, *trainee);
-  std::vector<SessionRow> out;
-  while (s.step()) {
-    SessionRow r;
-    r.id = s.columnInt(0);
-    r.trainee = s.columnText(1);
-    r.started_at = s.columnText(2);
-    r.scenario = s.columnText(3);
-    r.volume = s.columnText(4);
-    r.device = s.columnText(5);
-    r.seconds = s.columnReal(6);
-    r.tumour_removed_fraction = s.columnReal(7);
-    r.tumour_removed_mm3 = s.columnReal(8);
-    r.healthy_removed_mm3 = s.columnReal(9);
-    r.approach_removed_mm3 = s.columnReal(10);
-    r.score = s.columnReal(11);
-    r.edits = uint64_t(s.columnInt(12));
-    r.edits_lost = uint64_t(s.columnInt(13));
-    r.period_error_p99_us = s.columnReal(14);
-    r.recording_path = s.columnText(15);
-    r.recording_checksum = s.columnText(16);
-    out.push_back(std::move(r));
-  }
-  return out;
-}
+void ResultsDb::setExpert(const std::string& trainee, bool expert) { e_->setExpert(trainee, expert); }
+bool ResultsDb::isExpert(const std::string& trainee) const { return e_->isExpert(trainee); }
+std::vector<SessionRow> ResultsDb::sessions(const std::optional<std::string>& trainee) const { return e_->sessions(trainee); }
 
 }  // namespace microsim

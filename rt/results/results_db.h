@@ -1,9 +1,11 @@
 #pragma once
 // Training results: one row per session, per pseudonymous trainee, in a database that
 // migrates itself to the schema this build knows (a table records each migration).
-// SQLite is the embedded default: one file, nothing to set up; several stations may
-// write one file at once (WAL journal, a busy timeout: no write is lost). Values go
-// in through bound parameters, so an id with quotes or SQL in it is stored as given.
+// Two engines hold the same schema:
+// - SQLite, the embedded default: one file, nothing to set up; several stations may
+//   write one file at once (WAL journal, a busy timeout: no write is lost);
+// - PostgreSQL (libpqxx) for a training centre: a postgresql:// URL.
+// Values go in as bound parameters, so an id with quotes or SQL in it is stored as given.
 // Main thread, setup time: opens files, allocates, blocks on the disk. Throws
 // InputError naming the database for a bad target and DatabaseError on failure.
 #include <memory>
@@ -18,6 +20,8 @@ class DatabaseError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+class ResultsEngine;  // results_engine.h
 
 struct SessionRow {
   int64_t id = 0;                 // assigned when stored
@@ -37,8 +41,8 @@ class ResultsDb {
  public:
   static constexpr int kSchemaVersion = 1;
 
-  // target: a file path (SQLite; its folder is created). A postgresql:// URL is
-  // refused with an InputError saying PostgreSQL is not supported by this build.
+  // target: a postgresql:// (or postgres://) URL, or a SQLite file (its folder is
+  // created).
   static ResultsDb open(const std::string& target);
   // The default file: $XDG_DATA_HOME/microsim/results.sqlite, else
   // $HOME/.local/share/microsim/results.sqlite.
@@ -58,13 +62,13 @@ class ResultsDb {
   std::vector<SessionRow> sessions(const std::optional<std::string>& trainee = std::nullopt) const;
   const std::string& target() const noexcept { return target_; }
 
-  struct Handle;  // the engine's connection (results_db.cpp)
+  bool postgres() const noexcept { return postgres_; }
 
  private:
-  ResultsDb(std::unique_ptr<Handle> h, std::string target);
-  void migrate();
-  std::unique_ptr<Handle> h_;
+  ResultsDb(std::unique_ptr<ResultsEngine> e, std::string target, bool postgres);
+  std::unique_ptr<ResultsEngine> e_;
   std::string target_;
+  bool postgres_ = false;
 };
 
 }  // namespace microsim

@@ -1,0 +1,25 @@
+#pragma once
+// What a results engine does for ResultsDb (rt/results/results_db.h): SQLite
+// (results_sqlite.cpp) and PostgreSQL (results_postgres.cpp) hold the same schema,
+// migrated by the same version numbers. Private to rt/results.
+#include <memory>
+
+#include "rt/results/results_db.h"
+
+namespace microsim {
+
+class ResultsEngine {
+ public:
+  virtual ~ResultsEngine() = default;
+  virtual int schemaVersion() const = 0;
+  virtual int64_t addSession(const SessionRow& row) = 0;
+  virtual void setExpert(const std::string& trainee, bool expert) = 0;
+  virtual bool isExpert(const std::string& trainee) const = 0;
+  virtual std::vector<SessionRow> sessions(const std::optional<std::string>& trainee) const = 0;
+};
+
+// Open and migrate; throw InputError naming `target` for what is not a results database.
+std::unique_ptr<ResultsEngine> openSqlite(const std::string& path);
+std::unique_ptr<ResultsEngine> openPostgres(const std::string& url);
+
+}  // namespace microsim
