@@ -172,6 +172,19 @@ TEST(Cli, RunStoresTheSessionAndResultsListsIt) {
   for (const char* k : {"tumour_removed_fraction", "healthy_removed_mm3", "approach_removed_mm3", "score"})
     EXPECT_TRUE(s["metrics"].contains(k)) << k;
   EXPECT_TRUE(s.contains("recording"));
+  // A second trainee is placed against T-042, the expert, as percentiles, and gets
+  // learning curves.
+  ASSERT_EQ(runMicrosim("run --headless --seconds 1 --realtime off --quiet --trainee novice --results " + db + scenario)
+                .exit_code,
+            0);
+  const auto novice = nlohmann::json::parse(runMicrosim("results --results " + db + " --trainee novice --json").output);
+  ASSERT_EQ(novice["sessions"].size(), 1u);
+  EXPECT_EQ(novice["sessions"][0]["reference_sessions"], 1);
+  EXPECT_TRUE(novice["sessions"][0]["percentiles"]["score"].is_number());
+  EXPECT_TRUE(l["sessions"][0]["percentiles"]["score"].is_null()) << "an expert's own sessions are not their reference";
+  ASSERT_EQ(runMicrosim("results --results " + db + " --trainee novice --plot " + dir.file("curves.svg")).exit_code, 0);
+  EXPECT_TRUE(test::haveFile(dir.file("curves.svg")));
+  EXPECT_EQ(runMicrosim("results --results " + db + " --plot " + dir.file("x.svg")).exit_code, 2) << "whose curves?";
   const auto csv = runMicrosim("results --results " + db + " --csv");
   EXPECT_NE(csv.output.find("\n1,T-042,1,"), std::string::npos) << csv.output;
   // A target that is not a results database stops the run before it starts.

@@ -10,6 +10,7 @@
 #include <pqxx/pqxx>
 #include <set>
 
+#include "rt/results/learning_curves.h"
 #include "rt/results/results_db.h"
 #include "scene/error.h"
 #include "tests/test_support.h"
@@ -153,6 +154,40 @@ TEST_P(Engines, TwoStationsWritingAtOnceLoseNothing) {
   for (const SessionRow& r : all) ids.insert(r.id);
   EXPECT_EQ(ids.size(), all.size());
   EXPECT_EQ(ResultsDb::open(path).sessions(std::string("station1")).size(), size_t(kEach));
+}
+
+TEST(LearningCurves, ASessionIsPlacedAgainstTheExpertsWithoutTheTraineesOwn) {
+  std::vector<SessionRow> all;
+  for (int i = 0; i < 10; ++i) all.push_back(row("expert-a", 10.0 * i));  // scores 0..90
+  all.push_back(row("expert-b", 95));
+  all.push_back(row("trainee", 55));
+  all.push_back(row("trainee", 99));
+  const std::vector<std::string> experts = {"expert-a", "expert-b"};
+  const std::vector<SessionRow> ref = referenceFor(all, experts, "trainee");
+  EXPECT_EQ(ref.size(), 11u);
+  const Metric& score = sessionMetrics()[2];
+  ASSERT_STREQ(score.name, "score");
+  EXPECT_NEAR(percentileAgainst(score, 55, ref), 100.0 * 6 / 11, 1e-9);  // beats 0..50
+  EXPECT_DOUBLE_EQ(percentileAgainst(score, 99, ref), 100.0);
+  // An expert is placed against the other experts only.
+  const std::vector<SessionRow> ref_b = referenceFor(all, experts, "expert-b");
+  EXPECT_EQ(ref_b.size(), 10u);
+  EXPECT_DOUBLE_EQ(percentileAgainst(score, 95, ref_b), 100.0);
+  // Lower is better for healthy tissue removed.
+  const Metric& harm = sessionMetrics()[1];
+  ASSERT_FALSE(harm.higher_is_better);
+  SessionRow careful = row("t", 0);
+  careful.healthy_removed_mm3 = 0.0;
+  EXPECT_DOUBLE_EQ(percentileAgainst(harm, 0.0, ref), 100.0);
+  EXPECT_DOUBLE_EQ(percentileAgainst(score, 50, {}), -1.0) << "no reference";
+  test::TempDir dir;
+  writeLearningCurvesSvg(dir.file("c.svg"), "trainee", {all[11], all[12]}, ref);
+  std::ifstream f(dir.file("c.svg"));
+  const std::string svg((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  EXPECT_NE(svg.find("experts' median"), std::string::npos);
+  EXPECT_NE(svg.find("score"), std::string::npos);
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
 }
 
 }  // namespace

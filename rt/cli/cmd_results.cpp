@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rt/cli/cli_common.h"
+#include "rt/results/learning_curves.h"
 #include "rt/results/results_db.h"
 #include "scene/error.h"
 
@@ -11,7 +12,7 @@ namespace microsim::cli {
 namespace {
 
 struct ResultsCommandArgs {
-  std::string results, trainee, expert, not_expert;
+  std::string results, trainee, expert, not_expert, plot;
   bool json = false, csv = false;
 };
 
@@ -23,7 +24,17 @@ std::string csvField(const std::string& s) {
   return out + "\"";
 }
 
-nlohmann::json toJson(const SessionRow& r, bool expert) {
+// Each metric's percentile against the trainee's reference set (null without one).
+nlohmann::json percentiles(const SessionRow& r, const std::vector<SessionRow>& reference) {
+  nlohmann::json p = nlohmann::json::object();
+  for (const Metric& m : sessionMetrics()) {
+    const double v = percentileAgainst(m, m.value(r), reference);
+    p[m.name] = v < 0.0 ? nlohmann::json(nullptr) : nlohmann::json(v);
+  }
+  return p;
+}
+
+nlohmann::json toJson(const SessionRow& r, bool expert, const std::vector<SessionRow>& reference) {
   return {{"id", r.id},
           {"trainee", r.trainee},
           {"expert", expert},
@@ -41,6 +52,8 @@ nlohmann::json toJson(const SessionRow& r, bool expert) {
             {"edits", r.edits},
             {"edits_lost", r.edits_lost},
             {"period_error_p99_us", r.period_error_p99_us}}},
+          {"percentiles", percentiles(r, reference)},
+          {"reference_sessions", reference.size()},
           {"recording", r.recording_path},
           {"recording_checksum", r.recording_checksum}};
 }
@@ -56,17 +69,25 @@ void addResultsCommand(CLI::App& app, Runner& run) {
   c->add_option("--unmark-expert", a->not_expert, "mark this trainee as not an expert");
   c->add_flag("--json", a->json, "print the sessions as JSON");
   c->add_flag("--csv", a->csv, "print the sessions as CSV (RFC 4180)");
+  c->add_option("--plot", a->plot, "with --trainee: write the trainee's learning curves per metric as SVG");
   c->callback([&run, a] {
     run = [a] {
       if (a->json && a->csv) throw InputError("--csv", "give --json or --csv, not both");
       ResultsDb db = ResultsDb::open(a->results.empty() ? ResultsDb::defaultPath() : a->results);
       if (!a->expert.empty()) db.setExpert(a->expert, true);
       if (!a->not_expert.empty()) db.setExpert(a->not_expert, false);
-      const std::vector<SessionRow> rows =
-          db.sessions(a->trainee.empty() ? std::nullopt : std::optional<std::string>(a->trainee));
+      if (!a->plot.empty() && a->trainee.empty()) throw InputError("--plot", "needs --trainee: whose learning curves");
+      const std::vector<SessionRow> all = db.sessions();
+      const std::vector<std::string> experts = db.experts();
+      std::vector<SessionRow> rows;
+      for (const SessionRow& r : all)
+        if (a->trainee.empty() || r.trainee == a->trainee) rows.push_back(r);
+      // Each session against the experts' sessions, the trainee's own left out.
+      auto reference = [&](const SessionRow& r) { return referenceFor(all, experts, r.trainee); };
+      if (!a->plot.empty()) writeLearningCurvesSvg(a->plot, a->trainee, rows, referenceFor(all, experts, a->trainee));
       if (a->json) {
         nlohmann::json j = {{"results", db.target()}, {"schema_version", db.schemaVersion()}, {"sessions", nlohmann::json::array()}};
-        for (const SessionRow& r : rows) j["sessions"].push_back(toJson(r, db.isExpert(r.trainee)));
+        for (const SessionRow& r : rows) j["sessions"].push_back(toJson(r, db.isExpert(r.trainee), reference(r)));
         std::printf("%s\n", j.dump(2).c_str());
       } else if (a->csv) {
         std::printf("id,trainee,expert,started_at,scenario,device,seconds,tumour_removed_fraction,healthy_removed_mm3,"
@@ -78,11 +99,16 @@ void addResultsCommand(CLI::App& app, Runner& run) {
                       r.approach_removed_mm3, r.score, csvField(r.recording_path).c_str());
       } else {
         std::printf("%s: %zu sessions\n", db.target().c_str(), rows.size());
-        std::printf("%5s  %-20s  %-20s  %7s  %7s  %9s  %6s\n", "id", "trainee", "started (UTC)", "seconds", "tumour%",
-                    "harm mm3", "score");
-        for (const SessionRow& r : rows)
-          std::printf("%5lld  %-20s  %-20s  %7.1f  %7.1f  %9.0f  %6.1f\n", (long long)r.id, r.trainee.c_str(),
-                      r.started_at.c_str(), r.seconds, 100.0 * r.tumour_removed_fraction, r.healthy_removed_mm3, r.score);
+        std::printf("%5s  %-20s  %-20s  %7s  %7s  %9s  %6s  %s\n", "id", "trainee", "started (UTC)", "seconds", "tumour%",
+                    "harm mm3", "score", "score vs experts");
+        for (const SessionRow& r : rows) {
+          const double p = percentileAgainst(sessionMetrics()[2], r.score, reference(r));
+          char pct[24] = "-";
+          if (p >= 0.0) std::snprintf(pct, sizeof pct, "%.0fth percentile", p);
+          std::printf("%5lld  %-20s  %-20s  %7.1f  %7.1f  %9.0f  %6.1f  %s\n", (long long)r.id, r.trainee.c_str(),
+                      r.started_at.c_str(), r.seconds, 100.0 * r.tumour_removed_fraction, r.healthy_removed_mm3, r.score,
+                      pct);
+        }
       }
       return kExitOk;
     };

@@ -39,6 +39,7 @@ int64_t ResultsDb::addSession(const SessionRow& row) {
 
 void ResultsDb::setExpert(const std::string& trainee, bool expert) { e_->setExpert(trainee, expert); }
 bool ResultsDb::isExpert(const std::string& trainee) const { return e_->isExpert(trainee); }
+std::vector<std::string> ResultsDb::experts() const { return e_->experts(); }
 std::vector<SessionRow> ResultsDb::sessions(const std::optional<std::string>& trainee) const { return e_->sessions(trainee); }
 
 }  // namespace microsim

@@ -58,6 +58,7 @@ class ResultsDb {
   // Marks a trainee as an expert (a reference for percentiles), adding them if new.
   void setExpert(const std::string& trainee, bool expert);
   bool isExpert(const std::string& trainee) const;
+  std::vector<std::string> experts() const;
   // Sessions in the order stored, of one trainee or of all.
   std::vector<SessionRow> sessions(const std::optional<std::string>& trainee = std::nullopt) const;
   const std::string& target() const noexcept { return target_; }

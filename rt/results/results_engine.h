@@ -15,6 +15,7 @@ class ResultsEngine {
   virtual int64_t addSession(const SessionRow& row) = 0;
   virtual void setExpert(const std::string& trainee, bool expert) = 0;
   virtual bool isExpert(const std::string& trainee) const = 0;
+  virtual std::vector<std::string> experts() const = 0;
   virtual std::vector<SessionRow> sessions(const std::optional<std::string>& trainee) const = 0;
 };
 

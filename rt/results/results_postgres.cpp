@@ -82,6 +82,13 @@ class PostgresEngine final : public ResultsEngine {
     return !r.empty() && r[0][0].as<bool>();
   }
 
+  std::vector<std::string> experts() const override {
+    pqxx::nontransaction tx(*c_);
+    std::vector<std::string> out;
+    for (const pqxx::row& r : tx.exec("SELECT id FROM trainees WHERE expert ORDER BY id")) out.push_back(r[0].as<std::string>());
+    return out;
+  }
+
   std::vector<SessionRow> sessions(const std::optional<std::string>& trainee) const override {
     pqxx::nontransaction tx(*c_);
     const std::string cols =
@@ -161,6 +168,7 @@ class GuardedEngine final : public ResultsEngine {
   int64_t addSession(const SessionRow& r) override { return guarded(url_, [&] { return e_->addSession(r); }); }
   void setExpert(const std::string& t, bool x) override { guarded(url_, [&] { e_->setExpert(t, x); }); }
   bool isExpert(const std::string& t) const override { return guarded(url_, [&] { return e_->isExpert(t); }); }
+  std::vector<std::string> experts() const override { return guarded(url_, [&] { return e_->experts(); }); }
   std::vector<SessionRow> sessions(const std::optional<std::string>& t) const override {
     return guarded(url_, [&] { return e_->sessions(t); });
   }

@@ -167,6 +167,13 @@ class SqliteEngine final : public ResultsEngine {
     return s.step() && s.columnInt(0) != 0;
   }
 
+  std::vector<std::string> experts() const override {
+    Stmt s(*h_, "SELECT id FROM trainees WHERE expert <> 0 ORDER BY id");
+    std::vector<std::string> out;
+    while (s.step()) out.push_back(s.columnText(0));
+    return out;
+  }
+
   std::vector<SessionRow> sessions(const std::optional<std::string>& trainee) const override {
     std::string sql = std::string("SELECT ") + kSessionColumns + " FROM sessions";
     sql += trainee ? " WHERE trainee_id = ? ORDER BY id" : " ORDER BY id";
