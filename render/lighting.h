@@ -14,6 +14,7 @@
 // - A sample whose share of the pixel, (1 - alpha so far) * alpha, is below
 //   kMinShadeWeight is not lit: it cannot move the pixel by a tenth of a level, and
 //   skipping its six extra fetches is what keeps a translucent lit frame affordable.
+#include <cmath>
 #include <glm/glm.hpp>
 #include <string>
 
