@@ -34,15 +34,17 @@ TEST(TransferFunction, HidingByNameAndCulling) {
   EXPECT_FALSE(tf.visible(7));
 }
 
+// The message a bad transfer function is refused with, or "accepted".
+std::string err(const char* json) {
+  try {
+    TransferFunction::parse(json, "tf.json");
+  } catch (const InputError& e) {
+    return std::string(e.what());
+  }
+  return "accepted";
+}
+
 TEST(TransferFunction, BadFilesNameTheField) {
-  auto err = [](const char* json) {
-    try {
-      TransferFunction::parse(json, "tf.json");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("accepted");
-  };
   EXPECT_NE(err(R"({"intensity": [[0,0,0,0,0]]})").find("'intensity'"), std::string::npos);
   EXPECT_NE(err(R"({"intensity": [[0,0,0,0,0],[0,1,1,1,1]]})").find("ascend"), std::string::npos);
   EXPECT_NE(err(R"({"intensity": [[0,0,0,0,0],[9,1,1,1,2]]})").find("intensity[1][4]"), std::string::npos);
@@ -63,14 +65,6 @@ TEST(TransferFunction, ShadingIsReadPerFileAndOverriddenPerLabel) {
   const Material dflt;
   EXPECT_FLOAT_EQ(TransferFunction::parse(R"({"intensity": [[0,0,0,0,0],[255,1,1,1,1]]})", "t").material(3).diffuse,
                   dflt.diffuse);
-  auto err = [](const char* json) {
-    try {
-      TransferFunction::parse(json, "tf.json");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("accepted");
-  };
   EXPECT_NE(err(R"({"intensity": [[0,0,0,0,0],[9,1,1,1,1]], "shading": {"difuse": 0.5}})").find("did you mean 'diffuse'"),
             std::string::npos);
   EXPECT_NE(err(R"({"intensity": [[0,0,0,0,0],[9,1,1,1,1]], "shading": {"shininess": 0}})").find("shading.shininess"),

@@ -8,6 +8,12 @@
 
 namespace microsim {
 
+// The sessions table's columns in SessionRow's order, as both engines select them.
+inline constexpr const char* kSessionColumns =
+    "id, trainee_id, started_at, scenario, volume, device, seconds, tumour_removed_fraction, tumour_removed_mm3, "
+    "healthy_removed_mm3, approach_removed_mm3, score, edits, edits_lost, period_error_p99_us, recording_path, "
+    "recording_checksum";
+
 class ResultsEngine {
  public:
   virtual ~ResultsEngine() = default;

@@ -91,10 +91,7 @@ class PostgresEngine final : public ResultsEngine {
 
   std::vector<SessionRow> sessions(const std::optional<std::string>& trainee) const override {
     pqxx::nontransaction tx(*c_);
-    const std::string cols =
-        "id, trainee_id, started_at, scenario, volume, device, seconds, tumour_removed_fraction, tumour_removed_mm3, "
-        "healthy_removed_mm3, approach_removed_mm3, score, edits, edits_lost, period_error_p99_us, recording_path, "
-        "recording_checksum";
+    const std::string cols = kSessionColumns;
     const pqxx::result res = trainee ? tx.exec_params("SELECT " + cols + " FROM sessions WHERE trainee_id = $1 ORDER BY id",
                                                       *trainee)
                                      : tx.exec("SELECT " + cols + " FROM sessions ORDER BY id");

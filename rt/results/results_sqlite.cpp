@@ -45,10 +45,6 @@ static_assert(std::size(kMigrations) == size_t(ResultsDb::kSchemaVersion));
 
 constexpr int kBusyTimeoutMs = 15000;  // another station's write: wait, do not fail
 
-constexpr const char* kSessionColumns =
-    "id, trainee_id, started_at, scenario, volume, device, seconds, tumour_removed_fraction, tumour_removed_mm3, "
-    "healthy_removed_mm3, approach_removed_mm3, score, edits, edits_lost, period_error_p99_us, recording_path, "
-    "recording_checksum";
 constexpr const char* kInsertSession =
     "INSERT INTO sessions (trainee_id, started_at, scenario, volume, device, seconds, tumour_removed_fraction, "
     "tumour_removed_mm3, healthy_removed_mm3, approach_removed_mm3, score, edits, edits_lost, period_error_p99_us, "
