@@ -130,6 +130,7 @@ bool GlContext::keyDown(Key k) const {
     case Key::kHome: key = GLFW_KEY_HOME; break;
     case Key::kL: key = GLFW_KEY_L; break;
     case Key::kB: key = GLFW_KEY_B; break;
+    case Key::kP: key = GLFW_KEY_P; break;
   }
   return glfwGetKey(window_, key) == GLFW_PRESS;
 }

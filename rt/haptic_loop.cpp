@@ -52,21 +52,41 @@ void HapticLoop::run() {
 }
 
 void HapticLoop::tick(int64_t now, int64_t dt_ns, int64_t period_error_ns) noexcept {
+  TickInput in;
+  in.now_ns = now;
+  in.dt_ns = dt_ns;
+  in.period_error_ns = period_error_ns;
   const int64_t io0 = monotonicNs();
-  const IoStatus st = readProbe(now);
-  int64_t io_ns = monotonicNs() - io0;
-  const bool fault_began = updateSafety(st);
+  in.read_status = probe_.read(in.reading, now);
+  const int64_t io_ns = monotonicNs() - io0;
+  in.paused = paused_.load(std::memory_order_relaxed);
+  in.cut_enabled = cut_enabled_.load(std::memory_order_relaxed);
+  in.edit_room = buffer_.hasRoomFromHaptic();
+  if (!record_) {
+    step(in, io_ns, nullptr);
+    return;
+  }
+  SessionTick rec;
+  step(in, io_ns, &rec);
+  if (!record_->tryPush(rec)) record_dropped_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noexcept {
+  const int64_t now = in.now_ns;
+  const IoStatus st = applyReading(in);
+  const bool fault_began = updateSafety(st, in.paused);
 
   ContactResult c;
   glm::dvec3 force(0.0);
-  bool cutting = false;
+  bool cutting = false, sent = false;
+  CutRecord cut_rec;
   if (have_state_ && !safe_ && !clutched_) {
     c = contact_.update(state_.position_mm, state_.velocity_mm_s);
     last_proxy_mm_ = c.proxy_mm;
     const double ramp = std::min(1.0, double(++since_recovery_) / double(std::max(1, cfg_.force_ramp_ticks)));
     force = clampForce(c.force_n * ramp, probe_.capabilities().max_force_n);
-    cutting = (state_.buttons & kButtonCut) && cut_enabled_.load(std::memory_order_relaxed) && !stats_.pool_full;
-    if (cutting) cut(c, now, dt_ns);
+    cutting = (state_.buttons & kButtonCut) && in.cut_enabled && !stats_.pool_full;
+    if (cutting) sent = cut(c, in, cut_rec);
   }
   const int64_t w0 = monotonicNs();
   const IoStatus wst = safe_ ? IoStatus::kOk : probe_.write(ProbeCommand{force});
@@ -81,8 +101,8 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns, int64_t period_error_ns) noexc
   TickRecord rec;
   rec.tick = stats_.ticks;
   rec.time_ns = now;
-  rec.period_error_ns = int32_t(std::clamp<int64_t>(period_error_ns, INT32_MIN, INT32_MAX));
-  rec.work_ns = int32_t(std::min<int64_t>(end - now, INT32_MAX));
+  rec.period_error_ns = int32_t(std::clamp<int64_t>(in.period_error_ns, INT32_MIN, INT32_MAX));
+  rec.work_ns = int32_t(std::clamp<int64_t>(end - now, 0, INT32_MAX));
   for (int a = 0; a < 3; ++a) {
     rec.device_mm[a] = float(ts.device_mm[a]);
     rec.proxy_mm[a] = float(ts.proxy_mm[a]);
@@ -97,19 +117,50 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns, int64_t period_error_ns) noexc
   // the ticks that led to it; a request (key, SIGUSR1) the ticks up to now.
   if (fault_began) blackbox_.freezeFromHaptic(FreezeReason::kDeviceFault);
   blackbox_.pollRequest();
+
+  if (out) {
+    SessionTick& t = *out;
+    t.tick = stats_.ticks;
+    t.time_ns = now - session_start_ns_;
+    t.dt_ns = in.dt_ns;
+    t.period_error_ns = rec.period_error_ns;
+    t.work_ns = rec.work_ns;
+    t.device_sequence = in.reading.sequence;
+    for (int a = 0; a < 3; ++a) {
+      t.device_mm[a] = in.reading.position_mm[a];
+      t.device_velocity_mm_s[a] = in.reading.velocity_mm_s[a];
+      t.tool_mm[a] = ts.proxy_mm[a];
+      t.force_n[a] = force[a];
+      t.cut_centre_mm[a] = sent ? cut_rec.centre_mm[a] : 0.0f;
+    }
+    t.device_orientation[0] = in.reading.orientation.w;
+    t.device_orientation[1] = in.reading.orientation.x;
+    t.device_orientation[2] = in.reading.orientation.y;
+    t.device_orientation[3] = in.reading.orientation.z;
+    t.cut_radius_mm = sent ? cut_rec.radius_mm : 0.0f;
+    t.cut_sequence = sent ? cut_rec.sequence : 0;
+    t.buttons = in.reading.buttons;
+    t.read_status = uint8_t(in.read_status);
+    t.fault = in_fault_ ? last_fault_ : 0;
+    t.tissue = c.in_contact ? c.label : 0;
+    t.flags = uint8_t((safe_ ? kTickSafe : 0) | (cutting ? kTickCutting : 0) | (sent ? kTickCutSent : 0) |
+                      (in.edit_room ? kTickEditRoom : 0) | (in.paused ? kTickPaused : 0) |
+                      (in.cut_enabled ? kTickCutEnabled : 0) | (clutched_ ? kTickClutch : 0) |
+                      (c.in_contact ? kTickInContact : 0));
+  }
   stats_.ticks++;
   ticks_live_.store(stats_.ticks, std::memory_order_relaxed);
 }
 
-IoStatus HapticLoop::readProbe(int64_t now) noexcept {
-  ProbeState s;
-  IoStatus st = probe_.read(s, now);
+IoStatus HapticLoop::applyReading(const TickInput& in) noexcept {
+  IoStatus st = in.read_status;
   if (st == IoStatus::kNoData) {
     if (++no_data_ticks_ > cfg_.no_data_timeout_ticks) st = IoStatus::kTimeout;
   } else {
     no_data_ticks_ = 0;
   }
   if (st != IoStatus::kOk) return st;
+  ProbeState s = in.reading;
   s.position_mm = s.position_mm * cfg_.device_scale + cfg_.device_offset_mm + clutch_offset_mm_;
   s.velocity_mm_s *= cfg_.device_scale;
   if (!have_state_) contact_.reset(s.position_mm);
@@ -129,13 +180,14 @@ IoStatus HapticLoop::readProbe(int64_t now) noexcept {
   return st;
 }
 
-bool HapticLoop::updateSafety(IoStatus st) noexcept {
+bool HapticLoop::updateSafety(IoStatus st, bool paused) noexcept {
   const bool fault = st == IoStatus::kDisconnected || st == IoStatus::kTimeout || st == IoStatus::kMalformed ||
                      st == IoStatus::kDeviceFault;
+  bool began = false;
   if (fault) {
     // Safe state first, within this tick; then count and report.
     probe_.setSafe();
-    const bool began = !in_fault_;
+    began = !in_fault_;
     if (began) stats_.fault_episodes[size_t(st)]++;
     in_fault_ = true;
     stats_.fault_ticks[size_t(st)]++;
@@ -143,24 +195,26 @@ bool HapticLoop::updateSafety(IoStatus st) noexcept {
     last_fault_ = uint8_t(st);
     return began;
   }
-  if (st == IoStatus::kOk) {
-    in_fault_ = false;
-    if (safe_) {
-      safe_ = false;
-      since_recovery_ = 0;  // the force ramps back in
-    }
+  if (st == IoStatus::kOk) in_fault_ = false;
+  if (paused) {
+    probe_.setSafe();
+    safe_ = true;
+    return false;
+  }
+  if (st == IoStatus::kOk && safe_) {
+    safe_ = false;
+    since_recovery_ = 0;  // the force ramps back in
   }
   return false;
 }
 
-void HapticLoop::cut(const ContactResult& c, int64_t now, int64_t dt_ns) noexcept {
-  if (!buffer_.hasRoomFromHaptic()) {
+bool HapticLoop::cut(const ContactResult& c, const TickInput& in, CutRecord& r) noexcept {
+  if (!in.edit_room) {
     stats_.cuts_paused_ring_full++;  // never cut what cannot be sent
-    return;
+    return false;
   }
-  CutRecord r;
   r.tick = stats_.ticks;
-  r.time_ns = now;
+  r.time_ns = in.now_ns;
   // The tool cuts where it presses: from the proxy (on the surface) up to one tool
   // radius towards the device (inside the tissue).
   const glm::dvec3 push = state_.position_mm - c.proxy_mm;
@@ -168,14 +222,14 @@ void HapticLoop::cut(const ContactResult& c, int64_t now, int64_t dt_ns) noexcep
   const glm::dvec3 centre = depth > 1e-9 ? c.proxy_mm + push * (std::min(depth, cfg_.tool_radius_mm) / depth) : c.proxy_mm;
   for (int a = 0; a < 3; ++a) r.centre_mm[a] = float(centre[a]);
   r.radius_mm = float(cfg_.tool_radius_mm);
-  r.dt_s = float(double(dt_ns) * 1e-9);
+  r.dt_s = float(double(in.dt_ns) * 1e-9);
   const uint64_t touched = stats_.removed.voxels_touched;
   const EditStatus es = carveSphere(llo_, tissues_, r, stats_.removed);
   if (es == EditStatus::kNodePoolFull || es == EditStatus::kBrickPoolFull) stats_.pool_full = true;
-  if (stats_.removed.voxels_touched != touched) {
-    r.sequence = cut_sequence_++;
-    if (buffer_.publishEditFromHaptic(r)) stats_.edits_made++;
-  }
+  if (stats_.removed.voxels_touched == touched) return false;
+  r.sequence = cut_sequence_++;
+  if (buffer_.publishEditFromHaptic(r)) stats_.edits_made++;
+  return true;
 }
 
 ToolState HapticLoop::publishTool(const ContactResult& c, const glm::dvec3& force, int64_t now) noexcept {

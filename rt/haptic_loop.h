@@ -17,6 +17,8 @@
 #include "rt/realtime.h"
 #include "rt/thread_usage.h"
 #include "rt/scene_buffer.h"
+#include "rt/session_tick.h"
+#include "rt/spsc_ring.h"
 #include "scene/contact.h"
 #include "scene/cutting.h"
 
@@ -48,6 +50,22 @@ struct HapticStats {
   RemovalCounts removed;
 };
 
+// What a tick takes from outside the step: its time, the device's report as read,
+// and the switches other threads set. A recording keeps it (SessionTick), so that a
+// replay runs the same steps on the same inputs and ends bit for bit where the
+// session did.
+struct TickInput {
+  int64_t now_ns = 0, dt_ns = 0, period_error_ns = 0;
+  IoStatus read_status = IoStatus::kNoData;
+  ProbeState reading;      // valid when read_status is kOk
+  bool paused = false;     // console: the probe held safe, no contact, no cut
+  bool cut_enabled = true;
+  bool edit_room = true;   // the edit ring had room (a cut is never made that cannot be sent)
+};
+
+// Where the haptic thread puts each tick for the recorder (rt/record/recorder.h).
+using SessionTickRing = SpscRing<SessionTick>;
+
 class HapticLoop {
  public:
   HapticLoop(Probe& probe, Llo& llo, const TissueTable& tissues, SceneBuffer& buffer, HapticConfig cfg);
@@ -63,6 +81,18 @@ class HapticLoop {
   // One tick at time now_ns, dt_ns after the previous one, period_error_ns after its
   // deadline (the thread calls this; tests may call it directly).
   void tick(int64_t now_ns, int64_t dt_ns, int64_t period_error_ns = 0) noexcept;
+  // The tick's work on given inputs: what tick() does after reading the probe and the
+  // switches, and what a replay calls with a recording's inputs. Fills *out (when
+  // given) with the tick as a recording keeps it. Haptic (or replay) thread; noexcept,
+  // no allocation. session_start_ns is subtracted from now_ns in *out.
+  void step(const TickInput& in, int64_t io_ns = 0, SessionTick* out = nullptr) noexcept;
+  // Before start(): every tick also goes to this ring (the recorder drains it). When it
+  // is full the tick is dropped from the recording and counted; nothing else changes.
+  void recordInto(SessionTickRing* ring, int64_t session_start_ns) noexcept {
+    record_ = ring;
+    session_start_ns_ = session_start_ns;
+  }
+  uint64_t recordDropped() const noexcept { return record_dropped_.load(std::memory_order_relaxed); }
 
   // Safe to read after stop(), or from the haptic thread itself.
   const HapticStats& stats() const noexcept { return stats_; }
@@ -73,13 +103,17 @@ class HapticLoop {
   // histogram is single-writer atomic); reads 40,000 counters, so call it rarely.
   double periodErrorQuantileLive(double q) const noexcept { return stats_.period_error_us.quantile(q); }
   void setCutEnabled(bool on) noexcept { cut_enabled_.store(on, std::memory_order_relaxed); }
+  // Pause (console, any thread): from the next tick the probe is held in its safe
+  // state, the tool neither touches nor cuts; on resume the force ramps back in.
+  void setPaused(bool on) noexcept { paused_.store(on, std::memory_order_relaxed); }
+  bool paused() const noexcept { return paused_.load(std::memory_order_relaxed); }
 
  private:
   void run();
   // The steps of a tick, in order (haptic thread; noexcept, no allocation).
-  IoStatus readProbe(int64_t now_ns) noexcept;  // reads, maps to the scene, applies the clutch
-  bool updateSafety(IoStatus st) noexcept;      // safe state on a fault; true when one began
-  void cut(const ContactResult& c, int64_t now_ns, int64_t dt_ns) noexcept;
+  IoStatus applyReading(const TickInput& in) noexcept;  // timeouts, maps to the scene, applies the clutch
+  bool updateSafety(IoStatus st, bool paused) noexcept;  // safe state on a fault or a pause; true when a fault began
+  bool cut(const ContactResult& c, const TickInput& in, CutRecord& sent) noexcept;  // true: a record was sent
   ToolState publishTool(const ContactResult& c, const glm::dvec3& force_n, int64_t now_ns) noexcept;
   Probe& probe_;
   Llo& llo_;
@@ -98,7 +132,10 @@ class HapticLoop {
   int no_data_ticks_ = 0, since_recovery_ = 0;
   uint32_t cut_sequence_ = 0;
   uint8_t last_fault_ = 0;
-  std::atomic<bool> running_{false}, stop_{false}, cut_enabled_{true};
+  std::atomic<bool> running_{false}, stop_{false}, cut_enabled_{true}, paused_{false};
+  SessionTickRing* record_ = nullptr;
+  int64_t session_start_ns_ = 0;
+  std::atomic<uint64_t> record_dropped_{0};
   std::atomic<uint64_t> ticks_live_{0};
   std::thread thread_;
 };

@@ -13,6 +13,7 @@ add_library(scene STATIC
   llo.cpp
   llo_encode.cpp
   llo_file.cpp
+  llo_checksum.cpp
   checksum.cpp
   tissue.cpp
   cutting.cpp

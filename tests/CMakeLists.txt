@@ -54,6 +54,11 @@ add_executable(sim_tests simulator_test.cpp gl_test_support.cpp $<TARGET_OBJECTS
 target_link_libraries(sim_tests PRIVATE sim test_support GTest::gtest_main)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS sim TIMEOUT 600)
 
+# session recordings: the HDF5 file, the recorder thread, replay against the live session
+add_executable(record_tests recording_test.cpp gl_test_support.cpp $<TARGET_OBJECTS:alloc_count>)
+target_link_libraries(record_tests PRIVATE sim test_support GTest::gtest_main)
+gtest_discover_tests(record_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS "record;sim" TIMEOUT 600)
+
 # every kind of config file: typos refused, shipped files load; and the schemas in
 # config/schema held to the C++ readers (Debian's python3-jsonschema)
 add_executable(config_tests config_kinds_test.cpp)

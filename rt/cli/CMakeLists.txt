@@ -9,6 +9,7 @@ add_library(cli STATIC
   cmd_check.cpp
   cmd_labels.cpp
   cmd_results.cpp
+  cmd_replay.cpp
   session_results.cpp
   progress.cpp
   timing_report.cpp

@@ -24,6 +24,7 @@ void addDeviceCommands(CLI::App& app, Runner& run);
 void addCheckCommand(CLI::App& app, Runner& run);
 void addLabelsCommand(CLI::App& app, Runner& run);
 void addResultsCommand(CLI::App& app, Runner& run);
+void addReplayCommand(CLI::App& app, Runner& run);
 
 // Options that name a volume, shared by encode and render.
 struct VolumeArgs {

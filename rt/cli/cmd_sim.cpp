@@ -50,6 +50,39 @@ nlohmann::json lateTicks(const LateTicks& l) {
           {"max_spin_gap_us", double(l.max_spin_gap_ns) * 1e-3}};
 }
 
+nlohmann::json recording(const SimResult& r) {
+  if (!r.recording) return nullptr;
+  const RecordingInfo& i = *r.recording;
+  return {{"path", i.path},
+          {"checksum", i.checksum},
+          {"ticks", i.ticks_written},
+          {"dropped_ticks", i.dropped_ticks},
+          {"events", i.events},
+          {"file_bytes", i.file_bytes},
+          {"bytes_per_minute", r.seconds > 0 ? double(i.file_bytes) * 60.0 / r.seconds : 0.0},
+          {"recorder_cpu_seconds", i.recorder_cpu_seconds},
+          {"max_write_ms", i.max_write_ms},
+          {"error", i.error}};
+}
+
+// The recording's outcome, on its own lines; the exit status when it failed.
+int recordingStatus(const SimResult& r, bool print) {
+  if (!r.recording) return kExitOk;
+  const RecordingInfo& i = *r.recording;
+  if (print) {
+    std::printf("recording: %s, %llu ticks (%llu dropped: the ring was full), %.1f MB\n", i.path.c_str(),
+                (unsigned long long)i.ticks_written, (unsigned long long)i.dropped_ticks, double(i.file_bytes) * 1e-6);
+  }
+  if (!i.error.empty()) {
+    std::fprintf(stderr, "microsim: error: the recording stopped: %s\n", i.error.c_str());
+    return kExitFailure;
+  }
+  if (i.dropped_ticks)
+    std::fprintf(stderr, "microsim: warning: %llu ticks were dropped from the recording %s (the disk fell behind); "
+                 "its replay cannot be exact\n", (unsigned long long)i.dropped_ticks, i.path.c_str());
+  return kExitOk;
+}
+
 nlohmann::json report(const SimResult& r) {
   const HapticStats& h = r.haptic;
   nlohmann::json faults = nlohmann::json::object();
@@ -93,6 +126,8 @@ nlohmann::json report(const SimResult& r) {
             {"other_cpus", r.cpus.others},
             {"warning", h.realtime.warning}}},
           {"haptic_thread", usage(h.usage)},
+          {"llo_checksum", r.llo_checksum},
+          {"recording", recording(r)},
           {"late_ticks", lateTicks(h.late)},
           {"score",
            {{"tumour_removed_fraction", r.score.tumour_removed_fraction},
@@ -127,7 +162,7 @@ constexpr const char* kHapticCpuHelp =
 
 struct RunArgs {
   std::string scenario, device = "sim", probe_script, output, realtime = "on", size, device_config, device_path, firmware,
-      haptic_cpu = "auto";
+      haptic_cpu = "auto", record;
   bool headless = false, json = false, full_frames = false, quiet = false;
   double seconds = 0.0, spin_us = kDefaultSpinUs;
   ResultsArgs results;
@@ -139,7 +174,10 @@ void addSimCommands(CLI::App& app, Runner& run) {
   auto a = std::make_shared<RunArgs>();
   CLI::App* r = app.add_subcommand("run", "run the simulator: 1 kHz haptics, cutting, 30 Hz microscope rendering");
   r->add_option("--scenario", a->scenario, "scenario JSON (default config/scenarios/craniotomy.json)");
-  r->add_option("--device", a->device, "sim (scripted probe), mouse, hid, usb, falcon or falcon-emulator (default sim)");
+  r->add_option("--device", a->device,
+                "sim (scripted probe), mouse, hid, usb, falcon, falcon-emulator or replay:FILE (a recording's motion) "
+                "(default sim)");
+  r->add_option("--record", a->record, "record every haptic tick to FILE (HDF5; see docs/FORMATS.md), for replay");
   r->add_option("--device-config", a->device_config, "hid/usb/falcon: device config (config/devices/*.json)");
   r->add_option("--firmware", a->firmware, "falcon: firmware image to load at power-up (overrides the config)");
   r->add_option("--device-path", a->device_path, "hid: hidraw node (default: the first device the mapping matches)");
@@ -169,6 +207,8 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.headless = a->headless;
       o.incremental = !a->full_frames;
       o.seconds = a->seconds;
+      o.record_path = a->record;
+      o.trainee = a->results.trainee;
       o.realtime = realtimeFrom(a->realtime);
       o.haptic_cpu = a->haptic_cpu;
       o.spin_ns = spinNs(a->spin_us);
@@ -224,7 +264,8 @@ void addSimCommands(CLI::App& app, Runner& run) {
                     db.target().c_str());
         if (!a->output.empty()) std::printf("pictures and report in %s/\n", a->output.c_str());
       }
-      return res.edits_lost == 0 ? kExitOk : kExitFailure;
+      const int rec_rc = recordingStatus(res, !a->json);
+      return res.edits_lost == 0 ? rec_rc : kExitFailure;
     };
   });
 
@@ -232,7 +273,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
     double seconds = 10.0, spin_us = kDefaultSpinUs;
     bool full_frames = false, quiet = false;
     std::string json, plot, scenario, realtime = "on", size = "256x256", device = "sim", device_config, device_path, firmware,
-        haptic_cpu = "auto";
+        haptic_cpu = "auto", record;
     ResultsArgs results;
   };
   auto t = std::make_shared<TimingArgs>();
@@ -244,7 +285,9 @@ void addSimCommands(CLI::App& app, Runner& run) {
   c->add_option("--realtime", t->realtime, "on, off or enforce (default on)");
   c->add_option("--size", t->size, "microscope view WxH (default 256x256)");
   c->add_option("--haptic-cpu", t->haptic_cpu, kHapticCpuHelp);
-  c->add_option("--device", t->device, "sim (default), hid, usb, falcon or falcon-emulator: whose per-tick I/O time to measure");
+  c->add_option("--device", t->device,
+                "sim (default), hid, usb, falcon, falcon-emulator or replay:FILE: whose per-tick I/O time to measure");
+  c->add_option("--record", t->record, "record every haptic tick of the system run to FILE (HDF5)");
   c->add_option("--firmware", t->firmware, "falcon: firmware image");
   c->add_option("--spin-us", t->spin_us, "spin the last N µs before each haptic deadline instead of sleeping (default 500)");
   c->add_option("--device-config", t->device_config, "hid/usb/falcon: device config");
@@ -282,6 +325,8 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.haptic_cpu = t->haptic_cpu;
       o.spin_ns = spin_ns;
       o.device = t->device;
+      o.record_path = t->record;
+      o.trainee = t->results.trainee;
       o.device_config = t->device_config;
       o.device_path = t->device_path;
       o.firmware = t->firmware;
@@ -310,7 +355,8 @@ void addSimCommands(CLI::App& app, Runner& run) {
         writePeriodErrorSvg(t->plot, res.haptic.period_error_us, base, "microsim timing: 1 kHz haptic period error");
       std::printf("%s\n", j.dump(2).c_str());
       std::fprintf(stderr, "%s", periodErrorSummary(res.haptic.period_error_us, base).c_str());
-      return res.edits_lost == 0 ? kExitOk : kExitFailure;
+      const int rec_rc = recordingStatus(res, false);
+      return res.edits_lost == 0 ? rec_rc : kExitFailure;
     };
   });
 }

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   cli::addCheckCommand(app, run);
   cli::addLabelsCommand(app, run);
   cli::addResultsCommand(app, run);
+  cli::addReplayCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,7 +1,8 @@
 #include "rt/cli/session_results.h"
 
-#include <ctime>
+#include <filesystem>
 
+#include "rt/record/session_file.h"
 #include "scene/error.h"
 
 namespace microsim::cli {
@@ -11,14 +12,7 @@ void ResultsArgs::add(CLI::App* cmd) {
   cmd->add_option("--results", results, "results database: a SQLite file (default " + ResultsDb::defaultPath() + ")");
 }
 
-std::string utcNow() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char b[32];
-  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return b;
-}
+std::string utcNow() { return utcNowIso(); }
 
 ResultsDb openResults(const ResultsArgs& a) {
   if (a.trainee.empty()) throw InputError("--trainee", "empty: give a pseudonymous trainee id");
@@ -42,6 +36,10 @@ SessionRow storeSession(ResultsDb& db, const ResultsArgs& a, const SimOptions& o
   row.edits = r.edits_sent;
   row.edits_lost = r.edits_lost;
   row.period_error_p99_us = r.haptic.period_error_us.quantile(0.99);
+  if (r.recording) {
+    row.recording_path = std::filesystem::absolute(r.recording->path).string();
+    row.recording_checksum = r.recording->checksum;
+  }
   row.id = db.addSession(row);
   return row;
 }

@@ -7,7 +7,8 @@ add_library(sim STATIC
   render_loop.cpp
   simulator.cpp
   blackbox_dump.cpp
+  replay.cpp
 )
 target_include_directories(sim PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(sim PRIVATE MICROSIM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
-target_link_libraries(sim PUBLIC rt render devices scene microsim_warnings nlohmann_json::nlohmann_json)
+target_compile_definitions(sim PRIVATE MICROSIM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" MICROSIM_VERSION="${PROJECT_VERSION}")
+target_link_libraries(sim PUBLIC rt record render devices scene microsim_warnings nlohmann_json::nlohmann_json)

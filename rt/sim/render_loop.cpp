@@ -178,6 +178,9 @@ void RenderLoop::run(const std::function<bool()>& keep_going) {
       const bool dump_key = ctx_->keyDown(GlContext::Key::kB);
       if (dump_key && !dump_key_was_down_ && cfg_.blackbox) cfg_.blackbox->requestDump();
       dump_key_was_down_ = dump_key;
+      const bool pause_key = ctx_->keyDown(GlContext::Key::kP);
+      if (pause_key && !pause_key_was_down_ && cfg_.paused) cfg_.paused->store(!cfg_.paused->load());
+      pause_key_was_down_ = pause_key;
       if (cfg_.mouse) {
         // The pointer over the microscope view picks a point at the wheel's depth
         // around the microscope target; the left button cuts.

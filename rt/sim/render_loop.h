@@ -44,6 +44,7 @@ struct RenderLoopConfig {
   bool incremental = true;
   AtlasBorders atlas_borders = AtlasBorders::kCopied;  // render/brick_atlas.h
   BlackBox* blackbox = nullptr;  // window: the B key asks it for a dump
+  std::atomic<bool>* paused = nullptr;  // window: the P key toggles it (the session's pause)
 };
 
 struct RenderStats {
@@ -102,7 +103,7 @@ class RenderLoop {
   double redrawn_sum_ = 0.0;
   void drawEye(int eye, const Camera& cam, const std::vector<Instrument>& inst, FrameTarget& target);
   double mouse_depth_mm_ = 0.0;
-  bool dump_key_was_down_ = false;
+  bool dump_key_was_down_ = false, pause_key_was_down_ = false;
 };
 
 }  // namespace microsim

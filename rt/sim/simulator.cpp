@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include "devices/falcon_emulator.h"
 #include "devices/falcon_probe.h"
@@ -12,10 +13,13 @@
 #include "devices/usb_probe.h"
 #include "devices/mouse_probe.h"
 #include "devices/sim_probe.h"
+#include "rt/record/recorder.h"
+#include "rt/record/replay_probe.h"
 #include "rt/sim/blackbox_dump.h"
 #include "rt/sim/view_setup.h"
 #include "scene/error.h"
 #include "scene/llo_encode.h"
+#include "scene/llo_checksum.h"
 #include "scene/llo_file.h"
 
 namespace microsim {
@@ -32,6 +36,11 @@ std::unique_ptr<Probe> makeProbe(const SimOptions& o, const Scenario& sc, const 
     ProbeScript script = ProbeScript::load(o.probe_script.empty() ? sc.probe_script : o.probe_script);
     if (o.loop_script) script.loop = true;
     return std::make_unique<SimProbe>(std::move(script));
+  }
+  if (o.device.rfind("replay:", 0) == 0) {
+    const std::string file = o.device.substr(7);
+    if (file.empty()) throw InputError("--device", "replay:FILE needs a recording (microsim run --record FILE)");
+    return std::make_unique<ReplayProbe>(file, o.loop_script);
   }
   if (o.device == "mouse") {
     if (o.headless) throw InputError("--device mouse", "the mouse needs a window (drop --headless)");
@@ -61,7 +70,8 @@ std::unique_ptr<Probe> makeProbe(const SimOptions& o, const Scenario& sc, const 
     emu->setGrip(0.5 * (cfg.workspace_min_mm + cfg.workspace_max_mm));
     return std::make_unique<FalconProbe>(std::move(cfg), std::move(emu));
   }
-  throw InputError("--device", "'" + o.device + "' is not a probe this build knows (sim, mouse, hid, usb, falcon, falcon-emulator)");
+  throw InputError("--device", "'" + o.device +
+                                   "' is not a probe this build knows (sim, mouse, hid, usb, falcon, falcon-emulator, replay:FILE)");
 }
 
 // The probe behind the scenario's GPIO panel: footswitch, clutch, tick and fault lines.
@@ -93,7 +103,57 @@ void useRenderCpus(const CpuPlan& cpus) {
   setenv("LP_NUM_THREADS", std::to_string(cpus.others.size()).c_str(), /*overwrite=*/0);
 }
 
+// A file's text for the recording's metadata; "" when it is not a readable file.
+std::string textOf(const std::string& path) {
+  std::error_code ec;
+  if (path.empty() || !std::filesystem::is_regular_file(path, ec)) return "";
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// The recording's metadata: what the session ran on.
+SessionMeta sessionMeta(const SimOptions& o, const Scenario& sc, const std::string& tf, const Probe& probe, const Llo& llo,
+                        const std::string& initial_checksum) {
+  SessionMeta m;
+  m.software_version = MICROSIM_VERSION;
+  m.trainee = o.trainee;
+  m.started_utc = utcNowIso();
+  m.scenario_path = std::filesystem::absolute(sc.file).string();
+  m.scenario_json = textOf(sc.file);
+  const std::string base = std::filesystem::path(sc.file).parent_path().parent_path().string();
+  m.config_dir = std::filesystem::absolute(base.empty() ? "." : base).string();
+  m.tissues_path = sc.tissues;
+  m.tissues_json = textOf(sc.tissues);
+  m.tf_path = tf;
+  m.tf_json = textOf(tf);
+  m.device = o.device;
+  m.device_name = probe.capabilities().name;
+  m.device_config_path = !o.device_config.empty() ? o.device_config
+                         : o.device == "sim"      ? (o.probe_script.empty() ? sc.probe_script : o.probe_script)
+                                                  : "";
+  m.device_config_json = textOf(m.device_config_path);
+  m.max_force_n = probe.capabilities().max_force_n;
+  m.max_stiffness_n_per_mm = probe.capabilities().max_stiffness_n_per_mm;
+  m.volume = sc.volume;
+  for (int a = 0; a < 3; ++a) {
+    m.dims[a] = llo.meta().dims[a];
+    m.spacing_mm[a] = llo.meta().spacing_mm[a];
+  }
+  m.initial_llo_checksum = initial_checksum;
+  return m;
+}
+
+// The tick ring between the haptic thread and the recorder: 5 s of ticks (~1 MiB).
+// A longer disk stall drops ticks from the recording (counted), never a cut.
+constexpr size_t kRecordRingTicks = 5000;
+
 }  // namespace
+
+Llo loadScenarioLlo(const Scenario& sc) {
+  return sc.volume.size() > 4 && sc.volume.compare(sc.volume.size() - 4, 4, ".llo") == 0
+             ? loadLlo(sc.volume, sc.spare_nodes, sc.spare_bricks)
+             : encodeLlo(loadVolume(sc.volume, sc.source), sc.encode, nullptr, sc.spare_nodes, sc.spare_bricks);
+}
 
 Camera cameraFor(const ViewSpec& v, const Llo::Meta& meta) {
   return frameVolume(Projection::kPerspective, v.has_target ? std::optional(v.target_mm) : std::nullopt, v.azimuth_deg,
@@ -117,9 +177,7 @@ SimResult runSimulation(const SimOptions& o) {
   TransferFunction tf = makeTransferFunction(va);
 
   // One encode, two copies with the same spare pools: both replay the same edits.
-  Llo haptic_llo = sc.volume.size() > 4 && sc.volume.compare(sc.volume.size() - 4, 4, ".llo") == 0
-                       ? loadLlo(sc.volume, sc.spare_nodes, sc.spare_bricks)
-                       : encodeLlo(loadVolume(sc.volume, sc.source), sc.encode, nullptr, sc.spare_nodes, sc.spare_bricks);
+  Llo haptic_llo = loadScenarioLlo(sc);
   Llo render_llo = haptic_llo;
   const LabelCounts initial = countLabels(haptic_llo);
   const int e = haptic_llo.treeEdge();
@@ -129,6 +187,7 @@ SimResult runSimulation(const SimOptions& o) {
   const glm::dvec3 extent = glm::dvec3(haptic_llo.meta().dims) * haptic_llo.meta().spacing_mm;
   std::unique_ptr<Probe> probe = makeProbe(o, sc, extent, mouse);
   auto* sim = dynamic_cast<SimProbe*>(probe.get());  // before the panel wraps it
+  auto* replay = dynamic_cast<ReplayProbe*>(probe.get());
   if (sc.gpio.any()) probe = withGpioPanel(std::move(probe), sc.gpio, o.open_gpio_line);
   probe->open();
   res.probe_name = probe->capabilities().name;
@@ -143,6 +202,23 @@ SimResult runSimulation(const SimOptions& o) {
   HapticLoop haptic(*probe, haptic_llo, tissues, buffer, hc);
   BlackBoxDumper dumper(haptic.blackbox(), o.output_dir, o.on_note);
   dumper.listenForSignal();
+  SessionControl own_control;
+  SessionControl& control = o.control ? *o.control : own_control;
+
+  // The recording: its file and metadata now (a bad path stops the run before it
+  // starts), the recorder thread from just before the haptic thread.
+  std::unique_ptr<SessionTickRing> record_ring;
+  std::unique_ptr<SessionWriter> writer;
+  std::unique_ptr<Recorder> recorder;
+  if (!o.record_path.empty()) {
+    SessionMeta meta = sessionMeta(o, sc, va.tf, *probe, haptic_llo, lloChecksum(haptic_llo));
+    meta.period_ns = hc.period_ns;
+    meta.start_monotonic_ns = monotonicNs();
+    writer = std::make_unique<SessionWriter>(o.record_path, meta);
+    record_ring = std::make_unique<SessionTickRing>(kRecordRingTicks);
+    haptic.recordInto(record_ring.get(), meta.start_monotonic_ns);
+    recorder = std::make_unique<Recorder>(*record_ring, *writer, RecorderConfig{.stall_until_ns = o.record_stall_until_ns});
+  }
 
   RenderLoopConfig rc;
   rc.headless = o.headless;
@@ -164,21 +240,27 @@ SimResult runSimulation(const SimOptions& o) {
   rc.stall_until_ns = o.stall_until_ns;
   rc.incremental = o.incremental;
   rc.blackbox = &haptic.blackbox();
+  rc.paused = &control.paused;
   RenderLoop render(render_llo, tissues, buffer, rc);
 
-  if (!sim && o.seconds <= 0.0 && o.headless)
+  if (!sim && !replay && o.seconds <= 0.0 && o.headless)
     throw InputError("--seconds", "a headless run with a real device needs a duration");
   const glm::dvec3 sp = render_llo.meta().spacing_mm;
   const double voxel_mm3 = sp.x * sp.y * sp.z;
   LiveFigures live;
-  live.total_seconds = o.seconds > 0.0 ? o.seconds : (sim && !o.loop_script && o.headless ? sim->script().duration_s() : 0.0);
+  live.total_seconds = o.seconds > 0.0                     ? o.seconds
+                       : sim && !o.loop_script && o.headless  ? sim->script().duration_s()
+                       : replay && !o.loop_script             ? replay->durationSeconds()
+                                                              : 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   double last_report = -1.0;
+  if (recorder) recorder->start();
   haptic.start();
   res.realtime_warning = haptic.stats().realtime.warning;  // written before running_ was set
   render.run([&] {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     (void)dumper.poll();
+    haptic.setPaused(control.paused.load(std::memory_order_relaxed));
     if (o.on_progress && s - last_report >= 0.1) {
       last_report = s;
       live.seconds = s;
@@ -189,9 +271,11 @@ SimResult runSimulation(const SimOptions& o) {
     }
     if (o.seconds > 0.0) return s < o.seconds;
     if (sim) return !sim->finished(monotonicNs());
+    if (replay) return !replay->finished();
     return true;
   });
   haptic.stop();
+  res.llo_checksum = lloChecksum(haptic_llo);
   (void)dumper.poll();  // a fault in the last frame
   res.blackbox_files = dumper.files();
   render.drain();
@@ -202,6 +286,37 @@ SimResult runSimulation(const SimOptions& o) {
   res.edits_applied = res.render.edits_applied;
   res.edits_lost = res.edits_sent - res.edits_applied;
   res.score = computeScore(res.render.removed, initial, tissues, voxel_mm3);
+  if (recorder) {
+    recorder->stop();  // drains what the haptic thread left in the ring
+    const RecorderStats& rs = recorder->stats();
+    RecordingInfo info;
+    info.path = o.record_path;
+    info.ticks_written = rs.ticks_written;
+    info.dropped_ticks = haptic.recordDropped();
+    info.events = rs.events_written;
+    info.recorder_cpu_seconds = rs.cpu_seconds;
+    info.max_write_ms = rs.max_write_ms;
+    info.error = rs.error;
+    SessionSummary sum;
+    sum.ticks = res.haptic.ticks;
+    sum.recorded_ticks = rs.ticks_written;
+    sum.dropped_ticks = info.dropped_ticks;
+    sum.final_llo_checksum = res.llo_checksum;
+    sum.seconds = res.seconds;
+    sum.score = res.score.score;
+    sum.tumour_removed_fraction = res.score.tumour_removed_fraction;
+    sum.healthy_removed_mm3 = res.score.healthy_removed_mm3;
+    sum.approach_removed_mm3 = res.score.approach_removed_mm3;
+    sum.edits_sent = res.edits_sent;
+    sum.ended_utc = utcNowIso();
+    if (info.error.empty()) {
+      writer->close(sum);
+      info.checksum = fileChecksum(o.record_path);
+      std::error_code ec;
+      info.file_bytes = std::filesystem::file_size(o.record_path, ec);
+    }
+    res.recording = info;
+  }
   res.microscope_live = render.finishFrame();
   res.microscope = render.snapshot(rc.microscope);
   res.supervisor = render.snapshot(rc.supervisor);

@@ -5,6 +5,7 @@
 // or the window closes. Setup time around a real-time core.
 #include <atomic>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,20 @@ struct LiveFigures {
   uint64_t edits = 0;          // cut records the haptic thread has sent
   double tumour_removed_fraction = 0.0;
   double period_error_p99_us = 0.0;
+};
+
+// The console's switches over a running session: any thread may set them; the
+// simulator hands them to the haptic thread once a frame (and the P key toggles pause).
+struct SessionControl {
+  std::atomic<bool> paused{false};  // the probe in its safe state, no contact, no cut
+};
+
+// What the session's recording holds (SimOptions::record_path).
+struct RecordingInfo {
+  std::string path, checksum;       // checksum: CRC-32 of the file (fileChecksum)
+  uint64_t ticks_written = 0, dropped_ticks = 0, events = 0, file_bytes = 0;
+  double recorder_cpu_seconds = 0.0, max_write_ms = 0.0;
+  std::string error;                // the recorder's first write error; empty when none
 };
 
 // Opens one GPIO line (output or input); the default asks libgpiod (openGpioLine).
@@ -57,6 +72,11 @@ struct SimOptions {
   std::function<void(const std::string&)> on_note;
   // How the scenario's GPIO lines are opened: empty for libgpiod; tests give fakes.
   GpioLineOpener open_gpio_line;
+  // Record every haptic tick to this HDF5 file (rt/record/session_file.h); "" for none.
+  std::string record_path;
+  std::string trainee = "anonymous";  // kept in the recording's metadata
+  std::atomic<int64_t>* record_stall_until_ns = nullptr;  // tests: stall the recorder's writes
+  SessionControl* control = nullptr;  // the console's switches; nullptr: the simulator's own
 };
 
 
@@ -74,9 +94,15 @@ struct SimResult {
   std::string realtime_warning;
   CpuPlan cpus;  // what the run's threads were given
   std::vector<std::string> blackbox_files;  // the dumps written, in order
+  std::string llo_checksum;        // the haptic LLO at the end (lloChecksum)
+  std::optional<RecordingInfo> recording;
 };
 
 SimResult runSimulation(const SimOptions& opts);
+
+// The scenario's scan as the haptic LLO starts (an .llo file loaded, or a volume
+// encoded), with the scenario's spare pools. Setup time; throws InputError.
+Llo loadScenarioLlo(const Scenario& sc);
 
 // Camera for a scenario view over an LLO.
 Camera cameraFor(const ViewSpec& v, const Llo::Meta& meta);
