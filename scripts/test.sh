@@ -33,11 +33,13 @@ scripts/build.sh build-asan -DMICROSIM_WERROR=ON -DMICROSIM_SANITIZE=address -DM
 ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0:intercept_tls_get_addr=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build-asan -j "$jobs" -LE slow --no-tests=error
 
-echo "== ThreadSanitizer (lock-free buffers, haptic thread, device threads)"
+echo "== ThreadSanitizer (lock-free buffers, haptic thread, device threads, the recorder)"
 BUILD_TARGET=rt_tests scripts/build.sh build-tsan -DMICROSIM_SANITIZE=thread -DMICROSIM_TESTS=ON -DMICROSIM_BENCH=OFF -DMICROSIM_FUZZ=OFF
 BUILD_TARGET=device_tests scripts/build.sh build-tsan
+BUILD_TARGET=record_tests scripts/build.sh build-tsan
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build-tsan/tests/rt_tests
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build-tsan/tests/device_tests
+TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build-tsan/tests/record_tests
 
 echo "== libFuzzer smoke run (clang-14)"
 CC=clang-14 CXX=clang++-14 BUILD_TARGET=fuzz_all scripts/build.sh build-fuzz -DMICROSIM_FUZZ=ON -DMICROSIM_TESTS=OFF -DMICROSIM_BENCH=OFF -DMICROSIM_SANITIZE=

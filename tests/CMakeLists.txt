@@ -54,10 +54,20 @@ add_executable(sim_tests simulator_test.cpp gl_test_support.cpp $<TARGET_OBJECTS
 target_link_libraries(sim_tests PRIVATE sim test_support GTest::gtest_main)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS sim TIMEOUT 600)
 
-# session recordings: the HDF5 file, the recorder thread, replay against the live session
-add_executable(record_tests recording_test.cpp gl_test_support.cpp $<TARGET_OBJECTS:alloc_count>)
-target_link_libraries(record_tests PRIVATE sim test_support GTest::gtest_main)
-gtest_discover_tests(record_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS "record;sim" TIMEOUT 600)
+# session recordings: the HDF5 file and the recorder thread (also under ThreadSanitizer),
+# and replay against the live session
+add_executable(record_tests recorder_test.cpp)
+target_link_libraries(record_tests PRIVATE record test_support GTest::gtest_main)
+gtest_discover_tests(record_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS "record;threads")
+add_executable(replay_tests replay_test.cpp gl_test_support.cpp $<TARGET_OBJECTS:alloc_count>)
+target_link_libraries(replay_tests PRIVATE sim test_support GTest::gtest_main)
+gtest_discover_tests(replay_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS "record;sim" TIMEOUT 600)
+
+# ... and read without microsim, as an analyst would (Debian's python3-h5py)
+add_test(NAME recording_h5py
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/recording_h5py_test.py $<TARGET_FILE:microsim>
+          ${PROJECT_SOURCE_DIR}/config/scenarios/phantom.json)
+set_tests_properties(recording_h5py PROPERTIES LABELS "record;cli" TIMEOUT 300 ENVIRONMENT "${MICROSIM_TEST_ENV}")
 
 # every kind of config file: typos refused, shipped files load; and the schemas in
 # config/schema held to the C++ readers (Debian's python3-jsonschema)

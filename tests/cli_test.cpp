@@ -1,11 +1,17 @@
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <thread>
+
+#include "rt/record/session_file.h"
+#include "scene/error.h"
 
 #include "scene/nifti_io.h"
 #include "scene/volume_source.h"
@@ -194,6 +200,102 @@ TEST(Cli, RunStoresTheSessionAndResultsListsIt) {
   EXPECT_NE(bad.output.find("notes.txt"), std::string::npos) << bad.output;
   EXPECT_EQ(runMicrosim("results --results 'postgresql:///x?host=" + dir.path().string() + "'").exit_code, 2)
       << "no server there";
+}
+
+// run --record, then replay: the end state bit for bit, and the session's row knows
+// its recording.
+TEST(Cli, ReplayOfARecordedRunEndsWhereTheRunDid) {
+  test::TempDir dir;
+  const std::string db = dir.file("results.sqlite"), rec = dir.file("session.h5");
+  const std::string scenario = " --scenario " + std::string(MICROSIM_SOURCE_DIR) + "/config/scenarios/phantom.json";
+  const auto r = runMicrosim("run --headless --seconds 3 --realtime off --quiet --json --trainee T-7 --record " + rec +
+                             " --results " + db + scenario);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto live = nlohmann::json::parse(r.output.substr(r.output.find('{')));
+  EXPECT_EQ(live["recording"]["dropped_ticks"], 0);
+  EXPECT_EQ(live["recording"]["ticks"], live["haptic_ticks"]);
+  EXPECT_GT(live["edits_sent"].get<int>(), 0);
+  const auto p = runMicrosim("replay " + rec + " --headless --json");
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  const auto j = nlohmann::json::parse(p.output.substr(p.output.find('{')));
+  for (const char* k : {"llo_checksum", "recorded_llo_checksum", "score", "recorded_score", "ticks", "recorded_ticks"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["llo_checksum"], live["llo_checksum"]);
+  EXPECT_EQ(j["recorded_llo_checksum"], live["llo_checksum"]);
+  EXPECT_EQ(j["score"], live["score"]["score"]);
+  EXPECT_EQ(j["recorded_score"], live["score"]["score"]);
+  EXPECT_EQ(j["ticks"], live["haptic_ticks"]);
+  EXPECT_EQ(j["match"], true);
+  EXPECT_EQ(j["trainee"], "T-7");
+  const auto list = nlohmann::json::parse(runMicrosim("results --results " + db + " --json").output);
+  ASSERT_EQ(list["sessions"].size(), 1u);
+  EXPECT_EQ(list["sessions"][0]["recording"], std::filesystem::absolute(rec).string());
+  EXPECT_EQ(list["sessions"][0]["recording_checksum"], live["recording"]["checksum"]);
+  // Paced replay from a time on, and the options it refuses.
+  EXPECT_EQ(runMicrosim("replay " + rec + " --headless --quiet --speed 8 --from 2.5").exit_code, 0);
+  EXPECT_EQ(runMicrosim("replay " + rec + " --headless --speed 20").exit_code, 2);
+  const auto windowed = runMicrosim("replay " + rec);
+  EXPECT_EQ(windowed.exit_code, 2);
+  EXPECT_NE(windowed.output.find("--headless"), std::string::npos) << windowed.output;
+  // A truncated copy, and something that is not a recording: exit 2, naming the file.
+  const std::string cut = dir.file("cut.h5");
+  std::filesystem::copy_file(rec, cut);
+  std::filesystem::resize_file(cut, std::filesystem::file_size(rec) / 2);
+  for (const std::string& bad : {cut, db}) {
+    const auto b = runMicrosim("replay " + bad + " --headless");
+    EXPECT_EQ(b.exit_code, 2) << b.output;
+    EXPECT_NE(b.output.find(bad), std::string::npos) << b.output;
+  }
+  EXPECT_EQ(runMicrosim("run --headless --realtime off --quiet --device replay:" + cut + scenario).exit_code, 2);
+  // The recording as the probe of a timing run.
+  const auto t = runMicrosim("timing --seconds 1 --realtime off --quiet --size 64x64 --device replay:" + rec +
+                             " --results " + db + scenario);
+  EXPECT_EQ(t.exit_code, 0) << t.output;
+}
+
+// A session killed with SIGKILL leaves a file that opens and holds every tick up to
+// at most a second before the kill.
+TEST(Cli, AKilledSessionsRecordingHoldsItsTicksUpToTheKill) {
+  test::TempDir dir;
+  const std::string rec = dir.file("killed.h5");
+  const std::string cmd = std::string(MICROSIM_BINARY) + " run --headless --seconds 120 --realtime off --quiet --results " +
+                          dir.file("r.sqlite") + " --record " + rec + " --scenario " + MICROSIM_SOURCE_DIR +
+                          "/config/scenarios/phantom.json";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd + " >/dev/null 2>&1").c_str(), (char*)nullptr);
+    _exit(127);
+  }
+  // Read the file while it is written (as a SWMR reader) until the session is well in.
+  size_t seen = 0;
+  const bool started = test::eventually(
+      [&] {
+        try {
+          seen = readSession(rec).ticks.size();
+        } catch (const InputError&) {
+          seen = 0;
+        }
+        return seen >= 1000;
+      },
+      std::chrono::seconds(60));
+  if (!started) kill(pid, SIGKILL);
+  ASSERT_TRUE(started) << "the session never recorded a second";
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  ASSERT_EQ(kill(pid, SIGKILL), 0);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  // At least the 2 s after `seen`, less the one second a kill may take.
+  const SessionRecording r = readSession(rec);
+  EXPECT_FALSE(r.summary);
+  EXPECT_GE(r.ticks.size(), seen + 1000) << "seen " << seen;
+  const auto p = runMicrosim("replay " + rec + " --headless --json");
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  const auto j = nlohmann::json::parse(p.output.substr(p.output.find('{')));
+  EXPECT_EQ(j["complete"], false);
+  EXPECT_EQ(j["ticks_differing"], 0);
+  EXPECT_EQ(j["ticks"], r.ticks.size());
 }
 
 // The same through a training centre's PostgreSQL server (the one scripts/test.sh

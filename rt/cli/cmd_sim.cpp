@@ -70,8 +70,8 @@ int recordingStatus(const SimResult& r, bool print) {
   if (!r.recording) return kExitOk;
   const RecordingInfo& i = *r.recording;
   if (print) {
-    std::printf("recording: %s, %llu ticks (%llu dropped: the ring was full), %.1f MB\n", i.path.c_str(),
-                (unsigned long long)i.ticks_written, (unsigned long long)i.dropped_ticks, double(i.file_bytes) * 1e-6);
+    std::printf("recording: %s, %llu ticks, %llu dropped, %.1f MB\n", i.path.c_str(), (unsigned long long)i.ticks_written,
+                (unsigned long long)i.dropped_ticks, double(i.file_bytes) * 1e-6);
   }
   if (!i.error.empty()) {
     std::fprintf(stderr, "microsim: error: the recording stopped: %s\n", i.error.c_str());

@@ -1,5 +1,5 @@
-// Session recordings: the HDF5 file, the recorder thread, and replay against the live
-// session (rt/record, rt/sim/replay).
+// Session recordings: the HDF5 file and the recorder thread (rt/record). Threaded:
+// also run under ThreadSanitizer.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -8,18 +8,12 @@
 #include <fstream>
 
 #include "rt/record/recorder.h"
-#include "rt/record/replay_probe.h"
 #include "rt/record/session_file.h"
-#include "rt/sim/replay.h"
-#include "rt/sim/simulator.h"
 #include "scene/error.h"
-#include "tests/gl_test_support.h"
 #include "tests/test_support.h"
 
 namespace microsim {
 namespace {
-
-const std::string kConfig = std::string(MICROSIM_SOURCE_DIR) + "/config";
 
 SessionMeta someMeta() {
   SessionMeta m;
@@ -174,129 +168,6 @@ TEST(Recorder, DrainsTheRingAndMarksDroppedTicksAndPauses) {
   std::vector<std::string> kinds;
   for (const SessionEvent& e : r.events) kinds.push_back(std::string(e.kind) + "@" + std::to_string(e.tick));
   EXPECT_EQ(kinds, (std::vector<std::string>{"start@0", "dropped@160", "pause@200", "resume@250", "end@399"}));
-}
-
-// A phantom scenario with a scripted trainee, a disconnect and dropped reports.
-struct FaultyScenario {
-  test::TempDir dir;
-  std::string path;
-  FaultyScenario() {
-    std::ofstream(dir.file("probe.json")) << R"({"faults": {"disconnects": [[0.4, 0.2]], "drop_probability": 0.05},
-      "waypoints": [{"position_mm": [100, 100, 230]},
-                    {"position_mm": [100, 100, 180], "speed_mm_s": 100, "cut": true},
-                    {"position_mm": [110, 96, 170], "speed_mm_s": 20, "cut": true, "dwell_s": 0.3},
-                    {"position_mm": [100, 100, 230], "speed_mm_s": 200}]})";
-    path = dir.file("faulty.json");
-    std::ofstream(path) << R"({"name": "faulty", "tissues": ")" << kConfig << R"(/tissues.json", "tf": ")" << kConfig
-                        << R"(/tf/opaque.json", "tool": {"kind": "probe", "radius_mm": 3}, "spare_nodes": 8192, "spare_bricks": 4096,
-      "variants": [{"volume": "phantom:64", "probe_script": ")"
-                        << dir.file("probe.json") << R"(",
-        "microscope": {"target_mm": [100, 100, 175], "elevation_deg": 80, "distance_mm": 120, "width": 64, "height": 64},
-        "supervisor": {"width": 64, "height": 64}}]})";
-  }
-};
-
-TEST(Replay, ASessionWithFaultsAndAPauseReplaysBitForBit) {
-  test::glContext();
-  FaultyScenario sc;
-  SessionControl control;
-  SimOptions o;
-  o.scenario = sc.path;
-  o.headless = true;
-  o.realtime.enable = false;
-  o.record_path = sc.dir.file("live.h5");
-  o.trainee = "t-1";
-  o.control = &control;
-  // The instructor pauses the session for a while, mid-cut.
-  o.on_progress = [&](const LiveFigures& f) { control.paused.store(f.seconds > 1.0 && f.seconds < 1.4); };
-  const SimResult live = runSimulation(o);
-  ASSERT_TRUE(live.recording);
-  EXPECT_TRUE(live.recording->error.empty()) << live.recording->error;
-  EXPECT_EQ(live.recording->dropped_ticks, 0u);
-  EXPECT_EQ(live.recording->ticks_written, live.haptic.ticks);
-  EXPECT_EQ(live.haptic.fault_episodes[size_t(IoStatus::kDisconnected)], 1u);
-  EXPECT_GT(live.edits_sent, 100u);
-  EXPECT_EQ(live.edits_lost, 0u);
-  EXPECT_EQ(live.haptic.allocations_after_start, 0u) << "recording allocated on the haptic thread";
-
-  const ReplayResult r = replaySession(o.record_path);
-  ASSERT_TRUE(r.recorded);
-  EXPECT_EQ(r.ticks, live.haptic.ticks);
-  EXPECT_EQ(r.ticks_differing, 0u) << "first at tick " << r.first_difference_tick;
-  EXPECT_EQ(r.llo_checksum, live.llo_checksum);
-  EXPECT_EQ(r.recorded->final_llo_checksum, live.llo_checksum);
-  EXPECT_EQ(r.score.score, live.score.score);
-  EXPECT_EQ(r.score.tumour_removed_fraction, live.score.tumour_removed_fraction);
-  EXPECT_EQ(r.edits, live.edits_sent);
-  EXPECT_TRUE(r.matches());
-
-  const SessionRecording rec = readSession(o.record_path);
-  EXPECT_EQ(rec.meta.trainee, "t-1");
-  std::vector<std::string> kinds;
-  for (const SessionEvent& e : rec.events) kinds.push_back(e.kind);
-  for (const char* k : {"start", "fault", "fault-cleared", "pause", "resume", "end"})
-    EXPECT_NE(std::find(kinds.begin(), kinds.end(), k), kinds.end()) << k;
-  // While paused the probe was safe: no force, no cut.
-  size_t paused = 0;
-  for (const SessionTick& t : rec.ticks) {
-    if (!(t.flags & kTickPaused)) continue;
-    ++paused;
-    EXPECT_TRUE(t.flags & kTickSafe);
-    EXPECT_FALSE(t.flags & kTickCutSent);
-    EXPECT_EQ(t.force_n[0] * t.force_n[0] + t.force_n[1] * t.force_n[1] + t.force_n[2] * t.force_n[2], 0.0);
-  }
-  EXPECT_GT(paused, 200u);
-
-  // The same motion as a probe for another run: it ends when the recording does.
-  SimOptions again = o;
-  again.device = "replay:" + o.record_path;
-  again.record_path.clear();
-  again.control = nullptr;
-  again.on_progress = nullptr;
-  const SimResult second = runSimulation(again);
-  EXPECT_GT(second.edits_sent, 50u);
-  EXPECT_NE(second.probe_name.find("replay of"), std::string::npos);
-}
-
-TEST(Replay, ATenSecondDiskStallDropsRecordingTicksButNoCut) {
-  test::glContext();
-  FaultyScenario sc;
-  std::atomic<int64_t> stall{0};
-  SimOptions o;
-  o.scenario = sc.path;
-  o.headless = true;
-  o.realtime.enable = false;
-  o.loop_script = true;
-  o.seconds = 13.0;
-  o.record_path = sc.dir.file("stalled.h5");
-  o.record_stall_until_ns = &stall;
-  bool armed = false;
-  o.on_progress = [&](const LiveFigures&) {
-    if (!armed) stall.store(monotonicNs() + 10'000'000'000);
-    armed = true;
-  };
-  const SimResult res = runSimulation(o);
-  ASSERT_TRUE(res.recording);
-  const RecordingInfo& info = *res.recording;
-  EXPECT_TRUE(info.error.empty()) << info.error;
-  EXPECT_EQ(res.edits_lost, 0u);
-  EXPECT_EQ(res.edits_sent, res.edits_applied);
-  // The ring holds 5 s: about 5 of the 10 stalled seconds were dropped, and counted.
-  EXPECT_GT(info.dropped_ticks, 2000u);
-  EXPECT_EQ(info.dropped_ticks + info.ticks_written, res.haptic.ticks);
-  EXPECT_EQ(res.haptic.allocations_after_start, 0u);
-  // The haptic thread kept its period: it never waited for the recorder.
-  EXPECT_GT(double(res.haptic.ticks), 0.8 * res.seconds * 1000.0);
-  const SessionRecording rec = readSession(o.record_path);
-  ASSERT_TRUE(rec.summary);
-  EXPECT_EQ(rec.summary->dropped_ticks, info.dropped_ticks);
-  bool dropped_event = false;
-  for (const SessionEvent& e : rec.events) dropped_event |= std::string(e.kind) == "dropped";
-  EXPECT_TRUE(dropped_event);
-  // Its replay knows it cannot be exact.
-  const ReplayResult r = replaySession(o.record_path);
-  EXPECT_GT(r.gaps, 0u);
-  EXPECT_FALSE(r.matches());
 }
 
 }  // namespace

@@ -1,0 +1,24 @@
+// Fuzzes the session recording reader (rt/record/session_file.h): the bytes go to a
+// file in /dev/shm (HDF5 reads files) and through readSession, as `microsim replay`
+// and `--device replay:` read them. A refusal must be an InputError.
+#include <unistd.h>
+
+#include <cstdio>
+#include <string>
+
+#include "rt/record/session_file.h"
+#include "scene/error.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  static const std::string path = "/dev/shm/microsim-fuzz-recording-" + std::to_string(getpid()) + ".h5";
+  FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) return 0;
+  std::fwrite(data, 1, size, f);
+  std::fclose(f);
+  try {
+    const microsim::SessionRecording r = microsim::readSession(path);
+    (void)r.ticks.size();
+  } catch (const microsim::InputError&) {
+  }
+  return 0;
+}
