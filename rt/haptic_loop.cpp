@@ -118,6 +118,19 @@ void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noex
   if (fault_began) blackbox_.freezeFromHaptic(FreezeReason::kDeviceFault);
   blackbox_.pollRequest();
 
+  if (metrics_) {
+    MetricSample m;
+    m.time_ns = now - session_start_ns_;
+    m.dt_ns = in.dt_ns;
+    for (int a = 0; a < 3; ++a) m.tool_mm[a] = ts.proxy_mm[a];
+    m.force_n = glm::length(force);
+    m.tissue = c.in_contact ? c.label : 0;
+    m.cut_button = have_state_ && (state_.buttons & kButtonCut);
+    m.clutch = clutched_;
+    m.paused = in.paused;
+    m.safe = safe_;
+    metrics_->add(m, stats_.removed);
+  }
   if (out) {
     SessionTick& t = *out;
     t.tick = stats_.ticks;

@@ -21,6 +21,7 @@
 #include "rt/spsc_ring.h"
 #include "scene/contact.h"
 #include "scene/cutting.h"
+#include "scene/metrics.h"
 
 namespace microsim {
 
@@ -93,6 +94,8 @@ class HapticLoop {
     session_start_ns_ = session_start_ns;
   }
   uint64_t recordDropped() const noexcept { return record_dropped_.load(std::memory_order_relaxed); }
+  // Before start(): every tick also feeds these metrics (scene/metrics.h), read after stop().
+  void measureInto(MetricsAccumulator* metrics) noexcept { metrics_ = metrics; }
 
   // Safe to read after stop(), or from the haptic thread itself.
   const HapticStats& stats() const noexcept { return stats_; }
@@ -134,6 +137,7 @@ class HapticLoop {
   uint8_t last_fault_ = 0;
   std::atomic<bool> running_{false}, stop_{false}, cut_enabled_{true}, paused_{false};
   SessionTickRing* record_ = nullptr;
+  MetricsAccumulator* metrics_ = nullptr;
   int64_t session_start_ns_ = 0;
   std::atomic<uint64_t> record_dropped_{0};
   std::atomic<uint64_t> ticks_live_{0};

@@ -19,6 +19,7 @@ add_library(scene STATIC
   cutting.cpp
   contact.cpp
   scoring.cpp
+  metrics.cpp
   volume4d.cpp
   dllo.cpp
   border_mask.cpp

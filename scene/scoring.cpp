@@ -1,6 +1,5 @@
 #include "scene/scoring.h"
 
-#include <algorithm>
 
 namespace microsim {
 
@@ -30,10 +29,7 @@ Score computeScore(const RemovalCounts& removed, const LabelCounts& initial, con
   s.tumour_removed_mm3 = double(target_removed) * voxel_mm3;
   s.healthy_removed_mm3 = double(healthy) * voxel_mm3;
   s.approach_removed_mm3 = double(approach) * voxel_mm3;
-  if (target > 0) {
-    s.tumour_removed_fraction = double(target_removed) / double(target);
-    s.score = 100.0 * std::max(0.0, s.tumour_removed_fraction - double(healthy) / double(target));
-  }
+  if (target > 0) s.tumour_removed_fraction = double(target_removed) / double(target);
   return s;
 }
 

@@ -9,6 +9,8 @@
 // target: true for what the trainee should remove (the tumour).
 // approach: true for what the way in must go through (skin, skull, the dura and CSF):
 // scoring reports it apart and counts the rest (brain, vessel) as healthy tissue harmed.
+// force_limit_n: the force above which contact harms the tissue (metrics: time over the
+// limit); critical: a structure whose every contact the metrics count (the vessel).
 #include <array>
 #include <string>
 #include <string_view>
@@ -22,6 +24,8 @@ struct TissueProps {
   double removal_per_s = 0.0;
   bool target = false;
   bool approach = false;
+  double force_limit_n = 0.0;  // metrics: time in contact above this force counts against safety (0: no limit)
+  bool critical = false;       // metrics: a critical structure (the vessel): each contact is counted
   bool solid() const noexcept { return stiffness_n_per_mm > 0.0; }
 };
 

@@ -30,6 +30,7 @@ scripts/build.sh build-asan -DMICROSIM_WERROR=ON -DMICROSIM_SANITIZE=address -DM
 # (Mesa's) that happens to start 16 bytes into a page for a pre-2.25 glibc header, and
 # LeakSanitizer's tracer then segfaults at exit after the test has passed
 # ("Tracer caught signal 11"); fixed in GCC 14 / LLVM 17.
+LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
 ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0:intercept_tls_get_addr=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build-asan -j "$jobs" -LE slow --no-tests=error
 

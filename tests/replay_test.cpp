@@ -70,6 +70,16 @@ TEST(Replay, ASessionWithFaultsAndAPauseReplaysBitForBit) {
   EXPECT_EQ(r.score.tumour_removed_fraction, live.score.tumour_removed_fraction);
   EXPECT_EQ(r.edits, live.edits_sent);
   EXPECT_TRUE(r.matches());
+  // The metrics from the recording are the live session's, window by window.
+  EXPECT_EQ(r.metrics.composite, live.metrics.composite);
+  EXPECT_EQ(r.metrics.path_length_mm, live.metrics.path_length_mm);
+  EXPECT_EQ(r.metrics.over_limit_s, live.metrics.over_limit_s);
+  EXPECT_GT(live.metrics.path_length_mm, 10.0);
+  EXPECT_GT(live.metrics.cut_activations, 0u);
+  ASSERT_EQ(r.metric_windows.size(), live.metric_windows.size());
+  for (size_t i = 0; i < r.metric_windows.size(); ++i)
+    EXPECT_EQ(r.metric_windows[i].composite, live.metric_windows[i].composite) << "window " << i;
+  EXPECT_EQ(live.score.score, live.metrics.composite);
 
   const SessionRecording rec = readSession(o.record_path);
   EXPECT_EQ(rec.meta.trainee, "t-1");

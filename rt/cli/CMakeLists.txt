@@ -10,6 +10,7 @@ add_library(cli STATIC
   cmd_labels.cpp
   cmd_results.cpp
   cmd_replay.cpp
+  metrics_json.cpp
   session_results.cpp
   progress.cpp
   timing_report.cpp

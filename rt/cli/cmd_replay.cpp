@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rt/cli/cli_common.h"
+#include "rt/cli/metrics_json.h"
 #include "rt/cli/progress.h"
 #include "rt/sim/replay.h"
 #include "scene/error.h"
@@ -66,13 +67,16 @@ void addReplayCommand(CLI::App& app, Runner& run) {
           {"score", r.score.score},
           {"recorded_score", rec ? nlohmann::json(rec->score) : nlohmann::json(nullptr)},
           {"tumour_removed_fraction", r.score.tumour_removed_fraction},
-          {"match", r.matches()}};
+          {"match", r.matches()},
+          {"metrics", metricsJson(r.metrics, r.tissue_names)},
+          {"metric_windows", metricWindowsJson(r.metric_windows, r.tissue_names)}};
       if (a->json) {
         std::printf("%s\n", j.dump().c_str());
       } else {
         std::printf("replayed %llu of %llu recorded ticks (%s, trainee %s)\n", (unsigned long long)r.ticks,
                     (unsigned long long)r.recorded_ticks, r.meta.scenario_path.c_str(), r.meta.trainee.c_str());
         std::printf("LLO checksum %s, score %.6g\n", r.llo_checksum.c_str(), r.score.score);
+        std::printf("metrics: %s\n", metricsLine(r.metrics).c_str());
         if (!rec) {
           std::printf("the session did not end cleanly (killed?): no recorded end state to compare with\n");
         } else {

@@ -7,6 +7,7 @@
 
 #include "render/image.h"
 #include "rt/cli/cli_common.h"
+#include "rt/cli/metrics_json.h"
 #include "rt/cli/progress.h"
 #include "rt/cli/session_results.h"
 #include "rt/sim/view_setup.h"
@@ -127,6 +128,8 @@ nlohmann::json report(const SimResult& r) {
             {"warning", h.realtime.warning}}},
           {"haptic_thread", usage(h.usage)},
           {"llo_checksum", r.llo_checksum},
+          {"metrics", metricsJson(r.metrics, r.tissue_names)},
+          {"metric_windows", metricWindowsJson(r.metric_windows, r.tissue_names)},
           {"recording", recording(r)},
           {"late_ticks", lateTicks(h.late)},
           {"score",
@@ -259,6 +262,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
             "of skin, bone and CSF)\n",
             res.score.score, 100.0 * res.score.tumour_removed_fraction, res.score.tumour_removed_mm3,
             res.score.healthy_removed_mm3, res.score.approach_removed_mm3);
+        std::printf("metrics: %s\n", metricsLine(res.metrics).c_str());
         for (const std::string& f : res.blackbox_files) std::printf("black-box dump: %s\n", f.c_str());
         std::printf("results: session %lld of trainee %s in %s\n", (long long)stored.id, stored.trainee.c_str(),
                     db.target().c_str());

@@ -4,6 +4,7 @@
 find_package(HDF5 REQUIRED COMPONENTS C)
 add_library(record STATIC
   session_file.cpp
+  session_read_isolated.cpp
   recorder.cpp
   replay_probe.cpp
 )

@@ -408,7 +408,7 @@ void SessionWriter::close(const SessionSummary& s) {
   check(H5Fclose(f), path_, "cannot close the recording");
 }
 
-SessionRecording readSession(const std::string& path) {
+SessionRecording readSessionInThisProcess(const std::string& path) {
   quietHdf5();
   {
     std::ifstream probe(path, std::ios::binary);

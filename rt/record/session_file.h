@@ -93,7 +93,15 @@ struct SessionRecording {
 // Reads and checks a recording: its format and version, every metadata field, the
 // tick rows (in order, times increasing). A file left by a killed session is read up
 // to its last flush. Throws InputError naming the file and what was wrong.
+//
+// The reading itself runs in a child process (fork), which hands the result back
+// through a pipe: libhdf5 1.10.8 has memory errors on some corrupt files (the fuzzer
+// found a heap overflow in its global-heap reader), so a hostile or damaged file may
+// crash or hang that child, never the simulator; it is then refused like any other
+// corrupt file. The child is given 60 s. Setup time: blocks, allocates.
 SessionRecording readSession(const std::string& path);
+// The same read in this process, unguarded: what the child runs.
+SessionRecording readSessionInThisProcess(const std::string& path);
 
 // Now, UTC, as ISO 8601 ("2026-12-15T09:30:00Z").
 std::string utcNowIso();

@@ -73,6 +73,9 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
   hc.blackbox_ticks = 16;  // nothing reads it here
   HapticLoop loop(device, llo, tissues, buffer, hc);
   loop.recordInto(nullptr, rec.meta.start_monotonic_ns);
+  const glm::dvec3 sp = llo.meta().spacing_mm;
+  MetricsAccumulator metrics(tissues, initial, sp.x * sp.y * sp.z, sc.scoring);
+  loop.measureInto(&metrics);
 
   const double total_s = rec.ticks.empty() ? 0.0 : double(rec.ticks.back().time_ns) * 1e-9;
   std::optional<std::chrono::steady_clock::time_point> paced_from;  // wall time at from_s
@@ -110,8 +113,11 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
   res.ticks = loop.stats().ticks;
   res.edits = buffer.editsSent();
   res.llo_checksum = lloChecksum(llo);
-  const glm::dvec3 sp = llo.meta().spacing_mm;
   res.score = computeScore(loop.stats().removed, initial, tissues, sp.x * sp.y * sp.z);
+  res.metrics = metrics.total();
+  res.metric_windows = metrics.windows();
+  res.score.score = res.metrics.composite;
+  for (int l = 0; l < kMetricLabels; ++l) res.tissue_names.push_back(tissues[uint8_t(l)].name);
   return res;
 }
 

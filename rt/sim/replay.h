@@ -10,8 +10,10 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "rt/record/session_file.h"
+#include "scene/metrics.h"
 #include "scene/scoring.h"
 
 namespace microsim {
@@ -30,7 +32,10 @@ struct ReplayResult {
   int64_t first_difference_tick = -1;
   uint64_t gaps = 0;                       // places where the recording dropped ticks (then it cannot be exact)
   std::string llo_checksum;
-  Score score;
+  Score score;                   // score.score: the metrics' composite
+  SessionMetrics metrics;
+  std::vector<SessionMetrics> metric_windows;
+  std::vector<std::string> tissue_names;  // labels 0..kMetricLabels-1
   uint64_t edits = 0;
   size_t events = 0;
   bool matches() const noexcept {

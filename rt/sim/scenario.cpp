@@ -15,7 +15,9 @@ namespace {
 // tool, each variant, and a view (ViewSpec).
 constexpr std::string_view kScenarioKeys[]{"name",        "tissues",      "tf",            "microscope_tf", "encode",
                                            "tool",        "spare_nodes",  "spare_bricks",  "atlas_borders", "variants",
-                                           "blackbox_seconds", "gpio"};
+                                           "blackbox_seconds", "gpio", "scoring"};
+constexpr std::string_view kScoringKeys[]{"window_s",           "weight_quality",      "weight_safety",  "weight_efficiency",
+                                          "healthy_budget_mm3", "over_limit_budget_s", "contact_budget", "efficiency_ref_mm3_per_mm"};
 constexpr std::string_view kEncodeKeys[]{"min_edge", "variance", "threshold"};
 constexpr std::string_view kToolKeys[]{"kind", "radius_mm", "shaft_radius_mm", "shaft_length_mm"};
 constexpr std::string_view kVariantKeys[]{"volume",       "labels",     "brain_mask", "tumour",
@@ -140,6 +142,20 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
   s.spare_nodes = size_t(top.integer("spare_nodes", 0, 10000000, int64_t(s.spare_nodes)));
   s.spare_bricks = size_t(top.integer("spare_bricks", 0, 10000000, int64_t(s.spare_bricks)));
   s.blackbox_seconds = top.number("blackbox_seconds", 0.1, 600, s.blackbox_seconds);
+  if (top.has("scoring")) {
+    const cfg::Object o = top.child("scoring", kScoringKeys);
+    ScoringConfig& c = s.scoring;
+    c.window_s = o.number("window_s", 0.5, 600, c.window_s);
+    c.weight_quality = o.number("weight_quality", 0, 100, c.weight_quality);
+    c.weight_safety = o.number("weight_safety", 0, 100, c.weight_safety);
+    c.weight_efficiency = o.number("weight_efficiency", 0, 100, c.weight_efficiency);
+    if (c.weight_quality + c.weight_safety + c.weight_efficiency <= 0.0)
+      o.fail("weight_quality", "the weights add up to 0: give at least one a positive weight");
+    c.healthy_budget_mm3 = o.number("healthy_budget_mm3", 0, 1e7, c.healthy_budget_mm3);
+    c.over_limit_budget_s = o.number("over_limit_budget_s", 0, 1e5, c.over_limit_budget_s);
+    c.contact_budget = o.number("contact_budget", 0, 1e6, c.contact_budget);
+    c.efficiency_ref_mm3_per_mm = o.number("efficiency_ref_mm3_per_mm", 0, 1e5, c.efficiency_ref_mm3_per_mm);
+  }
   if (top.has("gpio")) {
     const cfg::Object g = top.child("gpio", kGpioKeys);
     s.gpio.footswitch = readGpioLine(g, "footswitch");

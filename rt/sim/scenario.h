@@ -13,6 +13,7 @@
 #include "render/atlas_borders.h"
 #include "render/instruments.h"
 #include "scene/llo.h"
+#include "scene/metrics.h"
 #include "scene/volume_source.h"
 
 namespace microsim {
@@ -40,6 +41,7 @@ struct Scenario {
   AtlasBorders atlas_borders = AtlasBorders::kCopied;  // the renderer's brick atlas
   double blackbox_seconds = 10.0;  // how much of the haptic history a black-box dump holds
   GpioPanelSpec gpio;              // the operating table's lines (devices/gpio.h); none by default
+  ScoringConfig scoring;           // the metrics' windows and the composite score's weights (scene/metrics.h)
   std::string file;               // where it was read from
 };
 

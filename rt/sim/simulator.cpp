@@ -202,6 +202,9 @@ SimResult runSimulation(const SimOptions& o) {
   HapticLoop haptic(*probe, haptic_llo, tissues, buffer, hc);
   BlackBoxDumper dumper(haptic.blackbox(), o.output_dir, o.on_note);
   dumper.listenForSignal();
+  const glm::dvec3 sp0 = haptic_llo.meta().spacing_mm;
+  MetricsAccumulator metrics(tissues, initial, sp0.x * sp0.y * sp0.z, sc.scoring);
+  haptic.measureInto(&metrics);
   SessionControl own_control;
   SessionControl& control = o.control ? *o.control : own_control;
 
@@ -286,6 +289,10 @@ SimResult runSimulation(const SimOptions& o) {
   res.edits_applied = res.render.edits_applied;
   res.edits_lost = res.edits_sent - res.edits_applied;
   res.score = computeScore(res.render.removed, initial, tissues, voxel_mm3);
+  res.metrics = metrics.total();
+  res.metric_windows = metrics.windows();
+  res.score.score = res.metrics.composite;
+  for (int l = 0; l < kMetricLabels; ++l) res.tissue_names.push_back(tissues[uint8_t(l)].name);
   if (recorder) {
     recorder->stop();  // drains what the haptic thread left in the ring
     const RecorderStats& rs = recorder->stats();

@@ -95,6 +95,9 @@ struct SimResult {
   CpuPlan cpus;  // what the run's threads were given
   std::vector<std::string> blackbox_files;  // the dumps written, in order
   std::string llo_checksum;        // the haptic LLO at the end (lloChecksum)
+  SessionMetrics metrics;          // the whole session (scene/metrics.h); score.score is its composite
+  std::vector<SessionMetrics> metric_windows;  // the same over the scenario's windows (5 s)
+  std::vector<std::string> tissue_names;       // labels 0..kMetricLabels-1
   std::optional<RecordingInfo> recording;
 };
 

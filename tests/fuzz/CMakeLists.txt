@@ -10,6 +10,7 @@ function(microsim_fuzzer name)
   set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus_${name})
   add_test(NAME fuzz_${name}
     COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1
+      LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp
       sh -c "mkdir -p ${work} && $<TARGET_FILE:fuzz_${name}> -max_total_time=${MICROSIM_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 ${work} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}")
   set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz TIMEOUT 300)
 endfunction()

@@ -1,0 +1,17 @@
+#pragma once
+// The session's metrics (scene/metrics.h) as JSON and as a line of text, for run,
+// timing and replay. Main thread.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "scene/metrics.h"
+
+namespace microsim::cli {
+
+// names: the tissue name of labels 0..kMetricLabels-1 (the per-tissue figures are keyed by them).
+nlohmann::json metricsJson(const SessionMetrics& m, const std::vector<std::string>& names);
+nlohmann::json metricWindowsJson(const std::vector<SessionMetrics>& w, const std::vector<std::string>& names);
+std::string metricsLine(const SessionMetrics& m);
+
+}  // namespace microsim::cli
