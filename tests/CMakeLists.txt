@@ -140,7 +140,7 @@ set_tests_properties(run_falcon_emulator PROPERTIES LABELS "devices" TIMEOUT 120
 
 # the results database (SQLite)
 add_executable(results_tests results_test.cpp)
-target_link_libraries(results_tests PRIVATE results test_support PkgConfig::PQXX GTest::gtest_main)
+target_link_libraries(results_tests PRIVATE results test_support PkgConfig::PQXX PkgConfig::SQLITE3 GTest::gtest_main)
 gtest_discover_tests(results_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS results)
 
 add_executable(cli_tests cli_test.cpp progress_test.cpp)

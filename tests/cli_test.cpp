@@ -317,7 +317,7 @@ TEST(Cli, TwoStationsStoreTheirSessionsInPostgresql) {
   ASSERT_EQ(list.exit_code, 0) << list.output;
   const auto j = nlohmann::json::parse(list.output);
   EXPECT_EQ(j["sessions"].size(), 2u) << list.output;
-  EXPECT_EQ(j["schema_version"], 1);
+  EXPECT_EQ(j["schema_version"], 2);
 }
 
 TEST(Cli, TimingWritesEveryFigure) {

@@ -1,5 +1,8 @@
 // The results database: migrations, rows stored as given, two writers at once.
 #include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <cstdio>
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -77,7 +80,12 @@ TEST_P(Engines, MigratesOnceAndKeepsRowsAcrossOpens) {
   {
     ResultsDb db = ResultsDb::open(path);
     EXPECT_EQ(db.schemaVersion(), ResultsDb::kSchemaVersion);
-    EXPECT_EQ(db.addSession(row("t1", 40)), 1);
+    SessionRow first = row("t1", 40);
+    first.critical_contacts = 3;
+    first.over_limit_s = 1.25;
+    first.path_length_mm = 812.5;
+    first.safety = 71.0;
+    EXPECT_EQ(db.addSession(first), 1);
     EXPECT_EQ(db.addSession(row("t2", 60)), 2);
   }
   ResultsDb again = ResultsDb::open(path);  // a second open migrates nothing
@@ -87,6 +95,10 @@ TEST_P(Engines, MigratesOnceAndKeepsRowsAcrossOpens) {
   EXPECT_EQ(all[1].trainee, "t2");
   EXPECT_DOUBLE_EQ(all[1].score, 60.0);
   EXPECT_EQ(all[0].edits, 1234u);
+  EXPECT_EQ(all[0].critical_contacts, 3u);
+  EXPECT_EQ(all[0].over_limit_s, 1.25);
+  EXPECT_EQ(all[0].path_length_mm, 812.5);
+  EXPECT_EQ(all[0].safety, 71.0);
   EXPECT_EQ(again.sessions(std::string("t1")).size(), 1u);
   EXPECT_TRUE(again.sessions(std::string("nobody")).empty());
   again.setExpert("t2", true);
@@ -105,6 +117,46 @@ TEST_P(Engines, NamesWithQuotesOrSqlAreStoredAsGiven) {
   EXPECT_EQ(got[0].trainee, nasty);
   EXPECT_EQ(got[0].scenario, r.scenario);
   EXPECT_EQ(db.sessions().size(), 1u) << "the table is still there";
+}
+
+// A station's database from before the metrics (schema 1) is migrated in place: its
+// rows are kept, with the new metrics at 0, and new rows hold them.
+TEST(ResultsDbMigration, ASchemaOneDatabaseGainsTheMetricsAndKeepsItsRows) {
+  test::TempDir dir;
+  const std::string path = dir.file("v1.sqlite");
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  const char* v1 = R"sql(
+    CREATE TABLE schema_migrations (version INTEGER PRIMARY KEY, applied_at TEXT NOT NULL);
+    INSERT INTO schema_migrations VALUES (1, '2026-12-14T10:00:00Z');
+    CREATE TABLE trainees (id TEXT PRIMARY KEY, expert INTEGER NOT NULL DEFAULT 0);
+    CREATE TABLE sessions (id INTEGER PRIMARY KEY AUTOINCREMENT, trainee_id TEXT NOT NULL REFERENCES trainees(id),
+      started_at TEXT NOT NULL, scenario TEXT NOT NULL, volume TEXT NOT NULL, device TEXT NOT NULL, seconds REAL NOT NULL,
+      tumour_removed_fraction REAL NOT NULL, tumour_removed_mm3 REAL NOT NULL, healthy_removed_mm3 REAL NOT NULL,
+      approach_removed_mm3 REAL NOT NULL, score REAL NOT NULL, edits INTEGER NOT NULL, edits_lost INTEGER NOT NULL,
+      period_error_p99_us REAL NOT NULL, recording_path TEXT NOT NULL DEFAULT '', recording_checksum TEXT NOT NULL DEFAULT '');
+    CREATE INDEX sessions_by_trainee ON sessions(trainee_id, id);
+    INSERT INTO trainees VALUES ('old', 1);
+    INSERT INTO sessions (trainee_id, started_at, scenario, volume, device, seconds, tumour_removed_fraction,
+      tumour_removed_mm3, healthy_removed_mm3, approach_removed_mm3, score, edits, edits_lost, period_error_p99_us)
+      VALUES ('old', '2026-12-14T10:01:00Z', 's.json', 'v', 'sim', 90, 0.5, 100, 20, 300, 33.5, 999, 0, 12);
+  )sql";
+  ASSERT_EQ(sqlite3_exec(db, v1, nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
+  sqlite3_close(db);
+  ResultsDb r = ResultsDb::open(path);
+  EXPECT_EQ(r.schemaVersion(), 2);
+  SessionRow fresh = row("new", 50);
+  fresh.max_force_n = 0.75;
+  fresh.cut_activations = 4;
+  r.addSession(fresh);
+  const std::vector<SessionRow> all = r.sessions();
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[0].trainee, "old");
+  EXPECT_EQ(all[0].score, 33.5);
+  EXPECT_EQ(all[0].max_force_n, 0.0);
+  EXPECT_EQ(all[1].max_force_n, 0.75);
+  EXPECT_EQ(all[1].cut_activations, 4u);
+  EXPECT_TRUE(r.isExpert("old"));
 }
 
 TEST(ResultsDbTargets, BadTargetsAreRefusedByName) {
@@ -137,7 +189,8 @@ TEST_P(Engines, TwoStationsWritingAtOnceLoseNothing) {
       try {
         ResultsDb db = ResultsDb::open(path);
         for (int i = 0; i < kEach; ++i) db.addSession(row("station" + std::to_string(k), i));
-      } catch (...) {
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "station %d: %s\n", k, e.what());
         rc = 1;
       }
       _exit(rc);
@@ -165,7 +218,7 @@ TEST(LearningCurves, ASessionIsPlacedAgainstTheExpertsWithoutTheTraineesOwn) {
   const std::vector<std::string> experts = {"expert-a", "expert-b"};
   const std::vector<SessionRow> ref = referenceFor(all, experts, "trainee");
   EXPECT_EQ(ref.size(), 11u);
-  const Metric& score = sessionMetrics()[2];
+  const Metric& score = sessionMetrics().back();
   ASSERT_STREQ(score.name, "score");
   EXPECT_NEAR(percentileAgainst(score, 55, ref), 100.0 * 6 / 11, 1e-9);  // beats 0..50
   EXPECT_DOUBLE_EQ(percentileAgainst(score, 99, ref), 100.0);

@@ -36,6 +36,16 @@ SessionRow storeSession(ResultsDb& db, const ResultsArgs& a, const SimOptions& o
   row.edits = r.edits_sent;
   row.edits_lost = r.edits_lost;
   row.period_error_p99_us = r.haptic.period_error_us.quantile(0.99);
+  row.quality = r.metrics.quality;
+  row.safety = r.metrics.safety;
+  row.efficiency = r.metrics.efficiency;
+  row.critical_contacts = r.metrics.critical_contacts;
+  row.critical_contact_s = r.metrics.critical_contact_s;
+  row.max_force_n = r.metrics.max_force_n;
+  row.mean_force_n = r.metrics.mean_force_n;
+  row.over_limit_s = r.metrics.over_limit_s;
+  row.path_length_mm = r.metrics.path_length_mm;
+  row.cut_activations = r.metrics.cut_activations;
   if (r.recording) {
     row.recording_path = std::filesystem::absolute(r.recording->path).string();
     row.recording_checksum = r.recording->checksum;

@@ -11,6 +11,11 @@ namespace {
 double tumourPercent(const SessionRow& r) { return 100.0 * r.tumour_removed_fraction; }
 double healthy(const SessionRow& r) { return r.healthy_removed_mm3; }
 double score(const SessionRow& r) { return r.score; }
+double safety(const SessionRow& r) { return r.safety; }
+double efficiency(const SessionRow& r) { return r.efficiency; }
+double overLimit(const SessionRow& r) { return r.over_limit_s; }
+double contacts(const SessionRow& r) { return double(r.critical_contacts); }
+double path(const SessionRow& r) { return r.path_length_mm; }
 
 // Linear-interpolated quantile q (0..1) of sorted values.
 double quantile(const std::vector<double>& sorted, double q) {
@@ -45,6 +50,11 @@ std::string number(double v) {
 const std::vector<Metric>& sessionMetrics() {
   static const std::vector<Metric> m = {{"tumour_removed_percent", "tumour removed [%]", true, &tumourPercent},
                                         {"healthy_removed_mm3", "healthy tissue removed [mm3]", false, &healthy},
+                                        {"safety", "safety (0-100)", true, &safety},
+                                        {"efficiency", "efficiency (0-100)", true, &efficiency},
+                                        {"over_limit_s", "time over the force limits [s]", false, &overLimit},
+                                        {"critical_contacts", "contacts with critical structures", false, &contacts},
+                                        {"path_length_mm", "tool-tip path [mm]", false, &path},
                                         {"score", "score", true, &score}};
   return m;
 }

@@ -16,7 +16,8 @@ struct Metric {
   bool higher_is_better;
   double (*value)(const SessionRow&);
 };
-// Tumour removed (%), healthy tissue removed (mm³), score.
+// Tumour removed (%), healthy tissue removed (mm³), safety, efficiency, time over the
+// force limits, contacts with critical structures, tool-tip path, score.
 const std::vector<Metric>& sessionMetrics();
 
 // The reference for `trainee`: every session of an expert other than the trainee.

@@ -34,12 +34,17 @@ struct SessionRow {
   double score = 0.0;
   uint64_t edits = 0, edits_lost = 0;
   double period_error_p99_us = 0.0;
-  std::string recording_path, recording_checksum;  // empty until sessions are recorded
+  std::string recording_path, recording_checksum;  // empty for a session not recorded
+  // Schema 2: the session's metrics (scene/metrics.h, docs/METRICS.md); 0 for older rows.
+  double quality = 0.0, safety = 0.0, efficiency = 0.0;
+  uint64_t critical_contacts = 0;
+  double critical_contact_s = 0.0, max_force_n = 0.0, mean_force_n = 0.0, over_limit_s = 0.0, path_length_mm = 0.0;
+  uint64_t cut_activations = 0;
 };
 
 class ResultsDb {
  public:
-  static constexpr int kSchemaVersion = 1;
+  static constexpr int kSchemaVersion = 2;
 
   // target: a postgresql:// (or postgres://) URL, or a SQLite file (its folder is
   // created).

@@ -36,6 +36,19 @@ constexpr const char* kMigrations[] = {
     );
     CREATE INDEX sessions_by_trainee ON sessions(trainee_id, id);
     )sql",
+    // 2: the session's metrics in NeuroVR's groups (docs/METRICS.md).
+    R"sql(
+    ALTER TABLE sessions ADD COLUMN quality DOUBLE PRECISION NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN safety DOUBLE PRECISION NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN efficiency DOUBLE PRECISION NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN critical_contacts BIGINT NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN critical_contact_s DOUBLE PRECISION NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN max_force_n DOUBLE PRECISION NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN mean_force_n DOUBLE PRECISION NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN over_limit_s DOUBLE PRECISION NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN path_length_mm DOUBLE PRECISION NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN cut_activations BIGINT NOT NULL DEFAULT 0;
+    )sql",
 };
 static_assert(std::size(kMigrations) == size_t(ResultsDb::kSchemaVersion));
 
@@ -59,11 +72,14 @@ class PostgresEngine final : public ResultsEngine {
     const pqxx::result res = tx.exec_params(
         "INSERT INTO sessions (trainee_id, started_at, scenario, volume, device, seconds, tumour_removed_fraction, "
         "tumour_removed_mm3, healthy_removed_mm3, approach_removed_mm3, score, edits, edits_lost, period_error_p99_us, "
-        "recording_path, recording_checksum) VALUES ($1,$2,$3,$4,$5,$6,$7,$8,$9,$10,$11,$12,$13,$14,$15,$16) "
-        "RETURNING id",
+        "recording_path, recording_checksum, quality, safety, efficiency, critical_contacts, critical_contact_s, "
+        "max_force_n, mean_force_n, over_limit_s, path_length_mm, cut_activations) VALUES ($1,$2,$3,$4,$5,$6,$7,$8,$9,"
+        "$10,$11,$12,$13,$14,$15,$16,$17,$18,$19,$20,$21,$22,$23,$24,$25,$26) RETURNING id",
         r.trainee, r.started_at, r.scenario, r.volume, r.device, r.seconds, r.tumour_removed_fraction,
         r.tumour_removed_mm3, r.healthy_removed_mm3, r.approach_removed_mm3, r.score, int64_t(r.edits),
-        int64_t(r.edits_lost), r.period_error_p99_us, r.recording_path, r.recording_checksum);
+        int64_t(r.edits_lost), r.period_error_p99_us, r.recording_path, r.recording_checksum, r.quality, r.safety,
+        r.efficiency, int64_t(r.critical_contacts), r.critical_contact_s, r.max_force_n, r.mean_force_n, r.over_limit_s,
+        r.path_length_mm, int64_t(r.cut_activations));
     const int64_t id = res[0][0].as<int64_t>();
     tx.commit();
     return id;
@@ -115,6 +131,16 @@ class PostgresEngine final : public ResultsEngine {
       r.period_error_p99_us = row[14].as<double>();
       r.recording_path = row[15].as<std::string>();
       r.recording_checksum = row[16].as<std::string>();
+      r.quality = row[17].as<double>();
+      r.safety = row[18].as<double>();
+      r.efficiency = row[19].as<double>();
+      r.critical_contacts = uint64_t(row[20].as<int64_t>());
+      r.critical_contact_s = row[21].as<double>();
+      r.max_force_n = row[22].as<double>();
+      r.mean_force_n = row[23].as<double>();
+      r.over_limit_s = row[24].as<double>();
+      r.path_length_mm = row[25].as<double>();
+      r.cut_activations = uint64_t(row[26].as<int64_t>());
       out.push_back(std::move(r));
     }
     return out;

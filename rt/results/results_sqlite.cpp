@@ -2,7 +2,9 @@
 
 #include <sqlite3.h>
 
+#include <chrono>
 #include <cstdlib>
+#include <thread>
 #include <filesystem>
 
 #include "scene/error.h"
@@ -40,15 +42,30 @@ constexpr const char* kMigrations[] = {
     );
     CREATE INDEX sessions_by_trainee ON sessions(trainee_id, id);
     )sql",
+    // 2: the session's metrics in NeuroVR's groups (docs/METRICS.md).
+    R"sql(
+    ALTER TABLE sessions ADD COLUMN quality REAL NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN safety REAL NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN efficiency REAL NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN critical_contacts INTEGER NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN critical_contact_s REAL NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN max_force_n REAL NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN mean_force_n REAL NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN over_limit_s REAL NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN path_length_mm REAL NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN cut_activations INTEGER NOT NULL DEFAULT 0;
+    )sql",
 };
 static_assert(std::size(kMigrations) == size_t(ResultsDb::kSchemaVersion));
 
 constexpr int kBusyTimeoutMs = 15000;  // another station's write: wait, do not fail
+constexpr int kOpenRetryMs = 10;
 
 constexpr const char* kInsertSession =
     "INSERT INTO sessions (trainee_id, started_at, scenario, volume, device, seconds, tumour_removed_fraction, "
     "tumour_removed_mm3, healthy_removed_mm3, approach_removed_mm3, score, edits, edits_lost, period_error_p99_us, "
-    "recording_path, recording_checksum) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
+    "recording_path, recording_checksum, quality, safety, efficiency, critical_contacts, critical_contact_s, max_force_n, "
+    "mean_force_n, over_limit_s, path_length_mm, cut_activations) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
 
 struct Handle {
   sqlite3* db = nullptr;
@@ -144,6 +161,9 @@ class SqliteEngine final : public ResultsEngine {
     s.real(9, r.healthy_removed_mm3).real(10, r.approach_removed_mm3).real(11, r.score);
     s.integer(12, int64_t(r.edits)).integer(13, int64_t(r.edits_lost)).real(14, r.period_error_p99_us);
     s.text(15, r.recording_path).text(16, r.recording_checksum);
+    s.real(17, r.quality).real(18, r.safety).real(19, r.efficiency).integer(20, int64_t(r.critical_contacts));
+    s.real(21, r.critical_contact_s).real(22, r.max_force_n).real(23, r.mean_force_n).real(24, r.over_limit_s);
+    s.real(25, r.path_length_mm).integer(26, int64_t(r.cut_activations));
     s.step();
     const int64_t id = sqlite3_last_insert_rowid(h_->db);
     tx.commit();
@@ -195,6 +215,16 @@ class SqliteEngine final : public ResultsEngine {
       r.period_error_p99_us = s.columnReal(14);
       r.recording_path = s.columnText(15);
       r.recording_checksum = s.columnText(16);
+      r.quality = s.columnReal(17);
+      r.safety = s.columnReal(18);
+      r.efficiency = s.columnReal(19);
+      r.critical_contacts = uint64_t(s.columnInt(20));
+      r.critical_contact_s = s.columnReal(21);
+      r.max_force_n = s.columnReal(22);
+      r.mean_force_n = s.columnReal(23);
+      r.over_limit_s = s.columnReal(24);
+      r.path_length_mm = s.columnReal(25);
+      r.cut_activations = uint64_t(s.columnInt(26));
       out.push_back(std::move(r));
     }
     return out;
@@ -239,8 +269,18 @@ std::unique_ptr<ResultsEngine> openSqlite(const std::string& target) {
   }
   sqlite3_busy_timeout(h->db, kBusyTimeoutMs);
   // Not a database at all (a text file, a truncated one): say so by name.
+  // Switching a new file to WAL while another station creates it can answer "database
+  // is locked" without waiting in the busy handler: retry that for the busy timeout.
   char* err = nullptr;
-  if (sqlite3_exec(h->db, "PRAGMA journal_mode=WAL; PRAGMA foreign_keys=ON;", nullptr, nullptr, &err) != SQLITE_OK) {
+  int rc = SQLITE_OK;
+  for (int waited_ms = 0;; waited_ms += kOpenRetryMs) {
+    rc = sqlite3_exec(h->db, "PRAGMA journal_mode=WAL; PRAGMA foreign_keys=ON;", nullptr, nullptr, &err);
+    if ((rc != SQLITE_BUSY && rc != SQLITE_LOCKED) || waited_ms >= kBusyTimeoutMs) break;
+    sqlite3_free(err);
+    err = nullptr;
+    std::this_thread::sleep_for(std::chrono::milliseconds(kOpenRetryMs));
+  }
+  if (rc != SQLITE_OK) {
     const std::string why = err ? err : "unknown error";
     sqlite3_free(err);
     throw InputError(target, "not a results database: " + why);
