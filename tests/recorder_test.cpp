@@ -170,5 +170,39 @@ TEST(Recorder, DrainsTheRingAndMarksDroppedTicksAndPauses) {
   EXPECT_EQ(kinds, (std::vector<std::string>{"start@0", "dropped@160", "pause@200", "resume@250", "end@399"}));
 }
 
+TEST(Recorder, FlagsEachForceOverALimitAndEachTouchOfTheVesselOnce) {
+  test::TempDir dir;
+  const std::string path = dir.file("flags.h5");
+  SessionWriter w(path, someMeta());
+  SessionTickRing ring(1000);
+  const TissueTable tissues;  // brain 0.35 N; the vessel critical, 0.2 N
+  Recorder rec(ring, w, RecorderConfig{.tissues = &tissues});
+  rec.start();
+  auto push = [&](uint64_t from, uint64_t to, uint8_t tissue, double force) {
+    for (uint64_t i = from; i < to; ++i) {
+      SessionTick t = someTick(i);
+      t.flags = 0;
+      t.tissue = tissue;
+      t.force_n[0] = 0.0;
+      t.force_n[1] = 0.0;
+      t.force_n[2] = force;
+      ASSERT_TRUE(test::eventually([&] { return ring.tryPush(t); }));
+    }
+  };
+  push(0, 10, kLabelBrain, 0.3);     // under the limit
+  push(10, 20, kLabelBrain, 0.5);    // over: one event, not ten
+  push(20, 30, kLabelBrain, 0.3);
+  push(30, 40, kLabelBrain, 0.6);    // over again
+  push(40, 50, kLabelVessel, 0.1);   // a touch of the vessel
+  push(50, 55, 0, 0.0);
+  push(55, 60, kLabelVessel, 0.25);  // another, over its limit too
+  rec.stop();
+  w.close(summaryOf(60, 60));
+  std::vector<std::string> got;
+  for (const SessionEvent& e : readSession(path).events) got.push_back(std::string(e.kind) + "@" + std::to_string(e.tick));
+  EXPECT_EQ(got, (std::vector<std::string>{"start@0", "over-limit@10", "over-limit@30", "critical-contact@40",
+                                           "critical-contact@55", "over-limit@55", "end@59"}));
+}
+
 }  // namespace
 }  // namespace microsim

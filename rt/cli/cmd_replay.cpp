@@ -22,6 +22,15 @@ nlohmann::json optionalText(const std::optional<SessionSummary>& s, const std::s
   return s ? nlohmann::json((*s).*field) : nlohmann::json(nullptr);
 }
 
+// Every recorded event with its time: the ones the metrics flag (over-limit,
+// critical-contact), faults, pauses; `replay --from T` starts watching at one.
+nlohmann::json events(const std::vector<SessionEvent>& ev) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const SessionEvent& e : ev)
+    j.push_back({{"time_s", double(e.time_ns) * 1e-9}, {"tick", e.tick}, {"kind", e.kind}, {"detail", e.detail}});
+  return j;
+}
+
 }  // namespace
 
 void addReplayCommand(CLI::App& app, Runner& run) {
@@ -58,7 +67,7 @@ void addReplayCommand(CLI::App& app, Runner& run) {
           {"recorded_ticks", r.recorded_ticks},
           {"dropped_ticks", rec ? nlohmann::json(rec->dropped_ticks) : nlohmann::json(nullptr)},
           {"gaps", r.gaps},
-          {"events", r.events},
+          {"events", events(r.events)},
           {"edits", r.edits},
           {"ticks_differing", r.ticks_differing},
           {"first_difference_tick", r.first_difference_tick},
@@ -77,6 +86,11 @@ void addReplayCommand(CLI::App& app, Runner& run) {
                     (unsigned long long)r.recorded_ticks, r.meta.scenario_path.c_str(), r.meta.trainee.c_str());
         std::printf("LLO checksum %s, score %.6g\n", r.llo_checksum.c_str(), r.score.score);
         std::printf("metrics: %s\n", metricsLine(r.metrics).c_str());
+        for (const SessionEvent& e : r.events) {
+          const std::string kind = e.kind;
+          if (kind == "over-limit" || kind == "critical-contact" || kind == "fault" || kind == "dropped")
+            std::printf("  %8.3f s  %-16s %s\n", double(e.time_ns) * 1e-9, e.kind, e.detail);
+        }
         if (!rec) {
           std::printf("the session did not end cleanly (killed?): no recorded end state to compare with\n");
         } else {

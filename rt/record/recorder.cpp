@@ -1,6 +1,8 @@
 #include "rt/record/recorder.h"
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <ctime>
 
 namespace microsim {
@@ -84,6 +86,22 @@ void Recorder::noteEvents(const SessionTick& t) {
       if (t.fault) events_.push_back(makeEvent(t.time_ns, t.tick, "fault", ioStatusName(IoStatus(t.fault))));
       else events_.push_back(makeEvent(t.time_ns, t.tick, "fault-cleared", ioStatusName(IoStatus(last_.fault))));
     }
+  }
+  // What the metrics flag, once per episode, so that an instructor can jump to each.
+  if (cfg_.tissues && t.tissue != 0) {
+    const TissueProps& p = (*cfg_.tissues)[t.tissue];
+    const double f = std::sqrt(t.force_n[0] * t.force_n[0] + t.force_n[1] * t.force_n[1] + t.force_n[2] * t.force_n[2]);
+    if (p.critical && (!have_last_ || last_.tissue != t.tissue))
+      events_.push_back(makeEvent(t.time_ns, t.tick, "critical-contact", p.name));
+    const bool over = p.force_limit_n > 0.0 && f > p.force_limit_n;
+    if (over && !over_limit_) {
+      char d[40];
+      std::snprintf(d, sizeof d, "%s %.2f N (limit %.2f)", p.name.c_str(), f, p.force_limit_n);
+      events_.push_back(makeEvent(t.time_ns, t.tick, "over-limit", d));
+    }
+    over_limit_ = over;
+  } else {
+    over_limit_ = false;
   }
   if (!have_last_ && (t.flags & kTickPaused)) events_.push_back(makeEvent(t.time_ns, t.tick, "pause"));
   if (!have_last_ && t.fault) events_.push_back(makeEvent(t.time_ns, t.tick, "fault", ioStatusName(IoStatus(t.fault))));

@@ -3,7 +3,9 @@
 // (HapticLoop::recordInto) and appends it to the session file, flushing at least every
 // flush_period_ns so that a killed session loses at most that much. It also derives
 // the session's events from the ticks: start, pause, resume, fault, fault-cleared,
-// dropped (a gap in the tick numbers: the ring was full) and end.
+// dropped (a gap in the tick numbers: the ring was full), over-limit (the force went
+// over the touched tissue's limit), critical-contact (the tool touched a critical
+// structure: the vessel) and end.
 // The haptic thread never waits for it: when the disk stalls the ring fills, and the
 // haptic thread drops and counts ticks (cuts go through the scene buffer, apart).
 // start()/stop() and stats() are for the thread that owns the session (main).
@@ -15,11 +17,15 @@
 
 #include "rt/haptic_loop.h"
 #include "rt/record/session_file.h"
+#include "scene/tissue.h"
 
 namespace microsim {
 
 struct RecorderConfig {
   int64_t flush_period_ns = 250'000'000;       // a kill loses at most this (plus one write)
+  // For the events the metrics flag (over-limit, critical-contact): each tissue's force
+  // limit and whether it is critical. nullptr: those events are not written.
+  const TissueTable* tissues = nullptr;
   std::atomic<int64_t>* stall_until_ns = nullptr;  // tests: the "disk" blocks until then (CLOCK_MONOTONIC)
 };
 
@@ -54,7 +60,7 @@ class Recorder {
   RecorderStats stats_;
   std::vector<SessionTick> batch_;
   std::vector<SessionEvent> events_;
-  bool have_last_ = false, failed_ = false;
+  bool have_last_ = false, failed_ = false, over_limit_ = false;
   SessionTick last_;
   int64_t last_flush_ns_ = 0;
   std::atomic<bool> stop_{false};

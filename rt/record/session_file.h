@@ -55,8 +55,8 @@ struct SessionSummary {
 struct SessionEvent {
   int64_t time_ns = 0;  // the session's time base
   uint64_t tick = 0;
-  char kind[16] = {};   // NUL-padded
-  char detail[48] = {};
+  char kind[24] = {};   // NUL-terminated
+  char detail[40] = {};
 };
 SessionEvent makeEvent(int64_t time_ns, uint64_t tick, std::string_view kind, std::string_view detail = {});
 

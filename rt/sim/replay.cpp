@@ -52,7 +52,7 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
   res.meta = rec.meta;
   res.recorded = rec.summary;
   res.recorded_ticks = rec.ticks.size();
-  res.events = rec.events.size();
+  res.events = rec.events;
   if (rec.meta.scenario_json.empty()) throw InputError(path, "attribute 'scenario_json' is empty: the scenario was not recorded");
   const Scenario sc = parseScenario(rec.meta.scenario_json, rec.meta.scenario_path + " (as recorded in " + path + ")",
                                     rec.meta.config_dir);

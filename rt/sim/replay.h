@@ -37,7 +37,7 @@ struct ReplayResult {
   std::vector<SessionMetrics> metric_windows;
   std::vector<std::string> tissue_names;  // labels 0..kMetricLabels-1
   uint64_t edits = 0;
-  size_t events = 0;
+  std::vector<SessionEvent> events;  // as recorded
   bool matches() const noexcept {
     return recorded && ticks_differing == 0 && llo_checksum == recorded->final_llo_checksum && score.score == recorded->score;
   }

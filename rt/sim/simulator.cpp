@@ -220,7 +220,8 @@ SimResult runSimulation(const SimOptions& o) {
     writer = std::make_unique<SessionWriter>(o.record_path, meta);
     record_ring = std::make_unique<SessionTickRing>(kRecordRingTicks);
     haptic.recordInto(record_ring.get(), meta.start_monotonic_ns);
-    recorder = std::make_unique<Recorder>(*record_ring, *writer, RecorderConfig{.stall_until_ns = o.record_stall_until_ns});
+    recorder = std::make_unique<Recorder>(*record_ring, *writer,
+                                          RecorderConfig{.tissues = &tissues, .stall_until_ns = o.record_stall_until_ns});
   }
 
   RenderLoopConfig rc;
