@@ -176,7 +176,13 @@ IoStatus HapticLoop::applyReading(const TickInput& in) noexcept {
   ProbeState s = in.reading;
   s.position_mm = s.position_mm * cfg_.device_scale + cfg_.device_offset_mm + clutch_offset_mm_;
   s.velocity_mm_s *= cfg_.device_scale;
-  if (!have_state_) contact_.reset(s.position_mm);
+  if (!have_state_) {
+    if (cfg_.has_start_tool) {
+      clutch_offset_mm_ += cfg_.start_tool_mm - s.position_mm;
+      s.position_mm = cfg_.start_tool_mm;
+    }
+    contact_.reset(s.position_mm);
+  }
   // Clutch: the device moves, the tool stays where it was when the clutch closed. The
   // device-to-scene offset follows the device, so that on release the tool goes on
   // from where it stopped rather than jumping to where the device now is.

@@ -35,6 +35,10 @@ struct HapticConfig {
   int force_ramp_ticks = 100;      // after a fault clears, force returns over this many ticks
   glm::dvec3 device_offset_mm{0.0};  // scene = device * scale + offset (+ what the clutch moved)
   double device_scale = 1.0;
+  // Take over (a session continued from a replay): the tool starts here, not where the
+  // device is; the first report sets the offset as closing the clutch would.
+  bool has_start_tool = false;
+  glm::dvec3 start_tool_mm{0.0};
 };
 
 struct HapticStats {

@@ -247,6 +247,15 @@ TEST(Cli, ReplayOfARecordedRunEndsWhereTheRunDid) {
     EXPECT_NE(b.output.find(bad), std::string::npos) << b.output;
   }
   EXPECT_EQ(runMicrosim("run --headless --realtime off --quiet --device replay:" + cut + scenario).exit_code, 2);
+  // Take over from 1.5 s into it, record that, and replay it through its origin.
+  const std::string branch = dir.file("branch.h5");
+  const auto b = runMicrosim("run --headless --seconds 1.5 --realtime off --quiet --results " + db + " --take-over " + rec +
+                             " --at 1.5 --record " + branch);
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  const auto bp = runMicrosim("replay " + branch + " --headless --json");
+  EXPECT_EQ(bp.exit_code, 0) << bp.output;
+  EXPECT_EQ(runMicrosim("run --headless --seconds 1 --realtime off --quiet --at 1" + scenario).exit_code, 2);
+  EXPECT_EQ(runMicrosim("run --headless --seconds 1 --realtime off --quiet --take-over " + rec + " --at 99").exit_code, 2);
   // The recording as the probe of a timing run.
   const auto t = runMicrosim("timing --seconds 1 --realtime off --quiet --size 64x64 --device replay:" + rec +
                              " --results " + db + scenario);

@@ -4,11 +4,14 @@
 
 #include <algorithm>
 #include <atomic>
+#include <filesystem>
 #include <fstream>
 
 #include "rt/record/session_file.h"
 #include "rt/sim/replay.h"
 #include "rt/sim/simulator.h"
+#include "scene/error.h"
+#include "scene/llo_checksum.h"
 #include "tests/gl_test_support.h"
 #include "tests/test_support.h"
 
@@ -16,6 +19,8 @@ namespace microsim {
 namespace {
 
 const std::string kConfig = std::string(MICROSIM_SOURCE_DIR) + "/config";
+
+std::string lloChecksumOfScenario(const std::string& path) { return lloChecksum(loadScenarioLlo(loadScenario(path))); }
 
 // A phantom scenario with a scripted trainee, a disconnect and dropped reports.
 struct FaultyScenario {
@@ -107,6 +112,50 @@ TEST(Replay, ASessionWithFaultsAndAPauseReplaysBitForBit) {
   const SimResult second = runSimulation(again);
   EXPECT_GT(second.edits_sent, 50u);
   EXPECT_NE(second.probe_name.find("replay of"), std::string::npos);
+}
+
+// "Take over from here": a second session goes on from the first one's state at 1 s,
+// names where it branched from, and replays bit for bit through that origin.
+TEST(Replay, ASessionTakenOverFromAReplayGoesOnFromThatStateAndReplaysExactly) {
+  test::glContext();
+  FaultyScenario sc;
+  SimOptions o;
+  o.scenario = sc.path;
+  o.headless = true;
+  o.realtime.enable = false;
+  o.record_path = sc.dir.file("first.h5");
+  const SimResult first = runSimulation(o);
+  ASSERT_TRUE(first.recording && first.recording->error.empty());
+  const BranchPoint at = branchPoint(o.record_path, 1.0);
+  EXPECT_NEAR(double(at.ticks), 1000.0, 60.0);
+  EXPECT_NE(at.llo_checksum, lloChecksumOfScenario(sc.path)) << "by 1 s the first session had cut";
+
+  SimOptions take = o;
+  take.scenario.clear();  // the recording's own
+  take.take_over_from = o.record_path;
+  take.take_over_at_s = 1.0;
+  take.record_path = sc.dir.file("second.h5");
+  take.trainee = "t-2";
+  const SimResult second = runSimulation(take);
+  ASSERT_TRUE(second.recording && second.recording->error.empty()) << second.recording->error;
+  EXPECT_GT(second.edits_sent, 0u);
+  const SessionRecording rec = readSession(take.record_path);
+  EXPECT_EQ(rec.meta.branched_from, std::filesystem::absolute(o.record_path).string());
+  EXPECT_EQ(rec.meta.branched_at_s, 1.0);
+  EXPECT_EQ(rec.meta.initial_llo_checksum, at.llo_checksum);
+  // The tool starts where the first session left it, not where the device is.
+  ASSERT_FALSE(rec.ticks.empty());
+  const SessionTick& t0 = rec.ticks.front();
+  EXPECT_LT(glm::length(glm::dvec3(t0.tool_mm[0], t0.tool_mm[1], t0.tool_mm[2]) - at.tool_mm), 1.0);
+
+  const ReplayResult r = replaySession(take.record_path);
+  EXPECT_EQ(r.ticks_differing, 0u) << "first at tick " << r.first_difference_tick;
+  EXPECT_EQ(r.llo_checksum, second.llo_checksum);
+  EXPECT_EQ(r.score.score, second.score.score);
+  EXPECT_TRUE(r.matches());
+  // A branch point past the end, and a recording that is not there, are refused.
+  EXPECT_THROW(branchPoint(o.record_path, 1e6), InputError);
+  EXPECT_THROW(branchPoint(sc.dir.file("none.h5"), 1.0), InputError);
 }
 
 TEST(Replay, ATenSecondDiskStallDropsRecordingTicksButNoCut) {

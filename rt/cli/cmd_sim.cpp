@@ -165,9 +165,9 @@ constexpr const char* kHapticCpuHelp =
 
 struct RunArgs {
   std::string scenario, device = "sim", probe_script, output, realtime = "on", size, device_config, device_path, firmware,
-      haptic_cpu = "auto", record;
+      haptic_cpu = "auto", record, take_over;
   bool headless = false, json = false, full_frames = false, quiet = false;
-  double seconds = 0.0, spin_us = kDefaultSpinUs;
+  double seconds = 0.0, spin_us = kDefaultSpinUs, at = -1.0;
   ResultsArgs results;
 };
 
@@ -181,6 +181,9 @@ void addSimCommands(CLI::App& app, Runner& run) {
                 "sim (scripted probe), mouse, hid, usb, falcon, falcon-emulator or replay:FILE (a recording's motion) "
                 "(default sim)");
   r->add_option("--record", a->record, "record every haptic tick to FILE (HDF5; see docs/FORMATS.md), for replay");
+  r->add_option("--take-over", a->take_over,
+                "go on live from where a recording was at --at T (its scenario; the new recording names its origin)");
+  r->add_option("--at", a->at, "with --take-over: the recording's session time to go on from [s]");
   r->add_option("--device-config", a->device_config, "hid/usb/falcon: device config (config/devices/*.json)");
   r->add_option("--firmware", a->firmware, "falcon: firmware image to load at power-up (overrides the config)");
   r->add_option("--device-path", a->device_path, "hid: hidraw node (default: the first device the mapping matches)");
@@ -212,6 +215,10 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.seconds = a->seconds;
       o.record_path = a->record;
       o.trainee = a->results.trainee;
+      if (a->take_over.empty() != (a->at < 0.0))
+        throw InputError("--take-over", "give a recording and the time to go on from, both: --take-over FILE --at T");
+      o.take_over_from = a->take_over;
+      o.take_over_at_s = a->at;
       o.realtime = realtimeFrom(a->realtime);
       o.haptic_cpu = a->haptic_cpu;
       o.spin_ns = spinNs(a->spin_us);

@@ -42,7 +42,99 @@ bool sameOutputs(const SessionTick& a, const SessionTick& b) {
          a.fault == b.fault && a.tissue == b.tissue && a.flags == b.flags;
 }
 
+// One recorded tick's inputs, as the live tick took them.
+TickInput inputOf(const SessionTick& t, const SessionMeta& m) {
+  TickInput in;
+  in.now_ns = m.start_monotonic_ns + t.time_ns;
+  in.dt_ns = t.dt_ns;
+  in.period_error_ns = t.period_error_ns;
+  in.read_status = IoStatus(t.read_status);
+  in.reading = readingOf(t);
+  in.paused = t.flags & kTickPaused;
+  in.cut_enabled = t.flags & kTickCutEnabled;
+  in.edit_room = t.flags & kTickEditRoom;
+  return in;
+}
+
+// Where a recording's session started: its scenario and tissues as recorded, and the
+// LLO it began from (the scan, or, for a session taken over from another recording,
+// that recording's state at the branch), checked against the recorded checksum.
+struct Start {
+  Scenario scenario;
+  TissueTable tissues;
+  Llo llo;
+  LabelCounts initial{};  // the scan's labels before anyone cut (the score's reference)
+  bool has_start_tool = false;
+  glm::dvec3 start_tool_mm{0.0};
+};
+
+Start startOf(const SessionRecording& rec, const std::string& path, int depth) {
+  if (depth > 16) throw InputError(path, "recordings taken over from one another more than 16 deep");
+  const SessionMeta& m = rec.meta;
+  if (m.scenario_json.empty()) throw InputError(path, "attribute 'scenario_json' is empty: the scenario was not recorded");
+  if (!m.branched_from.empty()) {
+    BranchPoint bp = branchPoint(m.branched_from, m.branched_at_s, depth + 1);
+    if (bp.llo_checksum != m.initial_llo_checksum)
+      throw InputError(path, "taken over from " + m.branched_from + " at " + std::to_string(m.branched_at_s) +
+                                 " s, but that recording reaches LLO checksum " + bp.llo_checksum + " there, not " +
+                                 m.initial_llo_checksum + ": it is not the recording this session branched from");
+    return Start{std::move(bp.scenario), std::move(bp.tissues), std::move(bp.llo), bp.initial, true, bp.tool_mm};
+  }
+  Scenario sc = parseScenario(m.scenario_json, m.scenario_path + " (as recorded in " + path + ")", m.config_dir);
+  TissueTable tissues = m.tissues_json.empty() ? TissueTable() : TissueTable::parse(m.tissues_json, m.tissues_path);
+  Llo llo = loadScenarioLlo(sc);
+  const std::string sum = lloChecksum(llo);
+  if (sum != m.initial_llo_checksum)
+    throw InputError(path, "the scan " + sc.volume + " gives LLO checksum " + sum + ", but the session started from " +
+                               m.initial_llo_checksum + ": it is not the scan that was recorded");
+  const LabelCounts initial = countLabels(llo);
+  return Start{std::move(sc), std::move(tissues), std::move(llo), initial};
+}
+
+HapticConfig configFor(const SessionMeta& m, const Start& st) {
+  HapticConfig hc;
+  hc.period_ns = m.period_ns;
+  hc.tool_radius_mm = st.scenario.tool_radius_mm;
+  hc.blackbox_ticks = 16;  // nothing reads it here
+  hc.has_start_tool = st.has_start_tool;
+  hc.start_tool_mm = st.start_tool_mm;
+  return hc;
+}
+
 }  // namespace
+
+BranchPoint branchPoint(const std::string& path, double at_s, int depth) {
+  if (!(at_s >= 0.0)) throw InputError("--at", "must be a session time in seconds, 0 or more");
+  const SessionRecording rec = readSession(path);
+  if (!rec.ticks.empty() && at_s * 1e9 > double(rec.ticks.back().time_ns))
+    throw InputError("--at", std::to_string(at_s) + " s is after the end of " + path + " (" +
+                                 std::to_string(double(rec.ticks.back().time_ns) * 1e-9) + " s)");
+  Start st = startOf(rec, path, depth);
+  RecordedDevice device(rec.meta);
+  SceneBuffer buffer;
+  HapticLoop loop(device, st.llo, st.tissues, buffer, configFor(rec.meta, st));
+  loop.recordInto(nullptr, rec.meta.start_monotonic_ns);
+  BranchPoint bp;
+  bp.tool_mm = st.has_start_tool ? st.start_tool_mm : glm::dvec3(0.0);
+  for (const SessionTick& t : rec.ticks) {
+    if (double(t.time_ns) > at_s * 1e9) break;
+    SessionTick out;
+    loop.step(inputOf(t, rec.meta), 0, &out);
+    bp.tool_mm = {out.tool_mm[0], out.tool_mm[1], out.tool_mm[2]};
+    CutRecord r;
+    while (buffer.consumeEditFromRender(r)) {
+    }
+  }
+  bp.ticks = loop.stats().ticks;
+  bp.llo_checksum = lloChecksum(st.llo);
+  bp.scenario = std::move(st.scenario);
+  bp.tissues = std::move(st.tissues);
+  bp.llo = std::move(st.llo);
+  bp.initial = st.initial;
+  bp.at_s = at_s;
+  bp.meta = rec.meta;
+  return bp;
+}
 
 ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
   if (opts.speed != 0.0 && !(opts.speed >= 0.25 && opts.speed <= 8.0)) throw InputError("--speed", "must be in 0.25..8");
@@ -53,28 +145,15 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
   res.recorded = rec.summary;
   res.recorded_ticks = rec.ticks.size();
   res.events = rec.events;
-  if (rec.meta.scenario_json.empty()) throw InputError(path, "attribute 'scenario_json' is empty: the scenario was not recorded");
-  const Scenario sc = parseScenario(rec.meta.scenario_json, rec.meta.scenario_path + " (as recorded in " + path + ")",
-                                    rec.meta.config_dir);
-  const TissueTable tissues = rec.meta.tissues_json.empty() ? TissueTable()
-                                                            : TissueTable::parse(rec.meta.tissues_json, rec.meta.tissues_path);
-  Llo llo = loadScenarioLlo(sc);
-  const std::string initial_sum = lloChecksum(llo);
-  if (initial_sum != rec.meta.initial_llo_checksum)
-    throw InputError(path, "the scan " + sc.volume + " gives LLO checksum " + initial_sum + ", but the session started from " +
-                               rec.meta.initial_llo_checksum + ": it is not the scan that was recorded");
-  const LabelCounts initial = countLabels(llo);
+  Start st = startOf(rec, path, 0);
+  const TissueTable& tissues = st.tissues;
 
   RecordedDevice device(rec.meta);
   SceneBuffer buffer;
-  HapticConfig hc;
-  hc.period_ns = rec.meta.period_ns;
-  hc.tool_radius_mm = sc.tool_radius_mm;
-  hc.blackbox_ticks = 16;  // nothing reads it here
-  HapticLoop loop(device, llo, tissues, buffer, hc);
+  HapticLoop loop(device, st.llo, tissues, buffer, configFor(rec.meta, st));
   loop.recordInto(nullptr, rec.meta.start_monotonic_ns);
-  const glm::dvec3 sp = llo.meta().spacing_mm;
-  MetricsAccumulator metrics(tissues, initial, sp.x * sp.y * sp.z, sc.scoring);
+  const glm::dvec3 sp = st.llo.meta().spacing_mm;
+  MetricsAccumulator metrics(tissues, st.initial, sp.x * sp.y * sp.z, st.scenario.scoring);
   loop.measureInto(&metrics);
 
   const double total_s = rec.ticks.empty() ? 0.0 : double(rec.ticks.back().time_ns) * 1e-9;
@@ -84,17 +163,8 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
     const SessionTick& t = rec.ticks[i];
     if (i == 0 ? t.tick != 0 : t.tick != prev_tick + 1) res.gaps++;
     prev_tick = t.tick;
-    TickInput in;
-    in.now_ns = rec.meta.start_monotonic_ns + t.time_ns;
-    in.dt_ns = t.dt_ns;
-    in.period_error_ns = t.period_error_ns;
-    in.read_status = IoStatus(t.read_status);
-    in.reading = readingOf(t);
-    in.paused = t.flags & kTickPaused;
-    in.cut_enabled = t.flags & kTickCutEnabled;
-    in.edit_room = t.flags & kTickEditRoom;
     SessionTick out;
-    loop.step(in, 0, &out);
+    loop.step(inputOf(t, rec.meta), 0, &out);
     if (!sameOutputs(out, t)) {
       if (res.first_difference_tick < 0) res.first_difference_tick = int64_t(t.tick);
       res.ticks_differing++;
@@ -112,8 +182,8 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
   }
   res.ticks = loop.stats().ticks;
   res.edits = buffer.editsSent();
-  res.llo_checksum = lloChecksum(llo);
-  res.score = computeScore(loop.stats().removed, initial, tissues, sp.x * sp.y * sp.z);
+  res.llo_checksum = lloChecksum(st.llo);
+  res.score = computeScore(loop.stats().removed, st.initial, tissues, sp.x * sp.y * sp.z);
   res.metrics = metrics.total();
   res.metric_windows = metrics.windows();
   res.score.score = res.metrics.composite;

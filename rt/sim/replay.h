@@ -13,6 +13,9 @@
 #include <vector>
 
 #include "rt/record/session_file.h"
+#include "rt/sim/scenario.h"
+#include "scene/llo.h"
+#include "scene/tissue.h"
 #include "scene/metrics.h"
 #include "scene/scoring.h"
 
@@ -44,5 +47,22 @@ struct ReplayResult {
 };
 
 ReplayResult replaySession(const std::string& path, const ReplayOptions& opts = {});
+
+// "Take over from here": the state a recorded session had reached at session time
+// at_s (every tick up to it run through the same haptic step), for a trainee to go on
+// from live (SimOptions::take_over_from). A recording that was itself taken over from
+// another is followed back to its origin. Throws InputError naming the file.
+struct BranchPoint {
+  Scenario scenario;               // as recorded
+  TissueTable tissues;
+  Llo llo;                         // after the last tick at or before at_s
+  LabelCounts initial{};           // the scan's labels before any cut
+  glm::dvec3 tool_mm{0.0};         // where the tool was
+  std::string llo_checksum;
+  double at_s = 0.0;
+  uint64_t ticks = 0;              // ticks run to get there
+  SessionMeta meta;                // the recording's
+};
+BranchPoint branchPoint(const std::string& path, double at_s, int depth = 0);
 
 }  // namespace microsim

@@ -16,6 +16,7 @@
 #include "rt/record/recorder.h"
 #include "rt/record/replay_probe.h"
 #include "rt/sim/blackbox_dump.h"
+#include "rt/sim/replay.h"
 #include "rt/sim/view_setup.h"
 #include "scene/error.h"
 #include "scene/llo_encode.h"
@@ -168,18 +169,23 @@ SimResult runSimulation(const SimOptions& o) {
   res.cpus = planCpus(o.haptic_cpu, allowedCpus());
   const ConfineToOthers confine(res.cpus);
   useRenderCpus(res.cpus);
-  res.scenario = loadScenario(o.scenario);
+  // Take over: the scenario, tissues and LLO a recording had reached at the given time.
+  std::optional<BranchPoint> branch;
+  if (!o.take_over_from.empty()) branch = branchPoint(o.take_over_from, o.take_over_at_s);
+  res.scenario = branch ? branch->scenario : loadScenario(o.scenario);
   const Scenario& sc = res.scenario;
-  const TissueTable tissues = sc.tissues.empty() ? TissueTable() : TissueTable::load(sc.tissues);
+  const TissueTable tissues = branch                ? branch->tissues
+                              : sc.tissues.empty() ? TissueTable()
+                                                   : TissueTable::load(sc.tissues);
   // Operating: the surgical (opaque) transfer function where the scenario names one.
   ViewArgs va;
   va.tf = sc.microscope_tf.empty() ? sc.tf : sc.microscope_tf;
   TransferFunction tf = makeTransferFunction(va);
 
   // One encode, two copies with the same spare pools: both replay the same edits.
-  Llo haptic_llo = loadScenarioLlo(sc);
+  Llo haptic_llo = branch ? std::move(branch->llo) : loadScenarioLlo(sc);
   Llo render_llo = haptic_llo;
-  const LabelCounts initial = countLabels(haptic_llo);
+  const LabelCounts initial = branch ? branch->initial : countLabels(haptic_llo);
   const int e = haptic_llo.treeEdge();
   res.full_volume_bytes = size_t(e) * size_t(e) * size_t(e) * (haptic_llo.meta().has_labels ? 2 : 1);
 
@@ -198,6 +204,10 @@ SimResult runSimulation(const SimOptions& o) {
   hc.realtime.cpu = res.cpus.haptic_cpu;
   hc.spin_ns = o.spin_ns;
   hc.tool_radius_mm = sc.tool_radius_mm;
+  if (branch) {
+    hc.has_start_tool = true;  // the tool goes on from where it was at the branch
+    hc.start_tool_mm = branch->tool_mm;
+  }
   hc.blackbox_ticks = size_t(sc.blackbox_seconds * 1e9 / double(hc.period_ns) + 0.5);
   HapticLoop haptic(*probe, haptic_llo, tissues, buffer, hc);
   BlackBoxDumper dumper(haptic.blackbox(), o.output_dir, o.on_note);
@@ -215,6 +225,19 @@ SimResult runSimulation(const SimOptions& o) {
   std::unique_ptr<Recorder> recorder;
   if (!o.record_path.empty()) {
     SessionMeta meta = sessionMeta(o, sc, va.tf, *probe, haptic_llo, lloChecksum(haptic_llo));
+    if (branch) {
+      // What the branch's own recording holds, so that a replay can follow it back.
+      const SessionMeta& from = branch->meta;
+      meta.scenario_path = from.scenario_path;
+      meta.scenario_json = from.scenario_json;
+      meta.config_dir = from.config_dir;
+      meta.tissues_path = from.tissues_path;
+      meta.tissues_json = from.tissues_json;
+      meta.tf_path = from.tf_path;
+      meta.tf_json = from.tf_json;
+      meta.branched_from = std::filesystem::absolute(o.take_over_from).string();
+      meta.branched_at_s = o.take_over_at_s;
+    }
     meta.period_ns = hc.period_ns;
     meta.start_monotonic_ns = monotonicNs();
     writer = std::make_unique<SessionWriter>(o.record_path, meta);

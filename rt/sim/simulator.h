@@ -77,6 +77,10 @@ struct SimOptions {
   std::string trainee = "anonymous";  // kept in the recording's metadata
   std::atomic<int64_t>* record_stall_until_ns = nullptr;  // tests: stall the recorder's writes
   SessionControl* control = nullptr;  // the console's switches; nullptr: the simulator's own
+  // "Take over from here": go on live from the state this recording had reached at
+  // take_over_at_s (its scenario, not `scenario`); the new recording names its origin.
+  std::string take_over_from;
+  double take_over_at_s = 0.0;
 };
 
 
