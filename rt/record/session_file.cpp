@@ -338,7 +338,7 @@ std::vector<Row> readTable(hid_t f, const char* name, hid_t type, const std::str
 // Keeps the last byte NUL, so that the field reads as a C string.
 void copyText(char* dst, size_t n, std::string_view s) {
   std::memset(dst, 0, n);
-  std::memcpy(dst, s.data(), std::min(n - 1, s.size()));
+  if (!s.empty()) std::memcpy(dst, s.data(), std::min(n - 1, s.size()));
 }
 
 }  // namespace

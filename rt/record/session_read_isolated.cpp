@@ -33,7 +33,7 @@ struct Out {
   template <typename T>
   void rows(const std::vector<T>& v) {
     pod(uint64_t(v.size()));
-    b.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+    if (!v.empty()) b.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
 };
 
@@ -64,7 +64,7 @@ struct In {
     const uint64_t n = pod<uint64_t>();
     if (n > (b.size() - at) / sizeof(T)) throw InputError(path, "the reader process returned a short result");
     std::vector<T> v(n);
-    std::memcpy(v.data(), b.data() + at, n * sizeof(T));
+    if (n) std::memcpy(v.data(), b.data() + at, n * sizeof(T));
     at += n * sizeof(T);
     return v;
   }
