@@ -131,6 +131,9 @@ bool GlContext::keyDown(Key k) const {
     case Key::kL: key = GLFW_KEY_L; break;
     case Key::kB: key = GLFW_KEY_B; break;
     case Key::kP: key = GLFW_KEY_P; break;
+    case Key::kN: key = GLFW_KEY_N; break;
+    case Key::kPlus: key = GLFW_KEY_EQUAL; break;  // the + key without shift
+    case Key::kMinus: key = GLFW_KEY_MINUS; break;
   }
   return glfwGetKey(window_, key) == GLFW_PRESS;
 }

@@ -38,7 +38,7 @@ class GlContext {
   // Window input and output, so that callers need no GLFW or GL calls of their own.
   // Main thread, window contexts only (a headless context has no events: pollEvents()
   // returns true, the rest report nothing pressed).
-  enum class Key { kEscape, kSpace, kLeft, kRight, kHome, kL, kB, kP };
+  enum class Key { kEscape, kSpace, kLeft, kRight, kHome, kL, kB, kP, kN, kPlus, kMinus };
   // Processes pending window events; false once the window has been asked to close.
   bool pollEvents();
   bool keyDown(Key k) const;

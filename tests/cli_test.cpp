@@ -234,9 +234,16 @@ TEST(Cli, ReplayOfARecordedRunEndsWhereTheRunDid) {
   // Paced replay from a time on, and the options it refuses.
   EXPECT_EQ(runMicrosim("replay " + rec + " --headless --quiet --speed 8 --from 2.5").exit_code, 0);
   EXPECT_EQ(runMicrosim("replay " + rec + " --headless --speed 20").exit_code, 2);
-  const auto windowed = runMicrosim("replay " + rec);
-  EXPECT_EQ(windowed.exit_code, 2);
-  EXPECT_NE(windowed.output.find("--headless"), std::string::npos) << windowed.output;
+  // In a real window (Xvfb in the tests): the timeline plays it to the end and ends
+  // where the session did, the view's LLO with it.
+  if (std::getenv("DISPLAY")) {
+    const auto w = runMicrosim("replay " + rec + " --speed 8 --exit-at-end --quiet --json");
+    ASSERT_EQ(w.exit_code, 0) << w.output;
+    const auto wj = nlohmann::json::parse(w.output.substr(w.output.find('{')));
+    EXPECT_EQ(wj["match"], true);
+    EXPECT_GT(wj["window"]["frames"].get<int>(), 0);
+    EXPECT_EQ(wj["window"]["render_llo_checksum"], live["llo_checksum"]);
+  }
   // A truncated copy, and something that is not a recording: exit 2, naming the file.
   const std::string cut = dir.file("cut.h5");
   std::filesystem::copy_file(rec, cut);

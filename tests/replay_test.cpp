@@ -9,6 +9,7 @@
 
 #include "rt/record/session_file.h"
 #include "rt/sim/replay.h"
+#include "rt/sim/replay_player.h"
 #include "rt/sim/simulator.h"
 #include "scene/error.h"
 #include "scene/llo_checksum.h"
@@ -156,6 +157,64 @@ TEST(Replay, ASessionTakenOverFromAReplayGoesOnFromThatStateAndReplaysExactly) {
   // A branch point past the end, and a recording that is not there, are refused.
   EXPECT_THROW(branchPoint(o.record_path, 1e6), InputError);
   EXPECT_THROW(branchPoint(sc.dir.file("none.h5"), 1.0), InputError);
+}
+
+// The timeline, driven through its controls as the keys drive it: seek on, seek back
+// (the view is put back to the start and the ticks run again), pause, speed. However it
+// was scrubbed, the replay ends bit for bit where the session did, and the view's own
+// LLO with it.
+TEST(Replay, TheTimelineScrubsBothWaysPausesAndStillEndsWhereTheSessionDid) {
+  test::glContext();
+  FaultyScenario sc;
+  SimOptions o;
+  o.scenario = sc.path;
+  o.headless = true;
+  o.realtime.enable = false;
+  o.record_path = sc.dir.file("live.h5");
+  const SimResult live = runSimulation(o);
+  ASSERT_TRUE(live.recording && live.recording->error.empty());
+
+  ReplayControl ctl;
+  ReplayPlayerOptions p;
+  p.headless = true;
+  p.speed = 4.0;
+  p.control = &ctl;
+  int frame = 0, stage = 0;
+  double paused_at = -1.0;
+  bool held = true;
+  p.on_frame = [&](ReplayControl& c) {
+    ++frame;
+    const double at = c.position_s.load();
+    if (stage == 0 && frame == 2) {
+      c.seek_s.store(1.8);  // on, at full speed
+      stage = 1;
+    } else if (stage == 1 && at >= 1.8) {
+      c.seek_s.store(0.3);  // back: the view starts again
+      stage = 2;
+    } else if (stage == 2 && at >= 0.3 && at < 1.0) {
+      c.paused.store(true);
+      paused_at = at;
+      stage = 3;
+    } else if (stage == 3 && frame % 5 == 0) {
+      held = held && c.position_s.load() == paused_at;
+      if (frame > 40) {
+        c.speed.store(8.0);
+        c.paused.store(false);
+        stage = 4;
+      }
+    }
+  };
+  const ReplayPlayerResult r = playReplay(o.record_path, p);
+  EXPECT_EQ(stage, 4);
+  EXPECT_EQ(r.seeks_forward, 1u);
+  EXPECT_EQ(r.seeks_back, 1u);
+  EXPECT_TRUE(held) << "the pause held the timeline";
+  EXPECT_TRUE(ctl.finished.load());
+  EXPECT_EQ(r.replay.ticks_differing, 0u) << "first at " << r.replay.first_difference_tick;
+  EXPECT_EQ(r.replay.llo_checksum, live.llo_checksum);
+  EXPECT_EQ(r.render_llo_checksum, live.llo_checksum) << "the view after the backward seek";
+  EXPECT_EQ(r.replay.score.score, live.score.score);
+  EXPECT_TRUE(r.replay.matches());
 }
 
 TEST(Replay, ATenSecondDiskStallDropsRecordingTicksButNoCut) {

@@ -7,6 +7,7 @@
 #include "rt/cli/metrics_json.h"
 #include "rt/cli/progress.h"
 #include "rt/sim/replay.h"
+#include "rt/sim/replay_player.h"
 #include "scene/error.h"
 
 namespace microsim::cli {
@@ -14,7 +15,7 @@ namespace {
 
 struct ReplayArgs {
   std::string file;
-  bool headless = false, json = false, quiet = false;
+  bool headless = false, json = false, quiet = false, exit_at_end = false;
   double speed = 0.0, from = 0.0;
 };
 
@@ -37,24 +38,40 @@ void addReplayCommand(CLI::App& app, Runner& run) {
   auto a = std::make_shared<ReplayArgs>();
   CLI::App* c = app.add_subcommand("replay", "replay a recorded session (run --record FILE) through the same haptic step");
   c->add_option("file", a->file, "the recording (.h5)")->required();
-  c->add_flag("--headless", a->headless, "no window: replay and compare the end state (the only mode this build has)");
-  c->add_option("--speed", a->speed, "pace the replay at X times real time (0.25 .. 8; default: as fast as it goes)");
-  c->add_option("--from", a->from, "pace from this session time [s] on (what comes before is replayed at full speed)");
+  c->add_flag("--headless", a->headless, "no window: replay as fast as it goes (or --speed X) and compare the end state");
+  c->add_option("--speed", a->speed,
+                "times real time, 0.25 .. 8 (window default 1; headless default: as fast as it goes)");
+  c->add_option("--from", a->from, "start watching at this session time [s] (what comes before runs at full speed)");
+  c->add_flag("--exit-at-end", a->exit_at_end, "window: close at the end (default: stay, paused at the end, until closed)");
   c->add_flag("--json", a->json, "print the outcome as JSON");
   c->add_flag("--quiet", a->quiet, "no progress line");
   c->callback([&run, a] {
     run = [a] {
-      if (!a->headless)
-        throw InputError("replay", "replay in a window (the timeline) is not built yet: add --headless");
       Progress progress("replay", 0.0, "s", progressMode(a->quiet, a->json));
-      ReplayOptions o;
-      o.speed = a->speed;
-      o.from_s = a->from;
-      o.on_progress = [&progress](double done, double total) {
-        progress.setTotal(total);
-        progress.update(done);
-      };
-      const ReplayResult r = replaySession(a->file, o);
+      ReplayResult r;
+      nlohmann::json window = nullptr;
+      if (a->headless) {
+        ReplayOptions o;
+        o.speed = a->speed;
+        o.from_s = a->from;
+        o.on_progress = [&progress](double done, double total) {
+          progress.setTotal(total);
+          progress.update(done);
+        };
+        r = replaySession(a->file, o);
+      } else {
+        ReplayPlayerOptions o;
+        o.speed = a->speed > 0.0 ? a->speed : 1.0;
+        o.from_s = a->from;
+        o.exit_at_end = a->exit_at_end;
+        o.on_frame = [&progress](ReplayControl& ctl) { progress.update(ctl.position_s.load()); };
+        const ReplayPlayerResult p = playReplay(a->file, o);
+        r = p.replay;
+        window = {{"frames", p.frames},
+                  {"seeks_back", p.seeks_back},
+                  {"seeks_forward", p.seeks_forward},
+                  {"render_llo_checksum", p.render_llo_checksum}};
+      }
       progress.finish(r.recorded_ticks ? double(r.recorded_ticks) * double(r.meta.period_ns) * 1e-9 : 0.0);
       const auto& rec = r.recorded;
       nlohmann::json j = {
@@ -77,6 +94,7 @@ void addReplayCommand(CLI::App& app, Runner& run) {
           {"recorded_score", rec ? nlohmann::json(rec->score) : nlohmann::json(nullptr)},
           {"tumour_removed_fraction", r.score.tumour_removed_fraction},
           {"match", r.matches()},
+          {"window", window},
           {"metrics", metricsJson(r.metrics, r.tissue_names)},
           {"metric_windows", metricWindowsJson(r.metric_windows, r.tissue_names)}};
       if (a->json) {

@@ -8,6 +8,7 @@ add_library(sim STATIC
   simulator.cpp
   blackbox_dump.cpp
   replay.cpp
+  replay_player.cpp
 )
 target_include_directories(sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(sim PRIVATE MICROSIM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" MICROSIM_VERSION="${PROJECT_VERSION}")

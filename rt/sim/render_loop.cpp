@@ -41,14 +41,18 @@ void RenderLoop::ensureGl() {
     const int h = std::max(cfg_.microscope.height, cfg_.supervisor.height);
     ctx_ = GlContext::createWindow(w, h, "microsim: microscope | supervisor console");
   }
-  renderer_ =
-      std::make_unique<OctantRenderer>(llo_, Proxies::kRegions, OctantRenderer::kDefaultRegionEdge, cfg_.atlas_borders);
-  renderer_->setTransferFunction(llo_, cfg_.tf);
-  renderer_->setLighting(cfg_.lighting);
+  makeRenderer();
   micro_ = std::make_unique<FrameTarget>(cfg_.microscope.width, cfg_.microscope.height);
   if (!cfg_.headless && cfg_.stereo_base_mm > 0)
     micro_right_ = std::make_unique<FrameTarget>(cfg_.microscope.width, cfg_.microscope.height);
   super_ = std::make_unique<FrameTarget>(cfg_.supervisor.width, cfg_.supervisor.height);
+}
+
+void RenderLoop::makeRenderer() {
+  renderer_ =
+      std::make_unique<OctantRenderer>(llo_, Proxies::kRegions, OctantRenderer::kDefaultRegionEdge, cfg_.atlas_borders);
+  renderer_->setTransferFunction(llo_, cfg_.tf);
+  renderer_->setLighting(cfg_.lighting);
 }
 
 size_t RenderLoop::textureBytes() const { return renderer_ ? renderer_->textureBytes() : 0; }
@@ -72,6 +76,39 @@ void RenderLoop::applyEdits(std::vector<int64_t>* made_ns) {
     stats_.bytes_uploaded_for_cuts += renderer_->applyChanges(llo_, changes_.leaves, changes_.split_roots);
     stats_.frames_with_cuts++;
   }
+}
+
+void RenderLoop::resetTo(const Llo& llo) {
+  llo_ = llo;
+  stats_.removed = RemovalCounts{};
+  stats_.last_tool = ToolState{};
+  changes_.leaves.clear();
+  changes_.split_roots.clear();
+  changes_.converted.clear();
+  frame_cuts_.clear();
+  for (EyeState& e : eyes_) {
+    e.valid = false;
+    e.drawn_tool.clear();
+  }
+  if (ctx_) makeRenderer();
+}
+
+void RenderLoop::setTitle(const std::string& title) {
+  if (ctx_ && !cfg_.headless) ctx_->setTitle(title);
+}
+
+bool RenderLoop::keyDown(LoopKey k) const {
+  if (!ctx_ || cfg_.headless) return false;
+  switch (k) {
+    case LoopKey::kSpace: return ctx_->keyDown(GlContext::Key::kSpace);
+    case LoopKey::kLeft: return ctx_->keyDown(GlContext::Key::kLeft);
+    case LoopKey::kRight: return ctx_->keyDown(GlContext::Key::kRight);
+    case LoopKey::kHome: return ctx_->keyDown(GlContext::Key::kHome);
+    case LoopKey::kN: return ctx_->keyDown(GlContext::Key::kN);
+    case LoopKey::kPlus: return ctx_->keyDown(GlContext::Key::kPlus);
+    case LoopKey::kMinus: return ctx_->keyDown(GlContext::Key::kMinus);
+  }
+  return false;
 }
 
 void RenderLoop::drain() {

@@ -59,6 +59,9 @@ struct RenderStats {
   ToolState last_tool;
 };
 
+// Keys a caller of run() may read between frames (a window's; never down headless).
+enum class LoopKey { kSpace, kLeft, kRight, kHome, kN, kPlus, kMinus };
+
 class RenderLoop {
  public:
   RenderLoop(Llo& llo, const TissueTable& tissues, SceneBuffer& buffer, RenderLoopConfig cfg);
@@ -74,10 +77,17 @@ class RenderLoop {
   // Draws `cam` with the current state into an image (after run()).
   Image snapshot(const Camera& cam);
   const RenderStats& stats() const noexcept { return stats_; }
+  // Between frames (from keep_going): puts the view back to `llo` (a copy, same pools),
+  // uploading it whole; edits still queued must have been drained first. The replay's
+  // backward scrub.
+  void resetTo(const Llo& llo);
+  bool keyDown(LoopKey k) const;
+  void setTitle(const std::string& title);  // a window's; nothing headless
   size_t textureBytes() const;
 
  private:
   void ensureGl();
+  void makeRenderer();  // the octant renderer over llo_, with the view's TF and light
   void applyEdits(std::vector<int64_t>* made_ns);
   std::vector<Instrument> instruments() const;
   void frame(std::vector<int64_t>& made_ns);

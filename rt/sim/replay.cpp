@@ -1,5 +1,7 @@
 #include "rt/sim/replay.h"
 
+#include "rt/sim/replay_state.h"
+
 #include <chrono>
 #include <cstring>
 #include <thread>
@@ -13,27 +15,6 @@
 #include "scene/tissue.h"
 
 namespace microsim {
-namespace {
-
-// The recorded device's capabilities; the reports come from the record, not from here.
-class RecordedDevice final : public Probe {
- public:
-  explicit RecordedDevice(const SessionMeta& m) {
-    caps_.name = m.device_name;
-    caps_.max_force_n = m.max_force_n;
-    caps_.max_stiffness_n_per_mm = m.max_stiffness_n_per_mm;
-  }
-  void open() override {}
-  const ProbeCapabilities& capabilities() const noexcept override { return caps_; }
-  IoStatus read(ProbeState&, int64_t) noexcept override { return IoStatus::kNoData; }
-  IoStatus write(const ProbeCommand&) noexcept override { return IoStatus::kOk; }
-  void setSafe() noexcept override {}
-
- private:
-  ProbeCapabilities caps_;
-};
-
-// The tick's outputs, compared bit for bit.
 bool sameOutputs(const SessionTick& a, const SessionTick& b) {
   return a.tick == b.tick && std::memcmp(a.tool_mm, b.tool_mm, sizeof a.tool_mm) == 0 &&
          std::memcmp(a.force_n, b.force_n, sizeof a.force_n) == 0 &&
@@ -42,7 +23,6 @@ bool sameOutputs(const SessionTick& a, const SessionTick& b) {
          a.fault == b.fault && a.tissue == b.tissue && a.flags == b.flags;
 }
 
-// One recorded tick's inputs, as the live tick took them.
 TickInput inputOf(const SessionTick& t, const SessionMeta& m) {
   TickInput in;
   in.now_ns = m.start_monotonic_ns + t.time_ns;
@@ -56,19 +36,7 @@ TickInput inputOf(const SessionTick& t, const SessionMeta& m) {
   return in;
 }
 
-// Where a recording's session started: its scenario and tissues as recorded, and the
-// LLO it began from (the scan, or, for a session taken over from another recording,
-// that recording's state at the branch), checked against the recorded checksum.
-struct Start {
-  Scenario scenario;
-  TissueTable tissues;
-  Llo llo;
-  LabelCounts initial{};  // the scan's labels before anyone cut (the score's reference)
-  bool has_start_tool = false;
-  glm::dvec3 start_tool_mm{0.0};
-};
-
-Start startOf(const SessionRecording& rec, const std::string& path, int depth) {
+ReplayStart replayStartOf(const SessionRecording& rec, const std::string& path, int depth) {
   if (depth > 16) throw InputError(path, "recordings taken over from one another more than 16 deep");
   const SessionMeta& m = rec.meta;
   if (m.scenario_json.empty()) throw InputError(path, "attribute 'scenario_json' is empty: the scenario was not recorded");
@@ -78,7 +46,7 @@ Start startOf(const SessionRecording& rec, const std::string& path, int depth) {
       throw InputError(path, "taken over from " + m.branched_from + " at " + std::to_string(m.branched_at_s) +
                                  " s, but that recording reaches LLO checksum " + bp.llo_checksum + " there, not " +
                                  m.initial_llo_checksum + ": it is not the recording this session branched from");
-    return Start{std::move(bp.scenario), std::move(bp.tissues), std::move(bp.llo), bp.initial, true, bp.tool_mm};
+    return ReplayStart{std::move(bp.scenario), std::move(bp.tissues), std::move(bp.llo), bp.initial, true, bp.tool_mm};
   }
   Scenario sc = parseScenario(m.scenario_json, m.scenario_path + " (as recorded in " + path + ")", m.config_dir);
   TissueTable tissues = m.tissues_json.empty() ? TissueTable() : TissueTable::parse(m.tissues_json, m.tissues_path);
@@ -88,10 +56,10 @@ Start startOf(const SessionRecording& rec, const std::string& path, int depth) {
     throw InputError(path, "the scan " + sc.volume + " gives LLO checksum " + sum + ", but the session started from " +
                                m.initial_llo_checksum + ": it is not the scan that was recorded");
   const LabelCounts initial = countLabels(llo);
-  return Start{std::move(sc), std::move(tissues), std::move(llo), initial};
+  return ReplayStart{std::move(sc), std::move(tissues), std::move(llo), initial};
 }
 
-HapticConfig configFor(const SessionMeta& m, const Start& st) {
+HapticConfig replayConfigFor(const SessionMeta& m, const ReplayStart& st) {
   HapticConfig hc;
   hc.period_ns = m.period_ns;
   hc.tool_radius_mm = st.scenario.tool_radius_mm;
@@ -101,18 +69,16 @@ HapticConfig configFor(const SessionMeta& m, const Start& st) {
   return hc;
 }
 
-}  // namespace
-
 BranchPoint branchPoint(const std::string& path, double at_s, int depth) {
   if (!(at_s >= 0.0)) throw InputError("--at", "must be a session time in seconds, 0 or more");
   const SessionRecording rec = readSession(path);
   if (!rec.ticks.empty() && at_s * 1e9 > double(rec.ticks.back().time_ns))
     throw InputError("--at", std::to_string(at_s) + " s is after the end of " + path + " (" +
                                  std::to_string(double(rec.ticks.back().time_ns) * 1e-9) + " s)");
-  Start st = startOf(rec, path, depth);
+  ReplayStart st = replayStartOf(rec, path, depth);
   RecordedDevice device(rec.meta);
   SceneBuffer buffer;
-  HapticLoop loop(device, st.llo, st.tissues, buffer, configFor(rec.meta, st));
+  HapticLoop loop(device, st.llo, st.tissues, buffer, replayConfigFor(rec.meta, st));
   loop.recordInto(nullptr, rec.meta.start_monotonic_ns);
   BranchPoint bp;
   bp.tool_mm = st.has_start_tool ? st.start_tool_mm : glm::dvec3(0.0);
@@ -145,12 +111,12 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
   res.recorded = rec.summary;
   res.recorded_ticks = rec.ticks.size();
   res.events = rec.events;
-  Start st = startOf(rec, path, 0);
+  ReplayStart st = replayStartOf(rec, path, 0);
   const TissueTable& tissues = st.tissues;
 
   RecordedDevice device(rec.meta);
   SceneBuffer buffer;
-  HapticLoop loop(device, st.llo, tissues, buffer, configFor(rec.meta, st));
+  HapticLoop loop(device, st.llo, tissues, buffer, replayConfigFor(rec.meta, st));
   loop.recordInto(nullptr, rec.meta.start_monotonic_ns);
   const glm::dvec3 sp = st.llo.meta().spacing_mm;
   MetricsAccumulator metrics(tissues, st.initial, sp.x * sp.y * sp.z, st.scenario.scoring);
@@ -180,15 +146,21 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
     }
     if (opts.on_progress && i % 1000 == 0) opts.on_progress(s, total_s);
   }
+  finishReplay(res, loop, metrics, st, st.llo, buffer.editsSent());
+  return res;
+}
+
+void finishReplay(ReplayResult& res, const HapticLoop& loop, const MetricsAccumulator& metrics, const ReplayStart& st,
+                  const Llo& llo, uint64_t edits) {
+  const glm::dvec3 sp = llo.meta().spacing_mm;
   res.ticks = loop.stats().ticks;
-  res.edits = buffer.editsSent();
-  res.llo_checksum = lloChecksum(st.llo);
-  res.score = computeScore(loop.stats().removed, st.initial, tissues, sp.x * sp.y * sp.z);
+  res.edits = edits;
+  res.llo_checksum = lloChecksum(llo);
+  res.score = computeScore(loop.stats().removed, st.initial, st.tissues, sp.x * sp.y * sp.z);
   res.metrics = metrics.total();
   res.metric_windows = metrics.windows();
   res.score.score = res.metrics.composite;
-  for (int l = 0; l < kMetricLabels; ++l) res.tissue_names.push_back(tissues[uint8_t(l)].name);
-  return res;
+  for (int l = 0; l < kMetricLabels; ++l) res.tissue_names.push_back(st.tissues[uint8_t(l)].name);
 }
 
 }  // namespace microsim

@@ -156,6 +156,30 @@ Llo loadScenarioLlo(const Scenario& sc) {
              : encodeLlo(loadVolume(sc.volume, sc.source), sc.encode, nullptr, sc.spare_nodes, sc.spare_bricks);
 }
 
+RenderLoopConfig sceneRenderConfig(const Scenario& sc, const Llo::Meta& meta, bool headless, const Lighting& lighting,
+                                   int width, int height) {
+  RenderLoopConfig rc;
+  rc.headless = headless;
+  ViewSpec micro = sc.microscope, super = sc.supervisor;
+  if (width > 0) {
+    micro.width = width;
+    micro.height = height;
+  }
+  rc.microscope = cameraFor(micro, meta);
+  rc.supervisor = cameraFor(super, meta);
+  rc.stereo_base_mm = micro.stereo_base_mm;
+  rc.step_mm = stepMm({}, meta);
+  // Operating: the surgical (opaque) transfer function where the scenario names one.
+  ViewArgs va;
+  va.tf = sc.microscope_tf.empty() ? sc.tf : sc.microscope_tf;
+  rc.tf = makeTransferFunction(va);
+  rc.lighting = lighting;
+  rc.tool = sc.tool;
+  rc.atlas_borders = sc.atlas_borders;
+  rc.tool_size = {sc.tool_radius_mm, sc.tool_shaft_radius_mm, sc.tool_shaft_length_mm};
+  return rc;
+}
+
 Camera cameraFor(const ViewSpec& v, const Llo::Meta& meta) {
   return frameVolume(Projection::kPerspective, v.has_target ? std::optional(v.target_mm) : std::nullopt, v.azimuth_deg,
                      v.elevation_deg, v.distance_mm, v.fov_deg, {v.width, v.height}, meta);
@@ -177,10 +201,7 @@ SimResult runSimulation(const SimOptions& o) {
   const TissueTable tissues = branch                ? branch->tissues
                               : sc.tissues.empty() ? TissueTable()
                                                    : TissueTable::load(sc.tissues);
-  // Operating: the surgical (opaque) transfer function where the scenario names one.
-  ViewArgs va;
-  va.tf = sc.microscope_tf.empty() ? sc.tf : sc.microscope_tf;
-  TransferFunction tf = makeTransferFunction(va);
+  const std::string tf_path = sc.microscope_tf.empty() ? sc.tf : sc.microscope_tf;
 
   // One encode, two copies with the same spare pools: both replay the same edits.
   Llo haptic_llo = branch ? std::move(branch->llo) : loadScenarioLlo(sc);
@@ -224,7 +245,7 @@ SimResult runSimulation(const SimOptions& o) {
   std::unique_ptr<SessionWriter> writer;
   std::unique_ptr<Recorder> recorder;
   if (!o.record_path.empty()) {
-    SessionMeta meta = sessionMeta(o, sc, va.tf, *probe, haptic_llo, lloChecksum(haptic_llo));
+    SessionMeta meta = sessionMeta(o, sc, tf_path, *probe, haptic_llo, lloChecksum(haptic_llo));
     if (branch) {
       // What the branch's own recording holds, so that a replay can follow it back.
       const SessionMeta& from = branch->meta;
@@ -247,22 +268,7 @@ SimResult runSimulation(const SimOptions& o) {
                                           RecorderConfig{.tissues = &tissues, .stall_until_ns = o.record_stall_until_ns});
   }
 
-  RenderLoopConfig rc;
-  rc.headless = o.headless;
-  ViewSpec micro = sc.microscope, super = sc.supervisor;
-  if (o.render_width > 0) {
-    micro.width = o.render_width;
-    micro.height = o.render_height;
-  }
-  rc.microscope = cameraFor(micro, render_llo.meta());
-  rc.supervisor = cameraFor(super, render_llo.meta());
-  rc.stereo_base_mm = micro.stereo_base_mm;
-  rc.step_mm = stepMm({}, render_llo.meta());
-  rc.tf = tf;
-  rc.lighting = o.lighting;
-  rc.tool = sc.tool;
-  rc.atlas_borders = sc.atlas_borders;
-  rc.tool_size = {sc.tool_radius_mm, sc.tool_shaft_radius_mm, sc.tool_shaft_length_mm};
+  RenderLoopConfig rc = sceneRenderConfig(sc, render_llo.meta(), o.headless, o.lighting, o.render_width, o.render_height);
   rc.mouse = o.device == "mouse" ? &mouse : nullptr;
   rc.stall_until_ns = o.stall_until_ns;
   rc.incremental = o.incremental;

@@ -111,6 +111,11 @@ SimResult runSimulation(const SimOptions& opts);
 // encoded), with the scenario's spare pools. Setup time; throws InputError.
 Llo loadScenarioLlo(const Scenario& sc);
 
+// The render loop's views, transfer function, light and tool for a scenario (width,
+// height: the microscope view's size; 0 for the scenario's). Setup; throws InputError.
+RenderLoopConfig sceneRenderConfig(const Scenario& sc, const Llo::Meta& meta, bool headless, const Lighting& lighting,
+                                   int width = 0, int height = 0);
+
 // Camera for a scenario view over an LLO.
 Camera cameraFor(const ViewSpec& v, const Llo::Meta& meta);
 

@@ -1,0 +1,217 @@
+#include "rt/sim/replay_player.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <thread>
+
+#include "rt/sim/render_loop.h"
+#include "rt/sim/replay_state.h"
+#include "rt/sim/simulator.h"
+#include "scene/error.h"
+#include "scene/llo_checksum.h"
+
+namespace microsim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kMinSpeed = 0.25, kMaxSpeed = 8.0, kStepSeconds = 5.0;
+constexpr auto kIdle = std::chrono::milliseconds(2);
+
+// What the replay thread and the main thread hand each other for a backward seek: the
+// replay thread asks, the main thread (between frames) puts the view back to the start
+// and answers; then the replay thread runs the ticks again from the first.
+enum ResetState : int { kNoReset = 0, kResetAsked = 1, kResetDone = 2 };
+
+bool flagged(const SessionEvent& e) {
+  const std::string k = e.kind;
+  return k == "over-limit" || k == "critical-contact" || k == "fault";
+}
+
+// Edge-triggered keys: true once per press.
+struct Keys {
+  bool was[7] = {};
+  bool pressed(const RenderLoop& r, LoopKey k) {
+    const bool down = r.keyDown(k);
+    bool& w = was[int(k)];
+    const bool p = down && !w;
+    w = down;
+    return p;
+  }
+};
+
+}  // namespace
+
+ReplayPlayerResult playReplay(const std::string& path, const ReplayPlayerOptions& opts) {
+  if (!(opts.speed >= kMinSpeed && opts.speed <= kMaxSpeed)) throw InputError("--speed", "must be in 0.25..8");
+  if (!(opts.from_s >= 0.0)) throw InputError("--from", "must be a time in seconds, 0 or more");
+  const SessionRecording rec = readSession(path);
+  ReplayStart st = replayStartOf(rec, path);
+  const Llo pristine = st.llo;  // what a backward seek starts again from
+  Llo render_llo = st.llo;
+  ReplayControl own;
+  ReplayControl& ctl = opts.control ? *opts.control : own;
+  ctl.speed.store(opts.speed);
+  ctl.finished.store(false);
+  if (opts.from_s > 0.0) ctl.seek_s.store(opts.from_s);
+  const double total_s = rec.ticks.empty() ? 0.0 : double(rec.ticks.back().time_ns) * 1e-9;
+
+  SceneBuffer buffer;
+  RenderLoopConfig rc = sceneRenderConfig(st.scenario, render_llo.meta(), opts.headless, Lighting{.on = true});
+  RenderLoop render(render_llo, st.tissues, buffer, rc);
+
+  // The replay thread's state; read by the main thread only after join.
+  RecordedDevice device(rec.meta);
+  const HapticConfig hc = replayConfigFor(rec.meta, st);
+  const glm::dvec3 sp = pristine.meta().spacing_mm;
+  std::unique_ptr<Llo> work;
+  std::unique_ptr<HapticLoop> loop;
+  std::unique_ptr<MetricsAccumulator> metrics;
+  auto begin = [&] {
+    loop.reset();
+    work = std::make_unique<Llo>(pristine);
+    loop = std::make_unique<HapticLoop>(device, *work, st.tissues, buffer, hc);
+    loop->recordInto(nullptr, rec.meta.start_monotonic_ns);
+    metrics = std::make_unique<MetricsAccumulator>(st.tissues, st.initial, sp.x * sp.y * sp.z, st.scenario.scoring);
+    loop->measureInto(metrics.get());
+  };
+  begin();
+
+  ReplayPlayerResult out;
+  std::atomic<int> reset{kNoReset};
+  std::atomic<bool> stop{false};
+  uint64_t differing = 0;
+  int64_t first_difference = -1;
+  std::thread replayer([&] {
+    size_t i = 0;
+    double target_s = -1.0;  // running at full speed up to here
+    double anchor_s = 0.0, speed = ctl.speed.load();
+    Clock::time_point anchor_wall = Clock::now();
+    bool was_paused = false;
+    auto reanchor = [&](double s) {
+      anchor_s = s;
+      anchor_wall = Clock::now();
+    };
+    while (!stop.load()) {
+      const double seek = ctl.seek_s.exchange(-1.0);
+      if (seek >= 0.0) {
+        const double to = std::min(seek, total_s);
+        if (i > 0 && to * 1e9 < double(rec.ticks[i - 1].time_ns)) {
+          reset.store(kResetAsked);
+          while (!stop.load() && reset.load() != kResetDone) std::this_thread::sleep_for(kIdle);
+          reset.store(kNoReset);
+          if (stop.load()) break;
+          begin();
+          i = 0;
+          out.seeks_back++;
+        } else {
+          out.seeks_forward++;
+        }
+        target_s = to;
+        ctl.finished.store(false);
+      }
+      if (i >= rec.ticks.size()) {
+        ctl.finished.store(true);
+        std::this_thread::sleep_for(kIdle);
+        continue;
+      }
+      const SessionTick& t = rec.ticks[i];
+      const double s = double(t.time_ns) * 1e-9;
+      const bool fast = target_s >= 0.0 && s < target_s;
+      if (!fast) {
+        if (target_s >= 0.0) {
+          target_s = -1.0;
+          reanchor(s);
+        }
+        const bool paused = ctl.paused.load();
+        const double want = std::clamp(ctl.speed.load(), kMinSpeed, kMaxSpeed);
+        if (paused || paused != was_paused || want != speed) {
+          was_paused = paused;
+          speed = want;
+          reanchor(s);
+          if (paused) {
+            std::this_thread::sleep_for(kIdle);
+            continue;
+          }
+        }
+        const auto due = anchor_wall + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>((s - anchor_s) / speed));
+        if (Clock::now() < due) {
+          std::this_thread::sleep_until(std::min(due, Clock::now() + kIdle));
+          continue;
+        }
+      }
+      // The render loop must take every cut: wait for room (this is not the haptic thread).
+      while (!stop.load() && !buffer.hasRoomFromHaptic()) std::this_thread::sleep_for(kIdle);
+      SessionTick o;
+      loop->step(inputOf(t, rec.meta), 0, &o);
+      if (!sameOutputs(o, t)) {
+        if (first_difference < 0) first_difference = int64_t(t.tick);
+        differing++;
+      }
+      ctl.position_s.store(s);
+      ++i;
+    }
+  });
+
+  Keys keys;
+  int frames_after_end = 0;
+  auto titleFor = [&] {
+    char b[160];
+    std::snprintf(b, sizeof b, "microsim replay: %.1f / %.1f s at %gx%s   (space pause, +/- speed, </> 5 s, N next event)",
+                  ctl.position_s.load(), total_s, ctl.speed.load(), ctl.paused.load() ? ", paused" : "");
+    return std::string(b);
+  };
+  try {
+    render.run([&] {
+      // The keys drive the same controls a test does.
+      if (keys.pressed(render, LoopKey::kSpace)) ctl.paused.store(!ctl.paused.load());
+      if (keys.pressed(render, LoopKey::kPlus)) ctl.speed.store(std::min(kMaxSpeed, ctl.speed.load() * 2.0));
+      if (keys.pressed(render, LoopKey::kMinus)) ctl.speed.store(std::max(kMinSpeed, ctl.speed.load() / 2.0));
+      if (keys.pressed(render, LoopKey::kRight)) ctl.seek_s.store(ctl.position_s.load() + kStepSeconds);
+      if (keys.pressed(render, LoopKey::kLeft)) ctl.seek_s.store(std::max(0.0, ctl.position_s.load() - kStepSeconds));
+      if (keys.pressed(render, LoopKey::kHome)) ctl.seek_s.store(0.0);
+      if (keys.pressed(render, LoopKey::kN)) {
+        const double now = ctl.position_s.load();
+        for (const SessionEvent& e : rec.events)
+          if (flagged(e) && double(e.time_ns) * 1e-9 > now + 1e-3) {
+            ctl.seek_s.store(double(e.time_ns) * 1e-9);
+            break;
+          }
+      }
+      if (opts.on_frame) opts.on_frame(ctl);
+      if (reset.load() == kResetAsked) {
+        render.drain();  // the old run's last cuts, then back to the start
+        render.resetTo(pristine);
+        reset.store(kResetDone);
+      }
+      render.setTitle(titleFor());
+      out.frames++;
+      // At the end: one more frame takes the last cuts; a window may stay open.
+      if (ctl.finished.load() && ctl.seek_s.load() < 0.0 && (opts.headless || opts.exit_at_end)) return frames_after_end++ < 1;
+      frames_after_end = 0;
+      return true;
+    });
+  } catch (...) {
+    stop.store(true);
+    replayer.join();
+    throw;
+  }
+  stop.store(true);
+  replayer.join();
+  render.drain();
+  out.replay.meta = rec.meta;
+  out.replay.recorded = rec.summary;
+  out.replay.recorded_ticks = rec.ticks.size();
+  out.replay.events = rec.events;
+  out.replay.ticks_differing = differing;
+  out.replay.first_difference_tick = first_difference;
+  for (size_t i = 0; i < rec.ticks.size(); ++i)
+    if (i == 0 ? rec.ticks[i].tick != 0 : rec.ticks[i].tick != rec.ticks[i - 1].tick + 1) out.replay.gaps++;
+  finishReplay(out.replay, *loop, *metrics, st, *work, loop->stats().edits_made);
+  out.render_llo_checksum = lloChecksum(render_llo);
+  return out;
+}
+
+}  // namespace microsim
