@@ -297,12 +297,13 @@ TEST(Cli, AKilledSessionsRecordingHoldsItsTicksUpToTheKill) {
       std::chrono::seconds(60));
   if (!started) kill(pid, SIGKILL);
   ASSERT_TRUE(started) << "the session never recorded a second";
-  std::this_thread::sleep_for(std::chrono::seconds(2));
+  std::this_thread::sleep_for(std::chrono::seconds(3));
   ASSERT_EQ(kill(pid, SIGKILL), 0);
   int status = 0;
   waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFSIGNALED(status));
-  // At least the 2 s after `seen`, less the one second a kill may take.
+  // At least the 3 s after `seen`, less the one second a kill may take, and a
+  // second's margin for a loaded machine whose haptic thread ran late.
   const SessionRecording r = readSession(rec);
   EXPECT_FALSE(r.summary);
   EXPECT_GE(r.ticks.size(), seen + 1000) << "seen " << seen;

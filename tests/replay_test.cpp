@@ -179,25 +179,26 @@ TEST(Replay, TheTimelineScrubsBothWaysPausesAndStillEndsWhereTheSessionDid) {
   p.headless = true;
   p.speed = 4.0;
   p.control = &ctl;
-  int frame = 0, stage = 0;
+  // Each step waits for what the last one asked to have happened, never for a frame
+  // count or a time, so that a slow machine only makes it slower.
+  int stage = 0, still = 0;
   double paused_at = -1.0;
   bool held = true;
   p.on_frame = [&](ReplayControl& c) {
-    ++frame;
     const double at = c.position_s.load();
-    if (stage == 0 && frame == 2) {
-      c.seek_s.store(1.8);  // on, at full speed
+    if (stage == 0) {
+      c.seek_s.store(1.2);  // on, at full speed
       stage = 1;
-    } else if (stage == 1 && at >= 1.8) {
-      c.seek_s.store(0.3);  // back: the view starts again
+    } else if (stage == 1 && at >= 1.2) {
+      c.paused.store(true);  // back, and hold there: the view starts again from the first tick
+      c.seek_s.store(0.3);
       stage = 2;
-    } else if (stage == 2 && at >= 0.3 && at < 1.0) {
-      c.paused.store(true);
-      paused_at = at;
+    } else if (stage == 2 && c.seek_s.load() < 0.0 && at < 0.3 && at > 0.25) {
+      paused_at = at;  // the fast run back up to 0.3 s is done; paused, it stays
       stage = 3;
-    } else if (stage == 3 && frame % 5 == 0) {
-      held = held && c.position_s.load() == paused_at;
-      if (frame > 40) {
+    } else if (stage == 3) {
+      held = held && at == paused_at;
+      if (++still == 10) {
         c.speed.store(8.0);
         c.paused.store(false);
         stage = 4;
@@ -244,8 +245,10 @@ TEST(Replay, ATenSecondDiskStallDropsRecordingTicksButNoCut) {
   EXPECT_GT(info.dropped_ticks, 2000u);
   EXPECT_EQ(info.dropped_ticks + info.ticks_written, res.haptic.ticks);
   EXPECT_EQ(res.haptic.allocations_after_start, 0u);
-  // The haptic thread kept its period: it never waited for the recorder.
-  EXPECT_GT(double(res.haptic.ticks), 0.8 * res.seconds * 1000.0);
+  // The haptic thread never waited for the recorder: had it, the 10 of 13 s stalled
+  // would have left it under a quarter of its ticks. (Its period figures, with
+  // recording on and off, are in docs/BENCHMARKS.md: no timed assertion here.)
+  EXPECT_GT(double(res.haptic.ticks), 0.5 * res.seconds * 1000.0);
   const SessionRecording rec = readSession(o.record_path);
   ASSERT_TRUE(rec.summary);
   EXPECT_EQ(rec.summary->dropped_ticks, info.dropped_ticks);

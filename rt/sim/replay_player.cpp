@@ -94,7 +94,13 @@ ReplayPlayerResult playReplay(const std::string& path, const ReplayPlayerOptions
       anchor_wall = Clock::now();
     };
     while (!stop.load()) {
-      const double seek = ctl.seek_s.exchange(-1.0);
+      // Not finished from the moment a seek is taken, so that the main thread never
+      // sees "finished, nothing asked" in between.
+      double seek = -1.0;
+      if (ctl.seek_s.load() >= 0.0) {
+        ctl.finished.store(false);
+        seek = ctl.seek_s.exchange(-1.0);
+      }
       if (seek >= 0.0) {
         const double to = std::min(seek, total_s);
         if (i > 0 && to * 1e9 < double(rec.ticks[i - 1].time_ns)) {
@@ -189,7 +195,8 @@ ReplayPlayerResult playReplay(const std::string& path, const ReplayPlayerOptions
       render.setTitle(titleFor());
       out.frames++;
       // At the end: one more frame takes the last cuts; a window may stay open.
-      if (ctl.finished.load() && ctl.seek_s.load() < 0.0 && (opts.headless || opts.exit_at_end)) return frames_after_end++ < 1;
+      const bool done = ctl.finished.load() && ctl.seek_s.load() < 0.0 && reset.load() == kNoReset;
+      if (done && (opts.headless || opts.exit_at_end)) return frames_after_end++ < 1;
       frames_after_end = 0;
       return true;
     });
