@@ -237,7 +237,10 @@ TEST(Cli, ReplayOfARecordedRunEndsWhereTheRunDid) {
   // In a real window (Xvfb in the tests): the timeline plays it to the end and ends
   // where the session did, the view's LLO with it.
   if (std::getenv("DISPLAY")) {
-    const auto w = runMicrosim("replay " + rec + " --speed 8 --exit-at-end --quiet --json");
+    // Leak checking off for this one process in the ASan build: Mesa's GLX driver, unloaded
+    // when the window closes, leaves a few kB that LeakSanitizer can no longer name.
+    const auto w = test::runCommand("ASAN_OPTIONS=\"${ASAN_OPTIONS:-}:detect_leaks=0\" " + std::string(MICROSIM_BINARY) +
+                                    " replay " + rec + " --speed 8 --exit-at-end --quiet --json");
     ASSERT_EQ(w.exit_code, 0) << w.output;
     const auto wj = nlohmann::json::parse(w.output.substr(w.output.find('{')));
     EXPECT_EQ(wj["match"], true);

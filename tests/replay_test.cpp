@@ -128,7 +128,9 @@ TEST(Replay, ASessionTakenOverFromAReplayGoesOnFromThatStateAndReplaysExactly) {
   const SimResult first = runSimulation(o);
   ASSERT_TRUE(first.recording && first.recording->error.empty());
   const BranchPoint at = branchPoint(o.record_path, 1.0);
-  EXPECT_NEAR(double(at.ticks), 1000.0, 60.0);
+  uint64_t upto = 0;  // the recorded ticks at or before 1 s: exactly the ones run to get there
+  for (const SessionTick& t : readSession(o.record_path).ticks) upto += t.time_ns <= 1'000'000'000 ? 1 : 0;
+  EXPECT_EQ(at.ticks, upto);
   EXPECT_NE(at.llo_checksum, lloChecksumOfScenario(sc.path)) << "by 1 s the first session had cut";
 
   SimOptions take = o;
