@@ -98,8 +98,9 @@ struct SessionRecording {
 // through a pipe: libhdf5 1.10.8 has memory errors on some corrupt files (the fuzzer
 // found a heap overflow in its global-heap reader), so a hostile or damaged file may
 // crash or hang that child, never the simulator; it is then refused like any other
-// corrupt file. The child is given 60 s. Setup time: blocks, allocates.
-SessionRecording readSession(const std::string& path);
+// corrupt file (libhdf5 also loops for ever on some). The child is given limit_s and
+// dies with its parent. Setup time: blocks, allocates.
+SessionRecording readSession(const std::string& path, int limit_s = 120);
 // The same read in this process, unguarded: what the child runs.
 SessionRecording readSessionInThisProcess(const std::string& path);
 

@@ -1,5 +1,6 @@
 // readSession(): the HDF5 read in a child process, its result back through a pipe.
 #include <poll.h>
+#include <sys/prctl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -14,8 +15,6 @@
 
 namespace microsim {
 namespace {
-
-constexpr int kChildSeconds = 60;
 
 // The wire format between child and parent: plain values, strings and arrays as a
 // u64 length and their bytes. Both ends are this build, so no versioning.
@@ -147,7 +146,7 @@ void writeAll(int fd, const std::string& b) {
 
 }  // namespace
 
-SessionRecording readSession(const std::string& path) {
+SessionRecording readSession(const std::string& path, int limit_s) {
   int fds[2];
   if (pipe(fds) != 0) throw InputError(path, std::string("cannot start the reader process: ") + std::strerror(errno));
   const pid_t pid = fork();
@@ -157,6 +156,8 @@ SessionRecording readSession(const std::string& path) {
     throw InputError(path, std::string("cannot start the reader process: ") + std::strerror(errno));
   }
   if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlive the reader that waits for it
+    if (getppid() == 1) _exit(1);
     close(fds[0]);
     std::string out;
     try {
@@ -181,7 +182,7 @@ SessionRecording readSession(const std::string& path) {
   close(fds[1]);
   std::string got;
   char buf[1 << 16];
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(kChildSeconds);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(limit_s);
   bool timed_out = false;
   for (;;) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
@@ -203,7 +204,8 @@ SessionRecording readSession(const std::string& path) {
   int status = 0;
   while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
-  if (timed_out) throw InputError(path, "HDF5 did not finish reading the file in " + std::to_string(kChildSeconds) + " s: a corrupt recording");
+  if (timed_out)
+    throw InputError(path, "HDF5 did not finish reading the file in " + std::to_string(limit_s) + " s: a corrupt recording");
   if (WIFSIGNALED(status))
     throw InputError(path, "libhdf5 crashed reading the file (signal " + std::to_string(WTERMSIG(status)) + "): a corrupt recording");
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || got.empty())

@@ -16,7 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::fwrite(data, 1, size, f);
   std::fclose(f);
   try {
-    const microsim::SessionRecording r = microsim::readSession(path);
+    // Under libFuzzer's 10 s -timeout: a file libhdf5 loops on is refused after 3 s.
+    const microsim::SessionRecording r = microsim::readSession(path, 3);
     (void)r.ticks.size();
   } catch (const microsim::InputError&) {
   }
