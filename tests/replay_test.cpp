@@ -41,17 +41,22 @@ struct FaultyScenario {
         "microscope": {"target_mm": [100, 100, 175], "elevation_deg": 80, "distance_mm": 120, "width": 64, "height": 64},
         "supervisor": {"width": 64, "height": 64}}]})";
   }
+  // A headless run of it, recorded to `file` in its folder.
+  SimOptions recordedRun(const std::string& file) const {
+    SimOptions o;
+    o.scenario = path;
+    o.headless = true;
+    o.realtime.enable = false;
+    o.record_path = dir.file(file);
+    return o;
+  }
 };
 
 TEST(Replay, ASessionWithFaultsAndAPauseReplaysBitForBit) {
   test::glContext();
   FaultyScenario sc;
   SessionControl control;
-  SimOptions o;
-  o.scenario = sc.path;
-  o.headless = true;
-  o.realtime.enable = false;
-  o.record_path = sc.dir.file("live.h5");
+  SimOptions o = sc.recordedRun("live.h5");
   o.trainee = "t-1";
   o.control = &control;
   // The instructor pauses the session for a while, mid-cut.
@@ -120,11 +125,7 @@ TEST(Replay, ASessionWithFaultsAndAPauseReplaysBitForBit) {
 TEST(Replay, ASessionTakenOverFromAReplayGoesOnFromThatStateAndReplaysExactly) {
   test::glContext();
   FaultyScenario sc;
-  SimOptions o;
-  o.scenario = sc.path;
-  o.headless = true;
-  o.realtime.enable = false;
-  o.record_path = sc.dir.file("first.h5");
+  SimOptions o = sc.recordedRun("first.h5");
   const SimResult first = runSimulation(o);
   ASSERT_TRUE(first.recording && first.recording->error.empty());
   const BranchPoint at = branchPoint(o.record_path, 1.0);
@@ -168,11 +169,7 @@ TEST(Replay, ASessionTakenOverFromAReplayGoesOnFromThatStateAndReplaysExactly) {
 TEST(Replay, TheTimelineScrubsBothWaysPausesAndStillEndsWhereTheSessionDid) {
   test::glContext();
   FaultyScenario sc;
-  SimOptions o;
-  o.scenario = sc.path;
-  o.headless = true;
-  o.realtime.enable = false;
-  o.record_path = sc.dir.file("live.h5");
+  SimOptions o = sc.recordedRun("live.h5");
   const SimResult live = runSimulation(o);
   ASSERT_TRUE(live.recording && live.recording->error.empty());
 
@@ -224,13 +221,9 @@ TEST(Replay, ATenSecondDiskStallDropsRecordingTicksButNoCut) {
   test::glContext();
   FaultyScenario sc;
   std::atomic<int64_t> stall{0};
-  SimOptions o;
-  o.scenario = sc.path;
-  o.headless = true;
-  o.realtime.enable = false;
+  SimOptions o = sc.recordedRun("stalled.h5");
   o.loop_script = true;
   o.seconds = 13.0;
-  o.record_path = sc.dir.file("stalled.h5");
   o.record_stall_until_ns = &stall;
   bool armed = false;
   o.on_progress = [&](const LiveFigures&) {
