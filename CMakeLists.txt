@@ -56,6 +56,14 @@ pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx)
+# Dear ImGui: Debian ships the library, and its GLFW and OpenGL 3 backends only as
+# example sources; render/ builds those two from where the package puts them.
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+set(MICROSIM_IMGUI_BACKENDS /usr/share/doc/libimgui-dev/examples/backends CACHE PATH
+    "Where libimgui-dev puts the GLFW and OpenGL 3 backend sources")
+if(NOT EXISTS ${MICROSIM_IMGUI_BACKENDS}/imgui_impl_glfw.cpp)
+  message(FATAL_ERROR "Dear ImGui's backend sources are not in ${MICROSIM_IMGUI_BACKENDS} (install libimgui-dev)")
+endif()
 find_package(Threads REQUIRED)
 
 # Debian 12's NIFTIConfig.cmake points znz at a wrong path: link by name.

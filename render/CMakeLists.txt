@@ -14,8 +14,19 @@ add_library(render STATIC
   cell_table.cpp
   octant_renderer.cpp
   dllo_player.cpp
+  screen_compose.cpp
+  ui_layer.cpp
 )
+
+# The two Dear ImGui backends, compiled from libimgui-dev's sources as they are (their
+# own warnings are not ours to fix, so no -Werror here).
+add_library(imgui_backends STATIC
+  ${MICROSIM_IMGUI_BACKENDS}/imgui_impl_glfw.cpp
+  ${MICROSIM_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp)
+target_include_directories(imgui_backends SYSTEM PUBLIC /usr/include/imgui/backends)
+target_link_libraries(imgui_backends PUBLIC PkgConfig::IMGUI glfw ${CMAKE_DL_LIBS})
 target_include_directories(render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(render
   PUBLIC scene microsim_warnings OpenGL::OpenGL OpenGL::EGL glfw Threads::Threads
-  PRIVATE PNG::PNG nlohmann_json::nlohmann_json)
+  PRIVATE PNG::PNG nlohmann_json::nlohmann_json imgui_backends)
+target_link_libraries(render PUBLIC PkgConfig::IMGUI)

@@ -40,6 +40,7 @@ class FrameTarget {
   // Composites the volume over the instruments into the result texture.
   void resolve();
   GLuint resultFramebuffer() const noexcept { return fbo_result_.get(); }
+  GLuint resultTexture() const noexcept { return result_.get(); }  // RGBA32F, after resolve()
   // resolve(), then reads the result back (over black), row 0 at the top.
   Image read();
 

@@ -7,6 +7,7 @@
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
+#include <algorithm>
 #include <utility>
 
 #include <cstdlib>
@@ -68,34 +69,145 @@ std::unique_ptr<GlContext> GlContext::createHeadless() {
   return c;
 }
 
+namespace {
+int g_glfw_users = 0;  // windows open: GLFW is terminated with the last
+
+void glfwUse() {
+  if (g_glfw_users == 0 && !glfwInit())
+    throw GlError("GLFW cannot initialise (no X display? run under xvfb-run, or use --headless)");
+  ++g_glfw_users;
+}
+void glfwRelease() {
+  if (--g_glfw_users == 0) glfwTerminate();
+}
+GlContext* owner(GLFWwindow* w) { return static_cast<GlContext*>(glfwGetWindowUserPointer(w)); }
+}  // namespace
+
+std::vector<std::string> GlContext::monitorNames() {
+  glfwUse();
+  int n = 0;
+  GLFWmonitor** ms = glfwGetMonitors(&n);
+  std::vector<std::string> names;
+  for (int i = 0; i < n; ++i) {
+    const char* name = glfwGetMonitorName(ms[i]);
+    names.emplace_back(name ? name : "?");
+  }
+  glfwRelease();
+  return names;
+}
+
 std::unique_ptr<GlContext> GlContext::createWindow(int width, int height, const std::string& title, bool visible) {
-  if (!glfwInit()) throw GlError("GLFW cannot initialise (no X display? run under xvfb-run, or use --headless)");
+  return createWindow(WindowSpec{.width = width, .height = height, .title = title, .visible = visible});
+}
+
+std::unique_ptr<GlContext> GlContext::createWindow(const WindowSpec& spec) {
+  glfwUse();
+  GLFWmonitor* monitor = nullptr;
+  if (spec.monitor >= 0 || spec.fullscreen) {
+    int n = 0;
+    GLFWmonitor** ms = glfwGetMonitors(&n);
+    const int want = spec.monitor < 0 ? 0 : spec.monitor;
+    if (want >= n) {
+      glfwRelease();
+      throw GlError("window '" + spec.title + "': monitor " + std::to_string(want) + " asked for, but the display has " +
+                    std::to_string(n) + " (numbered from 0)");
+    }
+    monitor = ms[want];
+  }
+  glfwDefaultWindowHints();
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
-  glfwWindowHint(GLFW_VISIBLE, visible ? GLFW_TRUE : GLFW_FALSE);
-  GLFWwindow* w = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
-  if (!w) {
-    glfwTerminate();
+  glfwWindowHint(GLFW_VISIBLE, spec.visible ? GLFW_TRUE : GLFW_FALSE);
+  glfwWindowHint(GLFW_STEREO, spec.quad_stereo ? GLFW_TRUE : GLFW_FALSE);
+  int w = spec.width, h = spec.height;
+  GLFWmonitor* full = spec.fullscreen ? monitor : nullptr;
+  if (full) {
+    const GLFWvidmode* mode = glfwGetVideoMode(full);
+    w = mode->width;
+    h = mode->height;
+  }
+  GLFWwindow* share = spec.share ? spec.share->window_ : nullptr;
+  GLFWwindow* win = glfwCreateWindow(w, h, spec.title.c_str(), full, share);
+  if (!win) {
+    glfwRelease();
+    if (spec.quad_stereo)
+      throw GlError("window '" + spec.title +
+                    "': the GL driver offers no quad-buffered stereo visual (Mesa's llvmpipe has none); use --stereo "
+                    "sbs, anaglyph or mono");
     throw GlError("GLFW cannot create an OpenGL 4.5 core window");
   }
-  glfwMakeContextCurrent(w);
+  if (monitor && !full) {
+    int x = 0, y = 0;
+    glfwGetMonitorPos(monitor, &x, &y);
+    glfwSetWindowPos(win, x + 40, y + 40);
+  }
+  glfwMakeContextCurrent(win);
   glfwSwapInterval(0);
   std::unique_ptr<GlContext> c(new GlContext);
   c->kind_ = Kind::kWindow;
-  c->window_ = w;
-  glfwSetWindowUserPointer(w, c.get());
-  glfwSetScrollCallback(w, [](GLFWwindow* win, double, double dy) {
-    static_cast<GlContext*>(glfwGetWindowUserPointer(win))->scroll_ += dy;
-  });
+  c->window_ = win;
+  GLboolean st = GL_FALSE;
+  glGetBooleanv(GL_STEREO, &st);
+  c->stereo_ = st == GL_TRUE;
+  glfwSetWindowUserPointer(win, c.get());
+  installCallbacks(win);
   return c;
+}
+
+void GlContext::installCallbacks(GLFWwindow* win) {
+  glfwSetScrollCallback(win, [](GLFWwindow* w, double dx, double dy) {
+    GlContext* c = owner(w);
+    if (c->listener_) c->listener_->onScroll(dx, dy);
+    if (!c->listener_ || !c->listener_->wantsMouse()) c->scroll_ += dy;
+  });
+  glfwSetKeyCallback(win, [](GLFWwindow* w, int key, int scancode, int action, int mods) {
+    GlContext* c = owner(w);
+    if (c->listener_) c->listener_->onKey(key, scancode, action, mods);
+    if (action == GLFW_RELEASE || key == GLFW_KEY_UNKNOWN) return;
+    if (c->listener_ && c->listener_->wantsKeyboard()) return;
+    c->presses_.push_back({Key(key), (mods & GLFW_MOD_SHIFT) != 0});
+  });
+  glfwSetCharCallback(win, [](GLFWwindow* w, unsigned cp) {
+    if (GlContext* c = owner(w); c->listener_) c->listener_->onChar(cp);
+  });
+  glfwSetMouseButtonCallback(win, [](GLFWwindow* w, int b, int a, int m) {
+    if (GlContext* c = owner(w); c->listener_) c->listener_->onMouseButton(b, a, m);
+  });
+  glfwSetCursorEnterCallback(win, [](GLFWwindow* w, int e) {
+    if (GlContext* c = owner(w); c->listener_) c->listener_->onCursorEnter(e != 0);
+  });
+  glfwSetWindowFocusCallback(win, [](GLFWwindow* w, int f) {
+    if (GlContext* c = owner(w); c->listener_) c->listener_->onFocus(f != 0);
+  });
+}
+
+std::vector<GlContext::KeyPress> GlContext::takeKeyPresses() { return std::exchange(presses_, {}); }
+
+Image GlContext::readBackBuffer() const {
+  Image img;
+  if (!window_) return img;
+  const glm::ivec2 fb = framebufferSize();
+  img.width = fb.x;
+  img.height = fb.y;
+  img.rgba.resize(size_t(fb.x) * size_t(fb.y) * 4);
+  std::vector<uint8_t> rows(img.rgba.size());
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glReadBuffer(stereo_ ? GL_BACK_LEFT : GL_BACK);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, fb.x, fb.y, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
+  const size_t row = size_t(fb.x) * 4;
+  for (int y = 0; y < fb.y; ++y)
+    std::copy_n(rows.data() + size_t(fb.y - 1 - y) * row, row, img.rgba.data() + size_t(y) * row);
+  for (size_t i = 3; i < img.rgba.size(); i += 4) img.rgba[i] = 255;
+  return img;
 }
 
 GlContext::~GlContext() {
   if (window_) {
     glfwDestroyWindow(window_);
-    glfwTerminate();
+    glfwRelease();
   }
   if (egl_display_) {
     eglMakeCurrent(egl_display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
@@ -119,27 +231,32 @@ bool GlContext::pollEvents() {
   return !glfwWindowShouldClose(window_);
 }
 
+bool GlContext::closeRequested() const { return window_ && glfwWindowShouldClose(window_); }
+
 bool GlContext::keyDown(Key k) const {
   if (!window_) return false;
-  int key = GLFW_KEY_UNKNOWN;
-  switch (k) {
-    case Key::kEscape: key = GLFW_KEY_ESCAPE; break;
-    case Key::kSpace: key = GLFW_KEY_SPACE; break;
-    case Key::kLeft: key = GLFW_KEY_LEFT; break;
-    case Key::kRight: key = GLFW_KEY_RIGHT; break;
-    case Key::kHome: key = GLFW_KEY_HOME; break;
-    case Key::kL: key = GLFW_KEY_L; break;
-    case Key::kB: key = GLFW_KEY_B; break;
-    case Key::kP: key = GLFW_KEY_P; break;
-    case Key::kN: key = GLFW_KEY_N; break;
-    case Key::kPlus: key = GLFW_KEY_EQUAL; break;  // the + key without shift
-    case Key::kMinus: key = GLFW_KEY_MINUS; break;
-  }
-  return glfwGetKey(window_, key) == GLFW_PRESS;
+  static_assert(int(Key::kPlus) == GLFW_KEY_EQUAL && int(Key::kF12) == GLFW_KEY_F12 && int(Key::kHome) == GLFW_KEY_HOME);
+  return glfwGetKey(window_, int(k)) == GLFW_PRESS;
 }
 
 bool GlContext::leftButtonDown() const {
+  if (listener_ && listener_->wantsMouse()) return false;
   return window_ && glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
+}
+
+bool GlContext::rightButtonDown() const {
+  if (listener_ && listener_->wantsMouse()) return false;
+  return window_ && glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
+}
+
+bool GlContext::ctrlDown() const {
+  return window_ && (glfwGetKey(window_, GLFW_KEY_LEFT_CONTROL) == GLFW_PRESS ||
+                     glfwGetKey(window_, GLFW_KEY_RIGHT_CONTROL) == GLFW_PRESS);
+}
+
+bool GlContext::shiftDown() const {
+  return window_ && (glfwGetKey(window_, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS ||
+                     glfwGetKey(window_, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS);
 }
 
 glm::dvec2 GlContext::cursorPos() const {

@@ -9,10 +9,43 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <vector>
+
+#include "render/image.h"
 
 struct GLFWwindow;
 
 namespace microsim {
+
+class GlContext;
+
+// How a window is made: its size, title and place, and what its GL context shares.
+struct WindowSpec {
+  int width = 640, height = 480;  // [pixels]; a full-screen window takes the monitor's mode instead
+  std::string title = "microsim";
+  bool visible = true;
+  int monitor = -1;          // -1: where the window manager puts it; else an index into the monitors
+  bool fullscreen = false;   // on `monitor` (the primary one when -1)
+  bool quad_stereo = false;  // a quad-buffered stereo visual (GLFW_STEREO); a GlError where there is none
+  const GlContext* share = nullptr;  // share textures and buffers with this context's
+};
+
+// What a window's events are told to besides the context's own key queue (the Dear
+// ImGui layer, render/ui_layer.h). Main thread, from pollEvents().
+class WindowListener {
+ public:
+  virtual ~WindowListener() = default;
+  virtual void onKey(int key, int scancode, int action, int mods) = 0;
+  virtual void onChar(unsigned codepoint) = 0;
+  virtual void onMouseButton(int button, int action, int mods) = 0;
+  virtual void onScroll(double dx, double dy) = 0;
+  virtual void onCursorEnter(bool entered) = 0;
+  virtual void onFocus(bool focused) = 0;
+  // True while the listener wants the keyboard or mouse to itself (a text field, a
+  // button under the pointer): the context's key queue and pointer skip those events.
+  virtual bool wantsKeyboard() const = 0;
+  virtual bool wantsMouse() const = 0;
+};
 
 class GlError : public std::runtime_error {
  public:
@@ -25,6 +58,9 @@ class GlContext {
   // Throws GlError with what was tried when no context can be made.
   static std::unique_ptr<GlContext> createHeadless();
   static std::unique_ptr<GlContext> createWindow(int width, int height, const std::string& title, bool visible = true);
+  static std::unique_ptr<GlContext> createWindow(const WindowSpec& spec);
+  // The monitors GLFW sees (initialising GLFW; main thread): count, and each one's name.
+  static std::vector<std::string> monitorNames();
   ~GlContext();
   GlContext(const GlContext&) = delete;
   GlContext& operator=(const GlContext&) = delete;
@@ -38,11 +74,30 @@ class GlContext {
   // Window input and output, so that callers need no GLFW or GL calls of their own.
   // Main thread, window contexts only (a headless context has no events: pollEvents()
   // returns true, the rest report nothing pressed).
-  enum class Key { kEscape, kSpace, kLeft, kRight, kHome, kL, kB, kP, kN, kPlus, kMinus };
+  // Values are GLFW's key codes (letters and digits are their ASCII capitals).
+  enum class Key : int {
+    kSpace = 32, kMinus = 45, k0 = 48, k1, k2, k3, k4, k5, k6, k7, k8, k9, kPlus = 61,  // the + key without shift
+    kA = 65, kB = 66, kF = 70, kH = 72, kL = 76, kN = 78, kO = 79, kP = 80, kR = 82, kS = 83, kU = 85, kV = 86,
+    kEscape = 256, kTab = 258, kRight = 262, kLeft = 263, kDown = 264, kUp = 265, kPageUp = 266, kPageDown = 267,
+    kHome = 268, kF1 = 290, kF12 = 301,
+  };
+  struct KeyPress {
+    Key key;
+    bool shift = false;
+  };
   // Processes pending window events; false once the window has been asked to close.
   bool pollEvents();
+  bool closeRequested() const;  // the window's close button (or Alt+F4) was used
   bool keyDown(Key k) const;
+  // The keys pressed since the last call, in order (auto-repeat included), less those a
+  // listener wanted for itself.
+  std::vector<KeyPress> takeKeyPresses();
+  void setListener(WindowListener* l) noexcept { listener_ = l; }
+  bool stereo() const noexcept { return stereo_; }  // a quad-buffered visual
   bool leftButtonDown() const;
+  bool rightButtonDown() const;
+  bool ctrlDown() const;
+  bool shiftDown() const;
   glm::dvec2 cursorPos() const;  // [pixels from the window's top left]
   // Mouse-wheel steps since the last call (positive: away from the user).
   double takeScroll();
@@ -56,10 +111,17 @@ class GlContext {
   };
   // Clears the window to a dark grey, copies the tiles in, and swaps.
   void present(std::span<const Tile> tiles);
+  // Reads the back buffer of the window's default framebuffer (before a swap), row 0
+  // at the top; the current context must be this one.
+  Image readBackBuffer() const;
 
  private:
   GlContext() = default;
+  static void installCallbacks(GLFWwindow* w);
   double scroll_ = 0.0;
+  std::vector<KeyPress> presses_;
+  WindowListener* listener_ = nullptr;
+  bool stereo_ = false;
   Kind kind_ = Kind::kHeadlessEgl;
   void* egl_display_ = nullptr;
   void* egl_context_ = nullptr;

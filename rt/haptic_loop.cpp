@@ -20,6 +20,7 @@ HapticLoop::~HapticLoop() { stop(); }
 
 void HapticLoop::start() {
   if (thread_.joinable()) return;
+  if (!record_) session_start_ns_ = monotonicNs();  // the console's clock starts here
   stop_.store(false);
   thread_ = std::thread([this] { run(); });
   while (!running_.load(std::memory_order_acquire)) std::this_thread::yield();
@@ -42,6 +43,7 @@ void HapticLoop::run() {
     const PeriodicClock::Tick t = clock.waitNext();
     stats_.period_error_us.add(double(t.woke_ns - t.deadline_ns) * 1e-3);
     stats_.late.count(t.deadline_ns, t.woke_ns, t.sleep_late_ns, t.max_spin_gap_ns);
+    overruns_live_ = clock.overruns();
     tick(t.woke_ns, t.dt_ns, t.woke_ns - t.deadline_ns);
   }
   stats_.overruns = clock.overruns();
@@ -62,6 +64,9 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns, int64_t period_error_ns) noexc
   in.paused = paused_.load(std::memory_order_relaxed);
   in.cut_enabled = cut_enabled_.load(std::memory_order_relaxed);
   in.edit_room = buffer_.hasRoomFromHaptic();
+  // A reset waits for room to send its record, as a cut does.
+  in.reset = reset_source_ && in.edit_room && reset_requests_.load(std::memory_order_relaxed) != resets_done_;
+  if (in.reset) resets_done_++;
   if (!record_) {
     step(in, io_ns, nullptr);
     return;
@@ -71,10 +76,50 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns, int64_t period_error_ns) noexc
   if (!record_->tryPush(rec)) record_dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 
+void HapticLoop::reset(const TickInput& in) noexcept {
+  llo_.restoreFrom(*reset_source_);
+  stats_.removed = RemovalCounts{};
+  stats_.pool_full = false;
+  CutRecord r;
+  r.kind = CutRecord::kReset;
+  r.tick = stats_.ticks;
+  r.time_ns = in.now_ns;
+  r.sequence = cut_sequence_++;
+  if (buffer_.publishEditFromHaptic(r)) stats_.edits_made++;
+  if (metrics_) metrics_->restartRemoval();
+  // The tool starts again from the device, and the force ramps back in.
+  if (have_state_) contact_.reset(state_.position_mm);
+  since_recovery_ = 0;
+  resets_done_live_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void HapticLoop::publishLive(const glm::dvec3& force, const ContactResult& c, const TickInput& in) noexcept {
+  if (!live_ || stats_.ticks % uint64_t(live_every_) != 0) return;
+  LiveSnapshot s;
+  s.time_s = double(in.now_ns - session_start_ns_) * 1e-9;
+  s.force_n = glm::length(force);
+  for (int a = 0; a < 3; ++a) s.tool_mm[a] = last_proxy_mm_[a];
+  s.tissue = c.in_contact ? c.label : 0;
+  s.safe = safe_;
+  s.paused = in.paused;
+  s.clutch = clutched_;
+  s.cut_button = have_state_ && (state_.buttons & kButtonCut);
+  s.in_fault = in_fault_;
+  s.fault = in_fault_ ? last_fault_ : 0;
+  s.ticks = stats_.ticks;
+  s.overruns = overruns_live_;
+  for (uint64_t e : stats_.fault_episodes) s.fault_episodes += e;
+  s.edits = stats_.edits_made;
+  s.resets = resets_done_live_.load(std::memory_order_relaxed);
+  if (metrics_) s.metrics = metrics_->total();
+  (void)live_->tryPush(s);
+}
+
 void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noexcept {
   const int64_t now = in.now_ns;
   const IoStatus st = applyReading(in);
   const bool fault_began = updateSafety(st, in.paused);
+  if (in.reset && reset_source_) reset(in);  // before contact: the tool meets the restored scene
 
   ContactResult c;
   glm::dvec3 force(0.0);
@@ -160,7 +205,9 @@ void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noex
                       (in.edit_room ? kTickEditRoom : 0) | (in.paused ? kTickPaused : 0) |
                       (in.cut_enabled ? kTickCutEnabled : 0) | (clutched_ ? kTickClutch : 0) |
                       (c.in_contact ? kTickInContact : 0));
+    t.events = uint8_t(in.reset ? kTickReset : 0);
   }
+  publishLive(force, c, in);
   stats_.ticks++;
   ticks_live_.store(stats_.ticks, std::memory_order_relaxed);
 }

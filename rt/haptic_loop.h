@@ -66,6 +66,20 @@ struct TickInput {
   bool paused = false;     // console: the probe held safe, no contact, no cut
   bool cut_enabled = true;
   bool edit_room = true;   // the edit ring had room (a cut is never made that cannot be sent)
+  bool reset = false;      // console: put the scene back to the session's start first (resetFrom)
+};
+
+// What the console shows of the running session, from the haptic thread (plain data).
+struct LiveSnapshot {
+  double time_s = 0.0;             // the session's time
+  double force_n = 0.0;            // magnitude commanded
+  double tool_mm[3] = {};          // the tool tip (proxy), scene frame
+  uint8_t tissue = 0;              // in contact (0: none)
+  bool safe = false, paused = false, clutch = false, cut_button = false, in_fault = false;
+  uint8_t fault = 0;               // IoStatus of the fault in force
+  uint64_t ticks = 0, overruns = 0, fault_episodes = 0, edits = 0;
+  uint32_t resets = 0;
+  SessionMetrics metrics;          // the whole session so far (since the last reset for removal)
 };
 
 // Where the haptic thread puts each tick for the recorder (rt/record/recorder.h).
@@ -100,6 +114,25 @@ class HapticLoop {
   uint64_t recordDropped() const noexcept { return record_dropped_.load(std::memory_order_relaxed); }
   // Before start(): every tick also feeds these metrics (scene/metrics.h), read after stop().
   void measureInto(MetricsAccumulator* metrics) noexcept { metrics_ = metrics; }
+  // Before start(): what a reset puts the LLO back to (a copy of it as the session
+  // began, llo.sameShape(*snapshot)); without one, requestReset() does nothing.
+  void resetFrom(const Llo* snapshot) noexcept { reset_source_ = snapshot; }
+  // Reset (console, any thread): at the next tick with room in the edit ring, the LLO
+  // goes back to the snapshot (one memcpy: that tick runs long, with zero force), the
+  // removal counts and the metrics' removal start again, a kReset record goes to the
+  // render side, and the force ramps back in. False when no snapshot was given.
+  bool requestReset() noexcept {
+    if (!reset_source_) return false;
+    reset_requests_.fetch_add(1, std::memory_order_relaxed);
+    return true;
+  }
+  uint32_t resetsDone() const noexcept { return resets_done_live_.load(std::memory_order_relaxed); }
+  // Before start(): about every `every_ticks` ticks the loop pushes a LiveSnapshot here
+  // for the console (dropped when the ring is full).
+  void publishLiveInto(SpscRing<LiveSnapshot>* ring, int every_ticks = 20) noexcept {
+    live_ = ring;
+    live_every_ = std::max(1, every_ticks);
+  }
 
   // Safe to read after stop(), or from the haptic thread itself.
   const HapticStats& stats() const noexcept { return stats_; }
@@ -142,6 +175,14 @@ class HapticLoop {
   std::atomic<bool> running_{false}, stop_{false}, cut_enabled_{true}, paused_{false};
   SessionTickRing* record_ = nullptr;
   MetricsAccumulator* metrics_ = nullptr;
+  void reset(const TickInput& in) noexcept;
+  void publishLive(const glm::dvec3& force, const ContactResult& c, const TickInput& in) noexcept;
+  const Llo* reset_source_ = nullptr;
+  std::atomic<uint32_t> reset_requests_{0}, resets_done_live_{0};
+  uint32_t resets_done_ = 0;
+  SpscRing<LiveSnapshot>* live_ = nullptr;
+  int live_every_ = 20;
+  uint64_t overruns_live_ = 0;
   int64_t session_start_ns_ = 0;
   std::atomic<uint64_t> record_dropped_{0};
   std::atomic<uint64_t> ticks_live_{0};

@@ -20,6 +20,10 @@ enum SessionTickFlag : uint8_t {
   kTickInContact = 1u << 7,   // the tool touched tissue
 };
 
+enum SessionTickEvent : uint8_t {
+  kTickReset = 1u << 0,  // input: the scene went back to the session's start before this tick (console)
+};
+
 struct SessionTick {
   uint64_t tick = 0;                  // 0, 1, 2, ... since the loop started
   int64_t time_ns = 0;                // since the session's start (one time base for the whole file)
@@ -40,6 +44,7 @@ struct SessionTick {
   uint8_t fault = 0;                  // IoStatus of the fault in force (0: none)
   uint8_t tissue = 0;                 // label in contact (0: none)
   uint8_t flags = 0;                  // SessionTickFlag
+  uint8_t events = 0;                 // SessionTickEvent
 };
 
 }  // namespace microsim

@@ -20,6 +20,7 @@ add_library(scene STATIC
   contact.cpp
   scoring.cpp
   metrics.cpp
+  proximity.cpp
   volume4d.cpp
   dllo.cpp
   border_mask.cpp

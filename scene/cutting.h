@@ -22,6 +22,10 @@ struct CutRecord {
   float radius_mm = 0.0f;     // tool radius [mm]
   float dt_s = 0.0f;          // contact time this record stands for [s]; <= 0: remove everything
   uint32_t sequence = 0;      // 0, 1, 2, ... in the order made
+  // kReset: not a cut; every copy goes back to the session's starting LLO here, in the
+  // stream's order (a session reset), and its removal counts to zero.
+  enum Kind : uint8_t { kCut = 0, kReset = 1 };
+  uint8_t kind = kCut;
 };
 
 // Voxel counts removed per original label, for scoring.

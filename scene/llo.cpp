@@ -7,6 +7,27 @@
 
 namespace microsim {
 
+bool Llo::sameShape(const Llo& o) const noexcept {
+  return meta_.dims == o.meta_.dims && meta_.tree_log2 == o.meta_.tree_log2 && meta_.brick_log2 == o.meta_.brick_log2 &&
+         nodes_.size() == o.nodes_.size() && samples_.size() == o.samples_.size() &&
+         labels_.size() == o.labels_.size() && cell_leaf_.size() == o.cell_leaf_.size() &&
+         brick_capacity_ == o.brick_capacity_ && free_nodes_.capacity() >= o.nodes_.size() &&
+         free_bricks_.capacity() >= o.brick_capacity_;
+}
+
+void Llo::restoreFrom(const Llo& o) noexcept {
+  std::copy(o.nodes_.begin(), o.nodes_.end(), nodes_.begin());
+  std::copy(o.samples_.begin(), o.samples_.end(), samples_.begin());
+  std::copy(o.labels_.begin(), o.labels_.end(), labels_.begin());
+  std::copy(o.cell_leaf_.begin(), o.cell_leaf_.end(), cell_leaf_.begin());
+  // Within the reserved capacity (sameShape): assign() does not reallocate.
+  free_nodes_.assign(o.free_nodes_.begin(), o.free_nodes_.end());
+  free_bricks_.assign(o.free_bricks_.begin(), o.free_bricks_.end());
+  node_used_ = o.node_used_;
+  brick_used_ = o.brick_used_;
+  meta_ = o.meta_;
+}
+
 Llo::Llo(const Meta& meta, size_t node_capacity, size_t brick_capacity) : meta_(meta) {
   if (meta.tree_log2 < meta.brick_log2 || meta.tree_log2 > 12 || meta.brick_log2 < 0 || meta.brick_log2 > 6)
     throw std::length_error("LLO geometry out of range");

@@ -78,6 +78,14 @@ class Llo {
   // `brick_capacity` bricks. Allocates; throws std::length_error for absurd sizes.
   Llo(const Meta& meta, size_t node_capacity, size_t brick_capacity);
 
+  // Whether `o` has this copy's meta and pool sizes (copies of one encode, as the
+  // session's haptic LLO and its reset snapshot are). Setup time.
+  bool sameShape(const Llo& o) const noexcept;
+  // Puts this copy back to the state of `o`, which must be sameShape(): a session reset
+  // on the haptic thread. noexcept and allocation-free (every pool is as large already
+  // and the free lists keep their reserved capacity); O(stored bytes), a memcpy.
+  void restoreFrom(const Llo& o) noexcept;
+
   // Grows the pools by the given spare capacity (setup time; allocates).
   void reserveSpare(size_t extra_nodes, size_t extra_bricks);
 

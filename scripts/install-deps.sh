@@ -23,7 +23,7 @@ packages=(
   # config schemas (config/schema/) are checked against the shipped files in the tests
   python3-jsonschema
   # session recordings: HDF5 (and its tools: h5ls, h5clear); h5py reads them in the tests
-  libhdf5-dev hdf5-tools python3-h5py
+  libhdf5-dev libimgui-dev hdf5-tools python3-h5py
   # training results: every session's row in an embedded SQLite database
   libsqlite3-dev
   # ... and a training centre's PostgreSQL server (the tests start a real one)

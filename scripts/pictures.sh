@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Makes the pictures the README shows, into docs/pictures/: the microscope and
 # supervisor views at the end of the scripted craniotomy on ch2 (the run.sh job), and
-# the head unlit, under the coaxial light and under a light from the side. Needs
-# mricron-data (scripts/install-deps.sh installs it).
+# the head unlit, under the coaxial light and under a light from the side; and the
+# microscope window and the supervisor console under Xvfb. Needs mricron-data and xvfb
+# (scripts/install-deps.sh installs both).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ch2=/usr/share/mricron/templates/ch2.nii.gz
@@ -18,4 +19,9 @@ view=(--brain-mask "$mask" --tumour 120,130,122,10 --tf config/tf/opaque.json --
 build/rt/microsim render "$ch2" "${view[@]}" --shading off -o "$out/head_unlit.png"
 build/rt/microsim render "$ch2" "${view[@]}" -o "$out/head_lit.png"
 build/rt/microsim render "$ch2" "${view[@]}" --light 60,30 -o "$out/head_light_60_30.png"
+# The two screens, 60 s into the same session, as the trainee and the instructor see them.
+xvfb-run -a -s "-screen 0 2600x1400x24" build/rt/microsim run --quiet --seconds 60 --realtime off \
+  --results build/pictures/results.sqlite --screenshot build/pictures/screens
+cp build/pictures/screens/microscope.png "$out/screens_microscope.png"
+cp build/pictures/screens/console.png "$out/screens_console.png"
 echo "pictures in $out/"

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "render/image.h"
 #include "rt/record/session_file.h"
 #include "scene/error.h"
 
@@ -541,6 +542,74 @@ TEST(Cli, CheckReadsEveryShippedConfig) {
   const auto r = runMicrosim("check" + files + " " + cfg + "/tissues.json");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), std::count(files.begin(), files.end(), ' ') + 1) << r.output;
+}
+
+}  // namespace
+}  // namespace microsim
+
+namespace microsim {
+namespace {
+
+// The mean absolute difference of two same-sized images over a rectangle [0..255].
+double regionDifference(const Image& a, const Image& b, int x0, int y0, int x1, int y1) {
+  double sum = 0.0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x)
+      for (int c = 0; c < 3; ++c) sum += std::abs(int(a.pixel(x, y)[c]) - int(b.pixel(x, y)[c]));
+  return sum / (3.0 * double(x1 - x0) * double(y1 - y0));
+}
+
+// Both windows, not headless, with the scripted probe; their screenshots, sizes and
+// titles; the HUD and console drawn (against --no-hud); the other layouts and stereo
+// modes. Real GLFW windows on the X server the test runs under (Xvfb in CI).
+TEST(Cli, RunShowsTheMicroscopeAndTheConsoleInTwoWindows) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X server (the test command runs these under xvfb-run)";
+  test::TempDir dir;
+  // Leak checking off in the ASan build for these processes: Mesa's GLX driver,
+  // unloaded when the windows close, leaves a few kB LeakSanitizer cannot name.
+  const std::string run = "ASAN_OPTIONS=\"${ASAN_OPTIONS:-}:detect_leaks=0\" " + std::string(MICROSIM_BINARY) +
+                          " run --device sim --seconds 4 --realtime off --quiet --json --results " + dir.file("r.db");
+  auto shots = [&](const std::string& name, const std::string& extra) {
+    const auto r = test::runCommand(run + " --screenshot " + dir.file(name) + " " + extra);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return nlohmann::json::parse(r.output.substr(r.output.find('{')));
+  };
+  const auto j = shots("hud", "");
+  ASSERT_EQ(j["windows"].size(), 2u);
+  EXPECT_EQ(j["windows"][0]["title"].get<std::string>().rfind("microsim", 0), 0u);
+  EXPECT_EQ(j["windows"][1]["title"].get<std::string>().rfind("microsim", 0), 0u);
+  EXPECT_EQ(j["windows"][0]["width"], 2 * 640);  // the default: 640x640 an eye, side by side
+  EXPECT_EQ(j["windows"][0]["height"], 640);
+  EXPECT_EQ(j["windows"][1]["width"], 1280);
+  EXPECT_EQ(j["windows"][1]["height"], 720);
+  EXPECT_GT(j["frames"].get<int>(), 1);
+  const Image micro = readPng(dir.file("hud/microscope.png")), console = readPng(dir.file("hud/console.png"));
+  EXPECT_EQ(micro.width, 1280);
+  EXPECT_EQ(micro.height, 640);
+  EXPECT_EQ(console.width, 1280);
+  EXPECT_EQ(console.height, 720);
+  shots("bare", "--no-hud");
+  const Image micro_bare = readPng(dir.file("bare/microscope.png")), console_bare = readPng(dir.file("bare/console.png"));
+  // The HUD in each eye's top left corner, the console's panels right of its view.
+  EXPECT_GT(regionDifference(micro, micro_bare, 8, 8, 200, 40), 10.0);
+  EXPECT_GT(regionDifference(micro, micro_bare, 648, 8, 840, 40), 10.0);
+  EXPECT_GT(regionDifference(console, console_bare, 760, 0, 1280, 300), 5.0);
+  // Every size asked for; one window in the single layout; red-cyan in one eye's width.
+  const auto s = shots("sized", "--eye-size 320x240 --console-size 800x600 --stereo anaglyph");
+  EXPECT_EQ(s["windows"][0]["width"], 320);
+  EXPECT_EQ(s["windows"][0]["height"], 240);
+  EXPECT_EQ(s["windows"][1]["width"], 800);
+  EXPECT_EQ(s["windows"][1]["height"], 600);
+  const auto one = shots("single", "--layout single --eye-size 256x256 --console-size 640x480 --stereo mono");
+  ASSERT_EQ(one["windows"].size(), 1u);
+  EXPECT_EQ(one["windows"][0]["width"], 256 + 640);
+  EXPECT_EQ(one["screenshots"].size(), 1u);
+  // Quad-buffered stereo where the driver has no stereo visual (llvmpipe): a clear refusal.
+  const auto q = test::runCommand(run + " --stereo quad");
+  EXPECT_NE(q.exit_code, 0);
+  EXPECT_NE(q.output.find("quad-buffered"), std::string::npos) << q.output;
+  EXPECT_EQ(test::runCommand(run + " --stereo red").exit_code, 2);
+  EXPECT_EQ(test::runCommand(run + " --eye-size 10x10").exit_code, 2);
 }
 
 }  // namespace

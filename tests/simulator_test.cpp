@@ -9,6 +9,8 @@
 #include "rt/sim/view_setup.h"
 #include "devices/gpio.h"
 #include "devices/sim_probe.h"
+#include "rt/record/session_file.h"
+#include "rt/sim/replay.h"
 #include "rt/sim/simulator.h"
 #include "scene/error.h"
 #include "scene/llo_encode.h"
@@ -320,6 +322,122 @@ TEST(Scenario, TheCraniotomyVesselLiesInBrainBesideTheTumour) {
     for (const glm::dvec3& b : tumour) closest = std::min(closest, glm::length(a - b));
   EXPECT_GE(closest, 2.0);
   EXPECT_LE(closest, 5.0);
+}
+
+}  // namespace
+}  // namespace microsim
+
+namespace microsim {
+namespace {
+
+// The console's controls go through the same ControlQueue as the keys; here a test
+// pushes them, headless, from the per-frame hook.
+struct Pushed {
+  bool done = false;
+};
+
+TEST(Controls, PauseHoldsTheProbeSafeWithNoForceAndNoCut) {
+  GhostScenario g;
+  test::TempDir dir;
+  SimOptions o = headless(g.path);
+  o.seconds = 2.0;
+  o.record_path = dir.file("paused.h5");
+  Pushed p;
+  o.on_frame = [&p](const FrameView& f, ControlQueue& q) {
+    if (!p.done && f.edits_sent > 0) {  // in the middle of the first cut
+      q.push({Command::kTogglePause});
+      p.done = true;
+    }
+  };
+  const SimResult res = runSimulation(o);
+  ASSERT_TRUE(p.done);
+  EXPECT_TRUE(res.render.last_tool.safe);
+  const SessionRecording rec = readSession(o.record_path);
+  size_t paused_ticks = 0;
+  bool seen = false;
+  for (const SessionTick& t : rec.ticks) {
+    seen = seen || (t.flags & kTickPaused);
+    if (!seen) continue;
+    ++paused_ticks;
+    EXPECT_TRUE(t.flags & kTickSafe) << "tick " << t.tick;
+    EXPECT_FALSE(t.flags & kTickCutSent) << "tick " << t.tick;
+    EXPECT_EQ(t.force_n[0] * t.force_n[0] + t.force_n[1] * t.force_n[1] + t.force_n[2] * t.force_n[2], 0.0);
+  }
+  EXPECT_GT(paused_ticks, 500u);
+  bool pause_event = false;
+  for (const SessionEvent& e : rec.events) pause_event = pause_event || std::string(e.kind) == "pause";
+  EXPECT_TRUE(pause_event);
+}
+
+TEST(Controls, ResetRestoresTheScenesLloExactlyOnBothCopiesAndReplaysBitForBit) {
+  GhostScenario g;
+  test::TempDir dir;
+  SimOptions o = headless(g.path);
+  o.seconds = 3.0;  // the script's cuts are over by 2 s; the tool then waits out of the head
+  o.record_path = dir.file("reset.h5");
+  Pushed p;
+  uint64_t edits_before = 0;
+  o.on_frame = [&](const FrameView& f, ControlQueue& q) {
+    if (!p.done && f.seconds >= 2.0) {
+      edits_before = f.edits_sent;
+      q.push({Command::kReset});
+      p.done = true;
+    }
+  };
+  const SimResult res = runSimulation(o);
+  ASSERT_TRUE(p.done);
+  EXPECT_GT(edits_before, 10u);
+  EXPECT_EQ(res.resets, 1u);
+  EXPECT_EQ(res.render.resets, 1u);
+  EXPECT_EQ(res.edits_lost, 0u);
+  EXPECT_EQ(res.llo_checksum, res.initial_llo_checksum);
+  EXPECT_EQ(res.render_llo_checksum, res.initial_llo_checksum);
+  EXPECT_EQ(res.score.healthy_removed_mm3 + res.score.approach_removed_mm3, 0.0);
+  EXPECT_EQ(res.metrics.tumour_removed_mm3, 0.0);
+  EXPECT_GT(res.metrics.path_length_mm, 0.0);  // what the trainee did still counts
+  const ReplayResult r = replaySession(o.record_path);
+  EXPECT_TRUE(r.matches()) << r.ticks_differing << " ticks differ from " << r.first_difference_tick;
+  EXPECT_EQ(r.llo_checksum, res.initial_llo_checksum);
+  bool reset_event = false;
+  for (const SessionEvent& e : r.events) reset_event = reset_event || std::string(e.kind) == "reset";
+  EXPECT_TRUE(reset_event);
+}
+
+TEST(Controls, AHiddenLabelLeavesNoTraceInTheNextFrame) {
+  GhostScenario g;
+  test::TempDir dir;
+  auto run = [&](bool hide) {
+    SimOptions o = headless(g.path);
+    o.seconds = 1.2;
+    o.record_path = hide ? dir.file("hide.h5") : "";
+    o.on_frame = [hide](const FrameView& f, ControlQueue& q) {
+      if (f.frame == 2) q.push({Command::kTogglePause});  // nothing moves from here
+      if (hide && f.frame == 4) q.push({Command::kToggleLabel, 1});  // the skin
+    };
+    return runSimulation(o);
+  };
+  const SimResult shown = run(false), hidden = run(true);
+  // The frame after the hide, drawn incrementally as the loop draws, is the picture a
+  // full redraw with the skin hidden gives; and not the one with the skin.
+  EXPECT_EQ(hidden.microscope_live.rgba, hidden.microscope.rgba);
+  EXPECT_NE(hidden.microscope.rgba, shown.microscope.rgba);
+  EXPECT_EQ(shown.microscope_live.rgba, shown.microscope.rgba);
+  const SessionRecording rec = readSession(dir.file("hide.h5"));
+  bool hide_event = false;
+  for (const SessionEvent& e : rec.events) hide_event = hide_event || (std::string(e.kind) == "hide" && std::string(e.detail) == "1 skin");
+  EXPECT_TRUE(hide_event);
+}
+
+TEST(Controls, KeysMapToTheCommandsTheHelpLists) {
+  using K = GlContext::Key;
+  EXPECT_EQ(commandForKey({K::kP})->what, Command::kTogglePause);
+  EXPECT_FALSE(commandForKey({K::kR, false}).has_value());  // a stray R never resets
+  EXPECT_EQ(commandForKey({K::kR, true})->what, Command::kReset);
+  EXPECT_EQ(commandForKey({K::k5})->label, 5);
+  EXPECT_LT(commandForKey({K::kPlus})->amount, 1.0);  // + magnifies
+  EXPECT_EQ(commandForKey({K::kF12})->what, Command::kScreenshot);
+  EXPECT_FALSE(commandForKey({K::kA}).has_value());
+  EXPECT_GE(keyHelp().size(), 10u);
 }
 
 }  // namespace

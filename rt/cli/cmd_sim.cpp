@@ -84,6 +84,17 @@ int recordingStatus(const SimResult& r, bool print) {
   return kExitOk;
 }
 
+nlohmann::json windowsJson(const SimResult& r) {
+  nlohmann::json w = nlohmann::json::array();
+  const char* names[] = {"microscope", "console"};
+  for (size_t i = 0; i < r.window_sizes.size() && i < 2; ++i)
+    w.push_back({{"window", names[i]},
+                 {"title", i < r.window_titles.size() ? r.window_titles[i] : ""},
+                 {"width", r.window_sizes[i].x},
+                 {"height", r.window_sizes[i].y}});
+  return w;
+}
+
 nlohmann::json report(const SimResult& r) {
   const HapticStats& h = r.haptic;
   nlohmann::json faults = nlohmann::json::object();
@@ -128,6 +139,13 @@ nlohmann::json report(const SimResult& r) {
             {"warning", h.realtime.warning}}},
           {"haptic_thread", usage(h.usage)},
           {"llo_checksum", r.llo_checksum},
+          {"render_llo_checksum", r.render_llo_checksum},
+          {"initial_llo_checksum", r.initial_llo_checksum},
+          {"resets", r.resets},
+          {"fps", r.seconds > 0.0 ? double(r.render.frames) / r.seconds : 0.0},
+          {"supervisor_frames", r.render.supervisor_frames},
+          {"windows", windowsJson(r)},
+          {"screenshots", r.screenshots},
           {"metrics", metricsJson(r.metrics, r.tissue_names)},
           {"metric_windows", metricWindowsJson(r.metric_windows, r.tissue_names)},
           {"recording", recording(r)},
@@ -163,7 +181,34 @@ int64_t spinNs(double us) {
 constexpr const char* kHapticCpuHelp =
     "auto (default: with 4+ CPUs the haptic thread alone on the highest, all other threads on the rest), off, or a CPU number";
 
+// The windows' options, shared by run and timing --window.
+struct WindowArgs {
+  DisplayOverrides d;
+  std::string screenshot;
+  double warn_mm = -1.0;
+  void add(CLI::App* app) {
+    app->add_option("--layout", d.layout, "dual (default: microscope and console windows) or single (one window)");
+    app->add_option("--stereo", d.stereo, "the microscope window: sbs (stereoscope, default), anaglyph, quad or mono");
+    app->add_option("--eye-size", d.eye_size, "each eye's view WxH in the window (default 640x640)");
+    app->add_option("--console-size", d.console_size, "the supervisor console WxH (default 1280x720)");
+    app->add_option("--microscope-monitor", d.microscope_monitor, "put the microscope window on monitor N (from 0)");
+    app->add_option("--console-monitor", d.console_monitor, "put the console on monitor N (from 0)");
+    app->add_option("--fullscreen", d.fullscreen, "microscope, console, both or none (default none)");
+    app->add_flag("--no-hud", d.no_hud, "no HUD and no console panels: the views alone");
+    app->add_option("--render-scale", d.render_scale,
+                    "render the eyes at this fraction of their window size, scaled up (0.25..1; default 0.5 on llvmpipe, 1 on a GPU)");
+    app->add_option("--screenshot", screenshot, "at the end, write DIR/microscope.png and DIR/console.png (F12: any time)");
+    app->add_option("--warn-distance", warn_mm, "HUD: warn when the tool tip is this near the vessel [mm]");
+  }
+  void apply(SimOptions& o) const {
+    o.display = d;
+    o.screenshot_dir = screenshot;
+    o.warn_distance_mm = warn_mm;
+  }
+};
+
 struct RunArgs {
+  WindowArgs windows;
   std::string scenario, device = "sim", probe_script, output, realtime = "on", size, device_config, device_path, firmware,
       haptic_cpu = "auto", record, take_over;
   bool headless = false, json = false, full_frames = false, quiet = false;
@@ -199,6 +244,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
   r->add_flag("--quiet", a->quiet, "no progress line");
   r->add_flag("--full-frames", a->full_frames, "redraw the whole microscope view every frame (default: only what changed)");
   a->results.add(r);
+  a->windows.add(r);
   r->callback([&run, a] {
     run = [a] {
       ResultsDb db = openResults(a->results);
@@ -211,6 +257,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.device_path = a->device_path;
       o.firmware = a->firmware;
       o.headless = a->headless;
+      a->windows.apply(o);
       o.incremental = !a->full_frames;
       o.seconds = a->seconds;
       o.record_path = a->record;
@@ -282,7 +329,8 @@ void addSimCommands(CLI::App& app, Runner& run) {
 
   struct TimingArgs {
     double seconds = 10.0, spin_us = kDefaultSpinUs;
-    bool full_frames = false, quiet = false;
+    bool full_frames = false, quiet = false, window = false;
+    WindowArgs windows;
     std::string json, plot, scenario, realtime = "on", size = "256x256", device = "sim", device_config, device_path, firmware,
         haptic_cpu = "auto", record;
     ResultsArgs results;
@@ -305,6 +353,9 @@ void addSimCommands(CLI::App& app, Runner& run) {
   c->add_option("--device-path", t->device_path, "hid: hidraw node");
   c->add_flag("--full-frames", t->full_frames, "redraw the whole microscope view every frame (the baseline for cut-to-photon)");
   c->add_flag("--quiet", t->quiet, "no progress lines");
+  c->add_flag("--window", t->window,
+              "run the system in its real windows (needs an X server; xvfb-run in CI): cut-to-photon includes the swap");
+  t->windows.add(c);
   t->results.add(c);
   c->callback([&run, t] {
     run = [t] {
@@ -329,7 +380,8 @@ void addSimCommands(CLI::App& app, Runner& run) {
       Progress progress("timing, system (haptics + scripted cutting + rendering)", t->seconds, "s", mode);
       SimOptions o;
       o.scenario = t->scenario.empty() ? configPath("scenarios/craniotomy.json") : t->scenario;
-      o.headless = true;
+      o.headless = !t->window;
+      t->windows.apply(o);
       o.seconds = t->seconds;
       o.loop_script = true;
       o.realtime = rts;
@@ -343,7 +395,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.firmware = t->firmware;
       o.incremental = !t->full_frames;
       const glm::ivec2 size = parseSize(t->size, "--size");
-      o.render_width = size.x;
+      o.render_width = size.x;  // headless; a window's eyes take --eye-size
       o.render_height = size.y;
       o.on_progress = [&progress](const LiveFigures& f) {
         progress.update(f.seconds, liveFigures(f.edits, f.tumour_removed_fraction, f.period_error_p99_us));

@@ -60,6 +60,11 @@ void Recorder::drain(bool final_pass) {
     if (!failed_) batch_.push_back(t);
     if (batch_.size() >= kBatchRows) write(false);
   }
+  {
+    const std::lock_guard<std::mutex> lock(noted_mutex_);
+    events_.insert(events_.end(), noted_.begin(), noted_.end());
+    noted_.clear();
+  }
   if (final_pass && have_last_) events_.push_back(makeEvent(last_.time_ns, last_.tick, "end"));
   const bool due = monotonicNs() - last_flush_ns_ >= cfg_.flush_period_ns;
   if (final_pass || due) write(true);
@@ -80,6 +85,7 @@ void Recorder::noteEvents(const SessionTick& t) {
       stats_.ticks_missing += missing;
       events_.push_back(makeEvent(t.time_ns, t.tick, "dropped", std::to_string(missing) + " ticks"));
     }
+    if (t.events & kTickReset) events_.push_back(makeEvent(t.time_ns, t.tick, "reset"));
     const bool paused = t.flags & kTickPaused, was_paused = last_.flags & kTickPaused;
     if (paused != was_paused) events_.push_back(makeEvent(t.time_ns, t.tick, paused ? "pause" : "resume"));
     if (t.fault != last_.fault) {
@@ -107,6 +113,11 @@ void Recorder::noteEvents(const SessionTick& t) {
   if (!have_last_ && t.fault) events_.push_back(makeEvent(t.time_ns, t.tick, "fault", ioStatusName(IoStatus(t.fault))));
   last_ = t;
   have_last_ = true;
+}
+
+void Recorder::noteEvent(int64_t time_ns, uint64_t tick, const std::string& kind, const std::string& detail) {
+  const std::lock_guard<std::mutex> lock(noted_mutex_);
+  noted_.push_back(makeEvent(time_ns, tick, kind.c_str(), detail));
 }
 
 void Recorder::write(bool flush) {

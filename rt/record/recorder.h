@@ -5,12 +5,14 @@
 // the session's events from the ticks: start, pause, resume, fault, fault-cleared,
 // dropped (a gap in the tick numbers: the ring was full), over-limit (the force went
 // over the touched tissue's limit), critical-contact (the tool touched a critical
-// structure: the vessel) and end.
+// structure: the vessel), reset (the scene put back to its start) and end; and it
+// writes the events other threads tell it (hide and show, from the console).
 // The haptic thread never waits for it: when the disk stalls the ring fills, and the
 // haptic thread drops and counts ticks (cuts go through the scene buffer, apart).
 // start()/stop() and stats() are for the thread that owns the session (main).
 #include <atomic>
 #include <cstdint>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -48,6 +50,10 @@ class Recorder {
   // "end" event, flushes and joins.
   void stop();
   const RecorderStats& stats() const noexcept { return stats_; }  // after stop()
+  // An event seen outside the haptic thread (a structure hidden or shown), at session
+  // time time_ns and haptic tick `tick`; written with the next batch. Any thread but the
+  // haptic one (takes a lock, allocates).
+  void noteEvent(int64_t time_ns, uint64_t tick, const std::string& kind, const std::string& detail = {});
 
  private:
   void run();
@@ -60,6 +66,8 @@ class Recorder {
   RecorderStats stats_;
   std::vector<SessionTick> batch_;
   std::vector<SessionEvent> events_;
+  std::mutex noted_mutex_;
+  std::vector<SessionEvent> noted_;  // from noteEvent, under noted_mutex_
   bool have_last_ = false, failed_ = false, over_limit_ = false;
   SessionTick last_;
   int64_t last_flush_ns_ = 0;

@@ -9,6 +9,9 @@ add_library(sim STATIC
   blackbox_dump.cpp
   replay.cpp
   replay_player.cpp
+  controls.cpp
+  screens.cpp
+  session_ui.cpp
 )
 target_include_directories(sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(sim PRIVATE MICROSIM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" MICROSIM_VERSION="${PROJECT_VERSION}")

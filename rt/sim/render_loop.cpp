@@ -1,6 +1,7 @@
 #include "rt/sim/render_loop.h"
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <thread>
 
@@ -12,6 +13,7 @@
 namespace microsim {
 namespace {
 constexpr double kMmPerWheelStep = 1.0;  // the mouse probe's depth per wheel step
+constexpr int kSuperBands = 4;           // the supervisor view is redrawn in this many bands
 }  // namespace
 
 RenderLoop::RenderLoop(Llo& llo, const TissueTable& tissues, SceneBuffer& buffer, RenderLoopConfig cfg)
@@ -25,27 +27,55 @@ RenderLoop::RenderLoop(Llo& llo, const TissueTable& tissues, SceneBuffer& buffer
 
 RenderLoop::~RenderLoop() {
   // GL objects go before the context that owns them.
+  if (gl_) gl_->makeCurrent();
   renderer_.reset();
   micro_.reset();
   micro_right_.reset();
   super_.reset();
+  screens_.reset();
   ctx_.reset();
 }
 
 void RenderLoop::ensureGl() {
-  if (ctx_) return;
+  if (gl_) return;
+  home_ = cfg_.microscope;
   if (cfg_.headless) {
     ctx_ = GlContext::createHeadless();
+    gl_ = ctx_.get();
   } else {
-    const int w = cfg_.microscope.width * (cfg_.stereo_base_mm > 0 ? 2 : 1) + cfg_.supervisor.width;
-    const int h = std::max(cfg_.microscope.height, cfg_.supervisor.height);
-    ctx_ = GlContext::createWindow(w, h, "microsim: microscope | supervisor console");
+    screens_ = std::make_unique<Screens>(cfg_.display, glm::ivec2(cfg_.supervisor.width, cfg_.supervisor.height));
+    gl_ = &screens_->gl();
   }
   makeRenderer();
-  micro_ = std::make_unique<FrameTarget>(cfg_.microscope.width, cfg_.microscope.height);
-  if (!cfg_.headless && cfg_.stereo_base_mm > 0)
-    micro_right_ = std::make_unique<FrameTarget>(cfg_.microscope.width, cfg_.microscope.height);
+  const bool two_eyes = !cfg_.headless && screens_->stereo() && cfg_.stereo_base_mm > 0;
+  const glm::ivec2 eye = cfg_.headless ? glm::ivec2(cfg_.microscope.width, cfg_.microscope.height) : screens_->eyeRenderSize();
+  if (!two_eyes) cfg_.stereo_base_mm = 0.0;
+  resizeEyes(eye);
+  home_.width = eye.x;
+  home_.height = eye.y;
+  if (screens_) {
+    // The console's view at the eyes' render scale too; the console scales it up.
+    const double k = screens_->renderScale();
+    cfg_.supervisor.width = std::max(16, int(std::lround(cfg_.supervisor.width * k)));
+    cfg_.supervisor.height = std::max(16, int(std::lround(cfg_.supervisor.height * k)));
+  }
   super_ = std::make_unique<FrameTarget>(cfg_.supervisor.width, cfg_.supervisor.height);
+}
+
+void RenderLoop::resizeEyes(glm::ivec2 eye) {
+  cfg_.microscope.width = eye.x;
+  cfg_.microscope.height = eye.y;
+  micro_ = std::make_unique<FrameTarget>(eye.x, eye.y);
+  micro_right_.reset();
+  if (cfg_.stereo_base_mm > 0) micro_right_ = std::make_unique<FrameTarget>(eye.x, eye.y);
+  invalidateEyes();
+}
+
+void RenderLoop::invalidateEyes() {
+  for (EyeState& e : eyes_) {
+    e.valid = false;
+    e.drawn_tool.clear();
+  }
 }
 
 void RenderLoop::makeRenderer() {
@@ -65,6 +95,13 @@ void RenderLoop::applyEdits(std::vector<int64_t>* made_ns) {
   CutRecord r;
   size_t n = 0;
   while (buffer_.consumeEditFromRender(r)) {
+    if (r.kind == CutRecord::kReset) {
+      // The session's reset, at its place in the stream: what came before is gone.
+      if (cfg_.reset_llo) resetTo(*cfg_.reset_llo);
+      stats_.resets++;
+      ++n;
+      continue;
+    }
     // Replaying the haptic thread's record on this copy reproduces its edit exactly.
     (void)carveSphere(llo_, tissues_, r, stats_.removed, &changes_);
     frame_cuts_.push_back(r);
@@ -86,27 +123,82 @@ void RenderLoop::resetTo(const Llo& llo) {
   changes_.split_roots.clear();
   changes_.converted.clear();
   frame_cuts_.clear();
-  for (EyeState& e : eyes_) {
-    e.valid = false;
-    e.drawn_tool.clear();
+  invalidateEyes();
+  if (gl_) makeRenderer();
+}
+
+void RenderLoop::applyView(const ControlCommand& c) {
+  Camera& m = cfg_.microscope;
+  const glm::dvec3 f = m.forward();
+  const glm::dvec3 right = glm::normalize(glm::cross(f, m.up));
+  const glm::dvec3 up = glm::cross(right, f);
+  switch (c.what) {
+    case Command::kZoom:
+      m.fov_deg = std::clamp(m.fov_deg * c.amount, 1.0, 90.0);
+      m.ortho_height_mm = std::clamp(m.ortho_height_mm * c.amount, 5.0, 2000.0);
+      break;
+    case Command::kFocus:
+      m.eye += f * c.amount;
+      m.target += f * c.amount;
+      break;
+    case Command::kMove:
+      m.eye += right * c.amount + up * c.amount2;
+      m.target += right * c.amount + up * c.amount2;
+      break;
+    case Command::kToggleProjection: {
+      // Parallel shows the height the perspective view shows at its target.
+      const double d = glm::length(m.target - m.eye);
+      if (m.projection == Projection::kPerspective) {
+        m.projection = Projection::kParallel;
+        m.ortho_height_mm = 2.0 * d * std::tan(glm::radians(m.fov_deg) * 0.5);
+      } else {
+        m.projection = Projection::kPerspective;
+        m.fov_deg = std::clamp(glm::degrees(2.0 * std::atan(m.ortho_height_mm * 0.5 / d)), 1.0, 90.0);
+      }
+      break;
+    }
+    case Command::kViewHome: {
+      const int w = m.width, h = m.height;
+      m = home_;
+      m.width = w;
+      m.height = h;
+      break;
+    }
+    default: return;
   }
-  if (ctx_) makeRenderer();
+  invalidateEyes();
+}
+
+void RenderLoop::setLabelVisible(uint8_t label, bool visible) {
+  if (cfg_.tf.visible(label) == visible) return;
+  cfg_.tf.setVisible(label, visible);
+  if (renderer_) renderer_->setTransferFunction(llo_, cfg_.tf);
+  invalidateEyes();
+}
+
+void RenderLoop::screenshotNow(const std::string& prefix) {
+  if (cfg_.headless) return;
+  ensureGl();
+  requestScreenshot(prefix);
+  std::vector<int64_t> made_ns;
+  frame(made_ns);
 }
 
 void RenderLoop::setTitle(const std::string& title) {
-  if (ctx_ && !cfg_.headless) ctx_->setTitle(title);
+  if (screens_) screens_->setTitles(title, "microsim: supervisor console | " + title.substr(title.find(':') + 1));
 }
 
 bool RenderLoop::keyDown(LoopKey k) const {
-  if (!ctx_ || cfg_.headless) return false;
+  if (!screens_) return false;
+  GlContext& w = screens_->microscopeWindow();
   switch (k) {
-    case LoopKey::kSpace: return ctx_->keyDown(GlContext::Key::kSpace);
-    case LoopKey::kLeft: return ctx_->keyDown(GlContext::Key::kLeft);
-    case LoopKey::kRight: return ctx_->keyDown(GlContext::Key::kRight);
-    case LoopKey::kHome: return ctx_->keyDown(GlContext::Key::kHome);
-    case LoopKey::kN: return ctx_->keyDown(GlContext::Key::kN);
-    case LoopKey::kPlus: return ctx_->keyDown(GlContext::Key::kPlus);
-    case LoopKey::kMinus: return ctx_->keyDown(GlContext::Key::kMinus);
+    case LoopKey::kSpace: return w.keyDown(GlContext::Key::kSpace);
+    case LoopKey::kLeft: return w.keyDown(GlContext::Key::kLeft);
+    case LoopKey::kRight: return w.keyDown(GlContext::Key::kRight);
+    case LoopKey::kHome: return w.keyDown(GlContext::Key::kHome);
+    case LoopKey::kN: return w.keyDown(GlContext::Key::kN);
+    case LoopKey::kPlus: return w.keyDown(GlContext::Key::kPlus);
+    case LoopKey::kMinus: return w.keyDown(GlContext::Key::kMinus);
   }
   return false;
 }
@@ -164,31 +256,25 @@ void RenderLoop::frame(std::vector<int64_t>& made_ns) {
   ToolState t;
   if (buffer_.consumeToolFromRender(t)) stats_.last_tool = t;
   const std::vector<Instrument> inst = instruments();
-  if (micro_right_) {
-    // Stereo pair: both eyes converge on the microscope target.
-    const glm::dvec3 f = cfg_.microscope.forward();
-    const glm::dvec3 right = glm::normalize(glm::cross(f, cfg_.microscope.up));
-    Camera l = cfg_.microscope, r = cfg_.microscope;
-    l.eye -= right * (cfg_.stereo_base_mm * 0.5);
-    r.eye += right * (cfg_.stereo_base_mm * 0.5);
-    drawEye(0, l, inst, *micro_);
-    drawEye(1, r, inst, *micro_right_);
-  } else {
-    drawEye(0, cfg_.microscope, inst, *micro_);
-  }
-  if (!cfg_.headless) {
-    // The supervisor's wider view, every third frame.
-    if (stats_.frames % 3 == 0) {
-      renderer_->draw(llo_, cfg_.supervisor, inst, cfg_.step_mm, *super_);
-      super_->resolve();
-    }
-    // The stereo pair (or the one microscope view), then the supervisor's, side by side.
-    const glm::ivec2 m(cfg_.microscope.width, cfg_.microscope.height);
-    std::vector<GlContext::Tile> tiles{{micro_->resultFramebuffer(), m, {0, 0}}};
-    if (micro_right_) tiles.push_back({micro_right_->resultFramebuffer(), m, {m.x, 0}});
-    tiles.push_back({super_->resultFramebuffer(), {cfg_.supervisor.width, cfg_.supervisor.height},
-                     {m.x * int(tiles.size()), 0}});
-    ctx_->present(tiles);
+  drawEye(0, eyeCamera(0), inst, *micro_);
+  if (micro_right_) drawEye(1, eyeCamera(1), inst, *micro_right_);
+  if (screens_) {
+    // The supervisor's wider view, a quarter of its rows each frame, so that its cost
+    // (translucent, the whole head) is spread evenly instead of stalling every third
+    // frame; it is whole again every kSuperBands frames (133 ms at 30 Hz).
+    const int band = int(stats_.frames % kSuperBands);
+    const int h = cfg_.supervisor.height, y0 = h * band / kSuperBands, y1 = h * (band + 1) / kSuperBands;
+    const ScreenRect rect{0, y0, cfg_.supervisor.width, y1};
+    if (stats_.frames > 0) super_->setRegions(std::span<const ScreenRect>(&rect, 1));  // the first frame: all of it
+    renderer_->draw(llo_, cfg_.supervisor, inst, cfg_.step_mm, *super_);
+    super_->resolve();
+    super_->setRegions({});
+    const bool super_now = true;
+    if (band == kSuperBands - 1) stats_.supervisor_frames++;
+    const std::vector<std::string> files =
+        screens_->present(micro_->resultTexture(), micro_right_ ? micro_right_->resultTexture() : 0,
+                          super_->resultTexture(), super_now, cfg_.content, std::exchange(shot_prefix_, {}));
+    shot_files_.insert(shot_files_.end(), files.begin(), files.end());
   }
   gl::finish();
   const int64_t photon = monotonicNs();
@@ -196,6 +282,52 @@ void RenderLoop::frame(std::vector<int64_t>& made_ns) {
   stats_.frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   stats_.frames++;
   stats_.redrawn_pixel_fraction = redrawn_sum_ / double(stats_.frames);
+}
+
+void RenderLoop::handleInput() {
+  GlContext& w = screens_->microscopeWindow();
+  for (const GlContext::KeyPress& k : screens_->takeKeyPresses())
+    if (const std::optional<ControlCommand> c = commandForKey(k); c && cfg_.controls) cfg_.controls->push(*c);
+  // The wheel: Ctrl zooms, Shift focuses; alone it is the mouse probe's depth, or zoom.
+  const double wheel = w.takeScroll();
+  if (wheel != 0.0 && cfg_.controls) {
+    if (w.shiftDown()) cfg_.controls->push({Command::kFocus, 0, -wheel * kFocusStepMm});
+    else if (w.ctrlDown() || !cfg_.mouse) cfg_.controls->push({Command::kZoom, 0, std::pow(kZoomStep, -wheel)});
+    else mouse_depth_mm_ += wheel * kMmPerWheelStep;
+  } else if (wheel != 0.0) {
+    mouse_depth_mm_ += wheel * kMmPerWheelStep;
+  }
+  // A right drag moves the microscope: the field follows the pointer.
+  const glm::dvec2 pos = screens_->cursorInEye();
+  if (w.rightButtonDown() && cfg_.controls) {
+    if (drag_from_.x >= 0.0 && pos != drag_from_) {
+      const Camera& m = cfg_.microscope;
+      const double field_mm = m.projection == Projection::kParallel
+                                  ? m.ortho_height_mm
+                                  : 2.0 * glm::length(m.target - m.eye) * std::tan(glm::radians(m.fov_deg) * 0.5);
+      const double mm_per_px = field_mm / double(m.height);
+      const glm::dvec2 d = (pos - drag_from_) * mm_per_px;
+      cfg_.controls->push({Command::kMove, 0, -d.x, d.y});
+    }
+    drag_from_ = pos;
+  } else {
+    drag_from_ = glm::dvec2(-1.0);
+  }
+  if (cfg_.mouse) {
+    // The pointer over the microscope view picks a point at the wheel's depth around
+    // the microscope target; the left button cuts.
+    glm::dvec3 o, d;
+    cfg_.microscope.ray(pos.x, pos.y, o, d);
+    const double depth = glm::length(cfg_.microscope.target - cfg_.microscope.eye) + mouse_depth_mm_;
+    const glm::dvec3 p = o + d * depth;
+    cfg_.mouse->x_mm.store(p.x);
+    cfg_.mouse->y_mm.store(p.y);
+    cfg_.mouse->z_mm.store(p.z);
+    cfg_.mouse->buttons.store(w.leftButtonDown() ? kButtonCut : 0u);
+  }
+  // The window resized: the eyes follow.
+  const glm::ivec2 eye = screens_->eyeRenderSize();
+  if (eye.x != cfg_.microscope.width || eye.y != cfg_.microscope.height) resizeEyes(eye);
 }
 
 void RenderLoop::run(const std::function<bool()>& keep_going) {
@@ -209,34 +341,26 @@ void RenderLoop::run(const std::function<bool()>& keep_going) {
       const int64_t until = cfg_.stall_until_ns->load();
       while (monotonicNs() < until) std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    if (!cfg_.headless) {
-      if (!ctx_->pollEvents()) break;
-      mouse_depth_mm_ += ctx_->takeScroll() * kMmPerWheelStep;
-      const bool dump_key = ctx_->keyDown(GlContext::Key::kB);
-      if (dump_key && !dump_key_was_down_ && cfg_.blackbox) cfg_.blackbox->requestDump();
-      dump_key_was_down_ = dump_key;
-      const bool pause_key = ctx_->keyDown(GlContext::Key::kP);
-      if (pause_key && !pause_key_was_down_ && cfg_.paused) cfg_.paused->store(!cfg_.paused->load());
-      pause_key_was_down_ = pause_key;
-      if (cfg_.mouse) {
-        // The pointer over the microscope view picks a point at the wheel's depth
-        // around the microscope target; the left button cuts.
-        const glm::dvec2 pos = ctx_->cursorPos();
-        glm::dvec3 o, d;
-        cfg_.microscope.ray(std::clamp(pos.x, 0.0, double(cfg_.microscope.width - 1)),
-                            std::clamp(pos.y, 0.0, double(cfg_.microscope.height - 1)), o, d);
-        const double depth = glm::length(cfg_.microscope.target - cfg_.microscope.eye) + mouse_depth_mm_;
-        const glm::dvec3 p = o + d * depth;
-        cfg_.mouse->x_mm.store(p.x);
-        cfg_.mouse->y_mm.store(p.y);
-        cfg_.mouse->z_mm.store(p.z);
-        cfg_.mouse->buttons.store(ctx_->leftButtonDown() ? kButtonCut : 0u);
-      }
+    if (screens_) {
+      if (!screens_->poll()) break;
+      handleInput();
     }
     frame(made_ns);
     const PeriodicClock::Tick k = clock.waitNext();
     stats_.late_frames += k.skipped;
   }
+}
+
+Camera RenderLoop::eyeCamera(int eye) const {
+  if (!micro_right_) return cfg_.microscope;
+  // Stereo pair: the eyes a base apart, converging on the focal point.
+  const Camera& m = cfg_.microscope;
+  const glm::dvec3 f = m.forward();
+  const glm::dvec3 right = glm::normalize(glm::cross(f, m.up));
+  Camera c = m;
+  c.eye += right * (cfg_.stereo_base_mm * (eye == 0 ? -0.5 : 0.5));
+  if (cfg_.convergence_mm > 0.0) c.target = m.eye + f * cfg_.convergence_mm;
+  return c;
 }
 
 Image RenderLoop::finishFrame() {

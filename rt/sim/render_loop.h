@@ -18,6 +18,8 @@
 #include "render/transfer_function.h"
 #include "rt/blackbox.h"
 #include "rt/scene_buffer.h"
+#include "rt/sim/controls.h"
+#include "rt/sim/screens.h"
 #include "scene/tissue.h"
 
 namespace microsim {
@@ -43,8 +45,13 @@ struct RenderLoopConfig {
   // of the microscope view while its camera and transfer function stay put.
   bool incremental = true;
   AtlasBorders atlas_borders = AtlasBorders::kCopied;  // render/brick_atlas.h
-  BlackBox* blackbox = nullptr;  // window: the B key asks it for a dump
-  std::atomic<bool>* paused = nullptr;  // window: the P key toggles it (the session's pause)
+  // Windows: the layout, stereo mode, sizes and monitors (rt/sim/screens.h). The eyes'
+  // size replaces the microscope camera's in a window.
+  DisplayConfig display;
+  double convergence_mm = 0.0;     // stereo: the eyes converge this far along the view; 0: at its target
+  const Llo* reset_llo = nullptr;  // a kReset record puts the view back to this (the session's start)
+  ControlQueue* controls = nullptr;  // window: keys and the mouse's view gestures become commands here
+  ScreenContent* content = nullptr;  // window: the HUD and console panels; nullptr: the views alone
 };
 
 struct RenderStats {
@@ -54,6 +61,8 @@ struct RenderStats {
   uint64_t bytes_uploaded_for_cuts = 0;
   uint64_t late_frames = 0;
   uint64_t incremental_frames = 0;     // microscope frames redrawn in part
+  uint64_t supervisor_frames = 0;      // frames that redrew the supervisor's view
+  uint64_t resets = 0;                 // kReset records applied
   double redrawn_pixel_fraction = 0;   // mean over all microscope frames (1: all full)
   RemovalCounts removed;
   ToolState last_tool;
@@ -85,12 +94,32 @@ class RenderLoop {
   void setTitle(const std::string& title);  // a window's; nothing headless
   size_t textureBytes() const;
 
+  // The trainee's microscope, between frames (main thread; the next frame redraws in
+  // full). Zoom, focus, move, projection and home (ControlCommand's view commands).
+  void applyView(const ControlCommand& c);
+  const Camera& microscope() const noexcept { return cfg_.microscope; }
+  // Planning mode: a label hidden or shown in both views from the next frame.
+  void setLabelVisible(uint8_t label, bool visible);
+  bool labelVisible(uint8_t label) const noexcept { return cfg_.tf.visible(label); }
+  const TransferFunction& transferFunction() const noexcept { return cfg_.tf; }
+  // Windows: the next frame also writes PREFIXmicroscope.png and PREFIXconsole.png;
+  // the files written so far are in screenshotFiles().
+  void requestScreenshot(const std::string& prefix) { shot_prefix_ = prefix; }
+  const std::vector<std::string>& screenshotFiles() const noexcept { return shot_files_; }
+  // Draws and shows one more frame, writing the screenshots (windows; nothing headless).
+  void screenshotNow(const std::string& prefix);
+  Screens* screens() noexcept { return screens_.get(); }
+
  private:
   void ensureGl();
   void makeRenderer();  // the octant renderer over llo_, with the view's TF and light
   void applyEdits(std::vector<int64_t>* made_ns);
   std::vector<Instrument> instruments() const;
   void frame(std::vector<int64_t>& made_ns);
+  void handleInput();
+  void resizeEyes(glm::ivec2 eye);
+  void invalidateEyes();
+  Camera eyeCamera(int eye) const;
 
   Llo& llo_;
   const TissueTable& tissues_;
@@ -98,7 +127,13 @@ class RenderLoop {
   RenderLoopConfig cfg_;
   RenderStats stats_;
   Mesh tool_mesh_;
-  std::unique_ptr<GlContext> ctx_;
+  std::unique_ptr<GlContext> ctx_;   // headless
+  std::unique_ptr<Screens> screens_; // windows
+  GlContext* gl_ = nullptr;          // whichever of the two
+  Camera home_;                      // the scenario's microscope view
+  std::string shot_prefix_;
+  std::vector<std::string> shot_files_;
+  glm::dvec2 drag_from_{-1.0};
   std::unique_ptr<OctantRenderer> renderer_;
   std::unique_ptr<FrameTarget> micro_, micro_right_, super_;
   CutChanges changes_;
@@ -113,7 +148,7 @@ class RenderLoop {
   double redrawn_sum_ = 0.0;
   void drawEye(int eye, const Camera& cam, const std::vector<Instrument>& inst, FrameTarget& target);
   double mouse_depth_mm_ = 0.0;
-  bool dump_key_was_down_ = false, pause_key_was_down_ = false;
+
 };
 
 }  // namespace microsim

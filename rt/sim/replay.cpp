@@ -20,7 +20,7 @@ bool sameOutputs(const SessionTick& a, const SessionTick& b) {
          std::memcmp(a.force_n, b.force_n, sizeof a.force_n) == 0 &&
          std::memcmp(a.cut_centre_mm, b.cut_centre_mm, sizeof a.cut_centre_mm) == 0 &&
          std::memcmp(&a.cut_radius_mm, &b.cut_radius_mm, sizeof a.cut_radius_mm) == 0 && a.cut_sequence == b.cut_sequence &&
-         a.fault == b.fault && a.tissue == b.tissue && a.flags == b.flags;
+         a.fault == b.fault && a.tissue == b.tissue && a.flags == b.flags && a.events == b.events;
 }
 
 TickInput inputOf(const SessionTick& t, const SessionMeta& m) {
@@ -33,6 +33,7 @@ TickInput inputOf(const SessionTick& t, const SessionMeta& m) {
   in.paused = t.flags & kTickPaused;
   in.cut_enabled = t.flags & kTickCutEnabled;
   in.edit_room = t.flags & kTickEditRoom;
+  in.reset = t.events & kTickReset;
   return in;
 }
 
@@ -80,6 +81,8 @@ BranchPoint branchPoint(const std::string& path, double at_s, int depth) {
   SceneBuffer buffer;
   HapticLoop loop(device, st.llo, st.tissues, buffer, replayConfigFor(rec.meta, st));
   loop.recordInto(nullptr, rec.meta.start_monotonic_ns);
+  const Llo reset_snapshot = st.llo;  // what the session's resets went back to
+  loop.resetFrom(&reset_snapshot);
   BranchPoint bp;
   bp.tool_mm = st.has_start_tool ? st.start_tool_mm : glm::dvec3(0.0);
   for (const SessionTick& t : rec.ticks) {
@@ -118,6 +121,8 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
   SceneBuffer buffer;
   HapticLoop loop(device, st.llo, tissues, buffer, replayConfigFor(rec.meta, st));
   loop.recordInto(nullptr, rec.meta.start_monotonic_ns);
+  const Llo reset_snapshot = st.llo;
+  loop.resetFrom(&reset_snapshot);
   const glm::dvec3 sp = st.llo.meta().spacing_mm;
   MetricsAccumulator metrics(tissues, st.initial, sp.x * sp.y * sp.z, st.scenario.scoring);
   loop.measureInto(&metrics);

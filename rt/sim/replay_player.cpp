@@ -59,6 +59,7 @@ ReplayPlayerResult playReplay(const std::string& path, const ReplayPlayerOptions
 
   SceneBuffer buffer;
   RenderLoopConfig rc = sceneRenderConfig(st.scenario, render_llo.meta(), opts.headless, Lighting{.on = true});
+  rc.reset_llo = &pristine;  // a recorded reset puts the view back here
   RenderLoop render(render_llo, st.tissues, buffer, rc);
 
   // The replay thread's state; read by the main thread only after join.
@@ -73,6 +74,7 @@ ReplayPlayerResult playReplay(const std::string& path, const ReplayPlayerOptions
     work = std::make_unique<Llo>(pristine);
     loop = std::make_unique<HapticLoop>(device, *work, st.tissues, buffer, hc);
     loop->recordInto(nullptr, rec.meta.start_monotonic_ns);
+    loop->resetFrom(&pristine);
     metrics = std::make_unique<MetricsAccumulator>(st.tissues, st.initial, sp.x * sp.y * sp.z, st.scenario.scoring);
     loop->measureInto(metrics.get());
   };

@@ -15,7 +15,10 @@ namespace {
 // tool, each variant, and a view (ViewSpec).
 constexpr std::string_view kScenarioKeys[]{"name",        "tissues",      "tf",            "microscope_tf", "encode",
                                            "tool",        "spare_nodes",  "spare_bricks",  "atlas_borders", "variants",
-                                           "blackbox_seconds", "gpio", "scoring"};
+                                           "blackbox_seconds", "gpio", "scoring", "display"};
+constexpr std::string_view kDisplayKeys[]{"layout",          "stereo",          "eye_width",          "eye_height",
+                                          "console_width",   "console_height",  "microscope_monitor", "console_monitor",
+                                          "microscope_fullscreen", "console_fullscreen", "convergence_mm", "warn_distance_mm"};
 constexpr std::string_view kScoringKeys[]{"window_s",           "weight_quality",      "weight_safety",  "weight_efficiency",
                                           "healthy_budget_mm3", "over_limit_budget_s", "contact_budget", "efficiency_ref_mm3_per_mm"};
 constexpr std::string_view kEncodeKeys[]{"min_edge", "variance", "threshold"};
@@ -155,6 +158,22 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
     c.over_limit_budget_s = o.number("over_limit_budget_s", 0, 1e5, c.over_limit_budget_s);
     c.contact_budget = o.number("contact_budget", 0, 1e6, c.contact_budget);
     c.efficiency_ref_mm3_per_mm = o.number("efficiency_ref_mm3_per_mm", 0, 1e5, c.efficiency_ref_mm3_per_mm);
+  }
+  if (top.has("display")) {
+    const cfg::Object d = top.child("display", kDisplayKeys);
+    DisplayConfig& c = s.display;
+    if (d.has("layout")) c.single_window = d.choice("layout", {"dual", "single"}, "") == "single";
+    if (d.has("stereo")) c.stereo = parseStereoMode(d.choice("stereo", {"sbs", "anaglyph", "quad", "mono"}, ""), "stereo");
+    c.eye.x = int(d.integer("eye_width", 16, 8192, c.eye.x));
+    c.eye.y = int(d.integer("eye_height", 16, 8192, c.eye.y));
+    c.console.x = int(d.integer("console_width", 320, 8192, c.console.x));
+    c.console.y = int(d.integer("console_height", 240, 8192, c.console.y));
+    c.microscope_monitor = int(d.integer("microscope_monitor", 0, 15, -1));
+    c.console_monitor = int(d.integer("console_monitor", 0, 15, -1));
+    c.microscope_fullscreen = d.flag("microscope_fullscreen", false);
+    c.console_fullscreen = d.flag("console_fullscreen", false);
+    s.convergence_mm = d.number("convergence_mm", 0, 2000, s.convergence_mm);
+    s.warn_distance_mm = d.number("warn_distance_mm", 0, 100, s.warn_distance_mm);
   }
   if (top.has("gpio")) {
     const cfg::Object g = top.child("gpio", kGpioKeys);

@@ -12,6 +12,7 @@
 #include "devices/gpio.h"
 #include "render/atlas_borders.h"
 #include "render/instruments.h"
+#include "rt/sim/screens.h"
 #include "scene/llo.h"
 #include "scene/metrics.h"
 #include "scene/volume_source.h"
@@ -42,6 +43,9 @@ struct Scenario {
   double blackbox_seconds = 10.0;  // how much of the haptic history a black-box dump holds
   GpioPanelSpec gpio;              // the operating table's lines (devices/gpio.h); none by default
   ScoringConfig scoring;           // the metrics' windows and the composite score's weights (scene/metrics.h)
+  DisplayConfig display;           // the windows: layout, stereo mode, sizes, monitors (rt/sim/screens.h)
+  double convergence_mm = 0.0;     // stereo: the eyes converge this far along the view (0: at the microscope's target)
+  double warn_distance_mm = 3.0;   // HUD: warn when the tool tip is this near a critical structure
   std::string file;               // where it was read from
 };
 

@@ -1,5 +1,8 @@
 #include "rt/sim/simulator.h"
 
+#include "rt/sim/session_ui.h"
+#include "scene/proximity.h"
+
 #include <chrono>
 #include <cstdlib>
 #include <cmath>
@@ -268,12 +271,37 @@ SimResult runSimulation(const SimOptions& o) {
                                           RecorderConfig{.tissues = &tissues, .stall_until_ns = o.record_stall_until_ns});
   }
 
+  // A reset goes back to the scan as the session began, on both copies.
+  const Llo reset_llo = haptic_llo;
+  if (!haptic_llo.sameShape(reset_llo)) throw InputError(sc.file, "the scan's LLO cannot be reset in place");
+  haptic.resetFrom(&reset_llo);
+  res.initial_llo_checksum = lloChecksum(reset_llo);
+  SpscRing<LiveSnapshot> live_ring(256);
+  haptic.publishLiveInto(&live_ring);
+
+  ControlQueue own_queue;
+  ControlQueue& queue = o.controls ? *o.controls : own_queue;
   RenderLoopConfig rc = sceneRenderConfig(sc, render_llo.meta(), o.headless, o.lighting, o.render_width, o.render_height);
   rc.mouse = o.device == "mouse" ? &mouse : nullptr;
   rc.stall_until_ns = o.stall_until_ns;
   rc.incremental = o.incremental;
-  rc.blackbox = &haptic.blackbox();
-  rc.paused = &control.paused;
+  rc.display = withOverrides(sc.display, o.display);
+  rc.convergence_mm = sc.convergence_mm;
+  rc.reset_llo = &reset_llo;
+  rc.controls = &queue;
+  // The labels the scan holds, for the console's hide and show.
+  SessionUiConfig uc;
+  uc.tissues = &tissues;
+  for (int l = 1; l < 256; ++l)
+    if (initial[size_t(l)] > 0) uc.labels.push_back(uint8_t(l));
+  uc.warn_distance_mm = o.warn_distance_mm >= 0.0 ? o.warn_distance_mm : sc.warn_distance_mm;
+  uc.trainee = o.trainee;
+  uc.scenario = sc.name;
+  SessionUi ui(uc, queue);
+  if (!o.headless) rc.content = &ui;
+  uint32_t critical_mask = 0;
+  for (uint8_t l : uc.labels)
+    if (tissues[l].critical) critical_mask |= labelBit(l);
   RenderLoop render(render_llo, tissues, buffer, rc);
 
   if (!sim && !replay && o.seconds <= 0.0 && o.headless)
@@ -286,14 +314,84 @@ SimResult runSimulation(const SimOptions& o) {
                        : replay && !o.loop_script             ? replay->durationSeconds()
                                                               : 0.0;
   const auto t0 = std::chrono::steady_clock::now();
-  double last_report = -1.0;
+  double last_report = -1.0, last_health = -1.0;
+  const std::string shot_dir = o.screenshot_dir.empty() ? (o.output_dir.empty() ? "." : o.output_dir) : o.screenshot_dir;
+  int shots = 0;
+  FrameView fv;
+  std::vector<LiveSnapshot> snaps;
+  snaps.reserve(256);
+  LiveSnapshot last_snap;
+  SessionHealth health;
+  health.recording = recorder != nullptr;
+  uint64_t frames_at_health = 0;
+  // What each command does; keys, the console, pedals and tests all come here.
+  auto apply = [&](const ControlCommand& c, double s) {
+    const auto note = [&](const char* kind, uint8_t l) {
+      if (recorder)
+        recorder->noteEvent(int64_t(s * 1e9), haptic.ticksLive(), kind, std::to_string(l) + " " + tissues[l].name);
+    };
+    switch (c.what) {
+      case Command::kTogglePause: control.paused.store(!control.paused.load()); break;
+      case Command::kReset: (void)haptic.requestReset(); break;
+      case Command::kToggleLabel: {
+        if (c.label <= 0 || c.label > 255) break;
+        const uint8_t l = uint8_t(c.label);
+        const bool show = !render.labelVisible(l);
+        render.setLabelVisible(l, show);
+        note(show ? "show" : "hide", l);
+        break;
+      }
+      case Command::kShowAll:
+        for (int l = 1; l < 256; ++l)
+          if (!render.labelVisible(uint8_t(l))) {
+            render.setLabelVisible(uint8_t(l), true);
+            note("show", uint8_t(l));
+          }
+        break;
+      case Command::kToggleHelp: ui.toggleHelp(); break;
+      case Command::kToggleHud: ui.toggleHud(); break;
+      case Command::kScreenshot: {
+        char b[32];
+        std::snprintf(b, sizeof b, "/shot-%03d-", ++shots);
+        render.requestScreenshot(shot_dir + b);
+        break;
+      }
+      case Command::kBlackBoxDump: haptic.blackbox().requestDump(); break;
+      default: render.applyView(c); break;
+    }
+  };
   if (recorder) recorder->start();
   haptic.start();
   res.realtime_warning = haptic.stats().realtime.warning;  // written before running_ was set
   render.run([&] {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     (void)dumper.poll();
+    fv.frame++;
+    fv.seconds = s;
+    fv.edits_sent = buffer.editsSent();
+    fv.edits_applied = render.stats().edits_applied;
+    fv.resets = haptic.resetsDone();
+    fv.paused = control.paused.load();
+    if (o.on_frame) o.on_frame(fv, queue);
+    for (const ControlCommand& c : queue.take()) apply(c, s);
     haptic.setPaused(control.paused.load(std::memory_order_relaxed));
+    snaps.clear();
+    LiveSnapshot snap;
+    while (live_ring.tryPop(snap)) snaps.push_back(snap);
+    if (!snaps.empty()) last_snap = snaps.back();
+    if (!o.headless) {
+      if (s - last_health >= 1.0) {
+        health.fps = last_health < 0.0 ? 0.0 : double(render.stats().frames - frames_at_health) / (s - last_health);
+        frames_at_health = render.stats().frames;
+        last_health = s;
+        health.period_error_p99_us = haptic.periodErrorQuantileLive(0.99);
+      }
+      health.edits_lost = 0;
+      health.recording_dropped = haptic.recordDropped();
+      const glm::dvec3 tip(last_snap.tool_mm[0], last_snap.tool_mm[1], last_snap.tool_mm[2]);
+      const double near_mm = distanceToLabels(render_llo, tip, critical_mask, 2.0 * uc.warn_distance_mm + 1.0);
+      ui.update(snaps, near_mm, health, render.transferFunction(), render.microscope().projection);
+    }
     if (o.on_progress && s - last_report >= 0.1) {
       last_report = s;
       live.seconds = s;
@@ -309,6 +407,7 @@ SimResult runSimulation(const SimOptions& o) {
   });
   haptic.stop();
   res.llo_checksum = lloChecksum(haptic_llo);
+  res.resets = haptic.resetsDone();
   (void)dumper.poll();  // a fault in the last frame
   res.blackbox_files = dumper.files();
   render.drain();
@@ -354,6 +453,16 @@ SimResult runSimulation(const SimOptions& o) {
     }
     res.recording = info;
   }
+  if (!o.headless && !o.screenshot_dir.empty()) {
+    std::filesystem::create_directories(o.screenshot_dir);
+    render.screenshotNow(o.screenshot_dir + "/");
+  }
+  res.screenshots = render.screenshotFiles();
+  if (Screens* sc_win = render.screens()) {
+    res.window_sizes = sc_win->windowSizes();
+    res.window_titles = sc_win->titles();
+  }
+  res.render_llo_checksum = lloChecksum(render_llo);
   res.microscope_live = render.finishFrame();
   res.microscope = render.snapshot(rc.microscope);
   res.supervisor = render.snapshot(rc.supervisor);

@@ -34,6 +34,16 @@ struct SessionControl {
   std::atomic<bool> paused{false};  // the probe in its safe state, no contact, no cut
 };
 
+// Once a frame on the main thread, before the commands are applied: what a test (or a
+// caller's script) sees of the session so far, and may push commands on.
+struct FrameView {
+  uint64_t frame = 0;
+  double seconds = 0.0;
+  uint64_t edits_sent = 0, edits_applied = 0;
+  uint32_t resets = 0;
+  bool paused = false;
+};
+
 // What the session's recording holds (SimOptions::record_path).
 struct RecordingInfo {
   std::string path, checksum;       // checksum: CRC-32 of the file (fileChecksum)
@@ -81,6 +91,16 @@ struct SimOptions {
   // take_over_at_s (its scenario, not `scenario`); the new recording names its origin.
   std::string take_over_from;
   double take_over_at_s = 0.0;
+  // Windows (not headless): layout, stereo, sizes, monitors, HUD (rt/sim/screens.h).
+  DisplayOverrides display;
+  // Every input (keys, console, pedals, tests) goes through this queue; nullptr: the
+  // simulator's own. on_frame runs once a frame before the queue is applied.
+  ControlQueue* controls = nullptr;
+  std::function<void(const FrameView&, ControlQueue&)> on_frame;
+  // Windows: at the end, DIR/microscope.png and DIR/console.png (F12: DIR/shot-N-*.png,
+  // DIR being output_dir when this is empty).
+  std::string screenshot_dir;
+  double warn_distance_mm = -1.0;  // HUD: the vessel warning's distance; < 0: the scenario's
 };
 
 
@@ -99,6 +119,12 @@ struct SimResult {
   CpuPlan cpus;  // what the run's threads were given
   std::vector<std::string> blackbox_files;  // the dumps written, in order
   std::string llo_checksum;        // the haptic LLO at the end (lloChecksum)
+  std::string render_llo_checksum; // the render thread's copy at the end (the same when no edit was lost)
+  std::string initial_llo_checksum;
+  uint32_t resets = 0;
+  std::vector<std::string> screenshots;   // the files written (F12 and --screenshot)
+  std::vector<glm::ivec2> window_sizes;   // framebuffer sizes: microscope, console
+  std::vector<std::string> window_titles;
   SessionMetrics metrics;          // the whole session (scene/metrics.h); score.score is its composite
   std::vector<SessionMetrics> metric_windows;  // the same over the scenario's windows (5 s)
   std::vector<std::string> tissue_names;       // labels 0..kMetricLabels-1

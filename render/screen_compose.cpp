@@ -1,0 +1,116 @@
+#include "render/screen_compose.h"
+
+namespace microsim {
+namespace {
+// A full-area triangle; uv from 0 (bottom left) to 1 over the viewport.
+constexpr const char* kVs = R"(#version 450 core
+out vec2 v_uv;
+void main() {
+  vec2 p = vec2((gl_VertexID & 1) * 4 - 1, (gl_VertexID & 2) * 2 - 1);
+  v_uv = p * 0.5 + 0.5;
+  gl_Position = vec4(p, 0.0, 1.0);
+}
+)";
+// Modes as separate constants the compiler folds per draw: 0 one texture, 1 anaglyph.
+constexpr const char* kFs = R"(#version 450 core
+in vec2 v_uv;
+uniform sampler2D u_left;
+uniform sampler2D u_right;
+uniform int u_mode;
+layout(location = 0) out vec4 o_color;
+void main() {
+  vec3 l = texture(u_left, v_uv).rgb;
+  if (u_mode == 1) {
+    vec3 r = texture(u_right, v_uv).rgb;
+    o_color = vec4(dot(l, vec3(0.299, 0.587, 0.114)), r.g, r.b, 1.0);
+  } else {
+    o_color = vec4(l, 1.0);
+  }
+}
+)";
+}  // namespace
+
+EyeCompositor::EyeCompositor() : prog_(gl::program(kVs, kFs, "eye compositor")) {
+  GLuint v = 0;
+  glCreateVertexArrays(1, &v);
+  vao_ = gl::VertexArray(v);
+  u_left_ = prog_.uniform("u_left");
+  u_right_ = prog_.uniform("u_right");
+  u_mode_ = prog_.uniform("u_mode");
+}
+
+void EyeCompositor::clearWindow(glm::ivec2 window, bool) {
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glDisable(GL_SCISSOR_TEST);
+  glViewport(0, 0, window.x, window.y);
+  glClearColor(0.05f, 0.05f, 0.06f, 1.0f);
+  glDrawBuffer(GL_BACK);  // both back buffers of a stereo visual
+  glClear(GL_COLOR_BUFFER_BIT);
+}
+
+void EyeCompositor::quad(GLuint left, GLuint right, int mode, const WindowRect& r, glm::ivec2 window) {
+  // Window rectangles count from the top left; GL viewports from the bottom left.
+  glViewport(r.at.x, window.y - r.at.y - r.size.y, r.size.x, r.size.y);
+  glBindTextureUnit(0, left);
+  glBindTextureUnit(1, right ? right : left);
+  glUniform1i(u_left_, 0);
+  glUniform1i(u_right_, 1);
+  glUniform1i(u_mode_, mode);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+}
+
+void EyeCompositor::draw(StereoMode mode, GLuint left, GLuint right, const WindowRect& area, glm::ivec2 window,
+                         bool quad_window) {
+  glDisable(GL_BLEND);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  glDisable(GL_SCISSOR_TEST);
+  glUseProgram(prog_.get());
+  glBindVertexArray(vao_.get());
+  switch (mode) {
+    case StereoMode::kSideBySide: {
+      const int half = area.size.x / 2;
+      quad(left, 0, 0, {area.at, {half, area.size.y}}, window);
+      quad(right, 0, 0, {{area.at.x + half, area.at.y}, {area.size.x - half, area.size.y}}, window);
+      break;
+    }
+    case StereoMode::kAnaglyph: quad(left, right, 1, area, window); break;
+    case StereoMode::kQuad:
+      if (quad_window) {
+        glDrawBuffer(GL_BACK_LEFT);
+        quad(left, 0, 0, area, window);
+        glDrawBuffer(GL_BACK_RIGHT);
+        quad(right, 0, 0, area, window);
+        glDrawBuffer(GL_BACK);
+      } else {
+        quad(left, 0, 0, area, window);
+      }
+      break;
+    case StereoMode::kMono: quad(left, 0, 0, area, window); break;
+  }
+  glBindTextureUnit(0, 0);
+  glBindTextureUnit(1, 0);
+  gl::check("EyeCompositor::draw");
+}
+
+DisplayTexture::DisplayTexture(int width, int height) : size_(width, height) {
+  tex_ = gl::createTexture(GL_TEXTURE_2D);
+  glTextureStorage2D(tex_.get(), 1, GL_RGBA8, width, height);
+  glTextureParameteri(tex_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTextureParameteri(tex_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  GLuint f = 0;
+  glCreateFramebuffers(1, &f);
+  fbo_ = gl::Framebuffer(f);
+  glNamedFramebufferTexture(f, GL_COLOR_ATTACHMENT0, tex_.get(), 0);
+}
+
+void DisplayTexture::copyFrom(GLuint source_texture) {
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_.get());
+  glDisable(GL_BLEND);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_SCISSOR_TEST);
+  copy_.draw(StereoMode::kMono, source_texture, 0, {{0, 0}, size_}, size_, false);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+}
+
+}  // namespace microsim
