@@ -1,5 +1,7 @@
 #include "devices/gpio.h"
 
+#include <algorithm>
+
 #include <gpiod.h>
 
 namespace microsim {
@@ -52,6 +54,34 @@ std::unique_ptr<GpioLine> openGpioLine(const GpioLineSpec& s, bool output, const
     throw DeviceError("GPIO line on " + s.chip + " is busy or not permitted");
   }
   return std::make_unique<LibgpiodLine>(chip, line);
+}
+
+MicroscopePedals::MicroscopePedals(std::unique_ptr<GpioLine> zoom_in, std::unique_ptr<GpioLine> zoom_out,
+                                   std::unique_ptr<GpioLine> focus_in, std::unique_ptr<GpioLine> focus_out,
+                                   int debounce_polls, int hold_polls, int repeat_polls)
+    : pedals_{{std::move(zoom_in), Debouncer(debounce_polls)},
+              {std::move(zoom_out), Debouncer(debounce_polls)},
+              {std::move(focus_in), Debouncer(debounce_polls)},
+              {std::move(focus_out), Debouncer(debounce_polls)}},
+      hold_(hold_polls),
+      repeat_(std::max(1, repeat_polls)) {}
+
+uint8_t MicroscopePedals::poll() noexcept {
+  uint8_t steps = 0;
+  for (int i = 0; i < 4; ++i) {
+    One& p = pedals_[i];
+    if (!p.line) continue;
+    const int v = p.line->get();
+    if (v < 0) ++line_errors_;
+    if (!p.db.update(v > 0)) {
+      p.held = 0;
+      continue;
+    }
+    // Down: a step on the press, then one every repeat_ polls once held past hold_.
+    if (p.held == 0 || (p.held >= hold_ && (p.held - hold_) % repeat_ == 0)) steps |= uint8_t(1u << i);
+    ++p.held;
+  }
+  return steps;
 }
 
 GpioPanel::GpioPanel(std::unique_ptr<Probe> inner, std::unique_ptr<GpioLine> footswitch, std::unique_ptr<GpioLine> clutch,

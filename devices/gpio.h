@@ -53,9 +53,13 @@ struct GpioLineSpec {
 // The operating table's lines, as a scenario names them; absent roles are not used.
 struct GpioPanelSpec {
   std::optional<GpioLineSpec> footswitch, clutch, tick, fault;
+  // The microscope's pedals (inputs, read by the render thread): zoom and focus.
+  std::optional<GpioLineSpec> zoom_in, zoom_out, focus_in, focus_out;
   int debounce_ticks = 5;
   bool any() const noexcept { return footswitch || clutch || tick || fault; }
+  bool anyPedal() const noexcept { return zoom_in || zoom_out || focus_in || focus_out; }
 };
+
 
 // A GPIO chip the kernel offers (libgpiod), for `microsim devices`.
 struct GpioChipInfo {
@@ -112,6 +116,31 @@ class GpioPanel final : public Probe {
   Debouncer foot_db_, clutch_db_;
   int tick_level_ = 0;
   bool safe_ = false;
+  uint64_t line_errors_ = 0;
+};
+
+// The microscope's foot pedals: zoom in and out, focus deeper and shallower, as
+// debounced inputs polled once a render frame. A press is one step; held, a pedal
+// repeats every `repeat_polls` polls after `hold_polls`. A line that fails reads as
+// released and is counted. Render thread; bounded, no allocation.
+class MicroscopePedals {
+ public:
+  enum Pedal : uint8_t { kZoomIn = 1, kZoomOut = 2, kFocusIn = 4, kFocusOut = 8 };
+  MicroscopePedals(std::unique_ptr<GpioLine> zoom_in, std::unique_ptr<GpioLine> zoom_out,
+                   std::unique_ptr<GpioLine> focus_in, std::unique_ptr<GpioLine> focus_out, int debounce_polls = 2,
+                   int hold_polls = 15, int repeat_polls = 5);
+  // The pedals that give a step this poll (Pedal bits).
+  uint8_t poll() noexcept;
+  uint64_t lineErrors() const noexcept { return line_errors_; }
+
+ private:
+  struct One {
+    std::unique_ptr<GpioLine> line;
+    Debouncer db;
+    int held = 0;
+  };
+  One pedals_[4];
+  int hold_, repeat_;
   uint64_t line_errors_ = 0;
 };
 

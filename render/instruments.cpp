@@ -41,6 +41,17 @@ InstrumentKind instrumentKindFromName(const std::string& name) {
   throw InputError("instrument", "unknown instrument '" + name + "' (probe, sucker, scalpel, forceps, needle)");
 }
 
+const char* instrumentKindName(InstrumentKind kind) noexcept {
+  switch (kind) {
+    case InstrumentKind::kProbe: return "probe";
+    case InstrumentKind::kSucker: return "sucker";
+    case InstrumentKind::kScalpel: return "scalpel";
+    case InstrumentKind::kForceps: return "forceps";
+    case InstrumentKind::kNeedle: return "needle";
+  }
+  return "?";
+}
+
 Mesh makeInstrumentMesh(InstrumentKind kind, const InstrumentSize& size) {
   Mesh m;
   const float r = float(size.tip_radius_mm);

@@ -18,6 +18,7 @@ struct Mesh {
 enum class InstrumentKind { kProbe, kSucker, kScalpel, kForceps, kNeedle };
 // Throws InputError for an unknown name ("probe", "sucker", "scalpel", "forceps", "needle").
 InstrumentKind instrumentKindFromName(const std::string& name);
+const char* instrumentKindName(InstrumentKind kind) noexcept;
 
 // An instrument's size [mm]. The tip radius is the cutting radius (a probe's ball, a
 // sucker's outer radius); a shaft radius of 0 means the kind's own proportion of the

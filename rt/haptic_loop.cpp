@@ -64,6 +64,8 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns, int64_t period_error_ns) noexc
   in.paused = paused_.load(std::memory_order_relaxed);
   in.cut_enabled = cut_enabled_.load(std::memory_order_relaxed);
   in.edit_room = buffer_.hasRoomFromHaptic();
+  const uint8_t tool = tool_.load(std::memory_order_relaxed);
+  in.tool = tool < cfg_.tools ? tool : 0;
   // A reset waits for room to send its record, as a cut does.
   in.reset = reset_source_ && in.edit_room && reset_requests_.load(std::memory_order_relaxed) != resets_done_;
   if (in.reset) resets_done_++;
@@ -111,6 +113,7 @@ void HapticLoop::publishLive(const glm::dvec3& force, const ContactResult& c, co
   for (uint64_t e : stats_.fault_episodes) s.fault_episodes += e;
   s.edits = stats_.edits_made;
   s.resets = resets_done_live_.load(std::memory_order_relaxed);
+  s.tool = in.tool;
   if (metrics_) s.metrics = metrics_->total();
   (void)live_->tryPush(s);
 }
@@ -139,7 +142,7 @@ void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noex
   io_ns += monotonicNs() - w0;
   stats_.io_us.add(double(io_ns) * 1e-3);
 
-  const ToolState ts = publishTool(c, force, now);
+  const ToolState ts = publishTool(c, force, now, in.tool);
   const int64_t end = monotonicNs();
   stats_.work_us.add(double(end - now) * 1e-3);
 
@@ -206,6 +209,7 @@ void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noex
                       (in.cut_enabled ? kTickCutEnabled : 0) | (clutched_ ? kTickClutch : 0) |
                       (c.in_contact ? kTickInContact : 0));
     t.events = uint8_t(in.reset ? kTickReset : 0);
+    t.tool = in.tool;
   }
   publishLive(force, c, in);
   stats_.ticks++;
@@ -285,9 +289,10 @@ bool HapticLoop::cut(const ContactResult& c, const TickInput& in, CutRecord& r) 
   // radius towards the device (inside the tissue).
   const glm::dvec3 push = state_.position_mm - c.proxy_mm;
   const double depth = glm::length(push);
-  const glm::dvec3 centre = depth > 1e-9 ? c.proxy_mm + push * (std::min(depth, cfg_.tool_radius_mm) / depth) : c.proxy_mm;
+  const double radius = toolRadius(in.tool);
+  const glm::dvec3 centre = depth > 1e-9 ? c.proxy_mm + push * (std::min(depth, radius) / depth) : c.proxy_mm;
   for (int a = 0; a < 3; ++a) r.centre_mm[a] = float(centre[a]);
-  r.radius_mm = float(cfg_.tool_radius_mm);
+  r.radius_mm = float(radius);
   r.dt_s = float(double(in.dt_ns) * 1e-9);
   const uint64_t touched = stats_.removed.voxels_touched;
   const EditStatus es = carveSphere(llo_, tissues_, r, stats_.removed);
@@ -298,7 +303,7 @@ bool HapticLoop::cut(const ContactResult& c, const TickInput& in, CutRecord& r) 
   return true;
 }
 
-ToolState HapticLoop::publishTool(const ContactResult& c, const glm::dvec3& force, int64_t now) noexcept {
+ToolState HapticLoop::publishTool(const ContactResult& c, const glm::dvec3& force, int64_t now, uint8_t in_hand) noexcept {
   ToolState ts;
   // The tool drawn: the proxy on the surface; where it stopped while the clutch is
   // held; the device itself before the first report or in the safe state.
@@ -315,6 +320,7 @@ ToolState HapticLoop::publishTool(const ContactResult& c, const glm::dvec3& forc
   ts.fault = last_fault_;
   ts.pool_full = stats_.pool_full ? 1 : 0;
   ts.in_contact = c.in_contact ? 1 : 0;
+  ts.tool = in_hand;
   buffer_.publishToolFromHaptic(ts);
   return ts;
 }

@@ -29,7 +29,10 @@ struct HapticConfig {
   int64_t period_ns = 1000000;     // 1 kHz
   int64_t spin_ns = 0;             // spin the last part of each wait
   RealtimeSettings realtime;
-  double tool_radius_mm = 2.0;
+  double tool_radius_mm = 2.0;     // tool 0's tip: what cuts
+  // The other instruments' tips (tools 1..): TickInput::tool picks one.
+  std::array<double, 7> other_tool_radius_mm{};
+  int tools = 1;
   size_t blackbox_ticks = 10000;   // the black box keeps the last 10 s
   int no_data_timeout_ticks = 50;  // this many ticks without a report is a timeout fault
   int force_ramp_ticks = 100;      // after a fault clears, force returns over this many ticks
@@ -67,6 +70,7 @@ struct TickInput {
   bool cut_enabled = true;
   bool edit_room = true;   // the edit ring had room (a cut is never made that cannot be sent)
   bool reset = false;      // console: put the scene back to the session's start first (resetFrom)
+  uint8_t tool = 0;        // the instrument in hand (HapticConfig's tools; T changes it)
 };
 
 // What the console shows of the running session, from the haptic thread (plain data).
@@ -79,6 +83,7 @@ struct LiveSnapshot {
   uint8_t fault = 0;               // IoStatus of the fault in force
   uint64_t ticks = 0, overruns = 0, fault_episodes = 0, edits = 0;
   uint32_t resets = 0;
+  uint8_t tool = 0;                // the instrument in hand
   SessionMetrics metrics;          // the whole session so far (since the last reset for removal)
 };
 
@@ -147,6 +152,9 @@ class HapticLoop {
   // state, the tool neither touches nor cuts; on resume the force ramps back in.
   void setPaused(bool on) noexcept { paused_.store(on, std::memory_order_relaxed); }
   bool paused() const noexcept { return paused_.load(std::memory_order_relaxed); }
+  // The instrument in hand (console, any thread): from the next tick it cuts with that
+  // tool's radius. Values past HapticConfig::tools are ignored.
+  void setTool(uint8_t tool) noexcept { tool_.store(tool, std::memory_order_relaxed); }
 
  private:
   void run();
@@ -154,7 +162,7 @@ class HapticLoop {
   IoStatus applyReading(const TickInput& in) noexcept;  // timeouts, maps to the scene, applies the clutch
   bool updateSafety(IoStatus st, bool paused) noexcept;  // safe state on a fault or a pause; true when a fault began
   bool cut(const ContactResult& c, const TickInput& in, CutRecord& sent) noexcept;  // true: a record was sent
-  ToolState publishTool(const ContactResult& c, const glm::dvec3& force_n, int64_t now_ns) noexcept;
+  ToolState publishTool(const ContactResult& c, const glm::dvec3& force_n, int64_t now_ns, uint8_t tool) noexcept;
   Probe& probe_;
   Llo& llo_;
   const TissueTable& tissues_;
@@ -173,6 +181,10 @@ class HapticLoop {
   uint32_t cut_sequence_ = 0;
   uint8_t last_fault_ = 0;
   std::atomic<bool> running_{false}, stop_{false}, cut_enabled_{true}, paused_{false};
+  std::atomic<uint8_t> tool_{0};
+  double toolRadius(uint8_t tool) const noexcept {
+    return tool == 0 || tool >= cfg_.tools ? cfg_.tool_radius_mm : cfg_.other_tool_radius_mm[tool - 1];
+  }
   SessionTickRing* record_ = nullptr;
   MetricsAccumulator* metrics_ = nullptr;
   void reset(const TickInput& in) noexcept;

@@ -26,6 +26,7 @@ struct ToolState {
   uint8_t fault = 0;       // IoStatus of the last fault
   uint8_t pool_full = 0;   // cutting stopped: the LLO's spare pools are used up
   uint8_t in_contact = 0;
+  uint8_t tool = 0;        // the instrument in hand (index into the scenario's tools)
 };
 
 class SceneBuffer {

@@ -45,6 +45,7 @@ struct SessionTick {
   uint8_t tissue = 0;                 // label in contact (0: none)
   uint8_t flags = 0;                  // SessionTickFlag
   uint8_t events = 0;                 // SessionTickEvent
+  uint8_t tool = 0;                   // input: the instrument in hand (the scenario's tools, 0 first)
 };
 
 }  // namespace microsim

@@ -610,6 +610,21 @@ TEST(Cli, RunShowsTheMicroscopeAndTheConsoleInTwoWindows) {
   EXPECT_NE(q.output.find("quad-buffered"), std::string::npos) << q.output;
   EXPECT_EQ(test::runCommand(run + " --stereo red").exit_code, 2);
   EXPECT_EQ(test::runCommand(run + " --eye-size 10x10").exit_code, 2);
+  const auto m = test::runCommand(run + " --console-monitor 7");
+  EXPECT_NE(m.exit_code, 0);
+  EXPECT_NE(m.output.find("monitor 7"), std::string::npos) << m.output;
+  // The timing test through the real windows: timing's keys, and the frame rate.
+  const std::string tj = dir.file("timing.json");
+  const auto t = test::runCommand("ASAN_OPTIONS=\"${ASAN_OPTIONS:-}:detect_leaks=0\" " + std::string(MICROSIM_BINARY) +
+                                  " timing --window --seconds 1 --realtime off --quiet --json " + tj + " --results " +
+                                  dir.file("r.db"));
+  ASSERT_EQ(t.exit_code, 0) << t.output;
+  std::ifstream in(tj);
+  const nlohmann::json tw = nlohmann::json::parse(in);
+  for (const char* key : {"fps", "cut_to_photon_ms", "period_error_us", "baseline_period_error_us", "frames", "windows"})
+    EXPECT_TRUE(tw.contains(key)) << key;
+  EXPECT_GT(tw["fps"].get<double>(), 0.0);
+  EXPECT_EQ(tw["windows"].size(), 2u);
 }
 
 }  // namespace

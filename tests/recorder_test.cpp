@@ -149,7 +149,7 @@ TEST(Recorder, DrainsTheRingAndMarksDroppedTicksAndPauses) {
   SessionWriter w(path, someMeta());
   SessionTickRing ring(100);
   std::atomic<int64_t> stall{0};
-  Recorder rec(ring, w, RecorderConfig{.flush_period_ns = 20'000'000, .stall_until_ns = &stall});
+  Recorder rec(ring, w, RecorderConfig{.flush_period_ns = 20'000'000, .stall_until_ns = &stall, .tool_names = {}});
   rec.start();
   uint64_t pushed = 0;
   for (uint64_t i = 0; i < 400; ++i) {
@@ -176,7 +176,7 @@ TEST(Recorder, FlagsEachForceOverALimitAndEachTouchOfTheVesselOnce) {
   SessionWriter w(path, someMeta());
   SessionTickRing ring(1000);
   const TissueTable tissues;  // brain 0.35 N; the vessel critical, 0.2 N
-  Recorder rec(ring, w, RecorderConfig{.tissues = &tissues});
+  Recorder rec(ring, w, RecorderConfig{.tissues = &tissues, .tool_names = {}});
   rec.start();
   auto push = [&](uint64_t from, uint64_t to, uint8_t tissue, double force) {
     for (uint64_t i = from; i < to; ++i) {

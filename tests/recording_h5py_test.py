@@ -25,7 +25,7 @@ MICROSIM, SCENARIO = sys.argv[1], sys.argv[2]
 TICK_COLUMNS = ["tick", "time_ns", "dt_ns", "period_error_ns", "work_ns", "device_sequence", "device_mm",
                 "device_velocity_mm_s", "device_orientation_wxyz", "tool_mm", "force_n", "cut_centre_mm",
                 "cut_radius_mm", "cut_sequence", "buttons", "read_status", "fault", "tissue", "flags",
-                "events"]
+                "events", "tool"]
 META = ["format", "format_version", "software_version", "trainee", "started_utc", "scenario_path", "scenario_json",
         "config_dir", "tissues_path", "tissues_json", "tf_path", "tf_json", "device", "device_name",
         "device_config_path", "device_config_json", "max_force_n", "max_stiffness_n_per_mm", "volume", "dims",

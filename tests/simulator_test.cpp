@@ -428,6 +428,115 @@ TEST(Controls, AHiddenLabelLeavesNoTraceInTheNextFrame) {
   EXPECT_TRUE(hide_event);
 }
 
+TEST(Controls, ZoomFocusMoveAndProjectionChangeTheTraineesView) {
+  // The tool stays far out of the head: every run draws the same scene, only the view moves.
+  GhostScenario g("", R"({"position_mm": [100, 100, 3000]}, {"position_mm": [100, 100, 3001], "speed_mm_s": 1})");
+  auto run = [&](std::vector<ControlCommand> cmds) {
+    SimOptions o = headless(g.path);
+    o.seconds = 1.0;
+    o.on_frame = [cmds](const FrameView& f, ControlQueue& q) {
+      if (f.frame == 4)
+        for (const ControlCommand& c : cmds) q.push(c);
+    };
+    return runSimulation(o);
+  };
+  const SimResult plain = run({});
+  for (const ControlCommand& c : std::vector<ControlCommand>{{Command::kZoom, 0, 0.5},
+                                                             {Command::kFocus, 0, 10.0},
+                                                             {Command::kMove, 0, 8.0, -4.0},
+                                                             {Command::kToggleProjection}}) {
+    const SimResult moved = run({c});
+    // The next frames show the new view whole (no trace of the old one), and it differs.
+    EXPECT_EQ(moved.microscope_live.rgba, moved.microscope.rgba) << int(c.what);
+    EXPECT_NE(moved.microscope.rgba, plain.microscope.rgba) << int(c.what);
+  }
+  // Home puts the scenario's view back.
+  const SimResult home = run({{Command::kZoom, 0, 0.5}, {Command::kMove, 0, 8.0, 0.0}, {Command::kViewHome}});
+  EXPECT_EQ(home.microscope.rgba, plain.microscope.rgba);
+}
+
+// The microscope's pedals on GPIO: each press one zoom or focus step, through the same
+// queue as the keys.
+TEST(Controls, TheMicroscopesGpioPedalsZoomAndFocus) {
+  GhostScenario g("", R"({"position_mm": [100, 100, 3000]}, {"position_mm": [100, 100, 3001], "speed_mm_s": 1})");
+  {
+    std::ifstream in(g.path);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    text.replace(text.find("{"), 1, R"({"gpio": {"zoom_in": {"chip": "gpiochip0", "name": "ZOOM+"},
+      "focus_in": {"chip": "gpiochip0", "name": "FOCUS+"}}, )");
+    std::ofstream(g.path) << text;
+  }
+  struct Handle final : GpioLine {
+    std::shared_ptr<FakeGpioLine> line;
+    explicit Handle(std::shared_ptr<FakeGpioLine> l) : line(std::move(l)) {}
+    int get() noexcept override { return line->get(); }
+    int set(int v) noexcept override { return line->set(v); }
+  };
+  std::map<std::string, std::shared_ptr<FakeGpioLine>> lines;
+  SimOptions o = headless(g.path);
+  o.seconds = 1.5;
+  o.open_gpio_line = [&](const GpioLineSpec& l, bool output) -> std::unique_ptr<GpioLine> {
+    EXPECT_FALSE(output);
+    auto f = std::make_shared<FakeGpioLine>();
+    lines[l.name] = f;
+    return std::make_unique<Handle>(f);
+  };
+  // Two presses of zoom-in, one of focus-in, each held a few frames.
+  o.on_frame = [&](const FrameView& f, ControlQueue&) {
+    lines["ZOOM+"]->value = (f.frame >= 3 && f.frame < 7) || (f.frame >= 10 && f.frame < 14);
+    lines["FOCUS+"]->value = f.frame >= 3 && f.frame < 7;
+  };
+  const SimResult res = runSimulation(o);
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_NEAR(res.microscope_camera.fov_deg, res.scenario.microscope.fov_deg / (kZoomStep * kZoomStep), 1e-9);
+  const glm::dvec3 moved = res.microscope_camera.target;
+  EXPECT_GT(glm::length(moved - cameraFor(res.scenario.microscope, loadScenarioLlo(res.scenario).meta()).target), 1.9);
+}
+
+// T takes up the scenario's next instrument: it cuts with its own radius from the next
+// tick, the recording has the change as an input and a "tool" event, and replays.
+TEST(Controls, ATakenUpToolCutsWithItsRadiusAndTheRecordingReplaysIt) {
+  GhostScenario g;
+  {
+    std::ifstream in(g.path);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    text.replace(text.find("{"), 1, R"({"tools": [{"kind": "sucker", "radius_mm": 3}], )");
+    std::ofstream(g.path) << text;
+  }
+  test::TempDir dir;
+  SimOptions o = headless(g.path);
+  o.record_path = dir.file("tools.h5");
+  bool switched = false;
+  o.on_frame = [&](const FrameView& f, ControlQueue& q) {
+    if (!switched && f.edits_sent > 20) {
+      q.push({Command::kNextTool});
+      switched = true;
+    }
+  };
+  const SimResult res = runSimulation(o);
+  ASSERT_TRUE(switched);
+  ASSERT_EQ(res.scenario.tools.size(), 2u);
+  const SessionRecording rec = readSession(o.record_path);
+  size_t probe_cuts = 0, sucker_cuts = 0;
+  for (const SessionTick& t : rec.ticks) {
+    if (!(t.flags & kTickCutSent)) continue;
+    if (t.tool == 0) {
+      EXPECT_EQ(t.cut_radius_mm, 6.0f);
+      ++probe_cuts;
+    } else {
+      EXPECT_EQ(t.cut_radius_mm, 3.0f);
+      ++sucker_cuts;
+    }
+  }
+  EXPECT_GT(probe_cuts, 0u);
+  EXPECT_GT(sucker_cuts, 0u);
+  bool event = false;
+  for (const SessionEvent& e : rec.events) event = event || (std::string(e.kind) == "tool" && std::string(e.detail) == "1 sucker");
+  EXPECT_TRUE(event);
+  const ReplayResult r = replaySession(o.record_path);
+  EXPECT_TRUE(r.matches()) << r.ticks_differing << " ticks differ from " << r.first_difference_tick;
+}
+
 TEST(Controls, KeysMapToTheCommandsTheHelpLists) {
   using K = GlContext::Key;
   EXPECT_EQ(commandForKey({K::kP})->what, Command::kTogglePause);

@@ -105,7 +105,9 @@ void addDeviceCommands(CLI::App& app, Runner& run) {
       j["gpio_lines"] = nlohmann::json::array();
       const Scenario sc = loadScenario(scenario->empty() ? configPath("scenarios/craniotomy.json") : *scenario);
       const std::pair<const char*, const std::optional<GpioLineSpec>*> roles[] = {
-          {"footswitch", &sc.gpio.footswitch}, {"clutch", &sc.gpio.clutch}, {"tick", &sc.gpio.tick}, {"fault", &sc.gpio.fault}};
+          {"footswitch", &sc.gpio.footswitch}, {"clutch", &sc.gpio.clutch},     {"tick", &sc.gpio.tick},
+          {"fault", &sc.gpio.fault},           {"zoom_in", &sc.gpio.zoom_in},    {"zoom_out", &sc.gpio.zoom_out},
+          {"focus_in", &sc.gpio.focus_in},     {"focus_out", &sc.gpio.focus_out}};
       for (const auto& [role, spec] : roles) {
         if (!*spec) continue;
         const bool output = std::string(role) == "tick" || std::string(role) == "fault";

@@ -86,6 +86,10 @@ void Recorder::noteEvents(const SessionTick& t) {
       events_.push_back(makeEvent(t.time_ns, t.tick, "dropped", std::to_string(missing) + " ticks"));
     }
     if (t.events & kTickReset) events_.push_back(makeEvent(t.time_ns, t.tick, "reset"));
+    if (t.tool != last_.tool)
+      events_.push_back(makeEvent(t.time_ns, t.tick, "tool",
+                                  std::to_string(t.tool) + " " +
+                                      (t.tool < cfg_.tool_names.size() ? cfg_.tool_names[t.tool] : std::string())));
     const bool paused = t.flags & kTickPaused, was_paused = last_.flags & kTickPaused;
     if (paused != was_paused) events_.push_back(makeEvent(t.time_ns, t.tick, paused ? "pause" : "resume"));
     if (t.fault != last_.fault) {

@@ -5,7 +5,7 @@
 // the session's events from the ticks: start, pause, resume, fault, fault-cleared,
 // dropped (a gap in the tick numbers: the ring was full), over-limit (the force went
 // over the touched tissue's limit), critical-contact (the tool touched a critical
-// structure: the vessel), reset (the scene put back to its start) and end; and it
+// structure: the vessel), tool (another instrument taken up), reset (the scene put back to its start) and end; and it
 // writes the events other threads tell it (hide and show, from the console).
 // The haptic thread never waits for it: when the disk stalls the ring fills, and the
 // haptic thread drops and counts ticks (cuts go through the scene buffer, apart).
@@ -29,6 +29,7 @@ struct RecorderConfig {
   // limit and whether it is critical. nullptr: those events are not written.
   const TissueTable* tissues = nullptr;
   std::atomic<int64_t>* stall_until_ns = nullptr;  // tests: the "disk" blocks until then (CLOCK_MONOTONIC)
+  std::vector<std::string> tool_names;  // for the "tool" event's detail: the scenario's tools
 };
 
 struct RecorderStats {

@@ -61,6 +61,7 @@ hid_t makeTickType() {
   H5Tinsert(t, "tissue", offsetof(SessionTick, tissue), H5T_NATIVE_UINT8);
   H5Tinsert(t, "flags", offsetof(SessionTick, flags), H5T_NATIVE_UINT8);
   H5Tinsert(t, "events", offsetof(SessionTick, events), H5T_NATIVE_UINT8);
+  H5Tinsert(t, "tool", offsetof(SessionTick, tool), H5T_NATIVE_UINT8);
   H5Tclose(d3);
   H5Tclose(d4);
   H5Tclose(f3);

@@ -42,12 +42,13 @@ std::optional<ControlCommand> commandForKey(const GlContext::KeyPress& k) {
     case K::kU: return ControlCommand{Command::kToggleHud};
     case K::kF12: return ControlCommand{Command::kScreenshot};
     case K::kB: return ControlCommand{Command::kBlackBoxDump};
+    case K::kT: return ControlCommand{Command::kNextTool};
     default: return std::nullopt;
   }
 }
 
 std::span<const KeyHelp> keyHelp() {
-  static constexpr std::array<KeyHelp, 14> kHelp{{
+  static constexpr std::array<KeyHelp, 15> kHelp{{
       {"P, Space", "pause / resume (the probe goes safe: no force, no cut)"},
       {"Shift+R", "reset the scene to the session's start"},
       {"1 .. 9", "hide / show that tissue label (planning)"},
@@ -58,6 +59,7 @@ std::span<const KeyHelp> keyHelp() {
       {"arrows, right drag", "move the microscope"},
       {"Home", "microscope back to the scenario's view"},
       {"mouse, left button", "with --device mouse: the tool, and cut"},
+      {"T", "the next instrument on the scenario's tray"},
       {"H, F1", "this help"},
       {"U", "HUD on / off"},
       {"F12", "screenshot of each window"},

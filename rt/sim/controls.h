@@ -28,6 +28,7 @@ enum class Command {
   kToggleHud,         // the trainee's HUD on or off
   kScreenshot,        // one PNG per window, now
   kBlackBoxDump,      // the haptic black box to a file
+  kNextTool,          // the next instrument on the scenario's tray
 };
 
 struct ControlCommand {

@@ -23,6 +23,7 @@ RenderLoop::RenderLoop(Llo& llo, const TissueTable& tissues, SceneBuffer& buffer
   changes_.split_roots.reserve(1024);
   changes_.converted.reserve(4096);
   frame_cuts_.reserve(4096);
+  for (const RenderLoopConfig::OtherTool& t : cfg_.other_tools) other_meshes_.push_back(makeInstrumentMesh(t.kind, t.size));
 }
 
 RenderLoop::~RenderLoop() {
@@ -218,7 +219,8 @@ std::vector<Instrument> RenderLoop::instruments() const {
   const glm::dvec3 right = glm::normalize(glm::cross(f, cfg_.microscope.up));
   const glm::dvec3 axis = glm::normalize(cfg_.microscope.eye + right * 80.0 - tip + glm::dvec3(0, 0, 1e-3));
   const glm::vec3 colour = t.safe ? glm::vec3(0.9f, 0.3f, 0.2f) : glm::vec3(0.78f, 0.8f, 0.85f);
-  return {{&tool_mesh_, instrumentPose(tip, axis), colour}};
+  const Mesh* mesh = t.tool > 0 && size_t(t.tool) <= other_meshes_.size() ? &other_meshes_[t.tool - 1] : &tool_mesh_;
+  return {{mesh, instrumentPose(tip, axis), colour}};
 }
 
 void RenderLoop::drawEye(int eye, const Camera& cam, const std::vector<Instrument>& inst, FrameTarget& target) {

@@ -39,6 +39,11 @@ struct RenderLoopConfig {
   Lighting lighting;           // both views (render/lighting.h)
   InstrumentKind tool = InstrumentKind::kProbe;
   InstrumentSize tool_size;  // [mm]
+  struct OtherTool {
+    InstrumentKind kind;
+    InstrumentSize size;
+  };
+  std::vector<OtherTool> other_tools;  // tools 1.. (ToolState::tool picks the one drawn)
   MouseInput* mouse = nullptr;  // window mode: the pointer drives this probe input
   std::atomic<int64_t>* stall_until_ns = nullptr;  // tests: the loop sleeps until then
   // Redraw only the damage rectangle (edited octants, the tool's old and new place)
@@ -127,6 +132,7 @@ class RenderLoop {
   RenderLoopConfig cfg_;
   RenderStats stats_;
   Mesh tool_mesh_;
+  std::vector<Mesh> other_meshes_;
   std::unique_ptr<GlContext> ctx_;   // headless
   std::unique_ptr<Screens> screens_; // windows
   GlContext* gl_ = nullptr;          // whichever of the two

@@ -20,7 +20,7 @@ bool sameOutputs(const SessionTick& a, const SessionTick& b) {
          std::memcmp(a.force_n, b.force_n, sizeof a.force_n) == 0 &&
          std::memcmp(a.cut_centre_mm, b.cut_centre_mm, sizeof a.cut_centre_mm) == 0 &&
          std::memcmp(&a.cut_radius_mm, &b.cut_radius_mm, sizeof a.cut_radius_mm) == 0 && a.cut_sequence == b.cut_sequence &&
-         a.fault == b.fault && a.tissue == b.tissue && a.flags == b.flags && a.events == b.events;
+         a.fault == b.fault && a.tissue == b.tissue && a.flags == b.flags && a.events == b.events && a.tool == b.tool;
 }
 
 TickInput inputOf(const SessionTick& t, const SessionMeta& m) {
@@ -34,6 +34,7 @@ TickInput inputOf(const SessionTick& t, const SessionMeta& m) {
   in.cut_enabled = t.flags & kTickCutEnabled;
   in.edit_room = t.flags & kTickEditRoom;
   in.reset = t.events & kTickReset;
+  in.tool = t.tool;
   return in;
 }
 
@@ -63,7 +64,7 @@ ReplayStart replayStartOf(const SessionRecording& rec, const std::string& path, 
 HapticConfig replayConfigFor(const SessionMeta& m, const ReplayStart& st) {
   HapticConfig hc;
   hc.period_ns = m.period_ns;
-  hc.tool_radius_mm = st.scenario.tool_radius_mm;
+  toolsInto(hc, st.scenario);
   hc.blackbox_ticks = 16;  // nothing reads it here
   hc.has_start_tool = st.has_start_tool;
   hc.start_tool_mm = st.start_tool_mm;

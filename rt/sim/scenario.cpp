@@ -15,7 +15,7 @@ namespace {
 // tool, each variant, and a view (ViewSpec).
 constexpr std::string_view kScenarioKeys[]{"name",        "tissues",      "tf",            "microscope_tf", "encode",
                                            "tool",        "spare_nodes",  "spare_bricks",  "atlas_borders", "variants",
-                                           "blackbox_seconds", "gpio", "scoring", "display"};
+                                           "blackbox_seconds", "gpio", "scoring", "display", "tools"};
 constexpr std::string_view kDisplayKeys[]{"layout",          "stereo",          "eye_width",          "eye_height",
                                           "console_width",   "console_height",  "microscope_monitor", "console_monitor",
                                           "microscope_fullscreen", "console_fullscreen", "convergence_mm", "warn_distance_mm"};
@@ -29,7 +29,8 @@ constexpr std::string_view kVesselKeys[]{"path_mm", "radius_mm", "intensity"};
 constexpr std::string_view kViewKeys[]{"target_mm", "azimuth_deg", "elevation_deg", "distance_mm", "fov_deg",
                                        "width",     "height",      "stereo_base_mm"};
 
-constexpr std::string_view kGpioKeys[]{"footswitch", "clutch", "tick", "fault", "debounce_ticks"};
+constexpr std::string_view kGpioKeys[]{"footswitch", "clutch",   "tick",     "fault",     "zoom_in",
+                                       "zoom_out",   "focus_in", "focus_out", "debounce_ticks"};
 constexpr std::string_view kGpioLineKeys[]{"chip", "offset", "name", "active_low"};
 
 std::optional<GpioLineSpec> readGpioLine(const cfg::Object& gpio, std::string_view role) {
@@ -181,16 +182,34 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
     s.gpio.clutch = readGpioLine(g, "clutch");
     s.gpio.tick = readGpioLine(g, "tick");
     s.gpio.fault = readGpioLine(g, "fault");
+    s.gpio.zoom_in = readGpioLine(g, "zoom_in");
+    s.gpio.zoom_out = readGpioLine(g, "zoom_out");
+    s.gpio.focus_in = readGpioLine(g, "focus_in");
+    s.gpio.focus_out = readGpioLine(g, "focus_out");
     s.gpio.debounce_ticks = int(g.integer("debounce_ticks", 1, 1000, s.gpio.debounce_ticks));
   }
   if (top.has("atlas_borders")) s.atlas_borders = *atlasBordersNamed(top.choice("atlas_borders", {"copied", "none"}, ""));
-  if (top.has("tool")) {
-    const cfg::Object t = top.child("tool", kToolKeys);
+  const auto readTool = [](const cfg::Object& t, ToolSpec spec) {
     if (t.has("kind"))
-      s.tool = instrumentKindFromName(t.choice("kind", {"probe", "sucker", "scalpel", "forceps", "needle"}, ""));
-    s.tool_radius_mm = t.number("radius_mm", 0.1, 50, s.tool_radius_mm);
-    s.tool_shaft_radius_mm = t.number("shaft_radius_mm", 0.1, 50, s.tool_shaft_radius_mm);
-    s.tool_shaft_length_mm = t.number("shaft_length_mm", 5, 500, s.tool_shaft_length_mm);
+      spec.kind = instrumentKindFromName(t.choice("kind", {"probe", "sucker", "scalpel", "forceps", "needle"}, ""));
+    spec.radius_mm = t.number("radius_mm", 0.1, 50, spec.radius_mm);
+    spec.shaft_radius_mm = t.number("shaft_radius_mm", 0.1, 50, spec.shaft_radius_mm);
+    spec.shaft_length_mm = t.number("shaft_length_mm", 5, 500, spec.shaft_length_mm);
+    spec.name = instrumentKindName(spec.kind);
+    return spec;
+  };
+  ToolSpec first;
+  first.name = instrumentKindName(first.kind);
+  if (top.has("tool")) first = readTool(top.child("tool", kToolKeys), first);
+  s.tool = first.kind;
+  s.tool_radius_mm = first.radius_mm;
+  s.tool_shaft_radius_mm = first.shaft_radius_mm;
+  s.tool_shaft_length_mm = first.shaft_length_mm;
+  s.tools = {first};
+  if (top.has("tools")) {
+    const cfg::Json& more = top.array("tools", 1, "a non-empty array of tools like \"tool\"");
+    if (more.size() + 1 > kMaxTools) top.fail("tools", "at most " + std::to_string(kMaxTools - 1) + " besides \"tool\"");
+    for (size_t i = 0; i < more.size(); ++i) s.tools.push_back(readTool(top.element("tools", i, kToolKeys), ToolSpec{}));
   }
   const cfg::Json& variants = top.array("variants", 1, "a non-empty array");
   std::optional<Variant> chosen;

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "devices/gpio.h"
 #include "render/atlas_borders.h"
@@ -27,6 +28,16 @@ struct ViewSpec {
   double stereo_base_mm = 0.0;
 };
 
+// One instrument the trainee can pick up (the scenario's "tool", then its "tools").
+struct ToolSpec {
+  InstrumentKind kind = InstrumentKind::kProbe;
+  double radius_mm = 2.0;        // the tip: what cuts and touches
+  double shaft_radius_mm = 0.0;  // 0: the kind's own proportion of the tip
+  double shaft_length_mm = 60.0;
+  std::string name;              // the kind's name
+};
+inline constexpr size_t kMaxTools = 8;
+
 struct Scenario {
   std::string name;
   std::string volume;             // as loadVolume takes it
@@ -37,6 +48,9 @@ struct Scenario {
   double tool_radius_mm = 2.0;        // the tip: what cuts and touches
   double tool_shaft_radius_mm = 0.0;  // 0: the kind's own proportion of the tip
   double tool_shaft_length_mm = 60.0;
+  // Every instrument on the tray: [0] is `tool` (the fields above), the rest from the
+  // "tools" array; the T key changes between them (at most kMaxTools).
+  std::vector<ToolSpec> tools;
   ViewSpec microscope, supervisor;
   size_t spare_nodes = 16384, spare_bricks = 8192;
   AtlasBorders atlas_borders = AtlasBorders::kCopied;  // the renderer's brick atlas

@@ -82,6 +82,10 @@ void SessionUi::drawHud(const WindowRect& a, int eye) {
     ImGui::SameLine();
     if (t) ImGui::Text("%s / %.2f N", t->name.c_str(), limit);
     else ImGui::TextColored(kGrey, "no contact");
+    if (last_.tool < cfg_.tool_names.size()) {
+      ImGui::TextUnformatted(cfg_.tool_names[last_.tool].c_str());
+      ImGui::SameLine();
+    }
     ImGui::TextColored(last_.cut_button ? kGreen : kGrey, last_.cut_button ? "[pedal ON ]" : "[pedal off]");
     ImGui::SameLine();
     ImGui::TextColored(last_.clutch ? kAmber : kGrey, last_.clutch ? "[clutch ON ]" : "[clutch off]");
@@ -152,7 +156,7 @@ void SessionUi::drawScore() {
 
 void SessionUi::drawPlots() {
   section("last 60 s");
-  const ImVec2 size(-1.0f, 70.0f);
+  const ImVec2 size(std::max(100.0f, ImGui::GetContentRegionAvail().x), 70.0f);
   plot_.clear();
   float fmax = 0.5f;
   for (const Point& p : history_) {

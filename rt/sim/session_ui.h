@@ -29,6 +29,7 @@ struct SessionUiConfig {
   double over_limit_warn_s = 0.5;   // force over the tissue's limit this long: a warning
   double plot_seconds = 60.0;
   std::string trainee, scenario;
+  std::vector<std::string> tool_names;  // the scenario's instruments (the HUD names the one in hand)
 };
 
 // What the main thread knows of the session besides the haptic snapshots.

@@ -100,6 +100,32 @@ std::unique_ptr<Probe> withGpioPanel(std::unique_ptr<Probe> probe, const GpioPan
                                      spec.debounce_ticks);
 }
 
+std::vector<std::string> toolNames(const Scenario& sc) {
+  std::vector<std::string> n;
+  for (const ToolSpec& t : sc.tools) n.push_back(t.name);
+  return n;
+}
+
+// The microscope's pedals, opened as the panel's lines are (setup; DeviceError naming the line).
+std::unique_ptr<MicroscopePedals> microscopePedals(const GpioPanelSpec& spec, const GpioLineOpener& open_line) {
+  const GpioLineOpener open = open_line ? open_line : [](const GpioLineSpec& l, bool output) {
+    return openGpioLine(l, output, "microsim");
+  };
+  auto line = [&](const std::optional<GpioLineSpec>& l, const char* role) -> std::unique_ptr<GpioLine> {
+    if (!l) return nullptr;
+    try {
+      return open(*l, false);
+    } catch (const DeviceError& e) {
+      throw DeviceError(std::string("the scenario's GPIO ") + role + " pedal (" + l->describe() + "): " + e.what());
+    }
+  };
+  auto zi = line(spec.zoom_in, "zoom_in");
+  auto zo = line(spec.zoom_out, "zoom_out");
+  auto fi = line(spec.focus_in, "focus_in");
+  auto fo = line(spec.focus_out, "focus_out");
+  return std::make_unique<MicroscopePedals>(std::move(zi), std::move(zo), std::move(fi), std::move(fo));
+}
+
 // llvmpipe sizes its rasteriser pool from the machine's CPU count; with the haptic
 // CPU taken, ask for as many as are left (unless the user chose a number).
 void useRenderCpus(const CpuPlan& cpus) {
@@ -180,7 +206,15 @@ RenderLoopConfig sceneRenderConfig(const Scenario& sc, const Llo::Meta& meta, bo
   rc.tool = sc.tool;
   rc.atlas_borders = sc.atlas_borders;
   rc.tool_size = {sc.tool_radius_mm, sc.tool_shaft_radius_mm, sc.tool_shaft_length_mm};
+  for (size_t i = 1; i < sc.tools.size(); ++i)
+    rc.other_tools.push_back({sc.tools[i].kind, {sc.tools[i].radius_mm, sc.tools[i].shaft_radius_mm, sc.tools[i].shaft_length_mm}});
   return rc;
+}
+
+void toolsInto(HapticConfig& hc, const Scenario& sc) {
+  hc.tool_radius_mm = sc.tool_radius_mm;
+  hc.tools = int(std::max<size_t>(1, std::min(sc.tools.size(), kMaxTools)));
+  for (int i = 1; i < hc.tools; ++i) hc.other_tool_radius_mm[size_t(i - 1)] = sc.tools[size_t(i)].radius_mm;
 }
 
 Camera cameraFor(const ViewSpec& v, const Llo::Meta& meta) {
@@ -219,6 +253,7 @@ SimResult runSimulation(const SimOptions& o) {
   auto* sim = dynamic_cast<SimProbe*>(probe.get());  // before the panel wraps it
   auto* replay = dynamic_cast<ReplayProbe*>(probe.get());
   if (sc.gpio.any()) probe = withGpioPanel(std::move(probe), sc.gpio, o.open_gpio_line);
+  std::unique_ptr<MicroscopePedals> pedals = sc.gpio.anyPedal() ? microscopePedals(sc.gpio, o.open_gpio_line) : nullptr;
   probe->open();
   res.probe_name = probe->capabilities().name;
 
@@ -227,7 +262,7 @@ SimResult runSimulation(const SimOptions& o) {
   hc.realtime = o.realtime;
   hc.realtime.cpu = res.cpus.haptic_cpu;
   hc.spin_ns = o.spin_ns;
-  hc.tool_radius_mm = sc.tool_radius_mm;
+  toolsInto(hc, sc);
   if (branch) {
     hc.has_start_tool = true;  // the tool goes on from where it was at the branch
     hc.start_tool_mm = branch->tool_mm;
@@ -268,7 +303,7 @@ SimResult runSimulation(const SimOptions& o) {
     record_ring = std::make_unique<SessionTickRing>(kRecordRingTicks);
     haptic.recordInto(record_ring.get(), meta.start_monotonic_ns);
     recorder = std::make_unique<Recorder>(*record_ring, *writer,
-                                          RecorderConfig{.tissues = &tissues, .stall_until_ns = o.record_stall_until_ns});
+                                          RecorderConfig{.tissues = &tissues, .stall_until_ns = o.record_stall_until_ns, .tool_names = toolNames(sc)});
   }
 
   // A reset goes back to the scan as the session began, on both copies.
@@ -297,6 +332,7 @@ SimResult runSimulation(const SimOptions& o) {
   uc.warn_distance_mm = o.warn_distance_mm >= 0.0 ? o.warn_distance_mm : sc.warn_distance_mm;
   uc.trainee = o.trainee;
   uc.scenario = sc.name;
+  uc.tool_names = toolNames(sc);
   SessionUi ui(uc, queue);
   if (!o.headless) rc.content = &ui;
   uint32_t critical_mask = 0;
@@ -317,6 +353,7 @@ SimResult runSimulation(const SimOptions& o) {
   double last_report = -1.0, last_health = -1.0;
   const std::string shot_dir = o.screenshot_dir.empty() ? (o.output_dir.empty() ? "." : o.output_dir) : o.screenshot_dir;
   int shots = 0;
+  uint8_t tool_in_hand = 0;
   FrameView fv;
   std::vector<LiveSnapshot> snaps;
   snaps.reserve(256);
@@ -348,6 +385,10 @@ SimResult runSimulation(const SimOptions& o) {
             note("show", uint8_t(l));
           }
         break;
+      case Command::kNextTool:
+        tool_in_hand = uint8_t((tool_in_hand + 1) % std::max<size_t>(1, sc.tools.size()));
+        haptic.setTool(tool_in_hand);
+        break;
       case Command::kToggleHelp: ui.toggleHelp(); break;
       case Command::kToggleHud: ui.toggleHud(); break;
       case Command::kScreenshot: {
@@ -373,6 +414,13 @@ SimResult runSimulation(const SimOptions& o) {
     fv.resets = haptic.resetsDone();
     fv.paused = control.paused.load();
     if (o.on_frame) o.on_frame(fv, queue);
+    if (pedals) {
+      const uint8_t p = pedals->poll();
+      if (p & MicroscopePedals::kZoomIn) queue.push({Command::kZoom, 0, 1.0 / kZoomStep});
+      if (p & MicroscopePedals::kZoomOut) queue.push({Command::kZoom, 0, kZoomStep});
+      if (p & MicroscopePedals::kFocusIn) queue.push({Command::kFocus, 0, kFocusStepMm});
+      if (p & MicroscopePedals::kFocusOut) queue.push({Command::kFocus, 0, -kFocusStepMm});
+    }
     for (const ControlCommand& c : queue.take()) apply(c, s);
     haptic.setPaused(control.paused.load(std::memory_order_relaxed));
     snaps.clear();
@@ -464,7 +512,8 @@ SimResult runSimulation(const SimOptions& o) {
   }
   res.render_llo_checksum = lloChecksum(render_llo);
   res.microscope_live = render.finishFrame();
-  res.microscope = render.snapshot(rc.microscope);
+  res.microscope_camera = render.microscope();
+  res.microscope = render.snapshot(render.microscope());  // the view as the trainee left it (zoomed, moved)
   res.supervisor = render.snapshot(rc.supervisor);
   res.texture_bytes = render.textureBytes();
   return res;

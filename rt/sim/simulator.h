@@ -114,6 +114,7 @@ struct SimResult {
   double seconds = 0.0;
   std::string probe_name;
   Image microscope, supervisor;   // final pictures, each drawn afresh
+  Camera microscope_camera;       // the trainee's view at the end (zoomed, focused, moved)
   Image microscope_live;          // the render loop's own last microscope frame (incremental)
   std::string realtime_warning;
   CpuPlan cpus;  // what the run's threads were given
@@ -141,6 +142,9 @@ Llo loadScenarioLlo(const Scenario& sc);
 // height: the microscope view's size; 0 for the scenario's). Setup; throws InputError.
 RenderLoopConfig sceneRenderConfig(const Scenario& sc, const Llo::Meta& meta, bool headless, const Lighting& lighting,
                                    int width = 0, int height = 0);
+
+// The scenario's instruments' cutting radii into the haptic config (tool 0 and the others).
+void toolsInto(HapticConfig& hc, const Scenario& sc);
 
 // Camera for a scenario view over an LLO.
 Camera cameraFor(const ViewSpec& v, const Llo::Meta& meta);
