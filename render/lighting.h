@@ -3,17 +3,19 @@
 // (render/shaders.h, shadeSample) mirror shadeSample() below; the CPU reference calls
 // it. No GL; plain data and pure functions, any thread.
 //
-// - The normal comes from the gradient of the interpolated scalar field by central
-//   differences half a voxel either side on each axis, in intensity units per mm. It
-//   is recomputed from the edited data at every sample, so a cut's wall is lit as it
-//   is cut, and nothing precomputed goes stale.
+// - The normal comes from the gradient of the interpolated scalar field by a central
+//   difference in intensity units per mm: the symmetric four-sample (tetrahedral)
+//   stencil, the field at p + h * (1,-1,-1), (-1,-1,1), (-1,1,-1) and (1,1,1) with h
+//   half a voxel, which is exact for a linear field like the six-sample one and costs
+//   two fetches fewer. It is recomputed from the edited data at every sample, so a
+//   cut's wall is lit as it is cut, and nothing precomputed goes stale.
 // - Where the gradient is weaker than kMinGradient the sample keeps its classified
 //   colour (flat regions do not sparkle); between kMinGradient and twice that the lit
 //   colour fades in.
 // - Lighting is two-sided: the normal is turned to face the viewer.
 // - A sample whose share of the pixel, (1 - alpha so far) * alpha, is below
 //   kMinShadeWeight is not lit: it cannot move the pixel by a tenth of a level, and
-//   skipping its six extra fetches is what keeps a translucent lit frame affordable.
+//   skipping its four extra fetches is what keeps a translucent lit frame affordable.
 #include <cmath>
 #include <glm/glm.hpp>
 #include <string>

@@ -31,14 +31,11 @@ float ReferenceRenderer::sample(glm::dvec3 p) const noexcept {
 }
 
 glm::dvec3 ReferenceRenderer::gradientMm(glm::dvec3 p) const noexcept {
+  // The tetrahedral central difference (render/lighting.h), as the shaders take it.
   constexpr double h = kGradientHalfStepVoxels;
-  glm::dvec3 g;
-  for (int a = 0; a < 3; ++a) {
-    glm::dvec3 e(0.0);
-    e[a] = h;
-    g[a] = (double(sample(p + e)) - double(sample(p - e))) / (2.0 * h * spacing_[a]);
-  }
-  return g;
+  const double a = sample(p + glm::dvec3(h, -h, -h)), b = sample(p + glm::dvec3(-h, -h, h));
+  const double e = sample(p + glm::dvec3(-h, h, -h)), f = sample(p + glm::dvec3(h, h, h));
+  return glm::dvec3(a - b - e + f, -a - b + e + f, -a + b - e + f) / (4.0 * h * spacing_);
 }
 
 uint8_t ReferenceRenderer::label(glm::dvec3 p) const noexcept {

@@ -199,15 +199,17 @@ float volumeSample(ivec3 c, vec3 v0, vec3 l, vec3 inv_atlas) {
 }
 
 #if MS_SHADING
-// The field's gradient [intensity per mm] at local position l of cell c: central
-// differences half a voxel either side, through volumeSample, so that they read
-// across brick faces exactly as the samples do, in both atlas layouts.
+// The field's gradient [intensity per mm] at local position l of cell c: the
+// symmetric four-sample (tetrahedral) central difference, samples at l + h * (+-1,
+// +-1, +-1) on alternate corners, through volumeSample, so that they read across
+// brick faces exactly as the samples do, in both atlas layouts. Four fetches, not
+// six, and exact for a linear field (render/lighting.h).
 vec3 gradientAt(ivec3 c, vec3 v0, vec3 l, vec3 inv_atlas) {
-  vec3 g;
-  g.x = volumeSample(c, v0, l + vec3(kHalfStep, 0.0, 0.0), inv_atlas) - volumeSample(c, v0, l - vec3(kHalfStep, 0.0, 0.0), inv_atlas);
-  g.y = volumeSample(c, v0, l + vec3(0.0, kHalfStep, 0.0), inv_atlas) - volumeSample(c, v0, l - vec3(0.0, kHalfStep, 0.0), inv_atlas);
-  g.z = volumeSample(c, v0, l + vec3(0.0, 0.0, kHalfStep), inv_atlas) - volumeSample(c, v0, l - vec3(0.0, 0.0, kHalfStep), inv_atlas);
-  return g / (2.0 * kHalfStep * u_spacing);
+  float a = volumeSample(c, v0, l + vec3(kHalfStep, -kHalfStep, -kHalfStep), inv_atlas);
+  float b = volumeSample(c, v0, l + vec3(-kHalfStep, -kHalfStep, kHalfStep), inv_atlas);
+  float e = volumeSample(c, v0, l + vec3(-kHalfStep, kHalfStep, -kHalfStep), inv_atlas);
+  float f = volumeSample(c, v0, l + vec3(kHalfStep, kHalfStep, kHalfStep), inv_atlas);
+  return vec3(a - b - e + f, -a - b + e + f, -a + b - e + f) / (4.0 * kHalfStep * u_spacing);
 }
 #endif
 
@@ -370,11 +372,13 @@ void main() {
     vec4 c = classify(v, label);
 #if MS_SHADING
     if ((1.0 - alpha) * c.a >= kMinShadeWeight) {
-      vec3 g;
-      g.x = texture(u_volume, (pv + vec3(kHalfStep, 0.0, 0.0)) * inv_dims).r - texture(u_volume, (pv - vec3(kHalfStep, 0.0, 0.0)) * inv_dims).r;
-      g.y = texture(u_volume, (pv + vec3(0.0, kHalfStep, 0.0)) * inv_dims).r - texture(u_volume, (pv - vec3(0.0, kHalfStep, 0.0)) * inv_dims).r;
-      g.z = texture(u_volume, (pv + vec3(0.0, 0.0, kHalfStep)) * inv_dims).r - texture(u_volume, (pv - vec3(0.0, 0.0, kHalfStep)) * inv_dims).r;
-      c.rgb = shadeSample(c.rgb, g * 255.0 / (2.0 * kHalfStep * u_spacing), label, L, -d);
+      // The same tetrahedral central difference as gradientAt().
+      float ga = texture(u_volume, (pv + vec3(kHalfStep, -kHalfStep, -kHalfStep)) * inv_dims).r;
+      float gb = texture(u_volume, (pv + vec3(-kHalfStep, -kHalfStep, kHalfStep)) * inv_dims).r;
+      float ge = texture(u_volume, (pv + vec3(-kHalfStep, kHalfStep, -kHalfStep)) * inv_dims).r;
+      float gf = texture(u_volume, (pv + vec3(kHalfStep, kHalfStep, kHalfStep)) * inv_dims).r;
+      vec3 g = vec3(ga - gb - ge + gf, -ga - gb + ge + gf, -ga + gb - ge + gf);
+      c.rgb = shadeSample(c.rgb, g * 255.0 / (4.0 * kHalfStep * u_spacing), label, L, -d);
     }
 #endif
     float a = c.a;

@@ -206,6 +206,67 @@ TEST(Haptic, TheHapticThreadAllocatesNothingAfterStart) {
   EXPECT_GT(threadAllocations(), before);
 }
 
+// The console's reset, a change of tool and the live snapshots, from other threads
+// while the loop runs (also under ThreadSanitizer): the LLO goes back to its start
+// exactly, the render side gets the reset in the stream's order, and the haptic
+// thread allocates nothing for any of it.
+TEST(Haptic, AResetATakenUpToolAndLiveSnapshotsAllocateNothingAndLoseNothing) {
+  Llo llo = phantomLlo();
+  const Llo start = llo;
+  ASSERT_TRUE(llo.sameShape(start));
+  Llo copy = llo;
+  const TissueTable tissues;
+  SceneBuffer buf;
+  SimProbe probe(script(kIntoSkull));
+  probe.open();
+  HapticConfig cfg = quiet();
+  cfg.tools = 2;
+  cfg.other_tool_radius_mm[0] = 7.0;
+  HapticLoop h(probe, llo, tissues, buf, cfg);
+  h.resetFrom(&start);
+  SpscRing<LiveSnapshot> live(64);
+  h.publishLiveInto(&live, 10);
+  h.start();
+  // The render side, on this thread: replays every record on its copy, a reset included.
+  RemovalCounts counts;
+  std::vector<LiveSnapshot> seen;
+  uint64_t resets_applied = 0, big_cuts = 0;
+  auto consume = [&] {
+    CutRecord r;
+    while (buf.consumeEditFromRender(r)) {
+      if (r.kind == CutRecord::kReset) {
+        copy = start;
+        counts = RemovalCounts{};
+        ++resets_applied;
+      } else {
+        big_cuts += r.radius_mm == 7.0f;
+        (void)carveSphere(copy, tissues, r, counts);
+      }
+    }
+    LiveSnapshot s;
+    while (live.tryPop(s)) seen.push_back(s);
+  };
+  EXPECT_TRUE(test::eventually([&] { consume(); return buf.editsSent() > 50; }));
+  h.setTool(1);
+  EXPECT_TRUE(test::eventually([&] { consume(); return big_cuts > 10; }));
+  EXPECT_TRUE(h.requestReset());
+  EXPECT_TRUE(test::eventually([&] { consume(); return h.resetsDone() == 1; }));
+  h.setPaused(true);  // no cut after the reset from here
+  EXPECT_TRUE(test::eventually([&] { consume(); return !seen.empty() && seen.back().paused; }));
+  h.stop();
+  consume();
+  EXPECT_EQ(h.stats().allocations_after_start, 0u);
+  EXPECT_EQ(resets_applied, 1u);
+  EXPECT_EQ(buf.editsSent(), buf.editsConsumed());
+  // Whatever was cut after the reset and before the pause, both copies hold the same.
+  const Volume a = llo.decode(), b = copy.decode();
+  EXPECT_EQ(a.samples, b.samples);
+  EXPECT_EQ(a.labels, b.labels);
+  EXPECT_EQ(seen.back().resets, 1u);
+  EXPECT_EQ(seen.back().tool, 1);
+  EXPECT_GT(seen.size(), 10u);
+}
+
 // The haptic thread cuts continuously while the consumer stalls; afterwards every edit
 // arrives in order and replaying them makes the consumer's copy identical.
 void stallTest(uint64_t stall_ticks) {

@@ -381,6 +381,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       SimOptions o;
       o.scenario = t->scenario.empty() ? configPath("scenarios/craniotomy.json") : t->scenario;
       o.headless = !t->window;
+      o.phase_timing = true;
       t->windows.apply(o);
       o.seconds = t->seconds;
       o.loop_script = true;
@@ -412,6 +413,11 @@ void addSimCommands(CLI::App& app, Runner& run) {
       j["baseline_thread"] = usage(base_info.usage);
       j["baseline_late_ticks"] = lateTicks(base_info.late);
       j["spin_us"] = t->spin_us;
+      const auto phase = [](const std::vector<double>& v) { return nlohmann::json{{"p50", pct(v, 0.5)}, {"p99", pct(v, 0.99)}}; };
+      j["frame_phases_ms"] = {{"edits", phase(res.render.phase_edits_ms)},
+                              {"eyes", phase(res.render.phase_eyes_ms)},
+                              {"supervisor", phase(res.render.phase_supervisor_ms)},
+                              {"present", phase(res.render.phase_present_ms)}};
       j["p999_over_baseline"] = base.quantile(0.999) > 0 ? res.haptic.period_error_us.quantile(0.999) / base.quantile(0.999) : 0.0;
       if (!t->json.empty()) std::ofstream(t->json) << j.dump(2) << "\n";
       if (!t->plot.empty())

@@ -253,13 +253,23 @@ void RenderLoop::drawEye(int eye, const Camera& cam, const std::vector<Instrumen
 
 void RenderLoop::frame(std::vector<int64_t>& made_ns) {
   const auto t0 = std::chrono::steady_clock::now();
+  // Phase timing (cfg_.phase_timing): finish the GL work of each phase before timing it.
+  auto mark = [&, last = t0](std::vector<double>& into) mutable {
+    if (!cfg_.phase_timing) return;
+    gl::finish();
+    const auto now = std::chrono::steady_clock::now();
+    into.push_back(std::chrono::duration<double, std::milli>(now - last).count());
+    last = now;
+  };
   made_ns.clear();
   applyEdits(&made_ns);
   ToolState t;
   if (buffer_.consumeToolFromRender(t)) stats_.last_tool = t;
   const std::vector<Instrument> inst = instruments();
+  mark(stats_.phase_edits_ms);
   drawEye(0, eyeCamera(0), inst, *micro_);
   if (micro_right_) drawEye(1, eyeCamera(1), inst, *micro_right_);
+  mark(stats_.phase_eyes_ms);
   if (screens_) {
     // The supervisor's wider view, a quarter of its rows each frame, so that its cost
     // (translucent, the whole head) is spread evenly instead of stalling every third
@@ -273,10 +283,12 @@ void RenderLoop::frame(std::vector<int64_t>& made_ns) {
     super_->setRegions({});
     const bool super_now = true;
     if (band == kSuperBands - 1) stats_.supervisor_frames++;
+    mark(stats_.phase_supervisor_ms);
     const std::vector<std::string> files =
         screens_->present(micro_->resultTexture(), micro_right_ ? micro_right_->resultTexture() : 0,
                           super_->resultTexture(), super_now, cfg_.content, std::exchange(shot_prefix_, {}));
     shot_files_.insert(shot_files_.end(), files.begin(), files.end());
+    mark(stats_.phase_present_ms);
   }
   gl::finish();
   const int64_t photon = monotonicNs();

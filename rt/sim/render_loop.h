@@ -57,6 +57,7 @@ struct RenderLoopConfig {
   const Llo* reset_llo = nullptr;  // a kReset record puts the view back to this (the session's start)
   ControlQueue* controls = nullptr;  // window: keys and the mouse's view gestures become commands here
   ScreenContent* content = nullptr;  // window: the HUD and console panels; nullptr: the views alone
+  bool phase_timing = false;         // time each phase of a frame (a GL finish after each): timing runs
 };
 
 struct RenderStats {
@@ -68,6 +69,10 @@ struct RenderStats {
   uint64_t incremental_frames = 0;     // microscope frames redrawn in part
   uint64_t supervisor_frames = 0;      // frames that redrew the supervisor's view
   uint64_t resets = 0;                 // kReset records applied
+  // With RenderLoopConfig::phase_timing, per frame [ms]: applying the edits and the
+  // uploads, the microscope's eyes, the supervisor's band, and showing the windows
+  // (composition, HUD and console, swaps).
+  std::vector<double> phase_edits_ms, phase_eyes_ms, phase_supervisor_ms, phase_present_ms;
   double redrawn_pixel_fraction = 0;   // mean over all microscope frames (1: all full)
   RemovalCounts removed;
   ToolState last_tool;

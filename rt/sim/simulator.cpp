@@ -322,6 +322,7 @@ SimResult runSimulation(const SimOptions& o) {
   rc.incremental = o.incremental;
   rc.display = withOverrides(sc.display, o.display);
   rc.convergence_mm = sc.convergence_mm;
+  rc.phase_timing = o.phase_timing;
   rc.reset_llo = &reset_llo;
   rc.controls = &queue;
   // The labels the scan holds, for the console's hide and show.

@@ -101,6 +101,7 @@ struct SimOptions {
   // DIR being output_dir when this is empty).
   std::string screenshot_dir;
   double warn_distance_mm = -1.0;  // HUD: the vessel warning's distance; < 0: the scenario's
+  bool phase_timing = false;       // the render loop times each phase of its frames (timing)
 };
 
 
