@@ -85,6 +85,9 @@ class RenderLoop {
  public:
   RenderLoop(Llo& llo, const TissueTable& tissues, SceneBuffer& buffer, RenderLoopConfig cfg);
   ~RenderLoop();
+  // Creates the GL context, or opens the windows (GlError when they cannot be had: no
+  // display, no such monitor, no stereo visual). run() does it when not done before.
+  void open() { ensureGl(); }
   // Runs frames until keep_going() is false (checked once per frame) or the window
   // closes. Creates the GL context on the calling thread.
   void run(const std::function<bool()>& keep_going);

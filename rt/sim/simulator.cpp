@@ -402,8 +402,17 @@ SimResult runSimulation(const SimOptions& o) {
       default: render.applyView(c); break;
     }
   };
+  // The windows (or the headless context) first: a display that cannot give them stops
+  // the run before any thread starts.
+  render.open();
   if (recorder) recorder->start();
   haptic.start();
+  // Whatever throws from here on, the haptic thread stops before the rings, metrics and
+  // snapshots it writes to go out of scope.
+  struct StopOnUnwind {
+    HapticLoop& h;
+    ~StopOnUnwind() { h.stop(); }
+  } stop_on_unwind{haptic};
   res.realtime_warning = haptic.stats().realtime.warning;  // written before running_ was set
   render.run([&] {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
