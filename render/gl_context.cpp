@@ -231,6 +231,24 @@ bool GlContext::pollEvents() {
   return !glfwWindowShouldClose(window_);
 }
 
+void GlContext::setFullscreen(bool on, int monitor) {
+  if (!window_ || on == fullscreen()) return;
+  if (!on) {
+    glfwSetWindowMonitor(window_, nullptr, windowed_x_, windowed_y_, windowed_w_, windowed_h_, GLFW_DONT_CARE);
+    return;
+  }
+  int n = 0;
+  GLFWmonitor** ms = glfwGetMonitors(&n);
+  if (n == 0) return;
+  GLFWmonitor* m = ms[monitor >= 0 && monitor < n ? monitor : 0];
+  glfwGetWindowPos(window_, &windowed_x_, &windowed_y_);
+  glfwGetWindowSize(window_, &windowed_w_, &windowed_h_);
+  const GLFWvidmode* mode = glfwGetVideoMode(m);
+  glfwSetWindowMonitor(window_, m, 0, 0, mode->width, mode->height, mode->refreshRate);
+}
+
+bool GlContext::fullscreen() const { return window_ && glfwGetWindowMonitor(window_) != nullptr; }
+
 bool GlContext::closeRequested() const { return window_ && glfwWindowShouldClose(window_); }
 
 bool GlContext::keyDown(Key k) const {

@@ -79,7 +79,7 @@ class GlContext {
     kSpace = 32, kMinus = 45, k0 = 48, k1, k2, k3, k4, k5, k6, k7, k8, k9, kPlus = 61,  // the + key without shift
     kA = 65, kB = 66, kF = 70, kH = 72, kL = 76, kN = 78, kO = 79, kP = 80, kR = 82, kS = 83, kT = 84, kU = 85, kV = 86,
     kEscape = 256, kTab = 258, kRight = 262, kLeft = 263, kDown = 264, kUp = 265, kPageUp = 266, kPageDown = 267,
-    kHome = 268, kF1 = 290, kF12 = 301,
+    kHome = 268, kF1 = 290, kF11 = 300, kF12 = 301,
   };
   struct KeyPress {
     Key key;
@@ -88,6 +88,10 @@ class GlContext {
   // Processes pending window events; false once the window has been asked to close.
   bool pollEvents();
   bool closeRequested() const;  // the window's close button (or Alt+F4) was used
+  // Full screen on `monitor` (-1: the one it is on, else the primary), or back to the
+  // window it was; the framebuffer size changes by the next pollEvents().
+  void setFullscreen(bool on, int monitor = -1);
+  bool fullscreen() const;
   bool keyDown(Key k) const;
   // The keys pressed since the last call, in order (auto-repeat included), less those a
   // listener wanted for itself.
@@ -122,6 +126,7 @@ class GlContext {
   std::vector<KeyPress> presses_;
   WindowListener* listener_ = nullptr;
   bool stereo_ = false;
+  int windowed_x_ = 0, windowed_y_ = 0, windowed_w_ = 0, windowed_h_ = 0;  // to go back from full screen
   Kind kind_ = Kind::kHeadlessEgl;
   void* egl_display_ = nullptr;
   void* egl_context_ = nullptr;

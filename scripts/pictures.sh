@@ -20,7 +20,7 @@ build/rt/microsim render "$ch2" "${view[@]}" --shading off -o "$out/head_unlit.p
 build/rt/microsim render "$ch2" "${view[@]}" -o "$out/head_lit.png"
 build/rt/microsim render "$ch2" "${view[@]}" --light 60,30 -o "$out/head_light_60_30.png"
 # The two screens, 60 s into the same session, as the trainee and the instructor see them.
-xvfb-run -a -s "-screen 0 2600x1400x24" build/rt/microsim run --quiet --seconds 60 --realtime off \
+xvfb-run -a -s "-screen 0 2600x1400x24" build/rt/microsim run --quiet --seconds 60 \
   --results build/pictures/results.sqlite --screenshot build/pictures/screens
 cp build/pictures/screens/microscope.png "$out/screens_microscope.png"
 cp build/pictures/screens/console.png "$out/screens_console.png"

@@ -54,6 +54,13 @@ add_executable(sim_tests simulator_test.cpp gl_test_support.cpp $<TARGET_OBJECTS
 target_link_libraries(sim_tests PRIVATE sim test_support GTest::gtest_main)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS sim TIMEOUT 600)
 
+# the simulator in real windows (Xvfb in CI). LeakSanitizer is off for this program:
+# Mesa's GLX driver, unloaded when the windows close, leaves a few kB it cannot name.
+add_executable(screens_tests screens_test.cpp $<TARGET_OBJECTS:alloc_count>)
+target_link_libraries(screens_tests PRIVATE sim test_support GTest::gtest_main)
+gtest_discover_tests(screens_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT
+  "${MICROSIM_TEST_ENV};ASAN_OPTIONS=detect_leaks=0:verify_asan_link_order=0:intercept_tls_get_addr=0" LABELS "sim;window" TIMEOUT 300)
+
 # session recordings: the HDF5 file and the recorder thread (also under ThreadSanitizer),
 # and replay against the live session
 add_executable(record_tests recorder_test.cpp)

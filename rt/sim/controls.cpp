@@ -41,6 +41,7 @@ std::optional<ControlCommand> commandForKey(const GlContext::KeyPress& k) {
     case K::kF1: return ControlCommand{Command::kToggleHelp};
     case K::kU: return ControlCommand{Command::kToggleHud};
     case K::kF12: return ControlCommand{Command::kScreenshot};
+    case K::kF11: return ControlCommand{Command::kToggleFullscreen, k.shift ? 1 : 0};
     case K::kB: return ControlCommand{Command::kBlackBoxDump};
     case K::kT: return ControlCommand{Command::kNextTool};
     default: return std::nullopt;
@@ -48,7 +49,7 @@ std::optional<ControlCommand> commandForKey(const GlContext::KeyPress& k) {
 }
 
 std::span<const KeyHelp> keyHelp() {
-  static constexpr std::array<KeyHelp, 15> kHelp{{
+  static constexpr std::array<KeyHelp, 16> kHelp{{
       {"P, Space", "pause / resume (the probe goes safe: no force, no cut)"},
       {"Shift+R", "reset the scene to the session's start"},
       {"1 .. 9", "hide / show that tissue label (planning)"},
@@ -62,6 +63,7 @@ std::span<const KeyHelp> keyHelp() {
       {"T", "the next instrument on the scenario's tray"},
       {"H, F1", "this help"},
       {"U", "HUD on / off"},
+      {"F11, Shift+F11", "the microscope window, the console: full screen or back"},
       {"F12", "screenshot of each window"},
       {"B", "black-box dump of the last haptic ticks"},
   }};

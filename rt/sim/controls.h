@@ -29,6 +29,7 @@ enum class Command {
   kScreenshot,        // one PNG per window, now
   kBlackBoxDump,      // the haptic black box to a file
   kNextTool,          // the next instrument on the scenario's tray
+  kToggleFullscreen,  // `label` 0: the microscope window, 1: the console, full screen or back
 };
 
 struct ControlCommand {

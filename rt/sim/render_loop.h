@@ -122,6 +122,10 @@ class RenderLoop {
   // Draws and shows one more frame, writing the screenshots (windows; nothing headless).
   void screenshotNow(const std::string& prefix);
   Screens* screens() noexcept { return screens_.get(); }
+  // A window full screen or back (windows only); the eyes follow from the next frame.
+  void toggleFullscreen(int window) {
+    if (screens_) screens_->toggleFullscreen(window);
+  }
 
  private:
   void ensureGl();

@@ -230,6 +230,12 @@ std::vector<std::string> Screens::present(GLuint left, GLuint right, GLuint supe
   return files;
 }
 
+void Screens::toggleFullscreen(int window) {
+  GlContext& w = window == 1 && console_ ? *console_ : *micro_;
+  const int monitor = window == 1 && console_ ? cfg_.console_monitor : cfg_.microscope_monitor;
+  w.setFullscreen(!w.fullscreen(), monitor);
+}
+
 void Screens::setTitles(const std::string& microscope, const std::string& console) {
   micro_->setTitle(microscope);
   titles_[0] = microscope;

@@ -90,6 +90,9 @@ class Screens {
   std::vector<std::string> present(GLuint left, GLuint right, GLuint supervisor, bool supervisor_changed,
                                    ScreenContent* content, const std::string& screenshot_prefix = {});
   void setTitles(const std::string& microscope, const std::string& console);
+  // Window 0 (the microscope) or 1 (the console; the one window in the single layout)
+  // full screen on its configured monitor, or back; the views follow the new size.
+  void toggleFullscreen(int window);
   // The windows' framebuffer sizes: microscope, then the console's (when it is a window).
   std::vector<glm::ivec2> windowSizes() const;
   const std::vector<std::string>& titles() const noexcept { return titles_; }  // as set, the same order

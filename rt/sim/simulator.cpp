@@ -390,6 +390,7 @@ SimResult runSimulation(const SimOptions& o) {
         tool_in_hand = uint8_t((tool_in_hand + 1) % std::max<size_t>(1, sc.tools.size()));
         haptic.setTool(tool_in_hand);
         break;
+      case Command::kToggleFullscreen: render.toggleFullscreen(c.label); break;
       case Command::kToggleHelp: ui.toggleHelp(); break;
       case Command::kToggleHud: ui.toggleHud(); break;
       case Command::kScreenshot: {
