@@ -58,6 +58,22 @@ struct GhostScenario {
   }
 };
 
+// The panel (or the pedals) owns the lines it opens and drops them with the run: it
+// gets a handle to a line the test keeps.
+struct Handle final : GpioLine {
+  std::shared_ptr<FakeGpioLine> line;
+  explicit Handle(std::shared_ptr<FakeGpioLine> l) : line(std::move(l)) {}
+  int get() noexcept override { return line->get(); }
+  int set(int v) noexcept override { return line->set(v); }
+};
+
+// Whether a recording has an event of this kind (and detail, when given).
+bool hasEvent(const std::vector<SessionEvent>& events, const std::string& kind, const std::string& detail = "") {
+  for (const SessionEvent& e : events)
+    if (std::string(e.kind) == kind && (detail.empty() || std::string(e.detail) == detail)) return true;
+  return false;
+}
+
 SimOptions headless(const std::string& scenario) {
   SimOptions o;
   o.scenario = scenario;
@@ -207,14 +223,6 @@ TEST(Simulator, TheScenariosGpioPanelGatesCutsTicksAndSignalsFaults) {
       "fault": {"chip": "gpiochip0", "name": "FAULT"}, "debounce_ticks": 3}, )");
     std::ofstream(g.path) << text;
   }
-  // The panel owns the lines it opens and drops them with the run: it gets a handle
-  // to a line the test keeps.
-  struct Handle final : GpioLine {
-    std::shared_ptr<FakeGpioLine> line;
-    explicit Handle(std::shared_ptr<FakeGpioLine> l) : line(std::move(l)) {}
-    int get() noexcept override { return line->get(); }
-    int set(int v) noexcept override { return line->set(v); }
-  };
   for (const bool pressed : {false, true}) {
     std::map<std::string, std::shared_ptr<FakeGpioLine>> lines;
     SimOptions o = headless(g.path);
@@ -365,9 +373,7 @@ TEST(Controls, PauseHoldsTheProbeSafeWithNoForceAndNoCut) {
     EXPECT_EQ(t.force_n[0] * t.force_n[0] + t.force_n[1] * t.force_n[1] + t.force_n[2] * t.force_n[2], 0.0);
   }
   EXPECT_GT(paused_ticks, 500u);
-  bool pause_event = false;
-  for (const SessionEvent& e : rec.events) pause_event = pause_event || std::string(e.kind) == "pause";
-  EXPECT_TRUE(pause_event);
+  EXPECT_TRUE(hasEvent(rec.events, "pause"));
 }
 
 TEST(Controls, ResetRestoresTheScenesLloExactlyOnBothCopiesAndReplaysBitForBit) {
@@ -399,9 +405,7 @@ TEST(Controls, ResetRestoresTheScenesLloExactlyOnBothCopiesAndReplaysBitForBit) 
   const ReplayResult r = replaySession(o.record_path);
   EXPECT_TRUE(r.matches()) << r.ticks_differing << " ticks differ from " << r.first_difference_tick;
   EXPECT_EQ(r.llo_checksum, res.initial_llo_checksum);
-  bool reset_event = false;
-  for (const SessionEvent& e : r.events) reset_event = reset_event || std::string(e.kind) == "reset";
-  EXPECT_TRUE(reset_event);
+  EXPECT_TRUE(hasEvent(r.events, "reset"));
 }
 
 TEST(Controls, AHiddenLabelLeavesNoTraceInTheNextFrame) {
@@ -424,9 +428,7 @@ TEST(Controls, AHiddenLabelLeavesNoTraceInTheNextFrame) {
   EXPECT_NE(hidden.microscope.rgba, shown.microscope.rgba);
   EXPECT_EQ(shown.microscope_live.rgba, shown.microscope.rgba);
   const SessionRecording rec = readSession(dir.file("hide.h5"));
-  bool hide_event = false;
-  for (const SessionEvent& e : rec.events) hide_event = hide_event || (std::string(e.kind) == "hide" && std::string(e.detail) == "1 skin");
-  EXPECT_TRUE(hide_event);
+  EXPECT_TRUE(hasEvent(rec.events, "hide", "1 skin"));
 }
 
 TEST(Controls, ZoomFocusMoveAndProjectionChangeTheTraineesView) {
@@ -467,12 +469,6 @@ TEST(Controls, TheMicroscopesGpioPedalsZoomAndFocus) {
       "focus_in": {"chip": "gpiochip0", "name": "FOCUS+"}}, )");
     std::ofstream(g.path) << text;
   }
-  struct Handle final : GpioLine {
-    std::shared_ptr<FakeGpioLine> line;
-    explicit Handle(std::shared_ptr<FakeGpioLine> l) : line(std::move(l)) {}
-    int get() noexcept override { return line->get(); }
-    int set(int v) noexcept override { return line->set(v); }
-  };
   std::map<std::string, std::shared_ptr<FakeGpioLine>> lines;
   SimOptions o = headless(g.path);
   o.seconds = 1.5;
@@ -531,9 +527,7 @@ TEST(Controls, ATakenUpToolCutsWithItsRadiusAndTheRecordingReplaysIt) {
   }
   EXPECT_GT(probe_cuts, 0u);
   EXPECT_GT(sucker_cuts, 0u);
-  bool event = false;
-  for (const SessionEvent& e : rec.events) event = event || (std::string(e.kind) == "tool" && std::string(e.detail) == "1 sucker");
-  EXPECT_TRUE(event);
+  EXPECT_TRUE(hasEvent(rec.events, "tool", "1 sucker"));
   const ReplayResult r = replaySession(o.record_path);
   EXPECT_TRUE(r.matches()) << r.ticks_differing << " ticks differ from " << r.first_difference_tick;
 }
