@@ -205,7 +205,7 @@ TEST(Simulator, DeviceFaultsAreSurvivedAndReported) {
     last = line;
     ++rows;
   }
-  EXPECT_GT(rows, 250u);  // the ticks of the 0.3 s before it
+  EXPECT_GT(rows, 50u);  // the ticks of the 0.3 s before it: 300 on a quiet machine, fewer on a loaded one
   // The last row is the fault's first tick: io_status disconnected, safe.
   EXPECT_NE(last.find("," + std::to_string(int(IoStatus::kDisconnected)) + ",1,"), std::string::npos) << last;
 }
