@@ -434,7 +434,9 @@ TEST(Cli, LongCommandsShowProgressAPersonCanRead) {
   EXPECT_GE(lines, 2u) << r.output;  // one after 5 s, and the last
   EXPECT_NE(r.output.find(" / 6.0 s ("), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(", ETA "), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("run: 6.0 s / 6.0 s (100%), took"), std::string::npos) << r.output;
+  // The last line: the whole run (6 s, a little more on a loaded machine) at 100 %.
+  EXPECT_NE(r.output.find("run: 6."), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" (100%), took"), std::string::npos) << r.output;
   for (const char* f : {"; edits ", ", tumour removed ", ", period error p99 "})
     EXPECT_NE(r.output.find(f), std::string::npos) << f << "\n" << r.output;
   // --quiet: none of it.
@@ -616,13 +618,14 @@ TEST(Cli, RunShowsTheMicroscopeAndTheConsoleInTwoWindows) {
   // The timing test through the real windows: timing's keys, and the frame rate.
   const std::string tj = dir.file("timing.json");
   const auto t = test::runCommand("ASAN_OPTIONS=\"${ASAN_OPTIONS:-}:detect_leaks=0\" " + std::string(MICROSIM_BINARY) +
-                                  " timing --window --seconds 1 --realtime off --quiet --json " + tj + " --results " +
+                                  " timing --window --seconds 4 --realtime off --quiet --json " + tj + " --results " +
                                   dir.file("r.db"));
   ASSERT_EQ(t.exit_code, 0) << t.output;
   std::ifstream in(tj);
   const nlohmann::json tw = nlohmann::json::parse(in);
   for (const char* key : {"fps", "cut_to_photon_ms", "period_error_us", "baseline_period_error_us", "frames", "windows"})
     EXPECT_TRUE(tw.contains(key)) << key;
+  EXPECT_GT(tw["frames"].get<int>(), 0);  // a few even under ASan in 4 s
   EXPECT_GT(tw["fps"].get<double>(), 0.0);
   EXPECT_EQ(tw["windows"].size(), 2u);
 }

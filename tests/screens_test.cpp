@@ -19,7 +19,7 @@ SimOptions windowed() {
   o.scenario = kConfig + "/scenarios/phantom.json";
   o.headless = false;
   o.realtime.enable = false;
-  o.seconds = 2.5;
+  o.seconds = 6.0;  // frames, not seconds, pace the toggles: a few even under ASan
   return o;
 }
 
@@ -29,7 +29,7 @@ TEST(Screens, FullScreenAndBackAndTheEyesFollowTheWindow) {
   SimOptions o = windowed();
   o.screenshot_dir = dir.file("shots");
   o.on_frame = [](const FrameView& f, ControlQueue& q) {
-    if (f.frame == 3) q.push({Command::kToggleFullscreen, 0});  // F11
+    if (f.frame == 2) q.push({Command::kToggleFullscreen, 0});  // F11
   };
   const SimResult full = runSimulation(o);
   ASSERT_EQ(full.window_sizes.size(), 2u);
@@ -43,7 +43,7 @@ TEST(Screens, FullScreenAndBackAndTheEyesFollowTheWindow) {
   EXPECT_EQ(shot.height, w.y);
   // And back: F11 again gives the window it was.
   o.on_frame = [](const FrameView& f, ControlQueue& q) {
-    if (f.frame == 3 || f.frame == 8) q.push({Command::kToggleFullscreen, 0});
+    if (f.frame == 2 || f.frame == 4) q.push({Command::kToggleFullscreen, 0});
   };
   const SimResult back = runSimulation(o);
   EXPECT_EQ(back.window_sizes[0], glm::ivec2(1280, 640));
