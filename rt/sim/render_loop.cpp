@@ -281,12 +281,11 @@ void RenderLoop::frame(std::vector<int64_t>& made_ns) {
     renderer_->draw(llo_, cfg_.supervisor, inst, cfg_.step_mm, *super_);
     super_->resolve();
     super_->setRegions({});
-    const bool super_now = true;
     if (band == kSuperBands - 1) stats_.supervisor_frames++;
     mark(stats_.phase_supervisor_ms);
     const std::vector<std::string> files =
         screens_->present(micro_->resultTexture(), micro_right_ ? micro_right_->resultTexture() : 0,
-                          super_->resultTexture(), super_now, cfg_.content, std::exchange(shot_prefix_, {}));
+                          super_->resultTexture(), cfg_.content, std::exchange(shot_prefix_, {}));
     shot_files_.insert(shot_files_.end(), files.begin(), files.end());
     mark(stats_.phase_present_ms);
   }

@@ -182,11 +182,11 @@ glm::dvec2 Screens::cursorInEye() const {
   return glm::clamp(p * (glm::dvec2(eyeRenderSize()) / glm::dvec2(e)), glm::dvec2(0.0), glm::dvec2(eyeRenderSize() - 1));
 }
 
-std::vector<std::string> Screens::present(GLuint left, GLuint right, GLuint supervisor, bool supervisor_changed,
+std::vector<std::string> Screens::present(GLuint left, GLuint right, GLuint supervisor,
                                           ScreenContent* content, const std::string& shot) {
   std::vector<std::string> files;
   const bool panels = content && cfg_.hud;
-  if (supervisor_changed) super_view_->copyFrom(supervisor);
+  super_view_->copyFrom(supervisor);  // a band of it changes every frame
   void* view = UiLayer::textureId(super_view_->texture());
   const glm::ivec2 fb = micro_->framebufferSize();
   EyeCompositor::clearWindow(fb, micro_->stereo());

@@ -83,11 +83,11 @@ class Screens {
   GlContext* consoleWindow() noexcept { return console_.get(); }
 
   // Shows a frame: the eyes' textures (right may be 0 in mono) in the microscope
-  // window under the HUD, and the supervisor's (updated when `supervisor_changed`) in
+  // window under the HUD, and the supervisor's (a band of it new each frame) in
   // the console; swaps both. With `screenshot_prefix`, writes PREFIXmicroscope.png and
   // PREFIXconsole.png (one per window; "DIR/" gives DIR/microscope.png) from the frame
   // before the swap, and returns their paths.
-  std::vector<std::string> present(GLuint left, GLuint right, GLuint supervisor, bool supervisor_changed,
+  std::vector<std::string> present(GLuint left, GLuint right, GLuint supervisor,
                                    ScreenContent* content, const std::string& screenshot_prefix = {});
   void setTitles(const std::string& microscope, const std::string& console);
   // Window 0 (the microscope) or 1 (the console; the one window in the single layout)
