@@ -12,6 +12,8 @@ add_library(render STATIC
   screen_region.cpp
   brick_atlas.cpp
   cell_table.cpp
+  dense_volume.cpp
+  ray_bounds.cpp
   octant_renderer.cpp
   dllo_player.cpp
   screen_compose.cpp

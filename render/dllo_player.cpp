@@ -10,12 +10,13 @@ double ms(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-DlloPlayer::DlloPlayer(const DlloSeries& series, const TransferFunction& tf, AtlasBorders borders)
+DlloPlayer::DlloPlayer(const DlloSeries& series, const TransferFunction& tf, AtlasBorders borders, Proxies proxies)
     : series_(series),
       tf_(tf),
       borders_(borders),
+      proxies_(proxies),
       working_(series.first),
-      renderer_(std::make_unique<OctantRenderer>(working_, Proxies::kRegions, OctantRenderer::kDefaultRegionEdge, borders)) {
+      renderer_(std::make_unique<OctantRenderer>(working_, proxies, 0, borders)) {
   renderer_->setTransferFunction(working_, tf_);
   if (frames() > 1) {
     Llo last = series_.first;
@@ -82,11 +83,11 @@ StepStats DlloPlayer::seek(int k) {
   };
   if (k < frame_) {
     // Back by reverse steps (all recorded on the way here) when together they carry
-    // fewer bricks than the tree holds: each brick sent is one slot, and a rebuild
-    // sends every slot.
+    // fewer bytes than a rebuild sends: each brick sent is one slot (or its voxels in
+    // the dense scan), and a rebuild sends every slot (or the whole scan).
     size_t bricks = 0;
     for (int f = k; f < frame_; ++f) bricks += back_[size_t(f - 1)].brick_count;
-    if (bricks >= working_.brickCount()) return rebuild(k);
+    if (bricks * renderer_->bytesPerBrick() >= renderer_->wholeUploadBytes(working_)) return rebuild(k);
     while (frame_ > k) add(apply(back_[size_t(frame_ - 2)], frame_ - 1));
     last_seek_stepped_ = true;
     return s;
@@ -105,7 +106,7 @@ StepStats DlloPlayer::rebuild(int k) {
   s.apply_ms = ms(t0);
   const auto t1 = std::chrono::steady_clock::now();
   const Lighting light = renderer_->lighting();
-  renderer_ = std::make_unique<OctantRenderer>(working_, Proxies::kRegions, OctantRenderer::kDefaultRegionEdge, borders_);
+  renderer_ = std::make_unique<OctantRenderer>(working_, proxies_, 0, borders_);
   renderer_->setTransferFunction(working_, tf_);
   renderer_->setLighting(light);
   s.upload_ms = ms(t1);

@@ -28,9 +28,12 @@ struct StepStats {
 
 class DlloPlayer {
  public:
-  // `borders` picks the renderer's atlas layout (render/brick_atlas.h): without
-  // borders a step re-sends only the changed bricks, never a neighbour's border.
-  DlloPlayer(const DlloSeries& series, const TransferFunction& tf, AtlasBorders borders = AtlasBorders::kCopied);
+  // `proxies` picks the octant renderer (render/octant_renderer.h; by default the dense
+  // one where the scan fits), `borders` the atlas layout of the others
+  // (render/brick_atlas.h): without borders a step re-sends only the changed bricks,
+  // never a neighbour's border.
+  DlloPlayer(const DlloSeries& series, const TransferFunction& tf, AtlasBorders borders = AtlasBorders::kCopied,
+             Proxies proxies = Proxies::kAuto);
   int frame() const noexcept { return frame_; }  // 1-based
   int frames() const noexcept { return series_.frames(); }
   // Advances one frame (wrapping to 1 with `loop`, else staying at the last).
@@ -53,6 +56,7 @@ class DlloPlayer {
   const DlloSeries& series_;
   TransferFunction tf_;
   AtlasBorders borders_;
+  Proxies proxies_;
   Llo working_;
   std::unique_ptr<OctantRenderer> renderer_;
   StepStats apply(const Dllo& d, int to_frame, Dllo* undo = nullptr);

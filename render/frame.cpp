@@ -134,6 +134,7 @@ void FrameTarget::beginInstruments() {
 
 namespace {
 void volumeState() {
+  glBlendEquation(GL_FUNC_ADD);
   glEnable(GL_DEPTH_TEST);  // against the saturation mask only
   glDepthFunc(GL_LESS);
   glDepthMask(GL_FALSE);
@@ -169,6 +170,28 @@ void FrameTarget::beginVolume() {
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_vol_.get());
   glViewport(0, 0, width_, height_);
   volumeState();
+}
+
+void FrameTarget::beginRayBounds() {
+  if (!fbo_bounds_.get()) {
+    bounds_tex_ = texture2d(GL_RG32F, width_, height_);
+    GLuint f;
+    glCreateFramebuffers(1, &f);
+    fbo_bounds_ = gl::Framebuffer(f);
+    glNamedFramebufferTexture(f, GL_COLOR_ATTACHMENT0, bounds_tex_.get(), 0);
+    glNamedFramebufferDrawBuffer(f, GL_COLOR_ATTACHMENT0);
+    if (glCheckNamedFramebufferStatus(f, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw GlError("ray bounds framebuffer incomplete");
+  }
+  const float none[4] = {kNoBound, kNoBound, 0, 0};
+  applyScissor();
+  glClearNamedFramebufferfv(fbo_bounds_.get(), GL_COLOR, 0, none);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_bounds_.get());
+  glViewport(0, 0, width_, height_);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  glEnable(GL_BLEND);
+  glBlendEquation(GL_MIN);
 }
 
 void FrameTarget::maskSaturated() {

@@ -37,6 +37,13 @@ class FrameTarget {
   // them (early ray termination between batches); leaves the volume pass bound.
   void maskSaturated();
   GLuint distanceTexture() const noexcept { return tmax_.get(); }
+  // Clears and binds the ray-bounds target (RG32F, made on first use): per pixel the
+  // nearest entry into the visible blocks (r) and minus the farthest exit (g), both
+  // kNoBound where no block face was drawn, under GL_MIN blending; render/ray_bounds.h
+  // draws into it. Scissored to the regions of an incremental frame.
+  static constexpr float kNoBound = 1e30f;
+  void beginRayBounds();
+  GLuint rayBoundsTexture() const noexcept { return bounds_tex_.get(); }
   // Composites the volume over the instruments into the result texture.
   void resolve();
   GLuint resultFramebuffer() const noexcept { return fbo_result_.get(); }
@@ -52,6 +59,8 @@ class FrameTarget {
   int n_regions_ = 0;
   gl::Texture inst_color_, tmax_, inst_depth_, vol_color_, vol_depth_, result_;
   gl::Framebuffer fbo_inst_, fbo_vol_, fbo_mask_, fbo_result_;
+  gl::Texture bounds_tex_;
+  gl::Framebuffer fbo_bounds_;
   gl::Program mask_prog_, resolve_prog_;
   gl::VertexArray empty_vao_;
 };

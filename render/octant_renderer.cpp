@@ -52,27 +52,70 @@ void setupProxyVao(gl::VertexArray& vao, gl::Buffer& cube, gl::Buffer& inst) {
 
 }  // namespace
 
+const char* proxiesName(Proxies p) noexcept {
+  switch (p) {
+    case Proxies::kLeaves: return "leaves";
+    case Proxies::kRegions: return "regions";
+    case Proxies::kDense: return "dense";
+    case Proxies::kAuto: break;
+  }
+  return "auto";
+}
+
+Proxies autoProxies(const Llo& llo, size_t budget) noexcept {
+  return DenseVolume::bytesFor(llo) + size_t(TransferFunction::kIntensities) * TransferFunction::kLabels * 16 <= budget
+             ? Proxies::kDense
+             : Proxies::kRegions;
+}
+
+namespace {
+Proxies resolved(const Llo& llo, Proxies p) { return p == Proxies::kAuto ? autoProxies(llo) : p; }
+int edgeFor(const Llo& llo, Proxies p, int edge) {
+  if (edge == 0) edge = p == Proxies::kDense ? OctantRenderer::kDefaultBlockEdge : OctantRenderer::kDefaultRegionEdge;
+  return std::clamp(edge, llo.brickEdge(), llo.treeEdge());
+}
+}  // namespace
+
 OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge, AtlasBorders borders)
-    : proxies_(proxies),
-      region_edge_(std::clamp(region_edge, llo.brickEdge(), llo.treeEdge())),
+    : proxies_(resolved(llo, proxies)),
+      region_edge_(edgeFor(llo, proxies_, region_edge)),
       order_(llo),
-      atlas_(llo, borders),
-      cells_(llo),
-      lut_(llo.meta().has_labels),
-      prog_(compile(false)) {
+      lut_(llo.meta().has_labels) {
   if ((region_edge_ & (region_edge_ - 1)) != 0) throw GlError("region edge must be a power of two");
+  if (proxies_ == Proxies::kDense) {
+    dense_ = std::make_unique<DenseVolume>(llo);
+    bounds_ = std::make_unique<RayBounds>(llo, region_edge_);
+    dense_brick_bytes_ = llo.brickVoxels() * (llo.meta().has_labels ? 2 : 1);
+    uploaded_ += dense_->bytes();
+  } else {
+    atlas_ = std::make_unique<BrickAtlas>(llo, borders);
+    cells_ = std::make_unique<CellTable>(llo);
+  }
+  prog_ = compile(false);
   setupProxyVao(vao_, cube_, instance_buf_);
+  if (proxies_ == Proxies::kDense) {
+    // One cube enclosing the scan; the shader clips each ray to the scan's box.
+    const glm::ivec3 d = llo.meta().dims;
+    const Instance box{{0, 0, 0, float(std::max({d.x, d.y, d.z}))}, {0, 0, 0, 0}};
+    glNamedBufferStorage(instance_buf_.get(), sizeof(box), &box, 0);
+  } else {
+    uploaded_ += atlas_->uploadAll(llo);
+  }
   glVertexArrayVertexBuffer(vao_.get(), 1, instance_buf_.get(), 0, sizeof(Instance));
-  uploaded_ += atlas_.uploadAll(llo);
   setTransferFunction(llo, tf_);
   gl::check("OctantRenderer");
 }
 
 gl::Program OctantRenderer::compile(bool lit) const {
+  if (proxies_ == Proxies::kDense) {
+    std::string fs = fragment(shaders::kDenseFs, lit);
+    fs.insert(fs.find('\n') + 1, std::string("#define MS_LABELS ") + (dense_->hasLabels() ? "1" : "0") + "\n");
+    return gl::Program(gl::program(shaders::kVolumeVs, fs.c_str(), lit ? "dense, lit" : "dense"));
+  }
   return gl::Program(proxies_ == Proxies::kLeaves
-             ? gl::program(shaders::kVolumeVs, proxyFragment(shaders::kOctantFs, atlas_.border(), lit).c_str(),
+             ? gl::program(shaders::kVolumeVs, proxyFragment(shaders::kOctantFs, atlas_->border(), lit).c_str(),
                            lit ? "octant, lit" : "octant")
-             : gl::program(shaders::kVolumeVs, proxyFragment(shaders::kRegionFs, atlas_.border(), lit).c_str(),
+             : gl::program(shaders::kVolumeVs, proxyFragment(shaders::kRegionFs, atlas_->border(), lit).c_str(),
                            lit ? "region, lit" : "region"));
 }
 
@@ -96,7 +139,8 @@ void OctantRenderer::setTransferFunction(const Llo& llo, const TransferFunction&
   tf_ = tf;
   ensureNodeTables(llo);
   for (uint32_t i = 0; i < llo.nodeSlots(); ++i) refreshVisibility(llo, i);
-  uploaded_ += cells_.updateAll(llo, atlas_, visible_);
+  if (cells_) uploaded_ += cells_->updateAll(llo, *atlas_, visible_);
+  bounds_stale_ = true;
 }
 
 size_t OctantRenderer::applyChanges(const Llo& llo, std::span<const uint32_t> changed, std::span<const CodeKey> topology,
@@ -115,10 +159,17 @@ size_t OctantRenderer::applyChanges(const Llo& llo, std::span<const uint32_t> ch
         for (int x = lo.x; x < hi.x; ++x)
           if (const uint32_t leaf = llo.leafAtCell(x, y, z); leaf != kNoNode) refreshVisibility(llo, leaf);
   }
-  size_t bytes = hints ? atlas_.uploadChanged(llo, changed, hints->roots, hints->leaves)
-                       : atlas_.uploadChanged(llo, changed, topology);
+  if (dense_) {
+    // The voxels of what changed, and the blocks' visibility with them.
+    const size_t bytes = dense_->upload(llo, changed, topology);
+    bounds_stale_ = true;
+    uploaded_ += bytes;
+    return bytes;
+  }
+  size_t bytes = hints ? atlas_->uploadChanged(llo, changed, hints->roots, hints->leaves)
+                       : atlas_->uploadChanged(llo, changed, topology);
   // The cell table follows: a leaf's kind, slot, mean or visibility may have changed.
-  bytes += cells_.update(llo, atlas_, visible_, changed, topology);
+  bytes += cells_->update(llo, *atlas_, visible_, changed, topology);
   uploaded_ += bytes;
   return bytes;
 }
@@ -126,6 +177,10 @@ size_t OctantRenderer::applyChanges(const Llo& llo, std::span<const uint32_t> ch
 void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<Instrument>& instruments, double step,
                           FrameTarget& target) {
   instruments_.draw(cam, instruments, target);
+  if (dense_) {
+    drawDense(llo, cam, step, Frusta(cam, target), target);
+    return;
+  }
   collectInstances(llo, cam, Frusta(cam, target));
   drawn_ = instances_.size();
   target.beginVolume();
@@ -195,7 +250,7 @@ void OctantRenderer::collectInstances(const Llo& llo, const Camera& cam, const F
     }
     uint32_t slot = 0;
     if (n.kind == NodeKind::kBrick) {
-      const glm::ivec3 c = atlas_.brickCell(n.brick);
+      const glm::ivec3 c = atlas_->brickCell(n.brick);
       slot = uint32_t(c.x) | uint32_t(c.y) << 10 | uint32_t(c.z) << 20;
     }
     instances_.push_back({{float(o.x), float(o.y), float(o.z), float(edge)}, {uint32_t(n.kind), slot, n.mean, n.label}});
@@ -223,17 +278,17 @@ void OctantRenderer::drawInstances(const Llo& llo, const Camera& cam, double ste
   const GLuint p = prog.get();
   glUseProgram(p);
   setVolumeUniforms(p, cam, tf_, step, llo.meta().spacing_mm, lut_, target, light_);
-  glBindTextureUnit(2, atlas_.samples());
+  glBindTextureUnit(2, atlas_->samples());
   glUniform1i(prog.uniform("u_atlas"), 2);
-  glBindTextureUnit(3, atlas_.labels());
+  glBindTextureUnit(3, atlas_->labels());
   glUniform1i(prog.uniform("u_atlas_labels"), 3);
-  glUniform1i(prog.uniform("u_slot_edge"), atlas_.slotEdge());
-  glUniform3fv(prog.uniform("u_atlas_size"), 1, glm::value_ptr(glm::vec3(atlas_.sizeTexels())));
+  glUniform1i(prog.uniform("u_slot_edge"), atlas_->slotEdge());
+  glUniform3fv(prog.uniform("u_atlas_size"), 1, glm::value_ptr(glm::vec3(atlas_->sizeTexels())));
   glUniform1i(prog.uniform("u_has_labels"), llo.meta().has_labels ? 1 : 0);
   // Region proxies walk the cell table; a borderless atlas reads neighbours through it.
-  glBindTextureUnit(5, cells_.texture());
+  glBindTextureUnit(5, cells_->texture());
   glUniform1i(prog.uniform("u_cells"), 5);
-  glUniform1i(prog.uniform("u_cells_axis"), cells_.cellsPerAxis());
+  glUniform1i(prog.uniform("u_cells_axis"), cells_->cellsPerAxis());
   glUniform1i(prog.uniform("u_brick_edge"), llo.brickEdge());
   glBindVertexArray(vao_.get());
   // Batches of octants with the saturation mask refreshed between them.
@@ -250,6 +305,63 @@ void OctantRenderer::drawInstances(const Llo& llo, const Camera& cam, double ste
     }
   }
   gl::check("OctantRenderer::draw");
+}
+
+void OctantRenderer::drawDense(const Llo& llo, const Camera& cam, double step, const Frusta& frusta,
+                               FrameTarget& target) {
+  if (bounds_stale_) {
+    bounds_->rebuild(llo, visible_);
+    bounds_stale_ = false;
+  }
+  const glm::dvec3 sp = llo.meta().spacing_mm;
+  const double be = double(bounds_->blockEdge());
+  // The faces of blocks the view meets; and whether a visible block in view crosses the
+  // near plane, where its entry face would be clipped away: those rays start at the
+  // near plane (their exit still bounds them).
+  faces_in_view_.clear();
+  culled_ = 0;
+  for (const RayBounds::Face& f : bounds_->faces()) {
+    const glm::dvec3 lo = (glm::dvec3(f.block_lo) - 1.0) * sp, hi = (glm::dvec3(f.block_lo) + be + 1.0) * sp;
+    if (frusta.meets(lo, hi))
+      faces_in_view_.push_back(f);
+    else
+      ++culled_;
+  }
+  drawn_ = faces_in_view_.size();
+  const glm::dvec3 fwd = cam.forward();
+  const double near = cam.nearPlane(), margin = glm::length(sp);
+  bool from_near = false;
+  for (const glm::ivec3& b : bounds_->visibleBlocks()) {
+    const glm::dvec3 lo = (glm::dvec3(b) - 1.0) * sp, hi = (glm::dvec3(b) + be + 1.0) * sp;
+    double dmin = 1e300;
+    for (int c = 0; c < 8; ++c) {
+      const glm::dvec3 p((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
+      dmin = std::min(dmin, glm::dot(p - cam.eye, fwd));
+    }
+    if (dmin <= near + margin && frusta.meets(lo, hi)) {
+      from_near = true;
+      break;
+    }
+  }
+  bounds_->draw(cam, sp, faces_in_view_, target);
+  target.beginVolume();
+  if (faces_in_view_.empty()) return;
+  const gl::Program& prog = light_.on ? prog_lit_ : prog_;
+  const GLuint p = prog.get();
+  glUseProgram(p);
+  setVolumeUniforms(p, cam, tf_, step, sp, lut_, target, light_);
+  glBindTextureUnit(2, dense_->samples());
+  glUniform1i(prog.uniform("u_volume"), 2);
+  glBindTextureUnit(3, dense_->labels());
+  glUniform1i(prog.uniform("u_volume_labels"), 3);
+  glBindTextureUnit(4, target.rayBoundsTexture());
+  glUniform1i(prog.uniform("u_bounds"), 4);
+  glUniform3fv(prog.uniform("u_dims"), 1, glm::value_ptr(glm::vec3(dense_->dims())));
+  glUniform3fv(prog.uniform("u_texels"), 1, glm::value_ptr(glm::vec3(dense_->texels())));
+  glUniform1i(prog.uniform("u_from_near"), from_near ? 1 : 0);
+  glBindVertexArray(vao_.get());
+  glDrawArraysInstanced(GL_TRIANGLES, 0, GLsizei(unitCube().size()), 1);
+  gl::check("OctantRenderer::drawDense");
 }
 
 NaiveRenderer::NaiveRenderer(const Llo& llo)

@@ -7,21 +7,30 @@
 // function makes transparent are skipped. Opaque instruments are drawn first; the
 // volume stops at their distance.
 //
-// Two kinds of proxy, the same picture:
+// Three kinds of proxy, the same picture:
 // - kLeaves: one cube per visible leaf, as the paper draws them.
 // - kRegions (default): one cube per region, the octree node of regionEdge() voxels
 //   (or a bigger leaf), holding visible leaves. Its fragment walks the region's cells
 //   through the CellTable, skipping invisible cells and stopping once opaque. Far
 //   fewer, larger fragments: on llvmpipe a frame of ch2 costs a third to a half of the
 //   leaf proxies' (docs/BENCHMARKS.md).
+// - kDense (the default where the scan fits the texture budget): the scan as one dense
+//   3D texture, kept current by re-sending the boxes of changed leaves; the octree only
+//   leaps over invisible space (the outer faces of the visible blocks bound each
+//   pixel's ray: render/ray_bounds.h) and each pixel marches between its bounds in one
+//   fragment, stopping once opaque. A sample costs what the naive renderer's does.
 //
 // Render thread; GL context current. Allocates at construction and when the tree
 // grows; a frame allocates only when the visible set outgrows its buffers.
 #include <span>
 #include <vector>
 
+#include <memory>
+
 #include "render/brick_atlas.h"
 #include "render/cell_table.h"
+#include "render/dense_volume.h"
+#include "render/ray_bounds.h"
 #include "render/display_order.h"
 #include "render/frame.h"
 
@@ -31,14 +40,23 @@ namespace microsim {
 enum class Proxies {
   kLeaves,   // one per visible leaf, as the paper draws them
   kRegions,  // one per region (octree node of the region edge) holding visible leaves
+  kDense,    // the dense scan, each ray bounded by the visible blocks' faces
+  kAuto,     // kDense where the dense scan fits the texture budget, else kRegions
 };
+// Bytes of texture a renderer may hold by default (kAuto's choice).
+inline constexpr size_t kDefaultTextureBudget = size_t(1) << 30;
+const char* proxiesName(Proxies p) noexcept;  // "leaves", "regions", "dense", "auto"
+// What kAuto resolves to for `llo` under `budget_bytes`.
+Proxies autoProxies(const Llo& llo, size_t budget_bytes = kDefaultTextureBudget) noexcept;
 
 class OctantRenderer {
  public:
-  static constexpr int kDefaultRegionEdge = 64;  // [voxels]
-  // `region_edge` (a power of two, at least the brick edge) matters for kRegions only;
-  // `borders` picks how the atlas keeps filtering seamless (render/brick_atlas.h).
-  explicit OctantRenderer(const Llo& llo, Proxies proxies = Proxies::kRegions, int region_edge = kDefaultRegionEdge,
+  static constexpr int kDefaultRegionEdge = 64;  // kRegions [voxels]
+  static constexpr int kDefaultBlockEdge = 8;    // kDense: the ray bounds' blocks [voxels]
+  // `region_edge` (a power of two, at least the brick edge; 0: the kind's default) is
+  // the region of kRegions or the block of kDense; `borders` picks how the atlas keeps
+  // filtering seamless (render/brick_atlas.h; kLeaves and kRegions only).
+  explicit OctantRenderer(const Llo& llo, Proxies proxies = Proxies::kAuto, int region_edge = 0,
                           AtlasBorders borders = AtlasBorders::kCopied);
   void setTransferFunction(const Llo& llo, const TransferFunction& tf);
   // Gradient lighting (render/lighting.h); off by default. The first time it is
@@ -67,13 +85,24 @@ class OctantRenderer {
   // Proxy cubes drawn in the last frame (leaves or regions, by proxies()).
   size_t octantsDrawn() const noexcept { return drawn_; }
   size_t octantsCulled() const noexcept { return culled_; }
-  size_t bricksResident() const noexcept { return atlas_.residentBricks(); }
-  // Atlas, cell table and transfer-function LUT.
-  size_t textureBytes() const noexcept { return atlas_.textureBytes() + cells_.bytes() + lut_.bytes(); }
+  // Bricks in the atlas (kDense: 0, it holds none).
+  size_t bricksResident() const noexcept { return atlas_ ? atlas_->residentBricks() : 0; }
+  // Atlas, cell table and transfer-function LUT; for kDense the dense scan and the LUT.
+  size_t textureBytes() const noexcept {
+    return (atlas_ ? atlas_->textureBytes() + cells_->bytes() : dense_->bytes()) + lut_.bytes();
+  }
   size_t bytesUploadedTotal() const noexcept { return uploaded_; }
-  // Upload calls so far, atlas and cell table (applyChanges() sends few, large ones).
-  size_t uploadCallsTotal() const noexcept { return atlas_.uploadCalls() + cells_.uploadCalls(); }
-  size_t bytesPerBrick() const noexcept { return atlas_.bytesPerSlot(); }
+  // Upload calls so far, atlas and cell table, or dense texture (applyChanges() sends
+  // few, large ones).
+  size_t uploadCallsTotal() const noexcept {
+    return atlas_ ? atlas_->uploadCalls() + cells_->uploadCalls() : dense_->uploadCalls();
+  }
+  // Bytes a rebuild of `llo`'s textures sends: every brick's slot, or the dense scan.
+  size_t wholeUploadBytes(const Llo& llo) const noexcept {
+    return atlas_ ? atlas_->bytesPerSlot() * llo.brickCount() : dense_->bytes();
+  }
+  // Bytes one brick takes when sent: its atlas slot, or its voxels in the dense scan.
+  size_t bytesPerBrick() const noexcept { return atlas_ ? atlas_->bytesPerSlot() : dense_brick_bytes_; }
   const DisplayOrder& displayOrder() const noexcept { return order_; }
 
  private:
@@ -96,12 +125,19 @@ class OctantRenderer {
   void collectInstances(const Llo& llo, const Camera& cam, const Frusta& frusta);
   // Draws instances_ in batches, masking saturated pixels between them.
   void drawInstances(const Llo& llo, const Camera& cam, double step_mm, FrameTarget& target);
+  // kDense: the ray bounds of the faces the frusta meet, then one march per pixel.
+  void drawDense(const Llo& llo, const Camera& cam, double step_mm, const Frusta& frusta, FrameTarget& target);
 
   Proxies proxies_;
   int region_edge_;
   DisplayOrder order_;
-  BrickAtlas atlas_;
-  CellTable cells_;
+  std::unique_ptr<BrickAtlas> atlas_;  // kLeaves and kRegions
+  std::unique_ptr<CellTable> cells_;
+  std::unique_ptr<DenseVolume> dense_;  // kDense
+  std::unique_ptr<RayBounds> bounds_;
+  bool bounds_stale_ = true;
+  size_t dense_brick_bytes_ = 0;
+  std::vector<RayBounds::Face> faces_in_view_;
   LutTexture lut_;
   InstrumentPass instruments_;
   gl::Program prog_, prog_lit_;  // the fragment shader of proxies(), unlit and lit

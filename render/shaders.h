@@ -342,6 +342,107 @@ void main() {
 }
 )";
 
+// Ray bounds (render/ray_bounds.h): one quad per outer face of a visible block, on the
+// block's box grown by a voxel; each fragment gives its ray parameter to the nearest
+// entry (a face seen from outside) or, negated, to the farthest exit, under GL_MIN.
+inline constexpr const char* kBoundsVs = R"(#version 450 core
+layout(location = 1) in vec4 i_box;    // xyz: low corner [voxels], w: edge [voxels]
+layout(location = 2) in uvec4 i_face;  // x: axis * 2 + side (1: the high face)
+uniform mat4 u_view_proj;
+uniform vec3 u_spacing;
+uniform vec3 u_eye, u_forward;
+uniform int u_perspective;
+out vec3 v_world;
+flat out int v_front;
+void main() {
+  const ivec2 quad[6] = ivec2[](ivec2(0, 0), ivec2(1, 0), ivec2(1, 1), ivec2(0, 0), ivec2(1, 1), ivec2(0, 1));
+  int axis = int(i_face.x >> 1u);
+  float side = float(i_face.x & 1u);
+  ivec2 q = quad[gl_VertexID];
+  vec3 c;
+  c[axis] = side;
+  c[(axis + 1) % 3] = float(q.x);
+  c[(axis + 2) % 3] = float(q.y);
+  vec3 p = (i_box.xyz + c * i_box.w) * u_spacing;
+  // Seen from outside: the eye (or, for parallel rays, the view direction) lies on the
+  // face's outward side.
+  vec3 n = vec3(0.0);
+  n[axis] = side * 2.0 - 1.0;
+  v_front = (u_perspective != 0 ? dot(n, u_eye - p) : -dot(n, u_forward)) > 0.0 ? 1 : 0;
+  v_world = p;
+  gl_Position = u_view_proj * vec4(p, 1.0);
+}
+)";
+
+inline constexpr const char* kBoundsFs = R"(#version 450 core
+in vec3 v_world;
+flat in int v_front;
+uniform vec3 u_eye, u_forward;
+uniform int u_perspective;
+layout(location = 0) out vec2 o_bounds;
+void main() {
+  float t = u_perspective != 0 ? length(v_world - u_eye) : dot(v_world - u_eye, u_forward);
+  o_bounds = v_front != 0 ? vec2(t, 1e30) : vec2(1e30, -t);
+}
+)";
+
+// The dense octant renderer (Proxies::kDense): each pixel marches the dense scan between
+// its ray bounds, front to back, stopping once opaque. No branch in the loop but the
+// lighting's (compiled in only for lit programs); labels are fetched only in the
+// MS_LABELS variant.
+inline constexpr const char* kDenseFs = R"(
+uniform sampler3D u_volume;
+uniform usampler3D u_volume_labels;
+uniform sampler2D u_bounds;    // r: nearest entry, g: minus the farthest exit
+uniform vec3 u_dims;           // the scan's extent [voxels]
+uniform vec3 u_texels;         // the texture's: the scan and a layer of padding
+uniform int u_from_near;       // 1: a visible block crosses the near plane; start there
+void main() {
+  vec3 o, d;
+  pixelRay(o, d);
+  vec2 b = texelFetch(u_bounds, ivec2(gl_FragCoord.xy), 0).rg;
+  float t0, t1;
+  if (b.g >= 1e29 || !segment(o, d, vec3(0.0), u_dims * u_spacing, t0, t1)) discard;
+  if (u_from_near == 0) t0 = max(t0, b.r);
+  t1 = min(t1, -b.g);
+  float phase = samplePhase();
+  float k = ceil(t0 / u_step - phase), k1 = ceil(t1 / u_step - phase);
+  vec3 ov = o / u_spacing, dv = d / u_spacing;  // the ray in voxels
+  vec3 inv_dims = 1.0 / u_texels;
+  vec3 acc = vec3(0.0);
+  float alpha = 0.0;
+#if MS_SHADING
+  vec3 L = lightFor(d);
+#endif
+  while (k < k1 && alpha < 0.996) {
+    vec3 pv = ov + dv * ((k + phase) * u_step);
+    float v = textureLod(u_volume, pv * inv_dims, 0.0).r * 255.0;
+#if MS_LABELS
+    uint label = texelFetch(u_volume_labels, clamp(ivec3(floor(pv)), ivec3(0), ivec3(u_texels) - 1), 0).r;
+#else
+    const uint label = 0u;
+#endif
+    vec4 c = classify(v, label);
+#if MS_SHADING
+    if ((1.0 - alpha) * c.a >= kMinShadeWeight) {
+      // The same tetrahedral central difference as gradientAt().
+      float ga = textureLod(u_volume, (pv + vec3(kHalfStep, -kHalfStep, -kHalfStep)) * inv_dims, 0.0).r;
+      float gb = textureLod(u_volume, (pv + vec3(-kHalfStep, -kHalfStep, kHalfStep)) * inv_dims, 0.0).r;
+      float ge = textureLod(u_volume, (pv + vec3(-kHalfStep, kHalfStep, -kHalfStep)) * inv_dims, 0.0).r;
+      float gf = textureLod(u_volume, (pv + vec3(kHalfStep, kHalfStep, kHalfStep)) * inv_dims, 0.0).r;
+      vec3 g = vec3(ga - gb - ge + gf, -ga - gb + ge + gf, -ga + gb - ge + gf);
+      c.rgb = shadeSample(c.rgb, g * 255.0 / (4.0 * kHalfStep * u_spacing), label, L, -d);
+    }
+#endif
+    acc += (1.0 - alpha) * c.a * c.rgb;
+    alpha += (1.0 - alpha) * c.a;
+    k += 1.0;
+  }
+  if (alpha <= 0.0) discard;
+  o_color = vec4(acc, alpha);
+}
+)";
+
 inline constexpr const char* kNaiveFs = R"(
 uniform sampler3D u_volume;
 uniform usampler3D u_volume_labels;

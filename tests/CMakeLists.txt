@@ -3,6 +3,9 @@ include(GoogleTest)
 
 # Runs the tests start store their sessions here, not in the user's data folder.
 set(MICROSIM_TEST_ENV "XDG_DATA_HOME=${CMAKE_BINARY_DIR}/test-data")
+# gtest_discover_tests flattens its PROPERTIES into one list, so a list-valued property
+# ("a;b") there turns its second item into a property name: every property passed to
+# it below holds one item (one label; the ASan options as ENVIRONMENT_MODIFICATION).
 
 set(MICROSIM_DATA_DEFS
   MICROSIM_CH2="/usr/share/mricron/templates/ch2.nii.gz"
@@ -47,7 +50,7 @@ gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "$
 # rt: lock-free buffers, loops, haptics (no GL): also built under ThreadSanitizer
 add_executable(rt_tests rt_primitives_test.cpp cpu_plan_test.cpp haptic_test.cpp $<TARGET_OBJECTS:alloc_count>)
 target_link_libraries(rt_tests PRIVATE rt test_support GTest::gtest_main)
-gtest_discover_tests(rt_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS "rt;threads" TIMEOUT 300)
+gtest_discover_tests(rt_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS rt TIMEOUT 300)
 
 # the whole simulator, headless GL
 add_executable(sim_tests simulator_test.cpp gl_test_support.cpp $<TARGET_OBJECTS:alloc_count>)
@@ -58,17 +61,18 @@ gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MI
 # Mesa's GLX driver, unloaded when the windows close, leaves a few kB it cannot name.
 add_executable(screens_tests screens_test.cpp $<TARGET_OBJECTS:alloc_count>)
 target_link_libraries(screens_tests PRIVATE sim test_support GTest::gtest_main)
-gtest_discover_tests(screens_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT
-  "${MICROSIM_TEST_ENV};ASAN_OPTIONS=detect_leaks=0:verify_asan_link_order=0:intercept_tls_get_addr=0" LABELS "sim;window" TIMEOUT 300)
+gtest_discover_tests(screens_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}"
+  ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=set:detect_leaks=0:verify_asan_link_order=0:intercept_tls_get_addr=0"
+  LABELS window TIMEOUT 300)
 
 # session recordings: the HDF5 file and the recorder thread (also under ThreadSanitizer),
 # and replay against the live session
 add_executable(record_tests recorder_test.cpp)
 target_link_libraries(record_tests PRIVATE record test_support GTest::gtest_main)
-gtest_discover_tests(record_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS "record;threads")
+gtest_discover_tests(record_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS record)
 add_executable(replay_tests replay_test.cpp gl_test_support.cpp $<TARGET_OBJECTS:alloc_count>)
 target_link_libraries(replay_tests PRIVATE sim test_support GTest::gtest_main)
-gtest_discover_tests(replay_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS "record;sim" TIMEOUT 600)
+gtest_discover_tests(replay_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS record TIMEOUT 600)
 
 # ... and read without microsim, as an analyst would (Debian's python3-h5py)
 add_test(NAME recording_h5py

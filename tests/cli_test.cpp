@@ -100,13 +100,15 @@ TEST(Cli, RenderReportsFrameStatistics) {
   for (const char* k : {"ms_per_frame", "octants_drawn", "bricks_resident", "texture_bytes"}) EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_TRUE(test::haveFile(dir.file("p.png")));
   EXPECT_EQ(runMicrosim("render phantom:32 -o " + dir.file("p.png") + " --hide spleen").exit_code, 2);
-  EXPECT_EQ(j["proxies"], "regions");
-  // Either kind of proxy; a region edge that is not a power of two is refused by name.
+  EXPECT_EQ(j["proxies"], "dense");  // the default where the scan fits the texture budget
+  EXPECT_EQ(j["region_edge"], 8);  // the ray bounds' blocks: a brick
+  // Any kind of proxy; a region edge that is not a power of two is refused by name.
   const auto leaves = runMicrosim("render phantom:32 -o " + dir.file("l.png") + " --size 64x64 --json --proxies leaves");
   ASSERT_EQ(leaves.exit_code, 0) << leaves.output;
   EXPECT_EQ(nlohmann::json::parse(leaves.output)["proxies"], "leaves");
   // Without atlas borders the same bricks hold less texture; a kind it does not know is refused.
-  const auto bare = runMicrosim("render phantom:32 -o " + dir.file("b.png") + " --size 64x64 --json --atlas-borders none");
+  const auto bare =
+      runMicrosim("render phantom:32 -o " + dir.file("b.png") + " --size 64x64 --json --proxies regions --atlas-borders none");
   ASSERT_EQ(bare.exit_code, 0) << bare.output;
   const auto jb = nlohmann::json::parse(bare.output), jl = nlohmann::json::parse(leaves.output);
   EXPECT_EQ(jb["atlas_borders"], "none");

@@ -11,13 +11,15 @@
 namespace microsim {
 namespace {
 
-// Either atlas layout: the borderless player is held to the picture of a fresh
-// renderer with copied borders.
+// Either atlas layout, and the dense renderer: each player is held to the picture of
+// a fresh default renderer.
 TEST(DlloPlayback, EveryFrameLooksLikeItsOwnLlo) {
   test::glContext();
-  for (AtlasBorders borders : {AtlasBorders::kCopied, AtlasBorders::kNone}) {
-    SCOPED_TRACE(borders == AtlasBorders::kNone ? "borderless" : "copied");
-    const std::string tag = borders == AtlasBorders::kNone ? "_borderless" : "";
+  const std::pair<Proxies, AtlasBorders> kinds[] = {
+      {Proxies::kRegions, AtlasBorders::kCopied}, {Proxies::kRegions, AtlasBorders::kNone}, {Proxies::kDense, AtlasBorders::kCopied}};
+  for (const auto& [proxies, borders] : kinds) {
+    const std::string tag = proxies == Proxies::kDense ? "_dense" : borders == AtlasBorders::kNone ? "_borderless" : "";
+    SCOPED_TRACE("player" + tag);
     const Volume4D v = makeBolusPhantom(64, 8);
     const LloParams p{8, 0.0, 0};
     const DlloSeries s = encode4d(v, p, 0);
@@ -27,7 +29,7 @@ TEST(DlloPlayback, EveryFrameLooksLikeItsOwnLlo) {
     a.size = "128x128";
     const Camera cam = makeCamera(a, s.first.meta());
     const double step = stepMm(a, s.first.meta());
-    DlloPlayer player(s, tf, borders);
+    DlloPlayer player(s, tf, borders, proxies);
     FrameTarget target(cam.width, cam.height);
     // The player's picture against that of frame k's own LLO, drawn fresh.
     auto expectPlayerShows = [&](int k, const std::string& what) {
@@ -53,7 +55,7 @@ TEST(DlloPlayback, EveryFrameLooksLikeItsOwnLlo) {
     EXPECT_LT(full * 4, size_t(64 * 64 * 64 * 2));
     // Seeking back, every step on the way played: reverse steps, less than a whole
     // upload, and that frame again, exactly.
-    const size_t whole = player.renderer().bytesPerBrick() * player.working().brickCount();
+    const size_t whole = player.renderer().wholeUploadBytes(player.working());
     const StepStats back = player.seek(3);
     EXPECT_TRUE(player.lastSeekStepped());
     EXPECT_GT(back.bytes_uploaded, 0u);
@@ -69,7 +71,7 @@ TEST(DlloPlayback, EveryFrameLooksLikeItsOwnLlo) {
     EXPECT_EQ(player.frame(), 1);
     EXPECT_FALSE(player.wrap().nodes.empty());
     EXPECT_GT(wrap.bytes_uploaded, 0u);
-    EXPECT_LT(wrap.bytes_uploaded, player.renderer().bytesPerBrick() * player.working().brickCount());
+    EXPECT_LT(wrap.bytes_uploaded, player.renderer().wholeUploadBytes(player.working()));
     expectPlayerShows(1, "dllo_wrap");
     EXPECT_EQ(player.working().decode().samples, encodeLlo(v.frame(0), p).decode().samples);
   }

@@ -40,8 +40,9 @@ Image renderNaive(const Llo& llo, const Camera& cam, const TransferFunction& tf,
   return target.read();
 }
 
-// Both kinds of proxy over both atlas layouts; regions of 16 voxels so that the 64^3
-// phantom has 64 of them.
+// Both kinds of atlas proxy over both atlas layouts, and the dense renderer; regions
+// (and the dense renderer's ray-bound blocks) of 16 voxels, so that the 64^3 phantom has
+// 64 of them.
 struct Variant {
   Proxies proxies = Proxies::kRegions;
   AtlasBorders borders = AtlasBorders::kCopied;
@@ -49,10 +50,14 @@ struct Variant {
 constexpr Variant kVariants[] = {{Proxies::kRegions, AtlasBorders::kCopied},
                                  {Proxies::kLeaves, AtlasBorders::kCopied},
                                  {Proxies::kRegions, AtlasBorders::kNone},
-                                 {Proxies::kLeaves, AtlasBorders::kNone}};
+                                 {Proxies::kLeaves, AtlasBorders::kNone},
+                                 {Proxies::kDense, AtlasBorders::kCopied}};
 constexpr AtlasBorders kBothBorders[] = {AtlasBorders::kCopied, AtlasBorders::kNone};
 std::string name(AtlasBorders b) { return b == AtlasBorders::kNone ? "_borderless" : ""; }
-std::string name(Variant v) { return (v.proxies == Proxies::kLeaves ? "_leaves" : "_regions") + name(v.borders); }
+std::string name(Variant v) {
+  if (v.proxies == Proxies::kDense) return "_dense";
+  return (v.proxies == Proxies::kLeaves ? "_leaves" : "_regions") + name(v.borders);
+}
 
 Image renderGl(const Llo& llo, const Camera& cam, const TransferFunction& tf, double step,
                const std::vector<Instrument>& inst = {}, Variant v = {}, int region_edge = 16,
@@ -657,7 +662,7 @@ TEST_F(HeadRender, RealHeadMatchesTheReferenceInEveryViewKind) {
                             glm::degrees(std::asin(-d.z / glm::length(d))), 0.0, 96);
     const Image want = ref.render(cam, tf, {}, step);
     for (Variant p : kVariants)
-      test::expectSimilar(renderGl(*llo_, cam, tf, step, {}, p, OctantRenderer::kDefaultRegionEdge), want, kMinPsnr,
+      test::expectSimilar(renderGl(*llo_, cam, tf, step, {}, p, 0), want, kMinPsnr,
                           "ch2_parallel_class" + std::to_string(c) + name(p));
   }
   const Camera outside = view(*llo_, "perspective", 200, 15, 0.0, 128);
@@ -665,7 +670,7 @@ TEST_F(HeadRender, RealHeadMatchesTheReferenceInEveryViewKind) {
   inside.fov_deg = 60;
   const Image want_outside = ref.render(outside, tf, {}, step), want_inside = ref.render(inside, tf, {}, step);
   for (Variant p : kVariants) {
-    const int edge = OctantRenderer::kDefaultRegionEdge;
+    const int edge = 0;  // each kind's default
     test::expectSimilar(renderGl(*llo_, outside, tf, step, {}, p, edge), want_outside, kMinPsnr,
                         "ch2_perspective_outside" + name(p));
     test::expectSimilar(renderGl(*llo_, inside, tf, step, {}, p, edge), want_inside, kMinPsnr,
@@ -681,7 +686,7 @@ TEST_F(HeadRender, LitRealHeadMatchesTheLitReference) {
   const Camera above = view(*llo_, "parallel", 20, 70, 0.0, 96);
   Camera inside = view(*llo_, "perspective", 120, 10, 40.0, 128);
   inside.fov_deg = 60;
-  const int edge = OctantRenderer::kDefaultRegionEdge;
+  const int edge = 0;  // each kind's default
   for (const auto& [what, cam] : {std::pair{"outside", outside}, std::pair{"above", above}, std::pair{"inside", inside}}) {
     const Image want = ref.render(cam, tf, {}, step, coaxial());
     for (Variant p : kVariants)

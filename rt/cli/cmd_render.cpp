@@ -24,8 +24,8 @@ struct RenderArgs {
   std::string instrument;  // name@X,Y,Z[,R] tip position in mm, shaft towards the eye
   bool reference = false, naive = false, json = false, window = false;
   int frames = 5;
-  std::string proxies = "regions";
-  int region_edge = OctantRenderer::kDefaultRegionEdge;
+  std::string proxies = "auto";
+  int region_edge = 0;  // the kind's default
 };
 
 double median(std::vector<double> v) {
@@ -46,9 +46,14 @@ void addRenderCommand(CLI::App& app, Runner& run) {
   c->add_flag("--reference", a->reference, "draw with the CPU reference ray caster");
   c->add_flag("--naive", a->naive, "draw with the naive full-volume GL ray marcher (benchmark baseline)");
   c->add_option("--frames", a->frames, "frames to time for ms_per_frame (default 5)");
-  c->add_option("--proxies", a->proxies, "octant renderer proxies: regions (default) or leaves (one per leaf, as the paper)")
-      ->check(CLI::IsMember({"regions", "leaves"}));
-  c->add_option("--region-edge", a->region_edge, "region proxy edge in voxels, a power of two (default 64)")
+  c->add_option("--proxies", a->proxies,
+                "octant renderer proxies: auto (default: dense where the scan fits the texture budget), dense (the scan "
+                "as one texture, rays bounded by the visible blocks), regions (region cubes over the brick atlas) or "
+                "leaves (one per leaf, as the paper)")
+      ->check(CLI::IsMember({"auto", "dense", "regions", "leaves"}));
+  c->add_option("--region-edge", a->region_edge,
+                "region proxy edge (regions, default 64) or ray-bound block edge (dense, default 16) in voxels, a power "
+                "of two")
       ->check(CLI::PositiveNumber);
   c->add_option("--min-edge", a->params.min_edge, "LLO minimum leaf edge when encoding (default 8)");
   c->add_option("--variance", a->params.variance, "LLO ν when encoding (default 0)");
@@ -109,8 +114,11 @@ void addRenderCommand(CLI::App& app, Runner& run) {
         } else {
           if ((a->region_edge & (a->region_edge - 1)) != 0)
             throw InputError("--region-edge", std::to_string(a->region_edge) + " is not a power of two");
-          OctantRenderer r(llo, a->proxies == "leaves" ? Proxies::kLeaves : Proxies::kRegions, a->region_edge,
-                           atlasBorders(a->view.atlas_borders, "--atlas-borders"));
+          const Proxies kind = a->proxies == "leaves"    ? Proxies::kLeaves
+                               : a->proxies == "regions" ? Proxies::kRegions
+                               : a->proxies == "dense"   ? Proxies::kDense
+                                                         : Proxies::kAuto;
+          OctantRenderer r(llo, kind, a->region_edge, atlasBorders(a->view.atlas_borders, "--atlas-borders"));
           r.setTransferFunction(llo, tf);
           r.setLighting(light);
           for (int f = 0; f < std::max(1, a->frames) + 1; ++f) {
@@ -120,9 +128,9 @@ void addRenderCommand(CLI::App& app, Runner& run) {
             if (f > 0) times.push_back(msSince(t0));
           }
           j["renderer"] = "octant";
-          j["proxies"] = a->proxies;
-          j["atlas_borders"] = a->view.atlas_borders;
-          if (r.proxies() == Proxies::kRegions) j["region_edge"] = r.regionEdge();
+          j["proxies"] = proxiesName(r.proxies());
+          if (r.proxies() != Proxies::kDense) j["atlas_borders"] = a->view.atlas_borders;
+          if (r.proxies() != Proxies::kLeaves) j["region_edge"] = r.regionEdge();
           j["octants_drawn"] = r.octantsDrawn();
           j["bricks_resident"] = r.bricksResident();
           j["texture_bytes"] = r.textureBytes();

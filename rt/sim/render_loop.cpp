@@ -81,7 +81,7 @@ void RenderLoop::invalidateEyes() {
 
 void RenderLoop::makeRenderer() {
   renderer_ =
-      std::make_unique<OctantRenderer>(llo_, Proxies::kRegions, OctantRenderer::kDefaultRegionEdge, cfg_.atlas_borders);
+      std::make_unique<OctantRenderer>(llo_, Proxies::kAuto, 0, cfg_.atlas_borders);
   renderer_->setTransferFunction(llo_, cfg_.tf);
   renderer_->setLighting(cfg_.lighting);
 }

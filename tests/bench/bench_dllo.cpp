@@ -70,11 +70,12 @@ void storageCounters(benchmark::State& st, const Series& s) {
 // The wrap from the last frame back to the first (the player's dLLO from LLO_N to
 // LLO1, which undoes the whole series at once) is timed apart, as wrap_ms.
 // BM_DlloStepBorderless: the same over a borderless atlas, which re-sends only the
-// changed bricks, never a neighbour's border.
-void BM_DlloStep(benchmark::State& st, const std::string& spec, AtlasBorders borders) {
+// changed bricks, never a neighbour's border. BM_DlloStepDense: the dense renderer,
+// which re-sends the changed leaves' voxels into the dense scan.
+void BM_DlloStep(benchmark::State& st, const std::string& spec, AtlasBorders borders, Proxies proxies) {
   glCtx();
   Series& s = series(spec);
-  DlloPlayer player(s.s, TransferFunction(), borders);
+  DlloPlayer player(s.s, TransferFunction(), borders, proxies);
   size_t bytes = 0, calls = 0, steps = 0, wraps = 0;
   double apply_ms = 0, upload_ms = 0, wrap_ms = 0;
   for (auto _ : st) {
@@ -163,10 +164,13 @@ void registerAll() {
     if (std::filesystem::exists(d + f)) specs.push_back(d + f);
   for (const std::string& sp : specs) {
     const std::string label = std::filesystem::path(sp).filename().string();
-    benchmark::RegisterBenchmark(("BM_DlloStep/" + label).c_str(), BM_DlloStep, sp, AtlasBorders::kCopied)
+    benchmark::RegisterBenchmark(("BM_DlloStep/" + label).c_str(), BM_DlloStep, sp, AtlasBorders::kCopied, Proxies::kRegions)
         ->Unit(benchmark::kMillisecond)
         ->UseManualTime();
-    benchmark::RegisterBenchmark(("BM_DlloStepBorderless/" + label).c_str(), BM_DlloStep, sp, AtlasBorders::kNone)
+    benchmark::RegisterBenchmark(("BM_DlloStepBorderless/" + label).c_str(), BM_DlloStep, sp, AtlasBorders::kNone, Proxies::kRegions)
+        ->Unit(benchmark::kMillisecond)
+        ->UseManualTime();
+    benchmark::RegisterBenchmark(("BM_DlloStepDense/" + label).c_str(), BM_DlloStep, sp, AtlasBorders::kCopied, Proxies::kDense)
         ->Unit(benchmark::kMillisecond)
         ->UseManualTime();
     benchmark::RegisterBenchmark(("BM_NaiveStep/" + label).c_str(), BM_NaiveStep, sp)->Unit(benchmark::kMillisecond)->UseRealTime();

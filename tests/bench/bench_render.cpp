@@ -31,7 +31,10 @@ struct World {
     return makeCamera(a, llo.meta());
   }();
   FrameTarget target{512, 512};
-  OctantRenderer regions{llo};  // the default: region proxies of 64 voxels
+  OctantRenderer dense{llo};  // the default (the scan fits): dense, rays bounded by blocks of 8 voxels
+  OctantRenderer dense16{llo, Proxies::kDense, 16};
+  OctantRenderer dense32{llo, Proxies::kDense, 32};
+  OctantRenderer regions{llo, Proxies::kRegions};  // region proxies of 64 voxels over the atlas
   OctantRenderer regions32{llo, Proxies::kRegions, 32};
   OctantRenderer leaves{llo, Proxies::kLeaves};
   OctantRenderer leaves16{llo16, Proxies::kLeaves};
@@ -46,9 +49,10 @@ World& world() {
 }
 
 // Renderer 0: regions of 64 voxels; 1: regions of 32; 2: leaves (8^3 bricks); 3: leaves
-// of the 16^3-brick LLO; 4: regions of 64 over a borderless atlas.
+// of the 16^3-brick LLO; 4: regions of 64 over a borderless atlas; 5: dense, blocks of 8
+// (the default); 6: dense, blocks of 16; 7: dense, blocks of 32.
 OctantRenderer& renderer(World& w, int k) {
-  OctantRenderer* r[] = {&w.regions, &w.regions32, &w.leaves, &w.leaves16, &w.borderless};
+  OctantRenderer* r[] = {&w.regions, &w.regions32, &w.leaves, &w.leaves16, &w.borderless, &w.dense, &w.dense16, &w.dense32};
   return *r[k];
 }
 const Llo& lloOf(World& w, int k) { return k == 3 ? w.llo16 : w.llo; }
@@ -86,7 +90,7 @@ void BM_OctantFrame(benchmark::State& s) {
   s.counters["dense_bytes"] = double(NaiveRenderer::denseBytes(llo));
   s.counters["fps"] = benchmark::Counter(double(s.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_OctantFrame)->ArgsProduct({{0, 1}, {0, 1, 2, 3, 4}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OctantFrame)->ArgsProduct({{0, 1}, {0, 1, 2, 3, 4, 5, 6, 7}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Arg 1: early ray termination (0 off: the plain baseline; 1 on: a stronger one).
 void BM_NaiveFrame(benchmark::State& s) {
@@ -97,14 +101,14 @@ void BM_NaiveFrame(benchmark::State& s) {
     w.naive.draw(w.cam, {}, 1.0, w.target);
     glFinish();
   }
-  s.counters["psnr_vs_octant_db"] = psnr(img, drawOctant(w, tf));
+  s.counters["psnr_vs_octant_db"] = psnr(img, drawOctant(w, tf, 5));
   s.counters["texture_bytes"] = double(w.naive.textureBytes());
   s.counters["fps"] = benchmark::Counter(double(s.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_NaiveFrame)->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // What lighting costs. Args: transfer function (0 translucent, 1 opaque), lighting (0
-// off, 1 the coaxial light), renderer (0 the default octant renderer, 1 the naive one
+// off, 1 the coaxial light), renderer (0 the default octant renderer (dense), 1 the naive one
 // with early termination). Counter: PSNR against the other renderer's picture, lit alike.
 void BM_LitFrame(benchmark::State& s) {
   World& w = world();
@@ -112,18 +116,18 @@ void BM_LitFrame(benchmark::State& s) {
   Lighting light;
   light.on = s.range(1) != 0;
   const bool naive = s.range(2) != 0;
-  w.regions.setTransferFunction(w.llo, w.tf[tf]);
-  w.regions.setLighting(light);
+  w.dense.setTransferFunction(w.llo, w.tf[tf]);
+  w.dense.setLighting(light);
   w.naive.setTransferFunction(w.tf[tf]);
   w.naive.setEarlyTermination(true);
   w.naive.setLighting(light);
   auto draw = [&] {
     if (naive) w.naive.draw(w.cam, {}, 1.0, w.target);
-    else w.regions.draw(w.llo, w.cam, {}, 1.0, w.target);
+    else w.dense.draw(w.llo, w.cam, {}, 1.0, w.target);
   };
   draw();
   const Image mine = w.target.read();
-  if (naive) w.regions.draw(w.llo, w.cam, {}, 1.0, w.target);
+  if (naive) w.dense.draw(w.llo, w.cam, {}, 1.0, w.target);
   else w.naive.draw(w.cam, {}, 1.0, w.target);
   const Image other = w.target.read();
   for (auto _ : s) {
@@ -132,7 +136,7 @@ void BM_LitFrame(benchmark::State& s) {
   }
   s.counters["psnr_vs_other_db"] = psnr(mine, other);
   s.counters["fps"] = benchmark::Counter(double(s.iterations()), benchmark::Counter::kIsRate);
-  w.regions.setLighting({});  // the other benchmarks draw unlit
+  w.dense.setLighting({});  // the other benchmarks draw unlit
   w.naive.setLighting({});
 }
 BENCHMARK(BM_LitFrame)->ArgsProduct({{0, 1}, {0, 1}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();

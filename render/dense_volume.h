@@ -1,0 +1,48 @@
+#pragma once
+// The scan as one dense 3D texture (R8 intensities, and an R8UI twin for labels when
+// the scan has them), at the scan's own extent and one layer of the LLO's padding
+// beyond it on each high side the cube has (so that a sample at the scan's face filters
+// against the padding's zeros, as the LLO, the atlas and the CPU reference do; the low
+// sides clamp, as they do), decoded from the LLO: what the dense
+// octant renderer (Proxies::kDense) samples. Edits re-send only the boxes of the leaves
+// and subtrees that changed, as the atlas re-sends their bricks.
+// Render thread; GL current. Allocates at construction; upload() allocates only while
+// its scratch box grows.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "render/gl_util.h"
+#include "scene/llo.h"
+
+namespace microsim {
+
+class DenseVolume {
+ public:
+  // Creates the textures and sends the whole scan.
+  explicit DenseVolume(const Llo& llo);
+  // Re-sends the voxels of the changed leaves and of the subtrees under `roots` (a split
+  // leaf, a replaced subtree), each box clipped to the scan. Returns the bytes sent.
+  size_t upload(const Llo& llo, std::span<const uint32_t> leaves, std::span<const CodeKey> roots);
+
+  GLuint samples() const noexcept { return samples_.get(); }
+  GLuint labels() const noexcept { return labels_.get(); }
+  glm::ivec3 dims() const noexcept { return dims_; }      // the scan [voxels]
+  glm::ivec3 texels() const noexcept { return texels_; }  // the texture: dims() and the padding layer
+  bool hasLabels() const noexcept { return has_labels_; }
+  // Bytes held on the GPU (samples, and labels where the scan has them).
+  size_t bytes() const noexcept { return bytes_; }
+  // Bytes the texture needs for `llo`'s scan, before making it.
+  static size_t bytesFor(const Llo& llo) noexcept;
+  size_t uploadCalls() const noexcept { return calls_; }
+
+ private:
+  size_t sendBox(const Llo& llo, glm::ivec3 lo, glm::ivec3 size);
+  glm::ivec3 dims_, texels_;
+  bool has_labels_;
+  size_t bytes_ = 0, calls_ = 0;
+  gl::Texture samples_, labels_;
+  std::vector<uint8_t> scratch_s_, scratch_l_;
+};
+
+}  // namespace microsim
