@@ -3,6 +3,7 @@ add_library(render STATIC
   transfer_function.cpp
   camera.cpp
   lighting.cpp
+  preintegration.cpp
   instruments.cpp
   display_order.cpp
   reference_renderer.cpp

@@ -317,6 +317,52 @@ void LutTexture::upload(const TransferFunction& tf, double step_mm) {
   gl::check("LutTexture::upload");
 }
 
+void PreintTexture::upload(const TransferFunction& tf, double step_mm, bool labels) {
+  if (table_.get() && version_ == tf.version() && step_mm == step_mm_ && labels == labels_) return;
+  const PreintegrationTable t(tf, step_mm, labels);
+  constexpr int n = PreintegrationTable::kSize;
+  if (t.rows() > capacity_) {
+    capacity_ = t.rows();
+    table_ = gl::createTexture(GL_TEXTURE_2D_ARRAY);
+    glTextureStorage3D(table_.get(), 1, GL_RGBA32F, n, n, capacity_);
+    glTextureParameteri(table_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(table_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(table_.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(table_.get(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    depth_ = gl::createTexture(GL_TEXTURE_2D_ARRAY);
+    glTextureStorage3D(depth_.get(), 1, GL_R32F, n, n, capacity_);
+    glTextureParameteri(depth_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(depth_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(depth_.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(depth_.get(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  }
+  if (!rows_tex_.get()) {
+    rows_tex_ = gl::createTexture(GL_TEXTURE_2D);
+    glTextureStorage2D(rows_tex_.get(), 1, GL_R8UI, 256, 1);
+    // An integer texture is incomplete (reads 0) under a filter that blends.
+    glTextureParameteri(rows_tex_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(rows_tex_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  }
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTextureSubImage3D(table_.get(), 0, 0, 0, 0, n, n, t.rows(), GL_RGBA, GL_FLOAT, t.data().data());
+  glTextureSubImage3D(depth_.get(), 0, 0, 0, 0, n, n, t.rows(), GL_RED, GL_FLOAT, t.depths().data());
+  glTextureSubImage2D(rows_tex_.get(), 0, 0, 0, 256, 1, GL_RED_INTEGER, GL_UNSIGNED_BYTE, t.rowTable().data());
+  rows_ = t.rows();
+  version_ = tf.version();
+  step_mm_ = step_mm;
+  labels_ = labels;
+  gl::check("PreintTexture::upload");
+}
+
+void PreintTexture::bind(const gl::Program& prog, GLuint unit) const {
+  glBindTextureUnit(unit, table_.get());
+  glUniform1i(prog.uniform("u_preint"), GLint(unit));
+  glBindTextureUnit(unit + 1, rows_tex_.get());
+  glUniform1i(prog.uniform("u_preint_rows"), GLint(unit + 1));
+  glBindTextureUnit(unit + 2, depth_.get());
+  glUniform1i(prog.uniform("u_preint_depth"), GLint(unit + 2));
+}
+
 void setVolumeUniforms(GLuint p, const Camera& cam, const TransferFunction& tf, double step, glm::dvec3 spacing,
                        LutTexture& lut, const FrameTarget& target, const Lighting& light) {
   lut.upload(tf, step);

@@ -11,6 +11,7 @@
 #include "render/gl_util.h"
 #include "render/image.h"
 #include "render/instruments.h"
+#include "render/preintegration.h"
 #include "render/screen_region.h"
 #include "render/transfer_function.h"
 
@@ -99,6 +100,27 @@ class LutTexture {
   gl::Texture tex_, materials_;
   uint64_t version_ = 0;
   double step_mm_ = 0.0;
+};
+
+// The pre-integration table (render/preintegration.h) as a 2D array texture (RGBA32F,
+// kSize x kSize per row, linear), with the label -> row table (256 x 1, R8UI). Made on
+// the first upload; grows when a transfer function needs more rows.
+class PreintTexture {
+ public:
+  // Rebuilds and sends the table for tf corrected for step_mm, when either changed
+  // since the last call (a rebuild takes tens of ms per label style on the CPU).
+  void upload(const TransferFunction& tf, double step_mm, bool labels);
+  // Binds the table to `unit`, the row table to `unit + 1` and the depth table to
+  // `unit + 2` as the program's u_preint, u_preint_rows and u_preint_depth.
+  void bind(const gl::Program& prog, GLuint unit) const;
+  size_t bytes() const noexcept { return size_t(rows_) * 256 * 256 * 20 + 256; }
+
+ private:
+  gl::Texture table_, depth_, rows_tex_;
+  int rows_ = 0, capacity_ = 0;
+  uint64_t version_ = 0;
+  double step_mm_ = 0.0;
+  bool labels_ = false;
 };
 
 // Sets the prelude's uniforms (camera rays, step, spacing), uploads the LUT corrected

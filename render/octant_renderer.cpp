@@ -10,10 +10,12 @@
 namespace microsim {
 namespace {
 
-// A volume shader, lit or not: the defines go right after the #version line.
-std::string fragment(const char* body, bool lit) {
+// A volume shader, lit or not, pre-integrated or not, reading labels or not: the
+// defines go right after the #version line.
+std::string fragment(const char* body, bool lit, bool preint = false, bool labels = true) {
   std::string s = std::string(shaders::kVolumePrelude) + body;
-  s.insert(s.find('\n') + 1, std::string("#define MS_SHADING ") + (lit ? "1" : "0") + "\n");
+  s.insert(s.find('\n') + 1, std::string("#define MS_SHADING ") + (lit ? "1" : "0") + "\n#define MS_PREINT " +
+                                 (preint ? "1" : "0") + "\n#define MS_LABELS " + (labels ? "1" : "0") + "\n");
   return s;
 }
 // A proxy shader for an atlas with `border` voxels of border per slot.
@@ -83,6 +85,7 @@ OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge,
       lut_(llo.meta().has_labels) {
   if ((region_edge_ & (region_edge_ - 1)) != 0) throw GlError("region edge must be a power of two");
   if (proxies_ == Proxies::kDense) {
+    classification_ = Classification::kPre;
     dense_ = std::make_unique<DenseVolume>(llo);
     bounds_ = std::make_unique<RayBounds>(llo, region_edge_);
     dense_brick_bytes_ = llo.brickVoxels() * (llo.meta().has_labels ? 2 : 1);
@@ -108,8 +111,8 @@ OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge,
 
 gl::Program OctantRenderer::compile(bool lit) const {
   if (proxies_ == Proxies::kDense) {
-    std::string fs = fragment(shaders::kDenseFs, lit);
-    fs.insert(fs.find('\n') + 1, std::string("#define MS_LABELS ") + (dense_->hasLabels() ? "1" : "0") + "\n");
+    const std::string fs =
+        fragment(shaders::kDenseFs, lit, classification_ == Classification::kPre, dense_->hasLabels());
     return gl::Program(gl::program(shaders::kVolumeVs, fs.c_str(), lit ? "dense, lit" : "dense"));
   }
   return gl::Program(proxies_ == Proxies::kLeaves
@@ -117,6 +120,14 @@ gl::Program OctantRenderer::compile(bool lit) const {
                            lit ? "octant, lit" : "octant")
              : gl::program(shaders::kVolumeVs, proxyFragment(shaders::kRegionFs, atlas_->border(), lit).c_str(),
                            lit ? "region, lit" : "region"));
+}
+
+void OctantRenderer::setClassification(Classification c) {
+  if (c == classification_) return;
+  if (!dense_) throw GlError("pre-integrated classification needs the dense renderer (--proxies dense)");
+  classification_ = c;
+  prog_ = compile(false);
+  if (prog_lit_.get()) prog_lit_ = compile(true);
 }
 
 void OctantRenderer::setLighting(const Lighting& light) {
@@ -359,6 +370,10 @@ void OctantRenderer::drawDense(const Llo& llo, const Camera& cam, double step, c
   glUniform3fv(prog.uniform("u_dims"), 1, glm::value_ptr(glm::vec3(dense_->dims())));
   glUniform3fv(prog.uniform("u_texels"), 1, glm::value_ptr(glm::vec3(dense_->texels())));
   glUniform1i(prog.uniform("u_from_near"), from_near ? 1 : 0);
+  if (classification_ == Classification::kPre) {
+    preint_.upload(tf_, step, llo.meta().has_labels);
+    preint_.bind(prog, 7);
+  }
   glBindVertexArray(vao_.get());
   glDrawArraysInstanced(GL_TRIANGLES, 0, GLsizei(unitCube().size()), 1);
   gl::check("OctantRenderer::drawDense");
@@ -366,7 +381,8 @@ void OctantRenderer::drawDense(const Llo& llo, const Camera& cam, double step, c
 
 NaiveRenderer::NaiveRenderer(const Llo& llo)
     : lut_(llo.meta().has_labels),
-      prog_(gl::program(shaders::kVolumeVs, fragment(shaders::kNaiveFs, false).c_str(), "naive")),
+      prog_(gl::program(shaders::kVolumeVs, fragment(shaders::kNaiveFs, false, false, llo.meta().has_labels).c_str(),
+                        "naive")),
       spacing_(llo.meta().spacing_mm),
       dims_(llo.meta().dims),
       has_labels_(llo.meta().has_labels) {
@@ -413,9 +429,21 @@ size_t NaiveRenderer::denseBytes(const Llo& llo) noexcept {
 
 void NaiveRenderer::setTransferFunction(const TransferFunction& tf) { tf_ = tf; }
 
+gl::Program NaiveRenderer::compile(bool lit) const {
+  const bool pre = classification_ == Classification::kPre;
+  return gl::Program(gl::program(shaders::kVolumeVs, fragment(shaders::kNaiveFs, lit, pre, has_labels_).c_str(),
+                                 lit ? "naive, lit" : "naive"));
+}
+
+void NaiveRenderer::setClassification(Classification c) {
+  if (c == classification_) return;
+  classification_ = c;
+  prog_ = compile(false);
+  if (prog_lit_.get()) prog_lit_ = compile(true);
+}
+
 void NaiveRenderer::setLighting(const Lighting& light) {
-  if (light.on && !prog_lit_.get())
-    prog_lit_ = gl::Program(gl::program(shaders::kVolumeVs, fragment(shaders::kNaiveFs, true).c_str(), "naive, lit"));
+  if (light.on && !prog_lit_.get()) prog_lit_ = compile(true);
   light_ = light;
 }
 
@@ -433,6 +461,10 @@ void NaiveRenderer::draw(const Camera& cam, const std::vector<Instrument>& instr
   glUniform3fv(prog.uniform("u_dims"), 1, glm::value_ptr(glm::vec3(dims_)));
   glUniform1i(prog.uniform("u_has_labels"), has_labels_ ? 1 : 0);
   glUniform1i(prog.uniform("u_early_termination"), early_termination_ ? 1 : 0);
+  if (classification_ == Classification::kPre) {
+    preint_.upload(tf_, step, has_labels_);
+    preint_.bind(prog, 7);
+  }
   glBindVertexArray(vao_.get());
   glDrawArraysInstanced(GL_TRIANGLES, 0, GLsizei(unitCube().size()), 1);
   gl::check("NaiveRenderer::draw");

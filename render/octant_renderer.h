@@ -63,6 +63,10 @@ class OctantRenderer {
   // turned on the lit program is compiled.
   void setLighting(const Lighting& light);
   const Lighting& lighting() const noexcept { return light_; }
+  // How rays classify (render/preintegration.h): pre-integrated by default for kDense;
+  // kLeaves and kRegions classify each sample, and refuse kPre (GlError).
+  void setClassification(Classification c);
+  Classification classification() const noexcept { return classification_; }
 
   // What an edit knows about its neighbours' borders (ApplyChanges has both).
   struct BorderHints {
@@ -87,9 +91,11 @@ class OctantRenderer {
   size_t octantsCulled() const noexcept { return culled_; }
   // Bricks in the atlas (kDense: 0, it holds none).
   size_t bricksResident() const noexcept { return atlas_ ? atlas_->residentBricks() : 0; }
-  // Atlas, cell table and transfer-function LUT; for kDense the dense scan and the LUT.
+  // Atlas, cell table and transfer-function LUT; for kDense the dense scan, the LUT and
+  // the pre-integration table.
   size_t textureBytes() const noexcept {
-    return (atlas_ ? atlas_->textureBytes() + cells_->bytes() : dense_->bytes()) + lut_.bytes();
+    return (atlas_ ? atlas_->textureBytes() + cells_->bytes() : dense_->bytes()) + lut_.bytes() +
+           (classification_ == Classification::kPre ? preint_.bytes() : 0);
   }
   size_t bytesUploadedTotal() const noexcept { return uploaded_; }
   // Upload calls so far, atlas and cell table, or dense texture (applyChanges() sends
@@ -139,6 +145,8 @@ class OctantRenderer {
   size_t dense_brick_bytes_ = 0;
   std::vector<RayBounds::Face> faces_in_view_;
   LutTexture lut_;
+  PreintTexture preint_;
+  Classification classification_ = Classification::kPost;
   InstrumentPass instruments_;
   gl::Program prog_, prog_lit_;  // the fragment shader of proxies(), unlit and lit
   gl::Buffer cube_, instance_buf_;
@@ -162,6 +170,9 @@ class NaiveRenderer {
   void setTransferFunction(const TransferFunction& tf);
   void setEarlyTermination(bool on) noexcept { early_termination_ = on; }
   void setLighting(const Lighting& light);  // as OctantRenderer::setLighting
+  // Post-classification by default (the plain baseline); kPre as the dense renderer.
+  void setClassification(Classification c);
+  Classification classification() const noexcept { return classification_; }
   void draw(const Camera& cam, const std::vector<Instrument>& instruments, double step_mm, FrameTarget& target);
   // Resident bytes: the scan's voxels (and labels), plus the transfer function's LUT.
   size_t textureBytes() const noexcept { return bytes_; }
@@ -169,8 +180,11 @@ class NaiveRenderer {
   static size_t denseBytes(const Llo& llo) noexcept;
 
  private:
+  gl::Program compile(bool lit) const;
   gl::Texture volume_, labels_;
   LutTexture lut_;
+  PreintTexture preint_;
+  Classification classification_ = Classification::kPost;
   InstrumentPass instruments_;
   gl::Program prog_, prog_lit_;
   gl::Buffer cube_, instance_buf_;

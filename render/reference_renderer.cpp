@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <thread>
 
 namespace microsim {
@@ -44,10 +45,13 @@ uint8_t ReferenceRenderer::label(glm::dvec3 p) const noexcept {
 }
 
 Image ReferenceRenderer::render(const Camera& cam, const TransferFunction& tf, const std::vector<Instrument>& inst,
-                                double step, const Lighting& light) const {
+                                double step, const Lighting& light, Classification classification) const {
   Image img(cam.width, cam.height);
   const glm::dvec3 box = glm::dvec3(edge_) * spacing_;
   const TransferFunction ctf = tf.correctedFor(step);
+  const bool pre = classification == Classification::kPre;
+  const bool labels = std::any_of(labels_.begin(), labels_.end(), [](uint8_t l) { return l != 0; });
+  const std::unique_ptr<PreintegrationTable> table = pre ? std::make_unique<PreintegrationTable>(tf, step, labels) : nullptr;
   const glm::dvec3 towards_light = light.towardsLight(cam);
   auto rows = [&](int y0, int y1) {
     for (int py = y0; py < y1; ++py)
@@ -76,16 +80,29 @@ Image ReferenceRenderer::render(const Camera& cam, const TransferFunction& tf, c
         double alpha = 0.0;
         if (tb > ta) {
           const double phase = samplePhase(uint32_t(px), uint32_t(cam.height - 1 - py));
-          for (double k = std::ceil(ta / step - phase);; k += 1.0) {
+          const double k0 = std::ceil(ta / step - phase);
+          // Pre-integrated: the segment ending at each sample starts at the one before.
+          float v_prev = pre ? sample((o + d * ((k0 - 1.0 + phase) * step)) / spacing_) : 0.0f;
+          for (double k = k0;; k += 1.0) {
             const double t = (k + phase) * step;
             if (t >= tb) break;
-            if (t < ta) continue;
             const glm::dvec3 p = (o + d * t) / spacing_;
             const uint8_t l = label(p);
-            glm::vec4 c = ctf.classify(sample(p), l);
+            const float v = sample(p);
+            glm::vec4 c;
+            glm::dvec3 pg = p;  // where the sample is shaded
+            if (pre) {
+              c = table->lookup(v_prev, v, l);
+              // Shaded where the segment deposits its opacity.
+              pg = p - d / spacing_ * (step * (1.0 - double(table->lookupDepth(v_prev, v, l))));
+              v_prev = v;
+              if (c.a > 0.0f) c = glm::vec4(glm::vec3(c) / c.a, c.a);  // straight, as classify() gives
+            } else {
+              c = ctf.classify(v, l);
+            }
             if (c.a <= 0.0f) continue;
             if (light.on && (1.0 - alpha) * c.a >= kMinShadeWeight) {
-              const glm::vec3 lit = shadeSample(glm::vec3(c), gradientMm(p), tf.material(l),
+              const glm::vec3 lit = shadeSample(glm::vec3(c), gradientMm(pg), tf.material(l),
                                                 light.coaxial ? -d : towards_light, -d);
               c = glm::vec4(lit, c.a);
             }

@@ -9,6 +9,7 @@
 #include "render/image.h"
 #include "render/instruments.h"
 #include "render/lighting.h"
+#include "render/preintegration.h"
 #include "render/transfer_function.h"
 #include "scene/llo.h"
 
@@ -18,9 +19,11 @@ class ReferenceRenderer {
  public:
   explicit ReferenceRenderer(const Llo& llo);
   // step_mm: sample spacing along rays [mm]; light: gradient lighting as the GL
-  // renderers do it (render/lighting.h), off by default.
+  // renderers do it (render/lighting.h), off by default; classification: each sample
+  // alone, or each segment between samples from the same table the GL renderers read
+  // (render/preintegration.h).
   Image render(const Camera& cam, const TransferFunction& tf, const std::vector<Instrument>& instruments,
-               double step_mm, const Lighting& light = {}) const;
+               double step_mm, const Lighting& light = {}, Classification classification = Classification::kPost) const;
 
  private:
   float sample(glm::dvec3 p_vox) const noexcept;

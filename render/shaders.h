@@ -110,6 +110,29 @@ vec4 classify(float v, uint label) {
   return a + (b - a) * f;
 }
 
+#if MS_PREINT
+// Pre-integrated classification (render/preintegration.h): the premultiplied colour and
+// opacity of the segment from front value sf to back value sb (0-255), in the row of
+// the back sample's label.
+uniform sampler2DArray u_preint;
+uniform usampler2D u_preint_rows;
+uniform sampler2DArray u_preint_depth;
+float preintRow(uint label) {
+#if MS_LABELS
+  return float(texelFetch(u_preint_rows, ivec2(int(label), 0), 0).r);
+#else
+  return 0.0;
+#endif
+}
+vec4 preintegrated(float sf, float sb, float row) {
+  return textureLod(u_preint, vec3((vec2(sf, sb) + 0.5) / 256.0, row), 0.0);
+}
+// Where the segment deposits its opacity: 0 at the front sample, 1 at the back.
+float preintDepth(float sf, float sb, float row) {
+  return textureLod(u_preint_depth, vec3((vec2(sf, sb) + 0.5) / 256.0, row), 0.0).r;
+}
+#endif
+
 #if MS_SHADING
 // Blinn-Phong on the gradient, mirroring shadeSample() in render/lighting.h (which
 // explains the constants). Compiled in only for lit programs: no uniform branch in
@@ -414,6 +437,10 @@ void main() {
 #if MS_SHADING
   vec3 L = lightFor(d);
 #endif
+#if MS_PREINT
+  // The segment ending at each sample starts at the one before it.
+  float v_prev = textureLod(u_volume, (ov + dv * ((k - 1.0 + phase) * u_step)) * inv_dims, 0.0).r * 255.0;
+#endif
   while (k < k1 && alpha < 0.996) {
     vec3 pv = ov + dv * ((k + phase) * u_step);
     float v = textureLod(u_volume, pv * inv_dims, 0.0).r * 255.0;
@@ -422,14 +449,26 @@ void main() {
 #else
     const uint label = 0u;
 #endif
+#if MS_PREINT
+    // Premultiplied: made straight for shading, and back.
+    float row = preintRow(label);
+    vec4 c = preintegrated(v_prev, v, row);
+    c.rgb /= max(c.a, 1e-30);
+#if MS_SHADING
+    vec3 pg = pv - dv * (u_step * (1.0 - preintDepth(v_prev, v, row)));  // shaded where it is opaque
+#endif
+    v_prev = v;
+#else
     vec4 c = classify(v, label);
+    vec3 pg = pv;
+#endif
 #if MS_SHADING
     if ((1.0 - alpha) * c.a >= kMinShadeWeight) {
       // The same tetrahedral central difference as gradientAt().
-      float ga = textureLod(u_volume, (pv + vec3(kHalfStep, -kHalfStep, -kHalfStep)) * inv_dims, 0.0).r;
-      float gb = textureLod(u_volume, (pv + vec3(-kHalfStep, -kHalfStep, kHalfStep)) * inv_dims, 0.0).r;
-      float ge = textureLod(u_volume, (pv + vec3(-kHalfStep, kHalfStep, -kHalfStep)) * inv_dims, 0.0).r;
-      float gf = textureLod(u_volume, (pv + vec3(kHalfStep, kHalfStep, kHalfStep)) * inv_dims, 0.0).r;
+      float ga = textureLod(u_volume, (pg + vec3(kHalfStep, -kHalfStep, -kHalfStep)) * inv_dims, 0.0).r;
+      float gb = textureLod(u_volume, (pg + vec3(-kHalfStep, -kHalfStep, kHalfStep)) * inv_dims, 0.0).r;
+      float ge = textureLod(u_volume, (pg + vec3(-kHalfStep, kHalfStep, -kHalfStep)) * inv_dims, 0.0).r;
+      float gf = textureLod(u_volume, (pg + vec3(kHalfStep, kHalfStep, kHalfStep)) * inv_dims, 0.0).r;
       vec3 g = vec3(ga - gb - ge + gf, -ga - gb + ge + gf, -ga + gb - ge + gf);
       c.rgb = shadeSample(c.rgb, g * 255.0 / (4.0 * kHalfStep * u_spacing), label, L, -d);
     }
@@ -464,20 +503,34 @@ void main() {
   vec3 L = lightFor(d);
   vec3 inv_dims = 1.0 / u_dims;
 #endif
+#if MS_PREINT
+  float v_prev = texture(u_volume, ((o + d * ((k0 - 1.0 + phase) * u_step)) / u_spacing) / u_dims).r * 255.0;
+#endif
   for (int i = 0; i < n; ++i) {
     float t = (k0 + float(i) + phase) * u_step;
     vec3 pv = (o + d * t) / u_spacing;
     float v = texture(u_volume, pv / u_dims).r * 255.0;
     uint label = 0u;
     if (u_has_labels != 0) label = texelFetch(u_volume_labels, clamp(ivec3(floor(pv)), ivec3(0), last), 0).r;
+#if MS_PREINT
+    float row = preintRow(label);
+    vec4 c = preintegrated(v_prev, v, row);
+    c.rgb /= max(c.a, 1e-30);
+#if MS_SHADING
+    vec3 pg = pv - (d / u_spacing) * (u_step * (1.0 - preintDepth(v_prev, v, row)));
+#endif
+    v_prev = v;
+#else
     vec4 c = classify(v, label);
+    vec3 pg = pv;
+#endif
 #if MS_SHADING
     if ((1.0 - alpha) * c.a >= kMinShadeWeight) {
       // The same tetrahedral central difference as gradientAt().
-      float ga = texture(u_volume, (pv + vec3(kHalfStep, -kHalfStep, -kHalfStep)) * inv_dims).r;
-      float gb = texture(u_volume, (pv + vec3(-kHalfStep, -kHalfStep, kHalfStep)) * inv_dims).r;
-      float ge = texture(u_volume, (pv + vec3(-kHalfStep, kHalfStep, -kHalfStep)) * inv_dims).r;
-      float gf = texture(u_volume, (pv + vec3(kHalfStep, kHalfStep, kHalfStep)) * inv_dims).r;
+      float ga = texture(u_volume, (pg + vec3(kHalfStep, -kHalfStep, -kHalfStep)) * inv_dims).r;
+      float gb = texture(u_volume, (pg + vec3(-kHalfStep, -kHalfStep, kHalfStep)) * inv_dims).r;
+      float ge = texture(u_volume, (pg + vec3(-kHalfStep, kHalfStep, -kHalfStep)) * inv_dims).r;
+      float gf = texture(u_volume, (pg + vec3(kHalfStep, kHalfStep, kHalfStep)) * inv_dims).r;
       vec3 g = vec3(ga - gb - ge + gf, -ga - gb + ge + gf, -ga + gb - ge + gf);
       c.rgb = shadeSample(c.rgb, g * 255.0 / (4.0 * kHalfStep * u_spacing), label, L, -d);
     }

@@ -12,7 +12,7 @@ namespace microsim {
 namespace {
 
 // Either atlas layout, and the dense renderer: each player is held to the picture of
-// a fresh default renderer.
+// a fresh renderer of its kind (with copied borders).
 TEST(DlloPlayback, EveryFrameLooksLikeItsOwnLlo) {
   test::glContext();
   const std::pair<Proxies, AtlasBorders> kinds[] = {
@@ -36,7 +36,7 @@ TEST(DlloPlayback, EveryFrameLooksLikeItsOwnLlo) {
       player.draw(cam, step, target);
       const Image played = target.read();
       const Llo own = encodeLlo(v.frame(k - 1), p);
-      OctantRenderer fresh(own);
+      OctantRenderer fresh(own, proxies);  // copied borders; classifying as the player does
       fresh.setTransferFunction(own, tf);
       fresh.draw(own, cam, {}, step, target);
       test::expectSimilar(played, target.read(), 35.0, what + tag);

@@ -5,14 +5,17 @@
 
 #include "render/cell_table.h"
 #include "render/octant_renderer.h"
+#include "render/preintegration.h"
 #include "render/reference_renderer.h"
 #include "render/screen_region.h"
+#include "rt/sim/scenario.h"
 #include "rt/sim/view_setup.h"
 #include "scene/cutting.h"
 #include "scene/error.h"
 #include "scene/llo_encode.h"
 #include "scene/nifti_io.h"
 #include "scene/phantom.h"
+#include "scene/volume_source.h"
 #include "tests/gl_test_support.h"
 #include "tests/test_support.h"
 
@@ -30,11 +33,13 @@ Lighting coaxial() {
   return l;
 }
 
-Image renderNaive(const Llo& llo, const Camera& cam, const TransferFunction& tf, double step, const Lighting& light) {
+Image renderNaive(const Llo& llo, const Camera& cam, const TransferFunction& tf, double step, const Lighting& light,
+                  Classification cl = Classification::kPost) {
   test::glContext();
   NaiveRenderer r(llo);
   r.setTransferFunction(tf);
   r.setLighting(light);
+  r.setClassification(cl);
   FrameTarget target(cam.width, cam.height);
   r.draw(cam, {}, step, target);
   return target.read();
@@ -59,13 +64,16 @@ std::string name(Variant v) {
   return (v.proxies == Proxies::kLeaves ? "_leaves" : "_regions") + name(v.borders);
 }
 
+// The variants classify each sample, as the reference does by default; the dense
+// renderer's own default, pre-integration, has tests of its own below.
 Image renderGl(const Llo& llo, const Camera& cam, const TransferFunction& tf, double step,
                const std::vector<Instrument>& inst = {}, Variant v = {}, int region_edge = 16,
-               const Lighting& light = {}) {
+               const Lighting& light = {}, Classification cl = Classification::kPost) {
   test::glContext();
   OctantRenderer r(llo, v.proxies, region_edge, v.borders);
   r.setTransferFunction(llo, tf);
   r.setLighting(light);
+  if (v.proxies == Proxies::kDense) r.setClassification(cl);
   FrameTarget target(cam.width, cam.height);
   r.draw(llo, cam, inst, step, target);
   return target.read();
@@ -338,8 +346,10 @@ TEST_F(PhantomRender, AnIncrementalFrameEqualsAFullRedraw) {
   const Mesh tool = makeInstrumentMesh(InstrumentKind::kProbe, 2.0);
   for (const Lighting& light : {Lighting{}, coaxial()})
   for (const char* proj : {"parallel", "perspective"}) {
+    for (const Classification cl : {Classification::kPost, Classification::kPre})
     for (Variant p : kVariants) {
-      const std::string lit = light.on ? "_lit" : "";
+      if (cl == Classification::kPre && p.proxies != Proxies::kDense) continue;  // the dense renderer's alone
+      const std::string lit = std::string(light.on ? "_lit" : "") + (cl == Classification::kPre ? "_pre" : "");
       SCOPED_TRACE(std::string(proj) + name(p) + lit);
       test::glContext();
       const Camera cam = view(*llo_, proj, 0, 10, 0, 160);
@@ -347,6 +357,7 @@ TEST_F(PhantomRender, AnIncrementalFrameEqualsAFullRedraw) {
       OctantRenderer r(cut, p.proxies, 16, p.borders);
       r.setTransferFunction(cut, tf);
       r.setLighting(light);
+      if (p.proxies == Proxies::kDense) r.setClassification(cl);
       FrameTarget t(cam.width, cam.height);
       // The tool starts up and to the left, its shaft leaving that way, and moves to the
       // cut with its shaft to the lower right: two damage rectangles apart.
@@ -376,7 +387,7 @@ TEST_F(PhantomRender, AnIncrementalFrameEqualsAFullRedraw) {
       t.setRegions({});
       EXPECT_GT(r.octantsCulled(), 0u);  // octants outside the rectangles were not drawn
       const Image incremental = t.read();
-      const Image full = renderGl(cut, cam, tf, step, at2, p, 16, light);
+      const Image full = renderGl(cut, cam, tf, step, at2, p, 16, light, cl);
       int worst = 0;
       size_t changed = 0;
       for (int y = 0; y < full.height; ++y)
@@ -692,6 +703,99 @@ TEST_F(HeadRender, LitRealHeadMatchesTheLitReference) {
     for (Variant p : kVariants)
       test::expectSimilar(renderGl(*llo_, cam, tf, step, {}, p, edge, coaxial()), want, kMinPsnr,
                           std::string("ch2_lit_") + what + name(p));
+  }
+}
+
+// Issue 13's sampling goal, in the trainee's own view: the craniotomy scenario's
+// microscope view (ch2 with its tissues, the microscope's opaque transfer function),
+// drawn at the default 1 mm step by the default renderer (dense, pre-integrated), is
+// within 40 dB of the CPU reference at 8x finer steps, lit and unlit; classifying each
+// sample alone at 1 mm is not.
+TEST_F(HeadRender, TheMicroscopeViewAtOneMillimetreMatchesEightTimesFinerSteps) {
+  const Scenario sc = loadScenario(std::string(MICROSIM_SOURCE_DIR) + "/config/scenarios/craniotomy.json");
+  const Volume v = loadVolume(sc.volume, sc.source);
+  ASSERT_FALSE(v.labels.empty());
+  const Llo llo = encodeLlo(v, {8, 0.0, 0});
+  const TransferFunction tf = TransferFunction::load(sc.microscope_tf);
+  const ViewSpec& m = sc.microscope;
+  const Camera cam = frameVolume(Projection::kPerspective, m.has_target ? std::optional(m.target_mm) : std::nullopt,
+                                 m.azimuth_deg, m.elevation_deg, m.distance_mm, m.fov_deg, {160, 160}, llo.meta());
+  ReferenceRenderer ref(llo);
+  for (const Lighting& light : {Lighting{}, coaxial()}) {
+    const std::string tag = light.on ? "_lit" : "";
+    const Image fine = ref.render(cam, tf, {}, 0.125, light, Classification::kPost);
+    test::glContext();
+    OctantRenderer r(llo);
+    ASSERT_EQ(r.classification(), Classification::kPre);
+    r.setTransferFunction(llo, tf);
+    r.setLighting(light);
+    FrameTarget target(cam.width, cam.height);
+    r.draw(llo, cam, {}, 1.0, target);
+    const Image pre = target.read();
+    test::expectSimilar(pre, fine, 40.0, "microscope_pre_vs_fine" + tag);
+    r.setClassification(Classification::kPost);
+    r.draw(llo, cam, {}, 1.0, target);
+    EXPECT_LT(psnr(target.read(), fine) + 3.0, psnr(pre, fine)) << "pre-integration is not the better" << tag;
+  }
+}
+
+// Pre-integrated classification: the dense renderer and the naive one read the same
+// segment table as the CPU reference, lit or not, in every projection, and so draw its
+// picture; an atlas renderer refuses it.
+TEST_F(PhantomRender, PreintegratedRenderersMatchThePreintegratedReference) {
+  const TransferFunction tf = defaultTf();
+  const double step = stepMm({}, llo_->meta());
+  ASSERT_TRUE(llo_->meta().has_labels);
+  const PreintegrationTable table(tf, step, true);
+  EXPECT_GT(table.rows(), 1);  // the phantom's tissues classify apart
+  EXPECT_LT(table.rows(), 32);  // and the labels no style names share one row
+  ReferenceRenderer ref(*llo_);
+  Camera inside = view(*llo_, "perspective", 30, 20, 12.0);
+  inside.fov_deg = 70;
+  for (const auto& [what, cam] : {std::pair{"parallel", view(*llo_, "parallel", 35, 25)},
+                                  std::pair{"perspective", view(*llo_, "perspective", 200, 15)},
+                                  std::pair{"inside", inside}})
+    for (const Lighting& light : {Lighting{}, coaxial()}) {
+      const std::string tag = std::string(what) + (light.on ? "_lit" : "");
+      const Image want = ref.render(cam, tf, {}, step, light, Classification::kPre);
+      const Image post = ref.render(cam, tf, {}, step, light, Classification::kPost);
+      const Image dense = renderGl(*llo_, cam, tf, step, {}, {Proxies::kDense}, 16, light, Classification::kPre);
+      test::expectSimilar(dense, want, 45.0, "phantom_pre_dense_" + tag);
+      test::expectSimilar(renderNaive(*llo_, cam, tf, step, light, Classification::kPre), want, 45.0,
+                          "phantom_pre_naive_" + tag);
+      EXPECT_LT(psnr(dense, post), 60.0) << tag << ": pre-integration changed nothing";
+    }
+  test::glContext();
+  OctantRenderer regions(*llo_, Proxies::kRegions);
+  EXPECT_EQ(regions.classification(), Classification::kPost);
+  EXPECT_THROW(regions.setClassification(Classification::kPre), GlError);
+  EXPECT_EQ(OctantRenderer(*llo_).classification(), Classification::kPre);  // the dense default
+}
+
+// A constant segment gives the point classification corrected for the step (what
+// post-classification gives), and a ramp across a sharp opacity edge deposits its
+// opacity where the edge lies, whichever way it is crossed.
+TEST(Preintegration, ConstantSegmentsArePointSamplesAndRampsFindTheirEdge) {
+  const TransferFunction tf = TransferFunction::parse(
+      R"({"intensity": [[0,0,0,0,0],[99,0,0,0,0],[101,1,0.5,0.25,0.9],[255,1,0.5,0.25,0.9]]})", "edge");
+  for (const double step : {1.0, 0.5}) {
+    const PreintegrationTable t(tf, step, false);
+    ASSERT_EQ(t.rows(), 1);
+    const TransferFunction c = tf.correctedFor(step);
+    for (const int v : {0, 50, 100, 101, 180, 255}) {
+      const glm::vec4 point = c.entry(v, 0), seg = t.lookup(float(v), float(v), 0);
+      EXPECT_NEAR(seg.a, point.a, 1e-4) << v;
+      EXPECT_NEAR(seg.r, point.r * point.a, 1e-4) << v;
+    }
+    // From air (0) to tissue (200): the edge at 100 is half way in, so opacity starts
+    // there; the segment is as opaque as half a step of tissue, and more than nothing.
+    const glm::vec4 in = t.lookup(0.0f, 200.0f, 0), out = t.lookup(200.0f, 0.0f, 0);
+    const float half = 1.0f - std::sqrt(1.0f - c.entry(200, 0).a);
+    EXPECT_NEAR(in.a, half, 0.03f);
+    EXPECT_NEAR(out.a, half, 0.03f);
+    EXPECT_GT(t.lookupDepth(0.0f, 200.0f, 0), 0.5f);  // deposited behind the middle
+    EXPECT_LT(t.lookupDepth(200.0f, 0.0f, 0), 0.5f);  // in front of it
+    EXPECT_NEAR(in.r / in.a, 1.0f, 0.01f);  // the tissue's colour (the edge's black end weighs little)
   }
 }
 

@@ -25,6 +25,7 @@ struct RenderArgs {
   bool reference = false, naive = false, json = false, window = false;
   int frames = 5;
   std::string proxies = "auto";
+  std::string classification;  // "": the renderer's own (pre for dense and the reference, post otherwise)
   int region_edge = 0;  // the kind's default
 };
 
@@ -55,6 +56,10 @@ void addRenderCommand(CLI::App& app, Runner& run) {
                 "region proxy edge (regions, default 64) or ray-bound block edge (dense, default 16) in voxels, a power "
                 "of two")
       ->check(CLI::PositiveNumber);
+  c->add_option("--classification", a->classification,
+                "pre (pre-integrated segments, the default for the dense renderer and the reference) or post (each "
+                "sample classified alone; the atlas renderers and the naive one by default)")
+      ->check(CLI::IsMember({"pre", "post"}));
   c->add_option("--min-edge", a->params.min_edge, "LLO minimum leaf edge when encoding (default 8)");
   c->add_option("--variance", a->params.variance, "LLO ν when encoding (default 0)");
   c->add_option("--threshold", a->params.threshold, "LLO white threshold when encoding (default 0)");
@@ -90,9 +95,11 @@ void addRenderCommand(CLI::App& app, Runner& run) {
       Image img;
       if (a->reference) {
         const auto t0 = std::chrono::steady_clock::now();
-        img = ReferenceRenderer(llo).render(cam, tf, instruments, step, light);
+        const Classification cl = a->classification == "post" ? Classification::kPost : Classification::kPre;
+        img = ReferenceRenderer(llo).render(cam, tf, instruments, step, light, cl);
         j["ms_per_frame"] = msSince(t0);
         j["renderer"] = "reference";
+        j["classification"] = classificationName(cl);
       } else {
         auto ctx = GlContext::createHeadless();
         FrameTarget target(cam.width, cam.height);
@@ -101,6 +108,7 @@ void addRenderCommand(CLI::App& app, Runner& run) {
           NaiveRenderer r(llo);
           r.setTransferFunction(tf);
           r.setLighting(light);
+          if (a->classification == "pre") r.setClassification(Classification::kPre);
           for (int f = 0; f < std::max(1, a->frames) + 1; ++f) {
             const auto t0 = std::chrono::steady_clock::now();
             r.draw(cam, instruments, step, target);
@@ -108,6 +116,7 @@ void addRenderCommand(CLI::App& app, Runner& run) {
             if (f > 0) times.push_back(msSince(t0));  // frame 0 warms up shaders and caches
           }
           j["renderer"] = "naive";
+          j["classification"] = classificationName(r.classification());
           j["octants_drawn"] = 1;
           j["bricks_resident"] = 0;
           j["texture_bytes"] = r.textureBytes();
@@ -121,6 +130,11 @@ void addRenderCommand(CLI::App& app, Runner& run) {
           OctantRenderer r(llo, kind, a->region_edge, atlasBorders(a->view.atlas_borders, "--atlas-borders"));
           r.setTransferFunction(llo, tf);
           r.setLighting(light);
+          if (!a->classification.empty()) {
+            if (a->classification == "pre" && r.proxies() != Proxies::kDense)
+              throw InputError("--classification", "pre needs the dense renderer (--proxies dense or auto)");
+            r.setClassification(a->classification == "pre" ? Classification::kPre : Classification::kPost);
+          }
           for (int f = 0; f < std::max(1, a->frames) + 1; ++f) {
             const auto t0 = std::chrono::steady_clock::now();
             r.draw(llo, cam, instruments, step, target);
@@ -129,6 +143,7 @@ void addRenderCommand(CLI::App& app, Runner& run) {
           }
           j["renderer"] = "octant";
           j["proxies"] = proxiesName(r.proxies());
+          j["classification"] = classificationName(r.classification());
           if (r.proxies() != Proxies::kDense) j["atlas_borders"] = a->view.atlas_borders;
           if (r.proxies() != Proxies::kLeaves) j["region_edge"] = r.regionEdge();
           j["octants_drawn"] = r.octantsDrawn();

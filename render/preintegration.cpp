@@ -1,0 +1,121 @@
+#include "render/preintegration.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace microsim {
+
+const char* classificationName(Classification c) noexcept { return c == Classification::kPre ? "pre" : "post"; }
+
+namespace {
+
+constexpr int kN = PreintegrationTable::kSize;
+// Opacity 1 has infinite extinction: a step that opaque stays opaque to 1e-6.
+constexpr double kMaxAlpha = 1.0 - 1e-6;
+
+// One label style's integrals over intensity: S(v) of the extinction per step, K(v)
+// of the colour times the extinction, at integer v (trapezoids between entries), read
+// linearly between.
+struct Integrals {
+  std::array<double, kN> sigma, s;
+  std::array<glm::dvec3, kN> colour, k;
+  explicit Integrals(const glm::vec4* row) {
+    for (int i = 0; i < kN; ++i) {
+      sigma[size_t(i)] = -std::log1p(-std::min(double(row[i].a), kMaxAlpha));
+      colour[size_t(i)] = glm::dvec3(row[i]);
+    }
+    s[0] = 0.0;
+    k[0] = glm::dvec3(0.0);
+    for (size_t i = 1; i < size_t(kN); ++i) {
+      s[i] = s[i - 1] + 0.5 * (sigma[i - 1] + sigma[i]);
+      k[i] = k[i - 1] + 0.5 * (colour[i - 1] * sigma[i - 1] + colour[i] * sigma[i]);
+    }
+  }
+  template <class T>
+  static T at(const std::array<T, kN>& a, double v) {
+    const int i0 = std::min(int(v), kN - 2);
+    const double f = v - double(i0);
+    return a[size_t(i0)] + (a[size_t(i0) + 1] - a[size_t(i0)]) * f;
+  }
+  // The piece from intensity a to b over `len` of a step: premultiplied colour, alpha.
+  glm::dvec4 piece(double a, double b, double len) const {
+    double tau;
+    glm::dvec3 c;
+    if (std::abs(b - a) < 1e-6) {
+      tau = at(sigma, a) * len;
+      c = at(colour, a);
+    } else {
+      const double ds = at(s, b) - at(s, a);
+      tau = ds / (b - a) * len;
+      c = std::abs(ds) > 1e-12 ? (at(k, b) - at(k, a)) / ds : 0.5 * (at(colour, a) + at(colour, b));
+    }
+    const double alpha = 1.0 - std::exp(-tau);
+    return glm::dvec4(c * alpha, alpha);
+  }
+};
+
+}  // namespace
+
+PreintegrationTable::PreintegrationTable(const TransferFunction& tf, double step_mm, bool labels) {
+  const TransferFunction c = tf.correctedFor(step_mm);
+  const std::vector<glm::vec4>& lut = c.table();
+  // Distinct rows of the classification table, in label order.
+  std::vector<int> first_label;
+  const int n_labels = labels ? TransferFunction::kLabels : 1;
+  for (int l = 0; l < n_labels; ++l) {
+    const glm::vec4* row = lut.data() + size_t(l) * kN;
+    int found = -1;
+    for (size_t r = 0; r < first_label.size() && found < 0; ++r)
+      if (std::memcmp(lut.data() + size_t(first_label[r]) * kN, row, sizeof(glm::vec4) * kN) == 0) found = int(r);
+    if (found < 0) {
+      found = int(first_label.size());
+      first_label.push_back(l);
+    }
+    row_of_[size_t(l)] = uint8_t(found);
+  }
+  rows_ = int(first_label.size());
+  data_.resize(size_t(rows_) * kN * kN);
+  depth_.resize(data_.size());
+  for (int r = 0; r < rows_; ++r) {
+    const Integrals in(lut.data() + size_t(first_label[size_t(r)]) * kN);
+    for (int sb = 0; sb < kN; ++sb)
+      for (int sf = 0; sf < kN; ++sf) {
+        // kParts pieces in depth order, composited front to back.
+        glm::dvec4 acc(0.0);
+        double depth = 0.0;
+        const double len = 1.0 / kParts, dv = double(sb - sf) / kParts;
+        for (int p = 0; p < kParts; ++p) {
+          const glm::dvec4 piece = in.piece(sf + dv * p, sf + dv * (p + 1), len);
+          depth += (1.0 - acc.a) * piece.a * (p + 0.5) * len;
+          acc += (1.0 - acc.a) * piece;
+        }
+        const size_t at = (size_t(r) * kN + size_t(sb)) * kN + size_t(sf);
+        data_[at] = glm::vec4(acc);
+        depth_[at] = float(acc.a > 0.0 ? depth / acc.a : 1.0);
+      }
+  }
+}
+
+float PreintegrationTable::lookupDepth(float sf, float sb, uint8_t label) const noexcept {
+  const size_t r = row_of_[label];
+  const float x = std::clamp(sf, 0.0f, 255.0f), y = std::clamp(sb, 0.0f, 255.0f);
+  const int x0 = std::min(int(x), kN - 2), y0 = std::min(int(y), kN - 2);
+  const float fx = x - float(x0), fy = y - float(y0);
+  auto e = [&](int xx, int yy) { return depth_[(r * kN + size_t(yy)) * kN + size_t(xx)]; };
+  const float a = e(x0, y0) + (e(x0 + 1, y0) - e(x0, y0)) * fx;
+  const float b = e(x0, y0 + 1) + (e(x0 + 1, y0 + 1) - e(x0, y0 + 1)) * fx;
+  return a + (b - a) * fy;
+}
+
+glm::vec4 PreintegrationTable::lookup(float sf, float sb, uint8_t label) const noexcept {
+  const int r = row_of_[label];
+  const float x = std::clamp(sf, 0.0f, 255.0f), y = std::clamp(sb, 0.0f, 255.0f);
+  const int x0 = std::min(int(x), kN - 2), y0 = std::min(int(y), kN - 2);
+  const float fx = x - float(x0), fy = y - float(y0);
+  const glm::vec4 a = entry(r, x0, y0) + (entry(r, x0 + 1, y0) - entry(r, x0, y0)) * fx;
+  const glm::vec4 b = entry(r, x0, y0 + 1) + (entry(r, x0 + 1, y0 + 1) - entry(r, x0, y0 + 1)) * fx;
+  return a + (b - a) * fy;
+}
+
+}  // namespace microsim
