@@ -10,6 +10,7 @@
 
 #include "render/gl_util.h"
 #include "render/octant_renderer.h"
+#include "render/preintegration.h"
 #include "rt/sim/view_setup.h"
 #include "scene/llo_encode.h"
 #include "scene/nifti_io.h"
@@ -59,6 +60,7 @@ const Llo& lloOf(World& w, int k) { return k == 3 ? w.llo16 : w.llo; }
 
 Image drawOctant(World& w, int tf, int k = 0) {
   OctantRenderer& r = renderer(w, k);
+  if (r.proxies() == Proxies::kDense) r.setClassification(Classification::kPost);  // as the naive baseline
   const Llo& llo = lloOf(w, k);
   r.setTransferFunction(llo, w.tf[tf]);
   r.draw(llo, w.cam, {}, 1.0, w.target);
@@ -107,6 +109,52 @@ void BM_NaiveFrame(benchmark::State& s) {
 }
 BENCHMARK(BM_NaiveFrame)->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// What pre-integrated classification costs, like against like. Args: transfer function
+// (0 translucent, 1 opaque), classification (0 post, 1 pre), renderer (0 dense, the
+// default; 1 naive with early termination). Counter: PSNR against the other renderer's
+// picture, classified alike.
+void BM_ClassifiedFrame(benchmark::State& s) {
+  World& w = world();
+  const int tf = int(s.range(0));
+  const Classification cl = s.range(1) != 0 ? Classification::kPre : Classification::kPost;
+  const bool naive = s.range(2) != 0;
+  w.dense.setTransferFunction(w.llo, w.tf[tf]);
+  w.dense.setClassification(cl);
+  w.naive.setTransferFunction(w.tf[tf]);
+  w.naive.setEarlyTermination(true);
+  w.naive.setClassification(cl);
+  auto draw = [&](bool n) {
+    if (n) w.naive.draw(w.cam, {}, 1.0, w.target);
+    else w.dense.draw(w.llo, w.cam, {}, 1.0, w.target);
+  };
+  draw(!naive);
+  const Image other = w.target.read();
+  draw(naive);
+  const Image mine = w.target.read();
+  for (auto _ : s) {
+    draw(naive);
+    glFinish();
+  }
+  s.counters["psnr_vs_other_db"] = psnr(mine, other);
+  s.counters["fps"] = benchmark::Counter(double(s.iterations()), benchmark::Counter::kIsRate);
+  w.naive.setClassification(Classification::kPost);
+}
+BENCHMARK(BM_ClassifiedFrame)->ArgsProduct({{0, 1}, {0, 1}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Building the pre-integration table on the CPU (a transfer function or step change):
+// the craniotomy's microscope transfer function with the scenario's labels styled.
+void BM_PreintegrationTable(benchmark::State& s) {
+  const TransferFunction tf = TransferFunction::load(std::string(MICROSIM_SOURCE_DIR) + "/config/tf/opaque.json");
+  int rows = 0;
+  for (auto _ : s) {
+    const PreintegrationTable t(tf, 1.0, true);
+    rows = t.rows();
+    benchmark::DoNotOptimize(t.data().data());
+  }
+  s.counters["rows"] = rows;
+}
+BENCHMARK(BM_PreintegrationTable)->Unit(benchmark::kMillisecond);
+
 // What lighting costs. Args: transfer function (0 translucent, 1 opaque), lighting (0
 // off, 1 the coaxial light), renderer (0 the default octant renderer (dense), 1 the naive one
 // with early termination). Counter: PSNR against the other renderer's picture, lit alike.
@@ -117,6 +165,7 @@ void BM_LitFrame(benchmark::State& s) {
   light.on = s.range(1) != 0;
   const bool naive = s.range(2) != 0;
   w.dense.setTransferFunction(w.llo, w.tf[tf]);
+  w.dense.setClassification(Classification::kPost);  // as the naive baseline (BM_ClassifiedFrame has pre)
   w.dense.setLighting(light);
   w.naive.setTransferFunction(w.tf[tf]);
   w.naive.setEarlyTermination(true);
