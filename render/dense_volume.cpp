@@ -53,7 +53,9 @@ size_t DenseVolume::sendBox(const Llo& llo, glm::ivec3 lo, glm::ivec3 size) {
   if (scratch_s_.size() < n) scratch_s_.resize(n);
   if (has_labels_ && scratch_l_.size() < n) scratch_l_.resize(n);
   llo.copyBoxClamped(lo, size, scratch_s_.data(), has_labels_ ? scratch_l_.data() : nullptr);
-  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);  // packed rows and slices, whatever another upload left
+  glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+  glPixelStorei(GL_UNPACK_IMAGE_HEIGHT, 0);
   glTextureSubImage3D(samples_.get(), 0, lo.x, lo.y, lo.z, size.x, size.y, size.z, GL_RED, GL_UNSIGNED_BYTE,
                       scratch_s_.data());
   ++calls_;
