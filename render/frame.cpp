@@ -319,7 +319,8 @@ void LutTexture::upload(const TransferFunction& tf, double step_mm) {
 
 void PreintTexture::upload(const TransferFunction& tf, double step_mm, bool labels) {
   if (table_.get() && version_ == tf.version() && step_mm == step_mm_ && labels == labels_) return;
-  const PreintegrationTable t(tf, step_mm, labels);
+  auto built = std::make_unique<PreintegrationTable>(tf, step_mm, labels, last_.get());
+  const PreintegrationTable& t = *built;
   constexpr int n = PreintegrationTable::kSize;
   if (t.rows() > capacity_) {
     capacity_ = t.rows();
@@ -348,6 +349,7 @@ void PreintTexture::upload(const TransferFunction& tf, double step_mm, bool labe
   glTextureSubImage3D(depth_.get(), 0, 0, 0, 0, n, n, t.rows(), GL_RED, GL_FLOAT, t.depths().data());
   glTextureSubImage2D(rows_tex_.get(), 0, 0, 0, 256, 1, GL_RED_INTEGER, GL_UNSIGNED_BYTE, t.rowTable().data());
   rows_ = t.rows();
+  last_ = std::move(built);
   version_ = tf.version();
   step_mm_ = step_mm;
   labels_ = labels;

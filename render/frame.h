@@ -4,6 +4,7 @@
 // instrument, a depth buffer), the opaque instrument pass drawn first, the transfer
 // function table as a texture, and the ray uniforms. Render thread; GL current.
 #include <map>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -108,7 +109,7 @@ class LutTexture {
 class PreintTexture {
  public:
   // Rebuilds and sends the table for tf corrected for step_mm, when either changed
-  // since the last call (a rebuild takes tens of ms per label style on the CPU).
+  // since the last call (about 15 ms per label style not already in the last table).
   void upload(const TransferFunction& tf, double step_mm, bool labels);
   // Binds the table to `unit`, the row table to `unit + 1` and the depth table to
   // `unit + 2` as the program's u_preint, u_preint_rows and u_preint_depth.
@@ -116,6 +117,7 @@ class PreintTexture {
   size_t bytes() const noexcept { return size_t(rows_) * 256 * 256 * 20 + 256; }
 
  private:
+  std::unique_ptr<PreintegrationTable> last_;  // what the rows of the next build may copy
   gl::Texture table_, depth_, rows_tex_;
   int rows_ = 0, capacity_ = 0;
   uint64_t version_ = 0;

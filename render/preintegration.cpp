@@ -57,7 +57,9 @@ struct Integrals {
 
 }  // namespace
 
-PreintegrationTable::PreintegrationTable(const TransferFunction& tf, double step_mm, bool labels) {
+PreintegrationTable::PreintegrationTable(const TransferFunction& tf, double step_mm, bool labels,
+                                         const PreintegrationTable* previous)
+    : step_mm_(step_mm) {
   const TransferFunction c = tf.correctedFor(step_mm);
   const std::vector<glm::vec4>& lut = c.table();
   // Distinct rows of the classification table, in label order.
@@ -77,8 +79,29 @@ PreintegrationTable::PreintegrationTable(const TransferFunction& tf, double step
   rows_ = int(first_label.size());
   data_.resize(size_t(rows_) * kN * kN);
   depth_.resize(data_.size());
+  source_.resize(size_t(rows_) * kN);
+  const size_t table = size_t(kN) * kN;
   for (int r = 0; r < rows_; ++r) {
-    const Integrals in(lut.data() + size_t(first_label[size_t(r)]) * kN);
+    const glm::vec4* src = lut.data() + size_t(first_label[size_t(r)]) * kN;
+    std::copy(src, src + kN, source_.begin() + std::ptrdiff_t(r) * kN);
+    const auto out = data_.begin() + std::ptrdiff_t(r * table);
+    const auto out_depth = depth_.begin() + std::ptrdiff_t(r * table);
+    if (std::all_of(src, src + kN, [](const glm::vec4& e) { return e.a <= 0.0f; })) {
+      std::fill(out, out + std::ptrdiff_t(table), glm::vec4(0.0f));
+      std::fill(out_depth, out_depth + std::ptrdiff_t(table), 1.0f);
+      continue;
+    }
+    int reused = -1;
+    if (previous && previous->step_mm_ == step_mm)
+      for (int q = 0; q < previous->rows_ && reused < 0; ++q)
+        if (std::memcmp(previous->source_.data() + size_t(q) * kN, src, sizeof(glm::vec4) * kN) == 0) reused = q;
+    if (reused >= 0) {
+      std::copy_n(previous->data_.begin() + std::ptrdiff_t(size_t(reused) * table), table, out);
+      std::copy_n(previous->depth_.begin() + std::ptrdiff_t(size_t(reused) * table), table, out_depth);
+      continue;
+    }
+    ++integrated_;
+    const Integrals in(src);
     for (int sb = 0; sb < kN; ++sb)
       for (int sf = 0; sf < kN; ++sf) {
         // kParts pieces in depth order, composited front to back.

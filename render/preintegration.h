@@ -36,7 +36,13 @@ class PreintegrationTable {
   static constexpr int kSize = TransferFunction::kIntensities;
   static constexpr int kParts = 8;
   // From `tf` corrected for steps of step_mm; `labels` false: label 0's row alone.
-  PreintegrationTable(const TransferFunction& tf, double step_mm, bool labels);
+  // Rows that classify as a row of `previous` (built for the same step) are copied from
+  // it, and rows that are transparent throughout need no integration, so hiding or
+  // showing a tissue rebuilds in a few milliseconds rather than a hundred.
+  PreintegrationTable(const TransferFunction& tf, double step_mm, bool labels,
+                      const PreintegrationTable* previous = nullptr);
+  // Rows integrated (not copied, not transparent) when this table was built.
+  int rowsIntegrated() const noexcept { return integrated_; }
 
   int rows() const noexcept { return rows_; }
   uint8_t rowOf(uint8_t label) const noexcept { return row_of_[label]; }
@@ -55,7 +61,9 @@ class PreintegrationTable {
   glm::vec4 entry(int row, int sf, int sb) const noexcept {
     return data_[(size_t(row) * kSize + size_t(sb)) * kSize + size_t(sf)];
   }
-  int rows_ = 0;
+  int rows_ = 0, integrated_ = 0;
+  double step_mm_ = 0.0;
+  std::vector<glm::vec4> source_;  // per row: the corrected classification it integrates
   std::array<uint8_t, 256> row_of_{};
   std::vector<glm::vec4> data_;
   std::vector<float> depth_;

@@ -799,5 +799,28 @@ TEST(Preintegration, ConstantSegmentsArePointSamplesAndRampsFindTheirEdge) {
   }
 }
 
+// Hiding a tissue in planning mode rebuilds the table from the last one: its own row
+// turns transparent, the others are copied, nothing is integrated again; showing it
+// integrates that row alone.
+TEST(Preintegration, HidingATissueCopiesTheOtherRows) {
+  TransferFunction tf = defaultTf();
+  const PreintegrationTable all(tf, 1.0, true);
+  EXPECT_GE(all.rowsIntegrated(), 6);  // unlabelled, skin, skull, csf, brain, vessel, tumour
+  tf.hide("skin");
+  const PreintegrationTable hidden(tf, 1.0, true, &all);
+  EXPECT_EQ(hidden.rowsIntegrated(), 0);
+  EXPECT_EQ(hidden.lookup(90.0f, 160.0f, 1).a, 0.0f);
+  for (const uint8_t l : {uint8_t(0), uint8_t(2), uint8_t(4), uint8_t(6)}) {
+    const glm::vec4 a = all.lookup(90.0f, 160.0f, l), b = hidden.lookup(90.0f, 160.0f, l);
+    EXPECT_EQ(a, b) << int(l);
+  }
+  tf.setVisible(1, true);
+  const PreintegrationTable shown(tf, 1.0, true, &hidden);
+  EXPECT_EQ(shown.rowsIntegrated(), 1);
+  EXPECT_EQ(shown.lookup(90.0f, 160.0f, 1), all.lookup(90.0f, 160.0f, 1));
+  // A table for another step integrates afresh.
+  EXPECT_GE(PreintegrationTable(tf, 0.5, true, &shown).rowsIntegrated(), 6);
+}
+
 }  // namespace
 }  // namespace microsim
