@@ -131,6 +131,27 @@ float PreintegrationTable::lookupDepth(float sf, float sb, uint8_t label) const 
   return a + (b - a) * fy;
 }
 
+PreintegrationTable::Segment PreintegrationTable::segment(float sf, float sb, uint8_t lf, uint8_t lb, glm::dvec3 pf,
+                                                           glm::dvec3 dstep, bool labels) const noexcept {
+  auto straight = [](glm::vec4 p) { return glm::vec3(p) / std::max(p.a, 1e-30f); };
+  if (!labels || lf == lb) {
+    const glm::vec4 a = lookup(sf, sb, lb);
+    return {glm::vec4(straight(a), a.a), double(lookupDepth(sf, sb, lb)), lb};
+  }
+  double w = 2.0;
+  for (int k = 0; k < 3; ++k)
+    if (dstep[k] != 0.0) w = std::min(w, (std::floor(pf[k]) + (dstep[k] > 0.0 ? 1.0 : 0.0) - pf[k]) / dstep[k]);
+  const float wf = float(std::clamp(w, 0.0, 1.0));
+  const float vm = sf + (sb - sf) * wf;
+  const glm::vec4 a = lookup(sf, vm, lf), b = lookup(vm, sb, lb);
+  const float aa = 1.0f - std::pow(std::max(1.0f - a.a, 1e-7f), wf);
+  const float ba = 1.0f - std::pow(std::max(1.0f - b.a, 1e-7f), 1.0f - wf);
+  const float wb = (1.0f - aa) * ba, total = aa + wb, inv = 1.0f / std::max(total, 1e-30f);
+  const glm::vec3 c = (straight(a) * aa + straight(b) * wb) * inv;
+  const double depth = (double(aa) * wf * lookupDepth(sf, vm, lf) + double(wb) * (wf + (1.0 - wf) * lookupDepth(vm, sb, lb))) * inv;
+  return {glm::vec4(c, total), depth, aa >= wb ? lf : lb};
+}
+
 glm::vec4 PreintegrationTable::lookup(float sf, float sb, uint8_t label) const noexcept {
   const int r = row_of_[label];
   const float x = std::clamp(sf, 0.0f, 255.0f), y = std::clamp(sb, 0.0f, 255.0f);

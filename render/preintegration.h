@@ -53,6 +53,17 @@ class PreintegrationTable {
   // Where in the segment its opacity is deposited: 0 at the front sample, 1 at the
   // back (bilinear, as lookup()).
   float lookupDepth(float sf, float sb, uint8_t label) const noexcept;
+  // A whole segment as the shaders composite it (preintSegment() in render/shaders.h):
+  // from the front sample (value sf, label lf, at pf [voxels]) to the back one (sb, lb),
+  // dstep the step [voxels]. With `labels`, where lf and lb differ the segment splits
+  // where the ray leaves the front sample's voxel, each part in its own label.
+  struct Segment {
+    glm::vec4 c;     // straight colour, opacity
+    double depth;    // where it deposits its opacity: 0 front, 1 back
+    uint8_t label;   // the label that gives most of it (its material shades it)
+  };
+  Segment segment(float sf, float sb, uint8_t lf, uint8_t lb, glm::dvec3 pf, glm::dvec3 dstep,
+                  bool labels) const noexcept;
   // rows() tables of kSize x kSize entries, sf across (fastest), sb down.
   const std::vector<glm::vec4>& data() const noexcept { return data_; }
   const std::vector<float>& depths() const noexcept { return depth_; }

@@ -82,7 +82,10 @@ Image ReferenceRenderer::render(const Camera& cam, const TransferFunction& tf, c
           const double phase = samplePhase(uint32_t(px), uint32_t(cam.height - 1 - py));
           const double k0 = std::ceil(ta / step - phase);
           // Pre-integrated: the segment ending at each sample starts at the one before.
-          float v_prev = pre ? sample((o + d * ((k0 - 1.0 + phase) * step)) / spacing_) : 0.0f;
+          const glm::dvec3 dstep = d / spacing_ * step;
+          glm::dvec3 p_prev = (o + d * ((k0 - 1.0 + phase) * step)) / spacing_;
+          float v_prev = pre ? sample(p_prev) : 0.0f;
+          uint8_t l_prev = pre ? label(p_prev) : 0;
           for (double k = k0;; k += 1.0) {
             const double t = (k + phase) * step;
             if (t >= tb) break;
@@ -90,19 +93,22 @@ Image ReferenceRenderer::render(const Camera& cam, const TransferFunction& tf, c
             const uint8_t l = label(p);
             const float v = sample(p);
             glm::vec4 c;
-            glm::dvec3 pg = p;  // where the sample is shaded
+            glm::dvec3 pg = p;  // where the sample is shaded, in whose material
+            uint8_t shade_label = l;
             if (pre) {
-              c = table->lookup(v_prev, v, l);
-              // Shaded where the segment deposits its opacity.
-              pg = p - d / spacing_ * (step * (1.0 - double(table->lookupDepth(v_prev, v, l))));
+              const PreintegrationTable::Segment sg = table->segment(v_prev, v, l_prev, l, p_prev, dstep, labels);
+              c = sg.c;
+              pg = p_prev + dstep * sg.depth;  // where the segment deposits its opacity
+              shade_label = sg.label;
               v_prev = v;
-              if (c.a > 0.0f) c = glm::vec4(glm::vec3(c) / c.a, c.a);  // straight, as classify() gives
+              p_prev = p;
+              l_prev = l;
             } else {
               c = ctf.classify(v, l);
             }
             if (c.a <= 0.0f) continue;
             if (light.on && (1.0 - alpha) * c.a >= kMinShadeWeight) {
-              const glm::vec3 lit = shadeSample(glm::vec3(c), gradientMm(pg), tf.material(l),
+              const glm::vec3 lit = shadeSample(glm::vec3(c), gradientMm(pg), tf.material(shade_label),
                                                 light.coaxial ? -d : towards_light, -d);
               c = glm::vec4(lit, c.a);
             }

@@ -131,6 +131,46 @@ vec4 preintegrated(float sf, float sb, float row) {
 float preintDepth(float sf, float sb, float row) {
   return textureLod(u_preint_depth, vec3((vec2(sf, sb) + 0.5) / 256.0, row), 0.0).r;
 }
+// The segment from the front sample (value sf, label lf, at pf [voxels]) to the back
+// one (sb, lb), dstep the step [voxels]: straight colour and opacity, where it deposits
+// its opacity (0 front, 1 back) and the label that gives most of it. Labels are
+// nearest-voxel: where lf and lb differ, the segment splits where the ray leaves the
+// front sample's voxel, each part in its own label over its share of the step (the
+// ramp split there too). Mirrors PreintegrationTable::segment().
+struct Segment {
+  vec4 c;
+  float depth;
+  uint label;
+};
+// rf and rb: the labels' table rows (preintRow()), which the caller carries along.
+Segment preintSegment(float sf, float sb, uint lf, uint lb, float rf, float rb, vec3 pf, vec3 dstep) {
+  Segment s;
+#if MS_LABELS
+  bvec3 still = equal(dstep, vec3(0.0));
+  vec3 face = floor(pf) + vec3(greaterThan(dstep, vec3(0.0)));
+  vec3 tt = mix((face - pf) / mix(dstep, vec3(1.0), vec3(still)), vec3(2.0), vec3(still));
+  float w = lf == lb ? 1.0 : clamp(min(min(tt.x, tt.y), tt.z), 0.0, 1.0);
+  float vm = mix(sf, sb, w);
+  vec4 a = preintegrated(sf, vm, rf), b = preintegrated(vm, sb, rb);
+  float aa = 1.0 - pow(max(1.0 - a.a, 1e-7), w), ba = 1.0 - pow(max(1.0 - b.a, 1e-7), 1.0 - w);
+  float wb = (1.0 - aa) * ba;
+  s.c.a = aa + wb;
+  float inv = 1.0 / max(s.c.a, 1e-30);
+  s.c.rgb = (a.rgb / max(a.a, 1e-30) * aa + b.rgb / max(b.a, 1e-30) * wb) * inv;
+#if MS_SHADING
+  s.depth = (aa * w * preintDepth(sf, vm, rf) + wb * (w + (1.0 - w) * preintDepth(vm, sb, rb))) * inv;
+#endif
+  s.label = aa >= wb ? lf : lb;
+#else
+  vec4 a = preintegrated(sf, sb, rb);
+  s.c = vec4(a.rgb / max(a.a, 1e-30), a.a);
+#if MS_SHADING
+  s.depth = preintDepth(sf, sb, rb);
+#endif
+  s.label = lb;
+#endif
+  return s;
+}
 #endif
 
 #if MS_SHADING
@@ -439,7 +479,15 @@ void main() {
 #endif
 #if MS_PREINT
   // The segment ending at each sample starts at the one before it.
-  float v_prev = textureLod(u_volume, (ov + dv * ((k - 1.0 + phase) * u_step)) * inv_dims, 0.0).r * 255.0;
+  vec3 dstep = dv * u_step;
+  vec3 p_prev = ov + dv * ((k - 1.0 + phase) * u_step);
+  float v_prev = textureLod(u_volume, p_prev * inv_dims, 0.0).r * 255.0;
+#if MS_LABELS
+  uint l_prev = texelFetch(u_volume_labels, clamp(ivec3(floor(p_prev)), ivec3(0), ivec3(u_texels) - 1), 0).r;
+#else
+  const uint l_prev = 0u;
+#endif
+  float r_prev = preintRow(l_prev);
 #endif
   while (k < k1 && alpha < 0.996) {
     vec3 pv = ov + dv * ((k + phase) * u_step);
@@ -450,16 +498,20 @@ void main() {
     const uint label = 0u;
 #endif
 #if MS_PREINT
-    // Premultiplied: made straight for shading, and back.
     float row = preintRow(label);
-    vec4 c = preintegrated(v_prev, v, row);
-    c.rgb /= max(c.a, 1e-30);
-#if MS_SHADING
-    vec3 pg = pv - dv * (u_step * (1.0 - preintDepth(v_prev, v, row)));  // shaded where it is opaque
-#endif
+    Segment sg = preintSegment(v_prev, v, l_prev, label, r_prev, row, p_prev, dstep);
+    vec4 c = sg.c;
+    uint shade_label = sg.label;
+    vec3 pg = p_prev + dstep * sg.depth;  // shaded where it turns opaque
     v_prev = v;
+    p_prev = pv;
+    r_prev = row;
+#if MS_LABELS
+    l_prev = label;
+#endif
 #else
     vec4 c = classify(v, label);
+    uint shade_label = label;
     vec3 pg = pv;
 #endif
 #if MS_SHADING
@@ -470,7 +522,7 @@ void main() {
       float ge = textureLod(u_volume, (pg + vec3(-kHalfStep, kHalfStep, -kHalfStep)) * inv_dims, 0.0).r;
       float gf = textureLod(u_volume, (pg + vec3(kHalfStep, kHalfStep, kHalfStep)) * inv_dims, 0.0).r;
       vec3 g = vec3(ga - gb - ge + gf, -ga - gb + ge + gf, -ga + gb - ge + gf);
-      c.rgb = shadeSample(c.rgb, g * 255.0 / (4.0 * kHalfStep * u_spacing), label, L, -d);
+      c.rgb = shadeSample(c.rgb, g * 255.0 / (4.0 * kHalfStep * u_spacing), shade_label, L, -d);
     }
 #endif
     acc += (1.0 - alpha) * c.a * c.rgb;
@@ -504,7 +556,12 @@ void main() {
   vec3 inv_dims = 1.0 / u_dims;
 #endif
 #if MS_PREINT
-  float v_prev = texture(u_volume, ((o + d * ((k0 - 1.0 + phase) * u_step)) / u_spacing) / u_dims).r * 255.0;
+  vec3 dstep = d / u_spacing * u_step;
+  vec3 p_prev = (o + d * ((k0 - 1.0 + phase) * u_step)) / u_spacing;
+  float v_prev = texture(u_volume, p_prev / u_dims).r * 255.0;
+  uint l_prev = 0u;
+  if (u_has_labels != 0) l_prev = texelFetch(u_volume_labels, clamp(ivec3(floor(p_prev)), ivec3(0), last), 0).r;
+  float r_prev = preintRow(l_prev);
 #endif
   for (int i = 0; i < n; ++i) {
     float t = (k0 + float(i) + phase) * u_step;
@@ -514,14 +571,17 @@ void main() {
     if (u_has_labels != 0) label = texelFetch(u_volume_labels, clamp(ivec3(floor(pv)), ivec3(0), last), 0).r;
 #if MS_PREINT
     float row = preintRow(label);
-    vec4 c = preintegrated(v_prev, v, row);
-    c.rgb /= max(c.a, 1e-30);
-#if MS_SHADING
-    vec3 pg = pv - (d / u_spacing) * (u_step * (1.0 - preintDepth(v_prev, v, row)));
-#endif
+    Segment sg = preintSegment(v_prev, v, l_prev, label, r_prev, row, p_prev, dstep);
+    vec4 c = sg.c;
+    uint shade_label = sg.label;
+    vec3 pg = p_prev + dstep * sg.depth;
     v_prev = v;
+    p_prev = pv;
+    r_prev = row;
+    l_prev = label;
 #else
     vec4 c = classify(v, label);
+    uint shade_label = label;
     vec3 pg = pv;
 #endif
 #if MS_SHADING
@@ -532,7 +592,7 @@ void main() {
       float ge = texture(u_volume, (pg + vec3(-kHalfStep, kHalfStep, -kHalfStep)) * inv_dims).r;
       float gf = texture(u_volume, (pg + vec3(kHalfStep, kHalfStep, kHalfStep)) * inv_dims).r;
       vec3 g = vec3(ga - gb - ge + gf, -ga - gb + ge + gf, -ga + gb - ge + gf);
-      c.rgb = shadeSample(c.rgb, g * 255.0 / (4.0 * kHalfStep * u_spacing), label, L, -d);
+      c.rgb = shadeSample(c.rgb, g * 255.0 / (4.0 * kHalfStep * u_spacing), shade_label, L, -d);
     }
 #endif
     float a = c.a;
