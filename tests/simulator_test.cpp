@@ -102,6 +102,8 @@ TEST(Simulator, ScriptedCutsLookLikeTheSameCutsAppliedOffline) {
   // windowed tests beside this one) a code page may come back from disk once or twice.
   // A haptic thread that read the disk in its loop would show many.
   EXPECT_LE(res.haptic.usage.major_faults, 8) << "the haptic thread waited on the disk";
+  EXPECT_EQ(res.proxies, "dense");  // the phantom fits the texture budget
+  EXPECT_EQ(res.classification, "pre");
   test::glContext();  // the simulator's context is gone; ours again
   // Offline: the same spheres removed at once, as `microsim render --cut` does.
   Llo offline = encodeLlo(makeCraniotomyPhantom(64), {8, 0.0, 0}, nullptr, 8192, 4096);
@@ -179,6 +181,24 @@ TEST(Simulator, NoEditIsLostAcrossATenSecondRenderStall) {
   EXPECT_GT(res.haptic.ticks + res.haptic.overruns, uint64_t(11.0 * 1000));
   EXPECT_GT(res.haptic.ticks, uint64_t(6.0 * 1000));  // generous for a noisy VM
   EXPECT_EQ(res.haptic.allocations_after_start, 0u);
+}
+
+// The scenario's "classification" reaches the renderer that draws the views.
+TEST(Simulator, TheScenarioChoosesHowTheViewsClassify) {
+  test::glContext();
+  GhostScenario g;
+  std::string text;
+  {
+    std::ifstream in(g.path);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  std::ofstream(g.path) << "{\"classification\": \"post\", " << text.substr(1);
+  SimOptions o = headless(g.path);
+  o.seconds = 1.0;
+  const SimResult res = runSimulation(o);
+  EXPECT_EQ(res.scenario.classification, Classification::kPost);
+  EXPECT_EQ(res.proxies, "dense");
+  EXPECT_EQ(res.classification, "post");
 }
 
 TEST(Simulator, DeviceFaultsAreSurvivedAndReported) {
@@ -298,6 +318,16 @@ TEST(Scenario, TheDefaultScenarioLoadsAndBadOnesNameTheField) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("atlas_borders"), std::string::npos) << e.what();
+  }
+  // So is the dense renderer's classification: pre-integrated unless the scenario says.
+  EXPECT_EQ(s.classification, Classification::kPre);
+  EXPECT_EQ(parseScenario(R"({"classification": "post", )" + variants + "}", "s.json", ".").classification,
+            Classification::kPost);
+  try {
+    parseScenario(R"({"classification": "preintegrated", )" + variants + "}", "s.json", ".");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("classification"), std::string::npos) << e.what();
   }
 }
 

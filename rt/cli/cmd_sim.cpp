@@ -129,6 +129,7 @@ nlohmann::json report(const SimResult& r) {
            r.render.frames_with_cuts ? double(r.render.bytes_uploaded_for_cuts) / double(r.render.frames_with_cuts) : 0.0},
           {"full_volume_bytes", r.full_volume_bytes},
           {"texture_bytes", r.texture_bytes},
+          {"renderer", {{"proxies", r.proxies}, {"classification", r.classification}}},
           {"blackbox_dumps", r.blackbox_files},
           {"realtime",
            {{"fifo", h.realtime.fifo},

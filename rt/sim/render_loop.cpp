@@ -84,9 +84,14 @@ void RenderLoop::makeRenderer() {
       std::make_unique<OctantRenderer>(llo_, Proxies::kAuto, 0, cfg_.atlas_borders);
   renderer_->setTransferFunction(llo_, cfg_.tf);
   renderer_->setLighting(cfg_.lighting);
+  if (renderer_->proxies() == Proxies::kDense) renderer_->setClassification(cfg_.classification);
 }
 
 size_t RenderLoop::textureBytes() const { return renderer_ ? renderer_->textureBytes() : 0; }
+std::string RenderLoop::proxiesName() const { return renderer_ ? microsim::proxiesName(renderer_->proxies()) : ""; }
+std::string RenderLoop::classificationName() const {
+  return renderer_ ? microsim::classificationName(renderer_->classification()) : "";
+}
 
 void RenderLoop::applyEdits(std::vector<int64_t>* made_ns) {
   changes_.leaves.clear();

@@ -12,6 +12,7 @@
 
 #include "devices/mouse_probe.h"
 #include "render/atlas_borders.h"
+#include "render/preintegration.h"
 #include "render/camera.h"
 #include "render/image.h"
 #include "render/instruments.h"
@@ -50,6 +51,7 @@ struct RenderLoopConfig {
   // of the microscope view while its camera and transfer function stay put.
   bool incremental = true;
   AtlasBorders atlas_borders = AtlasBorders::kCopied;  // render/brick_atlas.h
+  Classification classification = Classification::kPre;  // the dense renderer's (render/preintegration.h)
   // Windows: the layout, stereo mode, sizes and monitors (rt/sim/screens.h). The eyes'
   // size replaces the microscope camera's in a window.
   DisplayConfig display;
@@ -106,6 +108,9 @@ class RenderLoop {
   bool keyDown(LoopKey k) const;
   void setTitle(const std::string& title);  // a window's; nothing headless
   size_t textureBytes() const;
+  // The renderer's kind and classification ("dense", "pre", ...); "" before open().
+  std::string proxiesName() const;
+  std::string classificationName() const;
 
   // The trainee's microscope, between frames (main thread; the next frame redraws in
   // full). Zoom, focus, move, projection and home (ControlCommand's view commands).

@@ -12,6 +12,7 @@
 
 #include "devices/gpio.h"
 #include "render/atlas_borders.h"
+#include "render/preintegration.h"
 #include "render/instruments.h"
 #include "rt/sim/screens.h"
 #include "scene/llo.h"
@@ -54,6 +55,9 @@ struct Scenario {
   ViewSpec microscope, supervisor;
   size_t spare_nodes = 16384, spare_bricks = 8192;
   AtlasBorders atlas_borders = AtlasBorders::kCopied;  // the renderer's brick atlas
+  // How the dense renderer's rays classify (render/preintegration.h): pre-integrated
+  // (sharper, about 1.5-1.9x the frame time where the scan has labels) or post.
+  Classification classification = Classification::kPre;
   double blackbox_seconds = 10.0;  // how much of the haptic history a black-box dump holds
   GpioPanelSpec gpio;              // the operating table's lines (devices/gpio.h); none by default
   ScoringConfig scoring;           // the metrics' windows and the composite score's weights (scene/metrics.h)

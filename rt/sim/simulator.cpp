@@ -205,6 +205,7 @@ RenderLoopConfig sceneRenderConfig(const Scenario& sc, const Llo::Meta& meta, bo
   rc.lighting = lighting;
   rc.tool = sc.tool;
   rc.atlas_borders = sc.atlas_borders;
+  rc.classification = sc.classification;
   rc.tool_size = {sc.tool_radius_mm, sc.tool_shaft_radius_mm, sc.tool_shaft_length_mm};
   for (size_t i = 1; i < sc.tools.size(); ++i)
     rc.other_tools.push_back({sc.tools[i].kind, {sc.tools[i].radius_mm, sc.tools[i].shaft_radius_mm, sc.tools[i].shaft_length_mm}});
@@ -527,6 +528,8 @@ SimResult runSimulation(const SimOptions& o) {
   res.microscope = render.snapshot(render.microscope());  // the view as the trainee left it (zoomed, moved)
   res.supervisor = render.snapshot(rc.supervisor);
   res.texture_bytes = render.textureBytes();
+  res.proxies = render.proxiesName();
+  res.classification = render.classificationName();
   return res;
 }
 

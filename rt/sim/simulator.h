@@ -112,6 +112,7 @@ struct SimResult {
   Score score;
   uint64_t edits_sent = 0, edits_applied = 0, edits_lost = 0;
   size_t full_volume_bytes = 0, texture_bytes = 0;
+  std::string proxies, classification;  // the renderer that drew the views, and how it classified
   double seconds = 0.0;
   std::string probe_name;
   Image microscope, supervisor;   // final pictures, each drawn afresh
