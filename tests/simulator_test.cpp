@@ -446,7 +446,7 @@ TEST(Controls, AHiddenLabelLeavesNoTraceInTheNextFrame) {
   test::TempDir dir;
   auto run = [&](bool hide) {
     SimOptions o = headless(g.path);
-    o.seconds = 1.2;
+    o.seconds = 2.5;  // frames 2 and 4 and some after them, on a loaded machine too
     o.record_path = hide ? dir.file("hide.h5") : "";
     o.on_frame = [hide](const FrameView& f, ControlQueue& q) {
       if (f.frame == 2) q.push({Command::kTogglePause});  // nothing moves from here
@@ -469,12 +469,19 @@ TEST(Controls, ZoomFocusMoveAndProjectionChangeTheTraineesView) {
   GhostScenario g("", R"({"position_mm": [100, 100, 3000]}, {"position_mm": [100, 100, 3001], "speed_mm_s": 1})");
   auto run = [&](std::vector<ControlCommand> cmds) {
     SimOptions o = headless(g.path);
-    o.seconds = 1.0;
-    o.on_frame = [cmds](const FrameView& f, ControlQueue& q) {
-      if (f.frame == 4)
+    // The commands go in at frame 2, and frames follow them whatever the machine's pace
+    // (the fresh-clone CI's ASan stage once reached frame 4 only at the end of 1 s).
+    o.seconds = 2.0;
+    auto pushed = std::make_shared<bool>(false);
+    o.on_frame = [cmds, pushed](const FrameView& f, ControlQueue& q) {
+      if (f.frame == 2) {
         for (const ControlCommand& c : cmds) q.push(c);
+        *pushed = true;
+      }
     };
-    return runSimulation(o);
+    SimResult r = runSimulation(o);
+    EXPECT_TRUE(*pushed) << "the run ended before its second frame";
+    return r;
   };
   const SimResult plain = run({});
   for (const ControlCommand& c : std::vector<ControlCommand>{{Command::kZoom, 0, 0.5},
@@ -504,7 +511,7 @@ TEST(Controls, TheMicroscopesGpioPedalsZoomAndFocus) {
   }
   std::map<std::string, std::shared_ptr<FakeGpioLine>> lines;
   SimOptions o = headless(g.path);
-  o.seconds = 1.5;
+  o.seconds = 4.0;  // frame 14 and after, on a loaded machine too
   o.open_gpio_line = [&](const GpioLineSpec& l, bool output) -> std::unique_ptr<GpioLine> {
     EXPECT_FALSE(output);
     auto f = std::make_shared<FakeGpioLine>();
