@@ -7,12 +7,7 @@ namespace microsim {
 
 namespace {
 gl::Texture makeTexture(GLenum internal, GLenum filter, glm::ivec3 size) {
-  gl::Texture t = gl::createTexture(GL_TEXTURE_3D);
-  glTextureStorage3D(t.get(), 1, internal, size.x, size.y, size.z);
-  glTextureParameteri(t.get(), GL_TEXTURE_MIN_FILTER, filter);
-  glTextureParameteri(t.get(), GL_TEXTURE_MAG_FILTER, filter);
-  for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R}) glTextureParameteri(t.get(), w, GL_CLAMP_TO_EDGE);
-  return t;
+  return gl::texture3d(internal, filter, size.x, size.y, size.z);
 }
 }  // namespace
 

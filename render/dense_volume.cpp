@@ -6,12 +6,7 @@ namespace microsim {
 namespace {
 
 gl::Texture makeTexture(glm::ivec3 d, GLenum internal, GLenum filter) {
-  gl::Texture t = gl::createTexture(GL_TEXTURE_3D);
-  glTextureStorage3D(t.get(), 1, internal, d.x, d.y, d.z);
-  glTextureParameteri(t.get(), GL_TEXTURE_MIN_FILTER, filter);
-  glTextureParameteri(t.get(), GL_TEXTURE_MAG_FILTER, filter);
-  for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R}) glTextureParameteri(t.get(), w, GL_CLAMP_TO_EDGE);
-  return t;
+  return gl::texture3d(internal, filter, d.x, d.y, d.z);
 }
 
 }  // namespace

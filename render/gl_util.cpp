@@ -60,6 +60,15 @@ Texture createTexture(GLenum target) {
   return Texture(t);
 }
 
+Texture texture3d(GLenum internal_format, GLenum filter, int width, int height, int depth) {
+  Texture t = createTexture(GL_TEXTURE_3D);
+  glTextureStorage3D(t.get(), 1, internal_format, width, height, depth);
+  glTextureParameteri(t.get(), GL_TEXTURE_MIN_FILTER, GLint(filter));
+  glTextureParameteri(t.get(), GL_TEXTURE_MAG_FILTER, GLint(filter));
+  for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R}) glTextureParameteri(t.get(), w, GL_CLAMP_TO_EDGE);
+  return t;
+}
+
 Buffer createBuffer() {
   GLuint b = 0;
   glCreateBuffers(1, &b);

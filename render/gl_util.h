@@ -64,6 +64,9 @@ class Program {
 };
 
 Texture createTexture(GLenum target);
+// A single-level 3D texture of `size` texels, filtered by `filter` both ways, clamped to
+// its edges on every axis.
+Texture texture3d(GLenum internal_format, GLenum filter, int width, int height, int depth);
 Buffer createBuffer();
 
 }  // namespace microsim::gl

@@ -195,6 +195,16 @@ vec3 shadeSample(vec3 rgb, vec3 g, uint label, vec3 L, vec3 V) {
   vec3 lit = min(rgb * (m.x + m.y * diff) + spec, vec3(1.0));
   return mix(rgb, lit, w);
 }
+// The tetrahedral central difference of gradientAt() on a dense scan texture `vol`, at
+// p [voxels] (inv_texels: the size of a texel in texture coordinates), in intensity
+// per mm: the dense and naive renderers' gradient.
+vec3 denseGradient(sampler3D vol, vec3 p, vec3 inv_texels) {
+  float a = textureLod(vol, (p + vec3(kHalfStep, -kHalfStep, -kHalfStep)) * inv_texels, 0.0).r;
+  float b = textureLod(vol, (p + vec3(-kHalfStep, -kHalfStep, kHalfStep)) * inv_texels, 0.0).r;
+  float e = textureLod(vol, (p + vec3(-kHalfStep, kHalfStep, -kHalfStep)) * inv_texels, 0.0).r;
+  float f = textureLod(vol, (p + vec3(kHalfStep, kHalfStep, kHalfStep)) * inv_texels, 0.0).r;
+  return vec3(a - b - e + f, -a - b + e + f, -a + b - e + f) * 255.0 / (4.0 * kHalfStep * u_spacing);
+}
 #endif
 
 )";
@@ -515,15 +525,7 @@ void main() {
     vec3 pg = pv;
 #endif
 #if MS_SHADING
-    if ((1.0 - alpha) * c.a >= kMinShadeWeight) {
-      // The same tetrahedral central difference as gradientAt().
-      float ga = textureLod(u_volume, (pg + vec3(kHalfStep, -kHalfStep, -kHalfStep)) * inv_dims, 0.0).r;
-      float gb = textureLod(u_volume, (pg + vec3(-kHalfStep, -kHalfStep, kHalfStep)) * inv_dims, 0.0).r;
-      float ge = textureLod(u_volume, (pg + vec3(-kHalfStep, kHalfStep, -kHalfStep)) * inv_dims, 0.0).r;
-      float gf = textureLod(u_volume, (pg + vec3(kHalfStep, kHalfStep, kHalfStep)) * inv_dims, 0.0).r;
-      vec3 g = vec3(ga - gb - ge + gf, -ga - gb + ge + gf, -ga + gb - ge + gf);
-      c.rgb = shadeSample(c.rgb, g * 255.0 / (4.0 * kHalfStep * u_spacing), shade_label, L, -d);
-    }
+    if ((1.0 - alpha) * c.a >= kMinShadeWeight) c.rgb = shadeSample(c.rgb, denseGradient(u_volume, pg, inv_dims), shade_label, L, -d);
 #endif
     acc += (1.0 - alpha) * c.a * c.rgb;
     alpha += (1.0 - alpha) * c.a;
@@ -585,15 +587,7 @@ void main() {
     vec3 pg = pv;
 #endif
 #if MS_SHADING
-    if ((1.0 - alpha) * c.a >= kMinShadeWeight) {
-      // The same tetrahedral central difference as gradientAt().
-      float ga = texture(u_volume, (pg + vec3(kHalfStep, -kHalfStep, -kHalfStep)) * inv_dims).r;
-      float gb = texture(u_volume, (pg + vec3(-kHalfStep, -kHalfStep, kHalfStep)) * inv_dims).r;
-      float ge = texture(u_volume, (pg + vec3(-kHalfStep, kHalfStep, -kHalfStep)) * inv_dims).r;
-      float gf = texture(u_volume, (pg + vec3(kHalfStep, kHalfStep, kHalfStep)) * inv_dims).r;
-      vec3 g = vec3(ga - gb - ge + gf, -ga - gb + ge + gf, -ga + gb - ge + gf);
-      c.rgb = shadeSample(c.rgb, g * 255.0 / (4.0 * kHalfStep * u_spacing), shade_label, L, -d);
-    }
+    if ((1.0 - alpha) * c.a >= kMinShadeWeight) c.rgb = shadeSample(c.rgb, denseGradient(u_volume, pg, inv_dims), shade_label, L, -d);
 #endif
     float a = c.a;
     acc += (1.0 - alpha) * a * c.rgb;
