@@ -36,6 +36,12 @@ elseif(MICROSIM_SANITIZE STREQUAL "thread")
 elseif(NOT MICROSIM_SANITIZE STREQUAL "")
   message(FATAL_ERROR "MICROSIM_SANITIZE must be '', 'address' or 'thread'")
 endif()
+# Sanitizer and fuzz builds compile at -O1 with line tables only (-g1): their reports
+# still name file and line, and they build in half the time of -O2 -g (measured on
+# the CLI and the tests, docs/BENCHMARKS.md). These come after the build type's flags.
+if(NOT MICROSIM_SANITIZE STREQUAL "" OR MICROSIM_FUZZ)
+  add_compile_options(-O1 -g1)
+endif()
 if(MICROSIM_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "MICROSIM_FUZZ needs clang (configure with CXX=clang++-14 CC=clang-14)")

@@ -15,6 +15,11 @@ set(MICROSIM_DATA_DEFS
   MICROSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   MICROSIM_BINARY="$<TARGET_FILE:microsim>")
 
+# Under the sanitizers this code (not hot: arguments, output, test bodies) compiles at
+# -Og, which takes half -O1's time there; the libraries it drives stay at -O1.
+if(NOT MICROSIM_SANITIZE STREQUAL "")
+  add_compile_options(-Og)
+endif()
 add_library(test_support STATIC test_support.cpp)
 target_link_libraries(test_support PUBLIC scene GTest::gtest)
 target_compile_definitions(test_support PUBLIC ${MICROSIM_DATA_DEFS})

@@ -1,4 +1,9 @@
 # cli: the microsim command line, one file per subcommand.
+# Under the sanitizers this code (not hot: arguments, output, test bodies) compiles at
+# -Og, which takes half -O1's time there; the libraries it drives stay at -O1.
+if(NOT MICROSIM_SANITIZE STREQUAL "")
+  add_compile_options(-Og)
+endif()
 add_library(cli STATIC
   cli_common.cpp
   cmd_encode.cpp

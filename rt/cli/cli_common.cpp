@@ -1,5 +1,6 @@
 #include "rt/cli/cli_common.h"
 
+#include <algorithm>
 #include <sstream>
 
 #include "scene/error.h"
@@ -53,6 +54,12 @@ Llo loadOrEncode(const VolumeArgs& v, const LloParams& params, size_t spare_node
 
 double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, size_t(q * double(v.size())))];
 }
 
 }  // namespace microsim::cli

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "rt/sim/view_setup.h"
 #include "scene/llo.h"
@@ -41,5 +42,7 @@ void addViewOptions(CLI::App* cmd, ViewArgs& view);
 Llo loadOrEncode(const VolumeArgs& v, const LloParams& params, size_t spare_nodes = 0, size_t spare_bricks = 0);
 
 double msSince(std::chrono::steady_clock::time_point t0);
+// The q-quantile (0..1) of v by the nearest rank below; 0 for none. Allocates a copy.
+double percentile(std::vector<double> v, double q);
 
 }  // namespace microsim::cli

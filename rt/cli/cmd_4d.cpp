@@ -20,11 +20,6 @@ namespace microsim::cli {
 namespace {
 
 double mean(const std::vector<double>& v) { return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / double(v.size()); }
-double pct(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, size_t(q * double(v.size())))];
-}
 
 struct Encode4dArgs {
   std::string input, out, window;
@@ -181,14 +176,14 @@ void addFourDCommands(CLI::App& app, Runner& run) {
                           {"bytes_uploaded_per_frame", mean(bytes)},
                           {"upload_calls_per_frame", mean(calls)},
                           {"full_upload_bytes", full},
-                          {"apply_ms", {{"mean", mean(apply_ms)}, {"p99", pct(apply_ms, 0.99)}}},
-                          {"frame_ms", {{"p50", pct(frame_ms, 0.5)}, {"p99", pct(frame_ms, 0.99)}}},
+                          {"apply_ms", {{"mean", mean(apply_ms)}, {"p99", percentile(apply_ms, 0.99)}}},
+                          {"frame_ms", {{"p50", percentile(frame_ms, 0.5)}, {"p99", percentile(frame_ms, 0.99)}}},
                           {"fps_target", fps},
                           {"gl", ctx->describe()}};
       if (p->json) std::printf("%s\n", j.dump().c_str());
       else
         std::printf("played %zu steps: %.0f bytes uploaded per step (full frame %zu), apply %.2f ms, frame p50 %.1f ms\n",
-                    frame_ms.size(), mean(bytes), full, mean(apply_ms), pct(frame_ms, 0.5));
+                    frame_ms.size(), mean(bytes), full, mean(apply_ms), percentile(frame_ms, 0.5));
       return kExitOk;
     };
   });

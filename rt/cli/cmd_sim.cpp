@@ -18,11 +18,6 @@
 namespace microsim::cli {
 namespace {
 
-double pct(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, size_t(q * double(v.size())))];
-}
 
 nlohmann::json quantiles(const Histogram& h) {
   return {{"p50", h.quantile(0.5)}, {"p99", h.quantile(0.99)}, {"p999", h.quantile(0.999)}, {"max", h.max()}};
@@ -119,10 +114,10 @@ nlohmann::json report(const SimResult& r) {
           {"device_faults", faults},
           {"frames", r.render.frames},
           {"late_frames", r.render.late_frames},
-          {"frame_ms", {{"p50", pct(r.render.frame_ms, 0.5)}, {"p99", pct(r.render.frame_ms, 0.99)}}},
+          {"frame_ms", {{"p50", percentile(r.render.frame_ms, 0.5)}, {"p99", percentile(r.render.frame_ms, 0.99)}}},
           {"incremental_frames", r.render.incremental_frames},
           {"redrawn_pixel_fraction", r.render.redrawn_pixel_fraction},
-          {"cut_to_photon_ms", {{"p50", pct(r.render.cut_to_photon_ms, 0.5)}, {"p99", pct(r.render.cut_to_photon_ms, 0.99)}}},
+          {"cut_to_photon_ms", {{"p50", percentile(r.render.cut_to_photon_ms, 0.5)}, {"p99", percentile(r.render.cut_to_photon_ms, 0.99)}}},
           {"bytes_uploaded_for_cuts", r.render.bytes_uploaded_for_cuts},
           {"bytes_uploaded_per_cut", r.edits_applied ? double(r.render.bytes_uploaded_for_cuts) / double(r.edits_applied) : 0.0},
           {"bytes_uploaded_per_cut_frame",
@@ -306,7 +301,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
         std::printf("edits: %llu sent, %llu applied, %llu lost; %llu frames, cut-to-photon p99 %.1f ms\n",
                     (unsigned long long)res.edits_sent, (unsigned long long)res.edits_applied,
                     (unsigned long long)res.edits_lost, (unsigned long long)res.render.frames,
-                    pct(res.render.cut_to_photon_ms, 0.99));
+                    percentile(res.render.cut_to_photon_ms, 0.99));
         if (res.haptic.pool_full) std::printf("warning: cutting stopped: the LLO's spare brick/node pools are used up\n");
         for (int s = 2; s < int(kIoStatusCount); ++s)
           if (res.haptic.fault_episodes[size_t(s)])
@@ -414,7 +409,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       j["baseline_thread"] = usage(base_info.usage);
       j["baseline_late_ticks"] = lateTicks(base_info.late);
       j["spin_us"] = t->spin_us;
-      const auto phase = [](const std::vector<double>& v) { return nlohmann::json{{"p50", pct(v, 0.5)}, {"p99", pct(v, 0.99)}}; };
+      const auto phase = [](const std::vector<double>& v) { return nlohmann::json{{"p50", percentile(v, 0.5)}, {"p99", percentile(v, 0.99)}}; };
       j["frame_phases_ms"] = {{"edits", phase(res.render.phase_edits_ms)},
                               {"eyes", phase(res.render.phase_eyes_ms)},
                               {"supervisor", phase(res.render.phase_supervisor_ms)},
