@@ -6,6 +6,11 @@
 // sides clamp, as they do), decoded from the LLO: what the dense
 // octant renderer (Proxies::kDense) samples. Edits re-send only the boxes of the leaves
 // and subtrees that changed, as the atlas re-sends their bricks.
+// For lit frames it also holds the field's gradient per voxel (RGB10_A2, made on first
+// use): the central difference at +-1 voxel on each axis, which the hardware's
+// trilinear filter turns into exactly the central difference of the interpolated field
+// at any point (render/lighting.h), so a lit sample costs one fetch, not six. An edit
+// re-sends the gradients of its box grown by one voxel, whose differences it changed.
 // Render thread; GL current. Allocates at construction; upload() allocates only while
 // its scratch box grows.
 #include <cstdint>
@@ -27,22 +32,31 @@ class DenseVolume {
 
   GLuint samples() const noexcept { return samples_.get(); }
   GLuint labels() const noexcept { return labels_.get(); }
+  // Makes the gradient texture and sends it whole, if it is not there yet. Allocates.
+  void enableGradients(const Llo& llo);
+  bool hasGradients() const noexcept { return gradients_.get() != 0; }
+  // RGB10_A2: per axis 512 + the difference of the voxel's two neighbours (twice the
+  // central difference [intensity per voxel]), exact; A unused. 0 until enableGradients().
+  GLuint gradients() const noexcept { return gradients_.get(); }
   glm::ivec3 dims() const noexcept { return dims_; }      // the scan [voxels]
   glm::ivec3 texels() const noexcept { return texels_; }  // the texture: dims() and the padding layer
   bool hasLabels() const noexcept { return has_labels_; }
-  // Bytes held on the GPU (samples, and labels where the scan has them).
+  // Bytes held on the GPU (samples, labels where the scan has them, gradients once lit).
   size_t bytes() const noexcept { return bytes_; }
-  // Bytes the texture needs for `llo`'s scan, before making it.
+  // Bytes the textures need for `llo`'s scan, before making them, gradients included
+  // (lighting is on by default).
   static size_t bytesFor(const Llo& llo) noexcept;
   size_t uploadCalls() const noexcept { return calls_; }
 
  private:
   size_t sendBox(const Llo& llo, glm::ivec3 lo, glm::ivec3 size);
+  size_t sendGradients(const Llo& llo, glm::ivec3 lo, glm::ivec3 size);
   glm::ivec3 dims_, texels_;
   bool has_labels_;
   size_t bytes_ = 0, calls_ = 0;
-  gl::Texture samples_, labels_;
+  gl::Texture samples_, labels_, gradients_;
   std::vector<uint8_t> scratch_s_, scratch_l_;
+  std::vector<uint32_t> scratch_g_;
 };
 
 }  // namespace microsim

@@ -3,20 +3,26 @@
 // (render/shaders.h, shadeSample) mirror shadeSample() below; the CPU reference calls
 // it. No GL; plain data and pure functions, any thread.
 //
-// - The normal comes from the gradient of the interpolated scalar field by a central
-//   difference in intensity units per mm: the symmetric four-sample (tetrahedral)
-//   stencil, the field at p + h * (1,-1,-1), (-1,-1,1), (-1,1,-1) and (1,1,1) with h
-//   half a voxel, which is exact for a linear field like the six-sample one and costs
-//   two fetches fewer. It is recomputed from the edited data at every sample, so a
-//   cut's wall is lit as it is cut, and nothing precomputed goes stale.
+// - The normal comes from the gradient of the interpolated scalar field: its central
+//   difference at +-1 voxel on each axis, in intensity units per mm. The trilinear
+//   interpolant commutes with that difference, so it equals the interpolation of the
+//   voxels' own central differences: the dense renderer keeps those in a texture
+//   (render/dense_volume.h) and reads a gradient in one fetch, the naive renderer and
+//   the CPU reference take the six samples. Edits re-send the differences of their box
+//   grown by a voxel, so a cut's wall is lit as it is cut, and nothing goes stale.
+//   The atlas renderers (kLeaves, kRegions) sample across brick faces only half a
+//   voxel deep, so they take the symmetric four-sample (tetrahedral) difference at
+//   +-half a voxel instead (kGradientHalfStepVoxels); the CPU reference takes either
+//   (GradientStencil), so that each renderer is judged against its own.
 // - Where the gradient is weaker than kMinGradient the sample keeps its classified
 //   colour (flat regions do not sparkle); between kMinGradient and twice that the lit
 //   colour fades in.
 // - Lighting is two-sided: the normal is turned to face the viewer.
 // - A sample whose share of the pixel, (1 - alpha so far) * alpha, is below
 //   kMinShadeWeight is not lit: it cannot move the pixel by a tenth of a level, and
-//   skipping its four extra fetches is what keeps a translucent lit frame affordable.
+//   skipping its extra fetches is what keeps a translucent lit frame affordable.
 #include <cmath>
+#include <cstdint>
 #include <glm/glm.hpp>
 #include <string>
 
@@ -41,7 +47,13 @@ struct Lighting {
   glm::dvec3 towardsLight(const Camera& cam) const noexcept;
 };
 
-inline constexpr double kGradientHalfStepVoxels = 0.5;
+// How a renderer differentiates the field (see above).
+enum class GradientStencil : uint8_t {
+  kCentral,      // +-kGradientStepVoxels on each axis: the dense and naive renderers
+  kTetrahedral,  // four samples at +-kGradientHalfStepVoxels: the atlas renderers
+};
+inline constexpr double kGradientStepVoxels = 1.0;      // the central difference's h
+inline constexpr double kGradientHalfStepVoxels = 0.5;  // the atlas renderers' tetrahedral h
 inline constexpr double kMinGradient = 6.0;       // [intensity units per mm]
 inline constexpr double kMinShadeWeight = 1.0 / 4096.0;
 

@@ -88,7 +88,8 @@ OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge,
     classification_ = Classification::kPre;
     dense_ = std::make_unique<DenseVolume>(llo);
     bounds_ = std::make_unique<RayBounds>(llo, region_edge_);
-    dense_brick_bytes_ = llo.brickVoxels() * (llo.meta().has_labels ? 2 : 1);
+    dense_brick_voxels_ = llo.brickVoxels();
+    dense_brick_bytes_ = dense_brick_voxels_ * (llo.meta().has_labels ? 2 : 1);
     uploaded_ += dense_->bytes();
   } else {
     atlas_ = std::make_unique<BrickAtlas>(llo, borders);
@@ -133,6 +134,13 @@ void OctantRenderer::setClassification(Classification c) {
 void OctantRenderer::setLighting(const Lighting& light) {
   if (light.on && !prog_lit_.get()) prog_lit_ = compile(true);
   light_ = light;
+}
+
+void OctantRenderer::prepareLighting(const Llo& llo) {
+  if (!dense_ || !light_.on || dense_->hasGradients()) return;
+  const size_t before = dense_->bytes();
+  dense_->enableGradients(llo);
+  uploaded_ += dense_->bytes() - before;
 }
 
 void OctantRenderer::ensureNodeTables(const Llo& llo) {
@@ -189,6 +197,7 @@ void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<I
                           FrameTarget& target) {
   instruments_.draw(cam, instruments, target);
   if (dense_) {
+    prepareLighting(llo);
     drawDense(llo, cam, step, Frusta(cam, target), target);
     return;
   }
@@ -370,6 +379,10 @@ void OctantRenderer::drawDense(const Llo& llo, const Camera& cam, double step, c
   glUniform3fv(prog.uniform("u_dims"), 1, glm::value_ptr(glm::vec3(dense_->dims())));
   glUniform3fv(prog.uniform("u_texels"), 1, glm::value_ptr(glm::vec3(dense_->texels())));
   glUniform1i(prog.uniform("u_from_near"), from_near ? 1 : 0);
+  if (light_.on) {
+    glBindTextureUnit(5, dense_->gradients());
+    glUniform1i(prog.uniform("u_gradients"), 5);
+  }
   if (classification_ == Classification::kPre) {
     preint_.upload(tf_, step, llo.meta().has_labels);
     preint_.bind(prog, 7);

@@ -48,6 +48,11 @@ inline constexpr size_t kDefaultTextureBudget = size_t(1) << 30;
 const char* proxiesName(Proxies p) noexcept;  // "leaves", "regions", "dense", "auto"
 // What kAuto resolves to for `llo` under `budget_bytes`.
 Proxies autoProxies(const Llo& llo, size_t budget_bytes = kDefaultTextureBudget) noexcept;
+// How a kind's lit samples differentiate the field (render/lighting.h): the dense
+// renderer's central difference, or the atlas kinds' tetrahedral one (kAuto: resolve first).
+constexpr GradientStencil gradientStencil(Proxies p) noexcept {
+  return p == Proxies::kDense ? GradientStencil::kCentral : GradientStencil::kTetrahedral;
+}
 
 class OctantRenderer {
  public:
@@ -108,7 +113,9 @@ class OctantRenderer {
     return atlas_ ? atlas_->bytesPerSlot() * llo.brickCount() : dense_->bytes();
   }
   // Bytes one brick takes when sent: its atlas slot, or its voxels in the dense scan.
-  size_t bytesPerBrick() const noexcept { return atlas_ ? atlas_->bytesPerSlot() : dense_brick_bytes_; }
+  size_t bytesPerBrick() const noexcept {
+    return atlas_ ? atlas_->bytesPerSlot() : dense_brick_bytes_ + (dense_->hasGradients() ? 4 * dense_brick_voxels_ : 0);
+  }
   const DisplayOrder& displayOrder() const noexcept { return order_; }
 
  private:
@@ -117,6 +124,8 @@ class OctantRenderer {
     uint32_t data[4];
   };
   gl::Program compile(bool lit) const;
+  // kDense, lit: makes the gradient texture the first time it is needed (allocates).
+  void prepareLighting(const Llo& llo);
   void refreshVisibility(const Llo& llo, uint32_t node);
   void ensureNodeTables(const Llo& llo);
   // The view's frustum, or one per damage rectangle of an incremental frame: octants
@@ -142,7 +151,7 @@ class OctantRenderer {
   std::unique_ptr<DenseVolume> dense_;  // kDense
   std::unique_ptr<RayBounds> bounds_;
   bool bounds_stale_ = true;
-  size_t dense_brick_bytes_ = 0;
+  size_t dense_brick_bytes_ = 0, dense_brick_voxels_ = 0;
   std::vector<RayBounds::Face> faces_in_view_;
   LutTexture lut_;
   PreintTexture preint_;

@@ -31,12 +31,22 @@ float ReferenceRenderer::sample(glm::dvec3 p) const noexcept {
   return float(v);
 }
 
-glm::dvec3 ReferenceRenderer::gradientMm(glm::dvec3 p) const noexcept {
-  // The tetrahedral central difference (render/lighting.h), as the shaders take it.
-  constexpr double h = kGradientHalfStepVoxels;
-  const double a = sample(p + glm::dvec3(h, -h, -h)), b = sample(p + glm::dvec3(-h, -h, h));
-  const double e = sample(p + glm::dvec3(-h, h, -h)), f = sample(p + glm::dvec3(h, h, h));
-  return glm::dvec3(a - b - e + f, -a - b + e + f, -a + b - e + f) / (4.0 * h * spacing_);
+glm::dvec3 ReferenceRenderer::gradientMm(glm::dvec3 p, GradientStencil stencil) const noexcept {
+  // The stencils of render/lighting.h, as the shaders take them.
+  if (stencil == GradientStencil::kTetrahedral) {
+    constexpr double h = kGradientHalfStepVoxels;
+    const double a = sample(p + glm::dvec3(h, -h, -h)), b = sample(p + glm::dvec3(-h, -h, h));
+    const double e = sample(p + glm::dvec3(-h, h, -h)), f = sample(p + glm::dvec3(h, h, h));
+    return glm::dvec3(a - b - e + f, -a - b + e + f, -a + b - e + f) / (4.0 * h * spacing_);
+  }
+  constexpr double h = kGradientStepVoxels;
+  glm::dvec3 g;
+  for (int a = 0; a < 3; ++a) {
+    glm::dvec3 o(0.0);
+    o[a] = h;
+    g[a] = double(sample(p + o)) - double(sample(p - o));
+  }
+  return g / (2.0 * h * spacing_);
 }
 
 uint8_t ReferenceRenderer::label(glm::dvec3 p) const noexcept {
@@ -45,7 +55,8 @@ uint8_t ReferenceRenderer::label(glm::dvec3 p) const noexcept {
 }
 
 Image ReferenceRenderer::render(const Camera& cam, const TransferFunction& tf, const std::vector<Instrument>& inst,
-                                double step, const Lighting& light, Classification classification) const {
+                                double step, const Lighting& light, Classification classification,
+                                GradientStencil stencil) const {
   Image img(cam.width, cam.height);
   const glm::dvec3 box = glm::dvec3(edge_) * spacing_;
   const TransferFunction ctf = tf.correctedFor(step);
@@ -108,7 +119,7 @@ Image ReferenceRenderer::render(const Camera& cam, const TransferFunction& tf, c
             }
             if (c.a <= 0.0f) continue;
             if (light.on && (1.0 - alpha) * c.a >= kMinShadeWeight) {
-              const glm::vec3 lit = shadeSample(glm::vec3(c), gradientMm(pg), tf.material(shade_label),
+              const glm::vec3 lit = shadeSample(glm::vec3(c), gradientMm(pg, stencil), tf.material(shade_label),
                                                 light.coaxial ? -d : towards_light, -d);
               c = glm::vec4(lit, c.a);
             }

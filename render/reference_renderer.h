@@ -21,13 +21,15 @@ class ReferenceRenderer {
   // step_mm: sample spacing along rays [mm]; light: gradient lighting as the GL
   // renderers do it (render/lighting.h), off by default; classification: each sample
   // alone, or each segment between samples from the same table the GL renderers read
-  // (render/preintegration.h).
+  // (render/preintegration.h); stencil: how lit samples differentiate the field, as
+  // the renderer judged does (render/lighting.h).
   Image render(const Camera& cam, const TransferFunction& tf, const std::vector<Instrument>& instruments,
-               double step_mm, const Lighting& light = {}, Classification classification = Classification::kPost) const;
+               double step_mm, const Lighting& light = {}, Classification classification = Classification::kPost,
+               GradientStencil stencil = GradientStencil::kCentral) const;
 
  private:
   float sample(glm::dvec3 p_vox) const noexcept;
-  glm::dvec3 gradientMm(glm::dvec3 p_vox) const noexcept;  // [intensity per mm]
+  glm::dvec3 gradientMm(glm::dvec3 p_vox, GradientStencil stencil) const noexcept;  // [intensity per mm]
   uint8_t label(glm::dvec3 p_vox) const noexcept;
   int edge_ = 0;
   glm::dvec3 spacing_{1.0};

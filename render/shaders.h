@@ -180,7 +180,7 @@ Segment preintSegment(float sf, float sb, uint lf, uint lb, float rf, float rb, 
 uniform sampler2D u_material;  // 256 x 1: ambient, diffuse, specular, shininess per label
 uniform vec3 u_light;          // towards a directional light (world)
 uniform int u_coaxial;         // 1: the light sits at the eye and shines along each ray
-const float kMinGradient = 6.0, kMinShadeWeight = 1.0 / 4096.0, kHalfStep = 0.5;
+const float kMinGradient = 6.0, kMinShadeWeight = 1.0 / 4096.0, kGradientStep = 1.0, kHalfStep = 0.5;
 vec3 lightFor(vec3 d) { return u_coaxial != 0 ? -d : u_light; }
 vec3 shadeSample(vec3 rgb, vec3 g, uint label, vec3 L, vec3 V) {
   float len = length(g);
@@ -195,15 +195,18 @@ vec3 shadeSample(vec3 rgb, vec3 g, uint label, vec3 L, vec3 V) {
   vec3 lit = min(rgb * (m.x + m.y * diff) + spec, vec3(1.0));
   return mix(rgb, lit, w);
 }
-// The tetrahedral central difference of gradientAt() on a dense scan texture `vol`, at
-// p [voxels] (inv_texels: the size of a texel in texture coordinates), in intensity
-// per mm: the dense and naive renderers' gradient.
+// The central difference at +-1 voxel on each axis of the interpolated field of a dense
+// scan texture `vol`, at p [voxels] (inv_texels: the size of a texel in texture
+// coordinates), in intensity per mm: the naive renderer's gradient, six fetches (the
+// dense renderer reads the same from its gradient texture in one).
 vec3 denseGradient(sampler3D vol, vec3 p, vec3 inv_texels) {
-  float a = textureLod(vol, (p + vec3(kHalfStep, -kHalfStep, -kHalfStep)) * inv_texels, 0.0).r;
-  float b = textureLod(vol, (p + vec3(-kHalfStep, -kHalfStep, kHalfStep)) * inv_texels, 0.0).r;
-  float e = textureLod(vol, (p + vec3(-kHalfStep, kHalfStep, -kHalfStep)) * inv_texels, 0.0).r;
-  float f = textureLod(vol, (p + vec3(kHalfStep, kHalfStep, kHalfStep)) * inv_texels, 0.0).r;
-  return vec3(a - b - e + f, -a - b + e + f, -a + b - e + f) * 255.0 / (4.0 * kHalfStep * u_spacing);
+  vec3 g;
+  for (int a = 0; a < 3; ++a) {
+    vec3 h = vec3(0.0);
+    h[a] = kGradientStep;
+    g[a] = textureLod(vol, (p + h) * inv_texels, 0.0).r - textureLod(vol, (p - h) * inv_texels, 0.0).r;
+  }
+  return g * 255.0 / (2.0 * kGradientStep * u_spacing);
 }
 #endif
 
@@ -470,6 +473,15 @@ uniform sampler2D u_bounds;    // r: nearest entry, g: minus the farthest exit
 uniform vec3 u_dims;           // the scan's extent [voxels]
 uniform vec3 u_texels;         // the texture's: the scan and a layer of padding
 uniform int u_from_near;       // 1: a visible block crosses the near plane; start there
+#if MS_SHADING
+// RGB: 512 + the difference of each voxel's two neighbours per axis (RGB10_A2,
+// render/dense_volume.h), which filters into the interpolated field's central
+// difference at any point.
+uniform sampler3D u_gradients;
+vec3 fieldGradient(vec3 p, vec3 inv_texels) {
+  return (textureLod(u_gradients, p * inv_texels, 0.0).rgb * 1023.0 - 512.0) / (2.0 * kGradientStep * u_spacing);
+}
+#endif
 void main() {
   vec3 o, d;
   pixelRay(o, d);
@@ -525,7 +537,7 @@ void main() {
     vec3 pg = pv;
 #endif
 #if MS_SHADING
-    if ((1.0 - alpha) * c.a >= kMinShadeWeight) c.rgb = shadeSample(c.rgb, denseGradient(u_volume, pg, inv_dims), shade_label, L, -d);
+    if ((1.0 - alpha) * c.a >= kMinShadeWeight) c.rgb = shadeSample(c.rgb, fieldGradient(pg, inv_dims), shade_label, L, -d);
 #endif
     acc += (1.0 - alpha) * c.a * c.rgb;
     alpha += (1.0 - alpha) * c.a;

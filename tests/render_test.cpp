@@ -64,6 +64,20 @@ std::string name(Variant v) {
   return (v.proxies == Proxies::kLeaves ? "_leaves" : "_regions") + name(v.borders);
 }
 
+// The reference's pictures for both gradient stencils (render/lighting.h): the dense
+// renderer's and the atlas kinds'; unlit they are the same picture.
+struct Reference {
+  Image central, tetrahedral;
+  const Image& operator()(Variant v) const { return v.proxies == Proxies::kDense ? central : tetrahedral; }
+};
+Reference reference(const ReferenceRenderer& ref, const Camera& cam, const TransferFunction& tf, double step,
+                    const Lighting& light, const std::vector<Instrument>& inst = {}) {
+  Reference r{ref.render(cam, tf, inst, step, light), {}};
+  r.tetrahedral = light.on ? ref.render(cam, tf, inst, step, light, Classification::kPost, GradientStencil::kTetrahedral)
+                           : r.central;
+  return r;
+}
+
 // The variants classify each sample, as the reference does by default; the dense
 // renderer's own default, pre-integration, has tests of its own below.
 Image renderGl(const Llo& llo, const Camera& cam, const TransferFunction& tf, double step,
@@ -165,10 +179,10 @@ TEST_F(PhantomRender, LitViewsMatchTheLitReference) {
   for (const auto& [tf_name, tf] : {std::pair{"default", defaultTf()}, std::pair{"opaque", opaqueTf()}})
     for (const auto& [view_name, cam] : views) {
       const std::string what = std::string("phantom_lit_") + tf_name + "_" + view_name;
-      const Image want = ref.render(cam, tf, {}, step, coaxial());
+      const Reference want = reference(ref, cam, tf, step, coaxial());
       for (Variant p : kVariants)
-        test::expectSimilar(renderGl(*llo_, cam, tf, step, {}, p, 16, coaxial()), want, kMinPsnr, what + name(p));
-      test::expectSimilar(renderNaive(*llo_, cam, tf, step, coaxial()), want, kMinPsnr, what + "_naive");
+        test::expectSimilar(renderGl(*llo_, cam, tf, step, {}, p, 16, coaxial()), want(p), kMinPsnr, what + name(p));
+      test::expectSimilar(renderNaive(*llo_, cam, tf, step, coaxial()), want.central, kMinPsnr, what + "_naive");
     }
 }
 
@@ -186,7 +200,7 @@ TEST_F(PhantomRender, AMovedLightChangesThePictureAndShadingOffIsUnlit) {
   EXPECT_LT(psnr(ahead, unlit), 30.0) << "lighting changes the picture";
   EXPECT_LT(psnr(moved, ahead), 30.0) << "a light moved by 60 degrees changes the picture";
   // ... and the reference agrees on the moved light.
-  test::expectSimilar(moved, ReferenceRenderer(*llo_).render(cam, tf, {}, step, directionalLight("60,0", "test")),
+  test::expectSimilar(moved, reference(ReferenceRenderer(*llo_), cam, tf, step, directionalLight("60,0", "test"))(Variant{}),
                       kMinPsnr, "phantom_lit_light60");
   // The picture lit from the right is brighter on the right half than lit from ahead.
   auto half = [](const Image& im, bool right) {
@@ -223,7 +237,7 @@ TEST_F(PhantomRender, InstrumentsOccludeTheVolumeAsInTheReference) {
       {&sucker, instrumentPose(deep, glm::normalize(towards_eye + across)), {0.8f, 0.8f, 0.85f}}};
   for (const Lighting& light : {Lighting{}, coaxial()})
     test::expectSimilar(renderGl(*llo_, cam, tf, step, in_tissue, {}, 16, light),
-                        ReferenceRenderer(*llo_).render(cam, tf, in_tissue, step, light), 30.0,
+                        reference(ReferenceRenderer(*llo_), cam, tf, step, light, in_tissue)(Variant{}), 30.0,
                         std::string("phantom_sucker_in_tissue") + (light.on ? "_lit" : ""));
   // The instrument changes the picture where it stands.
   const Image without = renderGl(*llo_, cam, tf, step);
@@ -336,6 +350,52 @@ TEST_F(PhantomRender, ACutChangesPixelsOnlyWhereTheSphereProjects) {
     EXPECT_GT(changed, size_t(3.0 * r.radius_mm * r.radius_mm / (mm_per_px * mm_per_px)) / 4);
     test::expectSimilar(after, want, kMinPsnr, "phantom_cut" + name(b));
   }
+}
+
+// The dense renderer's gradients: each texel is the difference of its voxel's two
+// neighbours on each axis, exactly, and after a cut the texture holds what a fresh one
+// made from the cut scan holds, texel for texel: the differences of every voxel next to
+// the changed ones were re-sent too, not only the changed leaves' own.
+TEST_F(PhantomRender, DenseGradientsAreExactAndFollowACut) {
+  test::glContext();
+  Llo cut = *llo_;
+  DenseVolume live(cut);
+  live.enableGradients(cut);
+  const auto read = [](const DenseVolume& d) {
+    const glm::ivec3 t = d.texels();
+    std::vector<uint32_t> texels(size_t(t.x) * size_t(t.y) * size_t(t.z));
+    glGetTextureImage(d.gradients(), 0, GL_RGBA, GL_UNSIGNED_INT_2_10_10_10_REV, GLsizei(texels.size() * 4),
+                      texels.data());
+    return texels;
+  };
+  std::vector<uint8_t> cube, labels;
+  cut.decodeCube(cube, labels);
+  const int e = cut.treeEdge();
+  const glm::ivec3 t = live.texels();
+  const std::vector<uint32_t> before = read(live);
+  size_t edges = 0;
+  for (int z = 1; z + 1 < t.z; ++z)
+    for (int y = 1; y + 1 < t.y; ++y)
+      for (int x = 1; x + 1 < t.x; ++x) {
+        const auto v = [&](int i, int j, int k) { return int(cube[(size_t(k) * e + j) * e + i]); };
+        const uint32_t g = before[(size_t(z) * t.y + y) * t.x + x];
+        ASSERT_EQ(int(g & 1023u) - 512, v(x + 1, y, z) - v(x - 1, y, z)) << x << "," << y << "," << z;
+        ASSERT_EQ(int((g >> 10) & 1023u) - 512, v(x, y + 1, z) - v(x, y - 1, z));
+        ASSERT_EQ(int((g >> 20) & 1023u) - 512, v(x, y, z + 1) - v(x, y, z - 1));
+        edges += (g & 1023u) != 512u;
+      }
+  EXPECT_GT(edges, 1000u);  // the phantom's tissues have faces
+  RemovalCounts removed;
+  CutChanges changes;
+  ASSERT_EQ(carveSphere(cut, TissueTable(), sphere(168, 100, 100, 7), removed, &changes), EditStatus::kOk);
+  live.upload(cut, changes.leaves, changes.split_roots);
+  DenseVolume fresh(cut);
+  fresh.enableGradients(cut);
+  const std::vector<uint32_t> after = read(live), want = read(fresh);
+  EXPECT_NE(after, before);
+  size_t differ = 0;
+  for (size_t i = 0; i < want.size(); ++i) differ += after[i] != want[i];
+  EXPECT_EQ(differ, 0u) << "stale gradient texels after the cut";
 }
 
 // The simulator's incremental microscope frames: after a cut and a tool move, redrawing
@@ -625,12 +685,12 @@ TEST(RenderSeams, ASmoothVolumeRendersWithoutLinesAtBrickBoundaries) {
   // Copied borders, or none (the shader reads across faces): both kinds of proxy.
   // Lit, the ramp's gradient is the same everywhere: a seam in the gradient (a face
   // read wrongly by the central differences) would show as a line of other shade.
-  const Image ref_lit = ReferenceRenderer(llo).render(cam, tf, {}, step, coaxial());
+  const Reference ref_lit = reference(ReferenceRenderer(llo), cam, tf, step, coaxial());
   for (const Lighting& light : {Lighting{}, coaxial()})
   for (Variant variant : kVariants) {
     SCOPED_TRACE(name(variant) + (light.on ? "_lit" : ""));
     const Image img = renderGl(llo, cam, tf, step, {}, variant, 16, light);
-    const Image& ref = light.on ? ref_lit : ref_unlit;
+    const Image& ref = light.on ? ref_lit(variant) : ref_unlit;
     // Lit, the gradient of this one-level noise is at the mercy of the GPU's filter
     // precision (llvmpipe blends 8-bit texels with 8-bit weights): the bar is the
     // lit one, and the seam test is the second differences below.
@@ -699,9 +759,9 @@ TEST_F(HeadRender, LitRealHeadMatchesTheLitReference) {
   inside.fov_deg = 60;
   const int edge = 0;  // each kind's default
   for (const auto& [what, cam] : {std::pair{"outside", outside}, std::pair{"above", above}, std::pair{"inside", inside}}) {
-    const Image want = ref.render(cam, tf, {}, step, coaxial());
+    const Reference want = reference(ref, cam, tf, step, coaxial());
     for (Variant p : kVariants)
-      test::expectSimilar(renderGl(*llo_, cam, tf, step, {}, p, edge, coaxial()), want, kMinPsnr,
+      test::expectSimilar(renderGl(*llo_, cam, tf, step, {}, p, edge, coaxial()), want(p), kMinPsnr,
                           std::string("ch2_lit_") + what + name(p));
   }
 }

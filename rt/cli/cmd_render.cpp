@@ -50,7 +50,7 @@ void addRenderCommand(CLI::App& app, Runner& run) {
   c->add_option("--proxies", a->proxies,
                 "octant renderer proxies: auto (default: dense where the scan fits the texture budget), dense (the scan "
                 "as one texture, rays bounded by the visible blocks), regions (region cubes over the brick atlas) or "
-                "leaves (one per leaf, as the paper)")
+                "leaves (one per leaf, as the paper); with --reference, lit views differentiate the field as that renderer does")
       ->check(CLI::IsMember({"auto", "dense", "regions", "leaves"}));
   c->add_option("--region-edge", a->region_edge,
                 "region proxy edge (regions, default 64) or ray-bound block edge (dense, default 16) in voxels, a power "
@@ -96,7 +96,11 @@ void addRenderCommand(CLI::App& app, Runner& run) {
       if (a->reference) {
         const auto t0 = std::chrono::steady_clock::now();
         const Classification cl = a->classification == "post" ? Classification::kPost : Classification::kPre;
-        img = ReferenceRenderer(llo).render(cam, tf, instruments, step, light, cl);
+        // Lit, it differentiates the field as the renderer --proxies names does.
+        const GradientStencil stencil = a->proxies == "leaves" || a->proxies == "regions"
+                                            ? GradientStencil::kTetrahedral
+                                            : GradientStencil::kCentral;
+        img = ReferenceRenderer(llo).render(cam, tf, instruments, step, light, cl, stencil);
         j["ms_per_frame"] = msSince(t0);
         j["renderer"] = "reference";
         j["classification"] = classificationName(cl);
