@@ -19,8 +19,10 @@ echo "== PostgreSQL for the results tests: $MICROSIM_TEST_POSTGRES"
 # Every option each stage relies on is passed, so that whatever an earlier command
 # (scripts/run.sh configures build/ without tests) left in a build folder's cache, the
 # whole suite is built; and every ctest call refuses to find no tests.
-echo "== build (RelWithDebInfo, -Werror)"
-scripts/build.sh build -DMICROSIM_WERROR=ON -DMICROSIM_TESTS=ON -DMICROSIM_BENCH=ON -DMICROSIM_SANITIZE= -DMICROSIM_FUZZ=OFF
+# Line tables only (-g1): backtraces and perf keep file and line, and the build takes a
+# quarter less time than with -g.
+echo "== build (RelWithDebInfo with -g1, -Werror)"
+scripts/build.sh build -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DMICROSIM_WERROR=ON -DMICROSIM_TESTS=ON -DMICROSIM_BENCH=ON -DMICROSIM_SANITIZE= -DMICROSIM_FUZZ=OFF
 echo "== tests"
 xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build -j "$jobs" --no-tests=error
 

@@ -21,6 +21,13 @@ add_library(cli STATIC
   timing_report.cpp
 )
 target_include_directories(cli PUBLIC ${PROJECT_SOURCE_DIR})
+# Every subcommand compiles CLI11's and nlohmann::json's inline code again; built as
+# two unity files they take a fifth of the compiler's time (so the cmd_*.cpp files keep
+# their file-local names apart). The helpers stay files of their own, so that a program
+# using one (the tests) links only what it needs.
+set_target_properties(cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 5)
+set_source_files_properties(cli_common.cpp metrics_json.cpp session_results.cpp progress.cpp timing_report.cpp
+                            PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(cli PUBLIC sim results microsim_warnings PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(microsim main.cpp $<TARGET_OBJECTS:alloc_count>)
