@@ -81,7 +81,6 @@ int edgeFor(const Llo& llo, Proxies p, int edge) {
 OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge, AtlasBorders borders)
     : proxies_(resolved(llo, proxies)),
       region_edge_(edgeFor(llo, proxies_, region_edge)),
-      order_(llo),
       lut_(llo.meta().has_labels) {
   if ((region_edge_ & (region_edge_ - 1)) != 0) throw GlError("region edge must be a power of two");
   if (proxies_ == Proxies::kDense) {
@@ -92,6 +91,7 @@ OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge,
     dense_brick_bytes_ = dense_brick_voxels_ * (llo.meta().has_labels ? 2 : 1);
     uploaded_ += dense_->bytes();
   } else {
+    order_.rebuild(llo);  // the dense renderer draws no leaves, so it keeps no order
     atlas_ = std::make_unique<BrickAtlas>(llo, borders);
     cells_ = std::make_unique<CellTable>(llo);
   }
@@ -165,7 +165,7 @@ void OctantRenderer::setTransferFunction(const Llo& llo, const TransferFunction&
 size_t OctantRenderer::applyChanges(const Llo& llo, std::span<const uint32_t> changed, std::span<const CodeKey> topology,
                                     const BorderHints* hints) {
   ensureNodeTables(llo);
-  if (!topology.empty()) order_.replaceSubtrees(llo, topology);
+  if (!topology.empty() && !dense_) order_.replaceSubtrees(llo, topology);
   for (uint32_t i : changed) refreshVisibility(llo, i);
   // A split or replaced subtree has leaves no edit touched (the mean children of a
   // split leaf, say), in node slots whose visibility is stale: refresh every leaf

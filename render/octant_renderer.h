@@ -116,6 +116,7 @@ class OctantRenderer {
   size_t bytesPerBrick() const noexcept {
     return atlas_ ? atlas_->bytesPerSlot() : dense_brick_bytes_ + (dense_->hasGradients() ? 4 * dense_brick_voxels_ : 0);
   }
+  // The leaves' display order (kLeaves, kRegions; empty for kDense, which draws none).
   const DisplayOrder& displayOrder() const noexcept { return order_; }
 
  private:
