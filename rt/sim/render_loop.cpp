@@ -257,14 +257,21 @@ void RenderLoop::drawEye(int eye, const Camera& cam, const std::vector<Instrumen
 }
 
 void RenderLoop::frame(std::vector<int64_t>& made_ns) {
-  const auto t0 = std::chrono::steady_clock::now();
-  // Phase timing (cfg_.phase_timing): finish the GL work of each phase before timing it.
-  auto mark = [&, last = t0](std::vector<double>& into) mutable {
-    if (!cfg_.phase_timing) return;
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  // Phase timing (cfg_.phase_timing): finish the GL work of each phase before timing
+  // it. lap() gives the milliseconds since the last lap.
+  auto last = t0;
+  auto lap = [&] {
+    if (!cfg_.phase_timing) return 0.0;
     gl::finish();
-    const auto now = std::chrono::steady_clock::now();
-    into.push_back(std::chrono::duration<double, std::milli>(now - last).count());
+    const auto now = Clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - last).count();
     last = now;
+    return ms;
+  };
+  auto mark = [&](std::vector<double>& into) {
+    if (cfg_.phase_timing) into.push_back(lap());
   };
   made_ns.clear();
   applyEdits(&made_ns);
@@ -275,10 +282,10 @@ void RenderLoop::frame(std::vector<int64_t>& made_ns) {
   drawEye(0, eyeCamera(0), inst, *micro_);
   if (micro_right_) drawEye(1, eyeCamera(1), inst, *micro_right_);
   mark(stats_.phase_eyes_ms);
-  if (screens_) {
-    // The supervisor's wider view, a quarter of its rows each frame, so that its cost
-    // (translucent, the whole head) is spread evenly instead of stalling every third
-    // frame; it is whole again every kSuperBands frames (133 ms at 30 Hz).
+  // The supervisor's wider view, a quarter of its rows each frame, so that its cost
+  // (translucent, the whole head) is spread evenly instead of stalling every third
+  // frame; it is whole again every kSuperBands frames (133 ms at 30 Hz).
+  auto supervisorBand = [&] {
     const int band = int(stats_.frames % kSuperBands);
     const int h = cfg_.supervisor.height, y0 = h * band / kSuperBands, y1 = h * (band + 1) / kSuperBands;
     const ScreenRect rect{0, y0, cfg_.supervisor.width, y1};
@@ -288,16 +295,31 @@ void RenderLoop::frame(std::vector<int64_t>& made_ns) {
     super_->setRegions({});
     if (band == kSuperBands - 1) stats_.supervisor_frames++;
     mark(stats_.phase_supervisor_ms);
+  };
+  // In windows the trainee's view goes to the screen first, and its swap is the
+  // photon; then the supervisor's band is drawn and the console shown. (In the single
+  // layout the console is in the microscope window, so its band comes first.)
+  const std::string shot = std::exchange(shot_prefix_, {});
+  double present_ms = 0.0;
+  if (screens_) {
+    if (screens_->singleWindow()) supervisorBand();
     const std::vector<std::string> files =
-        screens_->present(micro_->resultTexture(), micro_right_ ? micro_right_->resultTexture() : 0,
-                          super_->resultTexture(), cfg_.content, std::exchange(shot_prefix_, {}));
+        screens_->presentMicroscope(micro_->resultTexture(), micro_right_ ? micro_right_->resultTexture() : 0,
+                                    super_->resultTexture(), cfg_.content, shot);
     shot_files_.insert(shot_files_.end(), files.begin(), files.end());
-    mark(stats_.phase_present_ms);
+    present_ms += lap();
   }
   gl::finish();
   const int64_t photon = monotonicNs();
   for (int64_t made : made_ns) stats_.cut_to_photon_ms.push_back(double(photon - made) * 1e-6);
-  stats_.frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  if (screens_ && !screens_->singleWindow()) {
+    supervisorBand();
+    const std::vector<std::string> files = screens_->presentConsole(super_->resultTexture(), cfg_.content, shot);
+    shot_files_.insert(shot_files_.end(), files.begin(), files.end());
+    present_ms += lap();
+  }
+  if (screens_ && cfg_.phase_timing) stats_.phase_present_ms.push_back(present_ms);
+  stats_.frame_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
   stats_.frames++;
   stats_.redrawn_pixel_fraction = redrawn_sum_ / double(stats_.frames);
 }

@@ -182,12 +182,10 @@ glm::dvec2 Screens::cursorInEye() const {
   return glm::clamp(p * (glm::dvec2(eyeRenderSize()) / glm::dvec2(e)), glm::dvec2(0.0), glm::dvec2(eyeRenderSize() - 1));
 }
 
-std::vector<std::string> Screens::present(GLuint left, GLuint right, GLuint supervisor,
-                                          ScreenContent* content, const std::string& shot) {
+std::vector<std::string> Screens::presentMicroscope(GLuint left, GLuint right, GLuint supervisor,
+                                                    ScreenContent* content, const std::string& shot) {
   std::vector<std::string> files;
   const bool panels = content && cfg_.hud;
-  super_view_->copyFrom(supervisor);  // a band of it changes every frame
-  void* view = UiLayer::textureId(super_view_->texture());
   const glm::ivec2 fb = micro_->framebufferSize();
   EyeCompositor::clearWindow(fb, micro_->stereo());
   const WindowRect area = microscopeArea();
@@ -203,6 +201,8 @@ std::vector<std::string> Screens::present(GLuint left, GLuint right, GLuint supe
     }
   }
   if (cfg_.single_window) {
+    super_view_->copyFrom(supervisor);  // a band of it changes every frame
+    void* view = UiLayer::textureId(super_view_->texture());
     if (panels) content->drawConsole(consoleArea(), view, super_view_->size());
     else drawViewOnly(consoleArea(), view, super_view_->size());
   }
@@ -212,21 +212,28 @@ std::vector<std::string> Screens::present(GLuint left, GLuint right, GLuint supe
     writePng(files.back(), micro_->readBackBuffer());
   }
   micro_->swapBuffers();
-  if (console_) {
-    gl::finish();  // the supervisor texture is complete before the other context samples it
-    console_->makeCurrent();
-    EyeCompositor::clearWindow(console_->framebufferSize(), false);
-    console_ui_->beginFrame();
-    if (panels) content->drawConsole(consoleArea(), view, super_view_->size());
-    else drawViewOnly(consoleArea(), view, super_view_->size());
-    console_ui_->endFrame();
-    if (!shot.empty()) {
-      files.push_back(shot + "console.png");
-      writePng(files.back(), console_->readBackBuffer());
-    }
-    console_->swapBuffers();
-    micro_->makeCurrent();
+  return files;
+}
+
+std::vector<std::string> Screens::presentConsole(GLuint supervisor, ScreenContent* content, const std::string& shot) {
+  std::vector<std::string> files;
+  if (!console_) return files;
+  const bool panels = content && cfg_.hud;
+  super_view_->copyFrom(supervisor);  // a band of it changes every frame
+  void* view = UiLayer::textureId(super_view_->texture());
+  gl::finish();  // the supervisor texture is complete before the other context samples it
+  console_->makeCurrent();
+  EyeCompositor::clearWindow(console_->framebufferSize(), false);
+  console_ui_->beginFrame();
+  if (panels) content->drawConsole(consoleArea(), view, super_view_->size());
+  else drawViewOnly(consoleArea(), view, super_view_->size());
+  console_ui_->endFrame();
+  if (!shot.empty()) {
+    files.push_back(shot + "console.png");
+    writePng(files.back(), console_->readBackBuffer());
   }
+  console_->swapBuffers();
+  micro_->makeCurrent();
   return files;
 }
 

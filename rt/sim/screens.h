@@ -82,13 +82,19 @@ class Screens {
   GlContext& microscopeWindow() noexcept { return *micro_; }
   GlContext* consoleWindow() noexcept { return console_.get(); }
 
-  // Shows a frame: the eyes' textures (right may be 0 in mono) in the microscope
-  // window under the HUD, and the supervisor's (a band of it new each frame) in
-  // the console; swaps both. With `screenshot_prefix`, writes PREFIXmicroscope.png and
-  // PREFIXconsole.png (one per window; "DIR/" gives DIR/microscope.png) from the frame
-  // before the swap, and returns their paths.
-  std::vector<std::string> present(GLuint left, GLuint right, GLuint supervisor,
-                                   ScreenContent* content, const std::string& screenshot_prefix = {});
+  // Shows a frame in two steps, so that the trainee's view reaches the screen before
+  // the instructor's is drawn. presentMicroscope(): the eyes' textures (right may be 0
+  // in mono) in the microscope window under the HUD (in the single layout the console
+  // too, with `supervisor`), swapped. presentConsole(): the supervisor's view (a band
+  // of it new each frame) in the console window, swapped; nothing in the single
+  // layout. With `screenshot_prefix`, each writes its window's PNG (PREFIXmicroscope.png,
+  // PREFIXconsole.png; "DIR/" gives DIR/microscope.png) from the frame before the swap
+  // and returns its path.
+  std::vector<std::string> presentMicroscope(GLuint left, GLuint right, GLuint supervisor, ScreenContent* content,
+                                             const std::string& screenshot_prefix = {});
+  std::vector<std::string> presentConsole(GLuint supervisor, ScreenContent* content,
+                                          const std::string& screenshot_prefix = {});
+  bool singleWindow() const noexcept { return cfg_.single_window; }
   void setTitles(const std::string& microscope, const std::string& console);
   // Window 0 (the microscope) or 1 (the console; the one window in the single layout)
   // full screen on its configured monitor, or back; the views follow the new size.
