@@ -11,10 +11,21 @@ namespace {
 bool projectCorners(const Camera& cam, const glm::dmat4& model, const glm::dvec3& lo, const glm::dvec3& hi, int pad,
                     ScreenRect& out) noexcept {
   const glm::dmat4 vp = cam.proj() * cam.view() * model;
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  glm::dvec4 q8[8];
+  // Outside one clip plane with every corner (beyond a side of the view, behind the
+  // near plane or the eye, past the far plane): it covers no pixel.
+  unsigned all_out = 0x3f;
   for (int c = 0; c < 8; ++c) {
-    const glm::dvec4 p(c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z, 1.0);
-    const glm::dvec4 q = vp * p;
+    const glm::dvec4 q = q8[c] = vp * glm::dvec4(c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z, 1.0);
+    all_out &= unsigned(q.x < -q.w) | unsigned(q.x > q.w) << 1 | unsigned(q.y < -q.w) << 2 | unsigned(q.y > q.w) << 3 |
+               unsigned(q.z < -q.w) << 4 | unsigned(q.z > q.w) << 5;
+  }
+  if (all_out != 0) {
+    out = ScreenRect{};
+    return true;
+  }
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const glm::dvec4& q : q8) {
     if (!(q.w > 1e-6)) return false;
     const double sx = (q.x / q.w * 0.5 + 0.5) * cam.width, sy = (q.y / q.w * 0.5 + 0.5) * cam.height;
     x0 = std::min(x0, sx);

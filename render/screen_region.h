@@ -22,8 +22,9 @@ struct ScreenRect {
 };
 
 // The pixels a world box [mm] can cover in cam's image, padded by pad_px and clipped
-// to the image; false when it cannot be bounded that way (a corner at or behind the
-// eye plane of a perspective camera): redraw everything then.
+// to the image: none (an empty rectangle) when the whole box lies outside one plane of
+// the view's frustum, behind the eye included; false when it cannot be bounded that
+// way (it straddles the eye plane of a perspective camera): redraw everything then.
 [[nodiscard]] bool projectBox(const Camera& cam, const glm::dvec3& lo_mm, const glm::dvec3& hi_mm, int pad_px,
                               ScreenRect& out) noexcept;
 

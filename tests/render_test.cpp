@@ -655,6 +655,17 @@ TEST(ScreenDamage, RectanglesMergeWhenTheyTouchAndStayWithinTheLimit) {
   EXPECT_TRUE(projectBox(cam, {-5, -5, -5}, {5, 5, 5}, 0, r));
   EXPECT_GT(r.area(), 0);
   EXPECT_LT(r.area(), 64 * 64);
+  // Wholly behind the eye, or wholly beside the view: no pixel, not the whole frame (a
+  // tool lifted out of the field damages nothing).
+  const glm::dvec3 eye = cam.eye, away = glm::normalize(cam.eye - cam.target);
+  EXPECT_TRUE(projectBox(cam, eye + away * 50.0 - 5.0, eye + away * 50.0 + 5.0, 0, r));
+  EXPECT_TRUE(r.empty());
+  const glm::dvec3 side = glm::normalize(glm::cross(away, glm::dvec3(0, 0, 1)));
+  EXPECT_TRUE(projectBox(cam, side * 200.0 - 5.0, side * 200.0 + 5.0, 0, r));
+  EXPECT_TRUE(r.empty());
+  Damage none;
+  none.addBox(cam, eye + away * 50.0 - 5.0, eye + away * 50.0 + 5.0, 0);
+  EXPECT_TRUE(none.empty());
 }
 
 TEST(RenderSeams, ASmoothVolumeRendersWithoutLinesAtBrickBoundaries) {

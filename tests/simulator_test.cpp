@@ -45,7 +45,8 @@ struct GhostScenario {
       wp += ",{\"position_mm\": [" + std::to_string(c.x) + "," + std::to_string(c.y) + "," + std::to_string(c.z) +
             "], \"cut\": true, \"dwell_s\": 0.25}";
     }
-    wp += R"(,{"position_mm": [100, 100, 3000], "speed_mm_s": 5000})";  // out of every view
+    // Out of every view, and a second's rest there: frames with nothing to redraw.
+    wp += R"(,{"position_mm": [100, 100, 3000], "speed_mm_s": 5000, "dwell_s": 1.0})";
     std::ofstream(dir.file("probe.json")) << "{" << extra_fault << "\"waypoints\": [" << (waypoints.empty() ? wp : waypoints) << "]}";
     path = dir.file("ghost.json");
     std::ofstream(path) << R"({"name": "ghost", "tissues": ")" << dir.file("tissues.json") << R"(", "tf": ")" << kConfig
@@ -126,8 +127,9 @@ TEST(Simulator, ScriptedCutsLookLikeTheSameCutsAppliedOffline) {
   test::expectSimilar(res.supervisor, offline_img, 35.0, "sim_vs_offline_cuts");
   // The loop's microscope frames were drawn incrementally (only what each frame's cuts
   // and tool moves damaged): the last one equals a fresh picture of the same state.
-  // How many frames could be partial depends on how much each frame's damage covered,
-  // and so on the machine's load: only that some were is asserted.
+  // How many frames during the cuts could be partial depends on how much each frame's
+  // damage covered, and so on the machine's load (under ASan every one may be whole);
+  // in the rest at the end nothing changes, and those frames redraw nothing.
   EXPECT_GT(res.render.incremental_frames, 0u);
   EXPECT_LT(res.render.redrawn_pixel_fraction, 1.0);
   test::expectSimilar(res.microscope_live, res.microscope, 45.0, "sim_incremental_vs_fresh");
