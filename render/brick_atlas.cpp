@@ -11,7 +11,7 @@ gl::Texture makeTexture(GLenum internal, GLenum filter, glm::ivec3 size) {
 }
 }  // namespace
 
-BrickAtlas::BrickAtlas(const Llo& llo, AtlasBorders borders) {
+BrickAtlas::BrickAtlas(const Llo& llo, AtlasBorders borders, size_t capacity) {
   border_ = borders == AtlasBorders::kNone ? 0 : 1;
   slot_edge_ = llo.brickEdge() + 2 * border_;
   const size_t cap = std::max<size_t>(1, llo.brickCapacity());
@@ -23,13 +23,29 @@ BrickAtlas::BrickAtlas(const Llo& llo, AtlasBorders borders) {
   const int sx = std::min(per_axis_max_, int(std::ceil(std::cbrt(double(cap)))));
   const int sz_pool = int((cap + size_t(sx) * size_t(sx) - 1) / (size_t(sx) * size_t(sx)));
   if (sz_pool > per_axis_max_) throw GlError("brick pool does not fit in a 3D texture");
-  slots_ = {sx, sx, 0};
   has_labels_ = llo.meta().has_labels;
-  // The bricks in use now, and of the spare pool an eighth of them (at least a layer)
-  // for cutting to take before the first growth.
-  const size_t layer = size_t(sx) * size_t(sx);
-  const size_t used = llo.brickCount(), spare = cap - std::min(cap, used);
-  grow(std::max<size_t>(1, used + std::min(spare, std::max(used / 8, layer))));
+  if (capacity > 0) {
+    // Paged: as many whole slots as `capacity` allows, near-cubic, and never more.
+    paged_ = true;
+    const int px = std::max(1, std::min(per_axis_max_, int(std::floor(std::cbrt(double(capacity))))));
+    const int pz = int(std::min<size_t>(size_t(per_axis_max_), capacity / (size_t(px) * size_t(px))));
+    if (pz < 1) throw GlError("a paged brick atlas of " + std::to_string(capacity) + " slots does not fit a 3D texture");
+    slots_ = {px, px, 0};
+    grow(size_t(px) * size_t(px) * size_t(pz));
+    const size_t n = this->capacity();
+    slot_brick_.assign(n, kNoSlot);
+    slot_node_.assign(n, kNoNode);
+    last_use_.assign(n, 0);
+    prev_.assign(n, kNoSlot);
+    next_.assign(n, kNoSlot);
+  } else {
+    slots_ = {sx, sx, 0};
+    // The bricks in use now, and of the spare pool an eighth of them (at least a layer)
+    // for cutting to take before the first growth.
+    const size_t layer = size_t(sx) * size_t(sx);
+    const size_t used = llo.brickCount(), spare = cap - std::min(cap, used);
+    grow(std::max<size_t>(1, used + std::min(spare, std::max(used / 8, layer))));
+  }
   const size_t sv = size_t(slot_edge_) * size_t(slot_edge_) * size_t(slot_edge_);
   staging_.resize(sv);
   staging_labels_.resize(sv);
@@ -67,6 +83,88 @@ void BrickAtlas::grow(size_t slots) {
   gl::check("BrickAtlas::grow");
 }
 
+size_t BrickAtlas::slotBytes(const Llo& llo, AtlasBorders borders) noexcept {
+  const size_t e = size_t(llo.brickEdge() + (borders == AtlasBorders::kNone ? 0 : 2));
+  return e * e * e * (llo.meta().has_labels ? 2 : 1);
+}
+
+void BrickAtlas::unlink(uint32_t s) noexcept {
+  if (prev_[s] != kNoSlot) next_[prev_[s]] = next_[s];
+  else if (lru_head_ == s) lru_head_ = next_[s];
+  if (next_[s] != kNoSlot) prev_[next_[s]] = prev_[s];
+  else if (lru_tail_ == s) lru_tail_ = prev_[s];
+  prev_[s] = next_[s] = kNoSlot;
+}
+
+void BrickAtlas::append(uint32_t s) noexcept {
+  prev_[s] = lru_tail_;
+  next_[s] = kNoSlot;
+  if (lru_tail_ != kNoSlot) next_[lru_tail_] = s;
+  else lru_head_ = s;
+  lru_tail_ = s;
+}
+
+BrickAtlas::Residency BrickAtlas::makeResident(const Llo& llo, std::span<const uint32_t> nodes, uint64_t frame,
+                                               size_t max_uploads, std::vector<uint32_t>& changed) {
+  Residency r;
+  if (!paged_) return r;
+  const size_t n = capacity();
+  // First every resident one is marked used, so that none of them is evicted for
+  // another this frame needs (over budget, the resident set then stays put).
+  for (const uint32_t node : nodes) {
+    const LloNode& leaf = llo.node(node);
+    if (leaf.kind != NodeKind::kBrick) continue;
+    const uint32_t s = slot_of_[leaf.brick];
+    if (s == kNoSlot) continue;
+    last_use_[s] = frame;
+    if (lru_tail_ != s) {
+      unlink(s);
+      append(s);
+    }
+  }
+  for (const uint32_t node : nodes) {
+    const LloNode& leaf = llo.node(node);
+    if (leaf.kind != NodeKind::kBrick) continue;
+    const uint32_t brick = leaf.brick;
+    uint32_t s = slot_of_[brick];
+    if (s != kNoSlot && last_use_[s] == frame) continue;  // resident (or sent just now)
+    if (r.uploaded >= max_uploads) {
+      ++r.missing;
+      continue;
+    }
+    if (next_slot_ < n) {
+      s = next_slot_++;
+    } else {
+      // The least recently used slot, unless every slot is in use this frame.
+      s = lru_head_;
+      if (s == kNoSlot || last_use_[s] >= frame) {
+        ++r.missing;
+        continue;
+      }
+      unlink(s);
+      const uint32_t old = slot_brick_[s], old_node = slot_node_[s];
+      slot_of_[old] = kNoSlot;
+      ++r.evicted;
+      // Its leaf, if it still holds that brick, now reads as its mean.
+      if (old_node < llo.nodeSlots() && llo.node(old_node).kind == NodeKind::kBrick && llo.node(old_node).brick == old)
+        changed.push_back(old_node);
+    }
+    slot_of_[brick] = s;
+    last_use_[s] = frame;
+    append(s);
+    whole_.push_back({s, brick, node, has_labels_});
+    slot_brick_[s] = brick;
+    slot_node_[s] = node;
+    changed.push_back(node);
+    ++r.uploaded;
+  }
+  r.bytes = uploadWhole(llo);
+  paged_in_ += r.uploaded;
+  evictions_ += r.evicted;
+  gl::check("BrickAtlas::makeResident");
+  return r;
+}
+
 uint32_t BrickAtlas::slotFor(uint32_t brick) {
   if (slot_of_[brick] != kNoSlot) return slot_of_[brick];
   const size_t capacity = size_t(slots_.x) * size_t(slots_.y) * size_t(slots_.z);
@@ -89,7 +187,13 @@ size_t BrickAtlas::upload(const Llo& llo, uint32_t node, bool labels) {
 
 void BrickAtlas::queue(const Llo& llo, uint32_t node, bool labels) {
   const uint32_t brick = llo.node(node).brick;
-  whole_.push_back({slotFor(brick), brick, node, labels});
+  if (!sendable(brick)) return;  // paged and not resident: it goes up when next needed
+  const uint32_t s = slotFor(brick);
+  if (paged_) {
+    slot_brick_[s] = brick;
+    slot_node_[s] = node;
+  }
+  whole_.push_back({s, brick, node, labels});
 }
 
 size_t BrickAtlas::uploadWhole(const Llo& llo) {
@@ -203,6 +307,7 @@ void BrickAtlas::borderFor(const Llo& llo, glm::ivec3 lo, glm::ivec3 hi, const B
         if (stamp_[brick] == pass_) continue;  // sent whole this pass
         if (slot_of_[brick] == kNoSlot) {  // never sent: its border alone would leave it empty
           stamp_[brick] = pass_;
+          if (paged_) continue;  // paged: it goes up whole when next needed
           (void)upload(llo, nb, has_labels_);
           continue;
         }

@@ -17,7 +17,15 @@
 // grows by half along z when it fills: slots never move, so what refers to them (the
 // cell table, the proxies) stays valid. Slots that are neighbours in one atlas row go
 // up in one glTextureSubImage3D call, other uploads one call per slot or border box.
-// Render thread; GL current; allocates when it grows.
+//
+// Paged (a capacity is given, for scans whose bricks do not fit the texture budget):
+// the texture holds that many slots and never grows. A brick takes a slot only through
+// makeResident(), which the renderer calls each frame with the bricks its views need;
+// when no slot is free it takes the one least recently used, so long as no view of
+// this frame used it. Edits re-send resident bricks only: a brick that is not resident
+// keeps its edits in the CPU's LLO and goes up with them when it is next needed. The
+// cell table shows a brick without a slot as its mean (render/cell_table.h).
+// Render thread; GL current; allocates when it grows (never once paged).
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -31,8 +39,32 @@ namespace microsim {
 
 class BrickAtlas {
  public:
-  // Sizes the texture for the bricks in use (see above); sends nothing.
-  explicit BrickAtlas(const Llo& llo, AtlasBorders borders = AtlasBorders::kCopied);
+  // Sizes the texture for the bricks in use (see above), or for `capacity` slots when
+  // it is not 0 (paged); sends nothing. Throws GlError when the slots do not fit a 3D
+  // texture.
+  explicit BrickAtlas(const Llo& llo, AtlasBorders borders = AtlasBorders::kCopied, size_t capacity = 0);
+
+  bool paged() const noexcept { return paged_; }
+  // Slots the texture holds now.
+  size_t capacity() const noexcept { return size_t(slots_.x) * size_t(slots_.y) * size_t(slots_.z); }
+  // Slot bytes, samples and labels, for a brick edge and border (what a budget buys).
+  static size_t slotBytes(const Llo& llo, AtlasBorders borders) noexcept;
+
+  // What makeResident() did.
+  struct Residency {
+    size_t bytes = 0;      // sent
+    size_t uploaded = 0;   // bricks sent into a slot
+    size_t evicted = 0;    // bricks that lost their slot to them
+    size_t missing = 0;    // needed bricks still without a slot (the upload limit, or every slot in use this frame)
+  };
+  // Paged only. `nodes` are the brick leaves a view of frame `frame` needs, the most
+  // needed first (front to back). Resident ones are marked used in `frame`; then the
+  // others are sent in order, up to `max_uploads`, each into a free slot or else the
+  // least recently used one not used in `frame`. Appends to `changed` the leaves whose slot changed
+  // (sent or evicted), for the cell table. `frame` must not go backwards. Allocates
+  // nothing once `changed` has room.
+  Residency makeResident(const Llo& llo, std::span<const uint32_t> nodes, uint64_t frame, size_t max_uploads,
+                         std::vector<uint32_t>& changed);
 
   // Uploads the brick of leaf `node` (kind kBrick) with its border if any, its labels too
   // unless `labels` is false. Returns bytes sent.
@@ -73,8 +105,11 @@ class BrickAtlas {
   size_t bytesPerSlot() const noexcept {
     return size_t(slot_edge_) * size_t(slot_edge_) * size_t(slot_edge_) * (has_labels_ ? 2 : 1);
   }
-  // Bricks with a slot (each sent at least once).
+  // Bricks with a slot: each sent at least once (paged: those holding one now).
   size_t residentBricks() const noexcept { return next_slot_; }
+  // Paged: bricks sent into a slot, and evicted from one, since construction.
+  size_t pagedIn() const noexcept { return paged_in_; }
+  size_t evictions() const noexcept { return evictions_; }
   // Texture upload calls (glTextureSubImage3D) made so far: on a GPU each costs a
   // driver round of its own, whatever its size.
   size_t uploadCalls() const noexcept { return calls_; }
@@ -128,6 +163,18 @@ class BrickAtlas {
   uint32_t pass_ = 0;
   std::vector<Pending> pending_;  // per pool slot
   std::vector<uint32_t> owed_;    // pool slots with a Pending this pass
+  // Paging: per slot its brick and the leaf it was sent for, its last frame of use, and
+  // a list of slots from least to most recently used (kNoSlot ends it).
+  bool paged_ = false;
+  std::vector<uint32_t> slot_brick_, slot_node_;
+  std::vector<uint64_t> last_use_;
+  std::vector<uint32_t> prev_, next_;
+  uint32_t lru_head_ = kNoSlot, lru_tail_ = kNoSlot;
+  size_t paged_in_ = 0, evictions_ = 0;
+  void unlink(uint32_t slot) noexcept;
+  void append(uint32_t slot) noexcept;
+  // Whether brick `brick` may take a slot now: always, unless paged and not resident.
+  bool sendable(uint32_t brick) const noexcept { return !paged_ || slot_of_[brick] != kNoSlot; }
 };
 
 }  // namespace microsim

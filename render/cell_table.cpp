@@ -23,10 +23,11 @@ uint32_t CellTable::encode(const Llo& llo, const BrickAtlas& atlas, std::span<co
   if (leaf == kNoNode) return 0;
   const LloNode& n = llo.node(leaf);
   const uint32_t shown = visible[leaf] ? kVisible : 0u;
-  if (n.kind == NodeKind::kMean) return kMean | shown | (uint32_t(n.mean) << 8) | (uint32_t(n.label) << 16);
-  // A brick the atlas has not been sent (a caller's slip) reads as nothing, never as
-  // another brick's slot.
-  if (n.kind != NodeKind::kBrick || atlas.slotOf(n.brick) == BrickAtlas::kNoSlot) return 0;
+  // A brick without a slot (a paged atlas has not sent it, or evicted it) stands in as
+  // its mean, the octree's coarser level, until it is sent.
+  if (n.kind == NodeKind::kMean || (n.kind == NodeKind::kBrick && atlas.slotOf(n.brick) == BrickAtlas::kNoSlot))
+    return kMean | shown | (uint32_t(n.mean) << 8) | (uint32_t(n.label) << 16);
+  if (n.kind != NodeKind::kBrick) return 0;
   const glm::ivec3 s = atlas.brickCell(n.brick);
   return kBrick | shown | (uint32_t(s.x) << 3) | (uint32_t(s.y) << 12) | (uint32_t(s.z) << 21);
 }

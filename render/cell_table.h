@@ -6,6 +6,8 @@
 //   bit 2     visible: the transfer function gives some voxel of the leaf opacity
 //   mean:  bits 8-15 value, bits 16-23 label
 //   brick: bits 3-11, 12-20, 21-29 the atlas slot's x, y, z (in slots)
+// A brick leaf without an atlas slot (a paged atlas has not sent it yet, or evicted it)
+// is entered as mean-only, with the brick's mean: the coarser level stands in for it.
 // Invisible leaves keep their value or slot: a borderless atlas reads a neighbour's
 // voxels across a brick face whether or not the neighbour itself is drawn.
 // Held in a GL buffer texture (usamplerBuffer, x fastest) with a CPU shadow; updates

@@ -86,6 +86,8 @@ class InstrumentPass {
 // The transfer function as a texture: intensity across, one row per label (RGBA32F).
 // A volume without labels has only label 0, so it holds that row alone (4 KB, not 1 MB).
 class LutTexture {
+  static constexpr size_t kMaterialBytes = size_t(TransferFunction::kLabels) * 16;
+
  public:
   explicit LutTexture(bool labels);
   // Uploads tf corrected for step_mm; skipped when neither changed since the last call.
@@ -93,10 +95,12 @@ class LutTexture {
   GLuint get() const noexcept { return tex_.get(); }
   // Per label: ambient, diffuse, specular, shininess (lit programs read it).
   GLuint materials() const noexcept { return materials_.get(); }
-  size_t bytes() const noexcept { return size_t(TransferFunction::kIntensities) * size_t(rows_) * 16 + kMaterialBytes; }
+  size_t bytes() const noexcept { return bytesFor(rows_ > 1); }
+  static constexpr size_t bytesFor(bool labels) noexcept {
+    return size_t(TransferFunction::kIntensities) * size_t(labels ? TransferFunction::kLabels : 1) * 16 + kMaterialBytes;
+  }
 
  private:
-  static constexpr size_t kMaterialBytes = size_t(TransferFunction::kLabels) * 16;
   int rows_;
   gl::Texture tex_, materials_;
   uint64_t version_ = 0;

@@ -18,10 +18,12 @@ std::string fragment(const char* body, bool lit, bool preint = false, bool label
                                  (preint ? "1" : "0") + "\n#define MS_LABELS " + (labels ? "1" : "0") + "\n");
   return s;
 }
-// A proxy shader for an atlas with `border` voxels of border per slot.
-std::string proxyFragment(const char* body, int border, bool lit) {
+// A proxy shader for an atlas with `border` voxels of border per slot; `paged`: its
+// rays report the cells they enter (render/brick_atlas.h).
+std::string proxyFragment(const char* body, int border, bool lit, bool paged) {
   std::string s = fragment((std::string(shaders::kProxyPrelude) + body).c_str(), lit);
-  s.insert(s.find('\n') + 1, "#define MS_BORDER " + std::to_string(border) + "\n");
+  s.insert(s.find('\n') + 1, "#define MS_BORDER " + std::to_string(border) + "\n#define MS_PAGED " +
+                                 (paged ? "1" : "0") + "\n");
   return s;
 }
 
@@ -71,18 +73,25 @@ Proxies autoProxies(const Llo& llo, size_t budget) noexcept {
 }
 
 namespace {
-Proxies resolved(const Llo& llo, Proxies p) { return p == Proxies::kAuto ? autoProxies(llo) : p; }
+Proxies resolved(const Llo& llo, Proxies p, size_t budget) { return p == Proxies::kAuto ? autoProxies(llo, budget) : p; }
+constexpr uint32_t kNotEntered = 0xffffffffu;  // a cell's usage word before a draw (see kProxyPrelude)
+std::string megabytes(size_t bytes) { return std::to_string((bytes + (size_t(1) << 20) - 1) >> 20) + " MB"; }
 int edgeFor(const Llo& llo, Proxies p, int edge) {
   if (edge == 0) edge = p == Proxies::kDense ? OctantRenderer::kDefaultBlockEdge : OctantRenderer::kDefaultRegionEdge;
   return std::clamp(edge, llo.brickEdge(), llo.treeEdge());
 }
 }  // namespace
 
-OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge, AtlasBorders borders)
-    : proxies_(resolved(llo, proxies)),
+OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge, AtlasBorders borders,
+                               size_t texture_budget)
+    : proxies_(resolved(llo, proxies, texture_budget)),
       region_edge_(edgeFor(llo, proxies_, region_edge)),
-      lut_(llo.meta().has_labels) {
+      lut_(llo.meta().has_labels),
+      budget_(texture_budget) {
   if ((region_edge_ & (region_edge_ - 1)) != 0) throw GlError("region edge must be a power of two");
+  if (proxies_ == Proxies::kDense && autoProxies(llo, budget_) != Proxies::kDense)
+    throw GlError("the dense scan needs " + megabytes(DenseVolume::bytesFor(llo)) + " of texture, over the texture budget of " +
+                  megabytes(budget_) + " (use the atlas: --proxies regions or auto)");
   if (proxies_ == Proxies::kDense) {
     classification_ = Classification::kPre;
     dense_ = std::make_unique<DenseVolume>(llo);
@@ -92,7 +101,27 @@ OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge,
     uploaded_ += dense_->bytes();
   } else {
     order_.rebuild(llo);  // the dense renderer draws no leaves, so it keeps no order
-    atlas_ = std::make_unique<BrickAtlas>(llo, borders);
+    // Page the atlas where its bricks (and an eighth more for cutting) would not fit.
+    const size_t slot = BrickAtlas::slotBytes(llo, borders);
+    const size_t cells = size_t(llo.cellsPerAxis());
+    const size_t fixed = atlasBudgetFor(llo, borders, 0);
+    const size_t whole = (llo.brickCount() + llo.brickCount() / 8 + 1) * slot;
+    size_t capacity = 0;
+    if (fixed + whole > budget_) {
+      capacity = budget_ > fixed ? (budget_ - fixed) / slot : 0;
+      if (capacity < kMinPagedSlots)
+        throw GlError("a texture budget of " + megabytes(budget_) + " holds " + std::to_string(capacity) +
+                      " bricks beside the cell table; the brick atlas needs at least " + std::to_string(kMinPagedSlots) +
+                      " (" + megabytes(fixed + kMinPagedSlots * slot) + ")");
+    }
+    atlas_ = std::make_unique<BrickAtlas>(llo, borders, capacity);
+    if (atlas_->paged()) {
+      // One word per cell: non-zero where a draw's rays entered it (the shader's feedback).
+      usage_shadow_.assign(cells * cells * cells, 0);
+      usage_ = gl::createBuffer();
+      glNamedBufferStorage(usage_.get(), GLsizeiptr(usage_shadow_.size() * sizeof(uint32_t)), nullptr,
+                           GL_DYNAMIC_STORAGE_BIT);
+    }
     cells_ = std::make_unique<CellTable>(llo);
   }
   prog_ = compile(false);
@@ -117,9 +146,9 @@ gl::Program OctantRenderer::compile(bool lit) const {
     return gl::Program(gl::program(shaders::kVolumeVs, fs.c_str(), lit ? "dense, lit" : "dense"));
   }
   return gl::Program(proxies_ == Proxies::kLeaves
-             ? gl::program(shaders::kVolumeVs, proxyFragment(shaders::kOctantFs, atlas_->border(), lit).c_str(),
+             ? gl::program(shaders::kVolumeVs, proxyFragment(shaders::kOctantFs, atlas_->border(), lit, atlas_->paged()).c_str(),
                            lit ? "octant, lit" : "octant")
-             : gl::program(shaders::kVolumeVs, proxyFragment(shaders::kRegionFs, atlas_->border(), lit).c_str(),
+             : gl::program(shaders::kVolumeVs, proxyFragment(shaders::kRegionFs, atlas_->border(), lit, atlas_->paged()).c_str(),
                            lit ? "region, lit" : "region"));
 }
 
@@ -187,6 +216,14 @@ size_t OctantRenderer::applyChanges(const Llo& llo, std::span<const uint32_t> ch
   }
   size_t bytes = hints ? atlas_->uploadChanged(llo, changed, hints->roots, hints->leaves)
                        : atlas_->uploadChanged(llo, changed, topology);
+  if (atlas_->paged()) {
+    // What an edit changed is where the tool is, in view: the bricks not resident (new
+    // ones from a split, say) go up now rather than show as their means for a frame,
+    // evicting none that the last frame used.
+    page_changed_.clear();
+    bytes += atlas_->makeResident(llo, changed, frame_, kMaxUploadsPerDraw, page_changed_).bytes;
+    if (!page_changed_.empty()) bytes += cells_->update(llo, *atlas_, visible_, page_changed_, {});
+  }
   // The cell table follows: a leaf's kind, slot, mean or visibility may have changed.
   bytes += cells_->update(llo, *atlas_, visible_, changed, topology);
   uploaded_ += bytes;
@@ -201,10 +238,34 @@ void OctantRenderer::draw(const Llo& llo, const Camera& cam, const std::vector<I
     drawDense(llo, cam, step, Frusta(cam, target), target);
     return;
   }
+  if (!explicit_frames_) ++frame_;
   collectInstances(llo, cam, Frusta(cam, target));
   drawn_ = instances_.size();
   target.beginVolume();
+  missing_ = 0;
+  if (paged()) {
+    glClearNamedBufferData(usage_.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &kNotEntered);
+  }
   if (!instances_.empty()) drawInstances(llo, cam, step, target);
+  if (paged()) page(llo);
+}
+
+size_t OctantRenderer::atlasBudgetFor(const Llo& llo, AtlasBorders borders, size_t slots) noexcept {
+  const size_t cells = size_t(llo.cellsPerAxis());
+  return cells * cells * cells * sizeof(uint32_t) + LutTexture::bytesFor(llo.meta().has_labels) +
+         slots * BrickAtlas::slotBytes(llo, borders);
+}
+
+int OctantRenderer::drawSettled(const Llo& llo, const Camera& cam, const std::vector<Instrument>& instruments,
+                                double step, FrameTarget& target, int max_draws) {
+  int draws = 0;
+  size_t before = 0;
+  do {
+    before = bricksPagedIn();
+    draw(llo, cam, instruments, step, target);
+    ++draws;
+  } while (draws < max_draws && missing_ > 0 && bricksPagedIn() > before);
+  return draws;
 }
 
 OctantRenderer::Frusta::Frusta(const Camera& cam, const FrameTarget& target) {
@@ -268,12 +329,16 @@ void OctantRenderer::collectInstances(const Llo& llo, const Camera& cam, const F
       ++culled_;
       return;
     }
-    uint32_t slot = 0;
+    uint32_t kind = uint32_t(n.kind), slot = 0;
     if (n.kind == NodeKind::kBrick) {
-      const glm::ivec3 c = atlas_->brickCell(n.brick);
-      slot = uint32_t(c.x) | uint32_t(c.y) << 10 | uint32_t(c.z) << 20;
+      if (const uint32_t s = atlas_->slotOf(n.brick); s != BrickAtlas::kNoSlot) {
+        const glm::ivec3 c = atlas_->slotCell(s);
+        slot = uint32_t(c.x) | uint32_t(c.y) << 10 | uint32_t(c.z) << 20;
+      } else {
+        kind = uint32_t(NodeKind::kMean);  // not resident (paged): its mean stands in
+      }
     }
-    instances_.push_back({{float(o.x), float(o.y), float(o.z), float(edge)}, {uint32_t(n.kind), slot, n.mean, n.label}});
+    instances_.push_back({{float(o.x), float(o.y), float(o.z), float(edge)}, {kind, slot, n.mean, n.label}});
   };
   // The display order is back to front; drawing it reversed (front to back, "under"
   // blending) lets saturated pixels be masked between batches.
@@ -285,6 +350,31 @@ void OctantRenderer::collectInstances(const Llo& llo, const Camera& cam, const F
     DisplayOrder::perspective(llo, cam.eye / llo.meta().spacing_mm, scratch_order_);
     for (auto it = scratch_order_.rbegin(); it != scratch_order_.rend(); ++it) add(*it);
   }
+}
+
+void OctantRenderer::page(const Llo& llo) {
+  // What this draw's rays entered: the brick leaves among those cells are made
+  // resident (the ones not yet resident were drawn as their means).
+  const size_t n = usage_shadow_.size();
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);  // the shader's writes, before the read and the next clear
+  glGetNamedBufferSubData(usage_.get(), 0, GLsizeiptr(n * sizeof(uint32_t)), usage_shadow_.data());
+  // The nearest first: over budget, what the rays meet first is what shows.
+  near_.clear();
+  const int axis = llo.cellsPerAxis();
+  for (size_t i = 0; i < n; ++i) {
+    if (usage_shadow_[i] == kNotEntered) continue;
+    const int x = int(i % size_t(axis)), y = int(i / size_t(axis) % size_t(axis)), z = int(i / (size_t(axis) * size_t(axis)));
+    const uint32_t leaf = llo.leafAtCell(x, y, z);
+    if (leaf != kNoNode && llo.node(leaf).kind == NodeKind::kBrick) near_.push_back({usage_shadow_[i], leaf});
+  }
+  std::sort(near_.begin(), near_.end());
+  needed_.clear();
+  for (const auto& [t, leaf] : near_) needed_.push_back(leaf);
+  page_changed_.clear();
+  const BrickAtlas::Residency r = atlas_->makeResident(llo, needed_, frame_, kMaxUploadsPerDraw, page_changed_);
+  uploaded_ += r.bytes;
+  if (!page_changed_.empty()) uploaded_ += cells_->update(llo, *atlas_, visible_, page_changed_, {});
+  missing_ = r.uploaded + r.missing;
 }
 
 void OctantRenderer::drawInstances(const Llo& llo, const Camera& cam, double step, FrameTarget& target) {
@@ -310,6 +400,7 @@ void OctantRenderer::drawInstances(const Llo& llo, const Camera& cam, double ste
   glUniform1i(prog.uniform("u_cells"), 5);
   glUniform1i(prog.uniform("u_cells_axis"), cells_->cellsPerAxis());
   glUniform1i(prog.uniform("u_brick_edge"), llo.brickEdge());
+  if (paged()) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, usage_.get());
   glBindVertexArray(vao_.get());
   // Batches of octants with the saturation mask refreshed between them.
   size_t first = 0, batch = kFirstBatch;

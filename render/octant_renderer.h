@@ -20,6 +20,15 @@
 //   pixel's ray: render/ray_bounds.h) and each pixel marches between its bounds in one
 //   fragment, stopping once opaque. A sample costs what the naive renderer's does.
 //
+// The texture budget: the dense renderer where the dense scan fits it (kAuto), else
+// the atlas; where the atlas's bricks do not fit it either, the atlas is paged
+// (render/brick_atlas.h). A paged draw's rays report the cells they enter (a shader
+// storage buffer, one word a cell, read back after the draw: what the rays reached
+// before they stopped, not every brick in the frustum); the bricks there that are not
+// resident were drawn as their means, and go up after the draw (up to
+// kMaxUploadsPerDraw), evicting those least recently used. So a new view settles over
+// a few frames. Edits to a brick that is not resident stay in the LLO until it goes up.
+//
 // Render thread; GL context current. Allocates at construction and when the tree
 // grows; a frame allocates only when the visible set outgrows its buffers.
 #include <span>
@@ -61,8 +70,33 @@ class OctantRenderer {
   // `region_edge` (a power of two, at least the brick edge; 0: the kind's default) is
   // the region of kRegions or the block of kDense; `borders` picks how the atlas keeps
   // filtering seamless (render/brick_atlas.h; kLeaves and kRegions only).
+  // `texture_budget` [bytes] picks kAuto's kind and, for the atlas, whether it pages;
+  // a budget too small for kDense (when asked for) or for kMinPagedSlots slots throws
+  // GlError, naming the budget.
   explicit OctantRenderer(const Llo& llo, Proxies proxies = Proxies::kAuto, int region_edge = 0,
-                          AtlasBorders borders = AtlasBorders::kCopied);
+                          AtlasBorders borders = AtlasBorders::kCopied, size_t texture_budget = kDefaultTextureBudget);
+  static constexpr size_t kMaxUploadsPerDraw = 4096;  // paged atlas: bricks sent per draw, at most
+  static constexpr size_t kMinPagedSlots = 64;        // paged atlas: the fewest slots worth paging into
+  // The texture budget [bytes] that holds an atlas of `slots` slots for `llo` beside its
+  // cell table and transfer-function LUT.
+  static size_t atlasBudgetFor(const Llo& llo, AtlasBorders borders, size_t slots) noexcept;
+
+  // A frame of several views (the two eyes and the supervisor): a paged atlas evicts
+  // no brick any view of the current frame used. Call once before a frame's draws; a
+  // caller that never calls it makes each draw() a frame of its own.
+  void beginFrame() noexcept {
+    ++frame_;
+    explicit_frames_ = true;
+  }
+  // Paged atlas, after a draw: bricks its rays reached that it showed as their means
+  // (0 once the resident set has settled; it stays above 0 where the budget cannot hold
+  // what the view reaches). The next draw of the view has those that fitted.
+  size_t bricksMissing() const noexcept { return missing_; }
+  bool paged() const noexcept { return atlas_ && atlas_->paged(); }
+  size_t textureBudget() const noexcept { return budget_; }
+  // Paged atlas: bricks sent into a slot and evicted since construction.
+  size_t bricksPagedIn() const noexcept { return atlas_ ? atlas_->pagedIn() : 0; }
+  size_t bricksEvicted() const noexcept { return atlas_ ? atlas_->evictions() : 0; }
   void setTransferFunction(const Llo& llo, const TransferFunction& tf);
   // Gradient lighting (render/lighting.h); off by default. The first time it is
   // turned on the lit program is compiled.
@@ -88,6 +122,11 @@ class OctantRenderer {
 
   void draw(const Llo& llo, const Camera& cam, const std::vector<Instrument>& instruments, double step_mm,
             FrameTarget& target);
+  // A picture that does not wait for a later frame (a saved picture, a snapshot): draws,
+  // and with a paged atlas draws again while bricks were missing and more went up, at
+  // most `max_draws` times. Returns the draws made.
+  int drawSettled(const Llo& llo, const Camera& cam, const std::vector<Instrument>& instruments, double step_mm,
+                  FrameTarget& target, int max_draws = 32);
 
   Proxies proxies() const noexcept { return proxies_; }
   int regionEdge() const noexcept { return region_edge_; }
@@ -139,6 +178,9 @@ class OctantRenderer {
   };
   // The visible octants that meet the frusta, front to back, into instances_.
   void collectInstances(const Llo& llo, const Camera& cam, const Frusta& frusta);
+  // Paged, after a draw: reads back which cells its rays entered, makes their bricks
+  // resident and updates the cell table.
+  void page(const Llo& llo);
   // Draws instances_ in batches, masking saturated pixels between them.
   void drawInstances(const Llo& llo, const Camera& cam, double step_mm, FrameTarget& target);
   // kDense: the ray bounds of the faces the frusta meet, then one march per pixel.
@@ -169,6 +211,15 @@ class OctantRenderer {
   size_t instance_capacity_ = 0;
   size_t drawn_ = 0, culled_ = 0;
   size_t uploaded_ = 0;
+  // Paging (render/brick_atlas.h).
+  size_t budget_ = kDefaultTextureBudget;
+  uint64_t frame_ = 0;
+  bool explicit_frames_ = false;
+  size_t missing_ = 0;
+  std::vector<uint32_t> needed_, page_changed_;
+  std::vector<std::pair<uint32_t, uint32_t>> near_;  // (nearest entry [1/16 mm], leaf)
+  gl::Buffer usage_;                   // per cell: the last draw's nearest ray entry
+  std::vector<uint32_t> usage_shadow_;
 };
 
 // The benchmark's baseline: the whole scan (its own extent, not the LLO's padded

@@ -227,6 +227,19 @@ uniform int u_cells_axis;
 uniform int u_brick_edge;        // cell edge [voxels]
 
 uint cellEntry(ivec3 c) { return texelFetch(u_cells, (c.z * u_cells_axis + c.y) * u_cells_axis + c.x).r; }
+#if MS_PAGED
+// A paged atlas (render/brick_atlas.h): the cells the rays enter are reported, so that
+// their bricks are made resident (or kept so) after the draw.
+// Each cell keeps the nearest ray distance that entered it (1/16 mm), so that the
+// nearest bricks go up first; 0xffffffff: not entered.
+layout(std430, binding = 0) buffer Usage { uint u_usage[]; };
+float g_mark_t = 0.0;  // the ray distance [mm] of what the caller is sampling
+void markUsed(ivec3 c) {
+  atomicMin(u_usage[(c.z * u_cells_axis + c.y) * u_cells_axis + c.x], uint(clamp(g_mark_t, 0.0, 1.0e8) * 16.0));
+}
+#else
+void markUsed(ivec3 c) {}
+#endif
 // The atlas texel of a slot's voxel 0, past its border (entry: render/cell_table.h).
 vec3 slotVoxel0(uint e) {
   ivec3 s = ivec3(int((e >> 3) & 511u), int((e >> 12) & 511u), int((e >> 21) & 511u));
@@ -264,6 +277,7 @@ float volumeSample(ivec3 c, vec3 v0, vec3 l, vec3 inv_atlas) {
     vec3 wt = mix(1.0 - w, w, vec3(b));
     uint e = cellEntry(c + off * b);
     uint kind = e & 3u;
+    if (kind != 0u) markUsed(c + off * b);  // its face layer is read
     float s = kind == 2u ? textureLod(u_atlas, (slotVoxel0(e) + mix(lc, ln, vec3(b))) * inv_atlas, 0.0).r
                          : (kind == 1u ? float((e >> 8) & 255u) / 255.0 : 0.0);
     v += wt.x * wt.y * wt.z * s;
@@ -316,6 +330,10 @@ void main() {
   float phase, k0, k1;
   if (!proxySamples(o, d, phase, k0, k1)) discard;
   int n = int(k1 - k0);
+#if MS_PAGED
+  g_mark_t = (k0 + phase) * u_step;
+  if (v_box.w == float(u_brick_edge)) markUsed(ivec3(v_box.xyz) / u_brick_edge);
+#endif
   if (v_data.x == 2u) {
     // Mean-only leaf: n equal samples composite in closed form.
     vec4 c = texelFetch(u_lut, ivec2(int(v_data.z), int(v_data.w)), 0);
@@ -388,6 +406,10 @@ void main() {
       kc = clamp(ceil(min(min(te.x, te.y), te.z) * inv_step - phase), k + 1.0, kend);
       uint e = cellEntry(c);
       uint kind = e & 3u;
+#if MS_PAGED
+      g_mark_t = (k + phase) * u_step;
+      if ((e & 4u) != 0u) markUsed(c);
+#endif
       if (kind != 2u || (e & 4u) == 0u) {
         // Nothing to sample: skip the cell's samples or, for a visible mean-only
         // cell, composite them in closed form.

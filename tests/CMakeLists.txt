@@ -20,7 +20,7 @@ set(MICROSIM_DATA_DEFS
 if(NOT MICROSIM_SANITIZE STREQUAL "")
   add_compile_options(-Og)
 endif()
-add_library(test_support STATIC test_support.cpp)
+add_library(test_support STATIC test_support.cpp fine_head.cpp)
 target_link_libraries(test_support PUBLIC scene GTest::gtest)
 target_compile_definitions(test_support PUBLIC ${MICROSIM_DATA_DEFS})
 
@@ -48,6 +48,7 @@ add_executable(render_tests
   display_order_test.cpp
   transfer_function_test.cpp
   dllo_play_test.cpp
+  texture_budget_test.cpp
 )
 target_link_libraries(render_tests PRIVATE render sim test_support GTest::gtest_main)
 gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS render TIMEOUT 600)

@@ -120,6 +120,30 @@ TEST(Cli, RenderReportsFrameStatistics) {
   EXPECT_NE(bad.output.find("--region-edge"), std::string::npos) << bad.output;
 }
 
+// --texture-budget: under it the scan is drawn from a paged atlas, settled before the
+// picture is taken; a budget the atlas cannot work in, or one the dense renderer was
+// asked to fit, is refused by name.
+TEST(Cli, RenderPagesTheAtlasUnderATextureBudget) {
+  test::TempDir dir;
+  const std::string base = "render phantom:128 --size 64x64 --frames 1 --json -o " + dir.file("p.png");
+  const auto r = runMicrosim(base + " --texture-budget 5");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["proxies"], "regions");
+  EXPECT_EQ(j["paged"], true);
+  EXPECT_LE(j["texture_bytes"].get<double>(), 5.0 * 1048576.0);
+  EXPECT_GT(j["bricks_paged_in"].get<int>(), 0);
+  EXPECT_EQ(j["bricks_missing"], 0);
+  EXPECT_EQ(nlohmann::json::parse(runMicrosim(base).output)["paged"], false);
+  const auto small = runMicrosim(base + " --texture-budget 1");
+  EXPECT_EQ(small.exit_code, 2);
+  EXPECT_NE(small.output.find("--texture-budget"), std::string::npos) << small.output;
+  const auto dense = runMicrosim(base + " --texture-budget 5 --proxies dense");
+  EXPECT_EQ(dense.exit_code, 2);
+  EXPECT_NE(dense.output.find("over the texture budget"), std::string::npos) << dense.output;
+  EXPECT_EQ(runMicrosim(base + " --texture-budget 0").exit_code, 2);
+}
+
 TEST(Cli, RenderLightsByDefaultAndRefusesABadLight) {
   test::TempDir dir;
   const std::string base = "render phantom:32 --size 48x48 --frames 1 --json -o ";

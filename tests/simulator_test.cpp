@@ -33,7 +33,9 @@ struct GhostScenario {
   // On the skin's surface, so that the holes show from outside.
   std::vector<glm::dvec3> cuts = {{100, 100, 187}, {120, 110, 184}, {80, 95, 185}};
   double radius = 6.0;
-  explicit GhostScenario(const std::string& extra_fault = "", const std::string& waypoints = "") {
+  // `top`: more top-level scenario keys, each followed by a comma.
+  explicit GhostScenario(const std::string& extra_fault = "", const std::string& waypoints = "",
+                         const std::string& top = "") {
     std::ofstream(dir.file("tissues.json")) << R"({"tissues": {
       "1": {"name": "skin", "removal_per_s": 3000}, "2": {"name": "skull", "removal_per_s": 3000},
       "3": {"name": "csf", "removal_per_s": 3000}, "4": {"name": "brain", "removal_per_s": 3000},
@@ -49,7 +51,7 @@ struct GhostScenario {
     wp += R"(,{"position_mm": [100, 100, 3000], "speed_mm_s": 5000, "dwell_s": 1.0})";
     std::ofstream(dir.file("probe.json")) << "{" << extra_fault << "\"waypoints\": [" << (waypoints.empty() ? wp : waypoints) << "]}";
     path = dir.file("ghost.json");
-    std::ofstream(path) << R"({"name": "ghost", "tissues": ")" << dir.file("tissues.json") << R"(", "tf": ")" << kConfig
+    std::ofstream(path) << "{" << top << R"("name": "ghost", "tissues": ")" << dir.file("tissues.json") << R"(", "tf": ")" << kConfig
                         << R"(/tf/opaque.json", "tool": {"kind": "probe", "radius_mm": )" << radius
                         << R"(}, "spare_nodes": 8192, "spare_bricks": 4096,
       "variants": [{"volume": "phantom:64", "probe_script": ")"
@@ -147,6 +149,41 @@ TEST(Simulator, ScriptedCutsLookLikeTheSameCutsAppliedOffline) {
   size_t differ = 0;
   for (size_t i = 0; i < uncut_img.rgba.size(); i += 4) differ += uncut_img.rgba[i] != offline_img.rgba[i];
   EXPECT_GT(differ, 30u);
+}
+
+// Under a texture budget the phantom's bricks do not fit (issue 17): the render loop
+// draws from a paged atlas, no cut is lost, and the loop's last (incremental) frame is
+// the settled picture of the same state. (That a paged picture equals the whole
+// atlas's, cuts into bricks not resident included, is tested in texture_budget_test.)
+TEST(Simulator, APagedAtlasShowsTheScriptedCutsAndLosesNone) {
+  test::glContext();
+  GhostScenario g;
+  SimOptions o = headless(g.path);
+  // A third of the phantom's bricks.
+  const Llo plain = encodeLlo(makeCraniotomyPhantom(64), {8, 0.0, 0});
+  o.texture_budget_mb =
+      double(OctantRenderer::atlasBudgetFor(plain, AtlasBorders::kCopied, plain.brickCount() / 3)) / 1048576.0;
+  const SimResult res = runSimulation(o);
+  ASSERT_EQ(res.edits_lost, 0u);
+  ASSERT_GT(res.edits_applied, 100u);
+  EXPECT_EQ(res.proxies, "regions");
+  EXPECT_TRUE(res.paged);
+  EXPECT_LE(res.texture_bytes, res.texture_budget);
+  EXPECT_GT(res.bricks_paged_in, 0u);
+  ASSERT_LT(res.texture_budget, OctantRenderer::atlasBudgetFor(plain, AtlasBorders::kCopied, plain.brickCount()));
+  EXPECT_EQ(res.render_llo_checksum, res.llo_checksum);  // the render thread's copy has every edit
+  // The cuts show: the uncut phantom drawn whole (every brick in its atlas) differs.
+  test::glContext();
+  OctantRenderer uncut(plain, Proxies::kRegions);
+  ASSERT_FALSE(uncut.paged());
+  uncut.setTransferFunction(plain, TransferFunction::load(kConfig + "/tf/opaque.json"));
+  uncut.setLighting(SimOptions().lighting);
+  FrameTarget target(res.microscope_camera.width, res.microscope_camera.height);
+  uncut.draw(plain, res.microscope_camera, {}, stepMm({}, plain.meta()), target);
+  EXPECT_LT(psnr(res.microscope, target.read()), 25.0);
+  // The loop's own last frame (incremental, redrawn whole after frames that missed
+  // bricks) is the same picture.
+  test::expectSimilar(res.microscope_live, res.microscope, 45.0, "sim_paged_live_vs_fresh");
 }
 
 TEST(Simulator, NoEditIsLostAcrossATenSecondRenderStall) {
@@ -320,6 +357,16 @@ TEST(Scenario, TheDefaultScenarioLoadsAndBadOnesNameTheField) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("atlas_borders"), std::string::npos) << e.what();
+  }
+  // The texture budget: the renderer's default unless the scenario names one; none
+  // under a megabyte.
+  EXPECT_EQ(s.texture_budget_mb, 0.0);
+  EXPECT_EQ(parseScenario(R"({"texture_budget_mb": 64, )" + variants + "}", "s.json", ".").texture_budget_mb, 64.0);
+  try {
+    parseScenario(R"({"texture_budget_mb": 0.5, )" + variants + "}", "s.json", ".");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("texture_budget_mb"), std::string::npos) << e.what();
   }
   // So is the dense renderer's classification: pre-integrated unless the scenario says.
   EXPECT_EQ(s.classification, Classification::kPre);

@@ -46,6 +46,13 @@ void addViewOptions(CLI::App* c, ViewArgs& v) {
                 "coaxial light, at the eye)");
 }
 
+void addTextureBudgetOption(CLI::App* c, double& mb) {
+  c->add_option("--texture-budget", mb,
+                "texture the renderer may hold [MB] (default 1024, or the scenario's texture_budget_mb): a scan "
+                "over it is drawn from a paged brick atlas that keeps the bricks the views reach and evicts by last use")
+      ->check(CLI::Range(1.0, 1048576.0));
+}
+
 Llo loadOrEncode(const VolumeArgs& v, const LloParams& params, size_t spare_nodes, size_t spare_bricks) {
   const std::string& in = v.input;
   if (in.size() > 4 && in.compare(in.size() - 4, 4, ".llo") == 0) return loadLlo(in, spare_nodes, spare_bricks);

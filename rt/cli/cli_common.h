@@ -39,6 +39,8 @@ struct VolumeArgs {
 void addViewOptions(CLI::App* cmd, ViewArgs& view);
 
 // Loads an .llo file, or encodes any other volume argument with `params`.
+// --texture-budget MB (1..1048576; 0 when not given: the default).
+void addTextureBudgetOption(CLI::App* c, double& mb);
 Llo loadOrEncode(const VolumeArgs& v, const LloParams& params, size_t spare_nodes = 0, size_t spare_bricks = 0);
 
 double msSince(std::chrono::steady_clock::time_point t0);

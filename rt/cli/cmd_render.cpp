@@ -2,6 +2,7 @@
 // reference, or the naive full-volume ray marcher).
 #include <algorithm>
 #include <cstdio>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "render/gl_util.h"
@@ -27,6 +28,7 @@ struct RenderArgs {
   std::string proxies = "auto";
   std::string classification;  // "": the renderer's own (pre for dense and the reference, post otherwise)
   int region_edge = 0;  // the kind's default
+  double texture_budget_mb = 0.0;  // 0: kDefaultTextureBudget
 };
 
 double median(std::vector<double> v) {
@@ -60,6 +62,7 @@ void addRenderCommand(CLI::App& app, Runner& run) {
                 "pre (pre-integrated segments, the default for the dense renderer and the reference) or post (each "
                 "sample classified alone; the atlas renderers and the naive one by default)")
       ->check(CLI::IsMember({"pre", "post"}));
+  addTextureBudgetOption(c, a->texture_budget_mb);
   c->add_option("--min-edge", a->params.min_edge, "LLO minimum leaf edge when encoding (default 8)");
   c->add_option("--variance", a->params.variance, "LLO ν when encoding (default 0)");
   c->add_option("--threshold", a->params.threshold, "LLO white threshold when encoding (default 0)");
@@ -131,7 +134,17 @@ void addRenderCommand(CLI::App& app, Runner& run) {
                                : a->proxies == "regions" ? Proxies::kRegions
                                : a->proxies == "dense"   ? Proxies::kDense
                                                          : Proxies::kAuto;
-          OctantRenderer r(llo, kind, a->region_edge, atlasBorders(a->view.atlas_borders, "--atlas-borders"));
+          const size_t budget =
+              a->texture_budget_mb > 0 ? size_t(a->texture_budget_mb * 1048576.0) : kDefaultTextureBudget;
+          std::unique_ptr<OctantRenderer> made;
+          try {
+            made = std::make_unique<OctantRenderer>(llo, kind, a->region_edge,
+                                                    atlasBorders(a->view.atlas_borders, "--atlas-borders"), budget);
+          } catch (const GlError& e) {
+            if (std::string(e.what()).find("texture budget") == std::string::npos) throw;
+            throw InputError("--texture-budget", e.what());
+          }
+          OctantRenderer& r = *made;
           r.setTransferFunction(llo, tf);
           r.setLighting(light);
           if (!a->classification.empty()) {
@@ -139,6 +152,8 @@ void addRenderCommand(CLI::App& app, Runner& run) {
               throw InputError("--classification", "pre needs the dense renderer (--proxies dense or auto)");
             r.setClassification(a->classification == "pre" ? Classification::kPre : Classification::kPost);
           }
+          // A paged atlas first settles: the bricks the view's rays reach go up.
+          const int settle = r.paged() ? r.drawSettled(llo, cam, instruments, step, target) : 0;
           for (int f = 0; f < std::max(1, a->frames) + 1; ++f) {
             const auto t0 = std::chrono::steady_clock::now();
             r.draw(llo, cam, instruments, step, target);
@@ -146,6 +161,19 @@ void addRenderCommand(CLI::App& app, Runner& run) {
             if (f > 0) times.push_back(msSince(t0));
           }
           j["renderer"] = "octant";
+          j["texture_budget_bytes"] = r.textureBudget();
+          j["paged"] = r.paged();
+          if (r.paged()) {
+            j["settle_draws"] = settle;
+            j["bricks_missing"] = r.bricksMissing();
+            j["bricks_paged_in"] = r.bricksPagedIn();
+            j["bricks_evicted"] = r.bricksEvicted();
+            if (!a->json && r.bricksMissing() > 0)
+              std::fprintf(stderr,
+                           "warning: the view reaches more bricks than the %.0f MB texture budget holds: %zu are drawn "
+                           "as their means\n",
+                           double(budget) / 1048576.0, r.bricksMissing());
+          }
           j["proxies"] = proxiesName(r.proxies());
           j["classification"] = classificationName(r.classification());
           if (r.proxies() != Proxies::kDense) j["atlas_borders"] = a->view.atlas_borders;

@@ -124,6 +124,13 @@ nlohmann::json report(const SimResult& r) {
            r.render.frames_with_cuts ? double(r.render.bytes_uploaded_for_cuts) / double(r.render.frames_with_cuts) : 0.0},
           {"full_volume_bytes", r.full_volume_bytes},
           {"texture_bytes", r.texture_bytes},
+          {"texture",
+           {{"budget_bytes", r.texture_budget},
+            {"paged", r.paged},
+            {"bricks_paged_in", r.bricks_paged_in},
+            {"bricks_evicted", r.bricks_evicted},
+            {"frames_with_missing_bricks", r.render.frames_with_missing_bricks},
+            {"bricks_missing_last_frame", r.render.bricks_missing_last_frame}}},
           {"renderer", {{"proxies", r.proxies}, {"classification", r.classification}}},
           {"blackbox_dumps", r.blackbox_files},
           {"realtime",
@@ -209,6 +216,7 @@ struct RunArgs {
       haptic_cpu = "auto", record, take_over;
   bool headless = false, json = false, full_frames = false, quiet = false;
   double seconds = 0.0, spin_us = kDefaultSpinUs, at = -1.0;
+  double texture_budget_mb = 0.0;  // 0: the scenario's
   ResultsArgs results;
 };
 
@@ -239,6 +247,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
   r->add_flag("--json", a->json, "print the final report as JSON");
   r->add_flag("--quiet", a->quiet, "no progress line");
   r->add_flag("--full-frames", a->full_frames, "redraw the whole microscope view every frame (default: only what changed)");
+  addTextureBudgetOption(r, a->texture_budget_mb);
   a->results.add(r);
   a->windows.add(r);
   r->callback([&run, a] {
@@ -255,6 +264,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.headless = a->headless;
       a->windows.apply(o);
       o.incremental = !a->full_frames;
+      o.texture_budget_mb = a->texture_budget_mb;
       o.seconds = a->seconds;
       o.record_path = a->record;
       o.trainee = a->results.trainee;
@@ -313,6 +323,10 @@ void addSimCommands(CLI::App& app, Runner& run) {
             res.score.score, 100.0 * res.score.tumour_removed_fraction, res.score.tumour_removed_mm3,
             res.score.healthy_removed_mm3, res.score.approach_removed_mm3);
         std::printf("metrics: %s\n", metricsLine(res.metrics).c_str());
+        if (res.paged)
+          std::printf("texture: the scan is over the %.0f MB texture budget; the paged brick atlas sent %zu bricks and "
+                      "evicted %zu\n",
+                      double(res.texture_budget) / 1048576.0, res.bricks_paged_in, res.bricks_evicted);
         for (const std::string& f : res.blackbox_files) std::printf("black-box dump: %s\n", f.c_str());
         std::printf("results: session %lld of trainee %s in %s\n", (long long)stored.id, stored.trainee.c_str(),
                     db.target().c_str());
@@ -326,6 +340,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
   struct TimingArgs {
     double seconds = 10.0, spin_us = kDefaultSpinUs;
     bool full_frames = false, quiet = false, window = false;
+    double texture_budget_mb = 0.0;
     WindowArgs windows;
     std::string json, plot, scenario, realtime = "on", size = "256x256", device = "sim", device_config, device_path, firmware,
         haptic_cpu = "auto", record;
@@ -348,6 +363,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
   c->add_option("--device-config", t->device_config, "hid/usb/falcon: device config");
   c->add_option("--device-path", t->device_path, "hid: hidraw node");
   c->add_flag("--full-frames", t->full_frames, "redraw the whole microscope view every frame (the baseline for cut-to-photon)");
+  addTextureBudgetOption(c, t->texture_budget_mb);
   c->add_flag("--quiet", t->quiet, "no progress lines");
   c->add_flag("--window", t->window,
               "run the system in its real windows (needs an X server; xvfb-run in CI): cut-to-photon includes the swap");
@@ -378,6 +394,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.scenario = t->scenario.empty() ? configPath("scenarios/craniotomy.json") : t->scenario;
       o.headless = !t->window;
       o.phase_timing = true;
+      o.texture_budget_mb = t->texture_budget_mb;
       t->windows.apply(o);
       o.seconds = t->seconds;
       o.loop_script = true;

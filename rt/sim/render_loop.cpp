@@ -81,13 +81,18 @@ void RenderLoop::invalidateEyes() {
 
 void RenderLoop::makeRenderer() {
   renderer_ =
-      std::make_unique<OctantRenderer>(llo_, Proxies::kAuto, 0, cfg_.atlas_borders);
+      std::make_unique<OctantRenderer>(llo_, Proxies::kAuto, 0, cfg_.atlas_borders,
+                                       cfg_.texture_budget ? cfg_.texture_budget : kDefaultTextureBudget);
   renderer_->setTransferFunction(llo_, cfg_.tf);
   renderer_->setLighting(cfg_.lighting);
   if (renderer_->proxies() == Proxies::kDense) renderer_->setClassification(cfg_.classification);
 }
 
 size_t RenderLoop::textureBytes() const { return renderer_ ? renderer_->textureBytes() : 0; }
+size_t RenderLoop::textureBudget() const { return renderer_ ? renderer_->textureBudget() : 0; }
+bool RenderLoop::paged() const { return renderer_ && renderer_->paged(); }
+size_t RenderLoop::bricksPagedIn() const { return renderer_ ? renderer_->bricksPagedIn() : 0; }
+size_t RenderLoop::bricksEvicted() const { return renderer_ ? renderer_->bricksEvicted() : 0; }
 std::string RenderLoop::proxiesName() const { return renderer_ ? microsim::proxiesName(renderer_->proxies()) : ""; }
 std::string RenderLoop::classificationName() const {
   return renderer_ ? microsim::classificationName(renderer_->classification()) : "";
@@ -247,12 +252,17 @@ void RenderLoop::drawEye(int eye, const Camera& cam, const std::vector<Instrumen
     renderer_->draw(llo_, cam, inst, cfg_.step_mm, target);
     target.resolve();
     target.setRegions({});
+    missing_this_frame_ += renderer_->bricksMissing();
   }
   if (eye == 0) {
     redrawn_sum_ += whole ? 1.0 : double(d.area()) / all;
     if (!whole) stats_.incremental_frames++;
   }
-  e.valid = true;
+  // A paged atlas drew some bricks this view reached as their means: the next frame
+  // redraws the view whole, with them resident.
+  const bool missing = (whole || !d.empty()) && renderer_->bricksMissing() > 0;
+  if (missing && eye == 0) stats_.frames_with_missing_bricks++;
+  e.valid = !missing;
   e.drawn_tool = inst;
 }
 
@@ -275,6 +285,8 @@ void RenderLoop::frame(std::vector<int64_t>& made_ns) {
   };
   made_ns.clear();
   applyEdits(&made_ns);
+  renderer_->beginFrame();  // the eyes and the supervisor's band: one frame of a paged atlas
+  missing_this_frame_ = 0;
   ToolState t;
   if (buffer_.consumeToolFromRender(t)) stats_.last_tool = t;
   const std::vector<Instrument> inst = instruments();
@@ -291,6 +303,7 @@ void RenderLoop::frame(std::vector<int64_t>& made_ns) {
     const ScreenRect rect{0, y0, cfg_.supervisor.width, y1};
     if (stats_.frames > 0) super_->setRegions(std::span<const ScreenRect>(&rect, 1));  // the first frame: all of it
     renderer_->draw(llo_, cfg_.supervisor, inst, cfg_.step_mm, *super_);
+    missing_this_frame_ += renderer_->bricksMissing();
     super_->resolve();
     super_->setRegions({});
     if (band == kSuperBands - 1) stats_.supervisor_frames++;
@@ -319,6 +332,7 @@ void RenderLoop::frame(std::vector<int64_t>& made_ns) {
     present_ms += lap();
   }
   if (screens_ && cfg_.phase_timing) stats_.phase_present_ms.push_back(present_ms);
+  stats_.bricks_missing_last_frame = missing_this_frame_;
   stats_.frame_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
   stats_.frames++;
   stats_.redrawn_pixel_fraction = redrawn_sum_ / double(stats_.frames);
@@ -413,7 +427,7 @@ Image RenderLoop::finishFrame() {
 Image RenderLoop::snapshot(const Camera& cam) {
   ensureGl();
   FrameTarget target(cam.width, cam.height);
-  renderer_->draw(llo_, cam, instruments(), cfg_.step_mm, target);
+  renderer_->drawSettled(llo_, cam, instruments(), cfg_.step_mm, target);
   return target.read();
 }
 

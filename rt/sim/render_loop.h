@@ -52,6 +52,7 @@ struct RenderLoopConfig {
   bool incremental = true;
   AtlasBorders atlas_borders = AtlasBorders::kCopied;  // render/brick_atlas.h
   Classification classification = Classification::kPre;  // the dense renderer's (render/preintegration.h)
+  size_t texture_budget = 0;  // [bytes]; 0: kDefaultTextureBudget (render/octant_renderer.h)
   // Windows: the layout, stereo mode, sizes and monitors (rt/sim/screens.h). The eyes'
   // size replaces the microscope camera's in a window.
   DisplayConfig display;
@@ -76,6 +77,11 @@ struct RenderStats {
   // (composition, HUD and console, swaps).
   std::vector<double> phase_edits_ms, phase_eyes_ms, phase_supervisor_ms, phase_present_ms;
   double redrawn_pixel_fraction = 0;   // mean over all microscope frames (1: all full)
+  // A paged brick atlas (render/octant_renderer.h): eye frames that drew some bricks as
+  // their means (each is redrawn whole the next frame), and the bricks the last frame
+  // showed so, over all its views.
+  uint64_t frames_with_missing_bricks = 0;
+  uint64_t bricks_missing_last_frame = 0;
   RemovalCounts removed;
   ToolState last_tool;
 };
@@ -108,6 +114,12 @@ class RenderLoop {
   bool keyDown(LoopKey k) const;
   void setTitle(const std::string& title);  // a window's; nothing headless
   size_t textureBytes() const;
+  // The renderer's texture budget [bytes], whether its atlas pages, and the bricks it
+  // sent into slots and evicted from them (0 unless paged).
+  size_t textureBudget() const;
+  bool paged() const;
+  size_t bricksPagedIn() const;
+  size_t bricksEvicted() const;
   // The renderer's kind and classification ("dense", "pre", ...); "" before open().
   std::string proxiesName() const;
   std::string classificationName() const;
@@ -157,6 +169,7 @@ class RenderLoop {
   std::string shot_prefix_;
   std::vector<std::string> shot_files_;
   glm::dvec2 drag_from_{-1.0};
+  uint64_t missing_this_frame_ = 0;  // bricks drawn as their means, all views of this frame
   std::unique_ptr<OctantRenderer> renderer_;
   std::unique_ptr<FrameTarget> micro_, micro_right_, super_;
   CutChanges changes_;

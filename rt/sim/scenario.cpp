@@ -14,7 +14,7 @@ namespace {
 // The keys of a scenario file (Scenario), and of its parts: encoding (LloParams), the
 // tool, each variant, and a view (ViewSpec).
 constexpr std::string_view kScenarioKeys[]{"name",        "tissues",      "tf",            "microscope_tf", "encode",
-                                           "tool",        "spare_nodes",  "spare_bricks",  "atlas_borders", "classification", "variants",
+                                           "tool",        "spare_nodes",  "spare_bricks",  "atlas_borders", "classification", "variants", "texture_budget_mb",
                                            "blackbox_seconds", "gpio", "scoring", "display", "tools"};
 constexpr std::string_view kDisplayKeys[]{"layout",          "stereo",          "eye_width",          "eye_height",
                                           "console_width",   "console_height",  "microscope_monitor", "console_monitor",
@@ -189,6 +189,7 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
     s.gpio.debounce_ticks = int(g.integer("debounce_ticks", 1, 1000, s.gpio.debounce_ticks));
   }
   if (top.has("atlas_borders")) s.atlas_borders = *atlasBordersNamed(top.choice("atlas_borders", {"copied", "none"}, ""));
+  s.texture_budget_mb = top.number("texture_budget_mb", 1, 1048576, s.texture_budget_mb);
   if (top.has("classification"))
     s.classification = top.choice("classification", {"pre", "post"}, "") == "post" ? Classification::kPost : Classification::kPre;
   const auto readTool = [](const cfg::Object& t, ToolSpec spec) {

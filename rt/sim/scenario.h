@@ -58,6 +58,9 @@ struct Scenario {
   // How the dense renderer's rays classify (render/preintegration.h): pre-integrated
   // (sharper, about 1.5-1.9x the frame time where the scan has labels) or post.
   Classification classification = Classification::kPre;
+  // The renderer's texture budget [MB]; 0: its default (1 GiB). A scan that does not fit
+  // is drawn from a paged brick atlas (render/octant_renderer.h).
+  double texture_budget_mb = 0.0;
   double blackbox_seconds = 10.0;  // how much of the haptic history a black-box dump holds
   GpioPanelSpec gpio;              // the operating table's lines (devices/gpio.h); none by default
   ScoringConfig scoring;           // the metrics' windows and the composite score's weights (scene/metrics.h)

@@ -206,6 +206,7 @@ RenderLoopConfig sceneRenderConfig(const Scenario& sc, const Llo::Meta& meta, bo
   rc.tool = sc.tool;
   rc.atlas_borders = sc.atlas_borders;
   rc.classification = sc.classification;
+  if (sc.texture_budget_mb > 0) rc.texture_budget = size_t(sc.texture_budget_mb * 1048576.0);
   rc.tool_size = {sc.tool_radius_mm, sc.tool_shaft_radius_mm, sc.tool_shaft_length_mm};
   for (size_t i = 1; i < sc.tools.size(); ++i)
     rc.other_tools.push_back({sc.tools[i].kind, {sc.tools[i].radius_mm, sc.tools[i].shaft_radius_mm, sc.tools[i].shaft_length_mm}});
@@ -321,6 +322,7 @@ SimResult runSimulation(const SimOptions& o) {
   rc.mouse = o.device == "mouse" ? &mouse : nullptr;
   rc.stall_until_ns = o.stall_until_ns;
   rc.incremental = o.incremental;
+  if (o.texture_budget_mb > 0) rc.texture_budget = size_t(o.texture_budget_mb * 1048576.0);
   rc.display = withOverrides(sc.display, o.display);
   rc.convergence_mm = sc.convergence_mm;
   rc.phase_timing = o.phase_timing;
@@ -528,6 +530,10 @@ SimResult runSimulation(const SimOptions& o) {
   res.microscope = render.snapshot(render.microscope());  // the view as the trainee left it (zoomed, moved)
   res.supervisor = render.snapshot(rc.supervisor);
   res.texture_bytes = render.textureBytes();
+  res.texture_budget = render.textureBudget();
+  res.paged = render.paged();
+  res.bricks_paged_in = render.bricksPagedIn();
+  res.bricks_evicted = render.bricksEvicted();
   res.proxies = render.proxiesName();
   res.classification = render.classificationName();
   return res;

@@ -73,6 +73,7 @@ struct SimOptions {
   std::string haptic_cpu = "auto";
   int64_t spin_ns = 0;            // haptic clock: spin this long before each deadline
   int render_width = 0, render_height = 0;  // 0: the scenario's microscope size
+  double texture_budget_mb = 0.0;  // the renderer's texture budget [MB]; 0: the scenario's
   std::atomic<int64_t>* stall_until_ns = nullptr;  // tests: stall the render thread
   // Called about ten times a second on the main thread with the live figures.
   std::function<void(const LiveFigures&)> on_progress;
@@ -112,6 +113,9 @@ struct SimResult {
   Score score;
   uint64_t edits_sent = 0, edits_applied = 0, edits_lost = 0;
   size_t full_volume_bytes = 0, texture_bytes = 0;
+  size_t texture_budget = 0;  // [bytes] the renderer's
+  bool paged = false;         // the scan did not fit the budget: a paged brick atlas drew it
+  size_t bricks_paged_in = 0, bricks_evicted = 0;
   std::string proxies, classification;  // the renderer that drew the views, and how it classified
   double seconds = 0.0;
   std::string probe_name;

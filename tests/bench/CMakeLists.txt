@@ -3,7 +3,7 @@ add_executable(bench_llo bench_llo.cpp)
 target_link_libraries(bench_llo PRIVATE scene benchmark::benchmark)
 target_compile_definitions(bench_llo PRIVATE MICROSIM_CH2="/usr/share/mricron/templates/ch2.nii.gz")
 
-add_executable(bench_render bench_render.cpp)
+add_executable(bench_render bench_render.cpp ../fine_head.cpp)
 target_link_libraries(bench_render PRIVATE render sim benchmark::benchmark)
 target_compile_definitions(bench_render PRIVATE MICROSIM_CH2="/usr/share/mricron/templates/ch2.nii.gz"
   MICROSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

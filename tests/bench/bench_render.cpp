@@ -15,6 +15,7 @@
 #include "scene/llo_encode.h"
 #include "scene/nifti_io.h"
 #include "scene/phantom.h"
+#include "tests/fine_head.h"
 
 namespace {
 using namespace microsim;
@@ -189,6 +190,59 @@ void BM_LitFrame(benchmark::State& s) {
   w.naive.setLighting({});
 }
 BENCHMARK(BM_LitFrame)->ArgsProduct({{0, 1}, {0, 1}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Issue 17's scan larger than the texture budget: ch2 resampled to 512^3 (0.42 mm,
+// trilinear with noise, as the test makes it), the microscope's close-up at 512x512.
+// Arg 0: a paged atlas under a quarter of the scan's bytes, settled first; 1: the same
+// atlas holding every brick (the baseline, 4x the texture); 2: the paged atlas moving
+// round the head a degree a frame, so that every frame sends bricks. Made on first use
+// (about 10 s).
+struct FineWorld {
+  Llo llo = [] {
+    const Volume ch2 = readNifti(MICROSIM_CH2);
+    return encodeLlo(test::resampled(ch2, glm::ivec3(512), 217.0 / 512.0, 2), {8, 0.0, 0});
+  }();
+  size_t budget = size_t(512) * 512 * 512 / 4;
+  OctantRenderer paged{llo, Proxies::kAuto, 0, AtlasBorders::kCopied, budget};
+  OctantRenderer whole{llo, Proxies::kRegions};
+  FrameTarget target{512, 512};
+  Camera at(double az) const {
+    ViewArgs a;
+    a.azimuth_deg = az;
+    a.elevation_deg = 70;
+    a.distance_mm = 150;
+    a.fov_deg = 15;
+    a.size = "512x512";
+    return makeCamera(a, llo.meta());
+  }
+};
+void BM_PagedFrame(benchmark::State& s) {
+  if (!std::filesystem::exists(MICROSIM_CH2)) {
+    s.SkipWithError("no ch2 (mricron-data)");
+    return;
+  }
+  World& w = world();
+  static FineWorld f;
+  const int k = int(s.range(0));
+  OctantRenderer& r = k == 1 ? f.whole : f.paged;
+  r.setTransferFunction(f.llo, w.tf[1]);
+  const double step = f.llo.meta().spacing_mm.x;
+  double az = 20.0;
+  const int settle = r.drawSettled(f.llo, f.at(az), {}, step, f.target);
+  const size_t in0 = r.bricksPagedIn();
+  for (auto _ : s) {
+    if (k == 2) az += 1.0;
+    r.beginFrame();
+    r.draw(f.llo, f.at(az), {}, step, f.target);
+    gl::finish();
+  }
+  s.counters["texture_mb"] = double(r.textureBytes()) / 1048576.0;
+  s.counters["settle_draws"] = settle;
+  s.counters["bricks_per_frame"] = double(r.bricksPagedIn() - in0) / double(s.iterations());
+  s.counters["missing_last"] = double(r.bricksMissing());
+  s.counters["paged"] = r.paged() ? 1 : 0;
+}
+BENCHMARK(BM_PagedFrame)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
