@@ -116,7 +116,8 @@ OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge,
     }
     atlas_ = std::make_unique<BrickAtlas>(llo, borders, capacity);
     if (atlas_->paged()) {
-      // One word per cell: non-zero where a draw's rays entered it (the shader's feedback).
+      // One word per cell: the nearest distance at which a draw's rays entered it (the
+      // shader's feedback; kNotEntered where none did).
       usage_shadow_.assign(cells * cells * cells, 0);
       usage_ = gl::createBuffer();
       glNamedBufferStorage(usage_.get(), GLsizeiptr(usage_shadow_.size() * sizeof(uint32_t)), nullptr,

@@ -182,7 +182,7 @@ uniform vec3 u_light;          // towards a directional light (world)
 uniform int u_coaxial;         // 1: the light sits at the eye and shines along each ray
 const float kMinGradient = 6.0, kMinShadeWeight = 1.0 / 4096.0, kGradientStep = 1.0, kHalfStep = 0.5;
 vec3 lightFor(vec3 d) { return u_coaxial != 0 ? -d : u_light; }
-vec3 shadeSample(vec3 rgb, vec3 g, uint label, vec3 L, vec3 V) {
+vec3 shadeSample(vec3 rgb, vec3 g, uint label, vec3 L, vec3 V, vec3 h) {  // h: the half vector of L and V
   float len = length(g);
   float w = smoothstep(kMinGradient, 2.0 * kMinGradient, len);
   if (w <= 0.0) return rgb;
@@ -190,7 +190,6 @@ vec3 shadeSample(vec3 rgb, vec3 g, uint label, vec3 L, vec3 V) {
   if (dot(n, V) < 0.0) n = -n;
   vec4 m = texelFetch(u_material, ivec2(int(label), 0), 0);
   float diff = max(dot(n, L), 0.0);
-  vec3 h = normalize(L + V);
   float spec = m.z * pow(max(dot(n, h), 0.0), m.w);
   vec3 lit = min(rgb * (m.x + m.y * diff) + spec, vec3(1.0));
   return mix(rgb, lit, w);
@@ -349,7 +348,7 @@ void main() {
   vec3 acc = vec3(0.0);
   float alpha = 0.0;
 #if MS_SHADING
-  vec3 L = lightFor(d);
+  vec3 L = lightFor(d), H = normalize(L - d);  // the light and the half vector: fixed along a ray
 #endif
   for (int i = 0; i < n; ++i) {
     float t = (k0 + float(i) + phase) * u_step;
@@ -357,7 +356,7 @@ void main() {
     uint label = volumeLabel(v0, pv);
     vec4 col = classify(volumeSample(c, v0, pv, inv_atlas), label);
 #if MS_SHADING
-    if ((1.0 - alpha) * col.a >= kMinShadeWeight) col.rgb = shadeSample(col.rgb, gradientAt(c, v0, pv, inv_atlas), label, L, -d);
+    if ((1.0 - alpha) * col.a >= kMinShadeWeight) col.rgb = shadeSample(col.rgb, gradientAt(c, v0, pv, inv_atlas), label, L, -d, H);
 #endif
     float a = col.a;
     acc += (1.0 - alpha) * a * col.rgb;
@@ -389,7 +388,7 @@ void main() {
   vec3 acc = vec3(0.0);
   float alpha = 0.0;
 #if MS_SHADING
-  vec3 L = lightFor(d);
+  vec3 L = lightFor(d), H = normalize(L - d);  // the light and the half vector: fixed along a ray
 #endif
   // One flat loop, one sample or one cell per pass, so that neighbouring pixels'
   // lanes stay in step. The cell is looked up only when the ray enters it.
@@ -429,7 +428,7 @@ void main() {
     uint label = volumeLabel(v0, l);
     vec4 col = classify(volumeSample(c, v0, l, inv_atlas), label);
 #if MS_SHADING
-    if ((1.0 - alpha) * col.a >= kMinShadeWeight) col.rgb = shadeSample(col.rgb, gradientAt(c, v0, l, inv_atlas), label, L, -d);
+    if ((1.0 - alpha) * col.a >= kMinShadeWeight) col.rgb = shadeSample(col.rgb, gradientAt(c, v0, l, inv_atlas), label, L, -d, H);
 #endif
     acc += (1.0 - alpha) * col.a * col.rgb;
     alpha += (1.0 - alpha) * col.a;
@@ -504,6 +503,59 @@ vec3 fieldGradient(vec3 p, vec3 inv_texels) {
   return (textureLod(u_gradients, p * inv_texels, 0.0).rgb * 1023.0 - 512.0) / (2.0 * kGradientStep * u_spacing);
 }
 #endif
+// One ray's march: where it is (voxels), and with pre-integration the sample before.
+vec3 g_ov, g_dv, g_inv_dims;
+float g_phase;
+#if MS_PREINT
+vec3 g_dstep, g_p_prev;
+float g_v_prev, g_r_prev;
+uint g_l_prev = 0u;
+#endif
+// Sample k classified: its colour and opacity (pre-integrated: of the segment ending
+// there), the label and the point it is shaded with.
+struct March {
+  vec4 c;
+  uint shade_label;
+  vec3 pg;
+  vec3 pv;
+  float v, row;
+  uint label;
+};
+March marchSample(float k) {
+  March m;
+  m.pv = g_ov + g_dv * ((k + g_phase) * u_step);
+  m.v = textureLod(u_volume, m.pv * g_inv_dims, 0.0).r * 255.0;
+#if MS_LABELS
+  m.label = texelFetch(u_volume_labels, clamp(ivec3(floor(m.pv)), ivec3(0), ivec3(u_texels) - 1), 0).r;
+#else
+  m.label = 0u;
+#endif
+#if MS_PREINT
+  m.row = preintRow(m.label);
+  Segment sg = preintSegment(g_v_prev, m.v, g_l_prev, m.label, g_r_prev, m.row, g_p_prev, g_dstep);
+  m.c = sg.c;
+  m.shade_label = sg.label;
+  m.pg = g_p_prev + g_dstep * sg.depth;  // shaded where it turns opaque
+#else
+  m.row = 0.0;
+  m.c = classify(m.v, m.label);
+  m.shade_label = m.label;
+  m.pg = m.pv;
+#endif
+  return m;
+}
+// After sample m is composited: it is the next segment's start.
+void marchPast(March m) {
+#if MS_PREINT
+  g_v_prev = m.v;
+  g_p_prev = m.pv;
+  g_r_prev = m.row;
+#if MS_LABELS
+  g_l_prev = m.label;
+#endif
+#endif
+}
+
 void main() {
   vec3 o, d;
   pixelRay(o, d);
@@ -512,54 +564,46 @@ void main() {
   if (b.g >= 1e29 || !segment(o, d, vec3(0.0), u_dims * u_spacing, t0, t1)) discard;
   if (u_from_near == 0) t0 = max(t0, b.r);
   t1 = min(t1, -b.g);
-  float phase = samplePhase();
-  float k = ceil(t0 / u_step - phase), k1 = ceil(t1 / u_step - phase);
-  vec3 ov = o / u_spacing, dv = d / u_spacing;  // the ray in voxels
-  vec3 inv_dims = 1.0 / u_texels;
+  g_phase = samplePhase();
+  float k = ceil(t0 / u_step - g_phase), k1 = ceil(t1 / u_step - g_phase);
+  g_ov = o / u_spacing;
+  g_dv = d / u_spacing;  // the ray in voxels
+  g_inv_dims = 1.0 / u_texels;
   vec3 acc = vec3(0.0);
   float alpha = 0.0;
-#if MS_SHADING
-  vec3 L = lightFor(d);
-#endif
 #if MS_PREINT
   // The segment ending at each sample starts at the one before it.
-  vec3 dstep = dv * u_step;
-  vec3 p_prev = ov + dv * ((k - 1.0 + phase) * u_step);
-  float v_prev = textureLod(u_volume, p_prev * inv_dims, 0.0).r * 255.0;
+  g_dstep = g_dv * u_step;
+  g_p_prev = g_ov + g_dv * ((k - 1.0 + g_phase) * u_step);
+  g_v_prev = textureLod(u_volume, g_p_prev * g_inv_dims, 0.0).r * 255.0;
 #if MS_LABELS
-  uint l_prev = texelFetch(u_volume_labels, clamp(ivec3(floor(p_prev)), ivec3(0), ivec3(u_texels) - 1), 0).r;
-#else
-  const uint l_prev = 0u;
+  g_l_prev = texelFetch(u_volume_labels, clamp(ivec3(floor(g_p_prev)), ivec3(0), ivec3(u_texels) - 1), 0).r;
 #endif
-  float r_prev = preintRow(l_prev);
-#endif
-  while (k < k1 && alpha < 0.996) {
-    vec3 pv = ov + dv * ((k + phase) * u_step);
-    float v = textureLod(u_volume, pv * inv_dims, 0.0).r * 255.0;
-#if MS_LABELS
-    uint label = texelFetch(u_volume_labels, clamp(ivec3(floor(pv)), ivec3(0), ivec3(u_texels) - 1), 0).r;
-#else
-    const uint label = 0u;
-#endif
-#if MS_PREINT
-    float row = preintRow(label);
-    Segment sg = preintSegment(v_prev, v, l_prev, label, r_prev, row, p_prev, dstep);
-    vec4 c = sg.c;
-    uint shade_label = sg.label;
-    vec3 pg = p_prev + dstep * sg.depth;  // shaded where it turns opaque
-    v_prev = v;
-    p_prev = pv;
-    r_prev = row;
-#if MS_LABELS
-    l_prev = label;
-#endif
-#else
-    vec4 c = classify(v, label);
-    uint shade_label = label;
-    vec3 pg = pv;
+  g_r_prev = preintRow(g_l_prev);
 #endif
 #if MS_SHADING
-    if ((1.0 - alpha) * c.a >= kMinShadeWeight) c.rgb = shadeSample(c.rgb, fieldGradient(pg, inv_dims), shade_label, L, -d);
+  vec3 L = lightFor(d), H = normalize(L - d);  // the light and the half vector: fixed along a ray
+  // Lit, the march runs in two loops: the first composites without shading up to the
+  // first sample whose weight asks for shading, the second shades from there on. Per
+  // sample it is the same march and the same picture, but a SIMD group of pixels
+  // (llvmpipe's lanes, a GPU's warp) pays for shading only from its rays' surfaces on,
+  // rather than wherever any one of its rays is shading.
+  while (k < k1 && alpha < 0.996) {
+    March m = marchSample(k);
+    if ((1.0 - alpha) * m.c.a >= kMinShadeWeight) break;
+    marchPast(m);
+    acc += (1.0 - alpha) * m.c.a * m.c.rgb;
+    alpha += (1.0 - alpha) * m.c.a;
+    k += 1.0;
+  }
+#endif
+  while (k < k1 && alpha < 0.996) {
+    March m = marchSample(k);
+    marchPast(m);
+    vec4 c = m.c;
+#if MS_SHADING
+    if ((1.0 - alpha) * c.a >= kMinShadeWeight)
+      c.rgb = shadeSample(c.rgb, fieldGradient(m.pg, g_inv_dims), m.shade_label, L, -d, H);
 #endif
     acc += (1.0 - alpha) * c.a * c.rgb;
     alpha += (1.0 - alpha) * c.a;
@@ -588,7 +632,7 @@ void main() {
   float alpha = 0.0;
   ivec3 last = ivec3(u_dims) - 1;
 #if MS_SHADING
-  vec3 L = lightFor(d);
+  vec3 L = lightFor(d), H = normalize(L - d);  // the light and the half vector: fixed along a ray
   vec3 inv_dims = 1.0 / u_dims;
 #endif
 #if MS_PREINT
@@ -621,7 +665,7 @@ void main() {
     vec3 pg = pv;
 #endif
 #if MS_SHADING
-    if ((1.0 - alpha) * c.a >= kMinShadeWeight) c.rgb = shadeSample(c.rgb, denseGradient(u_volume, pg, inv_dims), shade_label, L, -d);
+    if ((1.0 - alpha) * c.a >= kMinShadeWeight) c.rgb = shadeSample(c.rgb, denseGradient(u_volume, pg, inv_dims), shade_label, L, -d, H);
 #endif
     float a = c.a;
     acc += (1.0 - alpha) * a * c.rgb;
