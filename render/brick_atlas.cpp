@@ -105,7 +105,7 @@ void BrickAtlas::append(uint32_t s) noexcept {
 }
 
 BrickAtlas::Residency BrickAtlas::makeResident(const Llo& llo, std::span<const uint32_t> nodes, uint64_t frame,
-                                               size_t max_uploads, std::vector<uint32_t>& changed) {
+                                               size_t max_uploads, std::vector<uint32_t>& changed, uint64_t min_age) {
   Residency r;
   if (!paged_) return r;
   const size_t n = capacity();
@@ -135,9 +135,9 @@ BrickAtlas::Residency BrickAtlas::makeResident(const Llo& llo, std::span<const u
     if (next_slot_ < n) {
       s = next_slot_++;
     } else {
-      // The least recently used slot, unless every slot is in use this frame.
+      // The least recently used slot, unless even that one was used too lately.
       s = lru_head_;
-      if (s == kNoSlot || last_use_[s] >= frame) {
+      if (s == kNoSlot || last_use_[s] + std::max<uint64_t>(min_age, 1) > frame) {
         ++r.missing;
         continue;
       }

@@ -60,11 +60,12 @@ class BrickAtlas {
   // Paged only. `nodes` are the brick leaves a view of frame `frame` needs, the most
   // needed first (front to back). Resident ones are marked used in `frame`; then the
   // others are sent in order, up to `max_uploads`, each into a free slot or else the
-  // least recently used one not used in `frame`. Appends to `changed` the leaves whose slot changed
-  // (sent or evicted), for the cell table. `frame` must not go backwards. Allocates
-  // nothing once `changed` has room.
+  // least recently used one, if it has gone unused for at least `min_age` frames (1: not
+  // used in `frame`). Appends to `changed` the leaves whose slot changed (sent or
+  // evicted), for the cell table. `frame` must not go backwards. Allocates nothing once
+  // `changed` has room.
   Residency makeResident(const Llo& llo, std::span<const uint32_t> nodes, uint64_t frame, size_t max_uploads,
-                         std::vector<uint32_t>& changed);
+                         std::vector<uint32_t>& changed, uint64_t min_age = 1);
 
   // Uploads the brick of leaf `node` (kind kBrick) with its border if any, its labels too
   // unless `labels` is false. Returns bytes sent.

@@ -372,7 +372,8 @@ void OctantRenderer::page(const Llo& llo) {
   needed_.clear();
   for (const auto& [t, leaf] : near_) needed_.push_back(leaf);
   page_changed_.clear();
-  const BrickAtlas::Residency r = atlas_->makeResident(llo, needed_, frame_, kMaxUploadsPerDraw, page_changed_);
+  const BrickAtlas::Residency r =
+      atlas_->makeResident(llo, needed_, frame_, kMaxUploadsPerDraw, page_changed_, eviction_age_);
   uploaded_ += r.bytes;
   if (!page_changed_.empty()) uploaded_ += cells_->update(llo, *atlas_, visible_, page_changed_, {});
   missing_ = r.uploaded + r.missing;

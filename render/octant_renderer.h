@@ -31,6 +31,7 @@
 //
 // Render thread; GL context current. Allocates at construction and when the tree
 // grows; a frame allocates only when the visible set outgrows its buffers.
+#include <algorithm>
 #include <span>
 #include <vector>
 
@@ -88,6 +89,12 @@ class OctantRenderer {
     ++frame_;
     explicit_frames_ = true;
   }
+  // Paged atlas: the draws that follow may evict only bricks unused for at least this
+  // many frames (default 1: none a view of this frame used). A view drawn in bands (the
+  // supervisor's, a band a frame) sets its band count, so that over budget it neither
+  // takes the bricks its other bands hold nor those of a view drawn every frame (the
+  // trainee's eyes); those views set 1 again.
+  void setEvictionAge(int frames) noexcept { eviction_age_ = uint64_t(std::max(frames, 1)); }
   // Paged atlas, after a draw: bricks its rays reached that it showed as their means
   // (0 once the resident set has settled; it stays above 0 where the budget cannot hold
   // what the view reaches). The next draw of the view has those that fitted.
@@ -216,6 +223,7 @@ class OctantRenderer {
   uint64_t frame_ = 0;
   bool explicit_frames_ = false;
   size_t missing_ = 0;
+  uint64_t eviction_age_ = 1;
   std::vector<uint32_t> needed_, page_changed_;
   std::vector<std::pair<uint32_t, uint32_t>> near_;  // (nearest entry [1/16 mm], leaf)
   gl::Buffer usage_;                   // per cell: the last draw's nearest ray entry

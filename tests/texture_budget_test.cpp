@@ -99,6 +99,16 @@ TEST(PagedAtlas, EvictsTheLeastRecentlyUsedAndNothingUsedThisFrame) {
   EXPECT_TRUE(resident(bricks[0]) && resident(bricks[1]) && !resident(bricks[2]));
   EXPECT_EQ(atlas.pagedIn(), 14u);
   EXPECT_EQ(atlas.evictions(), 6u);
+  // A view that may evict only what has gone unused for three frames (a view drawn in
+  // bands): at frame 6 the oldest slots were used at frame 4, so brick 12 stays out;
+  // two frames are enough.
+  changed.clear();
+  r = atlas.makeResident(llo, all.subspan(12, 1), 6, 100, changed, 3);
+  EXPECT_EQ(r.uploaded, 0u);
+  EXPECT_EQ(r.missing, 1u);
+  r = atlas.makeResident(llo, all.subspan(12, 1), 6, 100, changed, 2);
+  EXPECT_EQ(r.uploaded, 1u);
+  EXPECT_EQ(r.evicted, 1u);
 }
 
 // The phantom under a third of its bricks' texture: each view settles to the picture

@@ -298,6 +298,7 @@ void RenderLoop::frame(std::vector<int64_t>& made_ns) {
   // (translucent, the whole head) is spread evenly instead of stalling every third
   // frame; it is whole again every kSuperBands frames (133 ms at 30 Hz).
   auto supervisorBand = [&] {
+    renderer_->setEvictionAge(kSuperBands);  // a paged atlas: the other bands' bricks and the eyes' stay
     const int band = int(stats_.frames % kSuperBands);
     const int h = cfg_.supervisor.height, y0 = h * band / kSuperBands, y1 = h * (band + 1) / kSuperBands;
     const ScreenRect rect{0, y0, cfg_.supervisor.width, y1};
@@ -306,6 +307,7 @@ void RenderLoop::frame(std::vector<int64_t>& made_ns) {
     missing_this_frame_ += renderer_->bricksMissing();
     super_->resolve();
     super_->setRegions({});
+    renderer_->setEvictionAge(1);
     if (band == kSuperBands - 1) stats_.supervisor_frames++;
     mark(stats_.phase_supervisor_ms);
   };
