@@ -810,6 +810,33 @@ TEST_F(HeadRender, TheMicroscopeViewAtOneMillimetreMatchesEightTimesFinerSteps) 
   }
 }
 
+// And in issue 13's zoomed view (`render ch2 --tf config/tf/opaque.json --projection
+// perspective --azimuth 20 --elevation 70 --distance 150 --fov 15`, here at 160x160):
+// the default renderer at 1 mm is within 40 dB of the CPU reference at 0.125 mm, lit
+// and unlit; classifying each sample alone at 1 mm is not.
+TEST_F(HeadRender, TheZoomedViewAtOneMillimetreMatchesEightTimesFinerSteps) {
+  const TransferFunction tf = opaqueTf();
+  Camera cam = view(*llo_, "perspective", 20, 70, 150, 160);
+  cam.fov_deg = 15;
+  ReferenceRenderer ref(*llo_);
+  for (const Lighting& light : {Lighting{}, coaxial()}) {
+    const std::string tag = light.on ? "_lit" : "";
+    const Image fine = ref.render(cam, tf, {}, 0.125, light, Classification::kPost);
+    test::glContext();
+    OctantRenderer r(*llo_);
+    ASSERT_EQ(r.proxies(), Proxies::kDense);
+    r.setTransferFunction(*llo_, tf);
+    r.setLighting(light);
+    FrameTarget target(cam.width, cam.height);
+    r.draw(*llo_, cam, {}, 1.0, target);
+    const Image pre = target.read();
+    test::expectSimilar(pre, fine, 40.0, "zoomed_pre_vs_fine" + tag);
+    r.setClassification(Classification::kPost);
+    r.draw(*llo_, cam, {}, 1.0, target);
+    EXPECT_LT(psnr(target.read(), fine) + 3.0, psnr(pre, fine)) << "pre-integration is not the better" << tag;
+  }
+}
+
 // Pre-integrated classification: the dense renderer and the naive one read the same
 // segment table as the CPU reference, lit or not, in every projection, and so draw its
 // picture; an atlas renderer refuses it.
