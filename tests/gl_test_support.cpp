@@ -1,5 +1,7 @@
 #include "tests/gl_test_support.h"
 
+#include "rt/sim/view_setup.h"
+
 #include <filesystem>
 #include <set>
 
@@ -50,6 +52,18 @@ void expectSlotsHoldTheirBricks(const Llo& llo, const BrickAtlas& atlas) {
     ASSERT_EQ(got_s, want_s) << "samples of the brick at node " << i;
     ASSERT_EQ(got_l, want_l) << "labels of the brick at node " << i;
   }
+}
+
+Camera orbitView(const Llo& llo, const std::string& projection, double az, double el, double dist_mm, int size,
+                 double fov_deg) {
+  ViewArgs a;
+  a.projection = projection;
+  a.azimuth_deg = az;
+  a.elevation_deg = el;
+  a.distance_mm = dist_mm;
+  a.fov_deg = fov_deg;
+  a.size = std::to_string(size) + "x" + std::to_string(size);
+  return makeCamera(a, llo.meta());
 }
 
 }  // namespace microsim::test

@@ -104,13 +104,7 @@ CutRecord sphere(float x, float y, float z, float radius_mm) {
 }
 
 Camera view(const Llo& llo, const std::string& proj, double az, double el, double dist = 0.0, int size = 128) {
-  ViewArgs a;
-  a.projection = proj;
-  a.azimuth_deg = az;
-  a.elevation_deg = el;
-  a.distance_mm = dist;
-  a.size = std::to_string(size) + "x" + std::to_string(size);
-  return makeCamera(a, llo.meta());
+  return test::orbitView(llo, proj, az, el, dist, size);
 }
 
 class PhantomRender : public ::testing::Test {

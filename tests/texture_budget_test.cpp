@@ -6,7 +6,6 @@
 #include "render/gl_context.h"
 #include "render/octant_renderer.h"
 #include "render/reference_renderer.h"
-#include "rt/sim/view_setup.h"
 #include "scene/cutting.h"
 #include "scene/llo_encode.h"
 #include "scene/nifti_io.h"
@@ -23,14 +22,7 @@ TransferFunction tfNamed(const char* name) {
 }
 
 Camera closeUp(const Llo& llo, double az, double el, double dist, double fov, int size) {
-  ViewArgs a;
-  a.projection = "perspective";
-  a.azimuth_deg = az;
-  a.elevation_deg = el;
-  a.distance_mm = dist;
-  a.fov_deg = fov;
-  a.size = std::to_string(size) + "x" + std::to_string(size);
-  return makeCamera(a, llo.meta());
+  return test::orbitView(llo, "perspective", az, el, dist, size, fov);
 }
 
 // Draws frames of `cam` until no needed brick is missing (or `limit` frames); returns
