@@ -59,8 +59,18 @@ TEST(Replay, ASessionWithFaultsAndAPauseReplaysBitForBit) {
   SimOptions o = sc.recordedRun("live.h5");
   o.trainee = "t-1";
   o.control = &control;
-  // The instructor pauses the session for a while, mid-cut.
-  o.on_progress = [&](const LiveFigures& f) { control.paused.store(f.seconds > 1.0 && f.seconds < 1.4); };
+  // The instructor pauses the session mid-cut, for at least 0.3 s. Once a frame the
+  // switch goes to the haptic thread, so the pause is held from the frame that set it
+  // until a frame 0.3 s later, however slow the frames (ASan's are).
+  double paused_at = -1.0;
+  o.on_frame = [&](const FrameView& f, ControlQueue&) {
+    if (paused_at < 0.0 && f.seconds > 0.7) {
+      paused_at = f.seconds;
+      control.paused.store(true);
+    } else if (paused_at >= 0.0 && f.seconds >= paused_at + 0.3) {
+      control.paused.store(false);
+    }
+  };
   const SimResult live = runSimulation(o);
   ASSERT_TRUE(live.recording);
   EXPECT_TRUE(live.recording->error.empty()) << live.recording->error;
@@ -115,6 +125,7 @@ TEST(Replay, ASessionWithFaultsAndAPauseReplaysBitForBit) {
   again.record_path.clear();
   again.control = nullptr;
   again.on_progress = nullptr;
+  again.on_frame = nullptr;
   const SimResult second = runSimulation(again);
   EXPECT_GT(second.edits_sent, 50u);
   EXPECT_NE(second.probe_name.find("replay of"), std::string::npos);
