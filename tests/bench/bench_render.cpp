@@ -237,6 +237,7 @@ void BM_PagedFrame(benchmark::State& s) {
     gl::finish();
   }
   s.counters["texture_mb"] = double(r.textureBytes()) / 1048576.0;
+  s.counters["resident_bricks"] = double(r.bricksResident());
   s.counters["settle_draws"] = settle;
   s.counters["bricks_per_frame"] = double(r.bricksPagedIn() - in0) / double(s.iterations());
   s.counters["missing_last"] = double(r.bricksMissing());
