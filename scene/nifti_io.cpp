@@ -3,6 +3,7 @@
 #include <nifti2_io.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -83,6 +84,29 @@ void precheckHeader(const std::string& path) {
   if (!nifti_is_valid_datatype(datatype)) throw InputError(path, "field datatype: unknown code " + std::to_string(datatype));
 }
 
+// niftiio allocates the whole image before it reads a byte of it, so a header that
+// claims gigabytes in a file of a few kilobytes would be allocated in full. Refuse
+// that first: the data file must hold every byte the header promises. A compressed
+// file is read through (and discarded) up to its last promised byte.
+void checkDataPresent(const std::string& path, const nifti_image& hdr) {
+  const std::string data_file = hdr.iname ? hdr.iname : path;
+  const int64_t offset = std::max<int64_t>(0, hdr.iname_offset);
+  const int64_t need = offset + int64_t(hdr.nvox) * hdr.nbyper;
+  const std::string cut = "voxel data is truncated: the header promises " + std::to_string(need) + " bytes";
+  if (nifti_is_gzfile(data_file.c_str())) {
+    gzFile f = gzopen(data_file.c_str(), "rb");
+    if (!f) throw InputError(data_file, "cannot open the voxel data");
+    const bool whole = need == 0 || (gzseek(f, z_off_t(need - 1), SEEK_SET) == need - 1 && gzgetc(f) != -1);
+    gzclose(f);
+    if (!whole) throw InputError(data_file, cut);
+    return;
+  }
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(data_file, ec);
+  if (ec) throw InputError(data_file, "cannot open the voxel data");
+  if (int64_t(size) < need) throw InputError(data_file, cut + ", the file has " + std::to_string(size));
+}
+
 }  // namespace
 
 NiftiScalars readNiftiScalars(const std::string& path) {
@@ -108,6 +132,7 @@ NiftiScalars readNiftiScalars(const std::string& path) {
   const double sx = hdr->dx, sy = hdr->dy, sz = hdr->dz;
   if (!(std::abs(sx) > 0) || !(std::abs(sy) > 0) || !(std::abs(sz) > 0) || !std::isfinite(sx * sy * sz))
     throw InputError(path, "field pixdim: voxel spacing must be finite and non-zero");
+  checkDataPresent(path, *hdr);
   if (nifti_image_load(hdr.get()) != 0 || hdr->data == nullptr)
     throw InputError(path, "voxel data is truncated or unreadable");
 

@@ -38,7 +38,7 @@ add_executable(scene_tests
   llo_file_test.cpp
   dllo_test.cpp
 )
-target_link_libraries(scene_tests PRIVATE scene test_support microsim_nifti gdcmMSFF nlohmann_json::nlohmann_json GTest::gtest_main)
+target_link_libraries(scene_tests PRIVATE scene test_support microsim_nifti gdcmMSFF ZLIB::ZLIB nlohmann_json::nlohmann_json GTest::gtest_main)
 gtest_discover_tests(scene_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS scene)
 
 # render: GL through headless EGL (llvmpipe without a GPU), CPU reference, display order

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 #include <nifti2_io.h>
+#include <zlib.h>
 
 #include <cstring>
 #include <fstream>
+#include <vector>
 
 #include "scene/error.h"
 #include "scene/nifti_io.h"
@@ -147,6 +149,42 @@ TEST(Nifti, RefusesBadFilesNamingThem) {
   writeRamp<int16_t>(dir.file("full.nii"), DT_INT16, NIFTI_FTYPE_NIFTI1_1);
   std::filesystem::resize_file(dir.file("full.nii"), 352 + 10);
   EXPECT_THROW(readNifti(dir.file("full.nii")), InputError);
+}
+
+// Rewrites dim[1..3] of a NIfTI-1 file, compressed or not, through zlib.
+void claimDims(const std::string& path, int16_t x, int16_t y, int16_t z) {
+  std::vector<char> bytes;
+  gzFile in = gzopen(path.c_str(), "rb");
+  ASSERT_NE(in, nullptr);
+  char buf[4096];
+  for (int n; (n = gzread(in, buf, sizeof(buf))) > 0;) bytes.insert(bytes.end(), buf, buf + n);
+  gzclose(in);
+  const int16_t d[3] = {x, y, z};
+  std::memcpy(bytes.data() + 42, d, sizeof(d));
+  const bool gz = path.ends_with(".gz");
+  gzFile out = gzopen(path.c_str(), gz ? "wb" : "wbT");
+  ASSERT_NE(out, nullptr);
+  gzwrite(out, bytes.data(), unsigned(bytes.size()));
+  gzclose(out);
+}
+
+TEST(Nifti, RefusesAHeaderThatPromisesMoreDataThanTheFileHolds) {
+  // The fuzzer found this: 3.2 GB promised by a file of a few hundred bytes made
+  // niftiio allocate it all before reading. It is refused before any allocation.
+  test::TempDir dir;
+  for (const char* name : {"huge.nii", "huge.nii.gz"}) {
+    const std::string path = dir.file(name);
+    writeRamp<int16_t>(path, DT_INT16, NIFTI_FTYPE_NIFTI1_1);
+    claimDims(path, 4096, 4096, 100);
+    try {
+      readNifti(path);
+      FAIL() << name << " accepted";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(name), std::string::npos) << what;
+      EXPECT_NE(what.find("promises 3355443552 bytes"), std::string::npos) << what;
+    }
+  }
 }
 
 }  // namespace
