@@ -15,6 +15,7 @@ add_library(render STATIC
   cell_table.cpp
   dense_volume.cpp
   ray_bounds.cpp
+  level_of_detail.cpp
   octant_renderer.cpp
   dllo_player.cpp
   screen_compose.cpp

@@ -317,13 +317,21 @@ void LutTexture::upload(const TransferFunction& tf, double step_mm) {
   gl::check("LutTexture::upload");
 }
 
-void PreintTexture::upload(const TransferFunction& tf, double step_mm, bool labels) {
-  if (table_.get() && version_ == tf.version() && step_mm == step_mm_ && labels == labels_) return;
-  auto built = std::make_unique<PreintegrationTable>(tf, step_mm, labels, last_.get());
-  const PreintegrationTable& t = *built;
+void PreintTexture::upload(const TransferFunction& tf, double step_mm, bool labels, int levels) {
+  levels = std::max(levels, 1);
+  const bool same = table_.get() && version_ == tf.version() && step_mm == step_mm_ && labels == labels_;
+  if (same && levels <= levels_) return;
+  if (!same) levels = std::max(levels, levels_);  // keep the levels a view asked for before
+  std::vector<std::unique_ptr<PreintegrationTable>> built;
+  built.resize(size_t(levels));
+  for (int l = 0; l < levels; ++l) {
+    const PreintegrationTable* previous = size_t(l) < last_.size() ? last_[size_t(l)].get() : nullptr;
+    built[size_t(l)] = std::make_unique<PreintegrationTable>(tf, step_mm * double(1 << l), labels, previous);
+  }
+  const int rows = built[0]->rows();
   constexpr int n = PreintegrationTable::kSize;
-  if (t.rows() > capacity_) {
-    capacity_ = t.rows();
+  if (rows * levels > capacity_) {
+    capacity_ = rows * levels;
     table_ = gl::createTexture(GL_TEXTURE_2D_ARRAY);
     glTextureStorage3D(table_.get(), 1, GL_RGBA32F, n, n, capacity_);
     glTextureParameteri(table_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
@@ -345,10 +353,14 @@ void PreintTexture::upload(const TransferFunction& tf, double step_mm, bool labe
     glTextureParameteri(rows_tex_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   }
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glTextureSubImage3D(table_.get(), 0, 0, 0, 0, n, n, t.rows(), GL_RGBA, GL_FLOAT, t.data().data());
-  glTextureSubImage3D(depth_.get(), 0, 0, 0, 0, n, n, t.rows(), GL_RED, GL_FLOAT, t.depths().data());
-  glTextureSubImage2D(rows_tex_.get(), 0, 0, 0, 256, 1, GL_RED_INTEGER, GL_UNSIGNED_BYTE, t.rowTable().data());
-  rows_ = t.rows();
+  for (int l = 0; l < levels; ++l) {
+    const PreintegrationTable& t = *built[size_t(l)];
+    glTextureSubImage3D(table_.get(), 0, 0, 0, l * rows, n, n, rows, GL_RGBA, GL_FLOAT, t.data().data());
+    glTextureSubImage3D(depth_.get(), 0, 0, 0, l * rows, n, n, rows, GL_RED, GL_FLOAT, t.depths().data());
+  }
+  glTextureSubImage2D(rows_tex_.get(), 0, 0, 0, 256, 1, GL_RED_INTEGER, GL_UNSIGNED_BYTE, built[0]->rowTable().data());
+  rows_ = rows;
+  levels_ = levels;
   last_ = std::move(built);
   version_ = tf.version();
   step_mm_ = step_mm;

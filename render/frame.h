@@ -112,18 +112,23 @@ class LutTexture {
 // the first upload; grows when a transfer function needs more rows.
 class PreintTexture {
  public:
-  // Rebuilds and sends the table for tf corrected for step_mm, when either changed
+  // Rebuilds and sends the tables for tf corrected for step_mm, when either changed
   // since the last call (about 15 ms per label style not already in the last table).
-  void upload(const TransferFunction& tf, double step_mm, bool labels);
+  // `levels` > 1 (level of detail): also the tables for steps of step_mm * 2^l for each
+  // level l below `levels`, stacked level by level (layer l * rows() + row); the tables
+  // held are kept while a call asks for no more levels than they have.
+  void upload(const TransferFunction& tf, double step_mm, bool labels, int levels = 1);
   // Binds the table to `unit`, the row table to `unit + 1` and the depth table to
   // `unit + 2` as the program's u_preint, u_preint_rows and u_preint_depth.
   void bind(const gl::Program& prog, GLuint unit) const;
-  size_t bytes() const noexcept { return size_t(rows_) * 256 * 256 * 20 + 256; }
+  int rows() const noexcept { return rows_; }  // per level
+  int levels() const noexcept { return levels_; }
+  size_t bytes() const noexcept { return size_t(rows_) * size_t(levels_) * 256 * 256 * 20 + 256; }
 
  private:
-  std::unique_ptr<PreintegrationTable> last_;  // what the rows of the next build may copy
+  std::vector<std::unique_ptr<PreintegrationTable>> last_;  // per level: what the rows of the next build may copy
   gl::Texture table_, depth_, rows_tex_;
-  int rows_ = 0, capacity_ = 0;
+  int rows_ = 0, levels_ = 0, capacity_ = 0;
   uint64_t version_ = 0;
   double step_mm_ = 0.0;
   bool labels_ = false;

@@ -69,6 +69,17 @@ Texture texture3d(GLenum internal_format, GLenum filter, int width, int height, 
   return t;
 }
 
+Texture texture3dMipmapped(GLenum internal_format, GLenum min_filter, GLenum mag_filter, int levels, int width,
+                           int height, int depth) {
+  Texture t = createTexture(GL_TEXTURE_3D);
+  glTextureStorage3D(t.get(), levels, internal_format, width, height, depth);
+  glTextureParameteri(t.get(), GL_TEXTURE_MIN_FILTER, GLint(min_filter));
+  glTextureParameteri(t.get(), GL_TEXTURE_MAG_FILTER, GLint(mag_filter));
+  glTextureParameteri(t.get(), GL_TEXTURE_MAX_LEVEL, levels - 1);
+  for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R}) glTextureParameteri(t.get(), w, GL_CLAMP_TO_EDGE);
+  return t;
+}
+
 Buffer createBuffer() {
   GLuint b = 0;
   glCreateBuffers(1, &b);

@@ -67,6 +67,9 @@ Texture createTexture(GLenum target);
 // A single-level 3D texture of `size` texels, filtered by `filter` both ways, clamped to
 // its edges on every axis.
 Texture texture3d(GLenum internal_format, GLenum filter, int width, int height, int depth);
+// The same with `levels` mip levels; `min_filter` picks between and within them.
+Texture texture3dMipmapped(GLenum internal_format, GLenum min_filter, GLenum mag_filter, int levels, int width,
+                           int height, int depth);
 Buffer createBuffer();
 
 }  // namespace microsim::gl

@@ -1,5 +1,7 @@
 #include "render/octant_renderer.h"
 
+#include "render/level_of_detail.h"
+
 #include <glm/gtc/type_ptr.hpp>
 #include <algorithm>
 #include <cstdlib>
@@ -12,10 +14,11 @@ namespace {
 
 // A volume shader, lit or not, pre-integrated or not, reading labels or not: the
 // defines go right after the #version line.
-std::string fragment(const char* body, bool lit, bool preint = false, bool labels = true) {
+std::string fragment(const char* body, bool lit, bool preint = false, bool labels = true, bool lod = false) {
   std::string s = std::string(shaders::kVolumePrelude) + body;
   s.insert(s.find('\n') + 1, std::string("#define MS_SHADING ") + (lit ? "1" : "0") + "\n#define MS_PREINT " +
-                                 (preint ? "1" : "0") + "\n#define MS_LABELS " + (labels ? "1" : "0") + "\n");
+                                 (preint ? "1" : "0") + "\n#define MS_LABELS " + (labels ? "1" : "0") +
+                                 "\n#define MS_LOD " + (lod ? "1" : "0") + "\n");
   return s;
 }
 // A proxy shader for an atlas with `border` voxels of border per slot; `paged`: its
@@ -142,8 +145,8 @@ OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge,
 
 gl::Program OctantRenderer::compile(bool lit) const {
   if (proxies_ == Proxies::kDense) {
-    const std::string fs =
-        fragment(shaders::kDenseFs, lit, classification_ == Classification::kPre, dense_->hasLabels());
+    const std::string fs = fragment(shaders::kDenseFs, lit, classification_ == Classification::kPre,
+                                    dense_->hasLabels(), levelOfDetail());
     return gl::Program(gl::program(shaders::kVolumeVs, fs.c_str(), lit ? "dense, lit" : "dense"));
   }
   return gl::Program(proxies_ == Proxies::kLeaves
@@ -157,6 +160,14 @@ void OctantRenderer::setClassification(Classification c) {
   if (c == classification_) return;
   if (!dense_) throw GlError("pre-integrated classification needs the dense renderer (--proxies dense)");
   classification_ = c;
+  prog_ = compile(false);
+  if (prog_lit_.get()) prog_lit_ = compile(true);
+}
+
+void OctantRenderer::setLevelOfDetail(bool on) {
+  if (on == lod_) return;
+  lod_ = on;
+  if (!dense_) return;
   prog_ = compile(false);
   if (prog_lit_.get()) prog_lit_ = compile(true);
 }
@@ -476,9 +487,23 @@ void OctantRenderer::drawDense(const Llo& llo, const Camera& cam, double step, c
     glBindTextureUnit(5, dense_->gradients());
     glUniform1i(prog.uniform("u_gradients"), 5);
   }
+  // Level of detail: the coarsest level a ray of this view can sample bounds the
+  // pre-integration tables built.
+  // The voxel's widest side: a level halves every axis, so an anisotropic scan's
+  // coarse axis sets when a pixel covers two of its voxels.
+  const double voxel = std::max(sp.x, std::max(sp.y, sp.z));
+  max_level_ = levelOfDetail() ? coarsestLevelInView(cam, glm::dvec3(0.0), glm::dvec3(dense_->dims()) * sp, voxel,
+                                                     dense_->detailLevel(), dense_->levels() - 1)
+                               : 0;
+  if (levelOfDetail()) {
+    glUniform1f(prog.uniform("u_voxel_mm"), float(voxel));
+    glUniform1f(prog.uniform("u_min_lod"), float(dense_->detailLevel()));
+    glUniform1f(prog.uniform("u_max_lod"), float(max_level_));
+  }
   if (classification_ == Classification::kPre) {
-    preint_.upload(tf_, step, llo.meta().has_labels);
+    preint_.upload(tf_, step, llo.meta().has_labels, max_level_ + 1);
     preint_.bind(prog, 7);
+    if (levelOfDetail()) glUniform1f(prog.uniform("u_level_rows"), float(preint_.rows()));
   }
   glBindVertexArray(vao_.get());
   glDrawArraysInstanced(GL_TRIANGLES, 0, GLsizei(unitCube().size()), 1);

@@ -19,6 +19,9 @@
 //   leaps over invisible space (the outer faces of the visible blocks bound each
 //   pixel's ray: render/ray_bounds.h) and each pixel marches between its bounds in one
 //   fragment, stopping once opaque. A sample costs what the naive renderer's does.
+//   With level of detail (on by default, render/level_of_detail.h), each ray samples
+//   the mip level its pixel's footprint and the scan's detail allow, stepping that
+//   level's voxel. The atlas kinds sample level 0.
 //
 // The texture budget: the dense renderer where the dense scan fits it (kAuto), else
 // the atlas; where the atlas's bricks do not fit it either, the atlas is paged
@@ -109,6 +112,18 @@ class OctantRenderer {
   // turned on the lit program is compiled.
   void setLighting(const Lighting& light);
   const Lighting& lighting() const noexcept { return light_; }
+  // Level of detail (kDense, render/level_of_detail.h): on by default, each ray samples
+  // the mip level its pixel's footprint asks for; off, every ray samples level 0 with
+  // the caller's step. Recompiles the dense programs.
+  void setLevelOfDetail(bool on);
+  bool levelOfDetail() const noexcept { return lod_ && dense_ && dense_->levels() > 1; }
+  // The coarsest level a ray of the last dense draw could sample (0: full detail only).
+  int maxLevelDrawn() const noexcept { return max_level_; }
+  // Mip levels the dense scan holds (1 for the atlas kinds, which sample level 0).
+  int levelsHeld() const noexcept { return dense_ ? dense_->levels() : 1; }
+  // The coarsest level that holds the scan's detail (DenseVolume::detailLevel(); 0 for
+  // the atlas kinds): no ray samples finer.
+  int detailLevel() const noexcept { return dense_ ? dense_->detailLevel() : 0; }
   // How rays classify (render/preintegration.h): pre-integrated by default for kDense;
   // kLeaves and kRegions classify each sample, and refuse kPre (GlError).
   void setClassification(Classification c);
@@ -206,6 +221,8 @@ class OctantRenderer {
   LutTexture lut_;
   PreintTexture preint_;
   Classification classification_ = Classification::kPost;
+  bool lod_ = true;
+  int max_level_ = 0;
   InstrumentPass instruments_;
   gl::Program prog_, prog_lit_;  // the fragment shader of proxies(), unlit and lit
   gl::Buffer cube_, instance_buf_;

@@ -523,18 +523,39 @@ uniform sampler2D u_bounds;    // r: nearest entry, g: minus the farthest exit
 uniform vec3 u_dims;           // the scan's extent [voxels]
 uniform vec3 u_texels;         // the texture's: the scan and a layer of padding
 uniform int u_from_near;       // 1: a visible block crosses the near plane; start there
+#if MS_LOD
+// Level of detail (render/level_of_detail.h): each ray samples one mip level, with
+// steps of that level's voxel.
+uniform float u_voxel_mm;      // level 0's voxel: its widest side [mm]
+uniform float u_min_lod;       // the coarsest level that holds the scan's detail
+uniform float u_max_lod;       // the coarsest level this view samples
+uniform float u_level_rows;    // pre-integration rows per level (levels stack)
+float rayLevel(float t) {
+  float px = u_perspective != 0 ? max(t, 0.0) * 2.0 * u_tan_half_fov / u_viewport.y : 2.0 * u_ortho_half_h / u_viewport.y;
+  return clamp(floor(log2(max(px, 1e-9) / (2.0 * u_voxel_mm))), u_min_lod, u_max_lod);
+}
+#endif
+// The ray's level, its step [mm] and the level's texel scale (1: level 0).
+float g_lod = 0.0, g_step, g_scale = 1.0;
+int g_ilod = 0;
 #if MS_SHADING
 // RGB: 512 + the difference of each voxel's two neighbours per axis (RGB10_A2,
 // render/dense_volume.h), which filters into the interpolated field's central
 // difference at any point.
 uniform sampler3D u_gradients;
 vec3 fieldGradient(vec3 p, vec3 inv_texels) {
-  return (textureLod(u_gradients, p * inv_texels, 0.0).rgb * 1023.0 - 512.0) / (2.0 * kGradientStep * u_spacing);
+  return (textureLod(u_gradients, p * inv_texels, g_lod).rgb * 1023.0 - 512.0) / (2.0 * kGradientStep * u_spacing);
 }
 #endif
 // One ray's march: where it is (voxels), and with pre-integration the sample before.
 vec3 g_ov, g_dv, g_inv_dims;
-float g_phase;
+float g_phase, g_row0 = 0.0;
+#if MS_LABELS
+uint volumeLabelAt(vec3 pv) {
+  ivec3 last = (ivec3(u_texels) >> g_ilod) - 1;
+  return texelFetch(u_volume_labels, clamp(ivec3(floor(pv)) >> g_ilod, ivec3(0), last), g_ilod).r;
+}
+#endif
 #if MS_PREINT
 vec3 g_dstep, g_p_prev;
 float g_v_prev, g_r_prev;
@@ -552,15 +573,15 @@ struct March {
 };
 March marchSample(float k) {
   March m;
-  m.pv = g_ov + g_dv * ((k + g_phase) * u_step);
-  m.v = textureLod(u_volume, m.pv * g_inv_dims, 0.0).r * 255.0;
+  m.pv = g_ov + g_dv * ((k + g_phase) * g_step);
+  m.v = textureLod(u_volume, m.pv * g_inv_dims, g_lod).r * 255.0;
 #if MS_LABELS
-  m.label = texelFetch(u_volume_labels, clamp(ivec3(floor(m.pv)), ivec3(0), ivec3(u_texels) - 1), 0).r;
+  m.label = volumeLabelAt(m.pv);
 #else
   m.label = 0u;
 #endif
 #if MS_PREINT
-  m.row = preintRow(m.label);
+  m.row = preintRow(m.label) + g_row0;
   Segment sg = preintSegment(g_v_prev, m.v, g_l_prev, m.label, g_r_prev, m.row, g_p_prev, g_dstep);
   m.c = sg.c;
   m.shade_label = sg.label;
@@ -568,6 +589,9 @@ March marchSample(float k) {
 #else
   m.row = 0.0;
   m.c = classify(m.v, m.label);
+#if MS_LOD
+  m.c.a = 1.0 - pow(1.0 - m.c.a, g_scale);  // the LUT is corrected for u_step; the ray steps g_scale times that
+#endif
   m.shade_label = m.label;
   m.pg = m.pv;
 #endif
@@ -594,7 +618,14 @@ void main() {
   if (u_from_near == 0) t0 = max(t0, b.r);
   t1 = min(t1, -b.g);
   g_phase = samplePhase();
-  float k = ceil(t0 / u_step - g_phase), k1 = ceil(t1 / u_step - g_phase);
+#if MS_LOD
+  g_lod = rayLevel(t0);
+  g_ilod = int(g_lod);
+  g_scale = exp2(g_lod);
+  g_row0 = g_lod * u_level_rows;
+#endif
+  g_step = u_step * g_scale;
+  float k = ceil(t0 / g_step - g_phase), k1 = ceil(t1 / g_step - g_phase);
   g_ov = o / u_spacing;
   g_dv = d / u_spacing;  // the ray in voxels
   g_inv_dims = 1.0 / u_texels;
@@ -602,13 +633,13 @@ void main() {
   float alpha = 0.0;
 #if MS_PREINT
   // The segment ending at each sample starts at the one before it.
-  g_dstep = g_dv * u_step;
-  g_p_prev = g_ov + g_dv * ((k - 1.0 + g_phase) * u_step);
-  g_v_prev = textureLod(u_volume, g_p_prev * g_inv_dims, 0.0).r * 255.0;
+  g_dstep = g_dv * g_step;
+  g_p_prev = g_ov + g_dv * ((k - 1.0 + g_phase) * g_step);
+  g_v_prev = textureLod(u_volume, g_p_prev * g_inv_dims, g_lod).r * 255.0;
 #if MS_LABELS
-  g_l_prev = texelFetch(u_volume_labels, clamp(ivec3(floor(g_p_prev)), ivec3(0), ivec3(u_texels) - 1), 0).r;
+  g_l_prev = volumeLabelAt(g_p_prev);
 #endif
-  g_r_prev = preintRow(g_l_prev);
+  g_r_prev = preintRow(g_l_prev) + g_row0;
 #endif
 #if MS_SHADING
   vec3 L = lightFor(d), H = normalize(L - d);  // the light and the half vector: fixed along a ray

@@ -26,5 +26,7 @@ run() {  # NAME FILTER: one benchmark program, two minutes at most
 }
 # The renderer against the naive one, both transfer functions; lighting's cost.
 run bench_render 'BM_OctantFrame/[01]/0|BM_NaiveFrame|BM_LitFrame'
+# Level of detail: ch2 against ch2 resampled to 0.5 mm, seen whole.
+run bench_render 'BM_LodFrame/./[012]/0'
 run bench_dllo '.'
 echo "results in $out/"

@@ -144,6 +144,28 @@ TEST(Cli, RenderPagesTheAtlasUnderATextureBudget) {
   EXPECT_EQ(runMicrosim(base + " --texture-budget 0").exit_code, 2);
 }
 
+// Level of detail is on by default: a small view of the phantom (a pixel of about 4
+// voxels) samples a coarser level; --lod off samples full detail; a typo is refused.
+TEST(Cli, RenderSamplesACoarserLevelWhereAPixelCoversSeveralVoxels) {
+  test::TempDir dir;
+  const std::string base = "render phantom:128 --size 48x48 --frames 1 --json -o " + dir.file("p.png");
+  const auto on = runMicrosim(base);
+  ASSERT_EQ(on.exit_code, 0) << on.output;
+  const auto j = nlohmann::json::parse(on.output);
+  EXPECT_EQ(j["proxies"], "dense");
+  EXPECT_EQ(j["lod"]["on"], true);
+  EXPECT_EQ(j["lod"]["levels"], 4);
+  EXPECT_EQ(j["lod"]["detail_level"], 0);
+  EXPECT_GE(j["lod"]["max_level_drawn"].get<int>(), 1);
+  const auto off = runMicrosim(base + " --lod off");
+  ASSERT_EQ(off.exit_code, 0) << off.output;
+  EXPECT_EQ(nlohmann::json::parse(off.output)["lod"]["on"], false);
+  EXPECT_EQ(nlohmann::json::parse(off.output)["lod"]["max_level_drawn"], 0);
+  const auto bad = runMicrosim(base + " --lod maybe");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--lod"), std::string::npos) << bad.output;
+}
+
 TEST(Cli, RenderLightsByDefaultAndRefusesABadLight) {
   test::TempDir dir;
   const std::string base = "render phantom:32 --size 48x48 --frames 1 --json -o ";
@@ -193,6 +215,8 @@ TEST(Cli, RunStoresTheSessionAndResultsListsIt) {
   const auto j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
   EXPECT_EQ(j["results"]["trainee"], "T-042");
   EXPECT_EQ(j["results"]["session"], 1);
+  EXPECT_EQ(j["renderer"]["lod"]["levels"], 4);  // the phantom's dense scan and its mip levels
+  EXPECT_EQ(j["renderer"]["lod"]["eyes_max_level"], 0);  // the microscope's close-up: full detail
   ASSERT_EQ(runMicrosim("results --results " + db + " --mark-expert 'T-042'").exit_code, 0);
   const auto list = runMicrosim("results --results " + db + " --trainee T-042 --json");
   ASSERT_EQ(list.exit_code, 0) << list.output;

@@ -127,6 +127,13 @@ TEST(Simulator, ScriptedCutsLookLikeTheSameCutsAppliedOffline) {
   renderer.draw(offline, cam, {}, stepMm({}, offline.meta()), target);
   const Image offline_img = target.read();
   test::expectSimilar(res.supervisor, offline_img, 35.0, "sim_vs_offline_cuts");
+  // Level of detail: the phantom's dense scan holds 4 levels and its detail is at its
+  // own spacing; the microscope's close-up samples full detail, the supervisor's view
+  // what its footprint allows (render/level_of_detail.h), as an offline draw of it.
+  EXPECT_EQ(res.lod_levels, 4);
+  EXPECT_EQ(res.detail_level, 0);
+  EXPECT_EQ(res.eyes_max_level, 0);
+  EXPECT_EQ(res.supervisor_max_level, renderer.maxLevelDrawn());
   // The loop's microscope frames were drawn incrementally (only what each frame's cuts
   // and tool moves damaged): the last one equals a fresh picture of the same state.
   // How many frames during the cuts could be partial depends on how much each frame's

@@ -29,6 +29,7 @@ struct RenderArgs {
   std::string classification;  // "": the renderer's own (pre for dense and the reference, post otherwise)
   int region_edge = 0;  // the kind's default
   double texture_budget_mb = 0.0;  // 0: kDefaultTextureBudget
+  std::string lod = "on";
 };
 
 double median(std::vector<double> v) {
@@ -63,6 +64,10 @@ void addRenderCommand(CLI::App& app, Runner& run) {
                 "sample classified alone; the atlas renderers and the naive one by default)")
       ->check(CLI::IsMember({"pre", "post"}));
   addTextureBudgetOption(c, a->texture_budget_mb);
+  c->add_option("--lod", a->lod,
+                "level of detail, dense renderer: on (default: each ray samples the mip level its pixel's footprint and "
+                "the scan's detail allow) or off (every ray samples full detail)")
+      ->check(CLI::IsMember({"on", "off"}));
   c->add_option("--min-edge", a->params.min_edge, "LLO minimum leaf edge when encoding (default 8)");
   c->add_option("--variance", a->params.variance, "LLO ν when encoding (default 0)");
   c->add_option("--threshold", a->params.threshold, "LLO white threshold when encoding (default 0)");
@@ -145,6 +150,7 @@ void addRenderCommand(CLI::App& app, Runner& run) {
             throw InputError("--texture-budget", e.what());
           }
           OctantRenderer& r = *made;
+          r.setLevelOfDetail(a->lod == "on");
           r.setTransferFunction(llo, tf);
           r.setLighting(light);
           if (!a->classification.empty()) {
@@ -178,6 +184,10 @@ void addRenderCommand(CLI::App& app, Runner& run) {
           j["classification"] = classificationName(r.classification());
           if (r.proxies() != Proxies::kDense) j["atlas_borders"] = a->view.atlas_borders;
           if (r.proxies() != Proxies::kLeaves) j["region_edge"] = r.regionEdge();
+          j["lod"] = {{"on", r.levelOfDetail()},
+                      {"levels", r.levelsHeld()},
+                      {"detail_level", r.detailLevel()},
+                      {"max_level_drawn", r.maxLevelDrawn()}};
           j["octants_drawn"] = r.octantsDrawn();
           j["bricks_resident"] = r.bricksResident();
           j["texture_bytes"] = r.textureBytes();

@@ -93,6 +93,8 @@ size_t RenderLoop::textureBudget() const { return renderer_ ? renderer_->texture
 bool RenderLoop::paged() const { return renderer_ && renderer_->paged(); }
 size_t RenderLoop::bricksPagedIn() const { return renderer_ ? renderer_->bricksPagedIn() : 0; }
 size_t RenderLoop::bricksEvicted() const { return renderer_ ? renderer_->bricksEvicted() : 0; }
+int RenderLoop::lodLevels() const { return renderer_ ? renderer_->levelsHeld() : 0; }
+int RenderLoop::detailLevel() const { return renderer_ ? renderer_->detailLevel() : 0; }
 std::string RenderLoop::proxiesName() const { return renderer_ ? microsim::proxiesName(renderer_->proxies()) : ""; }
 std::string RenderLoop::classificationName() const {
   return renderer_ ? microsim::classificationName(renderer_->classification()) : "";
@@ -250,6 +252,7 @@ void RenderLoop::drawEye(int eye, const Camera& cam, const std::vector<Instrumen
   if (whole || !d.empty()) {
     target.setRegions(whole ? std::span<const ScreenRect>() : std::span<const ScreenRect>(d.rects(), size_t(d.count())));
     renderer_->draw(llo_, cam, inst, cfg_.step_mm, target);
+    stats_.eyes_max_level = renderer_->maxLevelDrawn();
     target.resolve();
     target.setRegions({});
     missing_this_frame_ += renderer_->bricksMissing();
@@ -304,6 +307,7 @@ void RenderLoop::frame(std::vector<int64_t>& made_ns) {
     const ScreenRect rect{0, y0, cfg_.supervisor.width, y1};
     if (stats_.frames > 0) super_->setRegions(std::span<const ScreenRect>(&rect, 1));  // the first frame: all of it
     renderer_->draw(llo_, cfg_.supervisor, inst, cfg_.step_mm, *super_);
+    stats_.supervisor_max_level = renderer_->maxLevelDrawn();
     missing_this_frame_ += renderer_->bricksMissing();
     super_->resolve();
     super_->setRegions({});

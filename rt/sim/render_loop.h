@@ -82,6 +82,9 @@ struct RenderStats {
   // showed so, over all its views.
   uint64_t frames_with_missing_bricks = 0;
   uint64_t bricks_missing_last_frame = 0;
+  // Level of detail (render/level_of_detail.h): the coarsest level the eyes' and the
+  // supervisor's last draws could sample (0: full detail).
+  int eyes_max_level = 0, supervisor_max_level = 0;
   RemovalCounts removed;
   ToolState last_tool;
 };
@@ -123,6 +126,10 @@ class RenderLoop {
   // The renderer's kind and classification ("dense", "pre", ...); "" before open().
   std::string proxiesName() const;
   std::string classificationName() const;
+  // The dense scan's mip levels and the coarsest that holds its detail (1 and 0 for the
+  // atlas kinds); 0 before open().
+  int lodLevels() const;
+  int detailLevel() const;
 
   // The trainee's microscope, between frames (main thread; the next frame redraws in
   // full). Zoom, focus, move, projection and home (ControlCommand's view commands).

@@ -536,6 +536,10 @@ SimResult runSimulation(const SimOptions& o) {
   res.bricks_evicted = render.bricksEvicted();
   res.proxies = render.proxiesName();
   res.classification = render.classificationName();
+  res.lod_levels = render.lodLevels();
+  res.detail_level = render.detailLevel();
+  res.eyes_max_level = render.stats().eyes_max_level;
+  res.supervisor_max_level = render.stats().supervisor_max_level;
   return res;
 }
 

@@ -117,6 +117,10 @@ struct SimResult {
   bool paged = false;         // the scan did not fit the budget: a paged brick atlas drew it
   size_t bricks_paged_in = 0, bricks_evicted = 0;
   std::string proxies, classification;  // the renderer that drew the views, and how it classified
+  // Level of detail (render/level_of_detail.h): the dense scan's mip levels, the
+  // coarsest holding its detail, and the coarsest the last eye and supervisor draws
+  // could sample.
+  int lod_levels = 1, detail_level = 0, eyes_max_level = 0, supervisor_max_level = 0;
   double seconds = 0.0;
   std::string probe_name;
   Image microscope, supervisor;   // final pictures, each drawn afresh

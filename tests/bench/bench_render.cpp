@@ -245,6 +245,60 @@ void BM_PagedFrame(benchmark::State& s) {
 }
 BENCHMARK(BM_PagedFrame)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Level of detail (render/level_of_detail.h): the whole head at 512x512 (World's view),
+// ch2 against ch2 resampled to 0.5 mm (8x the voxels; trilinear plus noise of +-2, as
+// the tests make it), each pre-integrated as the dense renderer draws by default.
+// Args: transfer function (0 translucent, 1 opaque); scan (0 ch2, 1 the 0.5 mm scan
+// with level of detail, the default; 2 the 0.5 mm scan at full detail); lighting (0
+// off, 1 on). Counters: PSNR against the same scan's full-detail picture, and the
+// coarsest level the view samples.
+struct LodWorld {
+  Llo fine = [] {
+    const Volume ch2 = readNifti(MICROSIM_CH2);
+    return encodeLlo(test::resampled(ch2, ch2.dims * 2, 0.5, 2), {8, 0.0, 0});
+  }();
+  OctantRenderer ch2_renderer{world().llo}, fine_lod{fine}, fine_full{fine};
+  LodWorld() { fine_full.setLevelOfDetail(false); }
+};
+void BM_LodFrame(benchmark::State& s) {
+  if (!std::filesystem::exists(MICROSIM_CH2)) {
+    s.SkipWithError("no ch2 (mricron-data)");
+    return;
+  }
+  World& w = world();
+  static LodWorld f;
+  const int tf = int(s.range(0)), k = int(s.range(1));
+  const bool lit = s.range(2) != 0;
+  const Llo& llo = k == 0 ? w.llo : f.fine;
+  OctantRenderer& r = k == 0 ? f.ch2_renderer : k == 1 ? f.fine_lod : f.fine_full;
+  OctantRenderer& full = k == 0 ? f.ch2_renderer : f.fine_full;
+  const double step = llo.meta().spacing_mm.x;
+  ViewArgs a;
+  a.azimuth_deg = 200;
+  a.elevation_deg = 20;
+  a.size = "512x512";
+  const Camera cam = makeCamera(a, llo.meta());
+  Lighting light;
+  light.on = lit;
+  for (OctantRenderer* x : {&r, &full}) {
+    x->setTransferFunction(llo, w.tf[tf]);
+    x->setLighting(light);
+  }
+  full.draw(llo, cam, {}, step, w.target);
+  const Image want = w.target.read();
+  r.draw(llo, cam, {}, step, w.target);
+  const Image got = w.target.read();
+  for (auto _ : s) {
+    r.draw(llo, cam, {}, step, w.target);
+    gl::finish();
+  }
+  s.counters["psnr_vs_full_detail_db"] = psnr(got, want);
+  s.counters["max_level"] = r.maxLevelDrawn();
+  s.counters["detail_level"] = r.detailLevel();
+  s.counters["texture_mb"] = double(r.textureBytes()) / 1048576.0;
+}
+BENCHMARK(BM_LodFrame)->ArgsProduct({{0, 1}, {0, 1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
 
 int main(int argc, char** argv) {
