@@ -170,7 +170,6 @@ DenseVolume::DenseVolume(const Llo& llo)
 }
 
 void DenseVolume::measureDetail(const Llo& llo) {
-  level_rms_.assign(size_t(levels_), 0.0);
   detail_level_ = 0;
   // Every kDetailStride-th row of every kDetailStride-th slice: about a sixteenth.
   constexpr int kDetailStride = 4;
@@ -212,8 +211,9 @@ void DenseVolume::measureDetail(const Llo& llo) {
         }
       }
     }
-    level_rms_[size_t(l)] = n ? std::sqrt(sum / double(n)) : 0.0;
-    if (detail_level_ == l - 1 && level_rms_[size_t(l)] <= kDetailTolerance) detail_level_ = l;
+    const double rms = n ? std::sqrt(sum / double(n)) : 0.0;
+    if (rms > kDetailTolerance) break;  // coarser levels lose more
+    detail_level_ = l;
   }
 }
 
@@ -256,28 +256,34 @@ size_t DenseVolume::sendBox(const Llo& llo, glm::ivec3 lo, glm::ivec3 size) {
 }
 
 size_t DenseVolume::sendSampleLevels(const Llo& llo, glm::ivec3 lo, glm::ivec3 size) {
+  if (levels_ == 1) return 0;
+  const int block = 1 << (levels_ - 1);
+  // The box rounded out to the coarsest level's blocks (the texture's extent is a
+  // multiple of them), so that one copy of it feeds every level.
+  const LevelBox top = levelBox(lo, lo + size, levels_ - 1, texels_);
+  if (top.empty()) return 0;
+  const glm::ivec3 src_lo = top.lo * block, src = top.size * block;
+  const size_t nv = texelCount(src);
+  if (scratch_s_.size() < nv) scratch_s_.resize(nv);
+  if (has_labels_ && scratch_l_.size() < nv) scratch_l_.resize(nv);
+  if (level_s_.size() < nv / 8) level_s_.resize(nv / 8);
+  if (has_labels_ && level_l_.size() < nv / 8) level_l_.resize(nv / 8);
+  llo.copyBoxClamped(src_lo, src, scratch_s_.data(), has_labels_ ? scratch_l_.data() : nullptr);
+  unpackTightly();
   size_t sent = 0;
   for (int l = 1; l < levels_; ++l) {
-    const LevelBox b = levelBox(lo, lo + size, l, texels_);
-    if (b.empty()) continue;
     const int f = 1 << l;
-    const glm::ivec3 src = b.size * f;
-    const size_t n = texelCount(b.size), nv = texelCount(src);
-    if (scratch_s_.size() < nv) scratch_s_.resize(nv);
-    if (has_labels_ && scratch_l_.size() < nv) scratch_l_.resize(nv);
-    if (level_s_.size() < n) level_s_.resize(n);
-    if (has_labels_ && level_l_.size() < n) level_l_.resize(n);
-    llo.copyBoxClamped(b.lo * f, src, scratch_s_.data(), has_labels_ ? scratch_l_.data() : nullptr);
-    meanBlocks(scratch_s_.data(), b.size, f, level_s_.data());
-    unpackTightly();
-    glTextureSubImage3D(samples_.get(), l, b.lo.x, b.lo.y, b.lo.z, b.size.x, b.size.y, b.size.z, GL_RED,
-                        GL_UNSIGNED_BYTE, level_s_.data());
+    const glm::ivec3 at = src_lo / f, n3 = src / f;
+    const size_t n = texelCount(n3);
+    meanBlocks(scratch_s_.data(), n3, f, level_s_.data());
+    glTextureSubImage3D(samples_.get(), l, at.x, at.y, at.z, n3.x, n3.y, n3.z, GL_RED, GL_UNSIGNED_BYTE,
+                        level_s_.data());
     ++calls_;
     sent += n;
     if (has_labels_) {
-      modeBlocks(scratch_l_.data(), b.size, f, level_l_.data());
-      glTextureSubImage3D(labels_.get(), l, b.lo.x, b.lo.y, b.lo.z, b.size.x, b.size.y, b.size.z, GL_RED_INTEGER,
-                          GL_UNSIGNED_BYTE, level_l_.data());
+      modeBlocks(scratch_l_.data(), n3, f, level_l_.data());
+      glTextureSubImage3D(labels_.get(), l, at.x, at.y, at.z, n3.x, n3.y, n3.z, GL_RED_INTEGER, GL_UNSIGNED_BYTE,
+                          level_l_.data());
       ++calls_;
       sent += n;
     }
@@ -286,24 +292,31 @@ size_t DenseVolume::sendSampleLevels(const Llo& llo, glm::ivec3 lo, glm::ivec3 s
 }
 
 size_t DenseVolume::sendGradientLevels(const Llo& llo, glm::ivec3 lo, glm::ivec3 size) {
+  if (levels_ == 1) return 0;
+  const int block = 1 << (levels_ - 1);
+  // The box rounded out to the coarsest level's blocks (the texture's extent is a
+  // multiple of them), so that one copy of it feeds every level.
+  const LevelBox top = levelBox(lo, lo + size, levels_ - 1, texels_);
+  if (top.empty()) return 0;
+  const glm::ivec3 src_lo = top.lo * block, src = top.size * block, vs = src + 2;
+  const size_t ng = texelCount(src), nv = texelCount(vs);
+  if (scratch_s_.size() < nv) scratch_s_.resize(nv);
+  if (scratch_g_.size() < ng) scratch_g_.resize(ng);
+  if (level_g_.size() < ng / 8) level_g_.resize(ng / 8);
+  // Level 0's differences over the box once (one voxel beyond it on each side feeds
+  // them), then each level's means of them.
+  llo.copyBoxClamped(src_lo - 1, vs, scratch_s_.data(), nullptr);
+  encodeGradients(scratch_s_.data(), vs, scratch_g_.data());
+  unpackTightly();
   size_t sent = 0;
   for (int l = 1; l < levels_; ++l) {
-    const LevelBox b = levelBox(lo, lo + size, l, texels_);
-    if (b.empty()) continue;
     const int f = 1 << l;
-    const glm::ivec3 src = b.size * f, vs = src + 2;
-    const size_t n = texelCount(b.size), ng = texelCount(src), nv = texelCount(vs);
-    if (scratch_s_.size() < nv) scratch_s_.resize(nv);
-    if (scratch_g_.size() < ng) scratch_g_.resize(ng);
-    if (level_g_.size() < n) level_g_.resize(n);
-    llo.copyBoxClamped(b.lo * f - 1, vs, scratch_s_.data(), nullptr);
-    encodeGradients(scratch_s_.data(), vs, scratch_g_.data());
-    meanGradientBlocks(scratch_g_.data(), b.size, f, level_g_.data());
-    unpackTightly();
-    glTextureSubImage3D(gradients_.get(), l, b.lo.x, b.lo.y, b.lo.z, b.size.x, b.size.y, b.size.z, GL_RGBA,
+    const glm::ivec3 at = src_lo / f, n3 = src / f;
+    meanGradientBlocks(scratch_g_.data(), n3, f, level_g_.data());
+    glTextureSubImage3D(gradients_.get(), l, at.x, at.y, at.z, n3.x, n3.y, n3.z, GL_RGBA,
                         GL_UNSIGNED_INT_2_10_10_10_REV, level_g_.data());
     ++calls_;
-    sent += 4 * n;
+    sent += 4 * texelCount(n3);
   }
   return sent;
 }

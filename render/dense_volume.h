@@ -56,8 +56,6 @@ class DenseVolume {
   // (at 1 mm: 2.9, of which 1.4 is the noise).
   static constexpr double kDetailTolerance = 4.0;
   int detailLevel() const noexcept { return detail_level_; }
-  // The RMS difference of level 0 from each level's interpolation (0 for level 0).
-  double levelRms(int level) const noexcept { return level_rms_[size_t(level)]; }
   glm::ivec3 dims() const noexcept { return dims_; }      // the scan [voxels]
   glm::ivec3 texels() const noexcept { return texels_; }  // the texture: dims() and the padding layer
   bool hasLabels() const noexcept { return has_labels_; }
@@ -77,7 +75,6 @@ class DenseVolume {
   size_t sendGradientLevels(const Llo& llo, glm::ivec3 lo, glm::ivec3 size);
   void measureDetail(const Llo& llo);
   int detail_level_ = 0;
-  std::vector<double> level_rms_;
   glm::ivec3 dims_, texels_;
   int levels_ = 1;
   bool has_labels_;

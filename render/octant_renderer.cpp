@@ -1,12 +1,11 @@
 #include "render/octant_renderer.h"
 
-#include "render/level_of_detail.h"
-
 #include <glm/gtc/type_ptr.hpp>
 #include <algorithm>
 #include <cstdlib>
 #include <string>
 
+#include "render/level_of_detail.h"
 #include "render/shaders.h"
 
 namespace microsim {
@@ -469,6 +468,7 @@ void OctantRenderer::drawDense(const Llo& llo, const Camera& cam, double step, c
   }
   bounds_->draw(cam, sp, faces_in_view_, target);
   target.beginVolume();
+  max_level_ = 0;
   if (faces_in_view_.empty()) return;
   const gl::Program& prog = light_.on ? prog_lit_ : prog_;
   const GLuint p = prog.get();
@@ -488,9 +488,8 @@ void OctantRenderer::drawDense(const Llo& llo, const Camera& cam, double step, c
     glUniform1i(prog.uniform("u_gradients"), 5);
   }
   // Level of detail: the coarsest level a ray of this view can sample bounds the
-  // pre-integration tables built.
-  // The voxel's widest side: a level halves every axis, so an anisotropic scan's
-  // coarse axis sets when a pixel covers two of its voxels.
+  // pre-integration tables built. The footprint is weighed against the voxel's widest
+  // side: a level halves every axis, so an anisotropic scan's coarse axis decides.
   const double voxel = std::max(sp.x, std::max(sp.y, sp.z));
   max_level_ = levelOfDetail() ? coarsestLevelInView(cam, glm::dvec3(0.0), glm::dvec3(dense_->dims()) * sp, voxel,
                                                      dense_->detailLevel(), dense_->levels() - 1)

@@ -112,6 +112,10 @@ class OctantRenderer {
   // turned on the lit program is compiled.
   void setLighting(const Lighting& light);
   const Lighting& lighting() const noexcept { return light_; }
+  // Lit, kDense: makes the gradient texture (and its levels) now, rather than in the
+  // first lit draw, which would otherwise stall (a simulator's first frame). Nothing
+  // where it exists or the view is unlit. Allocates.
+  void prepareLighting(const Llo& llo);
   // Level of detail (kDense, render/level_of_detail.h): on by default, each ray samples
   // the mip level its pixel's footprint asks for; off, every ray samples level 0 with
   // the caller's step. Recompiles the dense programs.
@@ -186,8 +190,6 @@ class OctantRenderer {
     uint32_t data[4];
   };
   gl::Program compile(bool lit) const;
-  // kDense, lit: makes the gradient texture the first time it is needed (allocates).
-  void prepareLighting(const Llo& llo);
   void refreshVisibility(const Llo& llo, uint32_t node);
   void ensureNodeTables(const Llo& llo);
   // The view's frustum, or one per damage rectangle of an incremental frame: octants

@@ -85,6 +85,7 @@ void RenderLoop::makeRenderer() {
                                        cfg_.texture_budget ? cfg_.texture_budget : kDefaultTextureBudget);
   renderer_->setTransferFunction(llo_, cfg_.tf);
   renderer_->setLighting(cfg_.lighting);
+  renderer_->prepareLighting(llo_);  // before the session starts, not in its first frame
   if (renderer_->proxies() == Proxies::kDense) renderer_->setClassification(cfg_.classification);
 }
 
