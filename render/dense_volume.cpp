@@ -35,15 +35,18 @@ size_t chainTexels(glm::ivec3 d, int levels) {
   return n;
 }
 
-// The level-l region covering the level-0 box [lo, hi), clipped to the level's extent.
-struct LevelBox {
-  glm::ivec3 lo, size;
+// The level-0 box [lo, lo + size) rounded out to the blocks of the coarsest of
+// `levels` and clipped to `texels` (a multiple of them), so that one copy of it feeds
+// every level; empty where there is one level or the box misses the texture.
+struct SourceBox {
+  glm::ivec3 lo{0}, size{0};
   bool empty() const noexcept { return glm::any(glm::lessThanEqual(size, glm::ivec3(0))); }
 };
-LevelBox levelBox(glm::ivec3 lo, glm::ivec3 hi, int level, glm::ivec3 texels) {
-  const int f = 1 << level;
-  const glm::ivec3 l = glm::max(lo, glm::ivec3(0)) / f;
-  const glm::ivec3 h = glm::min((glm::max(hi, glm::ivec3(0)) + f - 1) / f, texels >> level);
+SourceBox coarsestBlocks(glm::ivec3 lo, glm::ivec3 size, int levels, glm::ivec3 texels) {
+  if (levels == 1) return {};
+  const int b = 1 << (levels - 1);
+  const glm::ivec3 l = glm::max(lo, glm::ivec3(0)) / b * b;
+  const glm::ivec3 h = glm::min((glm::max(lo + size, glm::ivec3(0)) + b - 1) / b * b, texels);
   return {l, h - l};
 }
 
@@ -256,13 +259,9 @@ size_t DenseVolume::sendBox(const Llo& llo, glm::ivec3 lo, glm::ivec3 size) {
 }
 
 size_t DenseVolume::sendSampleLevels(const Llo& llo, glm::ivec3 lo, glm::ivec3 size) {
-  if (levels_ == 1) return 0;
-  const int block = 1 << (levels_ - 1);
-  // The box rounded out to the coarsest level's blocks (the texture's extent is a
-  // multiple of them), so that one copy of it feeds every level.
-  const LevelBox top = levelBox(lo, lo + size, levels_ - 1, texels_);
-  if (top.empty()) return 0;
-  const glm::ivec3 src_lo = top.lo * block, src = top.size * block;
+  const SourceBox box = coarsestBlocks(lo, size, levels_, texels_);
+  if (box.empty()) return 0;
+  const glm::ivec3 src_lo = box.lo, src = box.size;
   const size_t nv = texelCount(src);
   if (scratch_s_.size() < nv) scratch_s_.resize(nv);
   if (has_labels_ && scratch_l_.size() < nv) scratch_l_.resize(nv);
@@ -292,13 +291,9 @@ size_t DenseVolume::sendSampleLevels(const Llo& llo, glm::ivec3 lo, glm::ivec3 s
 }
 
 size_t DenseVolume::sendGradientLevels(const Llo& llo, glm::ivec3 lo, glm::ivec3 size) {
-  if (levels_ == 1) return 0;
-  const int block = 1 << (levels_ - 1);
-  // The box rounded out to the coarsest level's blocks (the texture's extent is a
-  // multiple of them), so that one copy of it feeds every level.
-  const LevelBox top = levelBox(lo, lo + size, levels_ - 1, texels_);
-  if (top.empty()) return 0;
-  const glm::ivec3 src_lo = top.lo * block, src = top.size * block, vs = src + 2;
+  const SourceBox box = coarsestBlocks(lo, size, levels_, texels_);
+  if (box.empty()) return 0;
+  const glm::ivec3 src_lo = box.lo, src = box.size, vs = src + 2;
   const size_t ng = texelCount(src), nv = texelCount(vs);
   if (scratch_s_.size() < nv) scratch_s_.resize(nv);
   if (scratch_g_.size() < ng) scratch_g_.resize(ng);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "render/gl_context.h"
 #include "render/level_of_detail.h"
@@ -168,6 +169,7 @@ TEST(LevelOfDetail, AFineScanSeenWholeStepsAsCh2DoesAndKeepsItsPicture) {
       const Image got = draw(lod, fine, cam, tf, lit);
       EXPECT_EQ(lod.maxLevelDrawn(), 1) << what;
       test::expectSimilar(got, want, 35.0, what);
+      std::printf("%s: %.1f dB against full detail\n", what.c_str(), psnr(got, want));
       (void)draw(ch2_renderer, coarse, test::orbitView(coarse, "perspective", 200, 20, 0.0, 512), tf, lit);
       EXPECT_EQ(ch2_renderer.maxLevelDrawn(), 0);
     }
@@ -186,7 +188,9 @@ TEST(LevelOfDetail, ASmallWholeViewOfCh2SamplesACoarserLevelAndKeepsItsPicture) 
     const TransferFunction tf = tfNamed("opaque.json");
     const Image want = draw(full, llo, cam, tf, lit), got = draw(lod, llo, cam, tf, lit);
     EXPECT_EQ(lod.maxLevelDrawn(), 1);
-    test::expectSimilar(got, want, 35.0, std::string("ch2_thumb") + (lit ? "_lit" : ""));
+    const std::string what = std::string("ch2_thumb") + (lit ? "_lit" : "");
+    test::expectSimilar(got, want, 35.0, what);
+    std::printf("%s: %.1f dB against full detail\n", what.c_str(), psnr(got, want));
   }
 }
 
