@@ -353,7 +353,7 @@ SimResult runSimulation(const SimOptions& o) {
                        : sim && !o.loop_script && o.headless  ? sim->script().duration_s()
                        : replay && !o.loop_script             ? replay->durationSeconds()
                                                               : 0.0;
-  const auto t0 = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point t0;  // the session's start: when the haptic loop starts
   double last_report = -1.0, last_health = -1.0;
   const std::string shot_dir = o.screenshot_dir.empty() ? (o.output_dir.empty() ? "." : o.output_dir) : o.screenshot_dir;
   int shots = 0;
@@ -411,6 +411,9 @@ SimResult runSimulation(const SimOptions& o) {
   render.open();
   if (recorder) recorder->start();
   haptic.start();
+  // --seconds counts from here: opening the windows and making the textures (seconds
+  // for a large scan under a sanitizer) is not session time.
+  t0 = std::chrono::steady_clock::now();
   // Whatever throws from here on, the haptic thread stops before the rings, metrics and
   // snapshots it writes to go out of scope.
   struct StopOnUnwind {
