@@ -31,7 +31,8 @@ double ProbeScript::duration_s() const noexcept {
 
 // The keys of a probe script (config/probe/*.json), its waypoints and its faults
 // (ProbeScript).
-constexpr std::string_view kScriptKeys[]{"waypoints", "loop", "max_force_n", "max_stiffness_n_per_mm", "faults"};
+constexpr std::string_view kScriptKeys[]{"waypoints", "loop", "max_force_n", "max_stiffness_n_per_mm", "faults", "hand"};
+constexpr std::string_view kHandKeys[]{"mass_kg", "stiffness_n_per_mm", "damping_n_s_per_mm"};
 constexpr std::string_view kWaypointKeys[]{"position_mm", "speed_mm_s", "dwell_s", "cut"};
 constexpr std::string_view kFaultKeys[]{"latency_ticks", "jitter_mm", "drop_probability", "seed", "disconnects"};
 
@@ -52,6 +53,13 @@ ProbeScript ProbeScript::parse(std::string_view text, const std::string& source)
   s.loop = top.flag("loop", s.loop);
   s.max_force_n = top.number("max_force_n", 0, 100, s.max_force_n);
   s.max_stiffness_n_per_mm = top.number("max_stiffness_n_per_mm", 0, 100, s.max_stiffness_n_per_mm);
+  if (top.has("hand")) {
+    const cfg::Object h = top.child("hand", kHandKeys);
+    s.hand.on = true;
+    s.hand.mass_kg = h.number("mass_kg", 0.01, 10, s.hand.mass_kg);
+    s.hand.stiffness_n_per_mm = h.number("stiffness_n_per_mm", 0.01, 10, s.hand.stiffness_n_per_mm);
+    s.hand.damping_n_s_per_mm = h.number("damping_n_s_per_mm", 0, 1, s.hand.damping_n_s_per_mm);
+  }
   if (top.has("faults")) {
     const cfg::Object f = top.child("faults", kFaultKeys);
     s.latency_ticks = int(f.integer("latency_ticks", 0, 1000, s.latency_ticks));
@@ -101,6 +109,7 @@ void SimProbe::open() {
     leave_s_.push_back(t);
   }
   history_.assign(size_t(script_.latency_ticks) + 1, ProbeState{});
+  hand_ns_ = -1;
   start_ns_ = -1;
   reads_ = 0;
 }
@@ -137,6 +146,7 @@ IoStatus SimProbe::read(ProbeState& out, int64_t now_ns) noexcept {
     if (t >= at && t < at + dur) return IoStatus::kDisconnected;
   if (script_.drop_probability > 0.0 && unit(n, script_.seed) < script_.drop_probability) return IoStatus::kNoData;
   ProbeState s = scripted(t);
+  if (script_.hand.on) followHand(s, now_ns);
   if (script_.jitter_mm > 0.0)
     for (int a = 0; a < 3; ++a) s.position_mm[a] += (unit(n * 3 + uint64_t(a), script_.seed ^ 0x5bd1e995u) - 0.5) * 2.0 * script_.jitter_mm;
   // Latency: report the state from latency_ticks reads ago.
@@ -145,6 +155,28 @@ IoStatus SimProbe::read(ProbeState& out, int64_t now_ns) noexcept {
   if (n < history_.size() - 1) out = history_[0];
   out.sequence = ++sequence_;
   return IoStatus::kOk;
+}
+
+void SimProbe::followHand(ProbeState& s, int64_t now_ns) noexcept {
+  if (hand_ns_ < 0) {
+    hand_mm_ = s.position_mm;
+    hand_mm_s_ = s.velocity_mm_s;
+  } else {
+    // Semi-implicit Euler, sub-stepped at 1 ms or finer: a = (grip + rendered force) / m.
+    const double span = std::min(double(now_ns - hand_ns_) * 1e-9, 0.05);
+    const int n = std::max(1, int(std::ceil(span / 0.001)));
+    const double dt = span / n;
+    const ProbeScript::Hand& h = script_.hand;
+    for (int i = 0; i < n; ++i) {
+      const glm::dvec3 f = h.stiffness_n_per_mm * (s.position_mm - hand_mm_) +
+                           h.damping_n_s_per_mm * (s.velocity_mm_s - hand_mm_s_) + last_force_;
+      hand_mm_s_ += f / h.mass_kg * 1000.0 * dt;  // N/kg = m/s^2 = 1000 mm/s^2
+      hand_mm_ += hand_mm_s_ * dt;
+    }
+  }
+  hand_ns_ = now_ns;
+  s.position_mm = hand_mm_;
+  s.velocity_mm_s = hand_mm_s_;
 }
 
 IoStatus SimProbe::write(const ProbeCommand& cmd) noexcept {

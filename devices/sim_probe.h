@@ -8,10 +8,18 @@
 //     "waypoints": [ {"position_mm": [x, y, z], "speed_mm_s": 20, "cut": false, "dwell_s": 0}, ... ],
 //     "faults": { "latency_ticks": 0, "jitter_mm": 0.0, "drop_probability": 0.0,
 //                 "disconnects": [[start_s, duration_s], ...], "seed": 1 },
-//     "max_force_n": 8.0, "max_stiffness_n_per_mm": 3.0 }
+//     "max_force_n": 8.0, "max_stiffness_n_per_mm": 3.0,
+//     "hand": {"mass_kg": 0.2, "stiffness_n_per_mm": 0.5, "damping_n_s_per_mm": 0.005} }
 // The probe moves from each waypoint to the next at the next one's speed, dwelling
 // `dwell_s` on arrival; `cut` holds the cut button while travelling towards and
 // dwelling at that waypoint. Positions are in the scene frame [mm].
+//
+// Without "hand" the probe is where the script says, whatever force it is sent (an
+// open loop). With it the script moves a hand, and the handle follows it through a
+// fingertip grip: a mass on a spring and damper to the scripted point, pushed by the
+// force the loop renders (clamped to max_force_n). So a waypoint inside bone presses
+// with the grip's force, the tool advances as the drill removes, and a test sees the
+// closed loop: an unstable contact shows as oscillation.
 #include <string>
 #include <string_view>
 #include <vector>
@@ -36,6 +44,12 @@ struct ProbeScript {
   uint32_t seed = 1;
   double max_force_n = 8.0;
   double max_stiffness_n_per_mm = 3.0;
+  struct Hand {
+    bool on = false;
+    double mass_kg = 0.2;               // the handle and fingertips moved
+    double stiffness_n_per_mm = 0.5;    // the grip's spring to the scripted point
+    double damping_n_s_per_mm = 0.005;  // the grip's damper
+  } hand;
   double duration_s() const noexcept;
 
   // Throws InputError naming the source and field.
@@ -65,6 +79,10 @@ class SimProbe final : public Probe {
   int64_t start_ns_ = -1;
   uint64_t reads_ = 0, sequence_ = 0;
   glm::dvec3 last_force_{0.0};
+  // The hand: the handle's state, integrated at each read from the force last written.
+  glm::dvec3 hand_mm_{0.0}, hand_mm_s_{0.0};
+  int64_t hand_ns_ = -1;
+  void followHand(ProbeState& s, int64_t now_ns) noexcept;
   // Latency: a small ring of past states (allocated at open).
   std::vector<ProbeState> history_;
 };

@@ -14,7 +14,20 @@ HapticLoop::HapticLoop(Probe& probe, Llo& llo, const TissueTable& tissues, Scene
       buffer_(buffer),
       cfg_(cfg),
       contact_(llo, tissues, ContactParams{probe.capabilities().max_stiffness_n_per_mm}),
-      blackbox_(cfg.blackbox_ticks) {}
+      material_(llo, cfg.worn_bricks),
+      blackbox_(cfg.blackbox_ticks) {
+  cfg_.tools = std::clamp(cfg_.tools, 1, kMaxTrayTools);
+  takeUp(0);
+}
+
+void HapticLoop::takeUp(uint8_t tool) noexcept {
+  tool_in_hand_ = tool;
+  const InstrumentSpec& s = instrument(tool);
+  contact_.setShape(ContactShape{s.tip_radius_mm, s.shaft_radius_mm, s.shaft_length_mm});
+  motor_.reset();
+  // A new instrument may start inside tissue: the contact finds out, with zero force.
+  if (have_state_) contact_.reset(state_.position_mm, cfg_.tool_axis);
+}
 
 HapticLoop::~HapticLoop() { stop(); }
 
@@ -80,7 +93,8 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns, int64_t period_error_ns) noexc
 
 void HapticLoop::reset(const TickInput& in) noexcept {
   llo_.restoreFrom(*reset_source_);
-  stats_.removed = RemovalCounts{};
+  material_.clear();
+  // The removal counts go on: what was removed (and harmed) before a reset still counts.
   stats_.pool_full = false;
   CutRecord r;
   r.kind = CutRecord::kReset;
@@ -88,9 +102,12 @@ void HapticLoop::reset(const TickInput& in) noexcept {
   r.time_ns = in.now_ns;
   r.sequence = cut_sequence_++;
   if (buffer_.publishEditFromHaptic(r)) stats_.edits_made++;
-  if (metrics_) metrics_->restartRemoval();
-  // The tool starts again from the device, and the force ramps back in.
-  if (have_state_) contact_.reset(state_.position_mm);
+  // The tool starts again from the device (never trapped: inside tissue, it is
+  // embedded with zero force until it is out), and the force ramps back in.
+  if (have_state_) contact_.reset(state_.position_mm, cfg_.tool_axis);
+  motor_.reset();
+  give_way_ticks_ = 0;
+  last_force_ = glm::dvec3(0.0);
   since_recovery_ = 0;
   resets_done_live_.fetch_add(1, std::memory_order_relaxed);
 }
@@ -114,6 +131,8 @@ void HapticLoop::publishLive(const glm::dvec3& force, const ContactResult& c, co
   s.edits = stats_.edits_made;
   s.resets = resets_done_live_.load(std::memory_order_relaxed);
   s.tool = in.tool;
+  s.drill_rpm = motor_.rpm(instrument(in.tool));
+  s.stalled = motor_.stalled();
   if (metrics_) s.metrics = metrics_->total();
   (void)live_->tryPush(s);
 }
@@ -123,18 +142,27 @@ void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noex
   const IoStatus st = applyReading(in);
   const bool fault_began = updateSafety(st, in.paused);
   if (in.reset && reset_source_) reset(in);  // before contact: the tool meets the restored scene
+  if (in.tool != tool_in_hand_) takeUp(in.tool);
 
   ContactResult c;
-  glm::dvec3 force(0.0);
+  glm::dvec3 force(0.0), computed(0.0);
   bool cutting = false, sent = false;
   CutRecord cut_rec;
   if (have_state_ && !safe_ && !clutched_) {
-    c = contact_.update(state_.position_mm, state_.velocity_mm_s);
+    c = contact_.update(state_.position_mm, state_.velocity_mm_s, cfg_.tool_axis);
     last_proxy_mm_ = c.proxy_mm;
+    const bool switch_on = (state_.buttons & kButtonCut) && in.cut_enabled;
+    computed = shapeForce(c, in, switch_on);
     const double ramp = std::min(1.0, double(++since_recovery_) / double(std::max(1, cfg_.force_ramp_ticks)));
-    force = clampForce(c.force_n * ramp, probe_.capabilities().max_force_n);
-    cutting = (state_.buttons & kButtonCut) && in.cut_enabled && !stats_.pool_full;
+    computed *= ramp;
+    force = clampForce(computed, probe_.capabilities().max_force_n);
+    cutting = switch_on && !stats_.pool_full;
     if (cutting) sent = cut(c, in, cut_rec);
+    if (give_way_ticks_ > 0) give_way_ticks_--;
+    if (sent) give_way_ticks_ = 50;
+  } else {
+    motor_.step(instrument(in.tool), false, 0.0, double(in.dt_ns) * 1e-9);
+    last_force_ = glm::dvec3(0.0);
   }
   const int64_t w0 = monotonicNs();
   const IoStatus wst = safe_ ? IoStatus::kOk : probe_.write(ProbeCommand{force});
@@ -171,7 +199,8 @@ void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noex
     m.time_ns = now - session_start_ns_;
     m.dt_ns = in.dt_ns;
     for (int a = 0; a < 3; ++a) m.tool_mm[a] = ts.proxy_mm[a];
-    m.force_n = glm::length(force);
+    // A device that renders no force is measured by the force the contact computed.
+    m.force_n = glm::length(probe_.capabilities().has_force() ? force : computed);
     m.tissue = c.in_contact ? c.label : 0;
     m.cut_button = have_state_ && (state_.buttons & kButtonCut);
     m.clutch = clutched_;
@@ -232,7 +261,7 @@ IoStatus HapticLoop::applyReading(const TickInput& in) noexcept {
       clutch_offset_mm_ += cfg_.start_tool_mm - s.position_mm;
       s.position_mm = cfg_.start_tool_mm;
     }
-    contact_.reset(s.position_mm);
+    contact_.reset(s.position_mm, cfg_.tool_axis);
   }
   // Clutch: the device moves, the tool stays where it was when the clutch closed. The
   // device-to-scene offset follows the device, so that on release the tool goes on
@@ -278,24 +307,56 @@ bool HapticLoop::updateSafety(IoStatus st, bool paused) noexcept {
   return false;
 }
 
+glm::dvec3 HapticLoop::shapeForce(const ContactResult& c, const TickInput& in, bool switch_on) noexcept {
+  const InstrumentSpec& spec = instrument(in.tool);
+  const double dt = double(in.dt_ns) * 1e-9;
+  const double max_f = probe_.capabilities().max_force_n;
+  // The burr's pressure: what the hand can press with through this device.
+  const double press = probe_.capabilities().has_force() ? std::min(c.normal_force_n, max_f) : c.normal_force_n;
+  motor_.step(spec, switch_on && spec.law == InstrumentLaw::kAbrasive, c.tip_contact ? press : 0.0, dt);
+  glm::dvec3 f = c.force_n;
+  if (c.tip_contact && motor_.speed() > 0.0) f += motor_.vibrationN(spec, tissues_[c.label].vibration_n) * c.normal;
+  // Tissue giving way under the tool: the force falls no faster than the configured rate.
+  const double prev = glm::length(last_force_), now = glm::length(f);
+  const double floor_n = prev - cfg_.force_fall_n_per_s * dt;
+  if (give_way_ticks_ > 0 && now < floor_n && floor_n > 0.0)
+    f = (now > 1e-9 ? f / now : last_force_ / prev) * floor_n;
+  last_force_ = f;
+  return f;
+}
+
 bool HapticLoop::cut(const ContactResult& c, const TickInput& in, CutRecord& r) noexcept {
+  const InstrumentSpec& spec = instrument(in.tool);
+  // Only what the tip touches goes, and only by the instrument's law.
+  if (spec.law == InstrumentLaw::kNone || !c.tip_contact || c.embedded) return false;
+  const double dt = double(in.dt_ns) * 1e-9;
+  const glm::dvec3 sp = llo_.meta().spacing_mm;
+  double amount = 0.0;
+  if (spec.law == InstrumentLaw::kAbrasive) {
+    const double press = probe_.capabilities().has_force()
+                             ? std::min(c.normal_force_n, probe_.capabilities().max_force_n)
+                             : c.normal_force_n;
+    // Archard: V = K F v dt / H; the record carries K F v dt in voxels (wear.h divides by H).
+    amount = spec.wear_coefficient * press * motor_.surfaceSpeedMmS(spec) * dt / (sp.x * sp.y * sp.z);
+  } else {
+    amount = spec.suction * dt;
+  }
+  if (!(amount > 0.0)) return false;
   if (!in.edit_room) {
     stats_.cuts_paused_ring_full++;  // never cut what cannot be sent
     return false;
   }
   r.tick = stats_.ticks;
   r.time_ns = in.now_ns;
-  // The tool cuts where it presses: from the proxy (on the surface) up to one tool
-  // radius towards the device (inside the tissue).
-  const glm::dvec3 push = state_.position_mm - c.proxy_mm;
-  const double depth = glm::length(push);
-  const double radius = toolRadius(in.tool);
-  const glm::dvec3 centre = depth > 1e-9 ? c.proxy_mm + push * (std::min(depth, radius) / depth) : c.proxy_mm;
-  for (int a = 0; a < 3; ++a) r.centre_mm[a] = float(centre[a]);
-  r.radius_mm = float(radius);
-  r.dt_s = float(double(in.dt_ns) * 1e-9);
+  for (int a = 0; a < 3; ++a) r.centre_mm[a] = float(c.proxy_mm[a]);
+  // The layer under a tip resting on the surface: one voxel past its radius.
+  r.radius_mm = float(spec.tip_radius_mm + std::max(sp.x, std::max(sp.y, sp.z)));
+  r.dt_s = float(dt);
+  r.amount = float(amount);
+  r.law = spec.law == InstrumentLaw::kAbrasive ? CutRecord::kAbrasive : CutRecord::kAspirate;
+  r.tool = in.tool;
   const uint64_t touched = stats_.removed.voxels_touched;
-  const EditStatus es = carveSphere(llo_, tissues_, r, stats_.removed);
+  const EditStatus es = wearSphere(llo_, material_, tissues_, r, stats_.removed);
   if (es == EditStatus::kNodePoolFull || es == EditStatus::kBrickPoolFull) stats_.pool_full = true;
   if (stats_.removed.voxels_touched == touched) return false;
   r.sequence = cut_sequence_++;

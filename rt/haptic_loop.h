@@ -19,8 +19,11 @@
 #include "rt/scene_buffer.h"
 #include "rt/session_tick.h"
 #include "rt/spsc_ring.h"
-#include "scene/contact.h"
 #include "scene/cutting.h"
+#include "scene/instruments/drill_motor.h"
+#include "scene/instruments/instrument.h"
+#include "scene/instruments/shape_contact.h"
+#include "scene/instruments/wear.h"
 #include "scene/metrics.h"
 
 namespace microsim {
@@ -29,10 +32,16 @@ struct HapticConfig {
   int64_t period_ns = 1000000;     // 1 kHz
   int64_t spin_ns = 0;             // spin the last part of each wait
   RealtimeSettings realtime;
-  double tool_radius_mm = 2.0;     // tool 0's tip: what cuts
-  // The other instruments' tips (tools 1..): TickInput::tool picks one.
-  std::array<double, 7> other_tool_radius_mm{};
+  // The instruments on the tray (scene/instruments/instrument.h): TickInput::tool picks one.
+  std::array<InstrumentSpec, kMaxTrayTools> instruments{};
   int tools = 1;
+  // The shaft's direction, from the tip towards the handle, for a device that reports no
+  // orientation: the microscope's axis (towards its eye).
+  glm::dvec3 tool_axis{0.0, 0.0, 1.0};
+  // When tissue gives way under the tool (it removed material in the last 50 ms), the
+  // force falls no faster than this [N/s]: bone breaking through does not kick.
+  double force_fall_n_per_s = 20.0;
+  size_t worn_bricks = 8192;       // room for bricks with partly worn voxels (MaterialField)
   size_t blackbox_ticks = 10000;   // the black box keeps the last 10 s
   int no_data_timeout_ticks = 50;  // this many ticks without a report is a timeout fault
   int force_ramp_ticks = 100;      // after a fault clears, force returns over this many ticks
@@ -84,6 +93,8 @@ struct LiveSnapshot {
   uint64_t ticks = 0, overruns = 0, fault_episodes = 0, edits = 0;
   uint32_t resets = 0;
   uint8_t tool = 0;                // the instrument in hand
+  double drill_rpm = 0.0;          // the drill's speed (0: not a drill, or stopped)
+  bool stalled = false;            // the drill stalled under too much force
   SessionMetrics metrics;          // the whole session so far (since the last reset for removal)
 };
 
@@ -152,8 +163,8 @@ class HapticLoop {
   // state, the tool neither touches nor cuts; on resume the force ramps back in.
   void setPaused(bool on) noexcept { paused_.store(on, std::memory_order_relaxed); }
   bool paused() const noexcept { return paused_.load(std::memory_order_relaxed); }
-  // The instrument in hand (console, any thread): from the next tick it cuts with that
-  // tool's radius. Values past HapticConfig::tools are ignored.
+  // The instrument in hand (console, any thread): from the next tick it touches and
+  // cuts with that instrument's shape and law. Values past HapticConfig::tools are ignored.
   void setTool(uint8_t tool) noexcept { tool_.store(tool, std::memory_order_relaxed); }
 
  private:
@@ -162,13 +173,20 @@ class HapticLoop {
   IoStatus applyReading(const TickInput& in) noexcept;  // timeouts, maps to the scene, applies the clutch
   bool updateSafety(IoStatus st, bool paused) noexcept;  // safe state on a fault or a pause; true when a fault began
   bool cut(const ContactResult& c, const TickInput& in, CutRecord& sent) noexcept;  // true: a record was sent
+  glm::dvec3 shapeForce(const ContactResult& c, const TickInput& in, bool switch_on) noexcept;  // vibration, give-way limit
+  void takeUp(uint8_t tool) noexcept;  // the shape of the instrument in hand
   ToolState publishTool(const ContactResult& c, const glm::dvec3& force_n, int64_t now_ns, uint8_t tool) noexcept;
   Probe& probe_;
   Llo& llo_;
   const TissueTable& tissues_;
   SceneBuffer& buffer_;
   HapticConfig cfg_;
-  ProxyContact contact_;
+  ShapeContact contact_;
+  MaterialField material_;
+  DrillMotor motor_;
+  uint8_t tool_in_hand_ = 0;
+  int give_way_ticks_ = 0;         // ticks left in which tissue has just given way
+  glm::dvec3 last_force_{0.0};     // the force commanded last tick (before the ramp)
   BlackBox blackbox_;
   HapticStats stats_;
   ProbeState state_;
@@ -182,8 +200,8 @@ class HapticLoop {
   uint8_t last_fault_ = 0;
   std::atomic<bool> running_{false}, stop_{false}, cut_enabled_{true}, paused_{false};
   std::atomic<uint8_t> tool_{0};
-  double toolRadius(uint8_t tool) const noexcept {
-    return tool == 0 || tool >= cfg_.tools ? cfg_.tool_radius_mm : cfg_.other_tool_radius_mm[tool - 1];
+  const InstrumentSpec& instrument(uint8_t tool) const noexcept {
+    return cfg_.instruments[tool < cfg_.tools ? tool : 0];
   }
   SessionTickRing* record_ = nullptr;
   MetricsAccumulator* metrics_ = nullptr;

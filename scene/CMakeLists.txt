@@ -17,7 +17,9 @@ add_library(scene STATIC
   checksum.cpp
   tissue.cpp
   cutting.cpp
-  contact.cpp
+  instruments/instrument.cpp
+  instruments/shape_contact.cpp
+  instruments/wear.cpp
   scoring.cpp
   metrics.cpp
   proximity.cpp

@@ -7,18 +7,20 @@ namespace microsim {
 
 TissueTable::TissueTable() {
   for (size_t i = 0; i < t_.size(); ++i) t_[i].name = std::to_string(i);
-  t_[kLabelNone] = {"none", 0.0, 0.0, 0.0, false};
-  t_[kLabelSkin] = {"skin", 0.25, 0.001, 2500.0, false, true};
-  t_[kLabelSkull] = {"skull", 1.5, 0.002, 400.0, false, true};
-  t_[kLabelCsf] = {"csf", 0.0, 0.0005, 6000.0, false, true};
-  t_[kLabelBrain] = {"brain", 0.12, 0.001, 3000.0, false, false, 0.35};
-  t_[kLabelVessel] = {"vessel", 0.2, 0.001, 2500.0, false, false, 0.2, true};
-  t_[kLabelTumour] = {"tumour", 0.18, 0.001, 3000.0, true, false, 0.6};
+  // name, stiffness, damping, hardness, aspiration, friction, rigid, vibration, target, approach, force limit, critical
+  t_[kLabelNone] = {"none", 0.0, 0.0, 0.0, 0.0, 0.0, false, 0.0, false};
+  t_[kLabelSkin] = {"skin", 0.25, 0.001, 0.5, 0.0, 0.4, false, 0.05, false, true};
+  t_[kLabelSkull] = {"skull", 1.5, 0.002, 300.0, 0.0, 0.2, true, 0.4, false, true};
+  t_[kLabelCsf] = {"csf", 0.0, 0.0005, 0.01, 20.0, 0.0, false, 0.0, false, true};
+  t_[kLabelBrain] = {"brain", 0.12, 0.001, 0.05, 1.0, 0.3, false, 0.05, false, false, 0.35};
+  t_[kLabelVessel] = {"vessel", 0.2, 0.001, 0.1, 0.5, 0.3, false, 0.05, false, false, 0.2, true};
+  t_[kLabelTumour] = {"tumour", 0.18, 0.001, 0.05, 3.0, 0.3, false, 0.05, true, false, 0.6};
 }
 
 // The keys of config/tissues.json, beside the struct they fill (TissueProps).
 constexpr std::string_view kTissueFileKeys[]{"tissues"};
-constexpr std::string_view kTissueKeys[]{"name",   "stiffness_n_per_mm", "damping_n_s_per_mm", "removal_per_s", "target",
+constexpr std::string_view kTissueKeys[]{"name",     "stiffness_n_per_mm", "damping_n_s_per_mm", "hardness_n_per_mm2",
+                                         "aspiration_per_s", "friction", "rigid", "vibration_n", "target",
                                          "approach", "force_limit_n",      "critical"};
 
 TissueTable TissueTable::parse(std::string_view text, const std::string& source) {
@@ -30,7 +32,11 @@ TissueTable TissueTable::parse(std::string_view text, const std::string& source)
     p.name = o.text("name", p.name);
     p.stiffness_n_per_mm = o.number("stiffness_n_per_mm", 0.0, 100.0, p.stiffness_n_per_mm);
     p.damping_n_s_per_mm = o.number("damping_n_s_per_mm", 0.0, 10.0, p.damping_n_s_per_mm);
-    p.removal_per_s = o.number("removal_per_s", 0.0, 1e7, p.removal_per_s);
+    p.hardness_n_per_mm2 = o.number("hardness_n_per_mm2", 0.0, 1e5, p.hardness_n_per_mm2);
+    p.aspiration_per_s = o.number("aspiration_per_s", 0.0, 1e4, p.aspiration_per_s);
+    p.friction = o.number("friction", 0.0, 2.0, p.friction);
+    p.rigid = o.flag("rigid", p.rigid);
+    p.vibration_n = o.number("vibration_n", 0.0, 10.0, p.vibration_n);
     p.target = o.flag("target", p.target);
     p.approach = o.flag("approach", p.approach);
     if (p.target && p.approach) o.fail("approach", "a tissue cannot be both the target and the approach");

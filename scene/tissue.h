@@ -3,9 +3,14 @@
 // InputError naming the file and field); read-only afterwards, so the haptic thread
 // may read it freely.
 //
-//   { "tissues": { "4": {"name": "brain", "stiffness_n_per_mm": 0.15, "damping_n_s_per_mm": 0.001,
-//                        "removal_per_s": 3000, "target": false}, ... } }
-// removal_per_s: intensity units removed per second of tool contact (0: cannot be cut).
+//   { "tissues": { "4": {"name": "brain", "stiffness_n_per_mm": 0.12, "damping_n_s_per_mm": 0.001,
+//                        "hardness_n_per_mm2": 0.05, "aspiration_per_s": 1.0, "friction": 0.3}, ... } }
+// How a tissue goes depends on the instrument (scene/instruments/), never on the scan's
+// intensity: the drill wears it by Archard's law at its hardness (0: the drill leaves
+// it), the aspirator takes aspiration_per_s of a voxel's material a second at full
+// suction (0: never, as bone). friction: the Coulomb coefficient the tool slides with;
+// rigid: the instrument's shaft cannot pass it (bone); soft tissue yields to the shaft.
+// vibration_n: the drill's vibration amplitude felt in contact with it.
 // target: true for what the trainee should remove (the tumour).
 // approach: true for what the way in must go through (skin, skull, the dura and CSF):
 // scoring reports it apart and counts the rest (brain, vessel) as healthy tissue harmed.
@@ -21,7 +26,11 @@ struct TissueProps {
   std::string name;
   double stiffness_n_per_mm = 0.0;
   double damping_n_s_per_mm = 0.0;
-  double removal_per_s = 0.0;
+  double hardness_n_per_mm2 = 0.0;  // drill: Archard hardness H (0: the drill cannot remove it)
+  double aspiration_per_s = 0.0;    // aspirator: fraction of a voxel per second at full suction (0: never)
+  double friction = 0.0;            // Coulomb coefficient of the tool sliding on it
+  bool rigid = false;               // the shaft collides with it (bone)
+  double vibration_n = 0.0;         // drill vibration amplitude in contact [N]
   bool target = false;
   bool approach = false;
   double force_limit_n = 0.0;  // metrics: time in contact above this force counts against safety (0: no limit)

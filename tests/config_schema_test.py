@@ -27,7 +27,7 @@ MICROSIM, CONFIG = sys.argv[1], sys.argv[2]
 SCHEMA_DIR = os.path.join(CONFIG, "schema")
 # kind -> the folder of config/ its files live in (relative paths in a scenario
 # resolve against config/, so generated files go where shipped ones are)
-KINDS = {"scenario": "scenarios", "tf": "tf", "tissues": ".", "probe": "probe", "device-hid": "devices",
+KINDS = {"scenario": "scenarios", "tf": "tf", "tissues": ".", "instruments": ".", "probe": "probe", "device-hid": "devices",
          "device-usb": "devices", "raw-sidecar": "."}
 
 passed, failed = 0, 0
@@ -147,6 +147,7 @@ def main():
             shutil.copytree(os.path.join(CONFIG, folder), os.path.join(tmp, folder))
         os.makedirs(os.path.join(tmp, "scenarios"))
         shutil.copy(os.path.join(CONFIG, "tissues.json"), tmp)
+        shutil.copy(os.path.join(CONFIG, "instruments.json"), tmp)
         for kind, folder in KINDS.items():
             schema = load_schema(kind)
             objects = []

@@ -5,7 +5,8 @@
 #include "devices/sim_probe.h"
 #include "rt/alloc_count.h"
 #include "rt/haptic_loop.h"
-#include "scene/contact.h"
+#include "scene/instruments/shape_contact.h"
+#include "scene/instruments/wear.h"
 #include "scene/llo_encode.h"
 #include "scene/phantom.h"
 #include "tests/test_support.h"
@@ -26,29 +27,31 @@ const char* kIntoSkull = R"({"max_force_n": 2.0, "waypoints": [
 HapticConfig quiet() {
   HapticConfig c;
   c.realtime.enable = false;  // unit tests: no scheduler changes
-  c.tool_radius_mm = 4.0;     // more than a voxel of this coarse phantom
+  c.instruments[0] = test::instrument("drill", 4.0);  // more than a voxel of this coarse phantom
   return c;
 }
 
 TEST(Contact, ProxyStaysOutsideSolidTissueAndPushesBack) {
   const Llo llo = phantomLlo();
   const TissueTable tissues;
-  ProxyContact c(llo, tissues, ContactParams{3.0});
-  c.reset({100, 100, 240});
+  ShapeContact c(llo, tissues, ContactParams{3.0});
+  const glm::dvec3 up(0, 0, 1);
+  c.setShape({2.0, 1.0, 60.0});
+  c.reset({100, 100, 240}, up);
   ContactResult r;
-  for (int i = 0; i < 200; ++i) r = c.update({100, 100, 170}, {0, 0, 0});  // device 20 mm into the head
+  for (int i = 0; i < 200; ++i) r = c.update({100, 100, 170}, {0, 0, 0}, up);  // device 20 mm into the head
   EXPECT_TRUE(r.in_contact);
-  EXPECT_FALSE(c.solid(r.proxy_mm));
+  EXPECT_TRUE(c.clear(r.proxy_mm));
   EXPECT_GT(r.proxy_mm.z, 180.0);  // held at the skin
   EXPECT_GT(r.force_n.z, 0.0);     // pushing the device back out
   // The spring is not clamped here (the haptic loop clamps to the device): deeper, more.
   ContactResult deeper;
-  for (int i = 0; i < 200; ++i) deeper = c.update({100, 100, 150}, {0, 0, 0});
+  for (int i = 0; i < 200; ++i) deeper = c.update({100, 100, 150}, {0, 0, 0}, up);
   EXPECT_NEAR(glm::length(deeper.force_n) / glm::length(deeper.proxy_mm - glm::dvec3(100, 100, 150)),
               glm::length(r.force_n) / glm::length(r.proxy_mm - glm::dvec3(100, 100, 170)), 1e-9);
   EXPECT_GT(glm::length(deeper.force_n), glm::length(r.force_n));
   // In free air there is no force.
-  for (int i = 0; i < 200; ++i) r = c.update({100, 100, 230}, {0, 0, 0});
+  for (int i = 0; i < 200; ++i) r = c.update({100, 100, 230}, {0, 0, 0}, up);
   EXPECT_NEAR(glm::length(r.force_n), 0.0, 1e-9);
 }
 
@@ -221,7 +224,7 @@ TEST(Haptic, AResetATakenUpToolAndLiveSnapshotsAllocateNothingAndLoseNothing) {
   probe.open();
   HapticConfig cfg = quiet();
   cfg.tools = 2;
-  cfg.other_tool_radius_mm[0] = 7.0;
+  cfg.instruments[1] = test::instrument("drill", 3.0);  // fits the hole the first one made
   HapticLoop h(probe, llo, tissues, buf, cfg);
   h.resetFrom(&start);
   SpscRing<LiveSnapshot> live(64);
@@ -229,6 +232,7 @@ TEST(Haptic, AResetATakenUpToolAndLiveSnapshotsAllocateNothingAndLoseNothing) {
   h.start();
   // The render side, on this thread: replays every record on its copy, a reset included.
   RemovalCounts counts;
+  MaterialField field(copy, cfg.worn_bricks);
   std::vector<LiveSnapshot> seen;
   uint64_t resets_applied = 0, big_cuts = 0;
   auto consume = [&] {
@@ -236,11 +240,12 @@ TEST(Haptic, AResetATakenUpToolAndLiveSnapshotsAllocateNothingAndLoseNothing) {
     while (buf.consumeEditFromRender(r)) {
       if (r.kind == CutRecord::kReset) {
         copy = start;
+        field.clear();
         counts = RemovalCounts{};
         ++resets_applied;
       } else {
-        big_cuts += r.radius_mm == 7.0f;
-        (void)carveSphere(copy, tissues, r, counts);
+        big_cuts += r.tool == 1;
+        (void)applyCut(copy, &field, tissues, r, counts);
       }
     }
     LiveSnapshot s;
@@ -274,7 +279,8 @@ void stallTest(uint64_t stall_ticks) {
   Llo copy = llo;
   const TissueTable tissues;
   SceneBuffer buf;
-  SimProbe probe(script(R"({"waypoints": [
+  // An open loop presses as hard as the device allows: 3 N, under the drill's stall force.
+  SimProbe probe(script(R"({"max_force_n": 3.0, "waypoints": [
       {"position_mm": [100, 100, 195]},
       {"position_mm": [100, 100, 120], "speed_mm_s": 30, "cut": true},
       {"position_mm": [140, 100, 120], "speed_mm_s": 30, "cut": true},
@@ -286,11 +292,12 @@ void stallTest(uint64_t stall_ticks) {
   EXPECT_TRUE(test::eventually([&] { return h.ticksLive() >= stall_ticks; }));
   h.stop();
   RemovalCounts counts;
+  MaterialField field(copy, quiet().worn_bricks);
   CutRecord r;
   uint32_t expect_seq = 0;
   while (buf.consumeEditFromRender(r)) {
     ASSERT_EQ(r.sequence, expect_seq++);
-    (void)carveSphere(copy, tissues, r, counts);
+    (void)applyCut(copy, &field, tissues, r, counts);
   }
   EXPECT_GT(buf.editsSent(), stall_ticks / 4);  // it cut most ticks of the stall
   EXPECT_EQ(buf.editsSent(), buf.editsConsumed());
@@ -322,9 +329,10 @@ TEST(SceneBuffer, AFullRingPausesCuttingAndLosesNothing) {
   EXPECT_EQ(buf.editsSent(), 4u);  // still paused: no edit was made
   EXPECT_GE(h.stats().cuts_paused_ring_full, 11u);
   RemovalCounts counts;
+  MaterialField field(copy, quiet().worn_bricks);
   CutRecord r;
   auto drain = [&] {
-    while (buf.consumeEditFromRender(r)) (void)carveSphere(copy, tissues, r, counts);
+    while (buf.consumeEditFromRender(r)) (void)applyCut(copy, &field, tissues, r, counts);
   };
   drain();
   for (int i = 0; i < 3; ++i) ++k, h.tick(k * 1000000, 1000000);

@@ -27,7 +27,7 @@ TICK_COLUMNS = ["tick", "time_ns", "dt_ns", "period_error_ns", "work_ns", "devic
                 "cut_radius_mm", "cut_sequence", "buttons", "read_status", "fault", "tissue", "flags",
                 "events", "tool"]
 META = ["format", "format_version", "software_version", "trainee", "started_utc", "scenario_path", "scenario_json",
-        "config_dir", "tissues_path", "tissues_json", "tf_path", "tf_json", "device", "device_name",
+        "config_dir", "tissues_path", "tissues_json", "instruments_path", "instruments_json", "tf_path", "tf_json", "device", "device_name",
         "device_config_path", "device_config_json", "max_force_n", "max_stiffness_n_per_mm", "volume", "dims",
         "spacing_mm", "initial_llo_checksum", "period_ns", "start_monotonic_ns", "branched_from", "branched_at_s"]
 SUMMARY = ["ticks", "recorded_ticks", "dropped_ticks", "final_llo_checksum", "seconds", "score",
@@ -56,7 +56,7 @@ with tempfile.TemporaryDirectory() as d:
         check(list(ticks.dtype.names) == TICK_COLUMNS, "/ticks has the documented columns")
         check(ticks.chunks is not None and ticks.compression == "gzip", "/ticks is chunked and compressed")
         check([n for n in META + SUMMARY if n not in f.attrs] == [], "the root has every documented attribute")
-        check(f.attrs["format"] == "microsim-session" and f.attrs["format_version"] == 1, "format and version")
+        check(f.attrs["format"] == "microsim-session" and f.attrs["format_version"] == 2, "format and version")
         check(f.attrs["trainee"] == "analyst-1", "the trainee's id")
         check(json.loads(f.attrs["scenario_json"])["name"] == "craniotomy on the phantom", "the scenario as loaded, as JSON")
         t = ticks["time_ns"]

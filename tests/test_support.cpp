@@ -50,4 +50,13 @@ RunResult runCommand(const std::string& command) {
   return r;
 }
 
+InstrumentSpec instrument(const std::string& name, double tip_radius_mm) {
+  static const InstrumentTable table;
+  const InstrumentType* t = table.find(name);
+  if (!t) throw std::runtime_error("no instrument " + name);
+  InstrumentSpec s = t->spec;
+  s.tip_radius_mm = tip_radius_mm;
+  return s;
+}
+
 }  // namespace microsim::test

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <string>
 
+#include "scene/instruments/instrument.h"
+
 namespace microsim::test {
 
 bool haveFile(const std::string& path);
@@ -30,6 +32,10 @@ RunResult runMicrosim(const std::string& args);
 // returns whether it held. For waiting on another thread by what it does, not by how
 // long it should take: the limit is only a backstop against a hang.
 bool eventually(const std::function<bool()>& condition, std::chrono::milliseconds limit = std::chrono::seconds(30));
+
+// The shipped tray's instrument `name` (scene/instruments/instrument.h) with its tip
+// radius set: the drill, the aspirator, the bipolar, the probe.
+InstrumentSpec instrument(const std::string& name, double tip_radius_mm);
 
 // Runs a shell command line the same way.
 RunResult runCommand(const std::string& command);

@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // The kinds of config file, named as their schemas are (config/schema/KIND.schema.json).
-constexpr std::string_view kKinds[]{"scenario", "tf", "tissues", "probe", "device-hid", "device-usb", "raw-sidecar"};
+constexpr std::string_view kKinds[]{"scenario", "tf", "tissues", "instruments", "probe", "device-hid", "device-usb", "raw-sidecar"};
 
 // A file's kind: --kind, else its "$schema" ("../schema/tf.schema.json"), else the
 // folder it sits in (scenarios/, tf/, probe/, devices/) or its name (tissues.json).
@@ -48,6 +48,7 @@ std::string kindOf(const std::string& path, const std::string& forced) {
   if (folder == "probe") return "probe";
   if (folder == "devices") return "device-" + std::string(deviceConfigBackend(path) == "hid" ? "hid" : "usb");
   if (fs::path(path).filename() == "tissues.json") return "tissues";
+  if (fs::path(path).filename() == "instruments.json") return "instruments";
   throw InputError(path, "cannot tell what kind of config this is: give --kind or a \"$schema\"");
 }
 
@@ -61,6 +62,7 @@ std::string check(const std::string& path, const std::string& kind) {
       (void)TissueTable::load(s.tissues);
       also += " " + s.tissues;
     }
+    if (!s.instruments.empty()) also += " " + s.instruments;  // read by loadScenario
     for (const std::string& tf : {s.tf, s.microscope_tf})
       if (!tf.empty()) {
         (void)TransferFunction::load(tf);
@@ -78,6 +80,7 @@ std::string check(const std::string& path, const std::string& kind) {
     (void)TissueTable::load(path);
     return "tissue table";
   }
+  if (kind == "instruments") return "instrument table: " + InstrumentTable::load(path).names();
   if (kind == "probe") {
     const ProbeScript p = ProbeScript::load(path);
     return "probe script, " + std::to_string(p.waypoints.size()) + " waypoints";
@@ -107,10 +110,10 @@ void addCheckCommand(CLI::App& app, Runner& run) {
   auto a = std::make_shared<Args>();
   CLI::App* c = app.add_subcommand(
       "check", "read config files as the simulator does (unknown keys, types, ranges) and report the first problem in each");
-  c->add_option("files", a->files, "scenario, transfer-function, tissue, probe-script, device or raw-sidecar JSON files")
+  c->add_option("files", a->files, "scenario, transfer-function, tissue, instrument, probe-script, device or raw-sidecar JSON files")
       ->required();
   c->add_option("--kind", a->kind,
-                "scenario, tf, tissues, probe, device, device-hid, device-usb or raw-sidecar (default: from \"$schema\" or the folder)");
+                "scenario, tf, tissues, instruments, probe, device, device-hid, device-usb or raw-sidecar (default: from \"$schema\" or the folder)");
   c->add_flag("--quiet", a->quiet, "print only problems");
   c->callback([&run, a] {
     run = [a] {

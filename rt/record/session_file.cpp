@@ -195,6 +195,8 @@ void writeMeta(hid_t f, const SessionMeta& m, const std::string& path) {
   putText(f, "config_dir", m.config_dir, path);
   putText(f, "tissues_path", m.tissues_path, path);
   putText(f, "tissues_json", m.tissues_json, path);
+  putText(f, "instruments_path", m.instruments_path, path);
+  putText(f, "instruments_json", m.instruments_json, path);
   putText(f, "tf_path", m.tf_path, path);
   putText(f, "tf_json", m.tf_json, path);
   putText(f, "device", m.device, path);
@@ -219,7 +221,8 @@ SessionMeta readMeta(const AttrReader& r) {
   const int64_t version = r.integer("format_version");
   if (version != kSessionFormatVersion)
     throw InputError(r.path, "format_version " + std::to_string(version) + ": this build reads version " +
-                                 std::to_string(kSessionFormatVersion));
+                                 std::to_string(kSessionFormatVersion) +
+                                 " (version 1 recordings predate the instruments' contact and removal laws, and cannot replay)");
   SessionMeta m;
   m.software_version = r.text("software_version");
   m.trainee = r.text("trainee");
@@ -229,6 +232,8 @@ SessionMeta readMeta(const AttrReader& r) {
   m.config_dir = r.text("config_dir");
   m.tissues_path = r.text("tissues_path");
   m.tissues_json = r.text("tissues_json");
+  m.instruments_path = r.text("instruments_path");
+  m.instruments_json = r.text("instruments_json");
   m.tf_path = r.text("tf_path");
   m.tf_json = r.text("tf_json");
   m.device = r.text("device");

@@ -21,13 +21,14 @@
 namespace microsim {
 
 inline constexpr const char* kSessionFormat = "microsim-session";
-inline constexpr int kSessionFormatVersion = 1;
+inline constexpr int kSessionFormatVersion = 2;  // 2: instruments (contact over the shape, removal by law)
 
 // What the session ran on: enough to replay it and to analyse it alone.
 struct SessionMeta {
   std::string software_version, trainee, started_utc;
   std::string scenario_path, scenario_json, config_dir;  // the scenario as loaded; its paths resolve against config_dir
   std::string tissues_path, tissues_json, tf_path, tf_json;
+  std::string instruments_path, instruments_json;  // the instrument table ("": the built-in one)
   std::string device, device_name, device_config_path, device_config_json;
   double max_force_n = 0.0, max_stiffness_n_per_mm = 0.0;
   std::string volume;

@@ -73,7 +73,7 @@ struct In {
 template <typename Text, typename Num>
 void eachMetaField(SessionMeta& m, Text text, Num num) {
   for (std::string* s : {&m.software_version, &m.trainee, &m.started_utc, &m.scenario_path, &m.scenario_json, &m.config_dir,
-                         &m.tissues_path, &m.tissues_json, &m.tf_path, &m.tf_json, &m.device, &m.device_name,
+                         &m.tissues_path, &m.tissues_json, &m.instruments_path, &m.instruments_json, &m.tf_path, &m.tf_json, &m.device, &m.device_name,
                          &m.device_config_path, &m.device_config_json, &m.volume, &m.initial_llo_checksum, &m.branched_from})
     text(*s);
   num(m.max_force_n);

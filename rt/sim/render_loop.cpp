@@ -18,6 +18,7 @@ constexpr int kSuperBands = 4;           // the supervisor view is redrawn in th
 
 RenderLoop::RenderLoop(Llo& llo, const TissueTable& tissues, SceneBuffer& buffer, RenderLoopConfig cfg)
     : llo_(llo), tissues_(tissues), buffer_(buffer), cfg_(std::move(cfg)),
+      material_(std::make_unique<MaterialField>(llo, cfg_.worn_bricks)),
       tool_mesh_(makeInstrumentMesh(cfg_.tool, cfg_.tool_size)) {
   changes_.leaves.reserve(4096);
   changes_.split_roots.reserve(1024);
@@ -117,7 +118,7 @@ void RenderLoop::applyEdits(std::vector<int64_t>* made_ns) {
       continue;
     }
     // Replaying the haptic thread's record on this copy reproduces its edit exactly.
-    (void)carveSphere(llo_, tissues_, r, stats_.removed, &changes_);
+    (void)applyCut(llo_, material_.get(), tissues_, r, stats_.removed, &changes_);
     frame_cuts_.push_back(r);
     if (made_ns) made_ns->push_back(r.time_ns);
     ++n;
@@ -131,6 +132,7 @@ void RenderLoop::applyEdits(std::vector<int64_t>* made_ns) {
 
 void RenderLoop::resetTo(const Llo& llo) {
   llo_ = llo;
+  material_->clear();
   stats_.removed = RemovalCounts{};
   stats_.last_tool = ToolState{};
   changes_.leaves.clear();

@@ -21,6 +21,7 @@
 #include "rt/scene_buffer.h"
 #include "rt/sim/controls.h"
 #include "rt/sim/screens.h"
+#include "scene/instruments/wear.h"
 #include "scene/tissue.h"
 
 namespace microsim {
@@ -45,6 +46,7 @@ struct RenderLoopConfig {
     InstrumentSize size;
   };
   std::vector<OtherTool> other_tools;  // tools 1.. (ToolState::tool picks the one drawn)
+  size_t worn_bricks = 8192;  // MaterialField room: the haptic loop's (HapticConfig::worn_bricks), the same
   MouseInput* mouse = nullptr;  // window mode: the pointer drives this probe input
   std::atomic<int64_t>* stall_until_ns = nullptr;  // tests: the loop sleeps until then
   // Redraw only the damage rectangle (edited octants, the tool's old and new place)
@@ -167,6 +169,8 @@ class RenderLoop {
   SceneBuffer& buffer_;
   RenderLoopConfig cfg_;
   RenderStats stats_;
+  // The partly worn voxels of this copy, kept as the haptic thread's are (wear.h).
+  std::unique_ptr<MaterialField> material_;
   Mesh tool_mesh_;
   std::vector<Mesh> other_meshes_;
   std::unique_ptr<GlContext> ctx_;   // headless

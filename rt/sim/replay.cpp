@@ -50,7 +50,10 @@ ReplayStart replayStartOf(const SessionRecording& rec, const std::string& path, 
                                  m.initial_llo_checksum + ": it is not the recording this session branched from");
     return ReplayStart{std::move(bp.scenario), std::move(bp.tissues), std::move(bp.llo), bp.initial, true, bp.tool_mm};
   }
-  Scenario sc = parseScenario(m.scenario_json, m.scenario_path + " (as recorded in " + path + ")", m.config_dir);
+  std::optional<InstrumentTable> instruments;
+  if (!m.instruments_json.empty()) instruments = InstrumentTable::parse(m.instruments_json, m.instruments_path + " (as recorded in " + path + ")");
+  Scenario sc = parseScenario(m.scenario_json, m.scenario_path + " (as recorded in " + path + ")", m.config_dir,
+                              instruments ? &*instruments : nullptr);
   TissueTable tissues = m.tissues_json.empty() ? TissueTable() : TissueTable::parse(m.tissues_json, m.tissues_path);
   Llo llo = loadScenarioLlo(sc);
   const std::string sum = lloChecksum(llo);
@@ -64,7 +67,7 @@ ReplayStart replayStartOf(const SessionRecording& rec, const std::string& path, 
 HapticConfig replayConfigFor(const SessionMeta& m, const ReplayStart& st) {
   HapticConfig hc;
   hc.period_ns = m.period_ns;
-  toolsInto(hc, st.scenario);
+  toolsInto(hc, st.scenario, st.llo.meta());
   hc.blackbox_ticks = 16;  // nothing reads it here
   hc.has_start_tool = st.has_start_tool;
   hc.start_tool_mm = st.start_tool_mm;

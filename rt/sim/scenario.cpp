@@ -15,14 +15,14 @@ namespace {
 // tool, each variant, and a view (ViewSpec).
 constexpr std::string_view kScenarioKeys[]{"name",        "tissues",      "tf",            "microscope_tf", "encode",
                                            "tool",        "spare_nodes",  "spare_bricks",  "atlas_borders", "classification", "variants", "texture_budget_mb",
-                                           "blackbox_seconds", "gpio", "scoring", "display", "tools"};
+                                           "blackbox_seconds", "gpio", "scoring", "display", "tools", "instruments"};
 constexpr std::string_view kDisplayKeys[]{"layout",          "stereo",          "eye_width",          "eye_height",
                                           "console_width",   "console_height",  "microscope_monitor", "console_monitor",
                                           "microscope_fullscreen", "console_fullscreen", "convergence_mm", "warn_distance_mm"};
 constexpr std::string_view kScoringKeys[]{"window_s",           "weight_quality",      "weight_safety",  "weight_efficiency",
                                           "healthy_budget_mm3", "over_limit_budget_s", "contact_budget", "efficiency_ref_mm3_per_mm"};
 constexpr std::string_view kEncodeKeys[]{"min_edge", "variance", "threshold"};
-constexpr std::string_view kToolKeys[]{"kind", "radius_mm", "shaft_radius_mm", "shaft_length_mm"};
+constexpr std::string_view kToolKeys[]{"kind", "radius_mm", "shaft_radius_mm", "shaft_length_mm", "burr"};
 constexpr std::string_view kVariantKeys[]{"volume",       "labels",     "brain_mask", "tumour",
                                           "vessel",       "probe_script", "microscope", "supervisor"};
 constexpr std::string_view kVesselKeys[]{"path_mm", "radius_mm", "intensity"};
@@ -128,7 +128,8 @@ Scenario loadScenario(const std::string& path) {
   return parseScenario(cfg::readTextFile(path, "scenario"), path, base.empty() ? "." : base);
 }
 
-Scenario parseScenario(std::string_view text, const std::string& path, const std::string& base_dir) {
+Scenario parseScenario(std::string_view text, const std::string& path, const std::string& base_dir,
+                       const InstrumentTable* instruments) {
   const cfg::Json j = cfg::parseObjectText(text, path);
   const cfg::Object top(j, path, "", kScenarioKeys);
   Scenario s;
@@ -192,18 +193,42 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
   s.texture_budget_mb = top.number("texture_budget_mb", 1, 1048576, s.texture_budget_mb);
   if (top.has("classification"))
     s.classification = top.choice("classification", {"pre", "post"}, "") == "post" ? Classification::kPost : Classification::kPre;
-  const auto readTool = [](const cfg::Object& t, ToolSpec spec) {
-    if (t.has("kind"))
-      spec.kind = instrumentKindFromName(t.choice("kind", {"probe", "sucker", "scalpel", "forceps", "needle"}, ""));
-    spec.radius_mm = t.number("radius_mm", 0.1, 50, spec.radius_mm);
-    spec.shaft_radius_mm = t.number("shaft_radius_mm", 0.1, 50, spec.shaft_radius_mm);
-    spec.shaft_length_mm = t.number("shaft_length_mm", 5, 500, spec.shaft_length_mm);
-    spec.name = instrumentKindName(spec.kind);
+  InstrumentTable own_table;
+  if (top.has("instruments") && !instruments) {
+    s.instruments = resolvePath(top.requiredText("instruments"), base_dir);
+    own_table = InstrumentTable::load(s.instruments);
+  }
+  const InstrumentTable& table = instruments ? *instruments : own_table;
+  s.instruments_json = table.json();
+  const auto readTool = [&](const cfg::Object& t) {
+    const std::string name = t.requiredText("kind");
+    const InstrumentType* type = table.find(name);
+    if (!type) t.fail("kind", "no instrument \"" + name + "\" on the tray (" + table.names() + ")");
+    ToolSpec spec;
+    spec.name = type->name;
+    spec.kind = instrumentKindFromName(type->look);
+    spec.spec = type->spec;
+    spec.spec.tip_radius_mm = t.number("radius_mm", type->min_radius_mm, type->max_radius_mm, type->spec.tip_radius_mm);
+    spec.spec.shaft_radius_mm = t.number("shaft_radius_mm", 0.1, 50, type->spec.shaft_radius_mm);
+    spec.spec.shaft_length_mm = t.number("shaft_length_mm", 5, 500, type->spec.shaft_length_mm);
+    if (t.has("burr")) {
+      if (type->burrs.empty()) t.fail("burr", "only a drill takes a burr");
+      std::vector<std::string_view> names;
+      for (const auto& b : type->burrs) names.push_back(b.name);
+      const std::string burr = t.choice("burr", cfg::Keys(names), "");
+      for (const auto& b : type->burrs)
+        if (b.name == burr) {
+          spec.spec.wear_coefficient = b.wear_coefficient;
+          spec.spec.vibration_scale = b.vibration_scale;
+        }
+    }
+    spec.radius_mm = spec.spec.tip_radius_mm;
+    spec.shaft_radius_mm = spec.spec.shaft_radius_mm;
+    spec.shaft_length_mm = spec.spec.shaft_length_mm;
     return spec;
   };
-  ToolSpec first;
-  first.name = instrumentKindName(first.kind);
-  if (top.has("tool")) first = readTool(top.child("tool", kToolKeys), first);
+  if (!top.has("tool")) top.fail("tool", "required: the instrument in hand at the start, {\"kind\": \"drill\", ...}");
+  const ToolSpec first = readTool(top.child("tool", kToolKeys));
   s.tool = first.kind;
   s.tool_radius_mm = first.radius_mm;
   s.tool_shaft_radius_mm = first.shaft_radius_mm;
@@ -212,7 +237,7 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
   if (top.has("tools")) {
     const cfg::Json& more = top.array("tools", 1, "a non-empty array of tools like \"tool\"");
     if (more.size() + 1 > kMaxTools) top.fail("tools", "at most " + std::to_string(kMaxTools - 1) + " besides \"tool\"");
-    for (size_t i = 0; i < more.size(); ++i) s.tools.push_back(readTool(top.element("tools", i, kToolKeys), ToolSpec{}));
+    for (size_t i = 0; i < more.size(); ++i) s.tools.push_back(readTool(top.element("tools", i, kToolKeys)));
   }
   const cfg::Json& variants = top.array("variants", 1, "a non-empty array");
   std::optional<Variant> chosen;

@@ -15,6 +15,7 @@
 #include "render/preintegration.h"
 #include "render/instruments.h"
 #include "rt/sim/screens.h"
+#include "scene/instruments/instrument.h"
 #include "scene/llo.h"
 #include "scene/metrics.h"
 #include "scene/volume_source.h"
@@ -29,13 +30,16 @@ struct ViewSpec {
   double stereo_base_mm = 0.0;
 };
 
-// One instrument the trainee can pick up (the scenario's "tool", then its "tools").
+// One instrument the trainee can pick up (the scenario's "tool", then its "tools"):
+// "kind" names an instrument of the instrument table (config/instruments.json), and the
+// scenario may size it within the tray's range and choose a drill's burr.
 struct ToolSpec {
-  InstrumentKind kind = InstrumentKind::kProbe;
+  InstrumentKind kind = InstrumentKind::kProbe;  // the mesh drawn (the instrument's look)
   double radius_mm = 2.0;        // the tip: what cuts and touches
-  double shaft_radius_mm = 0.0;  // 0: the kind's own proportion of the tip
+  double shaft_radius_mm = 0.0;  // the drawn shaft (0: the look's own proportion of the tip)
   double shaft_length_mm = 60.0;
-  std::string name;              // the kind's name
+  std::string name;              // the instrument's name ("drill")
+  InstrumentSpec spec;           // its physics, as the haptic loop uses it
 };
 inline constexpr size_t kMaxTools = 8;
 
@@ -45,6 +49,8 @@ struct Scenario {
   SourceOptions source;
   LloParams encode;
   std::string tissues, tf, microscope_tf, probe_script;
+  // The instrument table the tools were read from ("" : the built-in one) and its text.
+  std::string instruments, instruments_json;
   InstrumentKind tool = InstrumentKind::kProbe;
   double tool_radius_mm = 2.0;        // the tip: what cuts and touches
   double tool_shaft_radius_mm = 0.0;  // 0: the kind's own proportion of the tip
@@ -72,6 +78,9 @@ struct Scenario {
 
 Scenario loadScenario(const std::string& path);
 // Parses scenario text; relative paths resolve against base_dir (the config/ folder).
-Scenario parseScenario(std::string_view json, const std::string& source, const std::string& base_dir);
+// `instruments`, when given, is the table the tools are read from (a recording's),
+// instead of the one the scenario names.
+Scenario parseScenario(std::string_view json, const std::string& source, const std::string& base_dir,
+                       const InstrumentTable* instruments = nullptr);
 
 }  // namespace microsim

@@ -154,6 +154,8 @@ SessionMeta sessionMeta(const SimOptions& o, const Scenario& sc, const std::stri
   m.config_dir = std::filesystem::absolute(base.empty() ? "." : base).string();
   m.tissues_path = sc.tissues;
   m.tissues_json = textOf(sc.tissues);
+  m.instruments_path = sc.instruments;
+  m.instruments_json = sc.instruments_json;
   m.tf_path = tf;
   m.tf_json = textOf(tf);
   m.device = o.device;
@@ -208,15 +210,20 @@ RenderLoopConfig sceneRenderConfig(const Scenario& sc, const Llo::Meta& meta, bo
   rc.classification = sc.classification;
   if (sc.texture_budget_mb > 0) rc.texture_budget = size_t(sc.texture_budget_mb * 1048576.0);
   rc.tool_size = {sc.tool_radius_mm, sc.tool_shaft_radius_mm, sc.tool_shaft_length_mm};
+  rc.worn_bricks = sc.spare_bricks;
   for (size_t i = 1; i < sc.tools.size(); ++i)
     rc.other_tools.push_back({sc.tools[i].kind, {sc.tools[i].radius_mm, sc.tools[i].shaft_radius_mm, sc.tools[i].shaft_length_mm}});
   return rc;
 }
 
-void toolsInto(HapticConfig& hc, const Scenario& sc) {
-  hc.tool_radius_mm = sc.tool_radius_mm;
+void toolsInto(HapticConfig& hc, const Scenario& sc, const Llo::Meta& meta) {
   hc.tools = int(std::max<size_t>(1, std::min(sc.tools.size(), kMaxTools)));
-  for (int i = 1; i < hc.tools; ++i) hc.other_tool_radius_mm[size_t(i - 1)] = sc.tools[size_t(i)].radius_mm;
+  for (int i = 0; i < hc.tools; ++i) hc.instruments[size_t(i)] = sc.tools[size_t(i)].spec;
+  // The shaft points up the microscope's axis, towards its eye: the way a surgeon holds
+  // an instrument under the microscope when the device reports no orientation.
+  const Camera micro = cameraFor(sc.microscope, meta);
+  hc.tool_axis = -micro.forward();
+  hc.worn_bricks = sc.spare_bricks;
 }
 
 Camera cameraFor(const ViewSpec& v, const Llo::Meta& meta) {
@@ -264,7 +271,7 @@ SimResult runSimulation(const SimOptions& o) {
   hc.realtime = o.realtime;
   hc.realtime.cpu = res.cpus.haptic_cpu;
   hc.spin_ns = o.spin_ns;
-  toolsInto(hc, sc);
+  toolsInto(hc, sc, haptic_llo.meta());
   if (branch) {
     hc.has_start_tool = true;  // the tool goes on from where it was at the branch
     hc.start_tool_mm = branch->tool_mm;
@@ -294,6 +301,8 @@ SimResult runSimulation(const SimOptions& o) {
       meta.config_dir = from.config_dir;
       meta.tissues_path = from.tissues_path;
       meta.tissues_json = from.tissues_json;
+      meta.instruments_path = from.instruments_path;
+      meta.instruments_json = from.instruments_json;
       meta.tf_path = from.tf_path;
       meta.tf_json = from.tf_json;
       meta.branched_from = std::filesystem::absolute(o.take_over_from).string();

@@ -153,8 +153,9 @@ Llo loadScenarioLlo(const Scenario& sc);
 RenderLoopConfig sceneRenderConfig(const Scenario& sc, const Llo::Meta& meta, bool headless, const Lighting& lighting,
                                    int width = 0, int height = 0);
 
-// The scenario's instruments' cutting radii into the haptic config (tool 0 and the others).
-void toolsInto(HapticConfig& hc, const Scenario& sc);
+// The scenario's instruments into the haptic config (tool 0 and the others), with the
+// shaft's axis for a device without orientation (the microscope's).
+void toolsInto(HapticConfig& hc, const Scenario& sc, const Llo::Meta& meta);
 
 // Camera for a scenario view over an LLO.
 Camera cameraFor(const ViewSpec& v, const Llo::Meta& meta);

@@ -1,0 +1,277 @@
+#include "scene/instruments/shape_contact.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace microsim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kBisections = 5;  // a quarter voxel to 1/128 of a voxel
+
+// An orthonormal pair perpendicular to unit a.
+void basis(glm::dvec3 a, glm::dvec3& u, glm::dvec3& v) noexcept {
+  const glm::dvec3 t = std::abs(a.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+  u = glm::normalize(glm::cross(a, t));
+  v = glm::cross(a, u);
+}
+
+}  // namespace
+
+ShapeContact::ShapeContact(const Llo& llo, const TissueTable& tissues, ContactParams params) noexcept
+    : llo_(llo), tissues_(tissues), p_(params) {
+  const glm::dvec3 sp = llo.meta().spacing_mm;
+  inv_spacing_ = 1.0 / sp;
+  step_mm_ = 0.25 * std::min(sp.x, std::min(sp.y, sp.z));
+  setShape(ContactShape{});
+}
+
+void ShapeContact::setShape(const ContactShape& s) noexcept {
+  shape_ = s;
+  const double h = 4.0 * step_mm_;  // the finest voxel edge
+  const double r = std::max(s.tip_radius_mm, 1e-3);
+  // A Fibonacci sphere of the most points: a surface can lie in between them by up to
+  // r (1 - cos(half their spacing)), 0.012 mm for a 2 mm tip at 256 points.
+  tip_n_ = kMaxShellPoints;
+  const double golden = kPi * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < tip_n_; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / tip_n_;
+    const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
+    tip_[size_t(i)] = r * glm::dvec3(rho * std::cos(golden * i), rho * std::sin(golden * i), z);
+  }
+  shaft_n_ = 0;
+  if (s.shaft_radius_mm > 0.0 && s.shaft_length_mm > 0.0) {
+    const double rs = s.shaft_radius_mm;
+    const double z0 = std::sqrt(std::max(0.0, r * r - rs * rs));  // where the shaft leaves the tip
+    const int around = std::clamp(int(std::ceil(2.0 * kPi * rs / h)), 6, 16);
+    const double len = std::max(0.0, s.shaft_length_mm - z0);
+    const int rings = std::clamp(int(std::ceil(len / h)) + 1, 2, kMaxShellPoints / around);
+    for (int k = 0; k < rings; ++k)
+      for (int j = 0; j < around; ++j) {
+        const double a = 2.0 * kPi * (j + 0.5 * (k & 1)) / around;
+        ring_[size_t(shaft_n_)] = glm::dvec3(std::cos(a), std::sin(a), 0.0);
+        ring_z_[size_t(shaft_n_)] = z0 + len * k / (rings - 1);
+        ++shaft_n_;
+      }
+  }
+  placeShaft(axis_);
+}
+
+void ShapeContact::placeShaft(glm::dvec3 axis) noexcept {
+  axis_ = axis;
+  glm::dvec3 u, v;
+  basis(axis, u, v);
+  for (int i = 0; i < shaft_n_; ++i) {
+    const glm::dvec3 radial = ring_[size_t(i)].x * u + ring_[size_t(i)].y * v;
+    shaft_dir_[size_t(i)] = radial;
+    shaft_[size_t(i)] = shape_.shaft_radius_mm * radial + ring_z_[size_t(i)] * axis;
+  }
+}
+
+bool ShapeContact::solidVoxel(int x, int y, int z, bool rigid_only, uint8_t* label) const noexcept {
+  const int e = llo_.treeEdge();
+  if (unsigned(x) >= unsigned(e) || unsigned(y) >= unsigned(e) || unsigned(z) >= unsigned(e)) return false;
+  const int s = llo_.meta().brick_log2;
+  const uint32_t leaf = llo_.leafAtCell(x >> s, y >> s, z >> s);
+  if (leaf == kNoNode) return false;
+  const LloNode& n = llo_.node(leaf);
+  uint8_t l, v;
+  if (n.kind == NodeKind::kMean) {
+    l = n.label;
+    v = n.mean;
+  } else {
+    const int m = llo_.brickEdge() - 1;
+    const size_t i = ((size_t(z & m) << s) + size_t(y & m)) << s | size_t(x & m);
+    l = llo_.brickLabels(n.brick)[i];
+    v = llo_.brickSamples(n.brick)[i];
+  }
+  const TissueProps& t = tissues_[l];
+  if (!t.solid() || v == 0 || (rigid_only && !t.rigid)) return false;
+  *label = l;
+  return true;
+}
+
+double ShapeContact::occupancy(glm::dvec3 p, bool rigid_only, glm::dvec3* gradient, uint8_t* label) const noexcept {
+  const glm::dvec3 v = p * inv_spacing_ - 0.5;  // voxel centres at i + 0.5
+  const glm::dvec3 fl = glm::floor(v);
+  const glm::dvec3 f = v - fl;
+  const int x = int(fl.x), y = int(fl.y), z = int(fl.z);
+  double c[8];
+  double best = -1.0;
+  for (int k = 0; k < 8; ++k) {
+    const int dx = k & 1, dy = (k >> 1) & 1, dz = k >> 2;
+    uint8_t l = 0;
+    c[k] = solidVoxel(x + dx, y + dy, z + dz, rigid_only, &l) ? 1.0 : 0.0;
+    if (label && c[k] > 0.0) {
+      const double w = (dx ? f.x : 1 - f.x) * (dy ? f.y : 1 - f.y) * (dz ? f.z : 1 - f.z);
+      if (w > best) {
+        best = w;
+        *label = l;
+      }
+    }
+  }
+  const double c00 = c[0] + (c[1] - c[0]) * f.x, c10 = c[2] + (c[3] - c[2]) * f.x;
+  const double c01 = c[4] + (c[5] - c[4]) * f.x, c11 = c[6] + (c[7] - c[6]) * f.x;
+  const double c0 = c00 + (c10 - c00) * f.y, c1 = c01 + (c11 - c01) * f.y;
+  if (gradient) {
+    const double gx0 = (c[1] - c[0]) + ((c[3] - c[2]) - (c[1] - c[0])) * f.y;
+    const double gx1 = (c[5] - c[4]) + ((c[7] - c[6]) - (c[5] - c[4])) * f.y;
+    *gradient = glm::dvec3(gx0 + (gx1 - gx0) * f.z, (c10 - c00) + ((c11 - c01) - (c10 - c00)) * f.z, c1 - c0) * inv_spacing_;
+  }
+  return c0 + (c1 - c0) * f.z;
+}
+
+bool ShapeContact::overlaps(glm::dvec3 c, Hit* hit, double inflate) const noexcept {
+  bool any = false;
+  const double r = std::max(shape_.tip_radius_mm, 1e-3);
+  const double grow = 1.0 + inflate / r;
+
+  for (int i = 0; i < tip_n_; ++i) {
+    const glm::dvec3 p = c + tip_[size_t(i)] * grow;
+    if (!hit) {
+      if (occupancy(p, false) >= 0.5) return true;
+      continue;
+    }
+    glm::dvec3 g;
+    uint8_t l = 0;
+    const double phi = occupancy(p, false, &g, &l);
+    if (phi <= 0.0) continue;
+    hit->gradient += g * phi;
+    if (!hit->tip || phi >= 0.5) hit->tip_label = l;
+    hit->tip = true;
+    any = any || phi >= 0.5;
+  }
+  for (int i = 0; i < shaft_n_; ++i) {
+    const glm::dvec3 p = c + shaft_[size_t(i)] + shaft_dir_[size_t(i)] * inflate;
+    if (!hit) {
+      if (occupancy(p, true) >= 0.5) return true;
+      continue;
+    }
+    glm::dvec3 g;
+    uint8_t l = 0;
+    const double phi = occupancy(p, true, &g, &l);
+    if (phi <= 0.0) continue;
+    hit->gradient += g * phi;
+    hit->shaft_label = l;
+    hit->shaft = true;
+    any = any || phi >= 0.5;
+  }
+  return any;
+}
+
+bool ShapeContact::clear(glm::dvec3 c) const noexcept { return !overlaps(c, nullptr, 0.0); }
+
+
+void ShapeContact::reset(glm::dvec3 position, glm::dvec3 axis) noexcept {
+  if (axis != axis_) placeShaft(axis);
+  proxy_ = position;
+  embedded_ = !clear(position);
+}
+
+ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::dvec3 axis) noexcept {
+  ContactResult r;
+  if (!std::isfinite(device.x + device.y + device.z)) {
+    r.proxy_mm = proxy_;
+    return r;
+  }
+  if (axis != axis_ && std::isfinite(axis.x + axis.y + axis.z) && glm::length(axis) > 0.5) {
+    placeShaft(glm::normalize(axis));
+    if (!clear(proxy_)) embedded_ = true;  // turned into bone: no force until it is out
+  }
+  if (embedded_) {
+    proxy_ = device;
+    embedded_ = !clear(device);
+    r.proxy_mm = proxy_;
+    r.embedded = embedded_;
+    return r;
+  }
+  int tests = 0;
+  glm::dvec3 target = device;
+  glm::dvec3 planes[2];
+  int np = 0;
+  double mu = 0.0;
+  for (int iter = 0; iter < 3 && tests < kMaxShapeTests; ++iter) {
+    const glm::dvec3 m = target - proxy_;
+    const double d = glm::length(m);
+    if (d < 1e-9) break;
+    // Walk towards the target a quarter voxel at a time; bisect the step that meets tissue.
+    bool blocked = false;
+    const int steps = int(std::ceil(d / step_mm_));
+    glm::dvec3 last = proxy_;
+    for (int s = 1; s <= steps && tests < kMaxShapeTests; ++s) {
+      const glm::dvec3 cand = proxy_ + m * (std::min(1.0, s * step_mm_ / d));
+      ++tests;
+      if (clear(cand)) {
+        last = cand;
+        continue;
+      }
+      glm::dvec3 lo = last, hi = cand;
+      for (int b = 0; b < kBisections; ++b) {
+        const glm::dvec3 mid = 0.5 * (lo + hi);
+        ++tests;
+        (clear(mid) ? lo : hi) = mid;
+      }
+      last = lo;
+      blocked = true;
+      break;
+    }
+    proxy_ = last;
+    if (!blocked) break;
+    // The contact plane here, and the rest of the motion projected onto it.
+    Hit hit;
+    ++tests;
+    (void)overlaps(proxy_, &hit, step_mm_ * 2.0);
+    if (glm::length(hit.gradient) < 1e-12) break;
+    const glm::dvec3 n = -glm::normalize(hit.gradient);
+    mu = std::max(hit.tip ? tissues_[hit.tip_label].friction : 0.0, hit.shaft ? tissues_[hit.shaft_label].friction : 0.0);
+    if (np == 0 || glm::dot(n, planes[0]) < 0.999) planes[np < 2 ? np++ : 1] = n;
+    glm::dvec3 rest = device - proxy_;
+    if (np == 1) {
+      const double into = glm::dot(rest, planes[0]);
+      if (into >= 0.0) {
+        target = device;  // leaving the surface
+        continue;
+      }
+      const glm::dvec3 t = rest - into * planes[0];
+      const double tl = glm::length(t);
+      // Coulomb: the proxy stays inside the friction cone about the device.
+      const double slide = std::max(0.0, tl - mu * (-into));
+      rest = tl > 1e-12 ? t * (slide / tl) : glm::dvec3(0.0);
+    } else {
+      const glm::dvec3 e = glm::cross(planes[0], planes[1]);
+      const double el = glm::length(e);
+      rest = el > 1e-9 ? e * (glm::dot(rest, e) / (el * el)) : glm::dvec3(0.0);
+    }
+    target = proxy_ + rest;
+  }
+  r.proxy_mm = proxy_;
+  const glm::dvec3 stretch = proxy_ - device;
+  if (glm::length(stretch) < 1e-9) return r;
+  Hit hit;
+  (void)overlaps(proxy_, &hit, step_mm_ * 2.0);
+  if (!(hit.tip || hit.shaft) || glm::length(hit.gradient) < 1e-12) return r;  // lagging in free space: no contact
+  const glm::dvec3 n = -glm::normalize(hit.gradient);
+  r.in_contact = true;
+  r.tip_contact = hit.tip;
+  r.shaft_contact = hit.shaft;
+  r.label = hit.tip ? hit.tip_label : hit.shaft_label;
+  const TissueProps& tt = tissues_[hit.tip_label];
+  const TissueProps& ts = tissues_[hit.shaft_label];
+  const double k = std::min(std::max(hit.tip ? tt.stiffness_n_per_mm : 0.0, hit.shaft ? ts.stiffness_n_per_mm : 0.0),
+                            p_.max_stiffness_n_per_mm);
+  const double b = std::max(hit.tip ? tt.damping_n_s_per_mm : 0.0, hit.shaft ? ts.damping_n_s_per_mm : 0.0);
+  glm::dvec3 f = k * stretch - b * glm::dot(velocity, n) * n;
+  double fn = glm::dot(f, n);
+  if (fn < 0.0) {  // damping never pulls the tool into the tissue
+    f -= fn * n;
+    fn = 0.0;
+  }
+  if (!std::isfinite(f.x + f.y + f.z)) return r;
+  r.force_n = f;
+  r.normal = n;
+  r.normal_force_n = fn;
+  r.penetration_mm = glm::dot(stretch, n);
+  return r;
+}
+
+}  // namespace microsim

@@ -1,0 +1,106 @@
+#pragma once
+// Contact over an instrument's shape: a god-object (Zilles and Salisbury's proxy, in
+// Ruspini's sphere form) made of the tip's sphere and the shaft's capsule, held outside
+// the tissue while the device goes where the hand puts it.
+//
+// The tissue is the iso-surface 1/2 of a trilinear occupancy field over the voxels (1
+// for a solid tissue, 0 elsewhere): a surface that is continuous across voxel faces, so
+// that a tip sliding over a voxelised slope rises smoothly, not step by step. The shape
+// is a point shell (VOXEL-MAN's, Petersik et al. 2003) over the tip sphere and the
+// shaft's cylinder, about a voxel apart; the tip touches every solid tissue, the shaft
+// only rigid ones (bone: a shaft cannot go through the skull, but brain yields to it).
+//
+// Each tick the proxy moves towards the device in steps of a quarter voxel; a step
+// that would overlap tissue is bisected to the surface, and the rest of the motion is
+// projected onto the contact plane (up to two planes: a crease) and slid along it, as
+// far as Coulomb friction lets it (the proxy stays inside the friction cone about the
+// device). The force is the stiffness times the shape's penetration, proxy minus device
+// (along the contact normal on a frictionless surface), plus damping along the normal
+// that never turns the force into the tissue.
+//
+// A shape that starts (or is reset) inside tissue is "embedded": the proxy follows the
+// device with zero force until the shape is out, so a start inside tissue never traps
+// the tool.
+//
+// update() is noexcept, allocation-free and bounded: at most kMaxShapeTests shape
+// tests of at most kMaxShellPoints trilinear lookups each. Haptic thread (or replay).
+#include <array>
+#include <cstdint>
+#include <glm/glm.hpp>
+
+#include "scene/llo.h"
+#include "scene/tissue.h"
+
+namespace microsim {
+
+struct ContactShape {
+  double tip_radius_mm = 2.0;
+  double shaft_radius_mm = 0.0;  // 0: the shaft does not touch
+  double shaft_length_mm = 0.0;  // from the tip's centre towards the handle
+};
+
+struct ContactParams {
+  double max_stiffness_n_per_mm = 3.0;  // the device's limit: tissue stiffness is capped to it (stability)
+};
+
+struct ContactResult {
+  glm::dvec3 proxy_mm{0.0};       // the tip's centre, held outside tissue
+  glm::dvec3 force_n{0.0};        // spring and damper, unclamped (the loop clamps to the device)
+  glm::dvec3 normal{0.0};         // outward unit normal of the contact (0 when none)
+  double penetration_mm = 0.0;    // (proxy - device) . normal
+  double normal_force_n = 0.0;    // force_n . normal (>= 0)
+  bool in_contact = false;
+  bool tip_contact = false;       // the tip touches (what cuts)
+  bool shaft_contact = false;     // the shaft touches rigid tissue
+  bool embedded = false;          // started inside tissue: zero force until out
+  uint8_t label = 0;              // the tissue touched (the tip's first)
+};
+
+inline constexpr int kMaxShellPoints = 256;  // per part (tip, shaft)
+inline constexpr int kMaxShapeTests = 48;    // per update
+
+class ShapeContact {
+ public:
+  ShapeContact(const Llo& llo, const TissueTable& tissues, ContactParams params) noexcept;
+  // The instrument in hand (setup or haptic thread: noexcept, no allocation).
+  void setShape(const ContactShape& shape) noexcept;
+  const ContactShape& shape() const noexcept { return shape_; }
+  // Puts the proxy at the device; the shape is embedded when it overlaps tissue there.
+  void reset(glm::dvec3 position_mm, glm::dvec3 axis) noexcept;
+  // device position and velocity, scene frame [mm, mm/s]; axis: unit, from the tip
+  // towards the handle (the device's orientation, or the microscope's for a 3-DoF one).
+  ContactResult update(glm::dvec3 device_mm, glm::dvec3 device_velocity_mm_s, glm::dvec3 axis) noexcept;
+
+  // The shape with its tip at c overlaps no tissue it collides with.
+  bool clear(glm::dvec3 c) const noexcept;
+  // Trilinear occupancy at p [mm]: 0 outside tissue, 1 inside; rigid_only counts bone alone.
+  double occupancy(glm::dvec3 p_mm, bool rigid_only, glm::dvec3* gradient = nullptr, uint8_t* label = nullptr) const noexcept;
+  int tipPoints() const noexcept { return tip_n_; }
+  int shaftPoints() const noexcept { return shaft_n_; }
+
+ private:
+  struct Hit {
+    glm::dvec3 gradient{0.0};  // summed occupancy gradient over the touching points (points into tissue)
+    uint8_t tip_label = 0, shaft_label = 0;
+    bool tip = false, shaft = false;
+  };
+  bool overlaps(glm::dvec3 c, Hit* hit, double inflate_mm) const noexcept;
+  bool solidVoxel(int x, int y, int z, bool rigid_only, uint8_t* label) const noexcept;
+  void placeShaft(glm::dvec3 axis) noexcept;
+
+  const Llo& llo_;
+  const TissueTable& tissues_;
+  ContactParams p_;
+  ContactShape shape_;
+  glm::dvec3 inv_spacing_{1.0};
+  double step_mm_ = 0.25;
+  std::array<glm::dvec3, kMaxShellPoints> tip_{}, shaft_{}, shaft_dir_{};  // offsets from the tip's centre; shaft normals
+  std::array<glm::dvec3, kMaxShellPoints> ring_{};                        // shaft points about +z (placed along the axis)
+  std::array<double, kMaxShellPoints> ring_z_{};
+  int tip_n_ = 0, shaft_n_ = 0;
+  glm::dvec3 axis_{0.0, 0.0, 1.0};
+  glm::dvec3 proxy_{0.0};
+  bool embedded_ = false;
+};
+
+}  // namespace microsim

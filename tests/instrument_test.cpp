@@ -1,0 +1,273 @@
+// Contact over an instrument's shape and removal by its law, on analytic phantoms:
+// every figure here is worked from the phantom's geometry or from the law's formula,
+// not from the code's own output.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "scene/instruments/shape_contact.h"
+#include "scene/instruments/wear.h"
+#include "scene/llo_encode.h"
+#include "scene/volume.h"
+
+namespace microsim {
+namespace {
+
+// A 64^3 cube of 1 mm voxels: label (and sample) where inside(p) holds at a voxel's centre.
+Llo phantom(const std::function<bool(glm::dvec3)>& inside, uint8_t label, uint8_t sample = 120, int n = 64) {
+  Volume v;
+  v.dims = glm::ivec3(n);
+  v.spacing_mm = glm::dvec3(1.0);
+  v.samples.assign(v.voxelCount(), 0);
+  v.labels.assign(v.voxelCount(), 0);
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x)
+        if (inside(glm::dvec3(x, y, z) + 0.5)) {
+          v.samples[v.index(x, y, z)] = sample;
+          v.labels[v.index(x, y, z)] = label;
+        }
+  return encodeLlo(v, {8, 0.0, 0}, nullptr, 4096, 4096);
+}
+
+const glm::dvec3 kUp(0, 0, 1);
+constexpr double kSkullK = 1.5;  // config/tissues.json, label 2
+
+// Settles the proxy at a device held still.
+ContactResult press(ShapeContact& c, glm::dvec3 device, glm::dvec3 axis = kUp) {
+  ContactResult r;
+  for (int i = 0; i < 100; ++i) r = c.update(device, glm::dvec3(0.0), axis);
+  return r;
+}
+
+TEST(ShapeContact, OnAFlatSlabTheForceIsTheStiffnessTimesThePenetration) {
+  const TissueTable tissues;
+  const Llo llo = phantom([](glm::dvec3 p) { return p.z < 32.0; }, kLabelSkull);  // bone surface at z = 32
+  ShapeContact c(llo, tissues, ContactParams{3.0});
+  c.setShape({2.0, 0.0, 0.0});
+  c.reset({32, 32, 50}, kUp);
+  // The tip's centre touches one radius above the surface: z = 34.
+  EXPECT_FALSE(press(c, {32, 32, 34.2}).in_contact);
+  for (double depth : {0.25, 0.5, 1.0, 2.0}) {
+    const ContactResult r = press(c, {32, 32, 34.0 - depth});
+    ASSERT_TRUE(r.in_contact) << depth;
+    EXPECT_NEAR(r.proxy_mm.z, 34.0, 0.02) << depth;
+    EXPECT_NEAR(r.force_n.z, kSkullK * depth, 0.03 * kSkullK * depth + 0.01) << depth;
+    EXPECT_NEAR(glm::length(glm::dvec3(r.force_n.x, r.force_n.y, 0.0)), 0.0, 1e-6);
+    EXPECT_GT(glm::dot(r.normal, kUp), 0.9999);
+  }
+  // Lifted clear, nothing.
+  const ContactResult air = press(c, {32, 32, 40});
+  EXPECT_FALSE(air.in_contact);
+  EXPECT_EQ(glm::length(air.force_n), 0.0);
+}
+
+// A slope of 21 degrees, voxelised: sliding across it 1 mm deep, the force keeps to the
+// plane's true normal and to k x 1 mm, and changes smoothly from one step to the next.
+TEST(ShapeContact, OnATiltedSlabTheForceFollowsTheTrueNormalWithoutAStaircase) {
+  const TissueTable tissues;
+  const glm::dvec3 n = glm::normalize(glm::dvec3(0.3, 0.2, 1.0));
+  const glm::dvec3 o(32, 32, 30);
+  const Llo llo = phantom([&](glm::dvec3 p) { return glm::dot(p - o, n) < 0.0; }, kLabelSkull);
+  ShapeContact c(llo, tissues, ContactParams{3.0});
+  const double r = 2.5, depth = 1.0;
+  c.setShape({r, 0.0, 0.0});
+  const glm::dvec3 t = glm::normalize(glm::cross(n, glm::dvec3(0, 1, 0)));
+  const auto device = [&](double s) { return o + (r - depth) * n + s * t; };
+  c.reset(device(-12) + 5.0 * n, kUp);
+  press(c, device(-12));
+  double worst_angle = 0.0, worst_mag = 0.0, worst_step = 0.0;
+  glm::dvec3 last(0.0);
+  for (double s = -12; s <= 12; s += 0.02) {  // 20 mm/s at 1 kHz
+    const ContactResult res = c.update(device(s), 20.0 * t, kUp);
+    ASSERT_TRUE(res.in_contact) << s;
+    const glm::dvec3 f = res.force_n;
+    const glm::dvec3 fn = glm::dot(f, n) * n;  // the friction's part is tangential
+    worst_angle = std::max(worst_angle, std::acos(std::min(1.0, glm::dot(glm::normalize(res.normal), n))) * 180.0 / M_PI);
+    worst_mag = std::max(worst_mag, std::abs(glm::length(fn) - kSkullK * depth));
+    if (s > -11.9) worst_step = std::max(worst_step, glm::length(f - last));
+    last = f;
+  }
+  std::printf("tilted slab: normal within %.2f deg, |Fn| within %.3f N of k*depth, largest step %.4f N per 0.02 mm\n",
+              worst_angle, worst_mag, worst_step);
+  EXPECT_LT(worst_angle, 4.0);
+  // The trilinear iso-surface of the voxelised plane ripples by up to 0.2 voxel about
+  // the true plane (measured 0.196 mm): a smooth ripple, felt as k x 0.2 mm.
+  EXPECT_LT(worst_mag, 0.25 * kSkullK * depth);
+  // No staircase: a voxel step would jump by k x (a quarter voxel or more) = 0.375 N or
+  // more in one tick; sliding 0.02 mm moves the force by about k x 0.02 mm.
+  EXPECT_LT(worst_step, 0.05);
+}
+
+TEST(ShapeContact, OnASphereTheNormalIsRadialAndTheForceFollowsTheDepth) {
+  const TissueTable tissues;
+  const glm::dvec3 centre(32, 32, 32);
+  const double big = 14.0, r = 2.0;
+  const Llo llo = phantom([&](glm::dvec3 p) { return glm::length(p - centre) < big; }, kLabelSkull);
+  ShapeContact c(llo, tissues, ContactParams{3.0});
+  c.setShape({r, 0.0, 0.0});
+  for (const glm::dvec3 dir : {glm::dvec3(0, 0, 1), glm::normalize(glm::dvec3(1, 1, 1)), glm::normalize(glm::dvec3(-1, 0.4, 0.7)),
+                               glm::normalize(glm::dvec3(0.2, -1, 0.1))}) {
+    c.reset(centre + (big + r + 6.0) * dir, kUp);
+    const ContactResult res = press(c, centre + (big + r - 0.8) * dir);
+    ASSERT_TRUE(res.in_contact);
+    // The 1 mm voxelisation of a 14 mm sphere tilts its surface locally by a few degrees.
+    EXPECT_GT(glm::dot(res.normal, dir), std::cos(8.0 * M_PI / 180.0));
+    // The proxy rests a tip's radius off the sphere (the voxelised surface lies within
+    // a quarter voxel of the true one), and pushes back along the radius.
+    EXPECT_NEAR(glm::length(res.proxy_mm - centre), big + r, 0.3);
+    EXPECT_NEAR(glm::dot(res.force_n, dir), kSkullK * (glm::length(res.proxy_mm - centre) - (big + r - 0.8)), 0.02);
+  }
+}
+
+// Bone overhead at x >= 40 (z >= 30); the tip stays below it, in free space, while the
+// shaft runs up through the bone's height: pressing it sideways into that wall is felt.
+TEST(ShapeContact, TheShaftCannotPassThroughBoneAndPushesBackSideways) {
+  const TissueTable tissues;
+  const Llo llo = phantom([](glm::dvec3 p) { return p.x >= 40.0 && p.z >= 30.0; }, kLabelSkull);
+  ShapeContact c(llo, tissues, ContactParams{3.0});
+  const double rs = 1.0;
+  c.setShape({2.0, rs, 30.0});
+  c.reset({30, 32, 20}, kUp);
+  const ContactResult res = press(c, {41, 32, 20});
+  ASSERT_TRUE(res.in_contact);
+  EXPECT_TRUE(res.shaft_contact);
+  EXPECT_FALSE(res.tip_contact);
+  // The shaft's side rests on the wall: its axis one shaft radius short of x = 40.
+  EXPECT_NEAR(res.proxy_mm.x, 40.0 - rs, 0.15);
+  EXPECT_NEAR(res.force_n.x, -kSkullK * (41.0 - res.proxy_mm.x), 0.02);
+  EXPECT_LT(res.normal.x, -0.99);
+  // The same motion with a tip only passes under the wall freely.
+  c.setShape({2.0, 0.0, 0.0});
+  c.reset({30, 32, 20}, kUp);
+  EXPECT_FALSE(press(c, {41, 32, 20}).in_contact);
+  // Brain yields to the shaft (only rigid tissue stops it).
+  const Llo soft = phantom([](glm::dvec3 p) { return p.x >= 40.0 && p.z >= 30.0; }, kLabelBrain);
+  ShapeContact s(soft, tissues, ContactParams{3.0});
+  s.setShape({2.0, rs, 30.0});
+  s.reset({30, 32, 20}, kUp);
+  EXPECT_FALSE(press(s, {41, 32, 20}).in_contact);
+}
+
+// A start or a reset inside tissue: zero force wherever the device goes inside, and
+// once it is out the surface is felt again from outside.
+TEST(ShapeContact, AStartInsideTissueNeverTrapsTheTool) {
+  const TissueTable tissues;
+  const Llo llo = phantom([](glm::dvec3 p) { return p.z < 32.0; }, kLabelSkull);
+  ShapeContact c(llo, tissues, ContactParams{3.0});
+  c.setShape({2.0, 0.0, 0.0});
+  c.reset({32, 32, 25}, kUp);  // 9 mm into bone
+  for (const glm::dvec3 d : {glm::dvec3(32, 32, 25), glm::dvec3(33, 32, 25), glm::dvec3(32, 31, 24), glm::dvec3(32, 32, 30)}) {
+    const ContactResult r = c.update(d, glm::dvec3(0.0), kUp);
+    EXPECT_TRUE(r.embedded);
+    EXPECT_EQ(glm::length(r.force_n), 0.0);
+    EXPECT_EQ(r.proxy_mm, d);  // the tool goes where the hand does
+  }
+  EXPECT_FALSE(c.update({32, 32, 36}, glm::dvec3(0.0), kUp).embedded);  // out
+  const ContactResult back = press(c, {32, 32, 33});
+  EXPECT_TRUE(back.in_contact);
+  EXPECT_NEAR(back.force_n.z, kSkullK * 1.0, 0.05);
+}
+
+// Withdrawing at 500 mm/s from brain: damping (0.001 N s/mm) would exceed the spring
+// (0.12 N/mm x 1 mm); the force never points into the tissue.
+TEST(ShapeContact, WithdrawingFastNeverPullsTheToolIn) {
+  const TissueTable tissues;
+  const Llo llo = phantom([](glm::dvec3 p) { return p.z < 32.0; }, kLabelBrain);
+  ShapeContact c(llo, tissues, ContactParams{3.0});
+  c.setShape({2.0, 0.0, 0.0});
+  c.reset({32, 32, 40}, kUp);
+  press(c, {32, 32, 33});
+  for (double z = 33.0; z < 34.0; z += 0.5) {
+    const ContactResult r = c.update({32, 32, z}, {0, 0, 500}, kUp);
+    EXPECT_GE(r.force_n.z, 0.0);
+    EXPECT_GE(r.normal_force_n, 0.0);
+  }
+  // Pressing in, damping adds to the spring.
+  const ContactResult in = c.update({32, 32, 33}, {0, 0, -100}, kUp);
+  EXPECT_NEAR(in.force_n.z, 0.12 * 1.0 + 0.001 * 100, 0.01);
+}
+
+// Archard's law on one tissue, record by record: the material removed is K F v dt / H
+// for each record, linear in the record's amount (force) and inverse in the hardness,
+// and amounts far under one intensity unit accumulate.
+TEST(Wear, AbrasiveRemovalIsTheLawsVolumeLinearInForceAndInverseInHardness) {
+  for (double hardness : {300.0, 600.0}) {
+    TissueTable tissues;
+    tissues[kLabelSkull].hardness_n_per_mm2 = hardness;
+    for (double force : {0.5, 1.0, 2.0}) {
+      Llo llo = phantom([](glm::dvec3 p) { return p.z < 32.0; }, kLabelSkull);
+      MaterialField field(llo, 256);
+      RemovalCounts counts;
+      const double k = 0.8, v = 2.0 * M_PI * 60000.0 / 60.0 * 2.0, dt = 0.001;  // a 4 mm cutting burr at 60 k rpm
+      CutRecord r;
+      r.centre_mm[0] = 32;
+      r.centre_mm[1] = 32;
+      r.centre_mm[2] = 34;
+      r.radius_mm = 3.0;
+      r.law = CutRecord::kAbrasive;
+      r.amount = float(k * force * v * dt);  // 1 mm^3 voxels
+      for (int i = 0; i < 40; ++i) ASSERT_EQ(wearSphere(llo, field, tissues, r, counts), EditStatus::kOk);
+      // While no voxel at the contact has run out, the law holds exactly.
+      ASSERT_EQ(counts.removed[kLabelSkull], 0u);
+      const double expect_mm3 = double(r.amount) / hardness * 40;
+      EXPECT_NEAR(counts.material[kLabelSkull], expect_mm3, 1e-4 * expect_mm3) << force << " N on H " << hardness;
+      EXPECT_NEAR(counts.by_tool[0], expect_mm3, 1e-4 * expect_mm3);
+      // 40 ms at 0.5 N on bone is ~0.3 mm^3, spread over the voxels at the contact:
+      // a small fraction of each, counted all the same.
+    }
+  }
+}
+
+// The time to remove a voxel depends on its tissue, never on how bright the scan is.
+TEST(Wear, RemovalIgnoresTheScansBrightness) {
+  const TissueTable tissues;
+  double removed[2];
+  int i = 0;
+  for (uint8_t brightness : {uint8_t(40), uint8_t(220)}) {
+    Llo llo = phantom([](glm::dvec3 p) { return p.z < 32.0; }, kLabelTumour, brightness);
+    MaterialField field(llo, 256);
+    RemovalCounts counts;
+    CutRecord r;
+    r.centre_mm[0] = r.centre_mm[1] = 32;
+    r.centre_mm[2] = 34;
+    r.radius_mm = 3.0;
+    r.law = CutRecord::kAspirate;
+    r.amount = 0.8f * 0.001f;  // suction 0.8 for 1 ms
+    for (int k = 0; k < 500; ++k) ASSERT_EQ(wearSphere(llo, field, tissues, r, counts), EditStatus::kOk);
+    removed[i++] = counts.material[kLabelTumour];
+    // Each voxel at the mouth lost 0.8 x 3.0/s x 0.5 s = 1.2 of itself: all of it.
+    EXPECT_GT(counts.removed[kLabelTumour], 0u);
+  }
+  EXPECT_DOUBLE_EQ(removed[0], removed[1]);
+}
+
+TEST(Wear, TheAspiratorLeavesBoneAloneAndTakesTumourFasterThanBrain) {
+  const TissueTable tissues;
+  std::array<double, 3> removed{};
+  int i = 0;
+  for (uint8_t label : {uint8_t(kLabelSkull), uint8_t(kLabelBrain), uint8_t(kLabelTumour)}) {
+    Llo llo = phantom([](glm::dvec3 p) { return p.z < 32.0; }, label);
+    const Llo before = llo;
+    MaterialField field(llo, 256);
+    RemovalCounts counts;
+    CutRecord r;
+    r.centre_mm[0] = r.centre_mm[1] = 32;
+    r.centre_mm[2] = 34;
+    r.radius_mm = 3.0;
+    r.law = CutRecord::kAspirate;
+    r.amount = 0.8f * 0.001f;
+    for (int k = 0; k < 100; ++k) ASSERT_EQ(wearSphere(llo, field, tissues, r, counts), EditStatus::kOk);
+    removed[size_t(i++)] = counts.material[label];
+    if (label == kLabelSkull) {
+      EXPECT_EQ(llo.decode().samples, before.decode().samples);
+    }
+  }
+  EXPECT_EQ(removed[0], 0.0);
+  // Per voxel: suction x aspiration_per_s x time (0.8 x {1, 3} /s x 0.1 s), the same voxels.
+  EXPECT_NEAR(removed[2] / removed[1], 3.0, 1e-3);
+}
+
+}  // namespace
+}  // namespace microsim
