@@ -17,6 +17,7 @@ HapticLoop::HapticLoop(Probe& probe, Llo& llo, const TissueTable& tissues, Scene
       material_(llo, cfg.worn_bricks),
       blackbox_(cfg.blackbox_ticks) {
   cfg_.tools = std::clamp(cfg_.tools, 1, kMaxTrayTools);
+  contact_.useMaterial(&material_);
   takeUp(0);
 }
 
@@ -164,6 +165,9 @@ void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noex
     motor_.step(instrument(in.tool), false, 0.0, double(in.dt_ns) * 1e-9);
     last_force_ = glm::dvec3(0.0);
   }
+  // What the device did to the environment this tick: -F . v dt [N mm = mJ].
+  stats_.passivity_j -= glm::dot(force, state_.velocity_mm_s) * double(in.dt_ns) * 1e-12;
+  stats_.passivity_min_j = std::min(stats_.passivity_min_j, stats_.passivity_j);
   const int64_t w0 = monotonicNs();
   const IoStatus wst = safe_ ? IoStatus::kOk : probe_.write(ProbeCommand{force});
   if (wst != IoStatus::kOk) probe_.setSafe();
@@ -332,7 +336,9 @@ bool HapticLoop::cut(const ContactResult& c, const TickInput& in, CutRecord& r) 
   const double dt = double(in.dt_ns) * 1e-9;
   const glm::dvec3 sp = llo_.meta().spacing_mm;
   double amount = 0.0;
-  if (spec.law == InstrumentLaw::kAbrasive) {
+  if (spec.law == InstrumentLaw::kAblate) {
+    amount = 1.0;
+  } else if (spec.law == InstrumentLaw::kAbrasive) {
     const double press = probe_.capabilities().has_force()
                              ? std::min(c.normal_force_n, probe_.capabilities().max_force_n)
                              : c.normal_force_n;
@@ -348,17 +354,22 @@ bool HapticLoop::cut(const ContactResult& c, const TickInput& in, CutRecord& r) 
   }
   r.tick = stats_.ticks;
   r.time_ns = in.now_ns;
-  for (int a = 0; a < 3; ++a) r.centre_mm[a] = float(c.proxy_mm[a]);
-  // The layer under a tip resting on the surface: one voxel past its radius.
-  r.radius_mm = float(spec.tip_radius_mm + std::max(sp.x, std::max(sp.y, sp.z)));
+  const bool ablate = spec.law == InstrumentLaw::kAblate;
+  // Ablation takes the tip's sphere where the hand holds it; a law wears the layer under
+  // a tip resting on the surface, one voxel past its radius.
+  const glm::dvec3 at = ablate ? state_.position_mm : c.proxy_mm;
+  for (int a = 0; a < 3; ++a) r.centre_mm[a] = float(at[a]);
+  r.radius_mm = float(spec.tip_radius_mm + (ablate ? 0.0 : std::max(sp.x, std::max(sp.y, sp.z))));
   r.dt_s = float(dt);
   r.amount = float(amount);
-  r.law = spec.law == InstrumentLaw::kAbrasive ? CutRecord::kAbrasive : CutRecord::kAspirate;
+  r.law = ablate ? CutRecord::kRemoveAll : spec.law == InstrumentLaw::kAbrasive ? CutRecord::kAbrasive : CutRecord::kAspirate;
   r.tool = in.tool;
   const uint64_t touched = stats_.removed.voxels_touched;
-  const EditStatus es = wearSphere(llo_, material_, tissues_, r, stats_.removed);
+  const EditStatus es = applyCut(llo_, &material_, tissues_, r, stats_.removed);
   if (es == EditStatus::kNodePoolFull || es == EditStatus::kBrickPoolFull) stats_.pool_full = true;
-  if (stats_.removed.voxels_touched == touched) return false;
+  // An ablator in contact sends its sphere every tick, as a laser fires (the hole it
+  // sits in may already be empty); a law sends only what changed something.
+  if (!ablate && stats_.removed.voxels_touched == touched) return false;
   r.sequence = cut_sequence_++;
   if (buffer_.publishEditFromHaptic(r)) stats_.edits_made++;
   return true;

@@ -65,6 +65,10 @@ struct HapticStats {
   ThreadUsage usage;  // the haptic thread's faults and context switches over its loop
   LateTicks late;     // its late ticks by cause
   RemovalCounts removed;
+  // Passivity observer (Hannaford and Ryu, 2002): the energy the device has put into the
+  // virtual environment, the sum of -F . v dt [J]. A passive contact never lets it fall
+  // much below zero; the drill's vibration is the one active part.
+  double passivity_j = 0.0, passivity_min_j = 0.0;
 };
 
 // What a tick takes from outside the step: its time, the device's report as read,

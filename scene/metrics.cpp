@@ -98,7 +98,9 @@ SessionMetrics MetricsAccumulator::finish(const Running& r, const RemovalCounts&
     }
   }
   m.tumour_removed_mm3 = double(target_removed) * voxel_mm3_;
-  m.tumour_removed_fraction = target ? double(target_removed) / double(target) : 0.0;
+  // Removal counts go on across resets (harm done before one stays counted); the tumour
+  // removed twice over is still all of it.
+  m.tumour_removed_fraction = target ? std::min(1.0, double(target_removed) / double(target)) : 0.0;
   m.healthy_removed_mm3 = double(healthy) * voxel_mm3_;
   m.approach_removed_mm3 = double(approach) * voxel_mm3_;
   m.mean_force_n = r.contact_ticks ? r.force_in_contact_sum / double(r.contact_ticks) : 0.0;

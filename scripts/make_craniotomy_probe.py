@@ -82,14 +82,14 @@ def waypoints():
 
 
 def main():
-    doc = {"$schema": "../schema/probe.schema.json", "max_force_n": 8.0, "max_stiffness_n_per_mm": 3.0,
+    doc = {"$schema": "../schema/probe.schema.json", "max_force_n": 4.0, "max_stiffness_n_per_mm": 3.0,
            "waypoints": waypoints()}
     here = os.path.dirname(os.path.abspath(__file__))
     out = os.path.join(here, "..", "config", "probe", "craniotomy_ch2.json")
     with open(out, "w") as f:
         f.write("{\n")
         f.write('  "$schema": "../schema/probe.schema.json",\n')
-        f.write('  "max_force_n": 8.0,\n  "max_stiffness_n_per_mm": 3.0,\n  "waypoints": [\n')
+        f.write('  "max_force_n": 4.0,\n  "max_stiffness_n_per_mm": 3.0,\n  "waypoints": [\n')
         f.write(",\n".join("    " + json.dumps(p) for p in doc["waypoints"]))
         f.write("\n  ]\n}\n")
     length, t = 0.0, 0.0

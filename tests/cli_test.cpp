@@ -433,7 +433,7 @@ TEST(Cli, TyposInConfigsStopTheCommandThatReadsThem) {
   // The scenario's relative paths resolve against the folder above it, so the copy
   // sits in a scenarios/ folder beside links to the shipped files.
   std::filesystem::create_directories(dir.file("scenarios"));
-  for (const char* f : {"tissues.json", "tf", "probe"}) std::filesystem::create_symlink(cfg + "/" + f, dir.file(f));
+  for (const char* f : {"tissues.json", "instruments.json", "tf", "probe"}) std::filesystem::create_symlink(cfg + "/" + f, dir.file(f));
   writeEdited("scenarios/phantom.json", dir.file("scenarios/a.json"), "\"spare_bricks\"", "\"spare_brickz\"");
   writeEdited("scenarios/phantom.json", dir.file("scenarios/b.json"), "\"radius_mm\"", "\"radius_mn\"");
   auto r = runMicrosim("run --headless --seconds 1 --scenario " + dir.file("scenarios/a.json"));
@@ -557,7 +557,7 @@ TEST(Cli, TheScenariosGpioLinesAreOpenedByRunTimingAndDevices) {
   test::TempDir dir;
   const std::string cfg = std::string(MICROSIM_SOURCE_DIR) + "/config";
   std::filesystem::create_directories(dir.file("scenarios"));
-  for (const char* f : {"tissues.json", "tf", "probe"}) std::filesystem::create_symlink(cfg + "/" + f, dir.file(f));
+  for (const char* f : {"tissues.json", "instruments.json", "tf", "probe"}) std::filesystem::create_symlink(cfg + "/" + f, dir.file(f));
   writeEdited("scenarios/phantom.json", dir.file("scenarios/gpio.json"), "\"spare_nodes\"",
               R"("gpio": {"footswitch": {"chip": "gpiochip0", "offset": 17, "active_low": true},
                          "fault": {"chip": "gpiochip0", "name": "FAULT"}}, "spare_nodes")");

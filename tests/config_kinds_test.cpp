@@ -13,6 +13,7 @@
 #include "scene/config_reader.h"
 #include "scene/error.h"
 #include "scene/raw_reader.h"
+#include "scene/instruments/instrument.h"
 #include "scene/tissue.h"
 
 namespace microsim {
@@ -76,11 +77,56 @@ TEST(ConfigKinds, TransferFunctionTyposAreRefused) {
   expectTypoNamed(kTf, edit(text, "\"reference_step_mm\"", "\"reference_step\""), "reference_step", "reference_step_mm");
 }
 
+const Parse kInstruments = [](const std::string& t, const std::string& s) { (void)InstrumentTable::parse(t, s); };
+
+TEST(ConfigKinds, InstrumentTableTyposAreRefused) {
+  const std::string text = shipped("instruments.json");
+  EXPECT_EQ(errorOf(kInstruments, text), "accepted");
+  expectTypoNamed(kInstruments, edit(text, "\"stall_force_n\"", "\"stall_forec_n\""), "instruments.drill.stall_forec_n",
+                  "stall_force_n");
+  // A drill-only key on the aspirator, and a law that does not exist.
+  EXPECT_NE(errorOf(kInstruments, edit(text, "\"suction\": 0.8", "\"suction\": 0.8, \"rpm\": 1000")).find("instruments.aspirator.rpm"),
+            std::string::npos);
+  EXPECT_NE(errorOf(kInstruments, edit(text, "\"law\": \"none\"", "\"law\": \"cauterise\"")).find("law"), std::string::npos);
+  // The shipped file is the built-in tray.
+  const InstrumentTable built_in, shipped_table = InstrumentTable::parse(text, "instruments.json");
+  EXPECT_EQ(built_in.names(), shipped_table.names());
+  for (const InstrumentType& t : built_in.types()) {
+    const InstrumentType* u = shipped_table.find(t.name);
+    ASSERT_NE(u, nullptr);
+    EXPECT_EQ(t.spec.tip_radius_mm, u->spec.tip_radius_mm);
+    EXPECT_EQ(t.spec.wear_coefficient, u->spec.wear_coefficient);
+    EXPECT_EQ(t.spec.stall_force_n, u->spec.stall_force_n);
+    EXPECT_EQ(t.spec.suction, u->spec.suction);
+    EXPECT_EQ(t.max_radius_mm, u->max_radius_mm);
+  }
+}
+
+// The scenario's tools name instruments of the tray, sized within its range.
+TEST(ConfigKinds, AScenarioNamesItsInstrumentsAndTheirSizesStrictly) {
+  const std::string text = shipped("scenarios/craniotomy.json");
+  EXPECT_EQ(errorOf(kScenario, text), "accepted");
+  const std::string unknown = errorOf(kScenario, edit(text, "\"kind\": \"drill\"", "\"kind\": \"laser\""));
+  EXPECT_NE(unknown.find("field 'tool.kind': no instrument \"laser\" on the tray (aspirator, bipolar, drill, probe)"), std::string::npos)
+      << unknown;
+  // A 7 mm burr: the tray holds 1-6 mm (radius 0.5-3).
+  const std::string big = errorOf(kScenario, edit(text, "\"radius_mm\": 3.0", "\"radius_mm\": 3.5"));
+  EXPECT_NE(big.find("field 'tool.radius_mm'"), std::string::npos) << big;
+  EXPECT_NE(big.find("0.5..3"), std::string::npos) << big;
+  const std::string burr = errorOf(kScenario, edit(text, "\"burr\": \"cutting\"", "\"burr\": \"diamnod\""));
+  EXPECT_NE(burr.find("tool.burr"), std::string::npos) << burr;
+  EXPECT_NE(errorOf(kScenario, edit(text, "{\"kind\": \"aspirator\", \"radius_mm\": 1.5}", "{\"kind\": \"aspirator\", \"burr\": \"cutting\"}"))
+                .find("only a drill takes a burr"),
+            std::string::npos);
+}
+
 TEST(ConfigKinds, TissueTableTyposAreRefused) {
   const std::string text = shipped("tissues.json");
   EXPECT_EQ(errorOf(kTissues, text), "accepted");
-  expectTypoNamed(kTissues, edit(text, "\"removal_per_s\"", "\"removal_per_sec\""), "tissues.0.removal_per_sec",
-                  "removal_per_s");
+  expectTypoNamed(kTissues, edit(text, "\"stiffness_n_per_mm\"", "\"stiffness_n_per_mn\""), "tissues.0.stiffness_n_per_mn",
+                  "stiffness_n_per_mm");
+  expectTypoNamed(kTissues, edit(text, "\"hardness_n_per_mm2\"", "\"hardnes_n_per_mm2\""), "tissues.1.hardnes_n_per_mm2",
+                  "hardness_n_per_mm2");
   expectTypoNamed(kTissues, edit(text, "\"tissues\"", "\"tissue\""), "tissue", "tissues");
 }
 

@@ -45,7 +45,7 @@ TEST(ConfigReader, UnknownKeysAreRefusedWithTheirPathAndTheNearestKey) {
   const std::string nested = errorOf(R"({"tool": {"radius_mn": 3}})");
   EXPECT_NE(nested.find("field 'tool.radius_mn': unknown key; did you mean 'radius_mm'?"), std::string::npos) << nested;
   EXPECT_NE(nested.find("known keys: kind, radius_mm"), std::string::npos) << nested;
-  EXPECT_EQ(errorOf(R"({"name": "x", "tool": {"kind": "probe", "radius_mm": 2}})"), "accepted");
+  EXPECT_EQ(errorOf(R"({"name": "x", "tool": {"kind": "probe", "radius_mm": 1}})"), "accepted");
 }
 
 TEST(ConfigReader, SchemaKeyIsAcceptedAtTheTopLevelOnly) {

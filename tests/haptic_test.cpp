@@ -344,3 +344,139 @@ TEST(SceneBuffer, AFullRingPausesCuttingAndLosesNothing) {
 
 }  // namespace
 }  // namespace microsim
+
+namespace microsim {
+namespace {
+
+// A bone slab (skull, label 2) under z = 32 mm in a 64^3 cube of 1 mm voxels.
+Llo boneSlab() {
+  Volume v;
+  v.dims = glm::ivec3(64);
+  v.samples.assign(v.voxelCount(), 0);
+  v.labels.assign(v.voxelCount(), 0);
+  for (int z = 0; z < 32; ++z)
+    for (int y = 0; y < 64; ++y)
+      for (int x = 0; x < 64; ++x) {
+        v.samples[v.index(x, y, z)] = 90;
+        v.labels[v.index(x, y, z)] = 2;
+      }
+  return encodeLlo(v, {8, 0.0, 0}, nullptr, 4096, 4096);
+}
+
+HapticConfig withTool(const InstrumentSpec& s) {
+  HapticConfig c = quiet();
+  c.instruments[0] = s;
+  return c;
+}
+
+// The drill pressed on bone at a held force: the loop's own force, the burr's speed and
+// the tissue's hardness give the removal rate of Archard's law, K F v / H.
+TEST(Instruments, TheDrillRemovesBoneAtArchardsRateForTheForceItPresses) {
+  const TissueTable tissues;
+  for (double force : {0.5, 1.0}) {
+    Llo llo = boneSlab();
+    SceneBuffer buf;
+    ManualProbe probe(8.0);
+    const InstrumentSpec drill = test::instrument("drill", 2.0);
+    HapticLoop h(probe, llo, tissues, buf, withTool(drill));
+    probe.position_mm = {32, 32, 40};
+    probe.buttons = kButtonCut;
+    // Spin up in the air (1 s: 6.7 time constants), then press with `force` by holding the
+    // device force/k below the tool as it advances.
+    int64_t k = 0;
+    for (; k < 1000; ++k) h.tick(k * 1000000, 1000000);
+    EXPECT_EQ(h.stats().removed.material[2], 0.0);  // running in the air removes nothing
+    double z_tool = 34.0, start_material = 0.0;
+    for (int i = 0; i < 600; ++i, ++k) {
+      probe.position_mm = {32, 32, z_tool - force / 1.5};
+      SessionTick out;
+      TickInput in;
+      in.now_ns = k * 1000000;
+      in.dt_ns = 1000000;
+      in.read_status = probe.read(in.reading, in.now_ns);
+      h.step(in, 0, &out);
+      z_tool = out.tool_mm[2];
+      if (i == 99) start_material = h.stats().removed.material[2];  // after the force ramp
+    }
+    const double removed_mm3 = h.stats().removed.material[2] - start_material;
+    const double v = 2.0 * M_PI * drill.rpm / 60.0 * drill.tip_radius_mm;
+    const double expect_mm3 = drill.wear_coefficient * force * v / 300.0 * 0.5;  // 0.5 s at H = 300 N/mm^2
+    std::printf("drill at %.1f N: %.3f mm^3 in 0.5 s, Archard %.3f\n", force, removed_mm3, expect_mm3);
+    EXPECT_NEAR(removed_mm3, expect_mm3, 0.03 * expect_mm3);
+    EXPECT_LT(z_tool, 34.0 - 0.05);  // it advanced into the bone
+  }
+}
+
+// The drill switched off, a probe and a bipolar pressed on bone, and the drill running
+// in free air: nothing is removed.
+TEST(Instruments, NothingIsRemovedWithoutContactOrWithTheDrillOffOrByAProbe) {
+  const TissueTable tissues;
+  for (const char* name : {"drill", "probe", "bipolar"}) {
+    for (uint32_t buttons : {0u, uint32_t(kButtonCut)}) {
+      if (std::string(name) == "drill" && buttons) continue;  // the drill on is the test above
+      Llo llo = boneSlab();
+      SceneBuffer buf;
+      ManualProbe probe(8.0);
+      HapticLoop h(probe, llo, tissues, buf, withTool(test::instrument(name, 2.0)));
+      probe.position_mm = {32, 32, 40};
+      probe.buttons = buttons;
+      for (int64_t k = 0; k < 2000; ++k) {
+        if (k >= 500) probe.position_mm.z = 33.0;  // pressing 1 mm in
+        h.tick(k * 1000000, 1000000);
+      }
+      EXPECT_EQ(h.stats().removed.voxels_touched, 0u) << name << " buttons " << buttons;
+      EXPECT_EQ(buf.editsSent(), 0u) << name;
+      EXPECT_GT(glm::length(probe.commanded_n), 1.0) << name;  // it was pressed on the bone
+    }
+  }
+}
+
+// The simulated hand (0.2 kg, 0.5 N/mm, 5 N s/m) pushes a 4 mm cutting burr 3 mm into
+// bone: the loop is closed through the force it renders. The drill advances as it
+// removes, the force settles near the grip's 1.5 N without sustained oscillation, and
+// the passivity observer's energy stays within a small bound.
+TEST(Instruments, UnderTheHandDrillingBoneIsStable) {
+  const TissueTable tissues;
+  Llo llo = boneSlab();
+  SceneBuffer buf(1 << 16);
+  SimProbe probe(script(R"({"max_force_n": 8.0, "hand": {"mass_kg": 0.2, "stiffness_n_per_mm": 0.5, "damping_n_s_per_mm": 0.005},
+    "waypoints": [{"position_mm": [32, 32, 40]}, {"position_mm": [32, 32, 40], "dwell_s": 0.5, "cut": true},
+                  {"position_mm": [32, 32, 31], "speed_mm_s": 20, "cut": true, "dwell_s": 3}]})"));
+  probe.open();
+  HapticLoop h(probe, llo, tissues, buf, withTool(test::instrument("drill", 2.0)));
+  std::vector<double> f, z;
+  for (int64_t k = 0; k < 4000; ++k) {
+    SessionTick out;
+    TickInput in;
+    in.now_ns = k * 1000000;
+    in.dt_ns = 1000000;
+    in.read_status = probe.read(in.reading, in.now_ns);
+    in.edit_room = true;
+    h.step(in, 0, &out);
+    f.push_back(glm::length(glm::dvec3(out.force_n[0], out.force_n[1], out.force_n[2])));
+    z.push_back(out.device_mm[2]);
+    CutRecord r;
+    while (buf.consumeEditFromRender(r)) {
+    }
+  }
+  // The last 2 s: the force's spread about its mean, after removing a straight trend in z.
+  double mean = 0.0;
+  for (size_t i = 2000; i < 4000; ++i) mean += f[i] / 2000.0;
+  double var = 0.0;
+  for (size_t i = 2000; i < 4000; ++i) var += (f[i] - mean) * (f[i] - mean) / 2000.0;
+  const double advance = z[2000] - z[3999];
+  std::printf("hand on bone: force %.3f N +- %.3f N (vibration included), advanced %.2f mm in 2 s, passivity %.4f J\n",
+              mean, std::sqrt(var), advance, h.stats().passivity_min_j);
+  // The grip (0.5 N/mm) and bone (1.5 N/mm) in series over the 3 mm press: 1.125 N at
+  // first, less as the drill advances towards the scripted point.
+  EXPECT_GT(mean, 0.3);
+  EXPECT_LT(mean, 1.2);
+  // The vibration alone is 0.4 N x sin: sd 0.28 N; an unstable contact grows past the clamp.
+  EXPECT_LT(std::sqrt(var), 0.4);
+  EXPECT_GT(advance, 0.1);  // the drill advances as it removes
+  EXPECT_GT(h.stats().removed.material[2], 1.0);
+  EXPECT_GT(h.stats().passivity_min_j, -0.01);
+}
+
+}  // namespace
+}  // namespace microsim

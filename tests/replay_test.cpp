@@ -28,6 +28,8 @@ struct FaultyScenario {
   test::TempDir dir;
   std::string path;
   FaultyScenario() {
+    std::ofstream(dir.file("instruments.json")) << R"({"instruments": {
+      "ablator": {"law": "ablate", "look": "probe", "radius_mm": 3, "min_radius_mm": 1, "max_radius_mm": 10}}})";
     std::ofstream(dir.file("probe.json")) << R"({"faults": {"disconnects": [[0.4, 0.2]], "drop_probability": 0.05},
       "waypoints": [{"position_mm": [100, 100, 230]},
                     {"position_mm": [100, 100, 180], "speed_mm_s": 100, "cut": true},
@@ -35,7 +37,8 @@ struct FaultyScenario {
                     {"position_mm": [100, 100, 230], "speed_mm_s": 200}]})";
     path = dir.file("faulty.json");
     std::ofstream(path) << R"({"name": "faulty", "tissues": ")" << kConfig << R"(/tissues.json", "tf": ")" << kConfig
-                        << R"(/tf/opaque.json", "tool": {"kind": "probe", "radius_mm": 3}, "spare_nodes": 8192, "spare_bricks": 4096,
+                        << R"(/tf/opaque.json", "instruments": ")" << dir.file("instruments.json")
+                        << R"(", "tool": {"kind": "ablator", "radius_mm": 3}, "spare_nodes": 8192, "spare_bricks": 4096,
       "variants": [{"volume": "phantom:64", "probe_script": ")"
                         << dir.file("probe.json") << R"(",
         "microscope": {"target_mm": [100, 100, 175], "elevation_deg": 80, "distance_mm": 120, "width": 64, "height": 64},

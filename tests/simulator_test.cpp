@@ -37,9 +37,13 @@ struct GhostScenario {
   explicit GhostScenario(const std::string& extra_fault = "", const std::string& waypoints = "",
                          const std::string& top = "") {
     std::ofstream(dir.file("tissues.json")) << R"({"tissues": {
-      "1": {"name": "skin", "removal_per_s": 3000}, "2": {"name": "skull", "removal_per_s": 3000},
-      "3": {"name": "csf", "removal_per_s": 3000}, "4": {"name": "brain", "removal_per_s": 3000},
-      "5": {"name": "vessel", "removal_per_s": 3000}, "6": {"name": "tumour", "removal_per_s": 3000, "target": true}}})";
+      "1": {"name": "skin", "stiffness_n_per_mm": 0.25}, "2": {"name": "skull", "stiffness_n_per_mm": 1.5},
+      "3": {"name": "csf"}, "4": {"name": "brain", "stiffness_n_per_mm": 0.12},
+      "5": {"name": "vessel", "stiffness_n_per_mm": 0.2}, "6": {"name": "tumour", "stiffness_n_per_mm": 0.18, "target": true}}})";
+    // An ablator: the tip's sphere about the device goes at once, as `render --cut` does offline.
+    std::ofstream(dir.file("instruments.json")) << R"({"instruments": {
+      "ablator": {"law": "ablate", "look": "probe", "radius_mm": 6, "min_radius_mm": 1, "max_radius_mm": 10},
+      "small_ablator": {"law": "ablate", "look": "sucker", "radius_mm": 3, "min_radius_mm": 1, "max_radius_mm": 10}}})";
     std::string wp = R"({"position_mm": [100, 100, 260]})";
     for (const glm::dvec3& c : cuts) {
       wp += ",{\"position_mm\": [" + std::to_string(c.x) + "," + std::to_string(c.y) + "," + std::to_string(c.z) +
@@ -52,7 +56,8 @@ struct GhostScenario {
     std::ofstream(dir.file("probe.json")) << "{" << extra_fault << "\"waypoints\": [" << (waypoints.empty() ? wp : waypoints) << "]}";
     path = dir.file("ghost.json");
     std::ofstream(path) << "{" << top << R"("name": "ghost", "tissues": ")" << dir.file("tissues.json") << R"(", "tf": ")" << kConfig
-                        << R"(/tf/opaque.json", "tool": {"kind": "probe", "radius_mm": )" << radius
+                        << R"(/tf/opaque.json", "instruments": ")" << dir.file("instruments.json")
+                        << R"(", "tool": {"kind": "ablator", "radius_mm": )" << radius
                         << R"(}, "spare_nodes": 8192, "spare_bricks": 4096,
       "variants": [{"volume": "phantom:64", "probe_script": ")"
                         << dir.file("probe.json") << R"(",
@@ -197,7 +202,8 @@ TEST(Simulator, NoEditIsLostAcrossATenSecondRenderStall) {
   test::glContext();
   // Cutting all the time, always into fresh tissue: passes across the head at
   // different heights (about 12 s of path).
-  std::string path;
+  // It comes in from above: a tool that starts inside tissue touches nothing until out.
+  std::string path = R"({"position_mm": [60, 80, 260]},{"position_mm": [60, 80, 120], "speed_mm_s": 400, "cut": true},)";
   for (int k = 0; k < 7; ++k) {
     const int z = 120 + 10 * k, y = 80 + 6 * k;
     path += std::string(k ? "," : "") + "{\"position_mm\": [60, " + std::to_string(y) + ", " + std::to_string(z) +
@@ -593,7 +599,7 @@ TEST(Controls, ATakenUpToolCutsWithItsRadiusAndTheRecordingReplaysIt) {
   {
     std::ifstream in(g.path);
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    text.replace(text.find("{"), 1, R"({"tools": [{"kind": "sucker", "radius_mm": 3}], )");
+    text.replace(text.find("{"), 1, R"({"tools": [{"kind": "small_ablator", "radius_mm": 3}], )");
     std::ofstream(g.path) << text;
   }
   test::TempDir dir;
@@ -623,7 +629,7 @@ TEST(Controls, ATakenUpToolCutsWithItsRadiusAndTheRecordingReplaysIt) {
   }
   EXPECT_GT(probe_cuts, 0u);
   EXPECT_GT(sucker_cuts, 0u);
-  EXPECT_TRUE(hasEvent(rec.events, "tool", "1 sucker"));
+  EXPECT_TRUE(hasEvent(rec.events, "tool", "1 small_ablator"));
   const ReplayResult r = replaySession(o.record_path);
   EXPECT_TRUE(r.matches()) << r.ticks_differing << " ticks differ from " << r.first_difference_tick;
 }

@@ -227,8 +227,10 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
     spec.shaft_length_mm = spec.spec.shaft_length_mm;
     return spec;
   };
-  if (!top.has("tool")) top.fail("tool", "required: the instrument in hand at the start, {\"kind\": \"drill\", ...}");
-  const ToolSpec first = readTool(top.child("tool", kToolKeys));
+  // Without a "tool" the trainee holds the probe, a blunt dissector that removes nothing.
+  static constexpr std::string_view kProbeOnly = R"({"kind": "probe"})";
+  const cfg::Json probe_only = cfg::Json::parse(kProbeOnly);
+  const ToolSpec first = readTool(top.has("tool") ? top.child("tool", kToolKeys) : cfg::Object(probe_only, path, "tool", kToolKeys));
   s.tool = first.kind;
   s.tool_radius_mm = first.radius_mm;
   s.tool_shaft_radius_mm = first.shaft_radius_mm;

@@ -22,10 +22,13 @@ constexpr std::string_view kLooks[]{"probe", "sucker", "scalpel", "forceps", "ne
 InstrumentType readInstrument(const std::string& name, const cfg::Object& o) {
   InstrumentType t;
   t.name = name;
-  const std::string law = o.choice("law", {"abrasive", "aspirate", "none"}, "");
-  if (law.empty()) o.fail("law", "required: \"abrasive\" (a drill), \"aspirate\" (a sucker) or \"none\"");
+  const std::string law = o.choice("law", {"abrasive", "aspirate", "ablate", "none"}, "");
+  if (law.empty()) o.fail("law", "required: \"abrasive\" (a drill), \"aspirate\" (a sucker), \"ablate\" or \"none\"");
   InstrumentSpec& s = t.spec;
-  s.law = law == "abrasive" ? InstrumentLaw::kAbrasive : law == "aspirate" ? InstrumentLaw::kAspirate : InstrumentLaw::kNone;
+  s.law = law == "abrasive"   ? InstrumentLaw::kAbrasive
+          : law == "aspirate" ? InstrumentLaw::kAspirate
+          : law == "ablate"   ? InstrumentLaw::kAblate
+                              : InstrumentLaw::kNone;
   t.look = o.choice("look", cfg::Keys(kLooks), "probe");
   t.min_radius_mm = o.number("min_radius_mm", 0.1, 50, t.min_radius_mm);
   t.max_radius_mm = o.number("max_radius_mm", t.min_radius_mm, 50, t.max_radius_mm);
@@ -92,6 +95,7 @@ const char* instrumentLawName(InstrumentLaw law) noexcept {
   switch (law) {
     case InstrumentLaw::kAbrasive: return "abrasive";
     case InstrumentLaw::kAspirate: return "aspirate";
+    case InstrumentLaw::kAblate: return "ablate";
     case InstrumentLaw::kNone: break;
   }
   return "none";

@@ -11,6 +11,9 @@
 //              contact at its rotation frequency folded into the device's band.
 //   aspirator  suction: each voxel at the mouth loses suction * aspiration_per_s of
 //              its material a second (the tissue's figure; 0 for bone: never).
+//   ablate     everything inside the tip's sphere about the device goes at once while
+//              the switch is held and the tip touches (a laser; scripted demonstrations
+//              and the render tests' exact cuts). Not on the shipped tray.
 //   bipolar    removes nothing (coagulates: the bleeding model's, later).
 //   probe      removes nothing: a blunt dissector for palpation.
 //
@@ -24,7 +27,7 @@
 
 namespace microsim {
 
-enum class InstrumentLaw : uint8_t { kNone = 0, kAbrasive = 1, kAspirate = 2 };
+enum class InstrumentLaw : uint8_t { kNone = 0, kAbrasive = 1, kAspirate = 2, kAblate = 3 };
 const char* instrumentLawName(InstrumentLaw law) noexcept;
 
 // One instrument as the haptic thread uses it: its shape and its law's constants.

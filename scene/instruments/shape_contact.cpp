@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "scene/instruments/wear.h"
+
 namespace microsim {
 namespace {
 
@@ -68,27 +70,28 @@ void ShapeContact::placeShaft(glm::dvec3 axis) noexcept {
   }
 }
 
-bool ShapeContact::solidVoxel(int x, int y, int z, bool rigid_only, uint8_t* label) const noexcept {
+double ShapeContact::solidVoxel(int x, int y, int z, bool rigid_only, uint8_t* label) const noexcept {
   const int e = llo_.treeEdge();
-  if (unsigned(x) >= unsigned(e) || unsigned(y) >= unsigned(e) || unsigned(z) >= unsigned(e)) return false;
+  if (unsigned(x) >= unsigned(e) || unsigned(y) >= unsigned(e) || unsigned(z) >= unsigned(e)) return 0.0;
   const int s = llo_.meta().brick_log2;
   const uint32_t leaf = llo_.leafAtCell(x >> s, y >> s, z >> s);
-  if (leaf == kNoNode) return false;
+  if (leaf == kNoNode) return 0.0;
   const LloNode& n = llo_.node(leaf);
   uint8_t l, v;
+  size_t i = 0;
   if (n.kind == NodeKind::kMean) {
     l = n.label;
     v = n.mean;
   } else {
     const int m = llo_.brickEdge() - 1;
-    const size_t i = ((size_t(z & m) << s) + size_t(y & m)) << s | size_t(x & m);
+    i = ((size_t(z & m) << s) + size_t(y & m)) << s | size_t(x & m);
     l = llo_.brickLabels(n.brick)[i];
     v = llo_.brickSamples(n.brick)[i];
   }
   const TissueProps& t = tissues_[l];
-  if (!t.solid() || v == 0 || (rigid_only && !t.rigid)) return false;
+  if (!t.solid() || v == 0 || (rigid_only && !t.rigid)) return 0.0;
   *label = l;
-  return true;
+  return material_ && n.kind == NodeKind::kBrick ? material_->left(n.brick, uint32_t(i)) : 1.0;
 }
 
 double ShapeContact::occupancy(glm::dvec3 p, bool rigid_only, glm::dvec3* gradient, uint8_t* label) const noexcept {
@@ -101,7 +104,7 @@ double ShapeContact::occupancy(glm::dvec3 p, bool rigid_only, glm::dvec3* gradie
   for (int k = 0; k < 8; ++k) {
     const int dx = k & 1, dy = (k >> 1) & 1, dz = k >> 2;
     uint8_t l = 0;
-    c[k] = solidVoxel(x + dx, y + dy, z + dz, rigid_only, &l) ? 1.0 : 0.0;
+    c[k] = solidVoxel(x + dx, y + dy, z + dz, rigid_only, &l);
     if (label && c[k] > 0.0) {
       const double w = (dx ? f.x : 1 - f.x) * (dy ? f.y : 1 - f.y) * (dz ? f.z : 1 - f.z);
       if (w > best) {

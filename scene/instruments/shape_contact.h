@@ -3,9 +3,10 @@
 // Ruspini's sphere form) made of the tip's sphere and the shaft's capsule, held outside
 // the tissue while the device goes where the hand puts it.
 //
-// The tissue is the iso-surface 1/2 of a trilinear occupancy field over the voxels (1
-// for a solid tissue, 0 elsewhere): a surface that is continuous across voxel faces, so
-// that a tip sliding over a voxelised slope rises smoothly, not step by step. The shape
+// The tissue is the iso-surface 1/2 of a trilinear occupancy field over the voxels (the
+// material a solid voxel has left, scene/instruments/wear.h: 1 when whole; 0 elsewhere):
+// a surface that is continuous across voxel faces, so that a tip sliding over a
+// voxelised slope rises smoothly, and that recedes smoothly as a drill wears it. The shape
 // is a point shell (VOXEL-MAN's, Petersik et al. 2003) over the tip sphere and the
 // shaft's cylinder, about a voxel apart; the tip touches every solid tissue, the shaft
 // only rigid ones (bone: a shaft cannot go through the skull, but brain yields to it).
@@ -64,6 +65,8 @@ class ShapeContact {
   ShapeContact(const Llo& llo, const TissueTable& tissues, ContactParams params) noexcept;
   // The instrument in hand (setup or haptic thread: noexcept, no allocation).
   void setShape(const ContactShape& shape) noexcept;
+  // The worn voxels' material (setup; may be null: every solid voxel is whole).
+  void useMaterial(const class MaterialField* material) noexcept { material_ = material; }
   const ContactShape& shape() const noexcept { return shape_; }
   // Puts the proxy at the device; the shape is embedded when it overlaps tissue there.
   void reset(glm::dvec3 position_mm, glm::dvec3 axis) noexcept;
@@ -85,11 +88,12 @@ class ShapeContact {
     bool tip = false, shaft = false;
   };
   bool overlaps(glm::dvec3 c, Hit* hit, double inflate_mm) const noexcept;
-  bool solidVoxel(int x, int y, int z, bool rigid_only, uint8_t* label) const noexcept;
+  double solidVoxel(int x, int y, int z, bool rigid_only, uint8_t* label) const noexcept;  // occupancy 0..1
   void placeShaft(glm::dvec3 axis) noexcept;
 
   const Llo& llo_;
   const TissueTable& tissues_;
+  const MaterialField* material_ = nullptr;
   ContactParams p_;
   ContactShape shape_;
   glm::dvec3 inv_spacing_{1.0};

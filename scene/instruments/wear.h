@@ -36,6 +36,12 @@ class MaterialField {
   // The packed state of brick b's voxels (intensity at first wear << 24 | material
   // left in 1/2^24; 0: not worn yet), or nullptr when no room is left. noexcept.
   uint32_t* brick(uint32_t b) noexcept;
+  // The fraction of voxel `index` of LLO brick b that is left (1: not worn). noexcept.
+  double left(uint32_t b, uint32_t index) const noexcept {
+    if (b >= index_.size() || index_[b] == kNoBrick) return 1.0;
+    const uint32_t w = state_[size_t(index_[b]) * voxels_ + index];
+    return w == 0 ? 1.0 : double(w & kFull) / double(kFull);
+  }
   size_t wornBricks() const noexcept { return used_; }
   size_t capacity() const noexcept { return capacity_; }
   static constexpr uint32_t kFull = (1u << 24) - 1;
