@@ -33,7 +33,7 @@ double ProbeScript::duration_s() const noexcept {
 // (ProbeScript).
 constexpr std::string_view kScriptKeys[]{"waypoints", "loop", "max_force_n", "max_stiffness_n_per_mm", "faults", "hand"};
 constexpr std::string_view kHandKeys[]{"mass_kg", "stiffness_n_per_mm", "damping_n_s_per_mm"};
-constexpr std::string_view kWaypointKeys[]{"position_mm", "speed_mm_s", "dwell_s", "cut"};
+constexpr std::string_view kWaypointKeys[]{"position_mm", "speed_mm_s", "dwell_s", "cut", "tool"};
 constexpr std::string_view kFaultKeys[]{"latency_ticks", "jitter_mm", "drop_probability", "seed", "disconnects"};
 
 ProbeScript ProbeScript::parse(std::string_view text, const std::string& source) {
@@ -48,6 +48,7 @@ ProbeScript ProbeScript::parse(std::string_view text, const std::string& source)
     p.speed_mm_s = w.number("speed_mm_s", 1e-3, 1e4, p.speed_mm_s);
     p.dwell_s = w.number("dwell_s", 0, 1e5, p.dwell_s);
     p.cut = w.flag("cut", p.cut);
+    p.tool = int(w.integer("tool", 0, 7, p.tool));
     s.waypoints.push_back(p);
   }
   s.loop = top.flag("loop", s.loop);
@@ -132,6 +133,18 @@ ProbeState SimProbe::scripted(double t) const noexcept {
   }
   s.buttons = w[i].cut ? uint32_t(kButtonCut) : 0u;
   return s;
+}
+
+int SimProbe::scriptedTool(int64_t now_ns) const noexcept {
+  if (start_ns_ < 0 || arrive_s_.empty()) return -1;
+  double t = double(now_ns - start_ns_) * 1e-9;
+  const double total = leave_s_.back();
+  if (script_.loop && total > 0.0) t = std::fmod(t, total);
+  size_t i = 0;
+  while (i + 1 < script_.waypoints.size() && t >= leave_s_[i]) ++i;
+  for (size_t k = i + 1; k-- > 0;)
+    if (script_.waypoints[k].tool >= 0) return script_.waypoints[k].tool;
+  return -1;
 }
 
 bool SimProbe::finished(int64_t now_ns) const noexcept {

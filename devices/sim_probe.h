@@ -5,14 +5,16 @@
 //
 // Script:
 //   { "loop": false,
-//     "waypoints": [ {"position_mm": [x, y, z], "speed_mm_s": 20, "cut": false, "dwell_s": 0}, ... ],
+//     "waypoints": [ {"position_mm": [x, y, z], "speed_mm_s": 20, "cut": false, "dwell_s": 0, "tool": 1}, ... ],
 //     "faults": { "latency_ticks": 0, "jitter_mm": 0.0, "drop_probability": 0.0,
 //                 "disconnects": [[start_s, duration_s], ...], "seed": 1 },
 //     "max_force_n": 8.0, "max_stiffness_n_per_mm": 3.0,
 //     "hand": {"mass_kg": 0.2, "stiffness_n_per_mm": 0.5, "damping_n_s_per_mm": 0.005} }
 // The probe moves from each waypoint to the next at the next one's speed, dwelling
 // `dwell_s` on arrival; `cut` holds the cut button while travelling towards and
-// dwelling at that waypoint. Positions are in the scene frame [mm].
+// dwelling at that waypoint; `tool` takes up that instrument of the scenario's tray on
+// the way there (the simulator changes it as the T key does, and the recording keeps
+// it). Positions are in the scene frame [mm].
 //
 // Without "hand" the probe is where the script says, whatever force it is sent (an
 // open loop). With it the script moves a hand, and the handle follows it through a
@@ -34,6 +36,7 @@ struct ProbeScript {
     double speed_mm_s = 20.0;
     bool cut = false;
     double dwell_s = 0.0;
+    int tool = -1;  // take up this instrument of the tray on the way here (-1: keep the one in hand)
   };
   std::vector<Waypoint> waypoints;
   bool loop = false;
@@ -71,6 +74,9 @@ class SimProbe final : public Probe {
   ProbeState scripted(double t_s) const noexcept;
   glm::dvec3 lastForce() const noexcept { return last_force_; }
   bool finished(int64_t now_ns) const noexcept;
+  // The instrument the script has in hand at now_ns (the last "tool" given up to the
+  // waypoint it moves towards), or -1 when it has named none yet. Any thread.
+  int scriptedTool(int64_t now_ns) const noexcept;
 
  private:
   ProbeScript script_;

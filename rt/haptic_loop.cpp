@@ -108,6 +108,7 @@ void HapticLoop::reset(const TickInput& in) noexcept {
   if (have_state_) contact_.reset(state_.position_mm, cfg_.tool_axis);
   motor_.reset();
   give_way_ticks_ = 0;
+  falling_ = false;
   last_force_ = glm::dvec3(0.0);
   since_recovery_ = 0;
   resets_done_live_.fetch_add(1, std::memory_order_relaxed);
@@ -319,13 +320,15 @@ glm::dvec3 HapticLoop::shapeForce(const ContactResult& c, const TickInput& in, b
   const double press = probe_.capabilities().has_force() ? std::min(c.normal_force_n, max_f) : c.normal_force_n;
   motor_.step(spec, switch_on && spec.law == InstrumentLaw::kAbrasive, c.tip_contact ? press : 0.0, dt);
   glm::dvec3 f = c.force_n;
-  if (c.tip_contact && motor_.speed() > 0.0) f += motor_.vibrationN(spec, tissues_[c.label].vibration_n) * c.normal;
-  // Tissue giving way under the tool: the force falls no faster than the configured rate.
+  // Tissue giving way under the tool: the contact's force falls no faster than the
+  // configured rate (the vibration rides on it, unlimited).
   const double prev = glm::length(last_force_), now = glm::length(f);
   const double floor_n = prev - cfg_.force_fall_n_per_s * dt;
-  if (give_way_ticks_ > 0 && now < floor_n && floor_n > 0.0)
-    f = (now > 1e-9 ? f / now : last_force_ / prev) * floor_n;
+  // Once it has begun, the ramp down goes on until the contact's own force catches up.
+  falling_ = (give_way_ticks_ > 0 || falling_) && now < floor_n && floor_n > 0.0;
+  if (falling_) f = (now > 1e-9 ? f / now : last_force_ / prev) * floor_n;
   last_force_ = f;
+  if (c.tip_contact && motor_.speed() > 0.0) f += motor_.vibrationN(spec, tissues_[c.label].vibration_n) * c.normal;
   return f;
 }
 

@@ -190,6 +190,7 @@ class HapticLoop {
   DrillMotor motor_;
   uint8_t tool_in_hand_ = 0;
   int give_way_ticks_ = 0;         // ticks left in which tissue has just given way
+  bool falling_ = false;           // the force is being ramped down after tissue gave way
   glm::dvec3 last_force_{0.0};     // the force commanded last tick (before the ramp)
   BlackBox blackbox_;
   HapticStats stats_;

@@ -1,14 +1,21 @@
 #!/usr/bin/python3
 """Writes config/probe/craniotomy_ch2.json: the scripted craniotomy on ch2, made the way a
 surgeon opens the head over a tumour (the tumour of config/scenarios/craniotomy.json, at
-(120, 130, 122) mm with a 10 mm radius):
+(120, 130, 122) mm with a 10 mm radius), along the microscope's axis (azimuth 20, elevation
+70 degrees: the shaft of every instrument points that way, so the approach is a cylinder
+about that axis through the tumour, and the instruments' shafts run down it):
 
-1. the bone window: a disc of WINDOW_MM diameter over the tumour, skin and skull taken
-   down in layers of LAYER_MM by a raster of passes LINE_MM apart (at this point on ch2
-   the scalp is at z = 161 mm, the bone ends at z = 140 mm and the brain begins);
-2. the dura: one narrower layer just under the bone;
-3. the way down: a corticotomy of CORRIDOR_MM to the tumour's top (z = 132 mm);
-4. the tumour: rings that hollow it out from the top down.
+1. the bone window, with the drill (tool 0, a 6 mm cutting burr): a disc of WINDOW_MM
+   diameter taken down in layers of LAYER_MM, each a raster of passes LINE_MM apart, from
+   the scalp to the bone's end. Measured along the axis from the tumour's centre on the
+   scenario's labels (`microsim labels`): the scalp at 35 mm, the skull from 24 mm to
+   12.5 mm, then brain, the tumour from 10 mm;
+2. the tumour, with the aspirator (tool 1): rings that hollow it out from the top down.
+
+The simulated hand holds each waypoint through a fingertip grip ("hand"), so a waypoint
+below the tissue's surface presses with the grip's force and the burr goes down as fast
+as the bone wears (Archard's law): each layer's waypoints lie PRESS_MM under the layer,
+and the passes are slow enough (BONE_SPEED) for the burr to keep up.
 
 Run it again after changing a figure; the JSON it writes is committed.
 """
@@ -16,84 +23,102 @@ import json
 import math
 import os
 
-CENTRE = (120.0, 130.0)
-WINDOW_MM = 24.0      # the bone window's diameter (2-3 cm)
-LINE_MM = 2.8         # raster pass spacing (the tool is a 2 mm-radius ball)
+CENTRE = (120.0, 130.0, 122.0)          # the tumour's centre
+AZIMUTH, ELEVATION = 20.0, 70.0         # the microscope's, in the scenario
+WINDOW_MM = 16.0                        # the bone window's diameter
+LINE_MM = 4.0                           # raster pass spacing (a 6 mm burr)
 LAYER_MM = 3.5
-SCALP_Z, BONE_END_Z = 161.0, 142.0
-DURA_Z = 139.5
-CORRIDOR_MM = 10.0
-TUMOUR_TOP_Z, TUMOUR_Z, TUMOUR_R = 132.0, 122.0, 10.0
-FAST, CUT = 30.0, 30.0  # mm/s: moving in air, cutting
+PRESS_MM = 1.5                          # how far under the layer the hand aims
+BURR_R, SUCKER_R = 3.0, 1.5             # the tools' tip radii (the scenario's)
+SCALP_S, BONE_END_S = 35.0, 12.5        # along the axis from the tumour's centre [mm]
+TUMOUR_TOP_S, TUMOUR_R = 10.0, 10.0
+FAST, BONE_SPEED, SUCK_SPEED = 30.0, 6.0, 15.0  # mm/s: in air, drilling, aspirating
 
 
-def point(x, y, z, speed, cut, dwell=0.0):
-    w = {"position_mm": [round(x, 2), round(y, 2), round(z, 2)], "speed_mm_s": speed}
+def frame():
+    az, el = math.radians(AZIMUTH), math.radians(ELEVATION)
+    a = (math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el))
+    u = (a[2], 0.0, -a[0])  # a x (0, 1, 0), normalised
+    n = math.hypot(u[0], u[2])
+    u = (u[0] / n, 0.0, u[2] / n)
+    v = (a[1] * u[2] - a[2] * u[1], a[2] * u[0] - a[0] * u[2], a[0] * u[1] - a[1] * u[0])
+    return a, u, v
+
+
+A, U, V = frame()
+
+
+def at(s, du, dv):
+    """The point s along the axis from the tumour's centre, du and dv across it."""
+    return [round(CENTRE[k] + s * A[k] + du * U[k] + dv * V[k], 2) for k in range(3)]
+
+
+def point(p, speed, cut, dwell=0.0, tool=None):
+    w = {"position_mm": p, "speed_mm_s": speed}
     if cut:
         w["cut"] = True
     if dwell:
         w["dwell_s"] = dwell
+    if tool is not None:
+        w["tool"] = tool
     return w
 
 
-def raster(z, diameter, speed, flip):
-    """Passes along x across a disc, alternating direction (a boustrophedon)."""
+def raster(s, diameter, speed, flip):
+    """Passes across a disc at s, alternating direction (a boustrophedon)."""
     r = diameter / 2.0
     out = []
     n = int(diameter // LINE_MM) + 1
     for k in range(n):
-        dy = -r + (k + 0.5) * diameter / n
-        half = math.sqrt(max(r * r - dy * dy, 0.0))
-        xs = (-half, half) if (k % 2 == 0) != flip else (half, -half)
-        for dx in xs:
-            out.append(point(CENTRE[0] + dx, CENTRE[1] + dy, z, speed, True))
+        dv = -r + (k + 0.5) * diameter / n
+        half = math.sqrt(max(r * r - dv * dv, 0.0))
+        us = (-half, half) if (k % 2 == 0) != flip else (half, -half)
+        for du in us:
+            out.append(point(at(s, du, dv), speed, True))
     return out
 
 
-def ring(z, radius, speed, steps=12):
-    return [point(CENTRE[0] + radius * math.cos(2 * math.pi * i / steps),
-                  CENTRE[1] + radius * math.sin(2 * math.pi * i / steps), z, speed, True)
-            for i in range(steps + 1)]
+def ring(s, radius, speed, steps=12):
+    return [point(at(s, radius * math.cos(2 * math.pi * i / steps), radius * math.sin(2 * math.pi * i / steps)),
+                  speed, True) for i in range(steps + 1)]
 
 
 def waypoints():
-    w = [point(CENTRE[0], CENTRE[1], 190, FAST, False),
-         point(CENTRE[0] - WINDOW_MM / 2, CENTRE[1], SCALP_Z + 2, FAST, False, 0.3)]
-    z, flip = SCALP_Z - 1.0, False
-    while z > BONE_END_Z - 0.5:                 # skin, then skull
-        w += raster(z, WINDOW_MM, CUT, flip)
-        z -= LAYER_MM
+    w = [point(at(70, 0, 0), FAST, False, tool=0),
+         point(at(SCALP_S + BURR_R + 2, -WINDOW_MM / 2, 0), FAST, False, 0.3)]
+    # The drill: each layer's burr bottom from just under the scalp to the bone's end.
+    bottom, flip = SCALP_S - LAYER_MM, False
+    while bottom >= BONE_END_S - 0.01:
+        w += raster(bottom + BURR_R - PRESS_MM, WINDOW_MM, BONE_SPEED, flip)
+        bottom -= LAYER_MM
         flip = not flip
-    w += raster(DURA_Z, WINDOW_MM - 6.0, CUT, flip)  # the dura, inside the bone edge
-    z = DURA_Z - LAYER_MM
-    while z > TUMOUR_TOP_Z - 0.5:               # through the cortex to the tumour
-        w += raster(z, CORRIDOR_MM, CUT * 0.6, flip)
-        z -= LAYER_MM
-        flip = not flip
-    z = TUMOUR_TOP_Z - 2.0
-    while z >= TUMOUR_Z - 6.0:                  # the tumour, hollowed out ring by ring
-        reach = math.sqrt(max(TUMOUR_R ** 2 - (z - TUMOUR_Z) ** 2, 1.0)) - 3.0
-        for r in (3.0, max(reach, 3.0)):
-            w += ring(z, r, 10.0)
-        z -= 3.0
-    w.append(point(CENTRE[0], CENTRE[1], 150, FAST, False))
-    w.append(point(175, 130, 200, FAST, False))
+    # Lift out of the window, take up the aspirator, and go down its middle.
+    w.append(point(at(bottom + 2 * LAYER_MM + BURR_R + 4, 0, 0), FAST, False))
+    w.append(point(at(TUMOUR_TOP_S + SUCKER_R + 2, 0, 0), FAST, False, 0.3, tool=1))
+    s = TUMOUR_TOP_S - 1.0
+    while s >= -6.0:  # the tumour, hollowed out ring by ring
+        reach = math.sqrt(max(TUMOUR_R ** 2 - s ** 2, 1.0)) - SUCKER_R - 1.0
+        for r in (1.5, max(reach, 1.5)):
+            w += ring(s + SUCKER_R - PRESS_MM, r, SUCK_SPEED)
+        s -= 2.0
+    w.append(point(at(30, 0, 0), FAST, False))
+    w.append(point([175, 130, 200], FAST, False))
     return w
 
 
 def main():
-    doc = {"$schema": "../schema/probe.schema.json", "max_force_n": 4.0, "max_stiffness_n_per_mm": 3.0,
-           "waypoints": waypoints()}
+    pts = waypoints()
     here = os.path.dirname(os.path.abspath(__file__))
     out = os.path.join(here, "..", "config", "probe", "craniotomy_ch2.json")
     with open(out, "w") as f:
         f.write("{\n")
         f.write('  "$schema": "../schema/probe.schema.json",\n')
-        f.write('  "max_force_n": 4.0,\n  "max_stiffness_n_per_mm": 3.0,\n  "waypoints": [\n')
-        f.write(",\n".join("    " + json.dumps(p) for p in doc["waypoints"]))
+        f.write('  "max_force_n": 4.0,\n  "max_stiffness_n_per_mm": 3.0,\n')
+        f.write('  "hand": {"mass_kg": 0.2, "stiffness_n_per_mm": 0.5, "damping_n_s_per_mm": 0.005},\n')
+        f.write('  "waypoints": [\n')
+        f.write(",\n".join("    " + json.dumps(p) for p in pts))
         f.write("\n  ]\n}\n")
     length, t = 0.0, 0.0
-    pts = doc["waypoints"]
     for a, b in zip(pts, pts[1:]):
         d = math.dist(a["position_mm"], b["position_mm"])
         length += d

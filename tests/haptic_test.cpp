@@ -407,6 +407,52 @@ TEST(Instruments, TheDrillRemovesBoneAtArchardsRateForTheForceItPresses) {
   }
 }
 
+// A 2 mm plate of bone over air, drilled through with the device held 2 mm under it:
+// when the plate gives way the force falls no faster than the configured 20 N/s, so
+// breaking through does not kick the hand.
+TEST(Instruments, BreakingThroughBoneDoesNotKick) {
+  const TissueTable tissues;
+  Volume v;
+  v.dims = glm::ivec3(64);
+  v.samples.assign(v.voxelCount(), 0);
+  v.labels.assign(v.voxelCount(), 0);
+  for (int z = 30; z < 32; ++z)
+    for (int y = 0; y < 64; ++y)
+      for (int x = 0; x < 64; ++x) {
+        v.samples[v.index(x, y, z)] = 90;
+        v.labels[v.index(x, y, z)] = 2;
+      }
+  Llo llo = encodeLlo(v, {8, 0.0, 0}, nullptr, 4096, 4096);
+  SceneBuffer buf(1 << 16);
+  // The hand aims 8 mm under the plate's top: 0.5 N/mm in series with bone's 1.5 N/mm.
+  SimProbe probe(script(R"({"max_force_n": 8.0, "hand": {"mass_kg": 0.2, "stiffness_n_per_mm": 0.5, "damping_n_s_per_mm": 0.005},
+    "waypoints": [{"position_mm": [32, 32, 40]}, {"position_mm": [32, 32, 40], "dwell_s": 0.3, "cut": true},
+                  {"position_mm": [32, 32, 26], "speed_mm_s": 20, "cut": true, "dwell_s": 20}]})"));
+  probe.open();
+  InstrumentSpec quiet_burr = test::instrument("drill", 2.0);
+  quiet_burr.vibration_scale = 0.0;  // the contact's force alone (the vibration rides on it)
+  HapticConfig cfg = withTool(quiet_burr);
+  HapticLoop h(probe, llo, tissues, buf, cfg);
+  double worst_drop_n_per_s = 0.0, peak = 0.0;
+  glm::dvec3 last(0.0);
+  int zero_ticks = 0;
+  for (int64_t k = 0; k < 20000 && zero_ticks < 200; ++k) {
+    h.tick(k * 1000000, 1000000);
+    const double f = glm::length(probe.lastForce()), drop = (glm::length(last) - f) * 1000.0;
+    if (k > 400) worst_drop_n_per_s = std::max(worst_drop_n_per_s, drop);
+    peak = std::max(peak, f);
+    zero_ticks = k > 1500 && f == 0.0 ? zero_ticks + 1 : 0;
+    last = probe.lastForce();
+    CutRecord r;
+    while (buf.consumeEditFromRender(r)) {
+    }
+  }
+  std::printf("break-through: peak %.2f N, fastest fall %.1f N/s\n", peak, worst_drop_n_per_s);
+  EXPECT_EQ(zero_ticks, 200) << "the drill never got through";
+  EXPECT_GT(peak, 1.5);
+  EXPECT_LE(worst_drop_n_per_s, cfg.force_fall_n_per_s * 1.01);
+}
+
 // The drill switched off, a probe and a bipolar pressed on bone, and the drill running
 // in free air: nothing is removed.
 TEST(Instruments, NothingIsRemovedWithoutContactOrWithTheDrillOffOrByAProbe) {

@@ -448,6 +448,15 @@ SimResult runSimulation(const SimOptions& o) {
       if (p & MicroscopePedals::kFocusOut) queue.push({Command::kFocus, 0, -kFocusStepMm});
     }
     for (const ControlCommand& c : queue.take()) apply(c, s);
+    // The script changes instruments where the surgeon would (the drill for the bone,
+    // the aspirator for the tumour), as the T key does.
+    if (sim) {
+      const int want = sim->scriptedTool(monotonicNs());
+      if (want >= 0 && size_t(want) < sc.tools.size() && want != tool_in_hand) {
+        tool_in_hand = uint8_t(want);
+        haptic.setTool(tool_in_hand);
+      }
+    }
     haptic.setPaused(control.paused.load(std::memory_order_relaxed));
     snaps.clear();
     LiveSnapshot snap;

@@ -94,37 +94,35 @@ double ShapeContact::solidVoxel(int x, int y, int z, bool rigid_only, uint8_t* l
   return material_ && n.kind == NodeKind::kBrick ? material_->left(n.brick, uint32_t(i)) : 1.0;
 }
 
-double ShapeContact::occupancy(glm::dvec3 p, bool rigid_only, glm::dvec3* gradient, uint8_t* label) const noexcept {
+double ShapeContact::occupancy(glm::dvec3 p, bool rigid_only, uint8_t* label, Mix* mix) const noexcept {
   const glm::dvec3 v = p * inv_spacing_ - 0.5;  // voxel centres at i + 0.5
   const glm::dvec3 fl = glm::floor(v);
   const glm::dvec3 f = v - fl;
   const int x = int(fl.x), y = int(fl.y), z = int(fl.z);
-  double c[8];
-  double best = -1.0;
+  double phi = 0.0, best = -1.0;
   for (int k = 0; k < 8; ++k) {
     const int dx = k & 1, dy = (k >> 1) & 1, dz = k >> 2;
     uint8_t l = 0;
-    c[k] = solidVoxel(x + dx, y + dy, z + dz, rigid_only, &l);
-    if (label && c[k] > 0.0) {
-      const double w = (dx ? f.x : 1 - f.x) * (dy ? f.y : 1 - f.y) * (dz ? f.z : 1 - f.z);
-      if (w > best) {
-        best = w;
-        *label = l;
-      }
+    const double c = solidVoxel(x + dx, y + dy, z + dz, rigid_only, &l);
+    if (c <= 0.0) continue;
+    const double w = (dx ? f.x : 1 - f.x) * (dy ? f.y : 1 - f.y) * (dz ? f.z : 1 - f.z);
+    phi += w * c;
+    if (label && w > best) {
+      best = w;
+      *label = l;
+    }
+    if (mix) {
+      const TissueProps& t = tissues_[l];
+      mix->stiffness += w * c * t.stiffness_n_per_mm;
+      mix->damping += w * c * t.damping_n_s_per_mm;
+      mix->friction += w * c * t.friction;
     }
   }
-  const double c00 = c[0] + (c[1] - c[0]) * f.x, c10 = c[2] + (c[3] - c[2]) * f.x;
-  const double c01 = c[4] + (c[5] - c[4]) * f.x, c11 = c[6] + (c[7] - c[6]) * f.x;
-  const double c0 = c00 + (c10 - c00) * f.y, c1 = c01 + (c11 - c01) * f.y;
-  if (gradient) {
-    const double gx0 = (c[1] - c[0]) + ((c[3] - c[2]) - (c[1] - c[0])) * f.y;
-    const double gx1 = (c[5] - c[4]) + ((c[7] - c[6]) - (c[5] - c[4])) * f.y;
-    *gradient = glm::dvec3(gx0 + (gx1 - gx0) * f.z, (c10 - c00) + ((c11 - c01) - (c10 - c00)) * f.z, c1 - c0) * inv_spacing_;
-  }
-  return c0 + (c1 - c0) * f.z;
+  return phi;
 }
 
-bool ShapeContact::overlaps(glm::dvec3 c, Hit* hit, double inflate) const noexcept {
+bool ShapeContact::overlaps(glm::dvec3 c, Hit* hit, double inflate, glm::dvec3 lead) const noexcept {
+  const bool weigh = glm::dot(lead, lead) > 0.0;
   bool any = false;
   const double r = std::max(shape_.tip_radius_mm, 1e-3);
   const double grow = 1.0 + inflate / r;
@@ -135,11 +133,16 @@ bool ShapeContact::overlaps(glm::dvec3 c, Hit* hit, double inflate) const noexce
       if (occupancy(p, false) >= 0.5) return true;
       continue;
     }
-    glm::dvec3 g;
     uint8_t l = 0;
-    const double phi = occupancy(p, false, &g, &l);
+    Mix mix;
+    const double phi = occupancy(p, false, &l, &mix);
     if (phi <= 0.0) continue;
-    hit->gradient += g * phi;
+    const double w = weigh ? std::max(0.0, glm::dot(tip_[size_t(i)], lead)) / r : 1.0;
+    if (w <= 0.0) continue;
+    // The push a touching point takes is along its own inward normal (VOXEL-MAN's point
+    // shell): their sum is the constraint's normal, whichever sides the tissue is on.
+    hit->gradient += tip_[size_t(i)] * (phi * w / r);
+    hit->add(phi, mix, w);
     if (!hit->tip || phi >= 0.5) hit->tip_label = l;
     hit->tip = true;
     any = any || phi >= 0.5;
@@ -150,11 +153,14 @@ bool ShapeContact::overlaps(glm::dvec3 c, Hit* hit, double inflate) const noexce
       if (occupancy(p, true) >= 0.5) return true;
       continue;
     }
-    glm::dvec3 g;
     uint8_t l = 0;
-    const double phi = occupancy(p, true, &g, &l);
+    Mix mix;
+    const double phi = occupancy(p, true, &l, &mix);
     if (phi <= 0.0) continue;
-    hit->gradient += g * phi;
+    const double w = weigh ? std::max(0.0, glm::dot(shaft_dir_[size_t(i)], lead)) : 1.0;
+    if (w <= 0.0) continue;
+    hit->gradient += shaft_dir_[size_t(i)] * (phi * w);
+    hit->add(phi, mix, w);
     hit->shaft_label = l;
     hit->shaft = true;
     any = any || phi >= 0.5;
@@ -226,7 +232,7 @@ ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::
     (void)overlaps(proxy_, &hit, step_mm_ * 2.0);
     if (glm::length(hit.gradient) < 1e-12) break;
     const glm::dvec3 n = -glm::normalize(hit.gradient);
-    mu = std::max(hit.tip ? tissues_[hit.tip_label].friction : 0.0, hit.shaft ? tissues_[hit.shaft_label].friction : 0.0);
+    mu = hit.friction / hit.weight;
     if (np == 0 || glm::dot(n, planes[0]) < 0.999) planes[np < 2 ? np++ : 1] = n;
     glm::dvec3 rest = device - proxy_;
     if (np == 1) {
@@ -245,7 +251,10 @@ ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::
       const double el = glm::length(e);
       rest = el > 1e-9 ? e * (glm::dot(rest, e) / (el * el)) : glm::dvec3(0.0);
     }
-    target = proxy_ + rest;
+    // Slid along the plane a hair off it (1/64 voxel): a plane estimated a little steeper
+    // than the surface would otherwise tip the slide into it and hold the tool.
+    if (glm::length(rest) < 1e-9) break;  // held by friction (or in a corner)
+    target = proxy_ + rest + planes[0] * (step_mm_ / 16.0);
   }
   r.proxy_mm = proxy_;
   const glm::dvec3 stretch = proxy_ - device;
@@ -253,16 +262,20 @@ ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::
   Hit hit;
   (void)overlaps(proxy_, &hit, step_mm_ * 2.0);
   if (!(hit.tip || hit.shaft) || glm::length(hit.gradient) < 1e-12) return r;  // lagging in free space: no contact
-  const glm::dvec3 n = -glm::normalize(hit.gradient);
+  glm::dvec3 n = -glm::normalize(hit.gradient);
+  if (glm::dot(n, stretch) <= 0.0) {
+    // Tissue on every side (a burr jammed in the hole it is cutting): the normal of what
+    // stands in the device's way, from the points that face it.
+    Hit ahead;
+    (void)overlaps(proxy_, &ahead, step_mm_ * 2.0, -stretch / glm::length(stretch));
+    if (glm::length(ahead.gradient) > 1e-12) n = -glm::normalize(ahead.gradient);
+  }
   r.in_contact = true;
   r.tip_contact = hit.tip;
   r.shaft_contact = hit.shaft;
   r.label = hit.tip ? hit.tip_label : hit.shaft_label;
-  const TissueProps& tt = tissues_[hit.tip_label];
-  const TissueProps& ts = tissues_[hit.shaft_label];
-  const double k = std::min(std::max(hit.tip ? tt.stiffness_n_per_mm : 0.0, hit.shaft ? ts.stiffness_n_per_mm : 0.0),
-                            p_.max_stiffness_n_per_mm);
-  const double b = std::max(hit.tip ? tt.damping_n_s_per_mm : 0.0, hit.shaft ? ts.damping_n_s_per_mm : 0.0);
+  const double k = std::min(hit.stiffness / hit.weight, p_.max_stiffness_n_per_mm);
+  const double b = hit.damping / hit.weight;
   glm::dvec3 f = k * stretch - b * glm::dot(velocity, n) * n;
   double fn = glm::dot(f, n);
   if (fn < 0.0) {  // damping never pulls the tool into the tissue

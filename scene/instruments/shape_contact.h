@@ -76,18 +76,36 @@ class ShapeContact {
 
   // The shape with its tip at c overlaps no tissue it collides with.
   bool clear(glm::dvec3 c) const noexcept;
-  // Trilinear occupancy at p [mm]: 0 outside tissue, 1 inside; rigid_only counts bone alone.
-  double occupancy(glm::dvec3 p_mm, bool rigid_only, glm::dvec3* gradient = nullptr, uint8_t* label = nullptr) const noexcept;
+  // The tissue properties about a point, summed with the trilinear weights of the solid
+  // voxels there (so that each sum over the occupancy is their blend).
+  struct Mix {
+    double stiffness = 0.0, damping = 0.0, friction = 0.0;
+  };
+  // Trilinear occupancy at p [mm]: 0 outside tissue, 1 inside; rigid_only counts bone
+  // alone. label: the solid voxel of the largest weight; mix: the properties' sums.
+  double occupancy(glm::dvec3 p_mm, bool rigid_only, uint8_t* label = nullptr, Mix* mix = nullptr) const noexcept;
   int tipPoints() const noexcept { return tip_n_; }
   int shaftPoints() const noexcept { return shaft_n_; }
 
  private:
   struct Hit {
-    glm::dvec3 gradient{0.0};  // summed occupancy gradient over the touching points (points into tissue)
+    glm::dvec3 gradient{0.0};  // the touching points' directions from the centre, weighted by occupancy
+    // The touching points' tissue properties, weighted by occupancy: a contact across a
+    // tissue boundary (skin to bone) stiffens smoothly, not in one tick.
+    double weight = 0.0, stiffness = 0.0, damping = 0.0, friction = 0.0;
     uint8_t tip_label = 0, shaft_label = 0;
     bool tip = false, shaft = false;
+    // A point of occupancy phi (its properties' sums in m), counted with weight w.
+    void add(double phi, const Mix& m, double w) noexcept {
+      weight += phi * w;
+      stiffness += m.stiffness * w;
+      damping += m.damping * w;
+      friction += m.friction * w;
+    }
   };
-  bool overlaps(glm::dvec3 c, Hit* hit, double inflate_mm) const noexcept;
+  // With `hit`, sums the touching points' occupancy gradients, each weighted by how much
+  // it faces `lead` (the way the shape is pushed): the obstacle in that direction.
+  bool overlaps(glm::dvec3 c, Hit* hit, double inflate_mm, glm::dvec3 lead = glm::dvec3(0.0)) const noexcept;
   double solidVoxel(int x, int y, int z, bool rigid_only, uint8_t* label) const noexcept;  // occupancy 0..1
   void placeShaft(glm::dvec3 axis) noexcept;
 

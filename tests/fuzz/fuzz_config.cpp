@@ -1,5 +1,5 @@
 // Fuzzes every configuration parser: transfer functions, tissue tables, probe
-// scripts, scenarios, HID device maps and USB/Falcon device configs. The first byte
+// scripts, scenarios, HID device maps, USB/Falcon device configs and instrument tables. The first byte
 // picks the parser.
 #include <string_view>
 
@@ -9,13 +9,14 @@
 #include "render/transfer_function.h"
 #include "rt/sim/scenario.h"
 #include "scene/error.h"
+#include "scene/instruments/instrument.h"
 #include "scene/tissue.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const std::string_view text(reinterpret_cast<const char*>(data + 1), size - 1);
   try {
-    switch (data[0] % 6) {
+    switch (data[0] % 7) {
       case 0: {
         microsim::TransferFunction tf = microsim::TransferFunction::parse(text, "fuzz-tf.json");
         (void)tf.maxAlpha(0, 255, ~0u);
@@ -35,6 +36,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       case 3: (void)microsim::parseScenario(text, "fuzz-scenario.json", "/nonexistent"); break;
       case 4: (void)microsim::HidMap::parse(text, "fuzz-hid.json"); break;
       case 5: (void)microsim::UsbProbeConfig::parse(text, "fuzz-usb.json", "/nonexistent"); break;
+      case 6: (void)microsim::InstrumentTable::parse(text, "fuzz-instruments.json"); break;
     }
   } catch (const microsim::InputError&) {
   }
