@@ -30,7 +30,7 @@ LINE_MM = 4.0                           # raster pass spacing (a 6 mm burr)
 LAYER_MM = 3.5
 PRESS_MM = 1.5                          # how far under the layer the hand aims
 BURR_R, SUCKER_R = 3.0, 1.5             # the tools' tip radii (the scenario's)
-SCALP_S, BONE_END_S = 35.0, 12.5        # along the axis from the tumour's centre [mm]
+SCALP_S, BONE_END_S = 35.0, 11.0        # along the axis from the tumour's centre [mm]: the burr goes 1.5 mm past the bone
 TUMOUR_TOP_S, TUMOUR_R = 10.0, 10.0
 FAST, BONE_SPEED, SUCK_SPEED = 30.0, 6.0, 15.0  # mm/s: in air, drilling, aspirating
 
@@ -97,7 +97,8 @@ def waypoints():
     w.append(point(at(TUMOUR_TOP_S + SUCKER_R + 2, 0, 0), FAST, False, 0.3, tool=1))
     s = TUMOUR_TOP_S - 1.0
     while s >= -6.0:  # the tumour, hollowed out ring by ring
-        reach = math.sqrt(max(TUMOUR_R ** 2 - s ** 2, 1.0)) - SUCKER_R - 1.0
+        # Within the bone window: the shaft, up the axis, stays clear of its wall.
+        reach = min(math.sqrt(max(TUMOUR_R ** 2 - s ** 2, 1.0)) - SUCKER_R - 1.0, 5.5)
         for r in (1.5, max(reach, 1.5)):
             w += ring(s + SUCKER_R - PRESS_MM, r, SUCK_SPEED)
         s -= 2.0

@@ -90,6 +90,26 @@ nlohmann::json windowsJson(const SimResult& r) {
   return w;
 }
 
+// The tray, what each instrument removed, the material removed per tissue (whole and
+// partial voxels), and the passivity observer's energy.
+nlohmann::json instrumentsJson(const SimResult& r) {
+  const HapticStats& h = r.haptic;
+  nlohmann::json tray = nlohmann::json::array();
+  for (size_t i = 0; i < r.scenario.tools.size() && i < size_t(kMaxTrayTools); ++i) {
+    const ToolSpec& t = r.scenario.tools[i];
+    tray.push_back({{"name", t.name},
+                    {"law", instrumentLawName(t.spec.law)},
+                    {"radius_mm", t.spec.tip_radius_mm},
+                    {"removed_mm3", h.removed.by_tool[i] * r.voxel_mm3}});
+  }
+  nlohmann::json per_tissue = nlohmann::json::object();
+  for (size_t l = 0; l < r.tissue_names.size(); ++l)
+    if (h.removed.material[l] > 0.0) per_tissue[r.tissue_names[l]] = h.removed.material[l] * r.voxel_mm3;
+  return {{"tray", tray},
+          {"material_removed_mm3", per_tissue},
+          {"passivity_j", {{"final", h.passivity_j}, {"min", h.passivity_min_j}}}};
+}
+
 nlohmann::json report(const SimResult& r) {
   const HapticStats& h = r.haptic;
   nlohmann::json faults = nlohmann::json::object();
@@ -156,8 +176,9 @@ nlohmann::json report(const SimResult& r) {
           {"supervisor_frames", r.render.supervisor_frames},
           {"windows", windowsJson(r)},
           {"screenshots", r.screenshots},
-          {"metrics", metricsJson(r.metrics, r.tissue_names)},
+          {"metrics", metricsJson(r.metrics, r.tissue_names, r.force_from_contact_model)},
           {"metric_windows", metricWindowsJson(r.metric_windows, r.tissue_names)},
+          {"instruments", instrumentsJson(r)},
           {"recording", recording(r)},
           {"late_ticks", lateTicks(h.late)},
           {"score",

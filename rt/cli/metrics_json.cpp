@@ -14,7 +14,7 @@ nlohmann::json perTissue(const std::array<double, kMetricLabels>& v, const std::
 
 }  // namespace
 
-nlohmann::json metricsJson(const SessionMetrics& m, const std::vector<std::string>& names) {
+nlohmann::json metricsJson(const SessionMetrics& m, const std::vector<std::string>& names, bool force_from_contact_model) {
   return {{"start_s", m.start_s},
           {"seconds", m.seconds},
           {"active_seconds", m.active_seconds},
@@ -29,7 +29,8 @@ nlohmann::json metricsJson(const SessionMetrics& m, const std::vector<std::strin
             {"mean_force_n", m.mean_force_n},
             {"force_integral_n_s", m.force_integral_n_s},
             {"over_limit_s", m.over_limit_s},
-            {"over_limit_s_per_tissue", perTissue(m.over_limit_s_per_label, names)}}},
+            {"over_limit_s_per_tissue", perTissue(m.over_limit_s_per_label, names)},
+            {"force_from_contact_model", force_from_contact_model}}},
           {"efficiency",
            {{"path_length_mm", m.path_length_mm},
             {"tumour_per_path_mm3_per_mm", m.tumour_per_path_mm3_per_mm},

@@ -10,7 +10,9 @@
 namespace microsim::cli {
 
 // names: the tissue name of labels 0..kMetricLabels-1 (the per-tissue figures are keyed by them).
-nlohmann::json metricsJson(const SessionMetrics& m, const std::vector<std::string>& names);
+// force_from_contact_model: the device rendered no force, so the force metrics are
+// those of the force the contact computed (marked so in the JSON).
+nlohmann::json metricsJson(const SessionMetrics& m, const std::vector<std::string>& names, bool force_from_contact_model = false);
 nlohmann::json metricWindowsJson(const std::vector<SessionMetrics>& w, const std::vector<std::string>& names);
 std::string metricsLine(const SessionMetrics& m);
 

@@ -265,6 +265,7 @@ SimResult runSimulation(const SimOptions& o) {
   std::unique_ptr<MicroscopePedals> pedals = sc.gpio.anyPedal() ? microscopePedals(sc.gpio, o.open_gpio_line) : nullptr;
   probe->open();
   res.probe_name = probe->capabilities().name;
+  res.force_from_contact_model = !probe->capabilities().has_force();
 
   SceneBuffer buffer;
   HapticConfig hc;
@@ -503,6 +504,7 @@ SimResult runSimulation(const SimOptions& o) {
   res.score = computeScore(res.render.removed, initial, tissues, voxel_mm3);
   res.metrics = metrics.total();
   res.metric_windows = metrics.windows();
+  res.voxel_mm3 = voxel_mm3;
   res.score.score = res.metrics.composite;
   for (int l = 0; l < kMetricLabels; ++l) res.tissue_names.push_back(tissues[uint8_t(l)].name);
   if (recorder) {

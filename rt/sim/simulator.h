@@ -123,6 +123,8 @@ struct SimResult {
   int lod_levels = 1, detail_level = 0, eyes_max_level = 0, supervisor_max_level = 0;
   double seconds = 0.0;
   std::string probe_name;
+  bool force_from_contact_model = false;  // the device renders no force: force metrics are the contact's
+  double voxel_mm3 = 1.0;                 // one voxel of the scan
   Image microscope, supervisor;   // final pictures, each drawn afresh
   Camera microscope_camera;       // the trainee's view at the end (zoomed, focused, moved)
   Image microscope_live;          // the render loop's own last microscope frame (incremental)

@@ -73,6 +73,21 @@ void ShapeContact::placeShaft(glm::dvec3 axis) noexcept {
 double ShapeContact::solidVoxel(int x, int y, int z, bool rigid_only, uint8_t* label) const noexcept {
   const int e = llo_.treeEdge();
   if (unsigned(x) >= unsigned(e) || unsigned(y) >= unsigned(e) || unsigned(z) >= unsigned(e)) return 0.0;
+  const uint64_t key = ((uint64_t(z) * uint64_t(e) + uint64_t(y)) * uint64_t(e) + uint64_t(x)) << 1 | (rigid_only ? 1u : 0u);
+  CachedVoxel& c = cache_[size_t((key * 0x9e3779b97f4a7c15ull) >> 52) & (kCacheSlots - 1)];
+  if (c.generation != generation_ || c.key != key) {
+    c.key = key;
+    c.generation = generation_;
+    c.label = 0;
+    c.occupancy = float(lookVoxel(x, y, z, rigid_only, &c.label));
+  }
+  *label = c.label;
+  return c.occupancy;
+}
+
+double ShapeContact::lookVoxel(int x, int y, int z, bool rigid_only, uint8_t* label) const noexcept {
+  const int e = llo_.treeEdge();
+  if (unsigned(x) >= unsigned(e) || unsigned(y) >= unsigned(e) || unsigned(z) >= unsigned(e)) return 0.0;
   const int s = llo_.meta().brick_log2;
   const uint32_t leaf = llo_.leafAtCell(x >> s, y >> s, z >> s);
   if (leaf == kNoNode) return 0.0;
@@ -172,6 +187,7 @@ bool ShapeContact::clear(glm::dvec3 c) const noexcept { return !overlaps(c, null
 
 
 void ShapeContact::reset(glm::dvec3 position, glm::dvec3 axis) noexcept {
+  ++generation_;
   if (axis != axis_) placeShaft(axis);
   proxy_ = position;
   embedded_ = !clear(position);
@@ -179,6 +195,11 @@ void ShapeContact::reset(glm::dvec3 position, glm::dvec3 axis) noexcept {
 
 ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::dvec3 axis) noexcept {
   ContactResult r;
+  // The tissue may have changed since the last update (wear, a reset): look again.
+  if (++generation_ == 0) {
+    cache_.fill(CachedVoxel{});
+    generation_ = 1;
+  }
   if (!std::isfinite(device.x + device.y + device.z)) {
     r.proxy_mm = proxy_;
     return r;

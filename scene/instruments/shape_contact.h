@@ -107,6 +107,18 @@ class ShapeContact {
   // it faces `lead` (the way the shape is pushed): the obstacle in that direction.
   bool overlaps(glm::dvec3 c, Hit* hit, double inflate_mm, glm::dvec3 lead = glm::dvec3(0.0)) const noexcept;
   double solidVoxel(int x, int y, int z, bool rigid_only, uint8_t* label) const noexcept;  // occupancy 0..1
+  double lookVoxel(int x, int y, int z, bool rigid_only, uint8_t* label) const noexcept;  // the same, uncached
+  // The voxels looked up in this update: the shell's points share most of them. A
+  // direct-mapped table, forgotten by bumping the generation at each update().
+  struct CachedVoxel {
+    uint64_t key = ~0ull;
+    uint32_t generation = 0;
+    float occupancy = 0.0f;
+    uint8_t label = 0;
+  };
+  static constexpr size_t kCacheSlots = 4096;
+  mutable std::array<CachedVoxel, kCacheSlots> cache_{};
+  uint32_t generation_ = 1;
   void placeShaft(glm::dvec3 axis) noexcept;
 
   const Llo& llo_;

@@ -11,3 +11,8 @@ target_compile_definitions(bench_render PRIVATE MICROSIM_CH2="/usr/share/mricron
 add_executable(bench_dllo bench_dllo.cpp)
 target_link_libraries(bench_dllo PRIVATE render sim benchmark::benchmark)
 target_compile_definitions(bench_dllo PRIVATE MICROSIM_NIBABEL_DATA="/usr/lib/python3/dist-packages/nibabel/tests/data")
+
+# The haptic tick with an instrument in contact (shape contact, wear, the edit record).
+add_executable(bench_haptics bench_haptics.cpp $<TARGET_OBJECTS:alloc_count>)
+target_link_libraries(bench_haptics PRIVATE sim benchmark::benchmark)
+target_compile_definitions(bench_haptics PRIVATE MICROSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
