@@ -217,6 +217,14 @@ TEST(Cli, RunStoresTheSessionAndResultsListsIt) {
   EXPECT_EQ(j["results"]["session"], 1);
   EXPECT_EQ(j["renderer"]["lod"]["levels"], 4);  // the phantom's dense scan and its mip levels
   EXPECT_EQ(j["renderer"]["lod"]["eyes_max_level"], 0);  // the microscope's close-up: full detail
+  // The tray and what each instrument removed; the simulated probe renders force.
+  ASSERT_EQ(j["instruments"]["tray"].size(), 2u);
+  EXPECT_EQ(j["instruments"]["tray"][0]["name"], "drill");
+  EXPECT_EQ(j["instruments"]["tray"][0]["law"], "abrasive");
+  EXPECT_EQ(j["instruments"]["tray"][1]["name"], "aspirator");
+  EXPECT_TRUE(j["instruments"]["material_removed_mm3"].is_object());
+  EXPECT_TRUE(j["instruments"]["passivity_j"]["min"].is_number());
+  EXPECT_EQ(j["metrics"]["safety"]["force_from_contact_model"], false);
   ASSERT_EQ(runMicrosim("results --results " + db + " --mark-expert 'T-042'").exit_code, 0);
   const auto list = runMicrosim("results --results " + db + " --trainee T-042 --json");
   ASSERT_EQ(list.exit_code, 0) << list.output;
@@ -443,6 +451,26 @@ TEST(Cli, TyposInConfigsStopTheCommandThatReadsThem) {
   r = runMicrosim("run --headless --seconds 1 --scenario " + dir.file("scenarios/b.json"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("b.json: field 'tool.radius_mn': unknown key; did you mean 'radius_mm'?"), std::string::npos)
+      << r.output;
+  // An instrument not on the tray, a burr bigger than the tray holds, a typo in the
+  // instrument table: each stops the run with exit 2 and the key named.
+  writeEdited("scenarios/phantom.json", dir.file("scenarios/c.json"), "\"kind\": \"drill\"", "\"kind\": \"laser\"");
+  r = runMicrosim("run --headless --seconds 1 --scenario " + dir.file("scenarios/c.json"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("c.json: field 'tool.kind': no instrument \"laser\" on the tray"), std::string::npos) << r.output;
+  writeEdited("scenarios/phantom.json", dir.file("scenarios/d.json"), "\"radius_mm\": 2.0\n  },\n  \"tools\"",
+              "\"radius_mm\": 3.5\n  },\n  \"tools\"");
+  r = runMicrosim("run --headless --seconds 1 --scenario " + dir.file("scenarios/d.json"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("d.json: field 'tool.radius_mm'"), std::string::npos) << r.output;
+  std::filesystem::create_directories(dir.file("typo/scenarios"));
+  for (const char* f : {"tissues.json", "tf", "probe"}) std::filesystem::create_symlink(cfg + "/" + f, dir.file("typo/" + std::string(f)));
+  writeEdited("instruments.json", dir.file("typo/instruments.json"), "\"stall_force_n\"", "\"stall_forec_n\"");
+  writeEdited("scenarios/phantom.json", dir.file("typo/scenarios/e.json"), "\"name\"", "\"name\"");
+  r = runMicrosim("run --headless --seconds 1 --scenario " + dir.file("typo/scenarios/e.json"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("instruments.json: field 'instruments.drill.stall_forec_n': unknown key; did you mean 'stall_force_n'?"),
+            std::string::npos)
       << r.output;
 
   writeEdited("tf/opaque.json", dir.file("opacty.json"), "\"color\": [1.0, 0.78, 0.65]",

@@ -8,7 +8,9 @@
 #include "scene/instruments/shape_contact.h"
 #include "scene/instruments/wear.h"
 #include "scene/llo_encode.h"
+#include "scene/metrics.h"
 #include "scene/phantom.h"
+#include "scene/scoring.h"
 #include "tests/test_support.h"
 
 namespace microsim {
@@ -451,6 +453,48 @@ TEST(Instruments, BreakingThroughBoneDoesNotKick) {
   EXPECT_EQ(zero_ticks, 200) << "the drill never got through";
   EXPECT_GT(peak, 1.5);
   EXPECT_LE(worst_drop_n_per_s, cfg.force_fall_n_per_s * 1.01);
+}
+
+// Pressed 4 mm into bone (6 N at 1.5 N/mm, over the drill's 5 N stall force) the burr
+// stalls and removes nothing; eased to 1 mm it restarts and cuts.
+TEST(Instruments, TheDrillStallsUnderTooMuchForce) {
+  const TissueTable tissues;
+  Llo llo = boneSlab();
+  SceneBuffer buf(1 << 16);
+  ManualProbe probe(8.0);
+  HapticLoop h(probe, llo, tissues, buf, withTool(test::instrument("drill", 2.0)));
+  probe.position_mm = {32, 32, 40};
+  probe.buttons = kButtonCut;
+  int64_t k = 0;
+  for (; k < 1000; ++k) h.tick(k * 1000000, 1000000);  // spun up in the air
+  probe.position_mm.z = 30.0;
+  for (; k < 2000; ++k) h.tick(k * 1000000, 1000000);
+  const double pushed = h.stats().removed.material[2];
+  for (; k < 3000; ++k) h.tick(k * 1000000, 1000000);
+  EXPECT_GT(glm::length(probe.commanded_n), 5.0);
+  EXPECT_EQ(h.stats().removed.material[2], pushed);  // stalled: nothing more
+  probe.position_mm.z = 33.0;
+  for (; k < 4000; ++k) h.tick(k * 1000000, 1000000);
+  EXPECT_GT(h.stats().removed.material[2], pushed + 0.5);
+}
+
+// A device that renders no force (a mouse) is measured by the force the contact computed.
+TEST(Instruments, ADeviceWithoutForceStillGetsForceMetrics) {
+  const TissueTable tissues;
+  Llo llo = boneSlab();
+  const LabelCounts initial = countLabels(llo);
+  SceneBuffer buf(1 << 16);
+  ManualProbe probe(0.0);  // no force output
+  HapticLoop h(probe, llo, tissues, buf, withTool(test::instrument("probe", 2.0)));
+  MetricsAccumulator metrics(tissues, initial, 1.0, ScoringConfig{});
+  h.measureInto(&metrics);
+  probe.position_mm = {32, 32, 40};
+  for (int64_t k = 0; k < 1000; ++k) {
+    if (k >= 300) probe.position_mm.z = 33.0;  // 1 mm into bone
+    h.tick(k * 1000000, 1000000);
+  }
+  EXPECT_EQ(glm::length(probe.commanded_n), 0.0);  // nothing rendered
+  EXPECT_NEAR(metrics.total().max_force_n, 1.5, 0.05);  // k x 1 mm, computed
 }
 
 // The drill switched off, a probe and a bipolar pressed on bone, and the drill running

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 
+#include "scene/instruments/drill_motor.h"
 #include "scene/instruments/shape_contact.h"
 #include "scene/instruments/wear.h"
 #include "scene/llo_encode.h"
@@ -303,6 +304,38 @@ TEST(Wear, TheAspiratorLeavesBoneAloneAndTakesTumourFasterThanBrain) {
   EXPECT_EQ(removed[0], 0.0);
   // Per voxel: suction x aspiration_per_s x time (0.8 x {2, 6} /s x 0.1 s), the same voxels.
   EXPECT_NEAR(removed[2] / removed[1], 3.0, 1e-3);
+}
+
+}  // namespace
+}  // namespace microsim
+
+namespace microsim {
+namespace {
+
+// The drill's motor against its first-order lags and its folding rule, worked by hand.
+TEST(DrillMotor, SpinsUpAndDownWithItsTimeConstantsStallsAndFoldsItsVibrationByOctaves) {
+  const InstrumentSpec drill = InstrumentTable().find("drill")->spec;  // 60 k rpm, 0.15 s up, 0.4 s down, 5 N
+  DrillMotor m;
+  for (int i = 0; i < 150; ++i) m.step(drill, true, 0.0, 0.001);
+  EXPECT_NEAR(m.speed(), 1.0 - std::exp(-1.0), 1e-9);  // one time constant: 63 %
+  for (int i = 0; i < 2000; ++i) m.step(drill, true, 0.0, 0.001);
+  EXPECT_NEAR(m.rpm(drill), 60000.0, 0.1);  // 14 time constants: within 1e-6
+  // 1000 Hz folded by octaves into 80..320 Hz: 250 Hz.
+  EXPECT_NEAR(m.vibrationHz(drill), 250.0, 1e-3);
+  EXPECT_NEAR(m.surfaceSpeedMmS(drill), 2.0 * M_PI * 1000.0 * drill.tip_radius_mm, 0.02);
+  for (int i = 0; i < 400; ++i) m.step(drill, false, 0.0, 0.001);
+  EXPECT_NEAR(m.speed(), std::exp(-1.0), 1e-6);  // spin-down: one time constant, 37 % left
+  // Pressed past its stall force it stops at once, and starts again under 80 % of it.
+  for (int i = 0; i < 2000; ++i) m.step(drill, true, 1.0, 0.001);
+  m.step(drill, true, 5.5, 0.001);
+  EXPECT_TRUE(m.stalled());
+  EXPECT_EQ(m.speed(), 0.0);
+  EXPECT_EQ(m.vibrationN(drill, 0.4), 0.0);
+  m.step(drill, true, 4.5, 0.001);
+  EXPECT_TRUE(m.stalled());  // hysteresis
+  m.step(drill, true, 3.9, 0.001);
+  EXPECT_FALSE(m.stalled());
+  EXPECT_GT(m.speed(), 0.0);
 }
 
 }  // namespace
