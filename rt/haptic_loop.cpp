@@ -21,13 +21,22 @@ HapticLoop::HapticLoop(Probe& probe, Llo& llo, const TissueTable& tissues, Scene
   takeUp(0);
 }
 
+glm::dvec3 HapticLoop::toolAxis() const noexcept {
+  // A device that reports its orientation holds the shaft along its own +z; one that
+  // reports none (the identity) holds it up the microscope's axis.
+  const glm::dquat& q = state_.orientation;
+  if (have_state_ && std::abs(std::abs(q.w) - 1.0) > 1e-9 && std::isfinite(q.w + q.x + q.y + q.z))
+    return glm::normalize(q * glm::dvec3(0.0, 0.0, 1.0));
+  return cfg_.tool_axis;
+}
+
 void HapticLoop::takeUp(uint8_t tool) noexcept {
   tool_in_hand_ = tool;
   const InstrumentSpec& s = instrument(tool);
   contact_.setShape(ContactShape{s.tip_radius_mm, s.shaft_radius_mm, s.shaft_length_mm});
   motor_.reset();
   // A new instrument may start inside tissue: the contact finds out, with zero force.
-  if (have_state_) contact_.reset(state_.position_mm, cfg_.tool_axis);
+  if (have_state_) contact_.reset(state_.position_mm, toolAxis());
 }
 
 HapticLoop::~HapticLoop() { stop(); }
@@ -105,7 +114,7 @@ void HapticLoop::reset(const TickInput& in) noexcept {
   if (buffer_.publishEditFromHaptic(r)) stats_.edits_made++;
   // The tool starts again from the device (never trapped: inside tissue, it is
   // embedded with zero force until it is out), and the force ramps back in.
-  if (have_state_) contact_.reset(state_.position_mm, cfg_.tool_axis);
+  if (have_state_) contact_.reset(state_.position_mm, toolAxis());
   motor_.reset();
   give_way_ticks_ = 0;
   falling_ = false;
@@ -151,7 +160,7 @@ void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noex
   bool cutting = false, sent = false;
   CutRecord cut_rec;
   if (have_state_ && !safe_ && !clutched_) {
-    c = contact_.update(state_.position_mm, state_.velocity_mm_s, cfg_.tool_axis);
+    c = contact_.update(state_.position_mm, state_.velocity_mm_s, toolAxis());
     last_proxy_mm_ = c.proxy_mm;
     const bool switch_on = (state_.buttons & kButtonCut) && in.cut_enabled;
     computed = shapeForce(c, in, switch_on);
@@ -261,12 +270,10 @@ IoStatus HapticLoop::applyReading(const TickInput& in) noexcept {
   ProbeState s = in.reading;
   s.position_mm = s.position_mm * cfg_.device_scale + cfg_.device_offset_mm + clutch_offset_mm_;
   s.velocity_mm_s *= cfg_.device_scale;
-  if (!have_state_) {
-    if (cfg_.has_start_tool) {
-      clutch_offset_mm_ += cfg_.start_tool_mm - s.position_mm;
-      s.position_mm = cfg_.start_tool_mm;
-    }
-    contact_.reset(s.position_mm, cfg_.tool_axis);
+  const bool first = !have_state_;
+  if (first && cfg_.has_start_tool) {
+    clutch_offset_mm_ += cfg_.start_tool_mm - s.position_mm;
+    s.position_mm = cfg_.start_tool_mm;
   }
   // Clutch: the device moves, the tool stays where it was when the clutch closed. The
   // device-to-scene offset follows the device, so that on release the tool goes on
@@ -281,6 +288,7 @@ IoStatus HapticLoop::applyReading(const TickInput& in) noexcept {
   clutched_ = clutch;
   state_ = s;
   have_state_ = true;
+  if (first) contact_.reset(state_.position_mm, toolAxis());
   return st;
 }
 

@@ -36,7 +36,8 @@ struct HapticConfig {
   std::array<InstrumentSpec, kMaxTrayTools> instruments{};
   int tools = 1;
   // The shaft's direction, from the tip towards the handle, for a device that reports no
-  // orientation: the microscope's axis (towards its eye).
+  // orientation (the identity): the microscope's axis (towards its eye). A device that
+  // reports one holds the shaft along its own +z.
   glm::dvec3 tool_axis{0.0, 0.0, 1.0};
   // When tissue gives way under the tool (it removed material in the last 50 ms), the
   // force falls no faster than this [N/s]: bone breaking through does not kick.
@@ -179,6 +180,7 @@ class HapticLoop {
   bool cut(const ContactResult& c, const TickInput& in, CutRecord& sent) noexcept;  // true: a record was sent
   glm::dvec3 shapeForce(const ContactResult& c, const TickInput& in, bool switch_on) noexcept;  // vibration, give-way limit
   void takeUp(uint8_t tool) noexcept;  // the shape of the instrument in hand
+  glm::dvec3 toolAxis() const noexcept;  // the shaft's direction, tip to handle
   ToolState publishTool(const ContactResult& c, const glm::dvec3& force_n, int64_t now_ns, uint8_t tool) noexcept;
   Probe& probe_;
   Llo& llo_;

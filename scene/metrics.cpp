@@ -13,12 +13,6 @@ MetricsAccumulator::MetricsAccumulator(const TissueTable& tissues, const LabelCo
   closed_.reserve(max_windows_);
 }
 
-void MetricsAccumulator::restartRemoval() noexcept {
-  whole_.removed_at_start = RemovalCounts{};
-  window_.removed_at_start = RemovalCounts{};
-  removed_ = RemovalCounts{};
-}
-
 void MetricsAccumulator::begin(Running& r, double start_s, const RemovalCounts& removed) const noexcept {
   r = Running{};
   r.m.start_s = start_s;

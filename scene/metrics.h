@@ -76,11 +76,6 @@ class MetricsAccumulator {
   MetricsAccumulator(const TissueTable& tissues, const LabelCounts& initial, double voxel_mm3, ScoringConfig cfg,
                      double max_seconds = 4 * 3600.0);
   void add(const MetricSample& s, const RemovalCounts& removed_so_far) noexcept;
-  // A session reset: the scene is back to its start, and the
-  // removal counts the next add() gives start again from zero. Removal (quality,
-  // healthy tissue) then counts from the reset, in the whole session and in the window
-  // in progress; time, path, force and contacts keep counting. noexcept, no allocation.
-  void restartRemoval() noexcept;
   SessionMetrics total() const noexcept;
   // The closed windows, then the one in progress.
   std::vector<SessionMetrics> windows() const;

@@ -271,6 +271,9 @@ TEST(Haptic, AResetATakenUpToolAndLiveSnapshotsAllocateNothingAndLoseNothing) {
   EXPECT_EQ(a.labels, b.labels);
   EXPECT_EQ(seen.back().resets, 1u);
   EXPECT_EQ(seen.back().tool, 1);
+  // What was removed before the reset stays counted on the haptic side (harm done is not
+  // undone by a reset); the consumer here started its count again at the reset record.
+  EXPECT_GT(h.stats().removed.voxels_touched, counts.voxels_touched);
   EXPECT_GT(seen.size(), 10u);
 }
 

@@ -111,8 +111,13 @@ void RenderLoop::applyEdits(std::vector<int64_t>* made_ns) {
   size_t n = 0;
   while (buffer_.consumeEditFromRender(r)) {
     if (r.kind == CutRecord::kReset) {
-      // The session's reset, at its place in the stream: what came before is gone.
-      if (cfg_.reset_llo) resetTo(*cfg_.reset_llo);
+      // The session's reset, at its place in the stream: the scene before it is gone, but
+      // what was removed stays counted, as the haptic thread counts it.
+      if (cfg_.reset_llo) {
+        const RemovalCounts removed = stats_.removed;
+        resetTo(*cfg_.reset_llo);
+        stats_.removed = removed;
+      }
       stats_.resets++;
       ++n;
       continue;

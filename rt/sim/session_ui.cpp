@@ -86,6 +86,13 @@ void SessionUi::drawHud(const WindowRect& a, int eye) {
       ImGui::TextUnformatted(cfg_.tool_names[last_.tool].c_str());
       ImGui::SameLine();
     }
+    if (last_.stalled) {
+      ImGui::TextColored(kRed, "[STALLED]");
+      ImGui::SameLine();
+    } else if (last_.drill_rpm > 0.0) {
+      ImGui::TextColored(kGreen, "[%.0fk rpm]", last_.drill_rpm * 1e-3);
+      ImGui::SameLine();
+    }
     ImGui::TextColored(last_.cut_button ? kGreen : kGrey, last_.cut_button ? "[pedal ON ]" : "[pedal off]");
     ImGui::SameLine();
     ImGui::TextColored(last_.clutch ? kAmber : kGrey, last_.clutch ? "[clutch ON ]" : "[clutch off]");
