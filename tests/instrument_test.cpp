@@ -95,8 +95,9 @@ TEST(ShapeContact, OnATiltedSlabTheForceFollowsTheTrueNormalWithoutAStaircase) {
   EXPECT_LT(worst_angle, 5.0);
   // The trilinear iso-surface of the voxelised plane ripples about the true plane, with
   // the staircase's period (2.7 voxels at 21 degrees) and up to 0.36 mm (0.55 N at bone's
-  // stiffness, measured): smooth, but felt. A smoother occupancy (a quadratic B-spline or
-  // a distance field) would flatten it; see docs/INTEGRATING.md.
+  // stiffness, measured): smooth, but felt. A quadratic B-spline occupancy took it only to
+  // 0.43 N for 2.5x the tick's cost; a wider smoothing or a distance field is the way to
+  // flatten it (docs/INTEGRATING.md).
   EXPECT_LT(worst_mag, 0.4 * kSkullK * depth);
   // No staircase: a voxel step would jump by k x (a quarter voxel or more) = 0.375 N or
   // more in one tick; sliding 0.02 mm moves the force by about k x 0.02 mm.
