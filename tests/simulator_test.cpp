@@ -494,8 +494,11 @@ TEST(Controls, ResetRestoresTheScenesLloExactlyOnBothCopiesAndReplaysBitForBit) 
   EXPECT_EQ(res.edits_lost, 0u);
   EXPECT_EQ(res.llo_checksum, res.initial_llo_checksum);
   EXPECT_EQ(res.render_llo_checksum, res.initial_llo_checksum);
-  EXPECT_EQ(res.score.healthy_removed_mm3 + res.score.approach_removed_mm3, 0.0);
-  EXPECT_EQ(res.metrics.tumour_removed_mm3, 0.0);
+  // The scene is back to the scan, but what was removed before the reset (skin and skull
+  // here) stays counted, in the metrics and the score alike: a reset does not undo harm.
+  EXPECT_GT(res.score.healthy_removed_mm3 + res.score.approach_removed_mm3, 0.0);
+  EXPECT_EQ(res.metrics.approach_removed_mm3 + res.metrics.healthy_removed_mm3,
+            res.score.healthy_removed_mm3 + res.score.approach_removed_mm3);
   EXPECT_GT(res.metrics.path_length_mm, 0.0);  // what the trainee did still counts
   const ReplayResult r = replaySession(o.record_path);
   EXPECT_TRUE(r.matches()) << r.ticks_differing << " ticks differ from " << r.first_difference_tick;
