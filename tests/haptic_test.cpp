@@ -355,17 +355,7 @@ namespace {
 
 // A bone slab (skull, label 2) under z = 32 mm in a 64^3 cube of 1 mm voxels.
 Llo boneSlab() {
-  Volume v;
-  v.dims = glm::ivec3(64);
-  v.samples.assign(v.voxelCount(), 0);
-  v.labels.assign(v.voxelCount(), 0);
-  for (int z = 0; z < 32; ++z)
-    for (int y = 0; y < 64; ++y)
-      for (int x = 0; x < 64; ++x) {
-        v.samples[v.index(x, y, z)] = 90;
-        v.labels[v.index(x, y, z)] = 2;
-      }
-  return encodeLlo(v, {8, 0.0, 0}, nullptr, 4096, 4096);
+  return test::labelPhantom([](glm::dvec3 p) { return p.z < 32.0 ? uint8_t(2) : uint8_t(0); }, 90);
 }
 
 HapticConfig withTool(const InstrumentSpec& s) {
@@ -417,17 +407,7 @@ TEST(Instruments, TheDrillRemovesBoneAtArchardsRateForTheForceItPresses) {
 // breaking through does not kick the hand.
 TEST(Instruments, BreakingThroughBoneDoesNotKick) {
   const TissueTable tissues;
-  Volume v;
-  v.dims = glm::ivec3(64);
-  v.samples.assign(v.voxelCount(), 0);
-  v.labels.assign(v.voxelCount(), 0);
-  for (int z = 30; z < 32; ++z)
-    for (int y = 0; y < 64; ++y)
-      for (int x = 0; x < 64; ++x) {
-        v.samples[v.index(x, y, z)] = 90;
-        v.labels[v.index(x, y, z)] = 2;
-      }
-  Llo llo = encodeLlo(v, {8, 0.0, 0}, nullptr, 4096, 4096);
+  Llo llo = test::labelPhantom([](glm::dvec3 p) { return p.z > 30.0 && p.z < 32.0 ? uint8_t(2) : uint8_t(0); }, 90);
   SceneBuffer buf(1 << 16);
   // The hand aims 8 mm under the plate's top: 0.5 N/mm in series with bone's 1.5 N/mm.
   SimProbe probe(script(R"({"max_force_n": 8.0, "hand": {"mass_kg": 0.2, "stiffness_n_per_mm": 0.5, "damping_n_s_per_mm": 0.005},

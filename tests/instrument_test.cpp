@@ -11,25 +11,14 @@
 #include "scene/instruments/wear.h"
 #include "scene/llo_encode.h"
 #include "scene/volume.h"
+#include "tests/test_support.h"
 
 namespace microsim {
 namespace {
 
 // A 64^3 cube of 1 mm voxels: label (and sample) where inside(p) holds at a voxel's centre.
-Llo phantom(const std::function<bool(glm::dvec3)>& inside, uint8_t label, uint8_t sample = 120, int n = 64) {
-  Volume v;
-  v.dims = glm::ivec3(n);
-  v.spacing_mm = glm::dvec3(1.0);
-  v.samples.assign(v.voxelCount(), 0);
-  v.labels.assign(v.voxelCount(), 0);
-  for (int z = 0; z < n; ++z)
-    for (int y = 0; y < n; ++y)
-      for (int x = 0; x < n; ++x)
-        if (inside(glm::dvec3(x, y, z) + 0.5)) {
-          v.samples[v.index(x, y, z)] = sample;
-          v.labels[v.index(x, y, z)] = label;
-        }
-  return encodeLlo(v, {8, 0.0, 0}, nullptr, 4096, 4096);
+Llo phantom(const std::function<bool(glm::dvec3)>& inside, uint8_t label, uint8_t sample = 120) {
+  return test::labelPhantom([&](glm::dvec3 p) { return inside(p) ? label : uint8_t(0); }, sample);
 }
 
 const glm::dvec3 kUp(0, 0, 1);
@@ -108,17 +97,8 @@ TEST(ShapeContact, OnATiltedSlabTheForceFollowsTheTrueNormalWithoutAStaircase) {
 // the tissues the shell touches, so the force rises over the crossing, not in one tick.
 TEST(ShapeContact, CrossingFromSkinToBoneStiffensSmoothly) {
   const TissueTable tissues;
-  Volume v;
-  v.dims = glm::ivec3(64);
-  v.samples.assign(v.voxelCount(), 0);
-  v.labels.assign(v.voxelCount(), 0);
-  for (int z = 0; z < 32; ++z)
-    for (int y = 0; y < 64; ++y)
-      for (int x = 0; x < 64; ++x) {
-        v.samples[v.index(x, y, z)] = 100;
-        v.labels[v.index(x, y, z)] = x < 32 ? kLabelSkin : kLabelSkull;
-      }
-  const Llo llo = encodeLlo(v, {8, 0.0, 0}, nullptr, 4096, 4096);
+  const Llo llo = test::labelPhantom(
+      [](glm::dvec3 p) { return p.z >= 32.0 ? uint8_t(0) : p.x < 32.0 ? uint8_t(kLabelSkin) : uint8_t(kLabelSkull); }, 100);
   ShapeContact c(llo, tissues, ContactParams{3.0});
   c.setShape({2.0, 0.0, 0.0});
   c.reset({20, 32, 40}, kUp);
@@ -259,6 +239,17 @@ TEST(Wear, AbrasiveRemovalIsTheLawsVolumeLinearInForceAndInverseInHardness) {
 }
 
 // The time to remove a voxel depends on its tissue, never on how bright the scan is.
+// The aspirator at the surface of a slab under z = 32: suction 0.8 for 1 ms.
+CutRecord suction() {
+  CutRecord r;
+  r.centre_mm[0] = r.centre_mm[1] = 32;
+  r.centre_mm[2] = 34;
+  r.radius_mm = 3.0;
+  r.law = CutRecord::kAspirate;
+  r.amount = 0.8f * 0.001f;
+  return r;
+}
+
 TEST(Wear, RemovalIgnoresTheScansBrightness) {
   const TissueTable tissues;
   double removed[2];
@@ -267,12 +258,7 @@ TEST(Wear, RemovalIgnoresTheScansBrightness) {
     Llo llo = phantom([](glm::dvec3 p) { return p.z < 32.0; }, kLabelTumour, brightness);
     MaterialField field(llo, 256);
     RemovalCounts counts;
-    CutRecord r;
-    r.centre_mm[0] = r.centre_mm[1] = 32;
-    r.centre_mm[2] = 34;
-    r.radius_mm = 3.0;
-    r.law = CutRecord::kAspirate;
-    r.amount = 0.8f * 0.001f;  // suction 0.8 for 1 ms
+    const CutRecord r = suction();
     for (int k = 0; k < 500; ++k) ASSERT_EQ(wearSphere(llo, field, tissues, r, counts), EditStatus::kOk);
     removed[i++] = counts.material[kLabelTumour];
     // Each voxel at the mouth lost 0.8 x 6.0/s x 0.5 s = 2.4 of itself: all of it.
@@ -290,12 +276,7 @@ TEST(Wear, TheAspiratorLeavesBoneAloneAndTakesTumourFasterThanBrain) {
     const Llo before = llo;
     MaterialField field(llo, 256);
     RemovalCounts counts;
-    CutRecord r;
-    r.centre_mm[0] = r.centre_mm[1] = 32;
-    r.centre_mm[2] = 34;
-    r.radius_mm = 3.0;
-    r.law = CutRecord::kAspirate;
-    r.amount = 0.8f * 0.001f;
+    const CutRecord r = suction();
     for (int k = 0; k < 100; ++k) ASSERT_EQ(wearSphere(llo, field, tissues, r, counts), EditStatus::kOk);
     removed[size_t(i++)] = counts.material[label];
     if (label == kLabelSkull) {

@@ -1,5 +1,7 @@
 #include "tests/test_support.h"
 
+#include "scene/llo_encode.h"
+
 #include <thread>
 
 #include <sys/wait.h>
@@ -48,6 +50,21 @@ RunResult runCommand(const std::string& command) {
   const int status = pclose(p);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+Llo labelPhantom(const std::function<uint8_t(glm::dvec3)>& label_at, uint8_t sample, int n) {
+  Volume v;
+  v.dims = glm::ivec3(n);
+  v.samples.assign(v.voxelCount(), 0);
+  v.labels.assign(v.voxelCount(), 0);
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x)
+        if (const uint8_t l = label_at(glm::dvec3(x, y, z) + 0.5)) {
+          v.samples[v.index(x, y, z)] = sample;
+          v.labels[v.index(x, y, z)] = l;
+        }
+  return encodeLlo(v, {8, 0.0, 0}, nullptr, 4096, 4096);
 }
 
 InstrumentSpec instrument(const std::string& name, double tip_radius_mm) {

@@ -5,7 +5,10 @@
 #include <filesystem>
 #include <string>
 
+#include <glm/glm.hpp>
+
 #include "scene/instruments/instrument.h"
+#include "scene/llo.h"
 
 namespace microsim::test {
 
@@ -32,6 +35,11 @@ RunResult runMicrosim(const std::string& args);
 // returns whether it held. For waiting on another thread by what it does, not by how
 // long it should take: the limit is only a backstop against a hang.
 bool eventually(const std::function<bool()>& condition, std::chrono::milliseconds limit = std::chrono::seconds(30));
+
+// An analytic phantom for the instruments' tests: an n^3 cube of 1 mm voxels whose
+// voxel centre p [mm] gets label_at(p) (0: empty) and, where labelled, `sample`;
+// encoded with 8^3 bricks and room for edits.
+Llo labelPhantom(const std::function<uint8_t(glm::dvec3)>& label_at, uint8_t sample = 120, int n = 64);
 
 // The shipped tray's instrument `name` (scene/instruments/instrument.h) with its tip
 // radius set: the drill, the aspirator, the bipolar, the probe.

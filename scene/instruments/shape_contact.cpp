@@ -138,48 +138,36 @@ double ShapeContact::occupancy(glm::dvec3 p, bool rigid_only, uint8_t* label, Mi
 
 bool ShapeContact::overlaps(glm::dvec3 c, Hit* hit, double inflate, glm::dvec3 lead) const noexcept {
   const bool weigh = glm::dot(lead, lead) > 0.0;
-  bool any = false;
   const double r = std::max(shape_.tip_radius_mm, 1e-3);
-  const double grow = 1.0 + inflate / r;
-
-  for (int i = 0; i < tip_n_; ++i) {
-    const glm::dvec3 p = c + tip_[size_t(i)] * grow;
-    if (!hit) {
-      if (occupancy(p, false) >= 0.5) return true;
-      continue;
-    }
+  bool any = false;
+  // One shell point at p whose outward direction is dir (unit): the tip's touch every
+  // solid tissue, the shaft's only rigid ones. True when it overlaps tissue.
+  const auto touch = [&](glm::dvec3 p, glm::dvec3 dir, bool shaft) {
+    if (!hit) return occupancy(p, shaft) >= 0.5;
     uint8_t l = 0;
     Mix mix;
-    const double phi = occupancy(p, false, &l, &mix);
-    if (phi <= 0.0) continue;
-    const double w = weigh ? std::max(0.0, glm::dot(tip_[size_t(i)], lead)) / r : 1.0;
-    if (w <= 0.0) continue;
+    const double phi = occupancy(p, shaft, &l, &mix);
+    const double w = weigh ? std::max(0.0, glm::dot(dir, lead)) : 1.0;
+    if (phi <= 0.0 || w <= 0.0) return false;
     // The push a touching point takes is along its own inward normal (VOXEL-MAN's point
     // shell): their sum is the constraint's normal, whichever sides the tissue is on.
-    hit->gradient += tip_[size_t(i)] * (phi * w / r);
+    hit->push += dir * (phi * w);
     hit->add(phi, mix, w);
-    if (!hit->tip || phi >= 0.5) hit->tip_label = l;
-    hit->tip = true;
-    any = any || phi >= 0.5;
-  }
-  for (int i = 0; i < shaft_n_; ++i) {
-    const glm::dvec3 p = c + shaft_[size_t(i)] + shaft_dir_[size_t(i)] * inflate;
-    if (!hit) {
-      if (occupancy(p, true) >= 0.5) return true;
-      continue;
+    if (shaft) {
+      hit->shaft_label = l;
+      hit->shaft = true;
+    } else {
+      if (!hit->tip || phi >= 0.5) hit->tip_label = l;
+      hit->tip = true;
     }
-    uint8_t l = 0;
-    Mix mix;
-    const double phi = occupancy(p, true, &l, &mix);
-    if (phi <= 0.0) continue;
-    const double w = weigh ? std::max(0.0, glm::dot(shaft_dir_[size_t(i)], lead)) : 1.0;
-    if (w <= 0.0) continue;
-    hit->gradient += shaft_dir_[size_t(i)] * (phi * w);
-    hit->add(phi, mix, w);
-    hit->shaft_label = l;
-    hit->shaft = true;
     any = any || phi >= 0.5;
-  }
+    return false;
+  };
+  const double grow = 1.0 + inflate / r;
+  for (int i = 0; i < tip_n_; ++i)
+    if (touch(c + tip_[size_t(i)] * grow, tip_[size_t(i)] / r, false)) return true;
+  for (int i = 0; i < shaft_n_; ++i)
+    if (touch(c + shaft_[size_t(i)] + shaft_dir_[size_t(i)] * inflate, shaft_dir_[size_t(i)], true)) return true;
   return any;
 }
 
@@ -251,8 +239,8 @@ ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::
     Hit hit;
     ++tests;
     (void)overlaps(proxy_, &hit, step_mm_ * 2.0);
-    if (glm::length(hit.gradient) < 1e-12) break;
-    const glm::dvec3 n = -glm::normalize(hit.gradient);
+    if (glm::length(hit.push) < 1e-12) break;
+    const glm::dvec3 n = -glm::normalize(hit.push);
     mu = hit.friction / hit.weight;
     if (np == 0 || glm::dot(n, planes[0]) < 0.999) planes[np < 2 ? np++ : 1] = n;
     glm::dvec3 rest = device - proxy_;
@@ -282,14 +270,14 @@ ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::
   if (glm::length(stretch) < 1e-9) return r;
   Hit hit;
   (void)overlaps(proxy_, &hit, step_mm_ * 2.0);
-  if (!(hit.tip || hit.shaft) || glm::length(hit.gradient) < 1e-12) return r;  // lagging in free space: no contact
-  glm::dvec3 n = -glm::normalize(hit.gradient);
+  if (!(hit.tip || hit.shaft) || glm::length(hit.push) < 1e-12) return r;  // lagging in free space: no contact
+  glm::dvec3 n = -glm::normalize(hit.push);
   if (glm::dot(n, stretch) <= 0.0) {
     // Tissue on every side (a burr jammed in the hole it is cutting): the normal of what
     // stands in the device's way, from the points that face it.
     Hit ahead;
     (void)overlaps(proxy_, &ahead, step_mm_ * 2.0, -stretch / glm::length(stretch));
-    if (glm::length(ahead.gradient) > 1e-12) n = -glm::normalize(ahead.gradient);
+    if (glm::length(ahead.push) > 1e-12) n = -glm::normalize(ahead.push);
   }
   r.in_contact = true;
   r.tip_contact = hit.tip;

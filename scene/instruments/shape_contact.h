@@ -89,7 +89,7 @@ class ShapeContact {
 
  private:
   struct Hit {
-    glm::dvec3 gradient{0.0};  // the touching points' directions from the centre, weighted by occupancy
+    glm::dvec3 push{0.0};  // the touching points' outward directions, weighted by occupancy (minus: the normal)
     // The touching points' tissue properties, weighted by occupancy: a contact across a
     // tissue boundary (skin to bone) stiffens smoothly, not in one tick.
     double weight = 0.0, stiffness = 0.0, damping = 0.0, friction = 0.0;
@@ -103,8 +103,8 @@ class ShapeContact {
       friction += m.friction * w;
     }
   };
-  // With `hit`, sums the touching points' occupancy gradients, each weighted by how much
-  // it faces `lead` (the way the shape is pushed): the obstacle in that direction.
+  // With `hit`, sums the touching points' directions and tissues, each weighted by how
+  // much it faces `lead` (the way the shape is pushed): the obstacle in that direction.
   bool overlaps(glm::dvec3 c, Hit* hit, double inflate_mm, glm::dvec3 lead = glm::dvec3(0.0)) const noexcept;
   double solidVoxel(int x, int y, int z, bool rigid_only, uint8_t* label) const noexcept;  // occupancy 0..1
   double lookVoxel(int x, int y, int z, bool rigid_only, uint8_t* label) const noexcept;  // the same, uncached
