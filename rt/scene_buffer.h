@@ -19,6 +19,7 @@ struct ToolState {
   double proxy_mm[3] = {};
   double device_mm[3] = {};
   double force_n[3] = {};
+  double axis[3] = {0.0, 0.0, 1.0};  // the shaft's direction, tip to handle, as the contact uses it
   uint64_t tick = 0;
   int64_t time_ns = 0;
   uint32_t buttons = 0;

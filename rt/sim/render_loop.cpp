@@ -233,11 +233,10 @@ std::vector<Instrument> RenderLoop::instruments() const {
   const ToolState& t = stats_.last_tool;
   const glm::dvec3 tip(t.proxy_mm[0], t.proxy_mm[1], t.proxy_mm[2]);
   if (t.tick == 0 && tip == glm::dvec3(0.0)) return {};
-  // The shaft rises towards the microscope but comes in from the side, as a surgeon
-  // holds it beside the optics, so that it does not hide the field end-on.
-  const glm::dvec3 f = cfg_.microscope.forward();
-  const glm::dvec3 right = glm::normalize(glm::cross(f, cfg_.microscope.up));
-  const glm::dvec3 axis = glm::normalize(cfg_.microscope.eye + right * 80.0 - tip + glm::dvec3(0, 0, 1e-3));
+  // The shaft drawn is the shaft that touches: along the axis the haptic thread's contact
+  // uses (the device's, or up the microscope's axis for a device without orientation).
+  glm::dvec3 axis(t.axis[0], t.axis[1], t.axis[2]);
+  axis = glm::length(axis) > 0.5 ? glm::normalize(axis) : glm::dvec3(0.0, 0.0, 1.0);
   const glm::vec3 colour = t.safe ? glm::vec3(0.9f, 0.3f, 0.2f) : glm::vec3(0.78f, 0.8f, 0.85f);
   const Mesh* mesh = t.tool > 0 && size_t(t.tool) <= other_meshes_.size() ? &other_meshes_[t.tool - 1] : &tool_mesh_;
   return {{mesh, instrumentPose(tip, axis), colour}};
