@@ -11,10 +11,10 @@ TissueTable::TissueTable() {
   t_[kLabelNone] = {"none", 0.0, 0.0, 0.0, 0.0, 0.0, false, 0.0, false};
   t_[kLabelSkin] = {"skin", 0.25, 0.001, 0.5, 0.0, 0.4, false, 0.05, false, true};
   t_[kLabelSkull] = {"skull", 1.5, 0.002, 300.0, 0.0, 0.2, true, 0.4, false, true};
-  t_[kLabelCsf] = {"csf", 0.0, 0.0005, 0.01, 40.0, 0.0, false, 0.0, false, true};
-  t_[kLabelBrain] = {"brain", 0.12, 0.001, 0.05, 2.0, 0.3, false, 0.05, false, false, 0.35};
-  t_[kLabelVessel] = {"vessel", 0.2, 0.001, 0.1, 1.0, 0.3, false, 0.05, false, false, 0.2, true};
-  t_[kLabelTumour] = {"tumour", 0.18, 0.001, 0.05, 6.0, 0.3, false, 0.05, true, false, 0.6};
+  t_[kLabelCsf] = {"csf", 0.0, 0.0005, 0.01, 60.0, 0.0, false, 0.0, false, true};
+  t_[kLabelBrain] = {"brain", 0.12, 0.001, 0.05, 6.0, 0.3, false, 0.05, false, false, 0.35};
+  t_[kLabelVessel] = {"vessel", 0.2, 0.001, 0.1, 3.0, 0.3, false, 0.05, false, false, 0.2, true};
+  t_[kLabelTumour] = {"tumour", 0.18, 0.001, 0.05, 18.0, 0.3, false, 0.05, true, false, 0.6};
 }
 
 // The keys of config/tissues.json, beside the struct they fill (TissueProps).

@@ -2,8 +2,8 @@
 """Writes config/probe/craniotomy_ch2.json: the scripted craniotomy on ch2, made the way a
 surgeon opens the head over a tumour (the tumour of config/scenarios/craniotomy.json, at
 (120, 130, 122) mm with a 10 mm radius), along the microscope's axis (azimuth 20, elevation
-70 degrees: the shaft of every instrument points that way, so the approach is a cylinder
-about that axis through the tumour, and the instruments' shafts run down it):
+70 degrees) leant 12 degrees to the right of its picture, as every instrument's shaft
+is held: a cylinder about that axis through the tumour, so the shafts run down it:
 
 1. the bone window, with the drill (tool 0, a 6 mm cutting burr): a disc of WINDOW_MM
    diameter taken down in layers of LAYER_MM, each a raster of passes LINE_MM apart, from
@@ -32,12 +32,26 @@ PRESS_MM = 1.5                          # how far under the layer the hand aims
 BURR_R, SUCKER_R = 3.0, 1.5             # the tools' tip radii (the scenario's)
 SCALP_S, BONE_END_S = 35.0, 11.0        # along the axis from the tumour's centre [mm]: the burr goes 1.5 mm past the bone
 TUMOUR_TOP_S, TUMOUR_R = 10.0, 10.0
-FAST, BONE_SPEED, SUCK_SPEED = 30.0, 6.0, 15.0  # mm/s: in air, drilling, aspirating
+FAST, BONE_SPEED, SUCK_SPEED = 30.0, 6.0, 10.0  # mm/s: in air, drilling, aspirating
+
+
+LEAN = 12.0  # degrees: the shafts lean off the microscope's axis to its picture's right
 
 
 def frame():
+    """The approach's axis (the instruments' shafts: the microscope's axis leant LEAN
+    degrees to the right, as rt/sim/simulator.cpp's toolsInto holds them) and two
+    directions across it."""
     az, el = math.radians(AZIMUTH), math.radians(ELEVATION)
-    a = (math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el))
+    m = (math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el))  # towards the eye
+    f = (-m[0], -m[1], -m[2])
+    right = (f[1], -f[0], 0.0)  # f x (0, 0, 1)
+    n = math.hypot(right[0], right[1])
+    right = (right[0] / n, right[1] / n, 0.0)
+    lean = math.radians(LEAN)
+    a = tuple(m[k] * math.cos(lean) + right[k] * math.sin(lean) for k in range(3))
+    n = math.sqrt(sum(x * x for x in a))
+    a = tuple(x / n for x in a)
     u = (a[2], 0.0, -a[0])  # a x (0, 1, 0), normalised
     n = math.hypot(u[0], u[2])
     u = (u[0] / n, 0.0, u[2] / n)
@@ -95,9 +109,12 @@ def waypoints():
     # Lift out of the window, take up the aspirator, and go down its middle.
     w.append(point(at(bottom + 2 * LAYER_MM + BURR_R + 4, 0, 0), FAST, False))
     w.append(point(at(TUMOUR_TOP_S + SUCKER_R + 2, 0, 0), FAST, False, 0.3, tool=1))
+    # Through the brain left under the bone to the tumour's top, slowly: the aspirator
+    # takes soft tissue as fast as its suction does, whatever the hand presses.
+    w.append(point(at(TUMOUR_TOP_S - 1.0, 0, 0), 2.0, True, 0.5))
     s = TUMOUR_TOP_S - 1.0
     while s >= -6.0:  # the tumour, hollowed out ring by ring
-        # Within the bone window: the shaft, up the axis, stays clear of its wall.
+        # Within this reach the sucker's shaft (1.5 mm) stays clear of the window's wall.
         reach = min(math.sqrt(max(TUMOUR_R ** 2 - s ** 2, 1.0)) - SUCKER_R - 1.0, 5.5)
         for r in (1.5, max(reach, 1.5)):
             w += ring(s + SUCKER_R - PRESS_MM, r, SUCK_SPEED)

@@ -261,7 +261,7 @@ TEST(Wear, RemovalIgnoresTheScansBrightness) {
     const CutRecord r = suction();
     for (int k = 0; k < 500; ++k) ASSERT_EQ(wearSphere(llo, field, tissues, r, counts), EditStatus::kOk);
     removed[i++] = counts.material[kLabelTumour];
-    // Each voxel at the mouth lost 0.8 x 6.0/s x 0.5 s = 2.4 of itself: all of it.
+    // Each voxel at the mouth lost 0.8 x 18/s x 0.5 s = 7.2 of itself: all of it.
     EXPECT_GT(counts.removed[kLabelTumour], 0u);
   }
   EXPECT_DOUBLE_EQ(removed[0], removed[1]);
@@ -277,14 +277,14 @@ TEST(Wear, TheAspiratorLeavesBoneAloneAndTakesTumourFasterThanBrain) {
     MaterialField field(llo, 256);
     RemovalCounts counts;
     const CutRecord r = suction();
-    for (int k = 0; k < 100; ++k) ASSERT_EQ(wearSphere(llo, field, tissues, r, counts), EditStatus::kOk);
+    for (int k = 0; k < 30; ++k) ASSERT_EQ(wearSphere(llo, field, tissues, r, counts), EditStatus::kOk);
     removed[size_t(i++)] = counts.material[label];
     if (label == kLabelSkull) {
       EXPECT_EQ(llo.decode().samples, before.decode().samples);
     }
   }
   EXPECT_EQ(removed[0], 0.0);
-  // Per voxel: suction x aspiration_per_s x time (0.8 x {2, 6} /s x 0.1 s), the same voxels.
+  // Per voxel: suction x aspiration_per_s x time (0.8 x {6, 18} /s x 0.03 s: 0.144 and 0.432 of each), the same voxels.
   EXPECT_NEAR(removed[2] / removed[1], 3.0, 1e-3);
 }
 

@@ -219,10 +219,14 @@ RenderLoopConfig sceneRenderConfig(const Scenario& sc, const Llo::Meta& meta, bo
 void toolsInto(HapticConfig& hc, const Scenario& sc, const Llo::Meta& meta) {
   hc.tools = int(std::max<size_t>(1, std::min(sc.tools.size(), kMaxTools)));
   for (int i = 0; i < hc.tools; ++i) hc.instruments[size_t(i)] = sc.tools[size_t(i)].spec;
-  // The shaft points up the microscope's axis, towards its eye: the way a surgeon holds
-  // an instrument under the microscope when the device reports no orientation.
+  // For a device that reports no orientation, the shaft comes in beside the optics: up the
+  // microscope's axis, leaning 12 degrees to the right of its picture, as a surgeon holds
+  // an instrument under the microscope. Along the axis itself it would fill the view;
+  // leaning further it would meet the walls of a bone window at the tumour's depth.
   const Camera micro = cameraFor(sc.microscope, meta);
-  hc.tool_axis = -micro.forward();
+  const glm::dvec3 f = micro.forward(), right = glm::normalize(glm::cross(f, micro.up));
+  const double lean = 12.0 * 3.14159265358979323846 / 180.0;
+  hc.tool_axis = glm::normalize(-f * std::cos(lean) + right * std::sin(lean));
   hc.worn_bricks = sc.spare_bricks;
 }
 
