@@ -119,8 +119,10 @@ def waypoints():
         for r in (1.5, max(reach, 1.5)):
             w += ring(s + SUCKER_R - PRESS_MM, r, SUCK_SPEED)
         s -= 2.0
+    # Out the way it came in, clear of the head, before moving aside.
     w.append(point(at(30, 0, 0), FAST, False))
-    w.append(point([175, 130, 200], FAST, False))
+    w.append(point(at(80, 0, 0), FAST, False))
+    w.append(point([175, 130, 220], FAST, False))
     return w
 
 
