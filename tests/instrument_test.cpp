@@ -168,6 +168,26 @@ TEST(ShapeContact, TheShaftCannotPassThroughBoneAndPushesBackSideways) {
   EXPECT_FALSE(press(s, {41, 32, 20}).in_contact);
 }
 
+// A tip in a pocket under an overhang of bone, with the pocket's way out up and to the
+// right, and the hand pulled up and to the right past the overhang: the tool slides
+// along the ceiling and out of the pocket, never held at the spot where the pull began.
+TEST(ShapeContact, ATipUnderAnOverhangSlidesOutTowardsTheHand) {
+  const TissueTable tissues;
+  const auto pocket = [](glm::dvec3 p) {
+    const bool cave = p.x > 20 && p.x < 44 && p.y > 20 && p.y < 44 && p.z > 20 && p.z < 30;
+    const bool way_out = p.x > 36 && p.x < 44 && p.y > 20 && p.y < 44 && p.z >= 30;
+    return !cave && !way_out;
+  };
+  const Llo llo = phantom(pocket, kLabelSkull);
+  ShapeContact c(llo, tissues, ContactParams{3.0});
+  c.setShape({2.0, 0.0, 0.0});
+  c.reset({26, 32, 24}, kUp);
+  ASSERT_TRUE(c.clear({26, 32, 24}));
+  ContactResult r;
+  for (int i = 0; i < 3000; ++i) r = c.update({40 + 0.01 * i, 32, 40 + 0.01 * i}, glm::dvec3(0.0), kUp);
+  EXPECT_GT(r.proxy_mm.z, 32.0) << "still in the pocket at " << r.proxy_mm.x << ", " << r.proxy_mm.z;
+}
+
 // A start or a reset inside tissue: zero force wherever the device goes inside, and
 // once it is out the surface is felt again from outside.
 TEST(ShapeContact, AStartInsideTissueNeverTrapsTheTool) {

@@ -240,7 +240,17 @@ ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::
     ++tests;
     (void)overlaps(proxy_, &hit, step_mm_ * 2.0);
     if (glm::length(hit.push) < 1e-12) break;
-    const glm::dvec3 n = -glm::normalize(hit.push);
+    glm::dvec3 n = -glm::normalize(hit.push);
+    if (glm::dot(n, m) >= 0.0) {
+      // Tissue on both sides (a tip under an overhang, on a floor): the plane of what
+      // stopped this step, from the points that face it, so that the tool slides out.
+      Hit ahead;
+      ++tests;
+      (void)overlaps(proxy_, &ahead, step_mm_ * 2.0, m / d);
+      if (glm::length(ahead.push) < 1e-12) break;
+      n = -glm::normalize(ahead.push);
+      hit = ahead;
+    }
     mu = hit.friction / hit.weight;
     if (np == 0 || glm::dot(n, planes[0]) < 0.999) planes[np < 2 ? np++ : 1] = n;
     glm::dvec3 rest = device - proxy_;
@@ -256,9 +266,18 @@ ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::
       const double slide = std::max(0.0, tl - mu * (-into));
       rest = tl > 1e-12 ? t * (slide / tl) : glm::dvec3(0.0);
     } else {
-      const glm::dvec3 e = glm::cross(planes[0], planes[1]);
-      const double el = glm::length(e);
-      rest = el > 1e-9 ? e * (glm::dot(rest, e) / (el * el)) : glm::dvec3(0.0);
+      // The newest plane alone where that also leaves the first one (sliding past an
+      // edge); the crease between the two only where the motion goes into both.
+      glm::dvec3 along = rest;
+      const double into = glm::dot(along, planes[1]);
+      if (into < 0.0) along -= into * planes[1];
+      if (glm::dot(along, planes[0]) >= 0.0) {
+        rest = along;
+      } else {
+        const glm::dvec3 e = glm::cross(planes[0], planes[1]);
+        const double el = glm::length(e);
+        rest = el > 1e-9 ? e * (glm::dot(rest, e) / (el * el)) : glm::dvec3(0.0);
+      }
     }
     // Slid along the plane a hair off it (1/64 voxel): a plane estimated a little steeper
     // than the surface would otherwise tip the slide into it and hold the tool.
