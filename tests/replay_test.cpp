@@ -194,8 +194,8 @@ TEST(Replay, TheTimelineScrubsBothWaysPausesAndStillEndsWhereTheSessionDid) {
   p.control = &ctl;
   // Each step waits for what the last one asked to have happened, never for a frame
   // count or a time, so that a slow machine only makes it slower.
-  int stage = 0, still = 0;
-  double paused_at = -1.0;
+  int stage = 0, still = 0, settled = 0;
+  double paused_at = -1.0, last_at = -1.0;
   bool held = true;
   p.on_frame = [&](ReplayControl& c) {
     const double at = c.position_s.load();
@@ -206,9 +206,15 @@ TEST(Replay, TheTimelineScrubsBothWaysPausesAndStillEndsWhereTheSessionDid) {
       c.paused.store(true);  // back, and hold there: the view starts again from the first tick
       c.seek_s.store(0.3);
       stage = 2;
-    } else if (stage == 2 && c.seek_s.load() < 0.0 && at < 0.3 && at > 0.25) {
-      paused_at = at;  // the fast run back up to 0.3 s is done; paused, it stays
-      stage = 3;
+    } else if (stage == 2 && c.seek_s.load() < 0.0 && at < 0.3 && at > 0.0) {
+      // The fast run back up to 0.3 s is done when the position stops moving, wherever
+      // the last tick before 0.3 s lies (a host stall can leave a gap in the ticks there).
+      settled = at == last_at ? settled + 1 : 0;
+      last_at = at;
+      if (settled == 5) {
+        paused_at = at;  // paused, it stays
+        stage = 3;
+      }
     } else if (stage == 3) {
       held = held && at == paused_at;
       if (++still == 10) {
