@@ -119,8 +119,9 @@ def waypoints():
         for r in (1.5, max(reach, 1.5)):
             w += ring(s + SUCKER_R - PRESS_MM, r, SUCK_SPEED)
         s -= 2.0
-    # Out the way it came in, clear of the head, before moving aside.
-    w.append(point(at(30, 0, 0), FAST, False))
+    # Out the way it came in, with the suction on (the tumour's roof over the cavity is
+    # soft: the sucker takes what is in its way), clear of the head before moving aside.
+    w.append(point(at(30, 0, 0), SUCK_SPEED, True))
     w.append(point(at(80, 0, 0), FAST, False))
     w.append(point([175, 130, 220], FAST, False))
     return w
