@@ -18,6 +18,7 @@ add_library(scene STATIC
   tissue.cpp
   cutting.cpp
   instruments/instrument.cpp
+  instruments/contact_field.cpp
   instruments/shape_contact.cpp
   instruments/wear.cpp
   scoring.cpp

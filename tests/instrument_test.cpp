@@ -82,15 +82,39 @@ TEST(ShapeContact, OnATiltedSlabTheForceFollowsTheTrueNormalWithoutAStaircase) {
   std::printf("tilted slab: normal within %.2f deg, |Fn| within %.3f N of k*depth, largest step %.4f N per 0.02 mm\n",
               worst_angle, worst_mag, worst_step);
   EXPECT_LT(worst_angle, 5.0);
-  // The trilinear iso-surface of the voxelised plane ripples about the true plane, with
-  // the staircase's period (2.7 voxels at 21 degrees) and up to 0.36 mm (0.55 N at bone's
-  // stiffness, measured): smooth, but felt. A quadratic B-spline occupancy took it only to
-  // 0.43 N for 2.5x the tick's cost; a wider smoothing or a distance field is the way to
-  // flatten it (docs/INTEGRATING.md).
-  EXPECT_LT(worst_mag, 0.4 * kSkullK * depth);
+  // The trilinear iso-surface of the bare voxels rippled about the true plane with the
+  // staircase's period (2.7 voxels at 21 degrees) by up to 0.36 mm: 0.55 N at bone's
+  // stiffness, a washboard. On the smoothed contact field it is within a tenth of k x depth.
+  EXPECT_LT(worst_mag, 0.1 * kSkullK * depth);
   // No staircase: a voxel step would jump by k x (a quarter voxel or more) = 0.375 N or
   // more in one tick; sliding 0.02 mm moves the force by about k x 0.02 mm.
   EXPECT_LT(worst_step, 0.05);
+}
+
+// A bone plate one voxel thick (a thin temporal squama) is still felt whole: smoothing
+// shapes the surface between voxels but never drops a solid one. Pressed through at the
+// speed of a fast hand, the tip is held on the plate, and so is the shaft when laid on it.
+TEST(ShapeContact, AOneVoxelPlateHoldsTheTipAndTheShaft) {
+  const TissueTable tissues;
+  const Llo llo = phantom([](glm::dvec3 p) { return p.z >= 31.0 && p.z < 32.0; }, kLabelSkull);
+  ShapeContact c(llo, tissues, ContactParams{3.0});
+  c.setShape({1.0, 0.0, 0.0});
+  c.reset({32, 32, 40}, kUp);
+  ContactResult r;
+  for (double z = 40; z >= 20; z -= 0.3) r = c.update({32, 32, z}, {0, 0, -300}, kUp);  // 300 mm/s, down through it
+  r = press(c, {32, 32, 20});
+  ASSERT_TRUE(r.in_contact);
+  EXPECT_GT(r.proxy_mm.z, 32.0);  // above the plate
+  EXPECT_GT(r.force_n.z, 1.5 * 10.0);  // pulled back up across the whole 12 mm: the spring, unclamped
+  // The shaft alone (a tip too small to reach), lying across the plate from above.
+  ShapeContact s(llo, tissues, ContactParams{3.0});
+  s.setShape({0.3, 0.5, 20.0});
+  const glm::dvec3 across = glm::normalize(glm::dvec3(1, 0, 0.05));
+  s.reset({22, 32, 36}, across);
+  for (double z = 36; z >= 28; z -= 0.3) r = s.update({22, 32, z}, {0, 0, -300}, across);
+  r = press(s, {22, 32, 28}, across);
+  ASSERT_TRUE(r.shaft_contact);
+  EXPECT_GT(r.force_n.z, 1.5 * 2.0);
 }
 
 // Sliding from skin (0.25 N/mm) onto bone (1.5 N/mm) at 1 mm: the stiffness blends over

@@ -20,8 +20,8 @@ void basis(glm::dvec3 a, glm::dvec3& u, glm::dvec3& v) noexcept {
 
 }  // namespace
 
-ShapeContact::ShapeContact(const Llo& llo, const TissueTable& tissues, ContactParams params) noexcept
-    : llo_(llo), tissues_(tissues), p_(params) {
+ShapeContact::ShapeContact(const Llo& llo, const TissueTable& tissues, ContactParams params)
+    : llo_(llo), tissues_(tissues), field_(llo, tissues), p_(params) {
   const glm::dvec3 sp = llo.meta().spacing_mm;
   inv_spacing_ = 1.0 / sp;
   step_mm_ = 0.25 * std::min(sp.x, std::min(sp.y, sp.z));
@@ -89,8 +89,10 @@ double ShapeContact::lookVoxel(int x, int y, int z, bool rigid_only, uint8_t* la
   const int e = llo_.treeEdge();
   if (unsigned(x) >= unsigned(e) || unsigned(y) >= unsigned(e) || unsigned(z) >= unsigned(e)) return 0.0;
   const int s = llo_.meta().brick_log2;
+  const double loaded = field_.at(x, y, z, rigid_only);
+  const auto air = [&] { return loaded < ContactField::kSolidFloor - 0.01 ? loaded : 0.0; };  // air shapes the surface; a voxel taken away is gone
   const uint32_t leaf = llo_.leafAtCell(x >> s, y >> s, z >> s);
-  if (leaf == kNoNode) return 0.0;
+  if (leaf == kNoNode) return air();
   const LloNode& n = llo_.node(leaf);
   uint8_t l, v;
   size_t i = 0;
@@ -104,9 +106,9 @@ double ShapeContact::lookVoxel(int x, int y, int z, bool rigid_only, uint8_t* la
     v = llo_.brickSamples(n.brick)[i];
   }
   const TissueProps& t = tissues_[l];
-  if (!t.solid() || v == 0 || (rigid_only && !t.rigid)) return 0.0;
+  if (!t.solid() || v == 0 || (rigid_only && !t.rigid)) return air();
   *label = l;
-  return material_ && n.kind == NodeKind::kBrick ? material_->left(n.brick, uint32_t(i)) : 1.0;
+  return loaded * (material_ && n.kind == NodeKind::kBrick ? material_->left(n.brick, uint32_t(i)) : 1.0);
 }
 
 double ShapeContact::occupancy(glm::dvec3 p, bool rigid_only, uint8_t* label, Mix* mix) const noexcept {
@@ -122,12 +124,14 @@ double ShapeContact::occupancy(glm::dvec3 p, bool rigid_only, uint8_t* label, Mi
     if (c <= 0.0) continue;
     const double w = (dx ? f.x : 1 - f.x) * (dy ? f.y : 1 - f.y) * (dz ? f.z : 1 - f.z);
     phi += w * c;
+    if (l == 0) continue;  // air about the surface: no properties
     if (label && w > best) {
       best = w;
       *label = l;
     }
     if (mix) {
       const TissueProps& t = tissues_[l];
+      mix->weight += w * c;
       mix->stiffness += w * c * t.stiffness_n_per_mm;
       mix->damping += w * c * t.damping_n_s_per_mm;
       mix->friction += w * c * t.friction;
@@ -148,11 +152,11 @@ bool ShapeContact::overlaps(glm::dvec3 c, Hit* hit, double inflate, glm::dvec3 l
     Mix mix;
     const double phi = occupancy(p, shaft, &l, &mix);
     const double w = weigh ? std::max(0.0, glm::dot(dir, lead)) : 1.0;
-    if (phi <= 0.0 || w <= 0.0) return false;
+    if (mix.weight <= 0.0 || w <= 0.0) return false;  // no solid voxel about it: not touching
     // The push a touching point takes is along its own inward normal (VOXEL-MAN's point
     // shell): their sum is the constraint's normal, whichever sides the tissue is on.
     hit->push += dir * (phi * w);
-    hit->add(phi, mix, w);
+    hit->add(mix, w);
     if (shaft) {
       hit->shaft_label = l;
       hit->shaft = true;
@@ -289,7 +293,8 @@ ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::
   if (glm::length(stretch) < 1e-9) return r;
   Hit hit;
   (void)overlaps(proxy_, &hit, step_mm_ * 2.0);
-  if (!(hit.tip || hit.shaft) || glm::length(hit.push) < 1e-12) return r;  // lagging in free space: no contact
+  if (!(hit.tip || hit.shaft) || glm::length(hit.push) < 1e-12 || hit.weight <= 0.0)
+    return r;  // lagging in free space: no contact
   glm::dvec3 n = -glm::normalize(hit.push);
   if (glm::dot(n, stretch) <= 0.0) {
     // Tissue on every side (a burr jammed in the hole it is cutting): the normal of what

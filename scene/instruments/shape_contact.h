@@ -3,10 +3,12 @@
 // Ruspini's sphere form) made of the tip's sphere and the shaft's capsule, held outside
 // the tissue while the device goes where the hand puts it.
 //
-// The tissue is the iso-surface 1/2 of a trilinear occupancy field over the voxels (the
-// material a solid voxel has left, scene/instruments/wear.h: 1 when whole; 0 elsewhere):
-// a surface that is continuous across voxel faces, so that a tip sliding over a
-// voxelised slope rises smoothly, and that recedes smoothly as a drill wears it. The shape
+// The tissue is the iso-surface 1/2 of a trilinear occupancy field over the voxels: the
+// scan's smoothed occupancy (scene/instruments/contact_field.h: above 1/2 in every solid
+// voxel, below it elsewhere, shaped between them so that a voxelised slope is felt as a
+// slope), times the material a solid voxel has left (scene/instruments/wear.h), and 0
+// where an instrument has taken a voxel away: a surface that is continuous across voxel
+// faces and that recedes smoothly as a drill wears it. The shape
 // is a point shell (VOXEL-MAN's, Petersik et al. 2003) over the tip sphere and the
 // shaft's cylinder, about a voxel apart; the tip touches every solid tissue, the shaft
 // only rigid ones (bone: a shaft cannot go through the skull, but brain yields to it).
@@ -29,6 +31,7 @@
 #include <cstdint>
 #include <glm/glm.hpp>
 
+#include "scene/instruments/contact_field.h"
 #include "scene/llo.h"
 #include "scene/tissue.h"
 
@@ -62,7 +65,8 @@ inline constexpr int kMaxShapeTests = 48;    // per update
 
 class ShapeContact {
  public:
-  ShapeContact(const Llo& llo, const TissueTable& tissues, ContactParams params) noexcept;
+  // Setup: builds the contact field of `llo` as it is now (allocates 2 bytes a voxel).
+  ShapeContact(const Llo& llo, const TissueTable& tissues, ContactParams params);
   // The instrument in hand (setup or haptic thread: noexcept, no allocation).
   void setShape(const ContactShape& shape) noexcept;
   // The worn voxels' material (setup; may be null: every solid voxel is whole).
@@ -79,6 +83,7 @@ class ShapeContact {
   // The tissue properties about a point, summed with the trilinear weights of the solid
   // voxels there (so that each sum over the occupancy is their blend).
   struct Mix {
+    double weight = 0.0;  // the solid voxels' share of the occupancy (air shapes the surface but has no properties)
     double stiffness = 0.0, damping = 0.0, friction = 0.0;
   };
   // Trilinear occupancy at p [mm]: 0 outside tissue, 1 inside; rigid_only counts bone
@@ -95,9 +100,9 @@ class ShapeContact {
     double weight = 0.0, stiffness = 0.0, damping = 0.0, friction = 0.0;
     uint8_t tip_label = 0, shaft_label = 0;
     bool tip = false, shaft = false;
-    // A point of occupancy phi (its properties' sums in m), counted with weight w.
-    void add(double phi, const Mix& m, double w) noexcept {
-      weight += phi * w;
+    // A point whose properties' sums are m, counted with weight w.
+    void add(const Mix& m, double w) noexcept {
+      weight += m.weight * w;
       stiffness += m.stiffness * w;
       damping += m.damping * w;
       friction += m.friction * w;
@@ -114,7 +119,7 @@ class ShapeContact {
     uint64_t key = ~0ull;
     uint32_t generation = 0;
     float occupancy = 0.0f;
-    uint8_t label = 0;
+    uint8_t label = 0;  // 0 where the voxel is not solid (its occupancy only shapes the surface)
   };
   static constexpr size_t kCacheSlots = 4096;
   mutable std::array<CachedVoxel, kCacheSlots> cache_{};
@@ -124,6 +129,7 @@ class ShapeContact {
   const Llo& llo_;
   const TissueTable& tissues_;
   const MaterialField* material_ = nullptr;
+  ContactField field_;
   ContactParams p_;
   ContactShape shape_;
   glm::dvec3 inv_spacing_{1.0};
