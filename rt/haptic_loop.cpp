@@ -391,7 +391,8 @@ ToolState HapticLoop::publishTool(const ContactResult& c, const glm::dvec3& forc
   // The tool drawn: the proxy on the surface; where it stopped while the clutch is
   // held; the device itself before the first report or in the safe state.
   const glm::dvec3 tool = clutched_ ? last_proxy_mm_ : (!have_state_ || safe_) ? state_.position_mm : c.proxy_mm;
-  const glm::dvec3 axis = toolAxis();
+  // Its shaft: the contact's, held off bone where the device's axis turned into it.
+  const glm::dvec3 axis = (!have_state_ || safe_ || clutched_) ? toolAxis() : c.proxy_axis;
   for (int a = 0; a < 3; ++a) {
     ts.proxy_mm[a] = tool[a];
     ts.device_mm[a] = state_.position_mm[a];

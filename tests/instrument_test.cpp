@@ -117,6 +117,40 @@ TEST(ShapeContact, AOneVoxelPlateHoldsTheTipAndTheShaft) {
   EXPECT_GT(r.force_n.z, 1.5 * 2.0);
 }
 
+// A 6-DoF device turning the shaft into the wall of the bone window: the shaft's
+// god-object stops at the wall, is never embedded, and the wall pushes back as a spring
+// at the shaft's contact, k x lever x the turn it is held off (worked from the geometry:
+// the shaft, 30 mm long and 1 mm in radius, first touches the wall 4 mm away at its top,
+// sin(theta_c) = (4 - cos theta_c) / 30, theta_c = 5.73 degrees).
+TEST(ShapeContact, TurningTheShaftIntoBoneIsResisted) {
+  const TissueTable tissues;
+  const Llo llo = phantom([](glm::dvec3 p) { return p.x >= 40.0; }, kLabelSkull);
+  ShapeContact c(llo, tissues, ContactParams{3.0});
+  c.setShape({2.0, 1.0, 30.0});
+  const glm::dvec3 tip(36, 32, 10);
+  c.reset(tip, kUp);
+  const auto axis = [](double deg) { return glm::dvec3(std::sin(deg * M_PI / 180.0), 0.0, std::cos(deg * M_PI / 180.0)); };
+  const double theta_c = 5.73 * M_PI / 180.0;
+  ContactResult r;
+  for (int i = 0; i <= 200; ++i) r = c.update(tip, glm::dvec3(0.0), axis(0.05 * i));
+  ASSERT_FALSE(r.embedded);
+  ASSERT_TRUE(r.shaft_contact);
+  EXPECT_FALSE(r.tip_contact);
+  const double held = std::acos(std::clamp(r.proxy_axis.z, -1.0, 1.0));
+  EXPECT_NEAR(held, theta_c, 0.4 * M_PI / 180.0);
+  const double expected = kSkullK * 30.0 * (10.0 * M_PI / 180.0 - theta_c);  // 3.35 N
+  std::printf("shaft turned 10 deg into bone: held at %.2f deg, force %.3f N against k L dtheta = %.3f N\n",
+              held * 180.0 / M_PI, -r.force_n.x, expected);
+  EXPECT_LT(r.force_n.x, 0.0);  // out of the wall
+  // Within a fifth: the lever is the touching points' mean height, a little under the top.
+  EXPECT_NEAR(-r.force_n.x, expected, 0.2 * expected);
+  // Turned back clear: free again, nothing held.
+  for (int i = 200; i >= 0; --i) r = c.update(tip, glm::dvec3(0.0), axis(0.05 * i));
+  EXPECT_FALSE(r.in_contact);
+  EXPECT_EQ(glm::length(r.force_n), 0.0);
+  EXPECT_NEAR(r.proxy_axis.z, 1.0, 1e-9);
+}
+
 // Sliding from skin (0.25 N/mm) onto bone (1.5 N/mm) at 1 mm: the stiffness blends over
 // the tissues the shell touches, so the force rises over the crossing, not in one tick.
 TEST(ShapeContact, CrossingFromSkinToBoneStiffensSmoothly) {

@@ -9,7 +9,8 @@ namespace microsim {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr int kBisections = 5;  // a quarter voxel to 1/128 of a voxel
+constexpr int kBisections = 5;      // a quarter voxel to 1/128 of a voxel
+constexpr int kTurnBisections = 7;  // a turn to 1/128 of itself
 
 // An orthonormal pair perpendicular to unit a.
 void basis(glm::dvec3 a, glm::dvec3& u, glm::dvec3& v) noexcept {
@@ -158,6 +159,8 @@ bool ShapeContact::overlaps(glm::dvec3 c, Hit* hit, double inflate, glm::dvec3 l
     hit->push += dir * (phi * w);
     hit->add(mix, w);
     if (shaft) {
+      hit->shaft_weight += phi * w;
+      hit->lever += phi * w * glm::dot(p - c, axis_);
       hit->shaft_label = l;
       hit->shaft = true;
     } else {
@@ -194,20 +197,42 @@ ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::
   }
   if (!std::isfinite(device.x + device.y + device.z)) {
     r.proxy_mm = proxy_;
+    r.proxy_axis = axis_;
     return r;
   }
-  if (axis != axis_ && std::isfinite(axis.x + axis.y + axis.z) && glm::length(axis) > 0.5) {
-    placeShaft(glm::normalize(axis));
-    if (!clear(proxy_)) embedded_ = true;  // turned into bone: no force until it is out
+  const bool axis_ok = std::isfinite(axis.x + axis.y + axis.z) && glm::length(axis) > 0.5;
+  const glm::dvec3 device_axis = axis_ok ? glm::normalize(axis) : axis_;
+  int tests = 0;
+  if (device_axis != axis_) {
+    if (embedded_) {
+      placeShaft(device_axis);
+    } else {
+      // The shaft's god-object turns towards the device's axis as far as bone lets it
+      // (bisecting the turn), so a shaft turned into the wall of the bone window is held
+      // at the wall and pushes back, rather than passing into it.
+      const glm::dvec3 from = axis_;
+      placeShaft(device_axis);
+      ++tests;
+      if (!clear(proxy_)) {
+        double lo = 0.0, hi = 1.0;
+        for (int b = 0; b < kTurnBisections; ++b) {
+          const double mid = 0.5 * (lo + hi);
+          placeShaft(glm::normalize(from + mid * (device_axis - from)));
+          ++tests;
+          (clear(proxy_) ? lo : hi) = mid;
+        }
+        placeShaft(lo > 0.0 ? glm::normalize(from + lo * (device_axis - from)) : from);
+      }
+    }
   }
   if (embedded_) {
     proxy_ = device;
     embedded_ = !clear(device);
     r.proxy_mm = proxy_;
+    r.proxy_axis = axis_;
     r.embedded = embedded_;
     return r;
   }
-  int tests = 0;
   glm::dvec3 target = device;
   glm::dvec3 planes[2];
   int np = 0;
@@ -289,14 +314,16 @@ ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::
     target = proxy_ + rest + planes[0] * (step_mm_ / 16.0);
   }
   r.proxy_mm = proxy_;
+  r.proxy_axis = axis_;
   const glm::dvec3 stretch = proxy_ - device;
-  if (glm::length(stretch) < 1e-9) return r;
+  const bool turned = glm::length(axis_ - device_axis) > 1e-9;
+  if (glm::length(stretch) < 1e-9 && !turned) return r;
   Hit hit;
   (void)overlaps(proxy_, &hit, step_mm_ * 2.0);
   if (!(hit.tip || hit.shaft) || glm::length(hit.push) < 1e-12 || hit.weight <= 0.0)
     return r;  // lagging in free space: no contact
   glm::dvec3 n = -glm::normalize(hit.push);
-  if (glm::dot(n, stretch) <= 0.0) {
+  if (glm::dot(n, stretch) <= 0.0 && glm::length(stretch) >= 1e-9) {
     // Tissue on every side (a burr jammed in the hole it is cutting): the normal of what
     // stands in the device's way, from the points that face it.
     Hit ahead;
@@ -310,6 +337,15 @@ ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::
   const double k = std::min(hit.stiffness / hit.weight, p_.max_stiffness_n_per_mm);
   const double b = hit.damping / hit.weight;
   glm::dvec3 f = k * stretch - b * glm::dot(velocity, n) * n;
+  if (hit.shaft && hit.shaft_weight > 0.0) {
+    // The shaft held off its turn: the spring at the shaft's contact, a lever L up the
+    // shaft, stretched by L (proxy axis - device axis); a 3-DoF device renders it at the
+    // handle as that force.
+    const double lever = hit.lever / hit.shaft_weight;
+    const glm::dvec3 turn = lever * (axis_ - device_axis);
+    f += k * turn;
+    r.turn_mm = glm::length(turn);
+  }
   double fn = glm::dot(f, n);
   if (fn < 0.0) {  // damping never pulls the tool into the tissue
     f -= fn * n;

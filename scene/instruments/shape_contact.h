@@ -19,7 +19,9 @@
 // far as Coulomb friction lets it (the proxy stays inside the friction cone about the
 // device). The force is the stiffness times the shape's penetration, proxy minus device
 // (along the contact normal on a frictionless surface), plus damping along the normal
-// that never turns the force into the tissue.
+// that never turns the force into the tissue. The shaft's axis is a god-object too: it
+// turns towards the device's axis (6-DoF devices) only as far as bone lets it, and the
+// turn it is held off adds the spring at the shaft's contact.
 //
 // A shape that starts (or is reset) inside tissue is "embedded": the proxy follows the
 // device with zero force until the shape is out, so a start inside tissue never traps
@@ -57,6 +59,8 @@ struct ContactResult {
   bool tip_contact = false;       // the tip touches (what cuts)
   bool shaft_contact = false;     // the shaft touches rigid tissue
   bool embedded = false;          // started inside tissue: zero force until out
+  glm::dvec3 proxy_axis{0.0, 0.0, 1.0};  // the shaft's god-object: the device's axis as far as bone lets it turn
+  double turn_mm = 0.0;           // how far the shaft's contact is held off the device's axis
   uint8_t label = 0;              // the tissue touched (the tip's first)
 };
 
@@ -98,6 +102,7 @@ class ShapeContact {
     // The touching points' tissue properties, weighted by occupancy: a contact across a
     // tissue boundary (skin to bone) stiffens smoothly, not in one tick.
     double weight = 0.0, stiffness = 0.0, damping = 0.0, friction = 0.0;
+    double shaft_weight = 0.0, lever = 0.0;  // the shaft's touching points, and their distances up the axis
     uint8_t tip_label = 0, shaft_label = 0;
     bool tip = false, shaft = false;
     // A point whose properties' sums are m, counted with weight w.
