@@ -35,6 +35,7 @@ void HapticLoop::takeUp(uint8_t tool) noexcept {
   const InstrumentSpec& s = instrument(tool);
   contact_.setShape(ContactShape{s.tip_radius_mm, s.shaft_radius_mm, s.shaft_length_mm});
   motor_.reset();
+  grasp_.release();
   // A new instrument may start inside tissue: the contact finds out, with zero force.
   if (have_state_) contact_.reset(state_.position_mm, toolAxis());
 }
@@ -116,6 +117,7 @@ void HapticLoop::reset(const TickInput& in) noexcept {
   // embedded with zero force until it is out), and the force ramps back in.
   if (have_state_) contact_.reset(state_.position_mm, toolAxis());
   motor_.reset();
+  grasp_.release();
   give_way_ticks_ = 0;
   falling_ = false;
   last_force_ = glm::dvec3(0.0);
@@ -162,6 +164,7 @@ void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noex
   if (have_state_ && !safe_ && !clutched_) {
     c = contact_.update(state_.position_mm, state_.velocity_mm_s, toolAxis());
     last_proxy_mm_ = c.proxy_mm;
+    if (c.gave_way) give_way_ticks_ = 50;  // soft tissue yielded: the force eases off
     const bool switch_on = (state_.buttons & kButtonCut) && in.cut_enabled;
     computed = shapeForce(c, in, switch_on);
     const double ramp = std::min(1.0, double(++since_recovery_) / double(std::max(1, cfg_.force_ramp_ticks)));
@@ -173,6 +176,7 @@ void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noex
     if (sent) give_way_ticks_ = 50;
   } else {
     motor_.step(instrument(in.tool), false, 0.0, double(in.dt_ns) * 1e-9);
+    grasp_.release();
     last_force_ = glm::dvec3(0.0);
   }
   // What the device did to the environment this tick: -F . v dt [N mm = mJ].
@@ -328,6 +332,15 @@ glm::dvec3 HapticLoop::shapeForce(const ContactResult& c, const TickInput& in, b
   const double press = probe_.capabilities().has_force() ? std::min(c.normal_force_n, max_f) : c.normal_force_n;
   motor_.step(spec, switch_on && spec.law == InstrumentLaw::kAbrasive, c.tip_contact ? press : 0.0, dt);
   glm::dvec3 f = c.force_n;
+  if (spec.grasp_slip_n > 0.0) {
+    // Forceps: the pedal closes the tines on the soft tissue the tip touches.
+    const TissueProps& t = tissues_[c.label];
+    const bool soft = c.tip_contact && !c.embedded && !t.rigid;
+    const bool was_held = grasp_.held();
+    const double k = std::min(t.stiffness_n_per_mm, probe_.capabilities().max_stiffness_n_per_mm);
+    f += grasp_.step(switch_on, soft, k, spec.grasp_slip_n, c.proxy_mm);
+    if (was_held && !grasp_.held()) give_way_ticks_ = 50;  // let go: the pull eases off at the give-way rate
+  }
   // Tissue giving way under the tool: the contact's force falls no faster than the
   // configured rate (the vibration rides on it, unlimited).
   const double prev = glm::length(last_force_), now = glm::length(f);

@@ -21,6 +21,7 @@
 #include "rt/spsc_ring.h"
 #include "scene/cutting.h"
 #include "scene/instruments/drill_motor.h"
+#include "scene/instruments/grasp.h"
 #include "scene/instruments/instrument.h"
 #include "scene/instruments/shape_contact.h"
 #include "scene/instruments/wear.h"
@@ -190,6 +191,7 @@ class HapticLoop {
   ShapeContact contact_;
   MaterialField material_;
   DrillMotor motor_;
+  Grasp grasp_;                    // the forceps' hold on tissue
   uint8_t tool_in_hand_ = 0;
   int give_way_ticks_ = 0;         // ticks left in which tissue has just given way
   bool falling_ = false;           // the force is being ramped down after tissue gave way

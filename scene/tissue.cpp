@@ -15,13 +15,17 @@ TissueTable::TissueTable() {
   t_[kLabelBrain] = {"brain", 0.12, 0.001, 0.05, 6.0, 0.3, false, 0.05, false, false, 0.35};
   t_[kLabelVessel] = {"vessel", 0.2, 0.001, 0.1, 3.0, 0.3, false, 0.05, false, false, 0.2, true};
   t_[kLabelTumour] = {"tumour", 0.18, 0.001, 0.05, 18.0, 0.3, false, 0.05, true, false, 0.6};
+  t_[kLabelSkin].yield_n = 3.0;
+  t_[kLabelBrain].yield_n = 1.0;
+  t_[kLabelVessel].yield_n = 1.0;
+  t_[kLabelTumour].yield_n = 1.5;
 }
 
 // The keys of config/tissues.json, beside the struct they fill (TissueProps).
 constexpr std::string_view kTissueFileKeys[]{"tissues"};
 constexpr std::string_view kTissueKeys[]{"name",     "stiffness_n_per_mm", "damping_n_s_per_mm", "hardness_n_per_mm2",
                                          "aspiration_per_s", "friction", "rigid", "vibration_n", "target",
-                                         "approach", "force_limit_n",      "critical"};
+                                         "approach", "force_limit_n",      "critical",           "yield_n"};
 
 TissueTable TissueTable::parse(std::string_view text, const std::string& source) {
   const cfg::Json j = cfg::parseObjectText(text, source);
@@ -42,6 +46,8 @@ TissueTable TissueTable::parse(std::string_view text, const std::string& source)
     if (p.target && p.approach) o.fail("approach", "a tissue cannot be both the target and the approach");
     p.force_limit_n = o.number("force_limit_n", 0.0, 100.0, p.force_limit_n);
     p.critical = o.flag("critical", p.critical);
+    p.yield_n = o.number("yield_n", 0.0, 100.0, p.yield_n);
+    if (p.rigid && p.yield_n > 0.0) o.fail("yield_n", "rigid tissue never yields (the drill cuts it)");
   });
   return t;
 }

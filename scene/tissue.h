@@ -16,6 +16,9 @@
 // scoring reports it apart and counts the rest (brain, vessel) as healthy tissue harmed.
 // force_limit_n: the force above which contact harms the tissue (metrics: time over the
 // limit); critical: a structure whose every contact the metrics count (the vessel).
+// yield_n: soft tissue holds a blunt tool up to this force; pressed (or pulled) harder,
+// it gives way: the tip pierces it or pushes it aside, and passes through it with no
+// force until it is out (bone still stops it). 0: never; rigid tissue never yields.
 #include <array>
 #include <string>
 #include <string_view>
@@ -35,6 +38,7 @@ struct TissueProps {
   bool approach = false;
   double force_limit_n = 0.0;  // metrics: time in contact above this force counts against safety (0: no limit)
   bool critical = false;       // metrics: a critical structure (the vessel): each contact is counted
+  double yield_n = 0.0;        // soft tissue gives way to a tool pressed on it harder than this [N] (0: never)
   bool solid() const noexcept { return stiffness_n_per_mm > 0.0; }
 };
 

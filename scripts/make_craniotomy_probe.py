@@ -78,13 +78,16 @@ def point(p, speed, cut, dwell=0.0, tool=None):
     return w
 
 
-def raster(s, diameter, speed, flip):
-    """Passes across a disc at s, alternating direction (a boustrophedon)."""
+def raster(s, diameter, speed, flip, shift=0.0):
+    """Passes across a disc at s, alternating direction (a boustrophedon); shift moves
+    the lines across by that fraction of their spacing."""
     r = diameter / 2.0
     out = []
     n = int(diameter // LINE_MM) + 1
     for k in range(n):
-        dv = -r + (k + 0.5) * diameter / n
+        dv = -r + (k + 0.5 + shift) * diameter / n
+        if abs(dv) > r:
+            continue
         half = math.sqrt(max(r * r - dv * dv, 0.0))
         us = (-half, half) if (k % 2 == 0) != flip else (half, -half)
         for du in us:
@@ -106,6 +109,9 @@ def waypoints():
         w += raster(bottom + BURR_R - PRESS_MM, WINDOW_MM, BONE_SPEED, flip)
         bottom -= LAYER_MM
         flip = not flip
+    # The window's floor once more between the last layer's lines, as a surgeon smooths
+    # it: the ridges a 6 mm burr leaves between passes would catch the sucker's shaft.
+    w += raster(bottom + LAYER_MM + BURR_R - PRESS_MM, WINDOW_MM, BONE_SPEED, flip, shift=0.5)
     # Lift out of the window, take up the aspirator, and go down its middle.
     w.append(point(at(bottom + 2 * LAYER_MM + BURR_R + 4, 0, 0), FAST, False))
     w.append(point(at(TUMOUR_TOP_S + SUCKER_R + 2, 0, 0), FAST, False, 0.3, tool=1))
@@ -119,8 +125,10 @@ def waypoints():
         for r in (1.5, max(reach, 1.5)):
             w += ring(s + SUCKER_R - PRESS_MM, r, SUCK_SPEED)
         s -= 2.0
-    # Out the way it came in, with the suction on (the tumour's roof over the cavity is
-    # soft: the sucker takes what is in its way), clear of the head before moving aside.
+    # Back to the axis at the last ring's depth, then out the way it came in, up the
+    # window's axis with the suction on (the tumour's roof over the cavity is soft: the
+    # sucker takes what is in its way), clear of the head before moving aside.
+    w.append(point(at(s + 2.0 + SUCKER_R - PRESS_MM, 0, 0), SUCK_SPEED, True))
     w.append(point(at(30, 0, 0), SUCK_SPEED, True))
     w.append(point(at(80, 0, 0), FAST, False))
     w.append(point([175, 130, 220], FAST, False))

@@ -461,6 +461,57 @@ TEST(Instruments, TheDrillStallsUnderTooMuchForce) {
   EXPECT_GT(h.stats().removed.material[2], pushed + 0.5);
 }
 
+// The bipolar's grasp: with the pedal held on brain the tines hold it, and lifting the
+// tool stretches the tissue at brain's stiffness (0.12 N/mm, config/tissues.json) until
+// the pull reaches the forceps' slip force (0.5 N, config/instruments.json), where it
+// stays as the tissue slides between the tines. Without the pedal, or on bone, lifting
+// is free; letting go eases the pull off at the give-way rate, not in one tick.
+TEST(Instruments, TheBipolarGraspsSoftTissueAndItSlipsAtItsLimit) {
+  const TissueTable tissues;
+  const double k_brain = tissues[kLabelBrain].stiffness_n_per_mm;
+  const InstrumentSpec bipolar = test::instrument("bipolar", 1.0);
+  ASSERT_GT(bipolar.grasp_slip_n, 0.0);
+  for (const uint8_t label : {uint8_t(kLabelBrain), uint8_t(kLabelSkull)}) {
+    for (const uint32_t pedal : {0u, uint32_t(kButtonCut)}) {
+      Llo llo = test::labelPhantom([&](glm::dvec3 p) { return p.z < 32.0 ? label : uint8_t(0); }, 90);
+      SceneBuffer buf(1 << 16);
+      ManualProbe probe(8.0);
+      HapticConfig cfg = withTool(bipolar);
+      HapticLoop h(probe, llo, tissues, buf, cfg);
+      probe.position_mm = {32, 32, 40};
+      int64_t k = 0;
+      const auto run = [&](int ticks) {
+        for (int i = 0; i < ticks; ++i, ++k) h.tick(k * 1000000, 1000000);
+      };
+      run(200);
+      probe.position_mm.z = 32.9;  // the tip (1 mm) resting 0.1 mm into the surface
+      run(300);
+      probe.buttons = pedal;       // close the tines
+      run(50);
+      const bool grasps = pedal != 0 && label == kLabelBrain;
+      for (const double lift : {1.0, 2.0, 3.0}) {  // above the resting height
+        probe.position_mm.z = 33.0 + lift;
+        run(50);
+        const double expect = grasps ? k_brain * lift : 0.0;
+        EXPECT_NEAR(-probe.commanded_n.z, expect, 0.01 + 0.03 * expect) << int(label) << " pedal " << pedal << " lift " << lift;
+      }
+      probe.position_mm.z = 33.0 + 8.0;  // 0.96 N of stretch: it slips at 0.5 N
+      run(50);
+      EXPECT_NEAR(-probe.commanded_n.z, grasps ? bipolar.grasp_slip_n : 0.0, 0.01);
+      probe.position_mm.z = 33.0 + 10.0;  // slid between the tines: the pull stays at the slip force
+      run(50);
+      EXPECT_NEAR(-probe.commanded_n.z, grasps ? bipolar.grasp_slip_n : 0.0, 0.01);
+      if (!grasps) continue;
+      probe.buttons = 0;  // let go
+      h.tick(k * 1000000, 1000000), ++k;
+      const double after_one = -probe.commanded_n.z;
+      EXPECT_NEAR(after_one, bipolar.grasp_slip_n - cfg.force_fall_n_per_s * 1e-3, 1e-6);  // eased, not dropped
+      run(100);
+      EXPECT_EQ(glm::length(probe.commanded_n), 0.0);
+    }
+  }
+}
+
 // A device that renders no force (a mouse) is measured by the force the contact computed.
 TEST(Instruments, ADeviceWithoutForceStillGetsForceMetrics) {
   const TissueTable tissues;

@@ -151,6 +151,77 @@ TEST(ShapeContact, TurningTheShaftIntoBoneIsResisted) {
   EXPECT_NEAR(r.proxy_axis.z, 1.0, 1e-9);
 }
 
+// Brain 12 mm deep over bone (config/tissues.json: brain 0.12 N/mm, yielding at 1.0 N):
+// a blunt probe pressed into it is held at k x depth until the pull reaches the yield,
+// then the brain gives way and the probe passes through it with no force, until the bone
+// under it stops it at bone's stiffness. Drawn out and pressed again, the brain holds
+// once more.
+TEST(ShapeContact, SoftTissuePressedPastItsYieldGivesWayButBoneStillStops) {
+  const TissueTable tissues;
+  const double k_brain = tissues[kLabelBrain].stiffness_n_per_mm, yield = tissues[kLabelBrain].yield_n;
+  ASSERT_GT(yield, 0.0);
+  const Llo llo = test::labelPhantom(
+      [](glm::dvec3 p) { return p.z < 20.0 ? uint8_t(kLabelSkull) : p.z < 32.0 ? uint8_t(kLabelBrain) : uint8_t(0); }, 100);
+  ShapeContact c(llo, tissues, ContactParams{3.0});
+  c.setShape({1.0, 0.0, 0.0});
+  c.reset({32, 32, 40}, kUp);
+  press(c, {32, 32, 40});
+  // The tip (1 mm) touches the brain at z = 33: pressed 0.1 mm a tick (100 mm/s).
+  double z = 33.0, last_held = 0.0;
+  ContactResult r;
+  bool gave = false;
+  for (; z > 22.0 && !gave; z -= 0.01) {
+    r = c.update({32, 32, z}, glm::dvec3(0.0), kUp);
+    gave = r.gave_way;
+    if (!gave && r.in_contact) {
+      EXPECT_NEAR(r.force_n.z, k_brain * (33.0 - z), 0.02) << z;
+      last_held = r.force_n.z;
+    }
+  }
+  ASSERT_TRUE(gave);
+  EXPECT_NEAR(last_held, yield, 0.02);  // held up to the yield
+  EXPECT_NEAR(33.0 - z, yield / k_brain, 0.2);
+  // Through the brain, no force, but still touching it (the aspirator's mouth is in it).
+  r = press(c, {32, 32, 26});
+  EXPECT_TRUE(r.pierced);
+  EXPECT_TRUE(r.tip_contact);
+  EXPECT_EQ(r.label, kLabelBrain);
+  EXPECT_EQ(glm::length(r.force_n), 0.0);
+  // The bone under it (its surface at z = 20, the tip's centre held at 21): 1.5 N/mm.
+  r = press(c, {32, 32, 20.5});
+  ASSERT_TRUE(r.in_contact);
+  EXPECT_NEAR(r.proxy_mm.z, 21.0, 0.05);
+  EXPECT_NEAR(r.force_n.z, kSkullK * 0.5, 0.05);
+  // Drawn out of the brain and pressed again: it holds again.
+  press(c, {32, 32, 40});
+  r = press(c, {32, 32, 32.0});
+  EXPECT_FALSE(r.pierced);
+  EXPECT_NEAR(r.force_n.z, k_brain * 1.0, 0.02);
+}
+
+// The tip pressed 1 mm into brain while the shaft is pressed 0.5 mm into the bone wall
+// beside it: each part is a spring of its own tissue along its own normal, so the brain
+// pushes back with k_brain x 1 mm = 0.12 N and the wall with k_bone x 0.5 mm = 0.75 N (one
+// blended stiffness for the whole shape gave the brain the bone's stiffness, and the tip
+// held in soft tissue was pushed out at the device's clamp).
+TEST(ShapeContact, TipAndShaftEachPushWithTheirOwnTissue) {
+  const TissueTable tissues;
+  const Llo llo = test::labelPhantom(
+      [](glm::dvec3 p) { return p.x >= 40.0 && p.z >= 30.0 ? uint8_t(kLabelSkull) : p.z < 20.0 ? uint8_t(kLabelBrain) : uint8_t(0); },
+      100);
+  ShapeContact c(llo, tissues, ContactParams{3.0});
+  c.setShape({2.0, 1.0, 30.0});
+  c.reset({30, 32, 26}, kUp);
+  const ContactResult r = press(c, {39.5, 32, 21});
+  ASSERT_TRUE(r.tip_contact);
+  ASSERT_TRUE(r.shaft_contact);
+  EXPECT_NEAR(r.proxy_mm.x, 39.0, 0.05);
+  EXPECT_NEAR(r.proxy_mm.z, 22.0, 0.05);
+  EXPECT_NEAR(r.force_n.z, tissues[kLabelBrain].stiffness_n_per_mm * 1.0, 0.02);
+  EXPECT_NEAR(r.force_n.x, -kSkullK * 0.5, 0.05);
+  EXPECT_NEAR(r.normal_force_n, tissues[kLabelBrain].stiffness_n_per_mm * 1.0, 0.02);  // the tip's own
+}
+
 // Sliding from skin (0.25 N/mm) onto bone (1.5 N/mm) at 1 mm: the stiffness blends over
 // the tissues the shell touches, so the force rises over the crossing, not in one tick.
 TEST(ShapeContact, CrossingFromSkinToBoneStiffensSmoothly) {
@@ -264,6 +335,25 @@ TEST(ShapeContact, AStartInsideTissueNeverTrapsTheTool) {
   const ContactResult back = press(c, {32, 32, 33});
   EXPECT_TRUE(back.in_contact);
   EXPECT_NEAR(back.force_n.z, kSkullK * 1.0, 0.05);
+  // Started inside brain (over bone): as if it had pierced it, no force and its tip in
+  // the brain (an aspirator takes what it is in), but the bone under it still stops it;
+  // drawn out, the brain's surface is felt again.
+  const Llo soft = test::labelPhantom(
+      [](glm::dvec3 p) { return p.z < 20.0 ? uint8_t(kLabelSkull) : p.z < 32.0 ? uint8_t(kLabelBrain) : uint8_t(0); }, 100);
+  ShapeContact s(soft, tissues, ContactParams{3.0});
+  s.setShape({2.0, 0.0, 0.0});
+  s.reset({32, 32, 26}, kUp);
+  ContactResult r = s.update({32, 32, 26}, glm::dvec3(0.0), kUp);
+  EXPECT_FALSE(r.embedded);
+  EXPECT_TRUE(r.pierced);
+  EXPECT_TRUE(r.tip_contact);
+  EXPECT_EQ(glm::length(r.force_n), 0.0);
+  r = press(s, {32, 32, 21}, kUp);  // 1 mm into the bone under it
+  EXPECT_NEAR(r.force_n.z, kSkullK * 1.0, 0.05);
+  press(s, {32, 32, 40});
+  r = press(s, {32, 32, 33});
+  EXPECT_FALSE(r.pierced);
+  EXPECT_NEAR(r.force_n.z, tissues[kLabelBrain].stiffness_n_per_mm * 1.0, 0.02);
 }
 
 // Withdrawing at 500 mm/s from brain: damping (0.001 N s/mm) would exceed the spring

@@ -14,7 +14,10 @@
 //   ablate     everything inside the tip's sphere about the device goes at once while
 //              the switch is held and the tip touches (a laser; scripted demonstrations
 //              and the render tests' exact cuts). Not on the shipped tray.
-//   bipolar    removes nothing (coagulates: the bleeding model's, later).
+//   bipolar    removes nothing. With the pedal held on soft tissue its tines grasp it:
+//              pulling away stretches the tissue at its stiffness, up to grasp_slip_n,
+//              and then it slips between them (scene/instruments/grasp.h). It
+//              coagulates: the bleeding model's, later.
 //   probe      removes nothing: a blunt dissector for palpation.
 //
 // Loaded at setup: throws InputError naming the file and the key; read-only afterwards,
@@ -46,6 +49,8 @@ struct InstrumentSpec {
   double vibration_scale = 1.0;   // the burr's share of the tissue's vibration_n
   // aspirator
   double suction = 0.0;           // 0..1 when the cut button (or pedal) is held
+  // forceps (the bipolar): the grasp, scene/instruments/grasp.h
+  double grasp_slip_n = 0.0;      // the most the grasped tissue pulls back before it slips [N]; 0: no grasp
 };
 
 // One entry of config/instruments.json: the spec with its defaults, the range of tip

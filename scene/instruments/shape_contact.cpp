@@ -123,8 +123,10 @@ double ShapeContact::occupancy(glm::dvec3 p, bool rigid_only, uint8_t* label, Mi
     uint8_t l = 0;
     const double c = solidVoxel(x + dx, y + dy, z + dz, rigid_only, &l);
     if (c <= 0.0) continue;
-    const double w = (dx ? f.x : 1 - f.x) * (dy ? f.y : 1 - f.y) * (dz ? f.z : 1 - f.z);
+    const double wx = dx ? f.x : 1 - f.x, wy = dy ? f.y : 1 - f.y, wz = dz ? f.z : 1 - f.z;
+    const double w = wx * wy * wz;
     phi += w * c;
+    if (mix) mix->gradient += c * glm::dvec3((dx ? 1 : -1) * wy * wz, (dy ? 1 : -1) * wx * wz, (dz ? 1 : -1) * wx * wy) * inv_spacing_;
     if (l == 0) continue;  // air about the surface: no properties
     if (label && w > best) {
       best = w;
@@ -141,51 +143,76 @@ double ShapeContact::occupancy(glm::dvec3 p, bool rigid_only, uint8_t* label, Mi
   return phi;
 }
 
-bool ShapeContact::overlaps(glm::dvec3 c, Hit* hit, double inflate, glm::dvec3 lead) const noexcept {
+bool ShapeContact::overlaps(glm::dvec3 c, Hit* hit, double inflate, glm::dvec3 lead, bool soft) const noexcept {
   const bool weigh = glm::dot(lead, lead) > 0.0;
   const double r = std::max(shape_.tip_radius_mm, 1e-3);
   bool any = false;
   // One shell point at p whose outward direction is dir (unit): the tip's touch every
   // solid tissue, the shaft's only rigid ones. True when it overlaps tissue.
-  const auto touch = [&](glm::dvec3 p, glm::dvec3 dir, bool shaft) {
-    if (!hit) return occupancy(p, shaft) >= 0.5;
+  const auto touch = [&](glm::dvec3 p, glm::dvec3 dir, bool shaft, bool rigid_only) {
+    // (dir: the point's outward direction on the shape, into the tissue it touches)
+    if (!hit) return occupancy(p, rigid_only) >= 0.5;
     uint8_t l = 0;
     Mix mix;
-    const double phi = occupancy(p, shaft, &l, &mix);
+    const double phi = occupancy(p, rigid_only, &l, &mix);
+    if (shaft) {
+      // A shaft point pushes along the surface's own normal (the occupancy's gradient):
+      // its radial direction misses the slope of a rim the shaft slides along.
+      const double g = glm::length(mix.gradient);
+      if (g > 1e-9) dir = mix.gradient / g;
+    }
     const double w = weigh ? std::max(0.0, glm::dot(dir, lead)) : 1.0;
     if (mix.weight <= 0.0 || w <= 0.0) return false;  // no solid voxel about it: not touching
     // The push a touching point takes is along its own inward normal (VOXEL-MAN's point
     // shell): their sum is the constraint's normal, whichever sides the tissue is on.
-    hit->push += dir * (phi * w);
-    hit->add(mix, w);
     if (shaft) {
-      hit->shaft_weight += phi * w;
+      hit->shaft.add(dir, phi, mix, w);
+      hit->shaft_phi += phi * w;
       hit->lever += phi * w * glm::dot(p - c, axis_);
-      hit->shaft_label = l;
-      hit->shaft = true;
+      hit->shaft.label = l;
     } else {
-      if (!hit->tip || phi >= 0.5) hit->tip_label = l;
-      hit->tip = true;
+      if (!hit->tip.touched || phi >= 0.5) hit->tip.label = l;
+      hit->tip.add(dir, phi, mix, w);
     }
     any = any || phi >= 0.5;
     return false;
   };
   const double grow = 1.0 + inflate / r;
   for (int i = 0; i < tip_n_; ++i)
-    if (touch(c + tip_[size_t(i)] * grow, tip_[size_t(i)] / r, false)) return true;
+    if (touch(c + tip_[size_t(i)] * grow, tip_[size_t(i)] / r, false, !soft)) return true;
   for (int i = 0; i < shaft_n_; ++i)
-    if (touch(c + shaft_[size_t(i)] + shaft_dir_[size_t(i)] * inflate, shaft_dir_[size_t(i)], true)) return true;
+    if (touch(c + shaft_[size_t(i)] + shaft_dir_[size_t(i)] * inflate, shaft_dir_[size_t(i)], true, true)) return true;
   return any;
 }
 
-bool ShapeContact::clear(glm::dvec3 c) const noexcept { return !overlaps(c, nullptr, 0.0); }
+bool ShapeContact::crease(const Hit& h) noexcept {
+  // Two surfaces of their own: the tip on one and the shaft on another, both pressed
+  // (neither a graze within the other's contact), meeting in a concave corner. Surfaces
+  // that face each other (a tool wedged between them) are taken as one plane: split
+  // between near-opposite normals, a stretch would be amplified many times.
+  if (!h.tip.pushes() || !h.shaft.pushes()) return false;
+  const double w = h.weight();
+  if (h.tip.weight < 0.1 * w || h.shaft.weight < 0.1 * w) return false;
+  const double c = glm::dot(h.tip.normal(), h.shaft.normal());
+  return c < 0.95 && c > -0.3;
+}
+
+bool ShapeContact::clear(glm::dvec3 c) const noexcept { return !overlaps(c, nullptr, 0.0, glm::dvec3(0.0), !pierced_); }
 
 
 void ShapeContact::reset(glm::dvec3 position, glm::dvec3 axis) noexcept {
   ++generation_;
   if (axis != axis_) placeShaft(axis);
   proxy_ = position;
-  embedded_ = !clear(position);
+  // Inside soft tissue alone, the tool is as if it had pierced it (no force until it is
+  // out, but its tip touches what it is in, and bone still stops it); inside bone, it is
+  // embedded: it follows the device with no force until the whole shape is clear.
+  pierced_ = false;
+  const bool in_any = !clear(position);
+  pierced_ = true;
+  const bool in_rigid = !clear(position);  // while pierced, only bone is tested
+  embedded_ = in_rigid;
+  pierced_ = in_any && !in_rigid;
 }
 
 ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::dvec3 axis) noexcept {
@@ -241,6 +268,7 @@ ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::
     const glm::dvec3 m = target - proxy_;
     const double d = glm::length(m);
     if (d < 1e-9) break;
+    const glm::dvec3 before = proxy_;
     // Walk towards the target a quarter voxel at a time; bisect the step that meets tissue.
     bool blocked = false;
     const int steps = int(std::ceil(d / step_mm_));
@@ -267,21 +295,43 @@ ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::
     // The contact plane here, and the rest of the motion projected onto it.
     Hit hit;
     ++tests;
-    (void)overlaps(proxy_, &hit, step_mm_ * 2.0);
-    if (glm::length(hit.push) < 1e-12) break;
-    glm::dvec3 n = -glm::normalize(hit.push);
-    if (glm::dot(n, m) >= 0.0) {
-      // Tissue on both sides (a tip under an overhang, on a floor): the plane of what
-      // stopped this step, from the points that face it, so that the tool slides out.
+    (void)overlaps(proxy_, &hit, step_mm_ * 2.0, glm::dvec3(0.0), !pierced_);
+    if (glm::length(hit.push()) < 1e-12 || hit.weight() <= 0.0) break;
+    const auto addPlane = [&](glm::dvec3 n) {
+      if (np == 0 || glm::dot(n, planes[0]) < 0.999) planes[np < 2 ? np++ : 1] = n;
+    };
+    // The tip and the shaft stopped on surfaces of their own (the tip on the floor, the
+    // shaft on the wall of the bone window): each is a plane, and the motion slides along
+    // the crease they make, not along one plane between them.
+    const bool facing_t = hit.tip.pushes() && glm::dot(hit.tip.normal(), m) < 0.0;
+    const bool facing_s = hit.shaft.pushes() && glm::dot(hit.shaft.normal(), m) < 0.0;
+    if (facing_t && facing_s && crease(hit)) {
+      addPlane(hit.tip.normal());
+      addPlane(hit.shaft.normal());
+    } else {
+      glm::dvec3 n = -glm::normalize(hit.push());
+      if (glm::dot(n, m) >= 0.0) {
+        // Tissue on both sides (a tip under an overhang, on a floor): the plane of what
+        // stopped this step, from the points that face it, so that the tool slides out.
+        Hit ahead;
+        ++tests;
+        (void)overlaps(proxy_, &ahead, step_mm_ * 2.0, m / d, !pierced_);
+        if (glm::length(ahead.push()) < 1e-12 || ahead.weight() <= 0.0) break;
+        n = -glm::normalize(ahead.push());
+        hit = ahead;
+      }
+      addPlane(n);
+    }
+    if (iter > 0 && glm::length(proxy_ - before) < step_mm_ / 64.0) {
+      // The slide along the plane met tissue at once (a shaft under a bone ledge, whose
+      // plane the shell's sum estimated off the true one): what stopped the slide is a
+      // second plane, and the motion goes on along the crease.
       Hit ahead;
       ++tests;
-      (void)overlaps(proxy_, &ahead, step_mm_ * 2.0, m / d);
-      if (glm::length(ahead.push) < 1e-12) break;
-      n = -glm::normalize(ahead.push);
-      hit = ahead;
+      (void)overlaps(proxy_, &ahead, step_mm_ * 2.0, m / d, !pierced_);
+      if (glm::length(ahead.push()) > 1e-12 && ahead.weight() > 0.0) addPlane(-glm::normalize(ahead.push()));
     }
-    mu = hit.friction / hit.weight;
-    if (np == 0 || glm::dot(n, planes[0]) < 0.999) planes[np < 2 ? np++ : 1] = n;
+    mu = hit.friction();
     glm::dvec3 rest = device - proxy_;
     if (np == 1) {
       const double into = glm::dot(rest, planes[0]);
@@ -310,51 +360,107 @@ ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::
     }
     // Slid along the plane a hair off it (1/64 voxel): a plane estimated a little steeper
     // than the surface would otherwise tip the slide into it and hold the tool.
+    // Not along a crease: there the walk back to the device could not undo the lift,
+    // which would ratchet the tool off the floor a little each tick.
     if (glm::length(rest) < 1e-9) break;  // held by friction (or in a corner)
-    target = proxy_ + rest + planes[0] * (step_mm_ / 16.0);
+    target = proxy_ + rest + (np == 1 ? planes[0] * (step_mm_ / 16.0) : glm::dvec3(0.0));
   }
   r.proxy_mm = proxy_;
   r.proxy_axis = axis_;
+  if (pierced_) {
+    // Still in the soft tissue that gave way? What the tip is in counts as touched.
+    Hit in;
+    ++tests;
+    if (overlaps(proxy_, &in, 0.0)) {
+      r.pierced = true;
+      r.tip_contact = in.tip.touched;
+      r.label = in.tip.label;
+    } else {
+      pierced_ = false;
+    }
+  }
   const glm::dvec3 stretch = proxy_ - device;
   const bool turned = glm::length(axis_ - device_axis) > 1e-9;
   if (glm::length(stretch) < 1e-9 && !turned) return r;
   Hit hit;
-  (void)overlaps(proxy_, &hit, step_mm_ * 2.0);
-  if (!(hit.tip || hit.shaft) || glm::length(hit.push) < 1e-12 || hit.weight <= 0.0)
-    return r;  // lagging in free space: no contact
-  glm::dvec3 n = -glm::normalize(hit.push);
-  if (glm::dot(n, stretch) <= 0.0 && glm::length(stretch) >= 1e-9) {
-    // Tissue on every side (a burr jammed in the hole it is cutting): the normal of what
+  (void)overlaps(proxy_, &hit, step_mm_ * 2.0, glm::dvec3(0.0), !pierced_);
+  if (!hit.tip.pushes() && !hit.shaft.pushes()) return r;  // lagging in free space (or in soft tissue that gave way): no force
+  if (glm::length(stretch) >= 1e-9 && glm::dot(-glm::normalize(hit.push()), stretch) <= 0.0) {
+    // Tissue on every side (a burr jammed in the hole it is cutting): the normals of what
     // stands in the device's way, from the points that face it.
     Hit ahead;
-    (void)overlaps(proxy_, &ahead, step_mm_ * 2.0, -stretch / glm::length(stretch));
-    if (glm::length(ahead.push) > 1e-12) n = -glm::normalize(ahead.push);
+    (void)overlaps(proxy_, &ahead, step_mm_ * 2.0, -stretch / glm::length(stretch), !pierced_);
+    if (ahead.tip.pushes() || ahead.shaft.pushes()) {
+      ahead.shaft_phi = hit.shaft_phi;
+      ahead.lever = hit.lever;
+      hit = ahead;
+    }
   }
   r.in_contact = true;
-  r.tip_contact = hit.tip;
-  r.shaft_contact = hit.shaft;
-  r.label = hit.tip ? hit.tip_label : hit.shaft_label;
-  const double k = std::min(hit.stiffness / hit.weight, p_.max_stiffness_n_per_mm);
-  const double b = hit.damping / hit.weight;
-  glm::dvec3 f = k * stretch - b * glm::dot(velocity, n) * n;
-  if (hit.shaft && hit.shaft_weight > 0.0) {
+  r.tip_contact = r.tip_contact || hit.tip.touched;
+  r.shaft_contact = hit.shaft.touched;
+  if (!r.pierced) r.label = hit.tip.touched ? hit.tip.label : hit.shaft.label;
+  // Each part is a spring of its own tissue's stiffness along its own normal, so that a
+  // tip in soft tissue is not stiffened by the shaft on bone (nor the other way round):
+  // the stretch's normal part is split between the two normals (solving in their span);
+  // what is left is the friction's tangential part, at the stiffness of both.
+  const double kmax = p_.max_stiffness_n_per_mm;
+  const bool tip = hit.tip.pushes(), shaft = hit.shaft.pushes();
+  const glm::dvec3 nt = tip ? hit.tip.normal() : glm::dvec3(0.0), ns = shaft ? hit.shaft.normal() : glm::dvec3(0.0);
+  const double kt = tip ? std::min(hit.tip.stiffness / hit.tip.weight, kmax) : 0.0;
+  const double ks = shaft ? std::min(hit.shaft.stiffness / hit.shaft.weight, kmax) : 0.0;
+  const double k_all = std::min((hit.tip.stiffness + hit.shaft.stiffness) / hit.weight(), kmax);
+  double at = 0.0, as = 0.0;  // the stretch along each normal
+  const double c = glm::dot(nt, ns), det = 1.0 - c * c;
+  const bool split = tip && shaft && crease(hit);
+  if (split) {
+    const double st = glm::dot(stretch, nt), ss = glm::dot(stretch, ns);
+    at = (st - c * ss) / det;
+    as = (ss - c * st) / det;
+  } else if (tip) {  // with the shaft on one plane with it: the two as one, at the blend
+    at = glm::dot(stretch, nt);
+  } else {
+    as = glm::dot(stretch, ns);
+  }
+  const glm::dvec3 tangential = stretch - at * nt - as * ns;
+  at = std::max(0.0, at);
+  as = std::max(0.0, as);
+  const double kt_eff = (tip && shaft && !split) ? k_all : kt;
+  const glm::dvec3 n = tip ? nt : ns;
+  const double bt = tip ? hit.tip.damping / hit.tip.weight : 0.0, bs = shaft ? hit.shaft.damping / hit.shaft.weight : 0.0;
+  // Damping along each normal, never turning a part's push into the tissue.
+  const double ft = tip ? std::max(0.0, kt_eff * at - bt * glm::dot(velocity, nt)) : 0.0;
+  const double fs = shaft ? std::max(0.0, ks * as - bs * glm::dot(velocity, ns)) : 0.0;
+  // Friction's spring: each part's stiffness by its share of the normal force (the part
+  // that presses is the part that rubs).
+  const double k_rub = ft + fs > 0.0 ? (ft * kt_eff + fs * ks) / (ft + fs) : k_all;
+  glm::dvec3 f = ft * nt + fs * ns + k_rub * tangential;
+  // What the tip's tissue bears, friction's share with it: what it must hold or yield to.
+  const glm::dvec3 f_tip = ft * nt + (ft + fs > 0.0 ? ft / (ft + fs) : 1.0) * k_rub * tangential;
+  if (shaft && hit.shaft_phi > 0.0) {
     // The shaft held off its turn: the spring at the shaft's contact, a lever L up the
     // shaft, stretched by L (proxy axis - device axis); a 3-DoF device renders it at the
     // handle as that force.
-    const double lever = hit.lever / hit.shaft_weight;
-    const glm::dvec3 turn = lever * (axis_ - device_axis);
-    f += k * turn;
+    const glm::dvec3 turn = (hit.lever / hit.shaft_phi) * (axis_ - device_axis);
+    f += ks * turn;
     r.turn_mm = glm::length(turn);
   }
-  double fn = glm::dot(f, n);
-  if (fn < 0.0) {  // damping never pulls the tool into the tissue
-    f -= fn * n;
-    fn = 0.0;
-  }
+  const double f_out = glm::dot(f, n);
+  if (f_out < 0.0) f -= f_out * n;  // never into the tissue it comes from
   if (!std::isfinite(f.x + f.y + f.z)) return r;
+  // The tip's own push: the drill's pressure.
+  const double fn = tip ? ft : glm::dot(f, n);
+  const TissueProps& touched = tissues_[hit.tip.label];
+  if (tip && !pierced_ && !touched.rigid && touched.yield_n > 0.0 && glm::length(f_tip) > touched.yield_n) {
+    // Soft tissue loaded harder than it holds (pressed, or pulled against from under
+    // an overhang) gives way: from the next tick the tip passes into it, and the loop
+    // eases the force off at its give-way rate.
+    pierced_ = true;
+    r.gave_way = true;
+  }
   r.force_n = f;
   r.normal = n;
-  r.normal_force_n = fn;
+  r.normal_force_n = std::max(0.0, fn);
   r.penetration_mm = glm::dot(stretch, n);
   return r;
 }

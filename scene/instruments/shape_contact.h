@@ -25,7 +25,9 @@
 //
 // A shape that starts (or is reset) inside tissue is "embedded": the proxy follows the
 // device with zero force until the shape is out, so a start inside tissue never traps
-// the tool.
+// the tool. Soft tissue pressed harder than its yield_n (scene/tissue.h) gives way: the
+// tip has "pierced" it, and only rigid tissue stops the shape until the tip is clear of
+// soft tissue again (what it is in still counts as touched, for the aspirator's mouth).
 //
 // update() is noexcept, allocation-free and bounded: at most kMaxShapeTests shape
 // tests of at most kMaxShellPoints trilinear lookups each. Haptic thread (or replay).
@@ -59,6 +61,8 @@ struct ContactResult {
   bool tip_contact = false;       // the tip touches (what cuts)
   bool shaft_contact = false;     // the shaft touches rigid tissue
   bool embedded = false;          // started inside tissue: zero force until out
+  bool pierced = false;           // in soft tissue that gave way: only bone stops the tool until it is out
+  bool gave_way = false;          // this tick the soft tissue under the tip yielded (the force falls)
   glm::dvec3 proxy_axis{0.0, 0.0, 1.0};  // the shaft's god-object: the device's axis as far as bone lets it turn
   double turn_mm = 0.0;           // how far the shaft's contact is held off the device's axis
   uint8_t label = 0;              // the tissue touched (the tip's first)
@@ -82,12 +86,13 @@ class ShapeContact {
   // towards the handle (the device's orientation, or the microscope's for a 3-DoF one).
   ContactResult update(glm::dvec3 device_mm, glm::dvec3 device_velocity_mm_s, glm::dvec3 axis) noexcept;
 
-  // The shape with its tip at c overlaps no tissue it collides with.
+  // The shape with its tip at c overlaps no tissue it collides with (bone alone while pierced).
   bool clear(glm::dvec3 c) const noexcept;
   // The tissue properties about a point, summed with the trilinear weights of the solid
   // voxels there (so that each sum over the occupancy is their blend).
   struct Mix {
     double weight = 0.0;  // the solid voxels' share of the occupancy (air shapes the surface but has no properties)
+    glm::dvec3 gradient{0.0};  // of the occupancy [1/mm]: into the tissue
     double stiffness = 0.0, damping = 0.0, friction = 0.0;
   };
   // Trilinear occupancy at p [mm]: 0 outside tissue, 1 inside; rigid_only counts bone
@@ -97,25 +102,38 @@ class ShapeContact {
   int shaftPoints() const noexcept { return shaft_n_; }
 
  private:
-  struct Hit {
-    glm::dvec3 push{0.0};  // the touching points' outward directions, weighted by occupancy (minus: the normal)
-    // The touching points' tissue properties, weighted by occupancy: a contact across a
-    // tissue boundary (skin to bone) stiffens smoothly, not in one tick.
+  // The touching points of one part of the shape (the tip, or the shaft), weighted by
+  // occupancy: their outward directions (minus: the part's normal) and their tissues'
+  // properties (so that a contact across a tissue boundary, skin to bone, stiffens
+  // smoothly, not in one tick).
+  struct Part {
+    glm::dvec3 push{0.0};
     double weight = 0.0, stiffness = 0.0, damping = 0.0, friction = 0.0;
-    double shaft_weight = 0.0, lever = 0.0;  // the shaft's touching points, and their distances up the axis
-    uint8_t tip_label = 0, shaft_label = 0;
-    bool tip = false, shaft = false;
-    // A point whose properties' sums are m, counted with weight w.
-    void add(const Mix& m, double w) noexcept {
+    uint8_t label = 0;
+    bool touched = false;
+    void add(glm::dvec3 dir, double phi, const Mix& m, double w) noexcept {
+      push += dir * (phi * w);
       weight += m.weight * w;
       stiffness += m.stiffness * w;
       damping += m.damping * w;
       friction += m.friction * w;
+      touched = true;
     }
+    bool pushes() const noexcept { return weight > 0.0 && glm::length(push) > 1e-12; }
+    glm::dvec3 normal() const noexcept { return -glm::normalize(push); }
   };
+  struct Hit {
+    Part tip, shaft;
+    double shaft_phi = 0.0, lever = 0.0;  // the shaft's touching points, and their distances up the axis
+    glm::dvec3 push() const noexcept { return tip.push + shaft.push; }
+    double weight() const noexcept { return tip.weight + shaft.weight; }
+    double friction() const noexcept { return (tip.friction + shaft.friction) / weight(); }
+  };
+  static bool crease(const Hit& h) noexcept;  // the tip and the shaft on two surfaces of their own
   // With `hit`, sums the touching points' directions and tissues, each weighted by how
   // much it faces `lead` (the way the shape is pushed): the obstacle in that direction.
-  bool overlaps(glm::dvec3 c, Hit* hit, double inflate_mm, glm::dvec3 lead = glm::dvec3(0.0)) const noexcept;
+  // soft: the tip touches soft tissue too (false while pierced: bone alone stops it).
+  bool overlaps(glm::dvec3 c, Hit* hit, double inflate_mm, glm::dvec3 lead = glm::dvec3(0.0), bool soft = true) const noexcept;
   double solidVoxel(int x, int y, int z, bool rigid_only, uint8_t* label) const noexcept;  // occupancy 0..1
   double lookVoxel(int x, int y, int z, bool rigid_only, uint8_t* label) const noexcept;  // the same, uncached
   // The voxels looked up in this update: the shell's points share most of them. A
@@ -146,6 +164,7 @@ class ShapeContact {
   glm::dvec3 axis_{0.0, 0.0, 1.0};
   glm::dvec3 proxy_{0.0};
   bool embedded_ = false;
+  bool pierced_ = false;
 };
 
 }  // namespace microsim
