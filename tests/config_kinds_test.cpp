@@ -88,6 +88,10 @@ TEST(ConfigKinds, InstrumentTableTyposAreRefused) {
   EXPECT_NE(errorOf(kInstruments, edit(text, "\"suction\": 0.8", "\"suction\": 0.8, \"rpm\": 1000")).find("instruments.aspirator.rpm"),
             std::string::npos);
   EXPECT_NE(errorOf(kInstruments, edit(text, "\"law\": \"none\"", "\"law\": \"cauterise\"")).find("law"), std::string::npos);
+  // Only forceps grasp.
+  EXPECT_NE(errorOf(kInstruments, edit(text, "\"suction\": 0.8", "\"suction\": 0.8, \"grasp_slip_n\": 0.5"))
+                .find("field 'instruments.aspirator.grasp_slip_n': only forceps (law \"none\") grasp"),
+            std::string::npos);
   // The shipped file is the built-in tray.
   const InstrumentTable built_in, shipped_table = InstrumentTable::parse(text, "instruments.json");
   EXPECT_EQ(built_in.names(), shipped_table.names());
@@ -98,6 +102,7 @@ TEST(ConfigKinds, InstrumentTableTyposAreRefused) {
     EXPECT_EQ(t.spec.wear_coefficient, u->spec.wear_coefficient);
     EXPECT_EQ(t.spec.stall_force_n, u->spec.stall_force_n);
     EXPECT_EQ(t.spec.suction, u->spec.suction);
+    EXPECT_EQ(t.spec.grasp_slip_n, u->spec.grasp_slip_n);
     EXPECT_EQ(t.max_radius_mm, u->max_radius_mm);
   }
 }
@@ -128,6 +133,16 @@ TEST(ConfigKinds, TissueTableTyposAreRefused) {
   expectTypoNamed(kTissues, edit(text, "\"hardness_n_per_mm2\"", "\"hardnes_n_per_mm2\""), "tissues.1.hardnes_n_per_mm2",
                   "hardness_n_per_mm2");
   expectTypoNamed(kTissues, edit(text, "\"tissues\"", "\"tissue\""), "tissue", "tissues");
+  // Bone does not yield: the drill cuts it.
+  EXPECT_NE(errorOf(kTissues, edit(text, "\"rigid\": true", "\"rigid\": true, \"yield_n\": 2"))
+                .find("field 'tissues.2.yield_n': rigid tissue never yields"),
+            std::string::npos);
+  // The shipped file is the built-in table.
+  const TissueTable built_in, shipped_table = TissueTable::parse(text, "tissues.json");
+  for (int l = 0; l < 7; ++l) {
+    EXPECT_EQ(built_in[uint8_t(l)].yield_n, shipped_table[uint8_t(l)].yield_n) << l;
+    EXPECT_EQ(built_in[uint8_t(l)].stiffness_n_per_mm, shipped_table[uint8_t(l)].stiffness_n_per_mm) << l;
+  }
 }
 
 TEST(ConfigKinds, ProbeScriptTyposAreRefused) {

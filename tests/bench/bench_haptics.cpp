@@ -16,6 +16,7 @@
 #include "rt/haptic_loop.h"
 #include "rt/sim/scenario.h"
 #include "rt/sim/simulator.h"
+#include "scene/instruments/contact_field.h"
 #include "scene/llo_encode.h"
 #include "scene/volume_source.h"
 
@@ -111,6 +112,24 @@ void drillTicks(benchmark::State& s, int upsample, bool air) {
   const glm::dvec3 sp = llo.meta().spacing_mm;
   s.counters["removed_mm3"] = (loop.stats().removed.material[2] - removed0) * sp.x * sp.y * sp.z;
 }
+
+// The contact field's build at load (scene/instruments/contact_field.h): once a session.
+void contactField(benchmark::State& s, int upsample) {
+  if (!std::filesystem::exists("/usr/share/mricron/templates/ch2.nii.gz")) {
+    s.SkipWithError("needs mricron-data");
+    return;
+  }
+  const Llo llo = encodeLlo(head(upsample), {8, 0.0, 0}, nullptr, 16384, 16384);
+  const TissueTable tissues;
+  for (auto _ : s) {
+    ContactField f(llo, tissues);
+    benchmark::DoNotOptimize(f.at(1, 1, 1, false));
+  }
+}
+void BM_ContactField_Ch2(benchmark::State& s) { contactField(s, 1); }
+void BM_ContactField_Half_mm(benchmark::State& s) { contactField(s, 2); }
+BENCHMARK(BM_ContactField_Ch2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ContactField_Half_mm)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 void BM_DrillInBone_Ch2(benchmark::State& s) { drillTicks(s, 1, false); }
 void BM_DrillInBone_Half_mm(benchmark::State& s) { drillTicks(s, 2, false); }
