@@ -27,6 +27,7 @@ add_library(scene STATIC
   volume4d.cpp
   dllo.cpp
   border_mask.cpp
+  label_islands.cpp
   dllo_file.cpp
   dllo_encode.cpp
   mapped_file.cpp

@@ -48,7 +48,7 @@ TumourSpec parseSphere(const std::string& text, const std::string& what) {
   return t;
 }
 
-Volume loadVolume(const std::string& spec, const SourceOptions& opts) {
+Volume loadVolume(const std::string& spec, const SourceOptions& opts, IslandStats* islands) {
   const IntensityWindow* w = opts.window ? &*opts.window : nullptr;
   Volume v;
   if (spec.rfind("phantom:", 0) == 0) {
@@ -63,6 +63,10 @@ Volume loadVolume(const std::string& spec, const SourceOptions& opts) {
   }
   if (!opts.labels.empty()) v.labels = readNiftiLabels(opts.labels, v.dims);
   if (!opts.brain_mask.empty()) segmentHead(v, readNiftiLabels(opts.brain_mask, v.dims));
+  if (opts.min_island_voxels > 1 && !v.labels.empty()) {
+    const IslandStats st = mergeLabelIslands(v.labels, v.dims, opts.min_island_voxels);
+    if (islands) *islands = st;
+  }
   if (opts.tumour) insertTumour(v, opts.tumour->centre_mm, opts.tumour->radius_mm);
   if (opts.vessel) insertVessel(v, *opts.vessel);
   return v;

@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 
+#include "scene/label_islands.h"
 #include "scene/vessel.h"
 #include "scene/volume.h"
 
@@ -20,9 +21,13 @@ struct SourceOptions {
   std::optional<IntensityWindow> window;  // overrides the default window
   std::optional<TumourSpec> tumour;       // inserted after labels
   std::optional<VesselSpec> vessel;       // inserted after the tumour, through brain only
+  // The segmentation's islands under this many voxels merge into the tissue around them
+  // (scene/label_islands.h), before the tumour and the vessel go in; 0: kept as read.
+  size_t min_island_voxels = 0;
 };
 
-Volume loadVolume(const std::string& spec, const SourceOptions& opts = {});
+// islands: where given, what the cleaning merged.
+Volume loadVolume(const std::string& spec, const SourceOptions& opts = {}, IslandStats* islands = nullptr);
 
 // Parses "X,Y,Z,R" [mm]; throws InputError naming `what` when malformed.
 TumourSpec parseSphere(const std::string& text, const std::string& what);

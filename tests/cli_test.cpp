@@ -14,6 +14,7 @@
 #include "rt/record/session_file.h"
 #include "scene/error.h"
 
+#include "scene/label_islands.h"
 #include "scene/nifti_io.h"
 #include "scene/volume_source.h"
 #include "tests/test_support.h"
@@ -198,6 +199,12 @@ TEST(Cli, LabelsWritesTheScenariosLabelVolumeAndItsNames) {
   const Volume scan = loadVolume(j["volume"].get<std::string>());
   const std::vector<uint8_t> labels = readNiftiLabels(dir.file("labels.nii.gz"), scan.dims);
   EXPECT_EQ(double(std::count(labels.begin(), labels.end(), uint8_t(5))), j["labels"]["vessel"]["voxels"].get<double>());
+  // The segmentation was cleaned at load: no component of any tissue under 27 voxels is
+  // left, in the written volume too (counted here, apart from the command's own count).
+  EXPECT_GT(j["islands"]["merged_components"].get<double>(), 10000);  // ch2's atlas leaves many
+  for (const auto& [name, left] : j["islands"]["left_under_27"].items()) EXPECT_EQ(left.get<int>(), 0) << name;
+  const std::vector<size_t> islands = countLabelIslands(labels, scan.dims, 27);
+  for (int l = 0; l < 256; ++l) EXPECT_EQ(islands[size_t(l)], 0u) << l;
   std::ifstream table(dir.file("labels.labels.txt"));
   const std::string text((std::istreambuf_iterator<char>(table)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("\"vessel\""), std::string::npos) << text;

@@ -45,7 +45,8 @@ void addLabelsCommand(CLI::App& app, Runner& run) {
       const Scenario sc = loadScenario(a->scenario);
       if (sc.volume.size() > 4 && sc.volume.compare(sc.volume.size() - 4, 4, ".llo") == 0)
         throw InputError(a->scenario, "the scenario's volume is an .llo file: its labels are in the LLO, not on a scan grid");
-      Volume v = loadVolume(sc.volume, sc.source);
+      IslandStats merged;
+      Volume v = loadVolume(sc.volume, sc.source, &merged);
       if (v.labels.empty())
         throw InputError(a->scenario, "the scenario labels nothing: give the variant labels, a brain_mask or a tumour");
       const TissueTable tissues = sc.tissues.empty() ? TissueTable() : TissueTable::load(sc.tissues);
@@ -58,7 +59,18 @@ void addLabelsCommand(CLI::App& app, Runner& run) {
       std::ofstream t(table);
       t << "# microsim labels of " << sc.file << " on " << sc.volume << "\n"
         << "# ITK-SNAP label description: IDX R G B A VIS MSH \"LABEL\" (voxel counts in the comments)\n";
-      nlohmann::json j = {{"output", a->out}, {"table", table}, {"volume", sc.volume}, {"labels", nlohmann::json::object()}};
+      // What the cleaning did, and what is left under its size (none, unless the tumour or
+      // the vessel, drawn after it, left some).
+      const size_t keep = std::max<size_t>(sc.source.min_island_voxels, 27);
+      const std::vector<size_t> left = countLabelIslands(v.labels, v.dims, keep);
+      nlohmann::json j = {{"output", a->out},
+                          {"table", table},
+                          {"volume", sc.volume},
+                          {"labels", nlohmann::json::object()},
+                          {"islands", {{"min_voxels", sc.source.min_island_voxels},
+                                       {"merged_components", merged.components},
+                                       {"merged_voxels", merged.voxels},
+                                       {"left_under_" + std::to_string(keep), nlohmann::json::object()}}}};
       for (int l = 0; l < 256; ++l) {
         if (count[size_t(l)] == 0 && l != 0) continue;
         const uint8_t lb = uint8_t(l);
@@ -70,6 +82,7 @@ void addLabelsCommand(CLI::App& app, Runner& run) {
                       name.c_str(), count[size_t(l)]);
         t << line;
         j["labels"][name] = {{"label", l}, {"voxels", count[size_t(l)]}};
+        j["islands"]["left_under_" + std::to_string(keep)][name] = left[size_t(l)];
       }
       if (!t.flush()) throw std::runtime_error(table + ": cannot write");
       if (a->json) std::printf("%s\n", j.dump(2).c_str());

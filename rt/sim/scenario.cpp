@@ -15,7 +15,8 @@ namespace {
 // tool, each variant, and a view (ViewSpec).
 constexpr std::string_view kScenarioKeys[]{"name",        "tissues",      "tf",            "microscope_tf", "encode",
                                            "tool",        "spare_nodes",  "spare_bricks",  "atlas_borders", "classification", "variants", "texture_budget_mb",
-                                           "blackbox_seconds", "gpio", "scoring", "display", "tools", "instruments"};
+                                           "blackbox_seconds", "gpio", "scoring", "display", "tools", "instruments",
+                                           "min_island_voxels"};
 constexpr std::string_view kDisplayKeys[]{"layout",          "stereo",          "eye_width",          "eye_height",
                                           "console_width",   "console_height",  "microscope_monitor", "console_monitor",
                                           "microscope_fullscreen", "console_fullscreen", "convergence_mm", "warn_distance_mm"};
@@ -145,6 +146,7 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
     s.encode.threshold = int(e.integer("threshold", -1, 255, 0));
   }
   s.spare_nodes = size_t(top.integer("spare_nodes", 0, 10000000, int64_t(s.spare_nodes)));
+  s.min_island_voxels = size_t(top.integer("min_island_voxels", 0, 1000000, int64_t(s.min_island_voxels)));
   s.spare_bricks = size_t(top.integer("spare_bricks", 0, 10000000, int64_t(s.spare_bricks)));
   s.blackbox_seconds = top.number("blackbox_seconds", 0.1, 600, s.blackbox_seconds);
   if (top.has("scoring")) {
@@ -253,6 +255,7 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
   s.source.brain_mask = chosen->brain_mask;
   s.source.tumour = chosen->tumour;
   s.source.vessel = chosen->vessel;
+  s.source.min_island_voxels = s.min_island_voxels;
   s.probe_script = chosen->probe_script;
   s.microscope = chosen->microscope;
   s.supervisor = chosen->supervisor;

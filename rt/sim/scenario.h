@@ -60,6 +60,9 @@ struct Scenario {
   std::vector<ToolSpec> tools;
   ViewSpec microscope, supervisor;
   size_t spare_nodes = 16384, spare_bricks = 8192;
+  // The segmentation's islands under this many voxels merge into the tissue around them
+  // at load (scene/label_islands.h); 0 or 1: the labels as read.
+  size_t min_island_voxels = 27;
   AtlasBorders atlas_borders = AtlasBorders::kCopied;  // the renderer's brick atlas
   // How the dense renderer's rays classify (render/preintegration.h): pre-integrated
   // (sharper, about 1.5-1.9x the frame time where the scan has labels) or post.
