@@ -70,7 +70,9 @@ TEST(CpuPlan, TheBareLoopRunsPinnedAndReportsItsUsage) {
   EXPECT_GT(h.count(), 20u);
   // Every sleeping period wait is a voluntary switch.
   EXPECT_GT(info.usage.voluntary_switches, 20);
-  EXPECT_GE(info.usage.minor_faults, 0);
+  // The loop allocates nothing once started: it may fault while its stack and the
+  // histogram's pages are first touched, but not on every period.
+  EXPECT_LT(info.usage.minor_faults, int64_t(h.count()));
 }
 
 }  // namespace

@@ -103,7 +103,14 @@ TEST(Replay, ASessionWithFaultsAndAPauseReplaysBitForBit) {
   ASSERT_EQ(r.metric_windows.size(), live.metric_windows.size());
   for (size_t i = 0; i < r.metric_windows.size(); ++i)
     EXPECT_EQ(r.metric_windows[i].composite, live.metric_windows[i].composite) << "window " << i;
-  EXPECT_EQ(live.score.score, live.metrics.composite);
+  // The score is the composite of docs/METRICS.md: the scenario's weights (the defaults
+  // here) over the three tiers.
+  const ScoringConfig w;
+  EXPECT_NEAR(live.score.score,
+              (w.weight_quality * live.metrics.quality + w.weight_safety * live.metrics.safety +
+               w.weight_efficiency * live.metrics.efficiency) /
+                  (w.weight_quality + w.weight_safety + w.weight_efficiency),
+              1e-9);
 
   const SessionRecording rec = readSession(o.record_path);
   EXPECT_EQ(rec.meta.trainee, "t-1");

@@ -226,12 +226,19 @@ TEST(LearningCurves, ASessionIsPlacedAgainstTheExpertsWithoutTheTraineesOwn) {
   const std::vector<SessionRow> ref_b = referenceFor(all, experts, "expert-b");
   EXPECT_EQ(ref_b.size(), 10u);
   EXPECT_DOUBLE_EQ(percentileAgainst(score, 95, ref_b), 100.0);
-  // Lower is better for healthy tissue removed.
+  // Lower is better for healthy tissue removed: against experts who harmed 0, 10, ..
+  // 100 mm^3, a session that harmed 35 beats the 7 who harmed more (the direction
+  // flipped, it would beat the 4 who harmed less), none harming everyone's least.
   const Metric& harm = sessionMetrics()[1];
   ASSERT_FALSE(harm.higher_is_better);
-  SessionRow careful = row("t", 0);
-  careful.healthy_removed_mm3 = 0.0;
-  EXPECT_DOUBLE_EQ(percentileAgainst(harm, 0.0, ref), 100.0);
+  std::vector<SessionRow> harmed;
+  for (int i = 0; i <= 10; ++i) {
+    harmed.push_back(row("expert-a", 50));
+    harmed.back().healthy_removed_mm3 = 10.0 * i;
+  }
+  EXPECT_NEAR(percentileAgainst(harm, 35.0, harmed), 100.0 * 7 / 11, 1e-9);
+  EXPECT_DOUBLE_EQ(percentileAgainst(harm, 0.0, harmed), 100.0);
+  EXPECT_DOUBLE_EQ(percentileAgainst(harm, 150.0, harmed), 0.0);
   EXPECT_DOUBLE_EQ(percentileAgainst(score, 50, {}), -1.0) << "no reference";
   test::TempDir dir;
   writeLearningCurvesSvg(dir.file("c.svg"), "trainee", {all[11], all[12]}, ref);

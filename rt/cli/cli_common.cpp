@@ -14,6 +14,9 @@ void VolumeArgs::add(CLI::App* cmd) {
   cmd->add_option("--labels", labels, "label volume (NIfTI) on the same grid");
   cmd->add_option("--brain-mask", brain_mask, "brain mask (NIfTI, non-zero in brain): label the head's tissues");
   cmd->add_option("--tumour", tumour, "insert a tumour sphere X,Y,Z,R [mm, volume coordinates]");
+  cmd->add_option("--min-island-voxels", min_island_voxels,
+                  "merge the labels' islands under this many voxels into the tissue around them (default 27; 0: keep them)")
+      ->check(CLI::Range(size_t(0), size_t(1000000)));
   cmd->add_option("--window", window, "intensity window LO,HI mapped to 0..255 (default: identity for 8-bit data, else min..max)");
 }
 
@@ -21,6 +24,7 @@ SourceOptions VolumeArgs::options() const {
   SourceOptions o;
   o.labels = labels;
   o.brain_mask = brain_mask;
+  o.min_island_voxels = min_island_voxels;
   if (!tumour.empty()) o.tumour = parseSphere(tumour, "--tumour");
   if (!window.empty()) o.window = parseWindow(window, "--window");
   return o;

@@ -31,6 +31,7 @@ void addReplayCommand(CLI::App& app, Runner& run);
 struct VolumeArgs {
   std::string input;
   std::string labels, brain_mask, tumour, window;
+  size_t min_island_voxels = 27;
   void add(CLI::App* cmd);
   SourceOptions options() const;
 };
