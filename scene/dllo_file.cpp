@@ -78,10 +78,22 @@ DlloSeries loadDlloFromBytes(std::span<const uint8_t> bytes, const std::string& 
   const uint64_t cells = uint64_t(1) << (3 * (m.tree_log2 - m.brick_log2));
   if (s.node_capacity < n1 || s.node_capacity > 2 * (cells + cells / 7 + 1) || s.brick_capacity < b1 || s.brick_capacity > 2 * cells)
     throw InputError(source, "field 'node capacity'/'brick capacity' out of range");
-  s.first = parseLlo(meta, f.section(kNodes, source), f.section(kSamples, source), f.section(kLabels, source), source,
-                     size_t(s.node_capacity - n1), size_t(s.brick_capacity - b1));
   const std::span<const uint8_t> idx = f.section(kIndex, source), dn = f.section(kDNodes, source),
                                  ds = f.section(kDSamples, source), dl = f.section(kDLabels, source);
+  // The capacities are what the series' busiest frame needs: at most the first frame's
+  // nodes and bricks plus every node record and brick the dLLO sections hold. Checked
+  // against those bytes before anything is allocated, so a small file cannot claim a
+  // cube's worth of pools (a 10 kB file re-headed as a 2048^3 cube asked for ~256 GiB).
+  const uint64_t bv_bytes = uint64_t(1) << (3 * m.brick_log2);
+  const uint64_t file_nodes = dn.size() / kRecord, file_bricks = ds.size() / bv_bytes;
+  if (s.node_capacity > n1 + file_nodes)
+    throw InputError(source, "field 'node capacity' is " + std::to_string(s.node_capacity) + ", more than the " +
+                                 std::to_string(n1 + file_nodes) + " nodes the file holds");
+  if (s.brick_capacity > b1 + file_bricks)
+    throw InputError(source, "field 'brick capacity' is " + std::to_string(s.brick_capacity) + ", more than the " +
+                                 std::to_string(b1 + file_bricks) + " bricks the file holds");
+  s.first = parseLlo(meta, f.section(kNodes, source), f.section(kSamples, source), f.section(kLabels, source), source,
+                     size_t(s.node_capacity - n1), size_t(s.brick_capacity - b1));
   if (idx.size() != size_t(frames - 1) * kIndexRecord)
     throw InputError(source, "section 'DIDX' does not hold one entry per frame after the first");
   const size_t bv = s.first.brickVoxels();

@@ -304,6 +304,45 @@ TEST(DlloFile, RoundTripAndDecodeOfAnyFrame) {
   EXPECT_THROW(frameLlo(back, 11), InputError);
 }
 
+// A header that claims larger pools than its own sections could ever fill is refused
+// before anything is allocated: the capacities are checked against the node records and
+// bricks the file holds, not only against the cube's geometry (which let a 10 kB file
+// re-headed as a 2048^3 cube ask for about 256 GiB).
+TEST(DlloFile, CapacitiesBeyondWhatTheFileHoldsAreRefused) {
+  test::TempDir dir;
+  DlloSeries s = encode4d(makeBolusPhantom(32, 6), {8, 0.0, 0}, 0);
+  size_t records = 0, bricks = 0;
+  for (const Dllo& d : s.deltas) {
+    records += d.nodes.size();
+    bricks += d.brick_count;
+  }
+  const uint64_t n1 = s.first.nodeCount(), b1 = s.first.brickCount();
+  ASSERT_LE(s.node_capacity, n1 + records);  // what the encoder writes fits
+  ASSERT_LE(s.brick_capacity, b1 + bricks);
+  writeDllo(dir.file("fits.dllo"), s);
+  EXPECT_NO_THROW(loadDllo(dir.file("fits.dllo")));
+  DlloSeries big = s;
+  big.brick_capacity = b1 + bricks + 1;
+  writeDllo(dir.file("bricks.dllo"), big);
+  try {
+    loadDllo(dir.file("bricks.dllo"));
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bricks.dllo"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("field 'brick capacity' is " + std::to_string(b1 + bricks + 1)), std::string::npos)
+        << e.what();
+  }
+  big = s;
+  big.node_capacity = n1 + records + 1;
+  writeDllo(dir.file("nodes.dllo"), big);
+  try {
+    loadDllo(dir.file("nodes.dllo"));
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("field 'node capacity'"), std::string::npos) << e.what();
+  }
+}
+
 TEST(DlloFile, CorruptFilesAreRefusedWithTheirName) {
   test::TempDir dir;
   writeDllo(dir.file("b.dllo"), encode4d(makeBolusPhantom(32, 6), {8, 0.0, 0}, 0));
