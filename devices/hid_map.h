@@ -63,6 +63,10 @@ struct HidMap {
   double rate_mm_s = 200.0;
   glm::dvec3 workspace_min_mm{-50.0}, workspace_max_mm{50.0};
   double max_force_n = 0.0, max_stiffness_n_per_mm = 0.0;
+  // A device that streams its reports (a haptic device): no valid report this long is a
+  // timeout fault, and the probe goes safe. 0: the device reports only when its state
+  // changes (a SpaceMouse), so silence is no fault.
+  double timeout_ms = 0.0;
   std::vector<HidReportLayout> reports;
   bool has_output = false;
   HidReportLayout output;  // axes: force components in N times scale -> counts

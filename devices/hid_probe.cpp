@@ -8,7 +8,10 @@
 #include <cerrno>
 
 #include <chrono>
+#include <cmath>
 #include <cwchar>
+
+#include "devices/clock.h"
 
 namespace microsim {
 namespace {
@@ -42,7 +45,8 @@ std::vector<HidDeviceInfo> listHidDevices() {
   return out;
 }
 
-HidProbe::HidProbe(HidMap map, std::string path) : map_(std::move(map)), path_(std::move(path)) {
+HidProbe::HidProbe(HidMap map, std::string path)
+    : map_(std::move(map)), path_(std::move(path)), watch_(map_.timeout_ms) {
   caps_.name = map_.name.empty() ? "HID probe" : map_.name;
   caps_.workspace_min_mm = map_.workspace_min_mm;
   caps_.workspace_max_mm = map_.workspace_max_mm;
@@ -145,6 +149,7 @@ void HidProbe::deviceThread() {
     if (n > 0) {
       if (decodeHidReport(map_, std::span<const uint8_t>(buf.data(), size_t(n)), s.input) == IoStatus::kOk) {
         ++s.reports;
+        s.received_ns = monotonicNs();
         reports_.fetch_add(1, std::memory_order_relaxed);
       } else {
         ++s.malformed;
@@ -173,23 +178,47 @@ IoStatus HidProbe::read(ProbeState& out, int64_t now_ns) noexcept {
   in_.read(s);
   const double dt = last_ns_ ? double(now_ns - last_ns_) * 1e-9 : 0.0;
   last_ns_ = now_ns;
-  if (!s.connected) return IoStatus::kDisconnected;
+  const bool streams = map_.timeout_ms > 0.0;
+  if (streams) {
+    // A streaming device that stays connected but stops reporting is caught here.
+    const IoStatus health = watch_.check(s.connected, s.reports, s.malformed, s.received_ns, monotonicNs());
+    if (health != IoStatus::kOk) return health;
+  } else if (!s.connected) {
+    return IoStatus::kDisconnected;
+  }
   const bool bad = s.malformed != seen_malformed_;
   seen_malformed_ = s.malformed;
+  const bool fresh = s.reports != seen_reports_;
+  seen_reports_ = s.reports;
   last_ = s;
   const HidInput& in = s.input;
   glm::dvec3 v(in.axes[0], in.axes[1], in.axes[2]);
   if (map_.rate_mode) {
-    // Axes are deflections in -1..1 (after scale): velocity.
+    // Axes are deflections in -1..1 (after scale): velocity, integrated every tick.
     out.velocity_mm_s = v * map_.rate_mm_s;
     position_ = glm::clamp(position_ + out.velocity_mm_s * dt, map_.workspace_min_mm, map_.workspace_max_mm);
   } else {
     const glm::dvec3 p = glm::clamp(v, map_.workspace_min_mm, map_.workspace_max_mm);
-    out.velocity_mm_s = dt > 0 ? (p - position_) / dt : glm::dvec3(0.0);
-    position_ = p;
+    if (fresh) {
+      // The velocity from this report and the one before, over their arrival times,
+      // through a first-order low-pass of 5 ms (a haptic driver's velocity filter).
+      const int64_t gap = report_ns_ ? s.received_ns - report_ns_ : 0;
+      if (gap > 0 && seq_ > 0) {
+        const glm::dvec3 raw = (p - position_) / (double(gap) * 1e-9);
+        const double a = 1.0 - std::exp(-double(gap) * 1e-9 / 0.005);
+        velocity_ += a * (raw - velocity_);
+        report_interval_ns_ = gap;
+      }
+      report_ns_ = s.received_ns;
+      position_ = p;
+    } else if (!streams && report_ns_ && monotonicNs() - report_ns_ > 2 * report_interval_ns_ + 5'000'000) {
+      velocity_ = glm::dvec3(0.0);  // a device that reports on change has stopped moving
+    }
+    out.velocity_mm_s = velocity_;
   }
   out.position_mm = position_;
   out.buttons = in.buttons;
+  if (streams && !fresh && !bad) return IoStatus::kNoData;  // nothing new: the loop holds the last state
   out.sequence = ++seq_;
   return bad ? IoStatus::kMalformed : IoStatus::kOk;
 }

@@ -6,6 +6,11 @@
 // and reconnects by itself when the device comes back. So read()/write() on the
 // haptic thread are a few atomic operations: no system call, no allocation, no lock.
 // In rate mode (the SpaceMouse family) the axes are velocities integrated per tick.
+// With the map's timeout_ms (a device that streams), read() watches the stream as the
+// USB probes do (devices/stream_watch.h): no valid report for the timeout is a fault,
+// and between reports it says kNoData, so that the loop holds the last state. The
+// velocity is estimated from the reports and their arrival times, low-pass filtered
+// (5 ms), never from ticks on which nothing new came.
 #include <atomic>
 #include <string>
 #include <thread>
@@ -13,6 +18,7 @@
 
 #include "devices/hid_map.h"
 #include "devices/latest_value.h"
+#include "devices/stream_watch.h"
 
 namespace microsim {
 
@@ -47,6 +53,7 @@ class HidProbe final : public Probe {
   struct Snapshot {
     HidInput input;
     uint64_t reports = 0, malformed = 0;
+    int64_t received_ns = 0;  // devices/clock.h: when the newest valid report came
     bool connected = false;
   };
   struct Force {
@@ -71,9 +78,10 @@ class HidProbe final : public Probe {
   void disconnect();     // device thread
   // Haptic thread state.
   Snapshot last_;
-  uint64_t seen_malformed_ = 0, force_seq_ = 0, seq_ = 0;
-  glm::dvec3 position_{0.0};
-  int64_t last_ns_ = 0;
+  uint64_t seen_malformed_ = 0, seen_reports_ = 0, force_seq_ = 0, seq_ = 0;
+  glm::dvec3 position_{0.0}, velocity_{0.0};
+  int64_t last_ns_ = 0, report_ns_ = 0, report_interval_ns_ = 0;
+  StreamWatch watch_;
 };
 
 }  // namespace microsim

@@ -106,8 +106,8 @@ gtest_discover_tests(device_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "$
 # devices under umockdev: the real hidapi backend against an emulated hidraw device
 find_program(UMOCKDEV_WRAPPER umockdev-wrapper REQUIRED)
 pkg_check_modules(UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
-add_executable(hid_umockdev_tests hid_umockdev_test.cpp)
-target_link_libraries(hid_umockdev_tests PRIVATE devices test_support GTest::gtest_main PkgConfig::UMOCKDEV)
+add_executable(hid_umockdev_tests hid_umockdev_test.cpp $<TARGET_OBJECTS:alloc_count>)
+target_link_libraries(hid_umockdev_tests PRIVATE devices rt test_support GTest::gtest_main PkgConfig::UMOCKDEV)
 add_test(NAME hid_umockdev
   COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=0
     ${UMOCKDEV_WRAPPER} $<TARGET_FILE:hid_umockdev_tests>)

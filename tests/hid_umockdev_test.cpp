@@ -9,6 +9,9 @@
 #include <thread>
 
 #include "devices/hid_probe.h"
+#include "devices/clock.h"
+#include "rt/haptic_loop.h"
+#include "tests/test_support.h"
 
 namespace microsim {
 namespace {
@@ -87,11 +90,73 @@ TEST(HidUmockdev, ReadsScriptedReportsThenReportsTheDisconnect) {
   tb.plugBackIn();
   bool back = false;
   for (int tick = 0; tick < 3000 && !back; ++tick) {
-    back = probe.read(s, int64_t(5000 + tick) * 1000000) == IoStatus::kOk && probe.reportsRead() > 4;
+    // Reads again: the four reports (and the malformed fifth, which may come within the
+    // same tick, so that the read that sees them says kMalformed).
+    back = probe.read(s, int64_t(5000 + tick) * 1000000) != IoStatus::kDisconnected && probe.reportsRead() > 4;
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   EXPECT_TRUE(back);
   EXPECT_EQ(probe.reconnects(), 1u);
+}
+
+// The emulated probe streams its four scripted reports 20 ms apart (and a malformed
+// fifth), then falls silent, still plugged in. With the config's 50 ms timeout, that
+// silence is a timeout fault: never sooner than 50 ms after the last valid report came, and the probe says so until reports
+// come again; a HapticLoop over it puts the probe in its safe state and counts the fault.
+TEST(HidUmockdev, ADeviceThatStopsReportingIsATimeoutAndTheLoopGoesSafe) {
+  Testbed tb;
+  const HidMap map = HidMap::load(kConfig);
+  ASSERT_EQ(map.timeout_ms, 50.0);
+  HidProbe probe(map);
+  probe.open();
+  ProbeState s;
+  int64_t last_report_ns = 0, timeout_ns = 0;
+  uint64_t seen = 0;
+  const int64_t start = monotonicNs();
+  while (timeout_ns == 0 && monotonicNs() - start < 5'000'000'000) {
+    const IoStatus st = probe.read(s, monotonicNs());
+    if (probe.reportsRead() != seen) {
+      seen = probe.reportsRead();
+      last_report_ns = monotonicNs();
+    }
+    if (st == IoStatus::kTimeout && seen == 4 && probe.malformed() == 1) timeout_ns = monotonicNs();
+    EXPECT_TRUE(st != IoStatus::kTimeout || seen == 4) << "a timeout between reports 20 ms apart";
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  ASSERT_EQ(probe.reportsRead(), 4u);
+  ASSERT_NE(timeout_ns, 0) << "the silence was never a timeout";
+  EXPECT_GE(timeout_ns - last_report_ns, 49'000'000);  // not before the timeout (less a read's lag)
+  EXPECT_EQ(probe.read(s, monotonicNs()), IoStatus::kTimeout);  // and it stays one
+}
+
+TEST(HidUmockdev, TheLoopOverASilentDeviceGoesSafeAsATimeout) {
+  Testbed tb;
+  HidProbe probe(HidMap::load(kConfig));
+  probe.open();
+  Llo llo = test::labelPhantom([](glm::dvec3) { return uint8_t(0); }, 0);
+  const TissueTable tissues;
+  SceneBuffer buf(1 << 12);
+  HapticConfig cfg;
+  cfg.realtime.enable = false;
+  HapticLoop h(probe, llo, tissues, buf, cfg);
+  const int64_t start = monotonicNs();
+  int64_t k = 0;
+  while (h.stats().fault_ticks[size_t(IoStatus::kTimeout)] == 0 && monotonicNs() - start < 5'000'000'000) {
+    h.tick(monotonicNs(), 1000000);
+    ++k;
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  std::string eps;
+  for (size_t i = 0; i < kIoStatusCount; ++i) eps += std::to_string(h.stats().fault_episodes[i]) + " ";
+  // (The script's fifth report is malformed: that fault may come first, and the silence
+  // after it then keeps the probe safe as a timeout.)
+  EXPECT_GT(h.stats().fault_ticks[size_t(IoStatus::kTimeout)], 0u) << "after " << k << " ticks; episodes " << eps;
+  EXPECT_EQ(probe.reportsRead(), 4u);
+  h.tick(monotonicNs(), 1000000);
+  ToolState ts;
+  ASSERT_TRUE(buf.consumeToolFromRender(ts));
+  EXPECT_TRUE(ts.safe);  // zero force
+  EXPECT_EQ(ts.force_n[0] * ts.force_n[0] + ts.force_n[1] * ts.force_n[1] + ts.force_n[2] * ts.force_n[2], 0.0);
 }
 
 }  // namespace
