@@ -3,6 +3,7 @@
 // input callbacks (render thread) store the pointer's scene position and buttons in a
 // MouseInput; the haptic thread reads them through MouseProbe. Lock-free: plain
 // atomics, each field read individually (a pose a millisecond stale is harmless).
+// Its velocity is estimated from the pointer's moves and their times (mouse_probe.cpp).
 #include <atomic>
 
 #include "devices/probe.h"
@@ -27,8 +28,9 @@ class MouseProbe final : public Probe {
  private:
   MouseInput& in_;
   ProbeCapabilities caps_;
-  glm::dvec3 last_{0.0};
-  int64_t last_ns_ = 0;
+  glm::dvec3 last_{0.0}, velocity_{0.0};  // haptic thread
+  int64_t moved_ns_ = 0, interval_ns_ = 0;
+  bool have_ = false;
   uint64_t seq_ = 0;
 };
 

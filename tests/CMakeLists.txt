@@ -99,7 +99,7 @@ add_test(NAME config_schemas
 set_tests_properties(config_schemas PROPERTIES LABELS config TIMEOUT 300)
 
 # devices: report decoding and device logic without hardware
-add_executable(device_tests hid_map_test.cpp usb_gpio_test.cpp falcon_test.cpp)
+add_executable(device_tests hid_map_test.cpp usb_gpio_test.cpp falcon_test.cpp mouse_probe_test.cpp)
 target_link_libraries(device_tests PRIVATE devices test_support GTest::gtest_main)
 gtest_discover_tests(device_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS devices)
 
