@@ -390,12 +390,20 @@ bool HapticLoop::cut(const ContactResult& c, const TickInput& in, CutRecord& r) 
   r.tool = in.tool;
   const uint64_t touched = stats_.removed.voxels_touched;
   const EditStatus es = applyCut(llo_, &material_, tissues_, r, stats_.removed);
-  if (es == EditStatus::kNodePoolFull || es == EditStatus::kBrickPoolFull) stats_.pool_full = true;
+  if (es == EditStatus::kNodePoolFull || es == EditStatus::kBrickPoolFull) {
+    stats_.pool_full = true;
+    stats_.edits_pool_full++;
+    edits_lost_live_.fetch_add(1, std::memory_order_relaxed);
+  }
   // An ablator in contact sends its sphere every tick, as a laser fires (the hole it
   // sits in may already be empty); a law sends only what changed something.
   if (!ablate && stats_.removed.voxels_touched == touched) return false;
   r.sequence = cut_sequence_++;
-  if (buffer_.publishEditFromHaptic(r)) stats_.edits_made++;
+  if (buffer_.publishEditFromHaptic(r)) {
+    stats_.edits_made++;
+  } else {
+    stats_.edits_unsent++;  // counted lost by the render side, as the gap in the sequence
+  }
   return true;
 }
 

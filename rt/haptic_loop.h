@@ -59,6 +59,8 @@ struct HapticStats {
   Histogram period_error_us{20000}, work_us{20000}, io_us{20000};
   uint64_t ticks = 0, overruns = 0;
   uint64_t edits_made = 0, cuts_paused_ring_full = 0;
+  uint64_t edits_pool_full = 0;  // cut records the pools could not hold in full: part of a cut lost
+  uint64_t edits_unsent = 0;     // records made but not taken by the scene buffer: lost to the render side
   std::array<uint64_t, kIoStatusCount> fault_ticks{};     // per IoStatus: ticks spent in that fault
   std::array<uint64_t, kIoStatusCount> fault_episodes{};  // per IoStatus: times entered
   uint64_t allocations_after_start = 0;
@@ -149,6 +151,8 @@ class HapticLoop {
     return true;
   }
   uint32_t resetsDone() const noexcept { return resets_done_live_.load(std::memory_order_relaxed); }
+  // Cut records the haptic side's pools could not hold in full, so far; any thread.
+  uint64_t editsLostLive() const noexcept { return edits_lost_live_.load(std::memory_order_relaxed); }
   // Before start(): about every `every_ticks` ticks the loop pushes a LiveSnapshot here
   // for the console (dropped when the ring is full).
   void publishLiveInto(SpscRing<LiveSnapshot>* ring, int every_ticks = 20) noexcept {
@@ -220,6 +224,7 @@ class HapticLoop {
   std::atomic<uint32_t> reset_requests_{0}, resets_done_live_{0};
   uint32_t resets_done_ = 0;
   SpscRing<LiveSnapshot>* live_ = nullptr;
+  std::atomic<uint64_t> edits_lost_live_{0};
   int live_every_ = 20;
   uint64_t overruns_live_ = 0;
   int64_t session_start_ns_ = 0;

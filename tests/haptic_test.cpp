@@ -512,6 +512,40 @@ TEST(Instruments, TheBipolarGraspsSoftTissueAndItSlipsAtItsLimit) {
   }
 }
 
+// Cutting into bone stored as one uniform node, with no spare bricks to split it into:
+// every cut record is refused by the pools, and each is counted as an edit lost (on the
+// console too, through editsLostLive()), not silently dropped.
+TEST(Instruments, ACutThePoolsCannotHoldIsCountedLost) {
+  const TissueTable tissues;
+  Volume v;
+  v.dims = glm::ivec3(64);
+  v.samples.assign(v.voxelCount(), 0);
+  v.labels.assign(v.voxelCount(), 0);
+  for (int z = 0; z < 32; ++z)
+    for (int y = 0; y < 64; ++y)
+      for (int x = 0; x < 64; ++x) {
+        v.samples[v.index(x, y, z)] = 90;
+        v.labels[v.index(x, y, z)] = kLabelSkull;
+      }
+  Llo llo = encodeLlo(v, {8, 0.0, 0}, nullptr, 0, 0);  // no spare nodes or bricks
+  SceneBuffer buf(1 << 16);
+  ManualProbe probe(8.0);
+  InstrumentSpec laser;
+  laser.law = InstrumentLaw::kAblate;
+  laser.tip_radius_mm = 3.0;
+  laser.shaft_radius_mm = 0.0;
+  HapticLoop h(probe, llo, tissues, buf, withTool(laser));
+  probe.position_mm = {32, 32, 40};
+  int64_t k = 0;
+  for (; k < 200; ++k) h.tick(k * 1000000, 1000000);
+  probe.position_mm.z = 33.0;  // 2 mm into the bone
+  probe.buttons = kButtonCut;
+  for (; k < 400; ++k) h.tick(k * 1000000, 1000000);
+  EXPECT_TRUE(h.stats().pool_full);
+  EXPECT_GT(h.stats().edits_pool_full, 0u);
+  EXPECT_EQ(h.editsLostLive(), h.stats().edits_pool_full);
+}
+
 // A device that renders no force (a mouse) is measured by the force the contact computed.
 TEST(Instruments, ADeviceWithoutForceStillGetsForceMetrics) {
   const TissueTable tissues;

@@ -2,6 +2,8 @@
 // for bit, and a disk stall that drops recording ticks but no cut (rt/sim/replay).
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include <algorithm>
 #include <atomic>
 #include <filesystem>
@@ -194,34 +196,42 @@ TEST(Replay, TheTimelineScrubsBothWaysPausesAndStillEndsWhereTheSessionDid) {
   const SimResult live = runSimulation(o);
   ASSERT_TRUE(live.recording && live.recording->error.empty());
 
+  // Session times are the ticks' own: the first one may come well after 0 where the
+  // start-up is slow (ASan, a loaded host), so the marks are taken from it.
+  const double t0 = double(readSession(o.record_path).ticks.front().time_ns) * 1e-9;
   ReplayControl ctl;
+  ctl.paused.store(true);  // from the start: nothing moves but what a seek runs
   ReplayPlayerOptions p;
   p.headless = true;
   p.speed = 4.0;
   p.control = &ctl;
   // Each step waits for what the last one asked to have happened, never for a frame
-  // count or a time, so that a slow machine only makes it slower.
+  // count or a time, so that a slow machine only makes it slower: a seek has happened
+  // when it was taken and the position has stopped moving (paused, the run a seek makes
+  // stops at the last tick before its mark, wherever that lies).
   int stage = 0, still = 0, settled = 0;
   double paused_at = -1.0, last_at = -1.0;
-  bool held = true;
+  bool held = true, gave_up = false;
+  double gave_up_at = 0.0, gave_up_seek = 0.0;
+  std::chrono::steady_clock::time_point stage_from = std::chrono::steady_clock::now();
+  const auto arrived = [&](const ReplayControl& c, double lo, double hi) {
+    const double at = c.position_s.load();
+    settled = c.seek_s.load() < 0.0 && at == last_at && at >= lo && at <= hi ? settled + 1 : 0;
+    last_at = at;
+    return settled >= 5;
+  };
   p.on_frame = [&](ReplayControl& c) {
     const double at = c.position_s.load();
+    const int was = stage;
     if (stage == 0) {
-      c.seek_s.store(1.2);  // on, at full speed
+      c.seek_s.store(t0 + 1.2);  // on, at full speed, still paused
       stage = 1;
-    } else if (stage == 1 && at >= 1.2) {
-      c.paused.store(true);  // back, and hold there: the view starts again from the first tick
-      c.seek_s.store(0.3);
+    } else if (stage == 1 && arrived(c, t0 + 1.0, t0 + 1.2 + 1e-6)) {
+      c.seek_s.store(t0 + 0.3);  // back: the view starts again from the first tick
       stage = 2;
-    } else if (stage == 2 && c.seek_s.load() < 0.0 && at < 0.3 && at > 0.0) {
-      // The fast run back up to 0.3 s is done when the position stops moving, wherever
-      // the last tick before 0.3 s lies (a host stall can leave a gap in the ticks there).
-      settled = at == last_at ? settled + 1 : 0;
-      last_at = at;
-      if (settled == 5) {
-        paused_at = at;  // paused, it stays
-        stage = 3;
-      }
+    } else if (stage == 2 && arrived(c, t0, t0 + 0.3 + 1e-6)) {
+      paused_at = at;  // paused, it stays
+      stage = 3;
     } else if (stage == 3) {
       held = held && at == paused_at;
       if (++still == 10) {
@@ -229,9 +239,23 @@ TEST(Replay, TheTimelineScrubsBothWaysPausesAndStillEndsWhereTheSessionDid) {
         c.paused.store(false);
         stage = 4;
       }
+    } else if (stage < 3 && std::chrono::steady_clock::now() - stage_from > std::chrono::seconds(120)) {
+      // Never got there (two minutes: a guard, not a measure): let the replay run out,
+      // so that the test fails rather than hangs.
+      gave_up = true;
+      gave_up_at = at;
+      gave_up_seek = c.seek_s.load();
+      c.paused.store(false);
+      stage = 5;
+    }
+    if (stage != was) {
+      settled = 0;
+      stage_from = std::chrono::steady_clock::now();
     }
   };
   const ReplayPlayerResult r = playReplay(o.record_path, p);
+  EXPECT_FALSE(gave_up) << "stage " << stage << " never settled (at " << gave_up_at << " s, seek " << gave_up_seek
+                        << ", first tick " << t0 << " s)";
   EXPECT_EQ(stage, 4);
   EXPECT_EQ(r.seeks_forward, 1u);
   EXPECT_EQ(r.seeks_back, 1u);

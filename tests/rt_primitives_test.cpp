@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "rt/blackbox.h"
+#include "rt/edit_ledger.h"
 #include "rt/histogram.h"
 #include "devices/latest_value.h"
 #include "rt/periodic.h"
@@ -13,6 +14,33 @@
 
 namespace microsim {
 namespace {
+
+// The render side's ledger of the edit stream: a gap in the sequence numbers is as many
+// edits lost, a record its copy could not hold is one more; resets and records in order
+// lose nothing.
+TEST(EditLedger, CountsGapsAndRecordsThatDidNotFit) {
+  EditLedger l;
+  CutRecord r;
+  for (uint32_t seq : {0u, 1u, 2u}) {
+    r.sequence = seq;
+    l.onRecord(r, EditStatus::kOk);
+  }
+  EXPECT_EQ(l.lost(), 0u);
+  r.sequence = 5;  // 3 and 4 never came
+  l.onRecord(r, EditStatus::kOk);
+  EXPECT_EQ(l.gaps(), 2u);
+  r.sequence = 6;
+  l.onRecord(r, EditStatus::kBrickPoolFull);
+  r.sequence = 7;
+  l.onRecord(r, EditStatus::kNodePoolFull);
+  r.sequence = 8;
+  l.onRecord(r, EditStatus::kWhite);  // nothing there to cut: not a loss
+  EXPECT_EQ(l.failed(), 2u);
+  EXPECT_EQ(l.lost(), 4u);
+  r.sequence = 3;  // a late or repeated number does not undo a gap, nor count twice
+  l.onRecord(r, EditStatus::kOk);
+  EXPECT_EQ(l.lost(), 4u);
+}
 
 TEST(SpscRing, KeepsOrderAndRefusesWhenFull) {
   SpscRing<int> r(3);

@@ -119,16 +119,19 @@ void RenderLoop::applyEdits(std::vector<int64_t>* made_ns) {
         stats_.removed = removed;
       }
       stats_.resets++;
+      ledger_.onRecord(r, EditStatus::kOk);
       ++n;
       continue;
     }
-    // Replaying the haptic thread's record on this copy reproduces its edit exactly.
-    (void)applyCut(llo_, material_.get(), tissues_, r, stats_.removed, &changes_);
+    // Replaying the haptic thread's record on this copy reproduces its edit exactly; one
+    // that does not fit this copy's pools, or one that never came, is an edit lost.
+    ledger_.onRecord(r, applyCut(llo_, material_.get(), tissues_, r, stats_.removed, &changes_));
     frame_cuts_.push_back(r);
     if (made_ns) made_ns->push_back(r.time_ns);
     ++n;
   }
   stats_.edits_applied += n;
+  stats_.edits_lost = ledger_.lost();
   if (n > 0 && renderer_) {
     stats_.bytes_uploaded_for_cuts += renderer_->applyChanges(llo_, changes_.leaves, changes_.split_roots);
     stats_.frames_with_cuts++;

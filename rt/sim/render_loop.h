@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "devices/mouse_probe.h"
+#include "rt/edit_ledger.h"
 #include "render/atlas_borders.h"
 #include "render/preintegration.h"
 #include "render/camera.h"
@@ -69,6 +70,7 @@ struct RenderStats {
   std::vector<double> frame_ms;       // draw + upload + finish, per frame
   std::vector<double> cut_to_photon_ms;
   uint64_t frames = 0, edits_applied = 0, frames_with_cuts = 0;
+  uint64_t edits_lost = 0;  // records that never came or did not fit this copy (rt/edit_ledger.h)
   uint64_t bytes_uploaded_for_cuts = 0;
   uint64_t late_frames = 0;
   uint64_t incremental_frames = 0;     // microscope frames redrawn in part
@@ -169,6 +171,7 @@ class RenderLoop {
   SceneBuffer& buffer_;
   RenderLoopConfig cfg_;
   RenderStats stats_;
+  EditLedger ledger_;
   // The partly worn voxels of this copy, kept as the haptic thread's are (wear.h).
   std::unique_ptr<MaterialField> material_;
   Mesh tool_mesh_;

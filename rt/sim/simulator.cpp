@@ -474,7 +474,10 @@ SimResult runSimulation(const SimOptions& o) {
         last_health = s;
         health.period_error_p99_us = haptic.periodErrorQuantileLive(0.99);
       }
-      health.edits_lost = 0;
+      // Lost where it can happen: the haptic side's pools, and the render side's gaps in
+      // the stream (a record the buffer refused among them) and records its copy could
+      // not hold.
+      health.edits_lost = render.stats().edits_lost + haptic.editsLostLive();
       health.recording_dropped = haptic.recordDropped();
       const glm::dvec3 tip(last_snap.tool_mm[0], last_snap.tool_mm[1], last_snap.tool_mm[2]);
       const double near_mm = distanceToLabels(render_llo, tip, critical_mask, 2.0 * uc.warn_distance_mm + 1.0);
@@ -504,7 +507,10 @@ SimResult runSimulation(const SimOptions& o) {
   res.render = render.stats();
   res.edits_sent = buffer.editsSent();
   res.edits_applied = res.render.edits_applied;
-  res.edits_lost = res.edits_sent - res.edits_applied;
+  // Pools full on either side, records never delivered (a gap in the sequence, which
+  // also covers one the buffer refused), and any still undelivered after the drain.
+  res.edits_lost = res.render.edits_lost + res.haptic.edits_pool_full +
+                   (res.edits_sent > res.edits_applied ? res.edits_sent - res.edits_applied : 0);
   res.score = computeScore(res.render.removed, initial, tissues, voxel_mm3);
   res.metrics = metrics.total();
   res.metric_windows = metrics.windows();
