@@ -321,26 +321,24 @@ TEST(DlloFile, CapacitiesBeyondWhatTheFileHoldsAreRefused) {
   ASSERT_LE(s.brick_capacity, b1 + bricks);
   writeDllo(dir.file("fits.dllo"), s);
   EXPECT_NO_THROW(loadDllo(dir.file("fits.dllo")));
-  DlloSeries big = s;
-  big.brick_capacity = b1 + bricks + 1;
-  writeDllo(dir.file("bricks.dllo"), big);
-  try {
-    loadDllo(dir.file("bricks.dllo"));
-    ADD_FAILURE() << "accepted";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("bricks.dllo"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("field 'brick capacity' is " + std::to_string(b1 + bricks + 1)), std::string::npos)
-        << e.what();
-  }
-  big = s;
-  big.node_capacity = n1 + records + 1;
-  writeDllo(dir.file("nodes.dllo"), big);
-  try {
-    loadDllo(dir.file("nodes.dllo"));
-    ADD_FAILURE() << "accepted";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("field 'node capacity'"), std::string::npos) << e.what();
-  }
+  // What loading a re-headed copy says.
+  const auto refusal = [&](const std::string& name, uint64_t nodes, uint64_t bricks_cap) -> std::string {
+    DlloSeries big = s;
+    big.node_capacity = nodes;
+    big.brick_capacity = bricks_cap;
+    writeDllo(dir.file(name), big);
+    try {
+      loadDllo(dir.file(name));
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  const std::string b = refusal("bricks.dllo", s.node_capacity, b1 + bricks + 1);
+  EXPECT_NE(b.find("bricks.dllo"), std::string::npos) << b;
+  EXPECT_NE(b.find("field 'brick capacity' is " + std::to_string(b1 + bricks + 1)), std::string::npos) << b;
+  const std::string n = refusal("nodes.dllo", n1 + records + 1, s.brick_capacity);
+  EXPECT_NE(n.find("field 'node capacity'"), std::string::npos) << n;
 }
 
 TEST(DlloFile, CorruptFilesAreRefusedWithTheirName) {
