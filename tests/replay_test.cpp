@@ -32,10 +32,13 @@ struct FaultyScenario {
   FaultyScenario() {
     std::ofstream(dir.file("instruments.json")) << R"({"instruments": {
       "ablator": {"law": "ablate", "look": "probe", "radius_mm": 3, "min_radius_mm": 1, "max_radius_mm": 10}}})";
+    // The cut goes on well past 1 s (a dwell of 1.5 s), so that a session taken over
+    // at 1 s still has cutting left however late a slow start-up (ASan on a loaded
+    // host) let the first ticks come.
     std::ofstream(dir.file("probe.json")) << R"({"faults": {"disconnects": [[0.4, 0.2]], "drop_probability": 0.05},
       "waypoints": [{"position_mm": [100, 100, 230]},
                     {"position_mm": [100, 100, 180], "speed_mm_s": 100, "cut": true},
-                    {"position_mm": [110, 96, 170], "speed_mm_s": 20, "cut": true, "dwell_s": 0.3},
+                    {"position_mm": [110, 96, 170], "speed_mm_s": 20, "cut": true, "dwell_s": 1.5},
                     {"position_mm": [100, 100, 230], "speed_mm_s": 200}]})";
     path = dir.file("faulty.json");
     std::ofstream(path) << R"({"name": "faulty", "tissues": ")" << kConfig << R"(/tissues.json", "tf": ")" << kConfig
@@ -143,7 +146,7 @@ TEST(Replay, ASessionWithFaultsAndAPauseReplaysBitForBit) {
   EXPECT_NE(second.probe_name.find("replay of"), std::string::npos);
 }
 
-// "Take over from here": a second session goes on from the first one's state at 1 s,
+// "Take over from here": a second session goes on from the first one's state mid-cut,
 // names where it branched from, and replays bit for bit through that origin.
 TEST(Replay, ASessionTakenOverFromAReplayGoesOnFromThatStateAndReplaysExactly) {
   test::glContext();
@@ -151,16 +154,31 @@ TEST(Replay, ASessionTakenOverFromAReplayGoesOnFromThatStateAndReplaysExactly) {
   SimOptions o = sc.recordedRun("first.h5");
   const SimResult first = runSimulation(o);
   ASSERT_TRUE(first.recording && first.recording->error.empty());
-  const BranchPoint at = branchPoint(o.record_path, 1.0);
-  uint64_t upto = 0;  // the recorded ticks at or before 1 s: exactly the ones run to get there
-  for (const SessionTick& t : readSession(o.record_path).ticks) upto += t.time_ns <= 1'000'000'000 ? 1 : 0;
+  // Mid-cut, wherever that fell: 0.2 s after the first cut was sent, at a tick where the
+  // probe was not in its safe state and the tool touched (a slow start-up, as under
+  // ASan on a loaded host, moves every time; a branch taken while the scripted
+  // disconnect held the probe safe puts the tool where the device was, in the bone).
+  const SessionRecording first_rec = readSession(o.record_path);
+  double first_cut_s = -1.0, branch_s = -1.0;
+  for (const SessionTick& t : first_rec.ticks) {
+    const double ts = double(t.time_ns) * 1e-9;
+    if (first_cut_s < 0.0 && (t.flags & kTickCutSent)) first_cut_s = ts;
+    if (first_cut_s >= 0.0 && ts >= first_cut_s + 0.2 && !(t.flags & kTickSafe) && (t.flags & kTickInContact)) {
+      branch_s = ts;
+      break;
+    }
+  }
+  ASSERT_GT(branch_s, 0.0) << "the first session never cut in contact";
+  const BranchPoint at = branchPoint(o.record_path, branch_s);
+  uint64_t upto = 0;  // the recorded ticks at or before it: exactly the ones run to get there
+  for (const SessionTick& t : first_rec.ticks) upto += double(t.time_ns) * 1e-9 <= branch_s ? 1 : 0;
   EXPECT_EQ(at.ticks, upto);
-  EXPECT_NE(at.llo_checksum, lloChecksumOfScenario(sc.path)) << "by 1 s the first session had cut";
+  EXPECT_NE(at.llo_checksum, lloChecksumOfScenario(sc.path)) << "by then the first session had cut";
 
   SimOptions take = o;
   take.scenario.clear();  // the recording's own
   take.take_over_from = o.record_path;
-  take.take_over_at_s = 1.0;
+  take.take_over_at_s = branch_s;
   take.record_path = sc.dir.file("second.h5");
   take.trainee = "t-2";
   const SimResult second = runSimulation(take);
@@ -168,7 +186,7 @@ TEST(Replay, ASessionTakenOverFromAReplayGoesOnFromThatStateAndReplaysExactly) {
   EXPECT_GT(second.edits_sent, 0u);
   const SessionRecording rec = readSession(take.record_path);
   EXPECT_EQ(rec.meta.branched_from, std::filesystem::absolute(o.record_path).string());
-  EXPECT_EQ(rec.meta.branched_at_s, 1.0);
+  EXPECT_EQ(rec.meta.branched_at_s, branch_s);
   EXPECT_EQ(rec.meta.initial_llo_checksum, at.llo_checksum);
   // The tool starts where the first session left it, not where the device is.
   ASSERT_FALSE(rec.ticks.empty());

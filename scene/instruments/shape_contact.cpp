@@ -204,6 +204,30 @@ void ShapeContact::reset(glm::dvec3 position, glm::dvec3 axis) noexcept {
   ++generation_;
   if (axis != axis_) placeShaft(axis);
   proxy_ = position;
+  pierced_ = false;
+  embedded_ = false;
+  if (!clear(position)) {
+    // Just inside a surface (within a voxel: a session taken over where the last one's
+    // tool rested, on a surface its contact field placed a hair differently): the
+    // surface is found along the overlap's outward normal, and the force ramps in
+    // from there (the loop's ramp).
+    Hit h;
+    (void)overlaps(position, &h, 0.0);
+    if (glm::length(h.push()) > 1e-12 && h.weight() > 0.0) {
+      const glm::dvec3 n = -glm::normalize(h.push());
+      for (int k = 1; k <= 4; ++k) {
+        const glm::dvec3 out = position + n * (step_mm_ * k);
+        if (!clear(out)) continue;
+        glm::dvec3 lo = out, hi = position + n * (step_mm_ * (k - 1));  // lo clear, hi inside
+        for (int b = 0; b < kBisections; ++b) {
+          const glm::dvec3 mid = 0.5 * (lo + hi);
+          (clear(mid) ? lo : hi) = mid;
+        }
+        proxy_ = lo;
+        return;
+      }
+    }
+  }
   // Inside soft tissue alone, the tool is as if it had pierced it (no force until it is
   // out, but its tip touches what it is in, and bone still stops it); inside bone, it is
   // embedded: it follows the device with no force until the whole shape is clear.
