@@ -22,6 +22,11 @@ void FalconEmulator::setGrip(const glm::dvec3& p, uint8_t buttons) {
   grip_ = p;
   buttons_ = buttons;
 }
+void FalconEmulator::setEncoders(const std::array<int16_t, 3>& counts, uint8_t buttons) {
+  std::lock_guard l(m_);
+  encoders_ = counts;
+  buttons_ = buttons;
+}
 void FalconEmulator::setHomed(uint8_t arms) {
   std::lock_guard l(m_);
   homed_ = arms & 7;
@@ -179,7 +184,9 @@ void FalconEmulator::receive(std::span<const uint8_t> data) {
     r.homed = homed_;
     r.buttons = buttons_;
     glm::dvec3 theta;
-    if (falcon::inverse(g_, grip_, theta))
+    if (encoders_)
+      for (int i = 0; i < 3; ++i) r.encoder[i] = (*encoders_)[size_t(i)];
+    else if (falcon::inverse(g_, grip_, theta))
       for (int i = 0; i < 3; ++i)
         r.encoder[i] = int16_t(std::lround((theta[i] - g_.angle_at_zero_deg * 3.14159265358979323846 / 180.0) *
                                            g_.counts_per_revolution / (2.0 * 3.14159265358979323846)));

@@ -11,6 +11,7 @@
 // backend's device thread talks to it.
 #include <array>
 #include <mutex>
+#include <optional>
 #include <vector>
 
 #include "devices/falcon_kinematics.h"
@@ -27,6 +28,9 @@ class FalconEmulator final : public UsbPort {
 
   // The emulated world (any thread).
   void setGrip(const glm::dvec3& position_mm, uint8_t buttons = 0);
+  // Reports these encoder counts from now on, whatever the grip: the arms placed by
+  // their angles, with no kinematics in between (for tests against published figures).
+  void setEncoders(const std::array<int16_t, 3>& counts, uint8_t buttons = 0);
   void setHomed(uint8_t arms);            // bit per arm
   void setFirmwareRunning();              // as if another program had loaded it since power-up
   void unplug();                          // cable out: transfers fail, firmware lost
@@ -65,6 +69,7 @@ class FalconEmulator final : public UsbPort {
   std::array<uint8_t, falcon::kFrameBytes> cmd_{};
   size_t cmd_fill_ = 0;
   glm::dvec3 grip_{0.0, 0.0, 110.0};
+  std::optional<std::array<int16_t, 3>> encoders_;  // setEncoders: reported as they are
   uint8_t buttons_ = 0, homed_ = 0;
   bool present_ = true, open_ = false, lost_ = false, running_ = false, corrupt_reply_ = false, corrupt_echo_ = false;
   bool dtr_ = false;

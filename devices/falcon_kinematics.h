@@ -2,7 +2,7 @@
 // Kinematics of the Novint Falcon as a delta (Clavel) parallel mechanism: three
 // motor-driven upper arms 120 degrees apart, each with a parallelogram lower arm to
 // the grip, so the grip translates without turning. Arm lengths default to the
-// figures published by libnifalcon (a = 60 mm, b = 102.5 mm, r = 37.2 mm between the
+// figures published by libnifalcon (a = 60 mm, b = 102.5 mm, r = 37.234 mm between the
 // motor axes' and the grip joints' circles); the encoder-to-angle conversion to its
 // wheel (320 slots, quadrature) and capstan (14.25 mm shaft on a 110 mm drum). The
 // model leaves out the small joint offsets of the real linkage: absolute positions
@@ -21,7 +21,7 @@ namespace microsim::falcon {
 struct Geometry {
   double upper_arm_mm = 60.0;
   double lower_arm_mm = 102.5;
-  double radius_offset_mm = 37.2;  // motor-axis circle radius minus grip-joint circle radius
+  double radius_offset_mm = 37.233758;  // motor-axis circle radius minus grip-joint circle radius
   double leg_angle_deg[3] = {90.0, -30.0, -150.0};
   double counts_per_revolution = 4.0 * 320.0 * (110.0 / 14.25);  // encoder counts per arm turn
   double angle_at_zero_deg = 35.0;                                // arm angle at encoder 0

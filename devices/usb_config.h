@@ -14,7 +14,7 @@
 //     "firmware": "novint.bin",                    // user-supplied; relative to this file,
 //                                                  // absolute, or "~/..."; --firmware overrides
 //     "timeout_ms": 10, "max_force_n": 8.9, "max_stiffness_n_per_mm": 1.5,
-//     "geometry": {"upper_arm_mm": 60, "lower_arm_mm": 102.5, "radius_offset_mm": 37.2,
+//     "geometry": {"upper_arm_mm": 60, "lower_arm_mm": 102.5, "radius_offset_mm": 37.234,
 //                  "counts_per_revolution": 9881, "angle_at_zero_deg": 35,
 //                  "newton_mm_per_count": 0.1, "max_motor_count": 4096} }   // all optional
 //

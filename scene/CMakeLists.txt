@@ -1,5 +1,7 @@
 add_library(scene STATIC
   error.cpp
+  input_limits.cpp
+  isolated_read.cpp
   config_reader.cpp
   volume.cpp
   volume_window.cpp

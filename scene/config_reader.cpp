@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "scene/error.h"
+#include "scene/input_limits.h"
 
 namespace microsim::cfg {
 namespace {
@@ -62,11 +63,7 @@ Json parseObjectText(std::string_view text, const std::string& source) {
 }
 
 std::string readTextFile(const std::string& path, const std::string& what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open " + what);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return readRegularFile(path, what, kMaxConfigBytes);
 }
 
 std::string nearestKey(std::string_view key, Keys known) {

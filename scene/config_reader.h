@@ -34,7 +34,8 @@ inline constexpr std::string_view kSchemaKey = "$schema";
 // Parses a whole file's text; it must be one JSON object. The error names the line
 // and column where parsing stopped.
 Json parseObjectText(std::string_view text, const std::string& source);
-// Reads a file whole; `what` names its kind in the error ("cannot open scenario").
+// Reads a regular file of at most 16 MiB whole; `what` names its kind in the error
+// ("cannot open the scenario: ..."). Never blocks on a FIFO or reads a device.
 std::string readTextFile(const std::string& path, const std::string& what);
 
 // The known key nearest to `key` by edit distance (transpositions count once), or ""

@@ -9,7 +9,11 @@ namespace microsim {
 
 // Reads a folder of single-frame slices (sorted by Image Position Patient along the
 // slice normal) or a single (possibly multi-frame) DICOM file. Rescale Slope and
-// Intercept are applied before windowing.
+// Intercept are applied before windowing. GDCM runs in a child process with a time
+// limit (scene/isolated_read.h): a file that makes it abort (Debian's GDCM keeps its
+// assertions), crash or hang is refused like any other bad file.
 Volume readDicom(const std::string& path, const IntensityWindow* window = nullptr);
+// The same read in this process: for the child, and for tests of the reader itself.
+Volume readDicomInThisProcess(const std::string& path, const IntensityWindow* window = nullptr);
 
 }  // namespace microsim

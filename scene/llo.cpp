@@ -5,6 +5,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "scene/input_limits.h"
+
 namespace microsim {
 
 bool Llo::sameShape(const Llo& o) const noexcept {
@@ -47,6 +49,15 @@ Llo::Llo(const Meta& meta, size_t node_capacity, size_t brick_capacity) : meta_(
   r.kind = NodeKind::kEmpty;
   r.brick = kNoBrick;
   std::fill(std::begin(r.children), std::end(r.children), kNoNode);
+}
+
+uint64_t Llo::bytesFor(const Meta& meta, uint64_t node_capacity, uint64_t brick_capacity) noexcept {
+  const int cell_log2 = std::max(0, meta.tree_log2 - meta.brick_log2);
+  const uint64_t cells = uint64_t(1) << std::min(60, 3 * cell_log2);
+  const uint64_t brick_voxels = uint64_t(1) << std::min(60, 3 * std::max(0, meta.brick_log2));
+  const uint64_t nodes = mulSat(std::max<uint64_t>(node_capacity, 1), sizeof(LloNode) + sizeof(uint32_t));
+  const uint64_t bricks = mulSat(brick_capacity, addSat(mulSat(brick_voxels, 2), sizeof(uint32_t)));
+  return addSat(addSat(nodes, bricks), mulSat(cells, sizeof(uint32_t)));
 }
 
 void Llo::reserveSpare(size_t extra_nodes, size_t extra_bricks) {

@@ -77,6 +77,9 @@ class Llo {
   // An empty tree (root kEmpty) with pools for `node_capacity` nodes and
   // `brick_capacity` bricks. Allocates; throws std::length_error for absurd sizes.
   Llo(const Meta& meta, size_t node_capacity, size_t brick_capacity);
+  // The bytes such a tree allocates (its pools, free lists and cell index), saturating:
+  // what a reader checks against the memory budget first. Does not allocate.
+  static uint64_t bytesFor(const Meta& meta, uint64_t node_capacity, uint64_t brick_capacity) noexcept;
 
   // Whether `o` has this copy's meta and pool sizes (copies of one encode, as the
   // session's haptic LLO and its reset snapshot are). Setup time.

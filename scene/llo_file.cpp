@@ -5,6 +5,7 @@
 
 #include "scene/byte_io.h"
 #include "scene/error.h"
+#include "scene/input_limits.h"
 #include "scene/mapped_file.h"
 #include "scene/section_file.h"
 
@@ -205,6 +206,9 @@ Llo parseLlo(std::span<const uint8_t> meta_bytes, std::span<const uint8_t> nodes
   const size_t bv = size_t(1) << (3 * meta.brick_log2);
   if (samples.size() != brick_count * bv || labels.size() != (meta.has_labels ? brick_count * bv : 0))
     throw InputError(source, "sections 'BSMP'/'BLAB' do not hold brick count x brick voxels bytes");
+  checkMemory(source, "its LLO of " + std::to_string(node_count + spare_nodes) + " nodes and " +
+                         std::to_string(brick_count + spare_bricks) + " bricks",
+              Llo::bytesFor(meta, addSat(node_count, spare_nodes), addSat(brick_count, spare_bricks)));
   Llo llo(meta, size_t(node_count) + spare_nodes, size_t(brick_count) + spare_bricks);
   for (uint64_t i = 0; i < brick_count; ++i)
     if (llo.allocBrick() != uint32_t(i)) throw InputError(source, "brick pool error");

@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "scene/error.h"
+#include "scene/input_limits.h"
 #include "scene/volume_window.h"
 
 namespace microsim {
@@ -23,6 +24,7 @@ using NimPtr = std::unique_ptr<nifti_image, NimDeleter>;
 
 constexpr int64_t kMaxEdge = 4096;
 constexpr int64_t kMaxVoxels = int64_t{1} << 31;
+constexpr uint64_t kMaxDeflateRatio = 1032;  // zlib's technical note: deflate's largest ratio
 
 template <typename T>
 void convert(const void* src, size_t n, float* dst) {
@@ -57,6 +59,7 @@ T field(const unsigned char* h, size_t off, bool swap) {
 // with absurd dim[0] overflows its stack), so the fields it relies on are checked
 // here first. Reads through zlib, which also takes uncompressed files.
 void precheckHeader(const std::string& path) {
+  (void)regularFileSize(path, "NIfTI file");  // zlib would block on a FIFO, read /dev/zero forever
   gzFile f = gzopen(path.c_str(), "rb");
   if (!f) throw InputError(path, "cannot open");
   unsigned char h[540] = {};
@@ -90,21 +93,25 @@ void precheckHeader(const std::string& path) {
 // file is read through (and discarded) up to its last promised byte.
 void checkDataPresent(const std::string& path, const nifti_image& hdr) {
   const std::string data_file = hdr.iname ? hdr.iname : path;
-  const int64_t offset = std::max<int64_t>(0, hdr.iname_offset);
-  const int64_t need = offset + int64_t(hdr.nvox) * hdr.nbyper;
+  // Unsigned and saturating: a hostile vox_offset must not wrap the sum.
+  const uint64_t offset = uint64_t(std::max<int64_t>(0, hdr.iname_offset));
+  const uint64_t need = addSat(offset, mulSat(uint64_t(std::max<int64_t>(0, hdr.nvox)), uint64_t(std::max(0, hdr.nbyper))));
   const std::string cut = "voxel data is truncated: the header promises " + std::to_string(need) + " bytes";
+  const uint64_t size = regularFileSize(data_file, "voxel data");
   if (nifti_is_gzfile(data_file.c_str())) {
+    // Deflate expands at most 1032:1, so a file that would need more is refused
+    // without inflating it; what is left is read through, never held.
+    if (need > addSat(mulSat(size, kMaxDeflateRatio), 4096))
+      throw InputError(data_file, cut + ", more than " + std::to_string(kMaxDeflateRatio) + " x its " +
+                                      std::to_string(size) + " compressed bytes can hold");
     gzFile f = gzopen(data_file.c_str(), "rb");
     if (!f) throw InputError(data_file, "cannot open the voxel data");
-    const bool whole = need == 0 || (gzseek(f, z_off_t(need - 1), SEEK_SET) == need - 1 && gzgetc(f) != -1);
+    const bool whole = need == 0 || (gzseek(f, z_off_t(need - 1), SEEK_SET) == z_off_t(need - 1) && gzgetc(f) != -1);
     gzclose(f);
     if (!whole) throw InputError(data_file, cut);
     return;
   }
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(data_file, ec);
-  if (ec) throw InputError(data_file, "cannot open the voxel data");
-  if (int64_t(size) < need) throw InputError(data_file, cut + ", the file has " + std::to_string(size));
+  if (size < need) throw InputError(data_file, cut + ", the file has " + std::to_string(size));
 }
 
 }  // namespace
@@ -132,6 +139,10 @@ NiftiScalars readNiftiScalars(const std::string& path) {
   const double sx = hdr->dx, sy = hdr->dy, sz = hdr->dz;
   if (!(std::abs(sx) > 0) || !(std::abs(sy) > 0) || !(std::abs(sz) > 0) || !std::isfinite(sx * sy * sz))
     throw InputError(path, "field pixdim: voxel spacing must be finite and non-zero");
+  // niftiio's buffer, the values as float, the windowed samples and labels beside them.
+  checkMemory(path, "a " + std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" + std::to_string(d[2]) + "x" +
+                        std::to_string(d[3]) + " image of " + std::to_string(hdr->nbyper) + "-byte voxels",
+              mulSat(uint64_t(d[0] * d[1] * d[2] * d[3]), uint64_t(hdr->nbyper) + 6));
   checkDataPresent(path, *hdr);
   if (nifti_image_load(hdr.get()) != 0 || hdr->data == nullptr)
     throw InputError(path, "voxel data is truncated or unreadable");

@@ -3,11 +3,10 @@
 #include <bit>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "scene/config_reader.h"
 #include "scene/error.h"
+#include "scene/input_limits.h"
 #include "scene/volume_window.h"
 
 namespace microsim {
@@ -20,14 +19,6 @@ size_t RawSpec::bytesPerVoxel() const noexcept {
 }
 
 namespace {
-
-std::string readFileBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 template <typename T>
 void decodeAs(std::string_view bytes, size_t n, bool swap, std::vector<float>& out) {
@@ -73,15 +64,15 @@ RawSpec parseRawSidecar(std::string_view text, const std::string& source, const 
     if (!o.at("offset").is_number_unsigned()) o.fail("offset", "expected a non-negative integer");
     s.offset = o.at("offset").get<size_t>();
   }
-  auto resolve = [&](const std::string& f) { return fs::path(f).is_absolute() ? f : (fs::path(base_dir) / f).string(); };
+  // Paths resolve in the sidecar's folder and may not leave it (--allow-outside-paths).
   if (o.has("file")) {
     const std::string f = o.requiredText("file");
     if (f.empty()) o.fail("file", "expected a file name");
-    s.file = resolve(f);
+    s.file = resolveInsidePath(f, base_dir, source, "file");
   } else {
     s.file = fs::path(source).replace_extension(".raw").string();
   }
-  if (o.has("labels")) s.labels_file = resolve(o.requiredText("labels"));
+  if (o.has("labels")) s.labels_file = resolveInsidePath(o.requiredText("labels"), base_dir, source, "labels");
   return s;
 }
 
@@ -106,8 +97,17 @@ std::vector<float> decodeRaw(const RawSpec& spec, std::string_view bytes, const 
 Volume readRaw(const std::string& path, const IntensityWindow* window) {
   fs::path p(path);
   const std::string sidecar = p.extension() == ".json" ? path : fs::path(p).replace_extension(".json").string();
-  const RawSpec spec = parseRawSidecar(readFileBytes(sidecar), sidecar, p.parent_path().string());
-  const std::vector<float> values = decodeRaw(spec, readFileBytes(spec.file), spec.file);
+  const RawSpec spec = parseRawSidecar(readRegularFile(sidecar, "raw sidecar", kMaxConfigBytes), sidecar,
+                                       p.parent_path().string());
+  // What the sidecar makes us allocate: the file's bytes as read, the decoded values
+  // (float), the windowed samples and the labels, checked before any is allocated.
+  const uint64_t n = uint64_t(spec.dims.x) * uint64_t(spec.dims.y) * uint64_t(spec.dims.z);
+  const uint64_t need = addSat(spec.offset, mulSat(n, spec.bytesPerVoxel()));
+  checkMemory(sidecar, "a " + std::to_string(spec.dims.x) + "x" + std::to_string(spec.dims.y) + "x" +
+                           std::to_string(spec.dims.z) + " " + spec.type + " volume",
+              addSat(need, mulSat(n, spec.labels_file.empty() ? 5 : 6)));
+  const std::vector<float> values =
+      decodeRaw(spec, readRegularFilePrefix(spec.file, "raw voxel data", need), spec.file);
   Volume v;
   v.source = spec.file;
   v.dims = spec.dims;
@@ -117,10 +117,11 @@ Volume readRaw(const std::string& path, const IntensityWindow* window) {
   v.window = window ? *window : defaultWindow(values, spec.type != "float32");
   v.samples = applyWindow(values, v.window);
   if (!spec.labels_file.empty()) {
-    const std::string lb = readFileBytes(spec.labels_file);
-    if (lb.size() != v.voxelCount())
-      throw InputError(spec.labels_file, "label file holds " + std::to_string(lb.size()) + " bytes, expected " +
+    const uint64_t held = regularFileSize(spec.labels_file, "raw label file");
+    if (held != v.voxelCount())
+      throw InputError(spec.labels_file, "label file holds " + std::to_string(held) + " bytes, expected " +
                                              std::to_string(v.voxelCount()) + " (one uint8 per voxel)");
+    const std::string lb = readRegularFile(spec.labels_file, "raw label file", held);
     v.labels.assign(lb.begin(), lb.end());
   }
   validateVolume(v);

@@ -28,10 +28,12 @@ struct RawSpec {
   size_t bytesPerVoxel() const noexcept;
 };
 
-// Parses sidecar text; relative file names resolve against base_dir.
+// Parses sidecar text; file names resolve against base_dir (the sidecar's folder) and
+// may not leave it unless outside paths are allowed (scene/input_limits.h).
 RawSpec parseRawSidecar(std::string_view json, const std::string& source, const std::string& base_dir);
 
-// path is the .json sidecar or the .raw beside it.
+// path is the .json sidecar or the .raw beside it. Reads regular files only; the
+// volume's size is checked against the memory budget before anything is allocated.
 Volume readRaw(const std::string& path, const IntensityWindow* window = nullptr);
 
 // Decodes raw bytes (after offset) per spec into scalar values. Throws on short data.

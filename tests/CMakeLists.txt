@@ -23,10 +23,17 @@ endif()
 add_library(test_support STATIC test_support.cpp fine_head.cpp)
 target_link_libraries(test_support PUBLIC scene GTest::gtest)
 target_compile_definitions(test_support PUBLIC ${MICROSIM_DATA_DEFS})
+# Crafted hostile files, one shape per reader (tests/hostile_files.h).
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_library(hostile_files STATIC hostile_files.cpp)
+target_include_directories(hostile_files SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_include_directories(hostile_files PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hostile_files PRIVATE gdcmMSFF ZLIB::ZLIB ${HDF5_C_LIBRARIES} microsim_warnings)
 
 # scene: no GL, no threads
 add_executable(scene_tests
   code_key_test.cpp
+  input_limits_test.cpp
   config_reader_test.cpp
   nifti_test.cpp
   dicom_test.cpp
@@ -40,7 +47,7 @@ add_executable(scene_tests
   instrument_test.cpp
   label_islands_test.cpp
 )
-target_link_libraries(scene_tests PRIVATE scene test_support microsim_nifti gdcmMSFF ZLIB::ZLIB nlohmann_json::nlohmann_json GTest::gtest_main)
+target_link_libraries(scene_tests PRIVATE scene test_support hostile_files microsim_nifti gdcmMSFF ZLIB::ZLIB nlohmann_json::nlohmann_json GTest::gtest_main)
 gtest_discover_tests(scene_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS scene)
 
 # render: GL through headless EGL (llvmpipe without a GPU), CPU reference, display order
@@ -77,7 +84,7 @@ gtest_discover_tests(screens_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "
 # session recordings: the HDF5 file and the recorder thread (also under ThreadSanitizer),
 # and replay against the live session
 add_executable(record_tests recorder_test.cpp)
-target_link_libraries(record_tests PRIVATE record test_support GTest::gtest_main)
+target_link_libraries(record_tests PRIVATE record test_support hostile_files GTest::gtest_main)
 gtest_discover_tests(record_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS record)
 add_executable(replay_tests replay_test.cpp gl_test_support.cpp $<TARGET_OBJECTS:alloc_count>)
 target_link_libraries(replay_tests PRIVATE sim test_support GTest::gtest_main)
@@ -163,8 +170,8 @@ add_executable(results_tests results_test.cpp)
 target_link_libraries(results_tests PRIVATE results test_support PkgConfig::PQXX PkgConfig::SQLITE3 GTest::gtest_main)
 gtest_discover_tests(results_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS results)
 
-add_executable(cli_tests cli_test.cpp progress_test.cpp)
-target_link_libraries(cli_tests PRIVATE cli test_support GTest::gtest_main)
+add_executable(cli_tests cli_test.cpp hostile_files_test.cpp progress_test.cpp)
+target_link_libraries(cli_tests PRIVATE cli test_support hostile_files GTest::gtest_main)
 add_dependencies(cli_tests microsim)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS cli)
 

@@ -3,10 +3,14 @@
 #include <gdcmUIDGenerator.h>
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <filesystem>
 #include <fstream>
 
 #include "scene/dicom_reader.h"
 #include "scene/error.h"
+#include "tests/hostile_files.h"
 #include "tests/test_support.h"
 
 namespace microsim {
@@ -79,6 +83,77 @@ TEST(Dicom, RefusesFoldersThatAreNotASeries) {
   EXPECT_THROW(readDicom(dir.path().string()), InputError);
   std::ofstream(dir.file("junk.dcm")) << "not dicom";
   EXPECT_THROW(readDicom(dir.path().string()), InputError);
+}
+
+std::string refusal(const std::string& path) {
+  try {
+    readDicom(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+TEST(Dicom, TheProductOfTheAxesIsCheckedBeforeThePixelsAreAllocated) {
+  // Each axis is within 4096, but 4096 x 4096 x 4096 frames would be 128 GiB of int16
+  // (and four times that as float) from a file of a few hundred bytes.
+  test::TempDir dir;
+  const std::string path = dir.file("frames.dcm");
+  test::writeDicomClaiming(path, 4096, 4096, 4096);
+  ASSERT_LT(std::filesystem::file_size(path), 4096u);
+  std::string what = refusal(path);
+  EXPECT_NE(what.find("frames.dcm: a series of 68719476736 voxels needs"), std::string::npos) << what;
+  EXPECT_NE(what.find("memory budget"), std::string::npos) << what;
+  // Within a huge budget, the buffer the axes call for is not what the file decodes to.
+  const test::ScopedMemoryBudget roomy(uint64_t(1) << 50);
+  what = refusal(path);
+  EXPECT_NE(what.find("frames.dcm"), std::string::npos) << what;
+  EXPECT_EQ(what.find("memory budget"), std::string::npos) << what;
+}
+
+TEST(Dicom, AFileThatMakesGdcmAbortIsRefusedAndTheReaderGoesOn) {
+  // Found by fuzz_dicom within 24 runs: a damaged file meta header trips an assertion
+  // Debian's GDCM keeps ("Should not happen"), which aborted the whole program.
+  const std::string f = std::string(MICROSIM_SOURCE_DIR) + "/tests/fuzz/corpus/dicom/gdcm_asserts.dcm";
+  const std::string what = refusal(f);
+  EXPECT_NE(what.find("gdcm_asserts.dcm: GDCM crashed reading the file (signal 6)"), std::string::npos) << what;
+  test::TempDir dir;
+  for (int z = 0; z < 2; ++z) writeSlice(dir.file("s" + std::to_string(z) + ".dcm"), z, 1.0);
+  EXPECT_EQ(readDicom(dir.path().string()).dims, glm::ivec3(8, 6, 2));
+}
+
+TEST(Dicom, AFoldersSlicesAreBoundedAndEachMustBeARegularFile) {
+  test::TempDir dir;
+  for (int z = 0; z < 3; ++z) writeSlice(dir.file("s" + std::to_string(z) + ".dcm"), z, 1.0);
+  // A FIFO would block whatever opens it (and GDCM's folder listing stopped at it, so
+  // the series came out a slice short without a word): it is refused, by name.
+  ASSERT_EQ(::mkfifo(dir.file("s3.dcm").c_str(), 0600), 0);
+  std::string what = refusal(dir.path().string());
+  EXPECT_NE(what.find("s3.dcm: the DICOM file is not a regular file (a FIFO)"), std::string::npos) << what;
+  what = refusal(dir.file("s3.dcm"));
+  EXPECT_NE(what.find("s3.dcm: the DICOM file is not a regular file (a FIFO)"), std::string::npos) << what;
+  std::filesystem::remove(dir.file("s3.dcm"));
+  EXPECT_EQ(readDicom(dir.path().string()).dims, glm::ivec3(8, 6, 3));
+  // A slice count past 4096 (an axis' limit) is refused before any is read.
+  for (int i = 0; i < 4096; ++i) std::ofstream(dir.file("e" + std::to_string(i) + ".dcm"));
+  what = refusal(dir.path().string());
+  EXPECT_NE(what.find("folder holds more than the 4096 slices a series may have"), std::string::npos) << what;
+}
+
+TEST(Dicom, ASeriesOverTheBudgetIsRefusedAtItsFirstSlice) {
+  // (The flag's least budget is 64 MiB; set directly here.)
+  // Each file is checked too (GDCM holds a whole file): the budget here is over them.
+  // 8 x 6 voxels x 10 slices at 6 bytes each and one slice's int16 buffer: 2880 + 96.
+  test::TempDir dir;
+  for (int z = 0; z < 10; ++z) writeSlice(dir.file("s" + std::to_string(z) + ".dcm"), z, 1.0);
+  for (int z = 0; z < 10; ++z) ASSERT_LT(std::filesystem::file_size(dir.file("s" + std::to_string(z) + ".dcm")), 2975u);
+  {
+    const test::ScopedMemoryBudget exact(2976);
+    EXPECT_EQ(readDicom(dir.path().string()).dims, glm::ivec3(8, 6, 10));
+  }
+  const test::ScopedMemoryBudget under(2975);
+  const std::string what = refusal(dir.path().string());
+  EXPECT_NE(what.find("s0.dcm: a series of 480 voxels needs 2976 bytes"), std::string::npos) << what;
 }
 
 }  // namespace

@@ -4,7 +4,9 @@
 // (devices/falcon_emulator.h).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <functional>
 #include <random>
@@ -97,21 +99,100 @@ TEST(FalconKinematics, ForwardInvertsInverseOverTheWorkspace) {
   EXPECT_FALSE(falcon::inverse(g, {0, 0, 400}, theta));  // out of reach
 }
 
-TEST(FalconKinematics, TorquesDoTheVirtualWorkOfTheForce) {
-  const falcon::Geometry g;
-  const glm::dvec3 p(12, -8, 115), f(1.5, -2.0, 3.0);
-  glm::dvec3 theta, tau;
-  ASSERT_TRUE(falcon::inverse(g, p, theta));
-  ASSERT_TRUE(falcon::torquesForForce(g, theta, p, f, tau));
-  for (const glm::dvec3 dp : {glm::dvec3(1e-4, 0, 0), glm::dvec3(0, 1e-4, 0), glm::dvec3(0, 0, 1e-4)}) {
-    glm::dvec3 t2;
-    ASSERT_TRUE(falcon::inverse(g, p + dp, t2));
-    EXPECT_NEAR(glm::dot(tau, t2 - theta), glm::dot(f, dp), 1e-8);  // tau . dtheta == F . dp
+// The Falcon's figures as libnifalcon publishes them (include/falcon/core/FalconGeometry.h,
+// from R. E. Stamper's thesis): an encoder wheel of 320 slots read in quadrature, a
+// 14.25 mm motor shaft on a 110 mm arm drum, 35 degrees at encoder 0; upper arm
+// a = 60 mm, lower arm b = 102.5 mm, leg base r = 37.23 mm out. Written out here, not
+// taken from falcon::Geometry, so that the code's constants are checked too.
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kA = 60.0, kB = 102.5, kR = 37.233758;
+double publishedAngle(int16_t counts) {
+  return (35.0 + double(counts) / (320.0 * 4.0) * (14.25 / 110.0) * 360.0) * kPi / 180.0;
+}
+// Leg i's elbow [mm], shifted in by the grip joint's radius (the parallelogram keeps the
+// grip level, so its centre is b from this point), legs 120 degrees apart from +y.
+glm::dvec3 publishedElbow(int i, double theta) {
+  const double leg = (90.0 - 120.0 * i) * kPi / 180.0;
+  const glm::dvec3 u(std::cos(leg), std::sin(leg), 0.0);
+  return (kR + kA * std::cos(theta)) * u + glm::dvec3(0.0, 0.0, kA * std::sin(theta));
+}
+
+// The Jacobian dp/dtheta by central differences of the forward kinematics alone.
+glm::dmat3 jacobianByDifferences(const falcon::Geometry& g, const glm::dvec3& theta) {
+  glm::dmat3 j;
+  for (int k = 0; k < 3; ++k) {
+    glm::dvec3 hi = theta, lo = theta, p_hi, p_lo;
+    hi[k] += 1e-6;
+    lo[k] -= 1e-6;
+    EXPECT_TRUE(falcon::forward(g, hi, p_hi) && falcon::forward(g, lo, p_lo));
+    j[k] = (p_hi - p_lo) / 2e-6;  // column k
   }
+  return j;
+}
+
+TEST(FalconKinematics, EncodersReadAsLibnifalconsFiguresSay) {
+  const falcon::Geometry g;
+  for (int16_t c : {int16_t(-2000), int16_t(-412), int16_t(0), int16_t(1000), int16_t(3000)}) {
+    const int16_t enc[3] = {c, int16_t(c / 2), int16_t(-c)};
+    const glm::dvec3 t = falcon::anglesFromEncoders(g, enc);
+    EXPECT_NEAR(t[0], publishedAngle(c), 1e-9);
+    EXPECT_NEAR(t[1], publishedAngle(int16_t(c / 2)), 1e-9);
+    EXPECT_NEAR(t[2], publishedAngle(int16_t(-c)), 1e-9);
+  }
+  // 1000 counts turn the arm 36.43 degrees: 1000 / 1280 of the shaft's turn, geared down 110 : 14.25.
+  const int16_t k[3] = {1000, 0, 0};
+  EXPECT_NEAR((falcon::anglesFromEncoders(g, k)[0] * 180.0 / kPi) - 35.0, 36.4347, 1e-3);
+}
+
+TEST(FalconKinematics, TheGripIsWhereTheArmsOfThePublishedLengthsMeet) {
+  const falcon::Geometry g;
+  // All arms at one angle: by symmetry the grip is on the axis, at the closed form of a
+  // delta's symmetric pose, z = a sin(t) + sqrt(b^2 - (r + a cos(t))^2).
+  for (double deg : {0.0, 15.0, 30.0, 45.0}) {
+    const double t = deg * kPi / 180.0;
+    glm::dvec3 p;
+    ASSERT_TRUE(falcon::forward(g, glm::dvec3(t), p)) << deg;
+    const double z = kA * std::sin(t) + std::sqrt(kB * kB - (kR + kA * std::cos(t)) * (kR + kA * std::cos(t)));
+    EXPECT_NEAR(p.x, 0.0, 1e-9) << deg;
+    EXPECT_NEAR(p.y, 0.0, 1e-9) << deg;
+    EXPECT_NEAR(p.z, z, 1e-9) << deg;
+  }
+  // Any pose: the grip is one lower arm's length from each elbow.
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> counts(-1500, 1500);
+  int poses = 0;
+  for (int n = 0; n < 200; ++n) {
+    const int16_t enc[3] = {int16_t(counts(rng)), int16_t(counts(rng)), int16_t(counts(rng))};
+    glm::dvec3 p;
+    if (!falcon::forward(g, falcon::anglesFromEncoders(g, enc), p)) continue;
+    ++poses;
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(glm::length(p - publishedElbow(i, publishedAngle(enc[i]))), kB, 1e-6);
+  }
+  EXPECT_GT(poses, 150);
+}
+
+TEST(FalconKinematics, TorquesAreTheTransposedJacobianOfTheForwardKinematics) {
+  // tau = J^T F with J = dp/dtheta from finite differences of forward() (which never
+  // calls inverse()), at poses spread over the workspace.
+  const falcon::Geometry g;
+  const glm::dvec3 f(1.5, -2.0, 3.0);
+  for (const glm::dvec3 t : {glm::dvec3(0.3, 0.4, 0.5), glm::dvec3(0.1, 0.6, 0.35), glm::dvec3(0.7, 0.2, 0.4)}) {
+    glm::dvec3 p, tau;
+    ASSERT_TRUE(falcon::forward(g, t, p));
+    ASSERT_TRUE(falcon::torquesForForce(g, t, p, f, tau));
+    const glm::dvec3 expect = glm::transpose(jacobianByDifferences(g, t)) * f;
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(tau[i], expect[i], 1e-5 * (1.0 + std::abs(expect[i]))) << i;
+  }
+  glm::dvec3 theta, tau;
+  ASSERT_TRUE(falcon::inverse(g, {12, -8, 115}, theta));
+  glm::dvec3 p;
+  ASSERT_TRUE(falcon::forward(g, theta, p));
+  ASSERT_TRUE(falcon::torquesForForce(g, theta, p, f, tau));
   int16_t m[3];
   falcon::motorCommands(g, tau * 1e6, m);  // saturates, keeping the ratio
   const double mx = std::max({std::abs(double(m[0])), std::abs(double(m[1])), std::abs(double(m[2]))});
   EXPECT_EQ(mx, g.max_motor_count);
+  EXPECT_NEAR(double(m[1]) / double(m[0]), tau[1] / tau[0], 2e-3 * std::abs(tau[1] / tau[0]) + 1e-3);
 }
 
 TEST(FalconConfig, DefaultsResolveTheFirmwarePathAndRejectBadFields) {
@@ -190,29 +271,34 @@ TEST(FalconProbe, LoadsTheFirmwareThenReportsNotHomedThenThePosition) {
   EXPECT_NEAR(s.position_mm.y, -5.0, 0.2);
   EXPECT_NEAR(s.position_mm.z, 110.0, 0.2);
   EXPECT_EQ(s.buttons, kButtonCut);
+  // Arms placed by encoder counts alone: the probe reports where libnifalcon's lengths
+  // put the grip, one lower arm from each elbow.
+  const std::array<int16_t, 3> enc{-300, -650, -480};
+  r.emu->setEncoders(enc);
+  ASSERT_TRUE(test::eventually([&] {
+    return r.probe->read(s, monotonicNs()) == IoStatus::kOk && glm::length(s.position_mm - glm::dvec3(10, -5, 110)) > 1.0;
+  }));
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(glm::length(s.position_mm - publishedElbow(i, publishedAngle(enc[size_t(i)]))), kB, 1e-6) << i;
 }
 
 TEST(FalconProbe, CommandsTheForceThroughTheJacobianClampedToTheDevice) {
   Rig r;
   ProbeState s;
+  // The arms held at encoder counts (no inverse kinematics anywhere in this test).
+  const std::array<int16_t, 3> enc{-400, -250, -520};
+  r.emu->setEncoders(enc);
   ASSERT_NO_FATAL_FAILURE(r.startHomedAt({5, 8, 120}, s));
   const falcon::Geometry g;
-  // The force the emulated arms feel from the motor commands they receive.
+  const glm::dvec3 theta(publishedAngle(enc[0]), publishedAngle(enc[1]), publishedAngle(enc[2]));
+  // The force the emulated arms feel from the motor commands they receive: F from
+  // tau = J^T F, J by finite differences of the forward kinematics.
+  const glm::dmat3 jt_inverse = glm::inverse(glm::transpose(jacobianByDifferences(g, theta)));
   const auto felt = [&]() {
     const falcon::Command c = r.emu->lastCommand();
-    glm::dvec3 theta, tau;
-    EXPECT_TRUE(falcon::inverse(g, s.position_mm, theta));
+    glm::dvec3 tau;
     for (int i = 0; i < 3; ++i) tau[i] = c.motor[i] * g.newton_mm_per_count;
-    glm::dvec3 probe_tau;
-    // Recover F from tau = J^T F by solving with unit forces (the map is linear).
-    glm::dmat3 a;
-    for (int k = 0; k < 3; ++k) {
-      glm::dvec3 e(0.0);
-      e[k] = 1.0;
-      EXPECT_TRUE(falcon::torquesForForce(g, theta, s.position_mm, e, probe_tau));
-      a[k] = probe_tau;
-    }
-    return glm::inverse(a) * tau;
+    return jt_inverse * tau;
   };
   // Commands a force each millisecond, as the haptic loop would, until the emulated
   // arms feel what `reached` asks for; every force felt on the way is within the limit.

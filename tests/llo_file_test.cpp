@@ -57,6 +57,21 @@ TEST_F(LloFile, RoundTripKeepsEveryNodeAndVoxel) {
   EXPECT_EQ(info.version, kLloVersion);
 }
 
+TEST_F(LloFile, ATreeOverTheMemoryBudgetIsRefusedBeforeItsPoolsAreAllocated) {
+  // What the file holds is checked against its size; what it asks room for beside
+  // that (the spare pools for cutting, a dLLO's later frames) against the budget.
+  const test::ScopedMemoryBudget budget(uint64_t(64) << 20);
+  EXPECT_NO_THROW(loadLlo(path_, 16384, 8192));
+  try {
+    loadLlo(path_, 0, size_t(1) << 20);  // a million spare 8^3 bricks: 1 GiB
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(path_ + ": its LLO of"), std::string::npos) << what;
+    EXPECT_NE(what.find("memory budget of 64 MiB"), std::string::npos) << what;
+  }
+}
+
 TEST_F(LloFile, LabelsAreOmittedWhenTheVolumeHasNone) {
   Volume v = volume_;
   v.labels.clear();

@@ -3,11 +3,13 @@
 #include <zlib.h>
 
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <vector>
 
 #include "scene/error.h"
 #include "scene/nifti_io.h"
+#include "tests/hostile_files.h"
 #include "tests/test_support.h"
 
 namespace microsim {
@@ -170,8 +172,10 @@ void claimDims(const std::string& path, int16_t x, int16_t y, int16_t z) {
 
 TEST(Nifti, RefusesAHeaderThatPromisesMoreDataThanTheFileHolds) {
   // The fuzzer found this: 3.2 GB promised by a file of a few hundred bytes made
-  // niftiio allocate it all before reading. It is refused before any allocation.
+  // niftiio allocate it all before reading. It is refused before any allocation, by
+  // what the file holds even where the memory budget would allow it.
   test::TempDir dir;
+  const test::ScopedMemoryBudget roomy(uint64_t(1) << 40);
   for (const char* name : {"huge.nii", "huge.nii.gz"}) {
     const std::string path = dir.file(name);
     writeRamp<int16_t>(path, DT_INT16, NIFTI_FTYPE_NIFTI1_1);
@@ -185,6 +189,44 @@ TEST(Nifti, RefusesAHeaderThatPromisesMoreDataThanTheFileHolds) {
       EXPECT_NE(what.find("promises 3355443552 bytes"), std::string::npos) << what;
     }
   }
+}
+
+TEST(Nifti, AHostileVoxOffsetCannotWrapTheSizeCheck) {
+  // NIfTI-2's vox_offset is a signed 64-bit field: offset + nvox * nbyper overflowed
+  // (UBSan) and a wrapped sum could pass the check. It is refused as truncated.
+  test::TempDir dir;
+  const std::string path = dir.file("offset.nii");
+  test::writeNifti2(path, 544);
+  ASSERT_EQ(readNiftiScalars(path).dims, glm::ivec3(4, 3, 2));  // the header as made reads
+  test::writeNifti2(path, INT64_MAX - 8);
+  try {
+    readNifti(path);
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("offset.nii"), std::string::npos) << what;
+  }
+}
+
+TEST(Nifti, AGzipBombIsRefusedByTheBudgetBeforeItIsInflated) {
+  // 32 MiB of zeros packs into about 32 kB: the header's promise is within deflate's
+  // ratio, so only the memory budget (here 64 MiB, against the 7 bytes a voxel costs
+  // when read) refuses it, and before a byte of it is inflated.
+  test::TempDir dir;
+  const std::string path = dir.file("bomb.nii.gz");
+  test::writeNiftiGzipBomb(path, 256, 256, 512);
+  EXPECT_LT(std::filesystem::file_size(path), 1u << 20);
+  const test::ScopedMemoryBudget budget(uint64_t(64) << 20);
+  try {
+    readNifti(path);
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("bomb.nii.gz: a 256x256x512x1 image of 1-byte voxels needs 224 MiB"), std::string::npos) << what;
+  }
+  // With the room, the same file reads: the check is the budget, not the file.
+  const test::ScopedMemoryBudget roomy(uint64_t(1) << 30);
+  EXPECT_EQ(readNifti(path).dims, glm::ivec3(256, 256, 512));
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "rt/record/recorder.h"
 #include "rt/record/session_file.h"
 #include "scene/error.h"
+#include "tests/hostile_files.h"
 #include "tests/test_support.h"
 
 namespace microsim {
@@ -141,6 +142,29 @@ TEST(SessionFile, TruncatedCorruptOrForeignFilesAreRefusedNamingTheFile) {
     }
   }
   EXPECT_GT(refusals, 50);  // HDF5's checksums and deflate's catch most flips
+}
+
+TEST(SessionFile, ATableDeclaringMoreRowsThanTheFileStoresIsRefusedBeforeAllocating) {
+  // A chunked table's extent is only declared: re-declared as 10^11 rows (10 TB of
+  // ticks) in a file of a few kB, the reader sized its vector from it.
+  test::TempDir dir;
+  const std::string path = dir.file("huge.h5");
+  {
+    SessionWriter w(path, someMeta());
+    std::vector<SessionTick> ticks;
+    for (uint64_t i = 0; i < 100; ++i) ticks.push_back(someTick(i));
+    w.append(ticks);
+    w.close(summaryOf(100, 100));
+  }
+  test::redeclareRecordingRows(path, 100000000000ull);
+  ASSERT_LT(std::filesystem::file_size(path), 1u << 20);
+  try {
+    (void)readSession(path);
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("huge.h5: dataset ticks declares 100000000000 rows"), std::string::npos) << what;
+  }
 }
 
 TEST(Recorder, DrainsTheRingAndMarksDroppedTicksAndPauses) {

@@ -134,6 +134,20 @@ TEST(Replay, ASessionWithFaultsAndAPauseReplaysBitForBit) {
   }
   EXPECT_GT(paused, 200u);
 
+  // Moved away from the files its scenario names, the recording may not reach back for
+  // them (they lie outside its folder, the config folder and /usr/share) unless told to.
+  std::filesystem::create_directory(sc.dir.file("elsewhere"));
+  const std::string moved = sc.dir.file("elsewhere/live.h5");
+  std::filesystem::copy_file(o.record_path, moved);
+  try {
+    (void)replaySession(moved);
+    ADD_FAILURE() << "a recording reached outside its folder";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("probe_script"), std::string::npos) << what;
+    EXPECT_NE(what.find("--allow-outside-paths"), std::string::npos) << what;
+  }
+
   // The same motion as a probe for another run: it ends when the recording does.
   SimOptions again = o;
   again.device = "replay:" + o.record_path;

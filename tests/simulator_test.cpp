@@ -473,10 +473,9 @@ TEST(Controls, PauseHoldsTheProbeSafeWithNoForceAndNoCut) {
 
 TEST(Controls, ResetRestoresTheScenesLloExactlyOnBothCopiesAndReplaysBitForBit) {
   GhostScenario g;
-  test::TempDir dir;
   SimOptions o = headless(g.path);
   o.seconds = 3.0;  // the script's cuts are over by 2 s; the tool then waits out of the head
-  o.record_path = dir.file("reset.h5");
+  o.record_path = g.dir.file("reset.h5");  // beside the files its scenario names, as replay requires
   Pushed p;
   uint64_t edits_before = 0;
   o.on_frame = [&](const FrameView& f, ControlQueue& q) {
@@ -605,9 +604,8 @@ TEST(Controls, ATakenUpToolCutsWithItsRadiusAndTheRecordingReplaysIt) {
     text.replace(text.find("{"), 1, R"({"tools": [{"kind": "small_ablator", "radius_mm": 3}], )");
     std::ofstream(g.path) << text;
   }
-  test::TempDir dir;
   SimOptions o = headless(g.path);
-  o.record_path = dir.file("tools.h5");
+  o.record_path = g.dir.file("tools.h5");
   bool switched = false;
   o.on_frame = [&](const FrameView& f, ControlQueue& q) {
     if (!switched && f.edits_sent > 20) {

@@ -7,6 +7,7 @@
 
 #include <glm/glm.hpp>
 
+#include "scene/input_limits.h"
 #include "scene/instruments/instrument.h"
 #include "scene/llo.h"
 
@@ -47,6 +48,27 @@ InstrumentSpec instrument(const std::string& name, double tip_radius_mm);
 
 // Runs a shell command line the same way.
 RunResult runCommand(const std::string& command);
+
+// The memory budget (scene/input_limits.h) for one test's scope, restored after.
+class ScopedMemoryBudget {
+ public:
+  explicit ScopedMemoryBudget(uint64_t bytes) : saved_(memoryBudget()) { setMemoryBudget(bytes); }
+  ~ScopedMemoryBudget() { setMemoryBudget(saved_); }
+  ScopedMemoryBudget(const ScopedMemoryBudget&) = delete;
+  ScopedMemoryBudget& operator=(const ScopedMemoryBudget&) = delete;
+
+ private:
+  uint64_t saved_;
+};
+
+// --allow-outside-paths for one test's scope.
+class ScopedOutsidePaths {
+ public:
+  ScopedOutsidePaths() { setOutsidePathsAllowed(true); }
+  ~ScopedOutsidePaths() { setOutsidePathsAllowed(false); }
+  ScopedOutsidePaths(const ScopedOutsidePaths&) = delete;
+  ScopedOutsidePaths& operator=(const ScopedOutsidePaths&) = delete;
+};
 
 }  // namespace microsim::test
 

@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "scene/error.h"
+#include "scene/input_limits.h"
 
 namespace microsim {
 namespace {
@@ -334,6 +335,23 @@ std::vector<Row> readTable(hid_t f, const char* name, hid_t type, const std::str
   if (n < 0) {
     H5Dclose(ds);
     throw InputError(path, std::string("dataset ") + name + " does not have the columns of a microsim recording");
+  }
+  // The extent is only declared: a tiny file can claim billions of rows. What the
+  // dataset really stores, inflated at deflate's largest ratio (1032:1), bounds it, and
+  // so does the memory budget; both before the rows are allocated.
+  const uint64_t stored = H5Dget_storage_size(ds);
+  const uint64_t bytes = mulSat(uint64_t(n), sizeof(Row));
+  if (bytes > addSat(mulSat(stored, 1032), 1 << 20)) {
+    H5Dclose(ds);
+    throw InputError(path, std::string("dataset ") + name + " declares " + std::to_string(n) + " rows (" +
+                               std::to_string(bytes) + " bytes), but stores only " + std::to_string(stored) +
+                               " bytes: more than deflate could have packed there");
+  }
+  try {
+    checkMemory(path, std::string("dataset ") + name + "'s " + std::to_string(n) + " rows", bytes);
+  } catch (...) {
+    H5Dclose(ds);
+    throw;
   }
   std::vector<Row> rows(static_cast<size_t>(n));
   const herr_t rc = n ? H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, rows.data()) : 0;

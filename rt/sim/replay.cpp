@@ -4,13 +4,16 @@
 
 #include <chrono>
 #include <cstring>
+#include <filesystem>
 #include <thread>
 
 #include "rt/haptic_loop.h"
 #include "rt/record/replay_probe.h"
 #include "rt/sim/scenario.h"
 #include "rt/sim/simulator.h"
+#include "rt/sim/view_setup.h"
 #include "scene/error.h"
+#include "scene/input_limits.h"
 #include "scene/llo_checksum.h"
 #include "scene/tissue.h"
 
@@ -38,12 +41,22 @@ TickInput inputOf(const SessionTick& t, const SessionMeta& m) {
   return in;
 }
 
+static std::vector<std::string> recordingRoots(const std::string& path) {
+  std::string here = std::filesystem::absolute(path).parent_path().string();
+  return {std::move(here), configPath(""), "/usr/share"};
+}
+
 ReplayStart replayStartOf(const SessionRecording& rec, const std::string& path, int depth) {
   if (depth > 16) throw InputError(path, "recordings taken over from one another more than 16 deep");
   const SessionMeta& m = rec.meta;
   if (m.scenario_json.empty()) throw InputError(path, "attribute 'scenario_json' is empty: the scenario was not recorded");
+  // A recording names files on the station that made it: each must lie in the
+  // recording's own folder, this station's config folder or its packaged data.
+  const std::vector<std::string> roots = recordingRoots(path);
   if (!m.branched_from.empty()) {
-    BranchPoint bp = branchPoint(m.branched_from, m.branched_at_s, depth + 1);
+    const std::vector<std::string> rest(roots.begin() + 1, roots.end());
+    const std::string from = resolveInsidePath(m.branched_from, roots.front(), path, "branched_from", rest);
+    BranchPoint bp = branchPoint(from, m.branched_at_s, depth + 1);
     if (bp.llo_checksum != m.initial_llo_checksum)
       throw InputError(path, "taken over from " + m.branched_from + " at " + std::to_string(m.branched_at_s) +
                                  " s, but that recording reaches LLO checksum " + bp.llo_checksum + " there, not " +
@@ -53,7 +66,7 @@ ReplayStart replayStartOf(const SessionRecording& rec, const std::string& path, 
   std::optional<InstrumentTable> instruments;
   if (!m.instruments_json.empty()) instruments = InstrumentTable::parse(m.instruments_json, m.instruments_path + " (as recorded in " + path + ")");
   Scenario sc = parseScenario(m.scenario_json, m.scenario_path + " (as recorded in " + path + ")", m.config_dir,
-                              instruments ? &*instruments : nullptr);
+                              instruments ? &*instruments : nullptr, &roots);
   TissueTable tissues = m.tissues_json.empty() ? TissueTable() : TissueTable::parse(m.tissues_json, m.tissues_path);
   Llo llo = loadScenarioLlo(sc);
   const std::string sum = lloChecksum(llo);

@@ -5,6 +5,7 @@
 
 #include "scene/config_reader.h"
 #include "scene/error.h"
+#include "scene/input_limits.h"
 
 namespace microsim {
 namespace fs = std::filesystem;
@@ -47,9 +48,18 @@ std::optional<GpioLineSpec> readGpioLine(const cfg::Object& gpio, std::string_vi
   return l;
 }
 
-std::string resolvePath(const std::string& s, const std::string& base) {
-  if (s.empty() || s.rfind("phantom:", 0) == 0 || fs::path(s).is_absolute()) return s;
-  return (fs::path(base) / s).string();
+// Where a scenario's paths resolve, and for a recorded one the folders they must stay in.
+struct PathBase {
+  std::string dir;
+  const std::vector<std::string>* confine = nullptr;
+};
+
+std::string resolvePath(const std::string& s, const PathBase& base, const cfg::Object& o, std::string_view key) {
+  if (s.empty() || s.rfind("phantom:", 0) == 0) return s;
+  const std::string resolved = fs::path(s).is_absolute() ? s : (fs::path(base.dir) / s).string();
+  if (!base.confine || base.confine->empty()) return resolved;
+  const std::vector<std::string> rest(base.confine->begin() + 1, base.confine->end());
+  return resolveInsidePath(resolved, base.confine->front(), o.source(), o.field(key), rest);
 }
 
 ViewSpec readView(const cfg::Object& o) {
@@ -96,12 +106,12 @@ VesselSpec readVessel(const cfg::Object& o) {
   return s;
 }
 
-Variant readVariant(const cfg::Object& v, const std::string& base) {
+Variant readVariant(const cfg::Object& v, const PathBase& base) {
   Variant r;
-  r.volume = resolvePath(v.requiredText("volume"), base);
+  r.volume = resolvePath(v.requiredText("volume"), base, v, "volume");
   if (r.volume.empty()) v.fail("volume", "required");
-  r.labels = resolvePath(v.text("labels", ""), base);
-  r.brain_mask = resolvePath(v.text("brain_mask", ""), base);
+  r.labels = resolvePath(v.text("labels", ""), base, v, "labels");
+  r.brain_mask = resolvePath(v.text("brain_mask", ""), base, v, "brain_mask");
   if (v.has("tumour")) {
     const std::vector<double> t = v.numbers("tumour", 4, -1e5, 1e5, "[x, y, z, radius_mm]");
     TumourSpec ts;
@@ -115,7 +125,7 @@ Variant readVariant(const cfg::Object& v, const std::string& base) {
       v.fail("vessel", "needs labels or a brain_mask: the vessel runs through labelled brain");
     r.vessel = readVessel(v.child("vessel", kVesselKeys));
   }
-  r.probe_script = resolvePath(v.requiredText("probe_script"), base);
+  r.probe_script = resolvePath(v.requiredText("probe_script"), base, v, "probe_script");
   if (r.probe_script.empty()) v.fail("probe_script", "required");
   if (v.has("microscope")) r.microscope = readView(v.child("microscope", kViewKeys));
   if (v.has("supervisor")) r.supervisor = readView(v.child("supervisor", kViewKeys));
@@ -130,15 +140,16 @@ Scenario loadScenario(const std::string& path) {
 }
 
 Scenario parseScenario(std::string_view text, const std::string& path, const std::string& base_dir,
-                       const InstrumentTable* instruments) {
+                       const InstrumentTable* instruments, const std::vector<std::string>* confine) {
   const cfg::Json j = cfg::parseObjectText(text, path);
   const cfg::Object top(j, path, "", kScenarioKeys);
+  const PathBase base{base_dir, confine};
   Scenario s;
   s.file = path;
   s.name = top.text("name", "");
-  s.tissues = resolvePath(top.text("tissues", ""), base_dir);
-  s.tf = resolvePath(top.text("tf", ""), base_dir);
-  s.microscope_tf = resolvePath(top.text("microscope_tf", ""), base_dir);
+  s.tissues = resolvePath(top.text("tissues", ""), base, top, "tissues");
+  s.tf = resolvePath(top.text("tf", ""), base, top, "tf");
+  s.microscope_tf = resolvePath(top.text("microscope_tf", ""), base, top, "microscope_tf");
   if (top.has("encode")) {
     const cfg::Object e = top.child("encode", kEncodeKeys);
     s.encode.min_edge = int(e.integer("min_edge", 1, 64, 8));
@@ -197,7 +208,7 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
     s.classification = top.choice("classification", {"pre", "post"}, "") == "post" ? Classification::kPost : Classification::kPre;
   InstrumentTable own_table;
   if (top.has("instruments") && !instruments) {
-    s.instruments = resolvePath(top.requiredText("instruments"), base_dir);
+    s.instruments = resolvePath(top.requiredText("instruments"), base, top, "instruments");
     own_table = InstrumentTable::load(s.instruments);
   }
   const InstrumentTable& table = instruments ? *instruments : own_table;
@@ -246,7 +257,7 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
   const cfg::Json& variants = top.array("variants", 1, "a non-empty array");
   std::optional<Variant> chosen;
   for (size_t i = 0; i < variants.size(); ++i) {
-    Variant v = readVariant(top.element("variants", i, kVariantKeys), base_dir);
+    Variant v = readVariant(top.element("variants", i, kVariantKeys), base);
     if (!chosen && available(v.volume)) chosen = std::move(v);
   }
   if (!chosen) throw InputError(path, "no variant's volume is available (install mricron-data, or add a phantom variant)");

@@ -83,7 +83,9 @@ Scenario loadScenario(const std::string& path);
 // Parses scenario text; relative paths resolve against base_dir (the config/ folder).
 // `instruments`, when given, is the table the tools are read from (a recording's),
 // instead of the one the scenario names.
+// confine: for a scenario read from a recording, the folders every path it names must
+// lie in (scene/input_limits.h: refused unless --allow-outside-paths); null: any path.
 Scenario parseScenario(std::string_view json, const std::string& source, const std::string& base_dir,
-                       const InstrumentTable* instruments = nullptr);
+                       const InstrumentTable* instruments = nullptr, const std::vector<std::string>* confine = nullptr);
 
 }  // namespace microsim

@@ -4,6 +4,14 @@
 
 #include "scene/dllo_file.h"
 #include "scene/error.h"
+#include "scene/input_limits.h"
+
+// Under a 256 MiB memory budget (scene/input_limits.h): what a file declares past it is
+// refused; libFuzzer's -malloc_limit_mb catches any allocation the budget did not see.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  microsim::setMemoryBudget(uint64_t(256) << 20);
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   for (bool verify : {true, false}) {

@@ -7,7 +7,15 @@
 #include <string>
 
 #include "scene/error.h"
+#include "scene/input_limits.h"
 #include "scene/nifti_io.h"
+
+// Under a 256 MiB memory budget (scene/input_limits.h): what a file declares past it is
+// refused; libFuzzer's -malloc_limit_mb catches any allocation the budget did not see.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  microsim::setMemoryBudget(uint64_t(256) << 20);
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::string path = "/tmp/microsim-fuzz-" + std::to_string(getpid()) + ".nii";
