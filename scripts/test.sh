@@ -6,6 +6,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
 export CTEST_OUTPUT_ON_FAILURE=1
+# Everything a test needs is installed: a test that would skip for want of data fails,
+# and any skip the logs show that tests/allowed_skips.txt does not list fails the run.
+export MICROSIM_NO_SKIPS=1
+logs=$(mktemp -d)
 
 # A real PostgreSQL server for the results tests (Debian's postgresql, initdb into a
 # temporary folder, a Unix socket there, no TCP), stopped when this script ends.
@@ -13,7 +17,7 @@ pgroot=$(mktemp -d)
 chmod 755 "$pgroot"
 MICROSIM_TEST_POSTGRES=$(scripts/postgres-server.sh start "$pgroot/pg")
 export MICROSIM_TEST_POSTGRES MICROSIM_REQUIRE_POSTGRES=1
-trap 'scripts/postgres-server.sh stop "$pgroot/pg" || true; rm -rf "$pgroot"' EXIT
+trap 'scripts/postgres-server.sh stop "$pgroot/pg" || true; rm -rf "$pgroot" "$logs"' EXIT
 echo "== PostgreSQL for the results tests: $MICROSIM_TEST_POSTGRES"
 
 # Every option each stage relies on is passed, so that whatever an earlier command
@@ -24,7 +28,8 @@ echo "== PostgreSQL for the results tests: $MICROSIM_TEST_POSTGRES"
 echo "== build (RelWithDebInfo with -g1, -Werror)"
 scripts/build.sh build -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DMICROSIM_WERROR=ON -DMICROSIM_TESTS=ON -DMICROSIM_BENCH=ON -DMICROSIM_SANITIZE= -DMICROSIM_FUZZ=OFF
 echo "== tests"
-xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build -j "$jobs" --no-tests=error
+xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build -j "$jobs" --no-tests=error | tee "$logs/tests.log"
+scripts/check-skips.sh "$logs/tests.log"
 
 echo "== ASan + UBSan"
 scripts/build.sh build-asan -DMICROSIM_WERROR=ON -DMICROSIM_SANITIZE=address -DMICROSIM_TESTS=ON -DMICROSIM_BENCH=OFF -DMICROSIM_FUZZ=OFF
@@ -34,15 +39,17 @@ scripts/build.sh build-asan -DMICROSIM_WERROR=ON -DMICROSIM_SANITIZE=address -DM
 # ("Tracer caught signal 11"); fixed in GCC 14 / LLVM 17.
 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
 ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0:intercept_tls_get_addr=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build-asan -j "$jobs" -LE slow --no-tests=error
+  xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build-asan -j "$jobs" -LE slow --no-tests=error | tee "$logs/asan.log"
+scripts/check-skips.sh "$logs/asan.log"
 
 echo "== ThreadSanitizer (lock-free buffers, haptic thread, device threads, the recorder)"
 BUILD_TARGET=rt_tests scripts/build.sh build-tsan -DMICROSIM_SANITIZE=thread -DMICROSIM_TESTS=ON -DMICROSIM_BENCH=OFF -DMICROSIM_FUZZ=OFF
 BUILD_TARGET=device_tests scripts/build.sh build-tsan
 BUILD_TARGET=record_tests scripts/build.sh build-tsan
-TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build-tsan/tests/rt_tests
-TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build-tsan/tests/device_tests
-TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build-tsan/tests/record_tests
+for t in rt_tests device_tests record_tests; do
+  TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build-tsan/tests/$t | tee "$logs/tsan_$t.log"
+done
+scripts/check-skips.sh "$logs"/tsan_*.log
 
 echo "== libFuzzer smoke run (clang-14)"
 CC=clang-14 CXX=clang++-14 BUILD_TARGET=fuzz_all scripts/build.sh build-fuzz -DMICROSIM_FUZZ=ON -DMICROSIM_TESTS=OFF -DMICROSIM_BENCH=OFF -DMICROSIM_SANITIZE=

@@ -104,6 +104,9 @@ gtest_discover_tests(config_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "$
 add_test(NAME config_schemas
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/config_schema_test.py $<TARGET_FILE:microsim> ${PROJECT_SOURCE_DIR}/config)
 set_tests_properties(config_schemas PROPERTIES LABELS config TIMEOUT 300)
+# The test command's skip gate: fails on a skip tests/allowed_skips.txt does not list.
+add_test(NAME skip_gate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/skip_gate_test.sh ${PROJECT_SOURCE_DIR}/scripts/check-skips.sh)
+set_tests_properties(skip_gate PROPERTIES LABELS config)
 
 # devices: report decoding and device logic without hardware
 add_executable(device_tests hid_map_test.cpp usb_gpio_test.cpp falcon_test.cpp mouse_probe_test.cpp)

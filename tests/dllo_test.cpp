@@ -140,6 +140,15 @@ void expectUndoRestores(const Llo& before, const Dllo& d, const std::string& wha
   EXPECT_EQ(work.brickCount(), before.brickCount()) << what;
 }
 
+// Along a series: each step's undo gives the tree before it back.
+void expectEachStepUndoes(const DlloSeries& s, const std::string& name) {
+  Llo work = s.first;
+  for (size_t k = 0; k < s.deltas.size(); ++k) {
+    expectUndoRestores(work, s.deltas[k], name + " step " + std::to_string(k + 2));
+    ASSERT_EQ(applyDllo(work, s.deltas[k]), ApplyStatus::kOk);
+  }
+}
+
 TEST(Dllo, EachStepsUndoGivesThePreviousTreeBack) {
   const Fill fills[] = {Fill::kWhite, Fill::kConst, Fill::kConst2, Fill::kConst3, Fill::kNoisy, Fill::kNoisy2};
   for (Fill a : fills)
@@ -153,17 +162,13 @@ TEST(Dllo, EachStepsUndoGivesThePreviousTreeBack) {
   const Llo none = encodeLlo(empty, {8, 0.0, 0}, nullptr, 256, 64), some = lloWith(Fill::kNoisy);
   expectUndoRestores(none, differenceLlo(none, some), "empty to full");
   expectUndoRestores(some, differenceLlo(some, none), "full to empty");
-  auto along = [](const DlloSeries& s, const std::string& name) {
-    Llo work = s.first;
-    for (size_t k = 0; k < s.deltas.size(); ++k) {
-      expectUndoRestores(work, s.deltas[k], name + " step " + std::to_string(k + 2));
-      ASSERT_EQ(applyDllo(work, s.deltas[k]), ApplyStatus::kOk);
-    }
-  };
-  along(encode4d(makeBolusPhantom(32, 8), {8, 0.0, 0}, 0), "bolus");
+  expectEachStepUndoes(encode4d(makeBolusPhantom(32, 8), {8, 0.0, 0}, 0), "bolus");
+}
+
+TEST(Dllo, EachStepOfARealFourDScanUndoesToThePreviousTree) {
   const std::string d = MICROSIM_NIBABEL_DATA;
   MICROSIM_REQUIRE_FILE(d + "/example4d.nii.gz");
-  along(encode4d(loadVolume4D(d + "/example4d.nii.gz"), {8, 0.0, 0}, 0), "example4d");
+  expectEachStepUndoes(encode4d(loadVolume4D(d + "/example4d.nii.gz"), {8, 0.0, 0}, 0), "example4d");
 }
 
 TEST(Dllo, TheBolusChangesOnlyWhereTheContrastFlows) {

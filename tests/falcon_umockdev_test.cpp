@@ -196,19 +196,16 @@ TEST(FalconUmockdev, RealLibusbBringsUpTheFalconAndStreamsBothWays) {
     EXPECT_GE(bridge.controlRequests(), 10u);  // FTDI set-up went through control transfers
     ProbeState s;
     IoStatus st = IoStatus::kNoData;
-    const auto end = std::chrono::steady_clock::now() + 5s;
-    while (std::chrono::steady_clock::now() < end && st != IoStatus::kOk) {
-      st = probe.read(s, monotonicNs());
-      std::this_thread::sleep_for(1ms);
-    }
-    ASSERT_EQ(st, IoStatus::kOk);
+    ASSERT_TRUE(test::eventually([&] { return (st = probe.read(s, monotonicNs())) == IoStatus::kOk; }, 5s)) << int(st);
     EXPECT_NEAR(s.position_mm.x, -6.0, 0.2);
     EXPECT_NEAR(s.position_mm.z, 118.0, 0.2);
     EXPECT_EQ(s.buttons, kButtonClutch);
-    for (int i = 0; i < 50; ++i) {
+    // Forces each millisecond, until the emulated Falcon has taken 20 commands and sent
+    // 20 frames back.
+    EXPECT_TRUE(test::eventually([&] {
       (void)probe.write(ProbeCommand{glm::dvec3(0, 0, 2.0)});
-      std::this_thread::sleep_for(1ms);
-    }
+      return falcon.commandsReceived() > 20u && probe.frames() >= 20u;
+    }));
     const falcon::Command c2 = falcon.lastCommand();
     EXPECT_TRUE(c2.motor[0] != 0 || c2.motor[1] != 0 || c2.motor[2] != 0);
     EXPECT_GT(falcon.commandsReceived(), 20u);

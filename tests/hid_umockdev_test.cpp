@@ -65,37 +65,39 @@ TEST(HidUmockdev, ReadsScriptedReportsThenReportsTheDisconnect) {
   probe.open();
   EXPECT_EQ(probe.path(), "/dev/hidraw0");
   ProbeState s;
-  bool saw_cut = false, saw_malformed = false, disconnected = false;
+  bool saw_cut = false, saw_malformed = false;
   glm::dvec3 last(0.0);
-  for (int tick = 0; tick < 3000 && !disconnected; ++tick) {
-    const IoStatus st = probe.read(s, int64_t(tick) * 1000000);
+  int64_t tick = 0;
+  // Reads as the haptic loop would, each read at a 1 ms tick's time stamp.
+  const auto readOnce = [&] {
+    const IoStatus st = probe.read(s, ++tick * 1000000);
     if (st == IoStatus::kOk) {
       last = s.position_mm;
       saw_cut |= (s.buttons & kButtonCut) != 0;
     }
     saw_malformed |= st == IoStatus::kMalformed;
-    disconnected = st == IoStatus::kDisconnected;
-    if (tick == 1500) tb.unplug();
     (void)probe.write(ProbeCommand{{0.5, 0.0, -0.25}});
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
+    return st;
+  };
+  // The script's four reports and its malformed fifth, then the unplug.
+  ASSERT_TRUE(test::eventually([&] {
+    (void)readOnce();
+    return probe.reportsRead() == 4u && probe.malformed() == 1u;
+  })) << probe.reportsRead() << " reports read";
+  tb.unplug();
+  EXPECT_TRUE(test::eventually([&] { return readOnce() == IoStatus::kDisconnected; }))
+      << "unplugging should read as a disconnect";
   EXPECT_EQ(probe.reportsRead(), 4u);
   EXPECT_EQ(probe.malformed(), 1u);
   EXPECT_TRUE(saw_malformed);
   EXPECT_TRUE(saw_cut);
   EXPECT_NEAR(last.x, 101.0, 1e-9);  // µm -> mm
   EXPECT_NEAR(last.z, 147.0, 1e-9);
-  EXPECT_TRUE(disconnected) << "unplugging should read as a disconnect";
-  // Plugged back in: the probe reconnects by itself and reads again.
+  // Plugged back in: the probe reconnects by itself and reads again (the four reports,
+  // and the malformed fifth, which may come within the same read, so that it says
+  // kMalformed).
   tb.plugBackIn();
-  bool back = false;
-  for (int tick = 0; tick < 3000 && !back; ++tick) {
-    // Reads again: the four reports (and the malformed fifth, which may come within the
-    // same tick, so that the read that sees them says kMalformed).
-    back = probe.read(s, int64_t(5000 + tick) * 1000000) != IoStatus::kDisconnected && probe.reportsRead() > 4;
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  EXPECT_TRUE(back);
+  EXPECT_TRUE(test::eventually([&] { return readOnce() != IoStatus::kDisconnected && probe.reportsRead() > 4; }));
   EXPECT_EQ(probe.reconnects(), 1u);
 }
 

@@ -1,5 +1,7 @@
 #include "tests/test_support.h"
 
+#include <cstdlib>
+
 #include "scene/llo_encode.h"
 
 #include <thread>
@@ -35,6 +37,11 @@ bool eventually(const std::function<bool()>& condition, std::chrono::millisecond
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   return true;
+}
+
+bool noSkips() {
+  const char* v = std::getenv("MICROSIM_NO_SKIPS");
+  return v && std::string(v) == "1";
 }
 
 RunResult runMicrosim(const std::string& args) { return runCommand(std::string(MICROSIM_BINARY) + " " + args); }

@@ -14,6 +14,8 @@
 namespace microsim::test {
 
 bool haveFile(const std::string& path);
+// Whether MICROSIM_NO_SKIPS=1 (scripts/test.sh sets it): a skip would hide a broken set-up.
+bool noSkips();
 // A fresh folder under the system temp dir, removed by the destructor.
 class TempDir {
  public:
@@ -72,5 +74,11 @@ class ScopedOutsidePaths {
 
 }  // namespace microsim::test
 
-#define MICROSIM_REQUIRE_FILE(p) \
-  if (!::microsim::test::haveFile(p)) GTEST_SKIP() << "missing test data " << (p) << " (run scripts/install-deps.sh)"
+// Skips a test whose data is missing, at its start (never after some of its checks have
+// run). Where the test command runs it (MICROSIM_NO_SKIPS=1: the command installs the
+// data), missing data is a broken set-up, and the test fails instead.
+#define MICROSIM_REQUIRE_FILE(p)                                                                       \
+  if (!::microsim::test::haveFile(p)) {                                                                \
+    if (::microsim::test::noSkips()) GTEST_FAIL() << "missing test data " << (p) << " (MICROSIM_NO_SKIPS=1)"; \
+    GTEST_SKIP() << "missing test data " << (p) << " (run scripts/install-deps.sh)";                   \
+  }

@@ -12,6 +12,7 @@
 
 #include "devices/usb_link.h"
 #include "devices/usb_probe.h"
+#include "tests/test_support.h"
 
 namespace microsim {
 namespace {
@@ -47,14 +48,15 @@ class Testbed {
 // Polls the probe as the haptic loop does until it reports a disconnect (or 5 s).
 IoStatus pollUntilDisconnected(UsbProbe& p, int& ok_reads) {
   ProbeState s;
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (std::chrono::steady_clock::now() < end) {
-    const IoStatus st = p.read(s, monotonicNs());
-    if (st == IoStatus::kOk) ++ok_reads;
-    if (st == IoStatus::kDisconnected) return st;
-    std::this_thread::sleep_for(std::chrono::microseconds(500));
-  }
-  return IoStatus::kOk;
+  IoStatus st = IoStatus::kNoData;
+  (void)test::eventually(
+      [&] {
+        st = p.read(s, monotonicNs());
+        if (st == IoStatus::kOk) ++ok_reads;
+        return st == IoStatus::kDisconnected;
+      },
+      std::chrono::seconds(5));
+  return st;
 }
 
 TEST(UsbUmockdev, LibusbListsTheEmulatedDevice) {
@@ -92,8 +94,7 @@ TEST(UsbUmockdev, ReconnectsWhenTheDeviceComesBack) {
   ASSERT_EQ(pollUntilDisconnected(p, ok), IoStatus::kDisconnected);
   tb.remove();
   tb.add("usb_probe_replug.umockdev", "/dev/bus/usb/001/012", "usb_probe_replug.ioctl");
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (p.packets() < 20 && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_TRUE(test::eventually([&] { return p.packets() >= 20u; }, std::chrono::seconds(5)));
   EXPECT_GE(p.reconnects(), 1u);
   EXPECT_EQ(p.packets(), 20u);
 }
