@@ -16,9 +16,10 @@ add_library(devices STATIC
   falcon_probe.cpp
   falcon_emulator.cpp
   gpio.cpp
+  audio_out.cpp
 )
 target_include_directories(devices PUBLIC ${PROJECT_SOURCE_DIR})
 # devices uses scene only for InputError (bad config files); it knows nothing of render.
 target_link_libraries(devices PUBLIC scene microsim_warnings Threads::Threads
-  PRIVATE nlohmann_json::nlohmann_json PkgConfig::HIDAPI PkgConfig::GPIOD
+  PRIVATE nlohmann_json::nlohmann_json PkgConfig::HIDAPI PkgConfig::GPIOD PkgConfig::OPENAL
   PUBLIC PkgConfig::LIBUSB)

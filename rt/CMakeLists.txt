@@ -19,6 +19,7 @@ target_link_libraries(rt PUBLIC scene devices microsim_warnings Threads::Threads
 add_library(alloc_count OBJECT alloc_count.cpp)
 target_include_directories(alloc_count PUBLIC ${PROJECT_SOURCE_DIR})
 
+add_subdirectory(audio)  # the instruments' sound: synthesis, the audio thread, WAV
 add_subdirectory(record)  # session recordings (HDF5), the recorder thread, the replay probe
 add_subdirectory(sim)  # the simulator's wiring: scenario, render loop, simulator
 add_subdirectory(results)  # training results per trainee (SQLite)

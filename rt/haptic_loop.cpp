@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "rt/alloc_count.h"
 
@@ -159,13 +160,13 @@ void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noex
 
   ContactResult c;
   glm::dvec3 force(0.0), computed(0.0);
-  bool cutting = false, sent = false;
+  bool cutting = false, sent = false, switch_on = false;
   CutRecord cut_rec;
   if (have_state_ && !safe_ && !clutched_) {
     c = contact_.update(state_.position_mm, state_.velocity_mm_s, toolAxis());
     last_proxy_mm_ = c.proxy_mm;
     if (c.gave_way) give_way_ticks_ = 50;  // soft tissue yielded: the force eases off
-    const bool switch_on = (state_.buttons & kButtonCut) && in.cut_enabled;
+    switch_on = (state_.buttons & kButtonCut) && in.cut_enabled;
     computed = shapeForce(c, in, switch_on);
     const double ramp = std::min(1.0, double(++since_recovery_) / double(std::max(1, cfg_.force_ramp_ticks)));
     computed *= ramp;
@@ -259,8 +260,29 @@ void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noex
     t.tool = in.tool;
   }
   publishLive(force, c, in);
+  if (sound_) publishSound(force, c, in, switch_on);
   stats_.ticks++;
   ticks_live_.store(stats_.ticks, std::memory_order_relaxed);
+}
+
+void HapticLoop::publishSound(const glm::dvec3& force, const ContactResult& c, const TickInput& in, bool switch_on) noexcept {
+  const InstrumentSpec& spec = instrument(in.tool);
+  SoundParams p;
+  p.time_ns = in.now_ns - sound_start_ns_;
+  p.wall_ns = monotonicNs();
+  p.drill_speed = motor_.speed();
+  p.drill_rot_hz = spec.rpm / 60.0;
+  const double pressure = c.in_contact ? glm::length(force) : 0.0;
+  p.drill_load = spec.stall_force_n > 0.0 ? std::min(1.0, pressure / spec.stall_force_n) : 0.0;
+  p.cutting = switch_on && c.in_contact && spec.law == InstrumentLaw::kAbrasive;
+  // Archard's hardness on a log scale: CSF's 0.01 N/mm² is 0, bone's 300 is 1.
+  const double h = c.in_contact ? tissues_[c.label].hardness_n_per_mm2 : 0.0;
+  p.cut_hardness = h > 0.0 ? std::clamp(std::log10(h / 0.01) / std::log10(300.0 / 0.01), 0.0, 1.0) : 0.0;
+  p.aspirator_on = switch_on && spec.law == InstrumentLaw::kAspirate;
+  p.occlusion = p.aspirator_on && c.in_contact ? 1.0 : 0.0;
+  const double limit = c.in_contact ? tissues_[c.label].force_limit_n : 0.0;
+  p.over_limit = limit > 0.0 && glm::length(force) > limit;
+  sound_->publish(p);
 }
 
 IoStatus HapticLoop::applyReading(const TickInput& in) noexcept {

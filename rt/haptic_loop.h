@@ -10,6 +10,7 @@
 #include <functional>
 #include <thread>
 
+#include "devices/latest_value.h"
 #include "devices/probe.h"
 #include "rt/blackbox.h"
 #include "rt/histogram.h"
@@ -18,6 +19,7 @@
 #include "rt/thread_usage.h"
 #include "rt/scene_buffer.h"
 #include "rt/session_tick.h"
+#include "rt/sound_params.h"
 #include "rt/spsc_ring.h"
 #include "scene/cutting.h"
 #include "scene/instruments/drill_motor.h"
@@ -160,6 +162,14 @@ class HapticLoop {
     live_every_ = std::max(1, every_ticks);
   }
 
+  // Before start(): each tick publishes what the instruments sound like here (wait-free:
+  // the audio thread reads the newest, rt/audio/sound_thread.h).
+  // session_start_ns: the monotonicNs() the session's time counts from.
+  void publishSoundInto(LatestValue<SoundParams>* sound, int64_t session_start_ns) noexcept {
+    sound_ = sound;
+    sound_start_ns_ = session_start_ns;
+  }
+
   // Safe to read after stop(), or from the haptic thread itself.
   const HapticStats& stats() const noexcept { return stats_; }
   BlackBox& blackbox() noexcept { return blackbox_; }
@@ -220,6 +230,9 @@ class HapticLoop {
   MetricsAccumulator* metrics_ = nullptr;
   void reset(const TickInput& in) noexcept;
   void publishLive(const glm::dvec3& force, const ContactResult& c, const TickInput& in) noexcept;
+  void publishSound(const glm::dvec3& force, const ContactResult& c, const TickInput& in, bool switch_on) noexcept;
+  LatestValue<SoundParams>* sound_ = nullptr;
+  int64_t sound_start_ns_ = 0;
   const Llo* reset_source_ = nullptr;
   std::atomic<uint32_t> reset_requests_{0}, resets_done_live_{0};
   uint32_t resets_done_ = 0;

@@ -28,6 +28,8 @@ packages=(
   libsqlite3-dev
   # ... and a training centre's PostgreSQL server (the tests start a real one)
   libpqxx-dev postgresql
+  # the instruments' sound: OpenAL Soft (its null backend plays into nothing in CI)
+  libopenal-dev
 )
 
 SUDO=""

@@ -110,6 +110,16 @@ nlohmann::json instrumentsJson(const SimResult& r) {
           {"passivity_j", {{"final", h.passivity_j}, {"min", h.passivity_min_j}}}};
 }
 
+nlohmann::json soundJson(const SimResult& r) {
+  if (!r.sound) return nullptr;
+  const SoundReport& a = r.sound_report;
+  return {{"played", a.played},          {"device", a.device},
+          {"warning", a.warning},        {"wav", a.wav_path},
+          {"wav_seconds", double(a.wav_samples) / double(SoundThread::kSampleRate)},
+          {"blocks", a.blocks},          {"underruns", a.underruns},
+          {"latency_ms", {{"p50", a.latency_p50_ms}, {"p99", a.latency_p99_ms}, {"max", a.latency_max_ms}, {"device", a.device_latency_ms}}}};
+}
+
 nlohmann::json report(const SimResult& r) {
   const HapticStats& h = r.haptic;
   nlohmann::json faults = nlohmann::json::object();
@@ -138,6 +148,7 @@ nlohmann::json report(const SimResult& r) {
           {"incremental_frames", r.render.incremental_frames},
           {"redrawn_pixel_fraction", r.render.redrawn_pixel_fraction},
           {"cut_to_photon_ms", {{"p50", percentile(r.render.cut_to_photon_ms, 0.5)}, {"p99", percentile(r.render.cut_to_photon_ms, 0.99)}}},
+          {"audio", soundJson(r)},
           {"bytes_uploaded_for_cuts", r.render.bytes_uploaded_for_cuts},
           {"bytes_uploaded_per_cut", r.edits_applied ? double(r.render.bytes_uploaded_for_cuts) / double(r.edits_applied) : 0.0},
           {"bytes_uploaded_per_cut_frame",
@@ -241,7 +252,7 @@ struct WindowArgs {
 struct RunArgs {
   WindowArgs windows;
   std::string scenario, device = "sim", probe_script, output, realtime = "on", size, device_config, device_path, firmware,
-      haptic_cpu = "auto", record, take_over;
+      haptic_cpu = "auto", record, take_over, audio = "auto", audio_out;
   bool headless = false, json = false, full_frames = false, quiet = false;
   double seconds = 0.0, spin_us = kDefaultSpinUs, at = -1.0;
   double texture_budget_mb = 0.0;  // 0: the scenario's
@@ -275,6 +286,8 @@ void addSimCommands(CLI::App& app, Runner& run) {
   r->add_flag("--json", a->json, "print the final report as JSON");
   r->add_flag("--quiet", a->quiet, "no progress line");
   r->add_flag("--full-frames", a->full_frames, "redraw the whole microscope view every frame (default: only what changed)");
+  r->add_option("--audio", a->audio, "the instruments' sound: on, off, or auto (default: on in a window, off headless)");
+  r->add_option("--audio-out", a->audio_out, "also write the sound to FILE.wav (48 kHz, 16-bit mono), headless too");
   addTextureBudgetOption(r, a->texture_budget_mb);
   a->results.add(r);
   a->windows.add(r);
@@ -295,6 +308,8 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.texture_budget_mb = a->texture_budget_mb;
       o.seconds = a->seconds;
       o.record_path = a->record;
+      o.audio = a->audio;
+      o.audio_out = a->audio_out;
       o.trainee = a->results.trainee;
       if (a->take_over.empty() != (a->at < 0.0))
         throw InputError("--take-over", "give a recording and the time to go on from, both: --take-over FILE --at T");
@@ -331,6 +346,10 @@ void addSimCommands(CLI::App& app, Runner& run) {
         std::printf("%s\n", j.dump().c_str());
       } else {
         if (!res.realtime_warning.empty()) std::printf("warning: %s\n", res.realtime_warning.c_str());
+        if (res.sound && !res.sound_report.warning.empty()) std::printf("warning: audio: %s\n", res.sound_report.warning.c_str());
+        if (res.sound && !res.sound_report.wav_path.empty())
+          std::printf("sound: %.1f s written to %s\n", double(res.sound_report.wav_samples) / SoundThread::kSampleRate,
+                      res.sound_report.wav_path.c_str());
         std::printf("scenario %s on %s, probe: %s, %.1f s\n", res.scenario.name.c_str(), res.scenario.volume.c_str(),
                     res.probe_name.c_str(), res.seconds);
         std::printf("haptics: %llu ticks, period error p99 %.0f us, work p99 %.0f us, %llu heap allocations after start\n",

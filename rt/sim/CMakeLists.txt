@@ -15,4 +15,4 @@ add_library(sim STATIC
 )
 target_include_directories(sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(sim PRIVATE MICROSIM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" MICROSIM_VERSION="${PROJECT_VERSION}")
-target_link_libraries(sim PUBLIC rt record render devices scene microsim_warnings nlohmann_json::nlohmann_json)
+target_link_libraries(sim PUBLIC rt audio record render devices scene microsim_warnings nlohmann_json::nlohmann_json)

@@ -17,7 +17,8 @@ namespace {
 constexpr std::string_view kScenarioKeys[]{"name",        "tissues",      "tf",            "microscope_tf", "encode",
                                            "tool",        "spare_nodes",  "spare_bricks",  "atlas_borders", "classification", "variants", "texture_budget_mb",
                                            "blackbox_seconds", "gpio", "scoring", "display", "tools", "instruments",
-                                           "min_island_voxels"};
+                                           "min_island_voxels", "audio"};
+constexpr std::string_view kAudioKeys[]{"volume", "proximity_tone", "proximity_hz", "force_tone", "force_hz"};
 constexpr std::string_view kDisplayKeys[]{"layout",          "stereo",          "eye_width",          "eye_height",
                                           "console_width",   "console_height",  "microscope_monitor", "console_monitor",
                                           "microscope_fullscreen", "console_fullscreen", "convergence_mm", "warn_distance_mm"};
@@ -189,6 +190,14 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
     c.console_fullscreen = d.flag("console_fullscreen", false);
     s.convergence_mm = d.number("convergence_mm", 0, 2000, s.convergence_mm);
     s.warn_distance_mm = d.number("warn_distance_mm", 0, 100, s.warn_distance_mm);
+  }
+  if (top.has("audio")) {
+    const cfg::Object a = top.child("audio", kAudioKeys);
+    s.audio.volume = a.number("volume", 0, 1, s.audio.volume);
+    s.audio.proximity_tone = a.flag("proximity_tone", s.audio.proximity_tone);
+    s.audio.proximity_hz = a.number("proximity_hz", 100, 8000, s.audio.proximity_hz);
+    s.audio.force_tone = a.flag("force_tone", s.audio.force_tone);
+    s.audio.force_hz = a.number("force_hz", 100, 8000, s.audio.force_hz);
   }
   if (top.has("gpio")) {
     const cfg::Object g = top.child("gpio", kGpioKeys);

@@ -14,6 +14,7 @@
 #include "render/atlas_borders.h"
 #include "render/preintegration.h"
 #include "render/instruments.h"
+#include "rt/audio/instrument_synth.h"
 #include "rt/sim/screens.h"
 #include "scene/instruments/instrument.h"
 #include "scene/llo.h"
@@ -76,6 +77,7 @@ struct Scenario {
   DisplayConfig display;           // the windows: layout, stereo mode, sizes, monitors (rt/sim/screens.h)
   double convergence_mm = 0.0;     // stereo: the eyes converge this far along the view (0: at the microscope's target)
   double warn_distance_mm = 3.0;   // HUD: warn when the tool tip is this near a critical structure
+  SynthSettings audio;             // the instruments' sound: volume, the warning tones (rt/audio/instrument_synth.h)
   std::string file;               // where it was read from
 };
 

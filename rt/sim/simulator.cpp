@@ -420,10 +420,32 @@ SimResult runSimulation(const SimOptions& o) {
       default: render.applyView(c); break;
     }
   };
+  // The instruments' sound: on by default in a window, off headless; the WAV is opened
+  // here, so that a path that cannot be written stops the run before it starts.
+  if (o.audio != "auto" && o.audio != "on" && o.audio != "off")
+    throw InputError("--audio", "'" + o.audio + "' is not on, off or auto");
+  const bool audio_live = o.audio == "on" || (o.audio == "auto" && !o.headless);
+  LatestValue<SoundParams> sound_params;
+  LatestValue<double> vessel_mm;
+  std::unique_ptr<SoundThread> sound;
+  if (audio_live || !o.audio_out.empty()) {
+    SoundSettings ss;
+    ss.synth = sc.audio;
+    ss.live = audio_live;
+    ss.wav_path = o.audio_out;
+    ss.warn_distance_mm = uc.warn_distance_mm;
+    ss.alsoft_conf = configPath("alsoft.conf");
+    sound = std::make_unique<SoundThread>(ss, sound_params, vessel_mm);
+  }
   // The windows (or the headless context) first: a display that cannot give them stops
   // the run before any thread starts.
   render.open();
   if (recorder) recorder->start();
+  if (sound) {
+    haptic.publishSoundInto(&sound_params, monotonicNs());
+    sound->start();
+    if (!sound->report().warning.empty() && o.on_note) o.on_note("audio: " + sound->report().warning);
+  }
   haptic.start();
   // --seconds counts from here: opening the windows and making the textures (seconds
   // for a large scan under a sanitizer) is not session time.
@@ -467,6 +489,13 @@ SimResult runSimulation(const SimOptions& o) {
     LiveSnapshot snap;
     while (live_ring.tryPop(snap)) snaps.push_back(snap);
     if (!snaps.empty()) last_snap = snaps.back();
+    // The vessel's distance, for the HUD's warning and the proximity tone.
+    double near_mm = -1.0;
+    if (!o.headless || sound) {
+      const glm::dvec3 tip(last_snap.tool_mm[0], last_snap.tool_mm[1], last_snap.tool_mm[2]);
+      near_mm = distanceToLabels(render_llo, tip, critical_mask, 2.0 * uc.warn_distance_mm + 1.0);
+      if (sound) vessel_mm.publish(near_mm);
+    }
     if (!o.headless) {
       if (s - last_health >= 1.0) {
         health.fps = last_health < 0.0 ? 0.0 : double(render.stats().frames - frames_at_health) / (s - last_health);
@@ -479,8 +508,6 @@ SimResult runSimulation(const SimOptions& o) {
       // not hold.
       health.edits_lost = render.stats().edits_lost + haptic.editsLostLive();
       health.recording_dropped = haptic.recordDropped();
-      const glm::dvec3 tip(last_snap.tool_mm[0], last_snap.tool_mm[1], last_snap.tool_mm[2]);
-      const double near_mm = distanceToLabels(render_llo, tip, critical_mask, 2.0 * uc.warn_distance_mm + 1.0);
       ui.update(snaps, near_mm, health, render.transferFunction(), render.microscope().projection);
     }
     if (o.on_progress && s - last_report >= 0.1) {
@@ -497,6 +524,11 @@ SimResult runSimulation(const SimOptions& o) {
     return true;
   });
   haptic.stop();
+  if (sound) {
+    sound->stop();
+    res.sound = true;
+    res.sound_report = sound->report();
+  }
   res.llo_checksum = lloChecksum(haptic_llo);
   res.resets = haptic.resetsDone();
   (void)dumper.poll();  // a fault in the last frame

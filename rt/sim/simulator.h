@@ -11,6 +11,7 @@
 
 #include "devices/gpio.h"
 #include "devices/probe.h"
+#include "rt/audio/sound_thread.h"
 #include "rt/cpu_plan.h"
 #include "rt/haptic_loop.h"
 #include "rt/sim/render_loop.h"
@@ -103,11 +104,17 @@ struct SimOptions {
   std::string screenshot_dir;
   double warn_distance_mm = -1.0;  // HUD: the vessel warning's distance; < 0: the scenario's
   bool phase_timing = false;       // the render loop times each phase of its frames (timing)
+  // The instruments' sound (rt/audio/sound_thread.h): "auto" plays it in a window and
+  // not headless, "on" or "off"; audio_out also writes it to a WAV file.
+  std::string audio = "auto";
+  std::string audio_out;
 };
 
 
 struct SimResult {
   Scenario scenario;
+  bool sound = false;  // the audio thread ran
+  SoundReport sound_report;
   HapticStats haptic;
   RenderStats render;
   Score score;
