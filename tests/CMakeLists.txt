@@ -83,6 +83,10 @@ gtest_discover_tests(screens_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "
 
 # session recordings: the HDF5 file and the recorder thread (also under ThreadSanitizer),
 # and replay against the live session
+# audio: the synthesiser, the WAV file, the audio thread (also under ThreadSanitizer)
+add_executable(audio_tests audio_test.cpp)
+target_link_libraries(audio_tests PRIVATE audio test_support GTest::gtest_main)
+gtest_discover_tests(audio_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS audio)
 add_executable(record_tests recorder_test.cpp)
 target_link_libraries(record_tests PRIVATE record test_support hostile_files GTest::gtest_main)
 gtest_discover_tests(record_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS record)

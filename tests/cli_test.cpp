@@ -17,6 +17,7 @@
 #include "scene/label_islands.h"
 #include "scene/nifti_io.h"
 #include "scene/volume_source.h"
+#include "tests/spectrum.h"
 #include "tests/test_support.h"
 
 namespace microsim {
@@ -270,6 +271,56 @@ TEST(Cli, RunStoresTheSessionAndResultsListsIt) {
 
 // run --record, then replay: the end state bit for bit, and the session's row knows
 // its recording.
+// The session's sound through the command line: silent until the scripted drill
+// starts, then its whine at the burr's rotation (60,000 rpm: 1000 Hz, less under load);
+// the replay of the recording writes its sound on the session's clock, the same file
+// every time.
+TEST(Cli, TheSessionSoundsItsDrillAndItsReplayWritesTheSameSoundTwice) {
+  test::TempDir dir;
+  const std::string scenario = " --scenario " + std::string(MICROSIM_SOURCE_DIR) + "/config/scenarios/phantom.json";
+  const auto r = runMicrosim("run --headless --seconds 6 --realtime off --quiet --json --audio-out " + dir.file("live.wav") +
+                             " --record " + dir.file("s.h5") + scenario);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
+  EXPECT_EQ(j["audio"]["wav"], dir.file("live.wav"));
+  EXPECT_EQ(j["audio"]["played"], false);  // headless: the file alone, unless --audio on
+  uint32_t rate = 0;
+  const std::vector<float> live = test::readWav(dir.file("live.wav"), &rate);
+  ASSERT_EQ(rate, 48000u);
+  EXPECT_GT(double(live.size()) / 48000.0, 5.5);
+  EXPECT_EQ(test::rms(test::segment(live, 0.0, 0.5)), 0.0) << "sound before the drill started";
+  // Somewhere in the session the drill runs at its speed, its pitch pulled down at most
+  // a quarter under load.
+  bool drilled = false;
+  for (double t = 1.0; t + 0.25 <= double(live.size()) / 48000.0 && !drilled; t += 0.5) {
+    const double f = test::peakHz(test::segment(live, t, t + 0.25), 600.0, 1200.0, 4.0);
+    drilled = f >= 740.0 && f <= 1004.0 && test::rms(test::segment(live, t, t + 0.25)) > 0.05;
+  }
+  EXPECT_TRUE(drilled) << "no drill at 750..1000 Hz in the session's sound";
+  for (const char* name : {"a.wav", "b.wav"}) {
+    const auto p = runMicrosim("replay " + dir.file("s.h5") + " --headless --quiet --json --audio-out " + dir.file(name));
+    ASSERT_EQ(p.exit_code, 0) << p.output;
+    EXPECT_GT(nlohmann::json::parse(p.output.substr(p.output.find('{')))["audio_seconds"].get<double>(), 5.5);
+  }
+  std::ifstream a(dir.file("a.wav"), std::ios::binary), b(dir.file("b.wav"), std::ios::binary);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(a)), {}), std::string((std::istreambuf_iterator<char>(b)), {}));
+  // Bad input: a WAV that cannot be written, a sound key with a typo, an unknown mode.
+  const auto bad_wav = runMicrosim("run --headless --seconds 1 --realtime off --quiet --audio-out /nonexistent-dir/x.wav" + scenario);
+  EXPECT_EQ(bad_wav.exit_code, 2) << bad_wav.output;
+  EXPECT_NE(bad_wav.output.find("--audio-out: cannot write '/nonexistent-dir/x.wav'"), std::string::npos) << bad_wav.output;
+  std::ifstream in(std::string(MICROSIM_SOURCE_DIR) + "/config/scenarios/phantom.json");
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  text.replace(text.find('{'), 1, R"({"audio": {"volum": 0.5}, )");
+  std::filesystem::create_directory(dir.file("scenarios"));
+  std::ofstream(dir.file("scenarios/typo.json")) << text;
+  const auto typo = runMicrosim("check " + dir.file("scenarios/typo.json"));
+  EXPECT_EQ(typo.exit_code, 2) << typo.output;
+  EXPECT_NE(typo.output.find("audio.volum"), std::string::npos) << typo.output;
+  const auto mode = runMicrosim("run --headless --seconds 1 --realtime off --quiet --audio loud" + scenario);
+  EXPECT_EQ(mode.exit_code, 2) << mode.output;
+  EXPECT_NE(mode.output.find("--audio: 'loud' is not on, off or auto"), std::string::npos) << mode.output;
+}
+
 TEST(Cli, ReplayOfARecordedRunEndsWhereTheRunDid) {
   test::TempDir dir;
   const std::string db = dir.file("results.sqlite"), rec = dir.file("session.h5");

@@ -16,8 +16,7 @@
 #include <vector>
 
 #include "devices/latest_value.h"
-#include "rt/audio/instrument_synth.h"
-#include "rt/audio/wav_file.h"
+#include "rt/audio/sound_track.h"
 #include "rt/sound_params.h"
 
 namespace microsim {
@@ -46,8 +45,8 @@ struct SoundReport {
 
 class SoundThread {
  public:
-  static constexpr int kSampleRate = 48000;
-  static constexpr size_t kBlock = 240;  // 5 ms
+  static constexpr int kSampleRate = SoundTrack::kSampleRate;
+  static constexpr size_t kBlock = SoundTrack::kBlock;
   static constexpr int kQueued = 4;
 
   // Setup thread. Opens the WAV file (InputError naming --audio-out when it cannot).
@@ -64,18 +63,15 @@ class SoundThread {
 
  private:
   void run();
-  void renderBlock(float* block) noexcept;
   SoundSettings s_;
   LatestValue<SoundParams>& params_;
   LatestValue<double>& vessel_mm_;
-  InstrumentSynth synth_;
-  std::unique_ptr<WavFile> wav_;
+  SoundTrack track_;
   std::unique_ptr<AudioOut> out_;
   std::thread thread_;
   std::atomic<bool> stop_{false};
   SoundParams last_{};
   double vessel_last_mm_ = -1.0;
-  int64_t wav_time_ns_ = 0;
   std::vector<double> latencies_ms_;  // reserved at start; one per block played, while there is room
   SoundReport report_;
 };

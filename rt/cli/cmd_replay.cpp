@@ -14,7 +14,7 @@ namespace microsim::cli {
 namespace {
 
 struct ReplayArgs {
-  std::string file;
+  std::string file, audio_out, audio = "on";
   bool headless = false, json = false, quiet = false, exit_at_end = false;
   double speed = 0.0, from = 0.0;
 };
@@ -45,13 +45,18 @@ void addReplayCommand(CLI::App& app, Runner& run) {
   c->add_flag("--exit-at-end", a->exit_at_end, "window: close at the end (default: stay, paused at the end, until closed)");
   c->add_flag("--json", a->json, "print the outcome as JSON");
   c->add_flag("--quiet", a->quiet, "no progress line");
+  c->add_option("--audio", a->audio, "a window: play the session's sound, on (default) or off");
+  c->add_option("--audio-out", a->audio_out, "with --headless: write the session's sound to FILE.wav, on its own clock");
   c->callback([&run, a] {
     run = [a] {
       Progress progress("replay", 0.0, "s", progressMode(a->quiet, a->json));
       ReplayResult r;
       nlohmann::json window = nullptr;
+      if (!a->audio_out.empty() && !a->headless)
+        throw InputError("--audio-out", "needs --headless (the window's replay does not play sound yet)");
       if (a->headless) {
         ReplayOptions o;
+        o.audio_out = a->audio_out;
         o.speed = a->speed;
         o.from_s = a->from;
         o.on_progress = [&progress](double done, double total) {
@@ -64,6 +69,8 @@ void addReplayCommand(CLI::App& app, Runner& run) {
         o.speed = a->speed > 0.0 ? a->speed : 1.0;
         o.from_s = a->from;
         o.exit_at_end = a->exit_at_end;
+        if (a->audio != "on" && a->audio != "off") throw InputError("--audio", "'" + a->audio + "' is not on or off");
+        o.audio = a->audio == "on";
         o.on_frame = [&progress](ReplayControl& ctl) { progress.update(ctl.position_s.load()); };
         const ReplayPlayerResult p = playReplay(a->file, o);
         r = p.replay;
@@ -76,6 +83,7 @@ void addReplayCommand(CLI::App& app, Runner& run) {
       const auto& rec = r.recorded;
       nlohmann::json j = {
           {"recording", a->file},
+          {"audio_seconds", r.audio_seconds},
           {"trainee", r.meta.trainee},
           {"scenario", r.meta.scenario_path},
           {"device", r.meta.device},

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "rt/audio/sound_track.h"
 #include "rt/haptic_loop.h"
 #include "rt/record/replay_probe.h"
 #include "rt/sim/scenario.h"
@@ -15,6 +16,7 @@
 #include "scene/error.h"
 #include "scene/input_limits.h"
 #include "scene/llo_checksum.h"
+#include "scene/proximity.h"
 #include "scene/tissue.h"
 
 namespace microsim {
@@ -144,6 +146,17 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
   MetricsAccumulator metrics(tissues, st.initial, sp.x * sp.y * sp.z, st.scenario.scoring);
   loop.measureInto(&metrics);
 
+  // The session's sound, rendered on its own clock from the same steps: the same
+  // recording gives the same file.
+  std::optional<SoundTrack> track;
+  LatestValue<SoundParams> sound;
+  uint32_t critical_mask = 0;
+  if (!opts.audio_out.empty()) {
+    track.emplace(st.scenario.audio, opts.audio_out, st.scenario.warn_distance_mm);
+    loop.publishSoundInto(&sound, rec.meta.start_monotonic_ns);
+    for (int l = 1; l < kMetricLabels; ++l)
+      if (tissues[uint8_t(l)].critical) critical_mask |= labelBit(uint8_t(l));
+  }
   const double total_s = rec.ticks.empty() ? 0.0 : double(rec.ticks.back().time_ns) * 1e-9;
   std::optional<std::chrono::steady_clock::time_point> paced_from;  // wall time at from_s
   uint64_t prev_tick = 0;
@@ -160,6 +173,12 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
     CutRecord r;
     while (buffer.consumeEditFromRender(r)) {
     }
+    SoundParams p;
+    if (track && sound.read(p) && track->due(p)) {
+      const glm::dvec3 tip(out.tool_mm[0], out.tool_mm[1], out.tool_mm[2]);
+      const double warn = st.scenario.warn_distance_mm;
+      track->advanceTo(p, critical_mask ? distanceToLabels(st.llo, tip, critical_mask, 2.0 * warn + 1.0) : -1.0);
+    }
     const double s = double(t.time_ns) * 1e-9;
     if (opts.speed > 0.0 && s >= opts.from_s) {
       if (!paced_from) paced_from = std::chrono::steady_clock::now();
@@ -169,6 +188,10 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
     if (opts.on_progress && i % 1000 == 0) opts.on_progress(s, total_s);
   }
   finishReplay(res, loop, metrics, st, st.llo, buffer.editsSent());
+  if (track) {
+    if (!track->finish()) throw std::runtime_error("writing " + opts.audio_out + " failed (disk full?)");
+    res.audio_seconds = double(track->samples()) / SoundTrack::kSampleRate;
+  }
   return res;
 }
 

@@ -25,6 +25,7 @@ struct ReplayOptions {
   double speed = 0.0;   // 0: as fast as it goes; else times real time (0.25 .. 8)
   double from_s = 0.0;  // pace from this session time on (the state before it is rebuilt at full speed)
   std::function<void(double done_s, double total_s)> on_progress;  // about every 1000 ticks
+  std::string audio_out;  // write the session's sound here (WAV, on the session's clock)
 };
 
 struct ReplayResult {
@@ -34,6 +35,7 @@ struct ReplayResult {
   uint64_t ticks_differing = 0;            // ticks whose outputs (tool, force, cut) differ from the record's
   int64_t first_difference_tick = -1;
   uint64_t gaps = 0;                       // places where the recording dropped ticks (then it cannot be exact)
+  double audio_seconds = 0.0;              // written to ReplayOptions::audio_out
   std::string llo_checksum;
   Score score;                   // score.score: the metrics' composite
   SessionMetrics metrics;

@@ -6,9 +6,11 @@
 #include <memory>
 #include <thread>
 
+#include "rt/audio/sound_thread.h"
 #include "rt/sim/render_loop.h"
 #include "rt/sim/replay_state.h"
 #include "rt/sim/simulator.h"
+#include "rt/sim/view_setup.h"
 #include "scene/error.h"
 #include "scene/llo_checksum.h"
 
@@ -69,6 +71,18 @@ ReplayPlayerResult playReplay(const std::string& path, const ReplayPlayerOptions
   std::unique_ptr<Llo> work;
   std::unique_ptr<HapticLoop> loop;
   std::unique_ptr<MetricsAccumulator> metrics;
+  // The session's sound, as the replayed steps make it (the window only); silent while
+  // paused and at the end.
+  LatestValue<SoundParams> sound_params;
+  LatestValue<double> vessel_mm;  // not measured here: no proximity tone in a replay
+  std::unique_ptr<SoundThread> sound;
+  if (!opts.headless && opts.audio) {
+    SoundSettings ss;
+    ss.synth = st.scenario.audio;
+    ss.live = true;
+    ss.alsoft_conf = configPath("alsoft.conf");
+    sound = std::make_unique<SoundThread>(ss, sound_params, vessel_mm);
+  }
   auto begin = [&] {
     loop.reset();
     work = std::make_unique<Llo>(pristine);
@@ -77,8 +91,10 @@ ReplayPlayerResult playReplay(const std::string& path, const ReplayPlayerOptions
     loop->resetFrom(&pristine);
     metrics = std::make_unique<MetricsAccumulator>(st.tissues, st.initial, sp.x * sp.y * sp.z, st.scenario.scoring);
     loop->measureInto(metrics.get());
+    if (sound) loop->publishSoundInto(&sound_params, rec.meta.start_monotonic_ns);
   };
   begin();
+  if (sound) sound->start();
 
   ReplayPlayerResult out;
   std::atomic<int> reset{kNoReset};
@@ -120,6 +136,7 @@ ReplayPlayerResult playReplay(const std::string& path, const ReplayPlayerOptions
         ctl.finished.store(false);
       }
       if (i >= rec.ticks.size()) {
+        if (sound && !ctl.finished.load()) sound_params.publish(SoundParams{});
         ctl.finished.store(true);
         std::this_thread::sleep_for(kIdle);
         continue;
@@ -139,6 +156,7 @@ ReplayPlayerResult playReplay(const std::string& path, const ReplayPlayerOptions
           speed = want;
           reanchor(s);
           if (paused) {
+            if (sound) sound_params.publish(SoundParams{});
             std::this_thread::sleep_for(kIdle);
             continue;
           }
@@ -209,6 +227,7 @@ ReplayPlayerResult playReplay(const std::string& path, const ReplayPlayerOptions
   }
   stop.store(true);
   replayer.join();
+  if (sound) sound->stop();
   render.drain();
   out.replay.meta = rec.meta;
   out.replay.recorded = rec.summary;

@@ -31,6 +31,7 @@ struct ReplayPlayerOptions {
   bool exit_at_end = true;   // a window: close at the end (false: stay, paused at the end, until closed)
   double from_s = 0.0;       // start watching here (what comes before runs at full speed)
   double speed = 1.0;
+  bool audio = true;         // a window: play the session's sound (rt/audio/sound_thread.h)
   ReplayControl* control = nullptr;  // nullptr: its own, driven by the keys
   // Main thread, once a frame, after the keys: a test's hook to drive the controls.
   std::function<void(ReplayControl&)> on_frame;

@@ -16,3 +16,8 @@ target_compile_definitions(bench_dllo PRIVATE MICROSIM_NIBABEL_DATA="/usr/lib/py
 add_executable(bench_haptics bench_haptics.cpp $<TARGET_OBJECTS:alloc_count>)
 target_link_libraries(bench_haptics PRIVATE sim benchmark::benchmark)
 target_compile_definitions(bench_haptics PRIVATE MICROSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The instruments' sound: synthesis cost and the latency to the device (OpenAL's null backend).
+add_executable(bench_audio bench_audio.cpp)
+target_link_libraries(bench_audio PRIVATE audio benchmark::benchmark)
+target_compile_definitions(bench_audio PRIVATE MICROSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
