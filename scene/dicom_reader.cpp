@@ -154,9 +154,8 @@ Volume readDicomInThisProcess(const std::string& path, const IntensityWindow* wi
   return v;
 }
 
-Volume readDicom(const std::string& path, const IntensityWindow* window) {
-  constexpr int kLimitS = 120;  // a 4096-slice series on a slow disk, with room
-  const std::string b = readIsolated(path, "GDCM", "a corrupt DICOM file", kLimitS, [&] {
+Volume readDicom(const std::string& path, const IntensityWindow* window, int limit_s) {
+  const std::string b = readIsolated(path, "GDCM", "a corrupt DICOM file", limit_s, [&] {
     const Volume v = readDicomInThisProcess(path, window);
     WireOut o;
     o.pod(v.dims);

@@ -9,6 +9,9 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
+
+#include "scene/input_limits.h"
 
 namespace microsim {
 namespace {
@@ -33,6 +36,19 @@ std::string refusal(const std::string& source, const std::string& what) {
   return std::move(o.b);
 }
 
+// Caps this process's address space at what it maps now plus `more` bytes.
+void limitAddressSpace(uint64_t more) {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return;
+  unsigned long long pages = 0;
+  const bool ok = std::fscanf(f, "%llu", &pages) == 1;
+  std::fclose(f);
+  if (!ok) return;
+  const uint64_t now = uint64_t(pages) * uint64_t(::sysconf(_SC_PAGESIZE));
+  const rlimit cap{rlim_t(now + more), rlim_t(now + more)};
+  ::setrlimit(RLIMIT_AS, &cap);
+}
+
 }  // namespace
 
 std::string readIsolated(const std::string& path, const std::string& library, const std::string& kind, int limit_s,
@@ -52,6 +68,10 @@ std::string readIsolated(const std::string& path, const std::string& library, co
     // Nor runs the parent's crash handlers (a black-box dump, a fuzzer's report): the
     // parent reports it.
     for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL}) ::signal(sig, SIG_DFL);
+    // The library may allocate what a hostile header says before it reads a byte: the
+    // child's address space may grow by the memory budget (and 256 MiB for the library's
+    // own), no more, so that such an allocation fails at once instead of filling memory.
+    limitAddressSpace(memoryBudget() + (uint64_t(256) << 20));
     if (::getppid() == 1) ::_exit(1);
     ::close(fds[0]);
     std::string out;

@@ -115,8 +115,16 @@ TEST(Dicom, AFileThatMakesGdcmAbortIsRefusedAndTheReaderGoesOn) {
   // Found by fuzz_dicom within 24 runs: a damaged file meta header trips an assertion
   // Debian's GDCM keeps ("Should not happen"), which aborted the whole program.
   const std::string f = std::string(MICROSIM_SOURCE_DIR) + "/tests/fuzz/corpus/dicom/gdcm_asserts.dcm";
-  const std::string what = refusal(f);
-  EXPECT_NE(what.find("gdcm_asserts.dcm: GDCM crashed reading the file (signal 6)"), std::string::npos) << what;
+  // With room it aborts in GDCM (signal 6); under a smaller budget the child's capped
+  // address space fails GDCM's allocation first. Refused either way, by name.
+  std::string what = refusal(f);
+  EXPECT_NE(what.find("gdcm_asserts.dcm: "), std::string::npos) << what;
+  EXPECT_NE(what, "accepted");
+  {
+    const test::ScopedMemoryBudget small(uint64_t(256) << 20);
+    what = refusal(f);
+    EXPECT_NE(what.find("gdcm_asserts.dcm: "), std::string::npos) << what;
+  }
   test::TempDir dir;
   for (int z = 0; z < 2; ++z) writeSlice(dir.file("s" + std::to_string(z) + ".dcm"), z, 1.0);
   EXPECT_EQ(readDicom(dir.path().string()).dims, glm::ivec3(8, 6, 2));

@@ -3,12 +3,16 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <thread>
+#include <vector>
 
 #include "scene/config_reader.h"
 #include "scene/error.h"
 #include "scene/input_limits.h"
+#include "scene/isolated_read.h"
 #include "tests/test_support.h"
 
 namespace microsim {
@@ -103,6 +107,34 @@ TEST(InputLimits, PathsInsideAFileStayInItsFolder) {
   const test::ScopedOutsidePaths allowed;
   EXPECT_EQ(resolveInsidePath("../head.raw", base, "s.json", "file"), "/data/head.raw");
   EXPECT_EQ(resolveInsidePath("/dev/zero", base, "s.json", "file"), "/dev/zero");
+}
+
+// The child process a fragile library reads in (scene/isolated_read.h): what it returns
+// comes back, and its refusal, crash, hang or runaway allocation is an InputError here.
+TEST(IsolatedRead, TheChildsResultOrItsEndComesBackAsAnInputError) {
+  EXPECT_EQ(readIsolated("f", "lib", "a bad file", 10, [] { return std::string("bytes\0back", 10); }),
+            std::string("bytes\0back", 10));
+  EXPECT_EQ(refusal([] { readIsolated("f", "lib", "a bad file", 10, []() -> std::string { throw InputError("f", "its own words"); }); }),
+            "f: its own words");
+  EXPECT_NE(refusal([] { readIsolated("f.dcm", "GDCM", "a corrupt DICOM file", 10, []() -> std::string { std::abort(); }); })
+                .find("f.dcm: GDCM crashed reading the file (signal 6): a corrupt DICOM file"),
+            std::string::npos);
+  EXPECT_NE(refusal([] {
+              readIsolated("f.h5", "libhdf5", "a corrupt recording", 1, []() -> std::string {
+                std::this_thread::sleep_for(std::chrono::seconds(30));
+                return {};
+              });
+            }).find("libhdf5 did not finish reading the file in 1 s"),
+            std::string::npos);
+  // A library asking for far more than the budget fails in the child at once.
+  const test::ScopedMemoryBudget budget(64 * kMiB);
+  EXPECT_NE(refusal([] {
+              readIsolated("big.dcm", "GDCM", "a corrupt DICOM file", 10, []() -> std::string {
+                std::vector<char> v(size_t(4) << 30, 1);  // 4 GiB
+                return std::string(1, v[12345]);
+              });
+            }).find("big.dcm: std::bad_alloc"),
+            std::string::npos);
 }
 
 }  // namespace

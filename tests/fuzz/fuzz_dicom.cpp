@@ -23,7 +23,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::fwrite(data, 1, size, f);
   std::fclose(f);
   try {
-    (void)microsim::readDicom(path);
+    // Under libFuzzer's 10 s -timeout: a file GDCM loops on is refused after 3 s.
+    (void)microsim::readDicom(path, nullptr, 3);
   } catch (const microsim::InputError&) {
   }
   return 0;
