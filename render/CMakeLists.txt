@@ -8,6 +8,7 @@ add_library(render STATIC
   display_order.cpp
   reference_renderer.cpp
   gl_context.cpp
+  window_placement.cpp
   gl_util.cpp
   frame.cpp
   screen_region.cpp

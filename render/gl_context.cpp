@@ -96,6 +96,36 @@ std::vector<std::string> GlContext::monitorNames() {
   return names;
 }
 
+std::vector<MonitorRect> GlContext::monitorWorkAreas() {
+  glfwUse();
+  int n = 0;
+  GLFWmonitor** ms = glfwGetMonitors(&n);
+  std::vector<MonitorRect> areas;
+  for (int i = 0; i < n; ++i) {
+    MonitorRect r;
+    glfwGetMonitorWorkarea(ms[i], &r.x, &r.y, &r.w, &r.h);
+    areas.push_back(r);
+  }
+  glfwRelease();
+  return areas;
+}
+
+glm::ivec2 GlContext::position() const {
+  glm::ivec2 p(0);
+  if (window_) glfwGetWindowPos(window_, &p.x, &p.y);
+  return p;
+}
+
+void GlContext::setPosition(glm::ivec2 at) {
+  if (window_) glfwSetWindowPos(window_, at.x, at.y);
+}
+
+int GlContext::frameSize() const {
+  int l = 0, t = 0, r = 0, b = 0;
+  if (window_) glfwGetWindowFrameSize(window_, &l, &t, &r, &b);
+  return std::max({l, t, r, b});
+}
+
 std::unique_ptr<GlContext> GlContext::createWindow(int width, int height, const std::string& title, bool visible) {
   return createWindow(WindowSpec{.width = width, .height = height, .title = title, .visible = visible});
 }

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "render/image.h"
+#include "render/window_placement.h"
 
 struct GLFWwindow;
 
@@ -61,6 +62,8 @@ class GlContext {
   static std::unique_ptr<GlContext> createWindow(const WindowSpec& spec);
   // The monitors GLFW sees (initialising GLFW; main thread): count, and each one's name.
   static std::vector<std::string> monitorNames();
+  // Each monitor's work area (its size less task bars and docks), the primary first.
+  static std::vector<MonitorRect> monitorWorkAreas();
   ~GlContext();
   GlContext(const GlContext&) = delete;
   GlContext& operator=(const GlContext&) = delete;
@@ -107,6 +110,11 @@ class GlContext {
   double takeScroll();
   void setTitle(const std::string& title);
   glm::ivec2 framebufferSize() const;
+  // The window's client area on the screen, and moving it there (a window manager may
+  // place it otherwise); the decoration's widest side [pixels], 0 without a manager.
+  glm::ivec2 position() const;
+  void setPosition(glm::ivec2 at);
+  int frameSize() const;
   // One framebuffer's colour, `size` pixels from its origin, placed `at` pixels from
   // the window's top left.
   struct Tile {

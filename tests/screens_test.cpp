@@ -23,6 +23,30 @@ SimOptions windowed() {
   return o;
 }
 
+// Under an X server with no window manager (Xvfb) both windows opened at (0, 0), the
+// console over the microscope, so that the mouse probe's clicks landed on the console.
+// Now: beside it where both fit; where they cannot (the defaults on 1280x1024), below
+// it and on the screen.
+TEST(Screens, BothWindowsAreInSightWhereNoWindowManagerPlacesThem) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X server (the test command runs these under xvfb-run)";
+  SimOptions o = windowed();
+  o.seconds = 1.0;
+  o.display.eye_size = "320x320";  // side by side: 640 wide
+  o.display.console_size = "600x400";
+  const SimResult small = runSimulation(o);
+  ASSERT_EQ(small.window_positions.size(), 2u);
+  EXPECT_EQ(small.window_positions[0], glm::ivec2(0, 0));
+  EXPECT_EQ(small.window_positions[1], glm::ivec2(640, 0)) << "the console is not beside the microscope";
+  SimOptions d = windowed();
+  d.seconds = 1.0;
+  const SimResult big = runSimulation(d);
+  ASSERT_EQ(big.window_positions.size(), 2u);
+  const int screen_h = 1024;  // scripts/test.sh's Xvfb screen
+  EXPECT_EQ(big.window_positions[1].x, 0);
+  EXPECT_GT(big.window_positions[1].y, 0) << "the console over the microscope again";
+  EXPECT_LE(big.window_positions[1].y + big.window_sizes[1].y, screen_h);
+}
+
 TEST(Screens, FullScreenAndBackAndTheEyesFollowTheWindow) {
   if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X server (the test command runs these under xvfb-run)";
   test::TempDir dir;

@@ -117,6 +117,19 @@ Screens::Screens(const DisplayConfig& cfg, glm::ivec2 supervisor) : cfg_(cfg) {
     console_ui_ = std::make_unique<UiLayer>(*console_);
     micro_->makeCurrent();
   }
+  // Both in sight where no window manager places them (render/window_placement.h): the
+  // console beside the microscope, else on the next monitor, else below it.
+  const std::vector<MonitorRect> areas = GlContext::monitorWorkAreas();
+  const WindowPlacement at = placeWindows(m.width, m.height, cfg.console.x, cfg.console.y, areas, cfg.microscope_monitor,
+                                          cfg.console_monitor, micro_->frameSize());
+  if (!cfg.microscope_fullscreen) micro_->setPosition({at.microscope.x, at.microscope.y});
+  if (console_ && !cfg.console_fullscreen) console_->setPosition({at.console.x, at.console.y});
+}
+
+std::vector<glm::ivec2> Screens::windowPositions() const {
+  std::vector<glm::ivec2> p{micro_->position()};
+  if (console_) p.push_back(console_->position());
+  return p;
 }
 
 Screens::~Screens() {

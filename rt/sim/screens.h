@@ -101,6 +101,7 @@ class Screens {
   void toggleFullscreen(int window);
   // The windows' framebuffer sizes: microscope, then the console's (when it is a window).
   std::vector<glm::ivec2> windowSizes() const;
+  std::vector<glm::ivec2> windowPositions() const;  // on the screen: microscope, console
   const std::vector<std::string>& titles() const noexcept { return titles_; }  // as set, the same order
 
  private:

@@ -587,6 +587,7 @@ SimResult runSimulation(const SimOptions& o) {
   res.screenshots = render.screenshotFiles();
   if (Screens* sc_win = render.screens()) {
     res.window_sizes = sc_win->windowSizes();
+    res.window_positions = sc_win->windowPositions();
     res.window_titles = sc_win->titles();
   }
   res.render_llo_checksum = lloChecksum(render_llo);

@@ -144,6 +144,7 @@ struct SimResult {
   uint32_t resets = 0;
   std::vector<std::string> screenshots;   // the files written (F12 and --screenshot)
   std::vector<glm::ivec2> window_sizes;   // framebuffer sizes: microscope, console
+  std::vector<glm::ivec2> window_positions;  // where they were on the screen at the end
   std::vector<std::string> window_titles;
   SessionMetrics metrics;          // the whole session (scene/metrics.h); score.score is its composite
   std::vector<SessionMetrics> metric_windows;  // the same over the scenario's windows (5 s)
