@@ -77,7 +77,7 @@ void MetricsAccumulator::step(Running& r, const MetricSample& s) const noexcept 
 SessionMetrics MetricsAccumulator::finish(const Running& r, const RemovalCounts& removed, double end_s) const noexcept {
   SessionMetrics m = r.m;
   m.seconds = end_s - m.start_s;
-  uint64_t target = 0, target_removed = 0, healthy = 0, approach = 0;
+  uint64_t target = 0, target_removed = 0, healthy = 0, approach = 0, critical = 0;
   for (int l = 1; l < 256; ++l) {
     const uint64_t got = removed.removed[l] - r.removed_at_start.removed[l];
     if (l < kMetricLabels) m.removed_mm3[size_t(l)] = double(got) * voxel_mm3_;
@@ -89,6 +89,7 @@ SessionMetrics MetricsAccumulator::finish(const Running& r, const RemovalCounts&
       approach += got;
     } else {
       healthy += got;
+      if (p.critical) critical += got;
     }
   }
   m.tumour_removed_mm3 = double(target_removed) * voxel_mm3_;
@@ -108,10 +109,17 @@ SessionMetrics MetricsAccumulator::finish(const Running& r, const RemovalCounts&
   m.efficiency = cfg_.efficiency_ref_mm3_per_mm > 0.0
                      ? 100.0 * std::min(1.0, m.tumour_per_path_mm3_per_mm / cfg_.efficiency_ref_mm3_per_mm)
                      : 0.0;
-  const double w = cfg_.weight_quality + cfg_.weight_safety + cfg_.weight_efficiency;
-  m.composite = w > 0.0 ? (cfg_.weight_quality * m.quality + cfg_.weight_safety * m.safety +
-                           cfg_.weight_efficiency * m.efficiency) / w
-                        : 0.0;
+  // The composite weighs the harm against the work done: the tumour removed, scaled down
+  // by the healthy tissue lost per mm³ of tumour (a critical tissue's counted
+  // critical_weight times), the time over the force limits and the critical contacts,
+  // and (a little) by efficiency. Nothing removed scores 0.
+  const double harm_mm3 = m.healthy_removed_mm3 + (cfg_.critical_weight - 1.0) * double(critical) * voxel_mm3_;
+  const double ratio = harm_mm3 / std::max(m.tumour_removed_mm3, voxel_mm3_);
+  const auto halving = [](double used, double ref) { return ref > 0.0 ? 1.0 / (1.0 + used / ref) : 1.0; };
+  m.composite = 100.0 * m.tumour_removed_fraction * halving(ratio, cfg_.harm_ratio_ref) *
+                halving(m.over_limit_s, cfg_.over_limit_budget_s) *
+                halving(double(m.critical_contacts), cfg_.contact_budget) *
+                (1.0 - cfg_.efficiency_share + cfg_.efficiency_share * m.efficiency / 100.0);
   return m;
 }
 

@@ -23,11 +23,17 @@ namespace microsim {
 // How the composite score weighs its parts (the scenario's "scoring" block).
 struct ScoringConfig {
   double window_s = 5.0;
-  double weight_quality = 1.0, weight_safety = 1.0, weight_efficiency = 0.5;
-  // Safety falls from 100 to 0 as any of these is spent (they add up).
+  // Safety falls from 100 to 0 as any of these is spent (they add up); the composite
+  // score is halved by a whole over_limit_budget_s or contact_budget (docs/METRICS.md).
   double healthy_budget_mm3 = 500.0;  // healthy tissue removed
   double over_limit_budget_s = 10.0;  // time over the tissues' force limits
   double contact_budget = 10.0;       // contacts with critical structures
+  // The composite: healthy tissue removed per mm³ of tumour removed that halves it, what
+  // a mm³ of a critical tissue (the vessel) counts as, and the share of the score that
+  // efficiency can take away.
+  double harm_ratio_ref = 0.25;
+  double critical_weight = 10.0;
+  double efficiency_share = 0.25;
   // Efficiency is 100 at this much tumour removed per mm of tool-tip path.
   double efficiency_ref_mm3_per_mm = 2.0;
 };

@@ -108,13 +108,16 @@ TEST(Replay, ASessionWithFaultsAndAPauseReplaysBitForBit) {
   ASSERT_EQ(r.metric_windows.size(), live.metric_windows.size());
   for (size_t i = 0; i < r.metric_windows.size(); ++i)
     EXPECT_EQ(r.metric_windows[i].composite, live.metric_windows[i].composite) << "window " << i;
-  // The score is the composite of docs/METRICS.md: the scenario's weights (the defaults
-  // here) over the three tiers.
+  // The score is the composite of docs/METRICS.md, from the session's own metrics and
+  // the scenario's references (the defaults here).
   const ScoringConfig w;
+  const SessionMetrics& lm = live.metrics;
+  const double ratio = lm.healthy_removed_mm3 / std::max(lm.tumour_removed_mm3, live.voxel_mm3);  // no vessel cut here
+  EXPECT_EQ(lm.removed_mm3[kLabelVessel], 0.0);
   EXPECT_NEAR(live.score.score,
-              (w.weight_quality * live.metrics.quality + w.weight_safety * live.metrics.safety +
-               w.weight_efficiency * live.metrics.efficiency) /
-                  (w.weight_quality + w.weight_safety + w.weight_efficiency),
+              100.0 * lm.tumour_removed_fraction / (1.0 + ratio / w.harm_ratio_ref) / (1.0 + lm.over_limit_s / w.over_limit_budget_s) /
+                  (1.0 + double(lm.critical_contacts) / w.contact_budget) *
+                  (1.0 - w.efficiency_share + w.efficiency_share * lm.efficiency / 100.0),
               1e-9);
 
   const SessionRecording rec = readSession(o.record_path);

@@ -120,7 +120,8 @@ TEST_P(Engines, NamesWithQuotesOrSqlAreStoredAsGiven) {
 }
 
 // A station's database from before the metrics (schema 1) is migrated in place: its
-// rows are kept, with the new metrics at 0, and new rows hold them.
+// rows are kept, with the new metrics at 0 and their score marked as the old formula's,
+// and new rows hold them.
 TEST(ResultsDbMigration, ASchemaOneDatabaseGainsTheMetricsAndKeepsItsRows) {
   test::TempDir dir;
   const std::string path = dir.file("v1.sqlite");
@@ -144,7 +145,7 @@ TEST(ResultsDbMigration, ASchemaOneDatabaseGainsTheMetricsAndKeepsItsRows) {
   ASSERT_EQ(sqlite3_exec(db, v1, nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
   sqlite3_close(db);
   ResultsDb r = ResultsDb::open(path);
-  EXPECT_EQ(r.schemaVersion(), 2);
+  EXPECT_EQ(r.schemaVersion(), 3);
   SessionRow fresh = row("new", 50);
   fresh.max_force_n = 0.75;
   fresh.cut_activations = 4;
@@ -157,6 +158,10 @@ TEST(ResultsDbMigration, ASchemaOneDatabaseGainsTheMetricsAndKeepsItsRows) {
   EXPECT_EQ(all[1].max_force_n, 0.75);
   EXPECT_EQ(all[1].cut_activations, 4u);
   EXPECT_TRUE(r.isExpert("old"));
+  // Schema 3: the old row is marked as scored by the old composite, the new one by today's.
+  EXPECT_EQ(all[0].score_formula, 1);
+  EXPECT_EQ(all[1].score_formula, SessionRow::kScoreFormula);
+  EXPECT_EQ(SessionRow::kScoreFormula, 2);
 }
 
 TEST(ResultsDbTargets, BadTargetsAreRefusedByName) {

@@ -119,11 +119,14 @@ TEST(Metrics, EachMetricCountsWhatItsDefinitionSays) {
   EXPECT_NEAR(m.healthy_removed_mm3, 30.0, 1e-9);
   EXPECT_NEAR(m.removed_mm3[kLabelBrain], 30.0, 1e-9);
   EXPECT_NEAR(m.tumour_per_path_mm3_per_mm, 300.0 / 49.5, 1e-9);
-  // The scores, from the defaults: budgets 500 mm³, 10 s, 10 contacts; 2 mm³/mm; weights 1, 1, 0.5.
+  // The scores, from the defaults: budgets 500 mm³, 10 s, 10 contacts; 2 mm³/mm.
   EXPECT_NEAR(m.quality, 30.0, 1e-9);
   EXPECT_NEAR(m.safety, 100.0 * (1.0 - 30.0 / 500.0 - 0.2 / 10.0 - 3.0 / 10.0), 1e-9);
   EXPECT_NEAR(m.efficiency, 100.0, 1e-9);
-  EXPECT_NEAR(m.composite, (m.quality + m.safety + 0.5 * m.efficiency) / 2.5, 1e-9);
+  // The composite (docs/METRICS.md), its figures by hand: 30 % of the tumour; 30 mm³ of
+  // brain for 300 of tumour, a ratio of 0.1 against the 0.25 that halves; 0.2 s over the
+  // limits against 10; 3 contacts against 10; full efficiency.
+  EXPECT_NEAR(m.composite, 100.0 * 0.3 / (1.0 + 0.1 / 0.25) / (1.0 + 0.2 / 10.0) / (1.0 + 3.0 / 10.0), 1e-9);
 
   // Windows of 0.5 s: 0.651 s of ticks make one closed window and one in progress;
   // their parts add up to the whole.
@@ -147,26 +150,73 @@ TEST(Metrics, EachMetricCountsWhatItsDefinitionSays) {
   EXPECT_EQ(w[0].critical_contacts + w[1].critical_contacts, 3u);
 }
 
-TEST(Metrics, SafetyNeverGoesBelowZeroAndTheWeightsComeFromConfig) {
+TEST(Metrics, SafetyNeverGoesBelowZeroAndTheCompositesReferencesComeFromConfig) {
   const TissueTable tissues;
   LabelCounts initial{};
   initial[kLabelTumour] = 100;
-  ScoringConfig cfg;
-  cfg.weight_quality = 1.0;
-  cfg.weight_safety = 0.0;
-  cfg.weight_efficiency = 0.0;
-  Ticks k(tissues, initial, cfg);
-  MetricSample s;
-  k.add(1, s);  // the counts at the first tick are the session's baseline
-  s.tissue = kLabelVessel;
-  s.force_n = 5.0;
-  k.removed.removed[kLabelBrain] = 100000;
-  k.removed.removed[kLabelTumour] = 40;
-  k.add(20, s);
-  const SessionMetrics m = k.acc.total();
-  EXPECT_EQ(m.safety, 0.0);
-  EXPECT_NEAR(m.composite, 40.0, 1e-9) << "quality alone";
-  EXPECT_EQ(m.critical_contacts, 1u);
+  for (double ref : {0.25, 1000.0}) {
+    ScoringConfig cfg;
+    cfg.harm_ratio_ref = ref;
+    Ticks k(tissues, initial, cfg);
+    MetricSample s;
+    k.add(1, s);  // the counts at the first tick are the session's baseline
+    s.tissue = kLabelVessel;
+    s.force_n = 5.0;
+    k.removed.removed[kLabelBrain] = 100000;
+    k.removed.removed[kLabelTumour] = 40;
+    k.add(20, s);
+    const SessionMetrics m = k.acc.total();
+    EXPECT_EQ(m.safety, 0.0);
+    EXPECT_EQ(m.critical_contacts, 1u);
+    EXPECT_EQ(m.efficiency, 0.0);  // no path
+    // 100,000 mm³ of brain for 40 of tumour: a ratio of 2500.
+    EXPECT_NEAR(m.composite, 100.0 * 0.4 / (1.0 + 2500.0 / ref) / (1.0 + m.over_limit_s / 10.0) / (1.0 + 1.0 / 10.0) * 0.75, 1e-9)
+        << "harm_ratio_ref " << ref;
+  }
+}
+
+// Sessions an instructor would rank by hand, as their removal and contacts, on a tumour
+// of 8000 mm³ (1 mm voxels) beside a vessel.
+TEST(Metrics, TheCompositeRanksSessionsAsAnInstructorWould) {
+  const TissueTable tissues;
+  LabelCounts initial{};
+  initial[kLabelTumour] = 8000;
+  struct Case {
+    const char* name;
+    uint64_t tumour, brain, vessel;
+    int contacts;
+    double over_limit_s;
+  };
+  const Case cases[] = {
+      {"nothing done", 0, 0, 0, 0, 0.0},
+      {"a fast resection that cuts the vessel", 7600, 2500, 120, 3, 4.0},
+      {"a careful partial resection", 4000, 150, 0, 0, 0.3},
+      {"a careful complete resection", 7900, 400, 0, 0, 0.5},
+  };
+  double previous = -1.0;
+  for (const Case& c : cases) {
+    Ticks k(tissues, initial, ScoringConfig{});
+    MetricSample s;
+    k.add(1, s);
+    k.removed.removed[kLabelTumour] = c.tumour;
+    k.removed.removed[kLabelBrain] = c.brain;
+    k.removed.removed[kLabelVessel] = c.vessel;
+    for (int i = 0; i < c.contacts; ++i) {  // touch the vessel and leave it
+      s.tissue = kLabelVessel;
+      k.add(5, s);
+      s.tissue = 0;
+      k.add(5, s);
+    }
+    s.tissue = kLabelBrain;
+    s.force_n = 1.0;  // over brain's 0.35 N
+    k.add(int(c.over_limit_s * 1000.0), s);
+    const SessionMetrics m = k.acc.total();
+    EXPECT_GT(m.composite, previous) << c.name << " should rank above the case before it";
+    previous = m.composite;
+    if (c.tumour == 0) {
+      EXPECT_EQ(m.composite, 0.0) << "a session that removes nothing scores 0";
+    }
+  }
 }
 
 TEST(Metrics, TissueLimitsAndTheCriticalFlagAreReadFromTheTable) {

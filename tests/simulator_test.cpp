@@ -35,7 +35,9 @@ struct GhostScenario {
   double radius = 6.0;
   // `top`: more top-level scenario keys, each followed by a comma.
   explicit GhostScenario(const std::string& extra_fault = "", const std::string& waypoints = "",
-                         const std::string& top = "") {
+                         const std::string& top = "", double tool_radius_mm = 6.0,
+                         const std::string& volume = "phantom:64") {
+    radius = tool_radius_mm;
     std::ofstream(dir.file("tissues.json")) << R"({"tissues": {
       "1": {"name": "skin", "stiffness_n_per_mm": 0.25}, "2": {"name": "skull", "stiffness_n_per_mm": 1.5},
       "3": {"name": "csf"}, "4": {"name": "brain", "stiffness_n_per_mm": 0.12},
@@ -59,7 +61,7 @@ struct GhostScenario {
                         << R"(/tf/opaque.json", "instruments": ")" << dir.file("instruments.json")
                         << R"(", "tool": {"kind": "ablator", "radius_mm": )" << radius
                         << R"(}, "spare_nodes": 8192, "spare_bricks": 4096,
-      "variants": [{"volume": "phantom:64", "probe_script": ")"
+      "variants": [{"volume": ")" << volume << R"(", "probe_script": ")"
                         << dir.file("probe.json") << R"(",
         "microscope": {"target_mm": [100, 100, 175], "elevation_deg": 80, "distance_mm": 120, "width": 96, "height": 96},
         "supervisor": {"azimuth_deg": 20, "elevation_deg": 60, "width": 160, "height": 160}}]})";
@@ -88,6 +90,54 @@ SimOptions headless(const std::string& scenario) {
   o.headless = true;
   o.realtime.enable = false;
   return o;
+}
+
+// The composite (docs/METRICS.md) on short scripted sessions an instructor would rank by
+// hand, on phantom:128: its tumour is a 13 mm sphere at (136, 118, 142) mm, and a 2 mm
+// branch of the vessel runs past it from (145, 110, 105) to (155, 125, 135). Each that
+// cuts at all ablates its way in from above (skin, skull, CSF, and 10 mm of brain: the
+// corridor's harm), then cuts where it is told, then leaves.
+double scoredSession(const std::vector<glm::dvec3>& cuts, double radius_mm) {
+  std::string wp = R"({"position_mm": [136, 118, 230]}, {"position_mm": [136, 118, 200], "speed_mm_s": 100})";
+  if (!cuts.empty()) wp += R"(, {"position_mm": [136, 118, 155], "speed_mm_s": 25, "cut": true})";
+  for (const glm::dvec3& c : cuts) {
+    const std::string at = std::to_string(c.x) + "," + std::to_string(c.y) + "," + std::to_string(c.z);
+    wp += ",{\"position_mm\": [" + at + "], \"speed_mm_s\": 100}";
+    wp += ",{\"position_mm\": [" + at + "], \"cut\": true, \"dwell_s\": 0.1}";
+  }
+  wp += R"(,{"position_mm": [136, 118, 230], "speed_mm_s": 100, "dwell_s": 0.2})";
+  GhostScenario g("", wp, "", radius_mm, "phantom:128");
+  const SimResult r = runSimulation(headless(g.path));
+  std::printf("  %zu cuts of %.0f mm: tumour %.0f mm3 (%.1f %%), healthy %.0f mm3, vessel %.0f mm3, contacts %u, edits %llu\n",
+              cuts.size(), radius_mm, r.metrics.tumour_removed_mm3, 100.0 * r.metrics.tumour_removed_fraction,
+              r.metrics.healthy_removed_mm3, r.metrics.removed_mm3[kLabelVessel], r.metrics.critical_contacts,
+              (unsigned long long)r.edits_sent);
+  return r.score.score;
+}
+
+TEST(Scoring, ScriptedSessionsRankAsAnInstructorWould) {
+  test::glContext();
+  const glm::dvec3 tumour(136, 118, 142);
+  // A careful complete resection: a 4 mm tool over a lattice inside the tumour.
+  std::vector<glm::dvec3> complete, partial;
+  for (int x = -2; x <= 2; ++x)
+    for (int y = -2; y <= 2; ++y)
+      for (int z = -2; z <= 2; ++z) {
+        const glm::dvec3 d(4.0 * x, 4.0 * y, 4.0 * z);
+        if (glm::length(d) <= 9.0) complete.push_back(tumour + d);
+        if (glm::length(d) <= 6.0) partial.push_back(tumour + d);  // the half nearest the centre
+      }
+  const double nothing = scoredSession({}, 4.0);
+  // Fast: three 10 mm bites, the last one through the vessel's branch.
+  const double fast = scoredSession({tumour + glm::dvec3(-4, 0, 4), tumour + glm::dvec3(4, -2, -2), {150, 118, 128}}, 10.0);
+  const double careful_partial = scoredSession(partial, 4.0);
+  const double careful_complete = scoredSession(complete, 4.0);
+  EXPECT_EQ(nothing, 0.0) << "nothing done";
+  EXPECT_LT(nothing, fast);
+  EXPECT_LT(fast, careful_partial) << "a fast resection that cuts the vessel ranks below a careful partial one";
+  EXPECT_LT(careful_partial, careful_complete);
+  std::printf("scores: nothing %.1f, fast through the vessel %.1f, careful partial %.1f, careful complete %.1f\n", nothing,
+              fast, careful_partial, careful_complete);
 }
 
 TEST(Simulator, ScriptedCutsLookLikeTheSameCutsAppliedOffline) {

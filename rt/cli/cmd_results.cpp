@@ -1,6 +1,7 @@
 // microsim results: the sessions stored in the results database, per trainee, as a
 // table, JSON or CSV; and marking a trainee as an expert (the reference set).
 #include <cstdio>
+#include <cstring>
 #include <nlohmann/json.hpp>
 
 #include "rt/cli/cli_common.h"
@@ -24,11 +25,21 @@ std::string csvField(const std::string& s) {
   return out + "\"";
 }
 
-// Each metric's percentile against the trainee's reference set (null without one).
+// The reference sessions scored by the same composite as r (docs/METRICS.md).
+std::vector<SessionRow> sameFormula(const SessionRow& r, const std::vector<SessionRow>& reference) {
+  std::vector<SessionRow> out;
+  for (const SessionRow& x : reference)
+    if (x.score_formula == r.score_formula) out.push_back(x);
+  return out;
+}
+
+// Each metric's percentile against the trainee's reference set (null without one); the
+// score's against the sessions scored by the same formula only.
 nlohmann::json percentiles(const SessionRow& r, const std::vector<SessionRow>& reference) {
   nlohmann::json p = nlohmann::json::object();
+  const std::vector<SessionRow> scored_alike = sameFormula(r, reference);
   for (const Metric& m : sessionMetrics()) {
-    const double v = percentileAgainst(m, m.value(r), reference);
+    const double v = percentileAgainst(m, m.value(r), std::string(m.name) == "score" ? scored_alike : reference);
     p[m.name] = v < 0.0 ? nlohmann::json(nullptr) : nlohmann::json(v);
   }
   return p;
@@ -62,6 +73,7 @@ nlohmann::json toJson(const SessionRow& r, bool expert, const std::vector<Sessio
             {"over_limit_s", r.over_limit_s},
             {"path_length_mm", r.path_length_mm},
             {"cut_activations", r.cut_activations}}},
+          {"score_formula", r.score_formula},
           {"percentiles", percentiles(r, reference)},
           {"reference_sessions", reference.size()},
           {"recording", r.recording_path},
@@ -112,9 +124,11 @@ void addResultsCommand(CLI::App& app, Runner& run) {
         std::printf("%5s  %-20s  %-20s  %7s  %7s  %9s  %6s  %s\n", "id", "trainee", "started (UTC)", "seconds", "tumour%",
                     "harm mm3", "score", "score vs experts");
         for (const SessionRow& r : rows) {
-          const double p = percentileAgainst(sessionMetrics()[2], r.score, reference(r));
-          char pct[24] = "-";
+          const double p = percentileAgainst(sessionMetrics()[2], r.score, sameFormula(r, reference(r)));
+          char pct[48] = "-";
           if (p >= 0.0) std::snprintf(pct, sizeof pct, "%.0fth percentile", p);
+          if (r.score_formula != SessionRow::kScoreFormula)
+            std::snprintf(pct + std::strlen(pct), sizeof pct - std::strlen(pct), " (old formula %d)", r.score_formula);
           std::printf("%5lld  %-20s  %-20s  %7.1f  %7.1f  %9.0f  %6.1f  %s\n", (long long)r.id, r.trainee.c_str(),
                       r.started_at.c_str(), r.seconds, 100.0 * r.tumour_removed_fraction, r.healthy_removed_mm3, r.score,
                       pct);

@@ -40,11 +40,15 @@ struct SessionRow {
   uint64_t critical_contacts = 0;
   double critical_contact_s = 0.0, max_force_n = 0.0, mean_force_n = 0.0, over_limit_s = 0.0, path_length_mm = 0.0;
   uint64_t cut_activations = 0;
+  // Schema 3: which composite `score` is (docs/METRICS.md): 2 weighs the harm against the
+  // work done (kScoreFormula); 1, the rows stored before, the weighted mean of the tiers.
+  int score_formula = kScoreFormula;
+  static constexpr int kScoreFormula = 2;
 };
 
 class ResultsDb {
  public:
-  static constexpr int kSchemaVersion = 2;
+  static constexpr int kSchemaVersion = 3;
 
   // target: a postgresql:// (or postgres://) URL, or a SQLite file (its folder is
   // created).

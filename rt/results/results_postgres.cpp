@@ -49,6 +49,10 @@ constexpr const char* kMigrations[] = {
     ALTER TABLE sessions ADD COLUMN path_length_mm DOUBLE PRECISION NOT NULL DEFAULT 0;
     ALTER TABLE sessions ADD COLUMN cut_activations BIGINT NOT NULL DEFAULT 0;
     )sql",
+    // 3: which composite the score is; the rows already stored were scored by formula 1.
+    R"sql(
+    ALTER TABLE sessions ADD COLUMN score_formula INTEGER NOT NULL DEFAULT 1;
+    )sql",
 };
 static_assert(std::size(kMigrations) == size_t(ResultsDb::kSchemaVersion));
 
@@ -73,13 +77,13 @@ class PostgresEngine final : public ResultsEngine {
         "INSERT INTO sessions (trainee_id, started_at, scenario, volume, device, seconds, tumour_removed_fraction, "
         "tumour_removed_mm3, healthy_removed_mm3, approach_removed_mm3, score, edits, edits_lost, period_error_p99_us, "
         "recording_path, recording_checksum, quality, safety, efficiency, critical_contacts, critical_contact_s, "
-        "max_force_n, mean_force_n, over_limit_s, path_length_mm, cut_activations) VALUES ($1,$2,$3,$4,$5,$6,$7,$8,$9,"
-        "$10,$11,$12,$13,$14,$15,$16,$17,$18,$19,$20,$21,$22,$23,$24,$25,$26) RETURNING id",
+        "max_force_n, mean_force_n, over_limit_s, path_length_mm, cut_activations, score_formula) VALUES ($1,$2,$3,$4,$5,"
+        "$6,$7,$8,$9,$10,$11,$12,$13,$14,$15,$16,$17,$18,$19,$20,$21,$22,$23,$24,$25,$26,$27) RETURNING id",
         r.trainee, r.started_at, r.scenario, r.volume, r.device, r.seconds, r.tumour_removed_fraction,
         r.tumour_removed_mm3, r.healthy_removed_mm3, r.approach_removed_mm3, r.score, int64_t(r.edits),
         int64_t(r.edits_lost), r.period_error_p99_us, r.recording_path, r.recording_checksum, r.quality, r.safety,
         r.efficiency, int64_t(r.critical_contacts), r.critical_contact_s, r.max_force_n, r.mean_force_n, r.over_limit_s,
-        r.path_length_mm, int64_t(r.cut_activations));
+        r.path_length_mm, int64_t(r.cut_activations), r.score_formula);
     const int64_t id = res[0][0].as<int64_t>();
     tx.commit();
     return id;
@@ -141,6 +145,7 @@ class PostgresEngine final : public ResultsEngine {
       r.over_limit_s = row[24].as<double>();
       r.path_length_mm = row[25].as<double>();
       r.cut_activations = uint64_t(row[26].as<int64_t>());
+      r.score_formula = row[27].as<int>();
       out.push_back(std::move(r));
     }
     return out;

@@ -55,6 +55,10 @@ constexpr const char* kMigrations[] = {
     ALTER TABLE sessions ADD COLUMN path_length_mm REAL NOT NULL DEFAULT 0;
     ALTER TABLE sessions ADD COLUMN cut_activations INTEGER NOT NULL DEFAULT 0;
     )sql",
+    // 3: which composite the score is; the rows already stored were scored by formula 1.
+    R"sql(
+    ALTER TABLE sessions ADD COLUMN score_formula INTEGER NOT NULL DEFAULT 1;
+    )sql",
 };
 static_assert(std::size(kMigrations) == size_t(ResultsDb::kSchemaVersion));
 
@@ -65,7 +69,8 @@ constexpr const char* kInsertSession =
     "INSERT INTO sessions (trainee_id, started_at, scenario, volume, device, seconds, tumour_removed_fraction, "
     "tumour_removed_mm3, healthy_removed_mm3, approach_removed_mm3, score, edits, edits_lost, period_error_p99_us, "
     "recording_path, recording_checksum, quality, safety, efficiency, critical_contacts, critical_contact_s, max_force_n, "
-    "mean_force_n, over_limit_s, path_length_mm, cut_activations) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
+    "mean_force_n, over_limit_s, path_length_mm, cut_activations, score_formula) VALUES "
+    "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
 
 struct Handle {
   sqlite3* db = nullptr;
@@ -163,7 +168,7 @@ class SqliteEngine final : public ResultsEngine {
     s.text(15, r.recording_path).text(16, r.recording_checksum);
     s.real(17, r.quality).real(18, r.safety).real(19, r.efficiency).integer(20, int64_t(r.critical_contacts));
     s.real(21, r.critical_contact_s).real(22, r.max_force_n).real(23, r.mean_force_n).real(24, r.over_limit_s);
-    s.real(25, r.path_length_mm).integer(26, int64_t(r.cut_activations));
+    s.real(25, r.path_length_mm).integer(26, int64_t(r.cut_activations)).integer(27, r.score_formula);
     s.step();
     const int64_t id = sqlite3_last_insert_rowid(h_->db);
     tx.commit();
@@ -225,6 +230,7 @@ class SqliteEngine final : public ResultsEngine {
       r.over_limit_s = s.columnReal(24);
       r.path_length_mm = s.columnReal(25);
       r.cut_activations = uint64_t(s.columnInt(26));
+      r.score_formula = int(s.columnInt(27));
       out.push_back(std::move(r));
     }
     return out;

@@ -22,8 +22,8 @@ constexpr std::string_view kAudioKeys[]{"volume", "proximity_tone", "proximity_h
 constexpr std::string_view kDisplayKeys[]{"layout",          "stereo",          "eye_width",          "eye_height",
                                           "console_width",   "console_height",  "microscope_monitor", "console_monitor",
                                           "microscope_fullscreen", "console_fullscreen", "convergence_mm", "warn_distance_mm"};
-constexpr std::string_view kScoringKeys[]{"window_s",           "weight_quality",      "weight_safety",  "weight_efficiency",
-                                          "healthy_budget_mm3", "over_limit_budget_s", "contact_budget", "efficiency_ref_mm3_per_mm"};
+constexpr std::string_view kScoringKeys[]{"window_s",           "harm_ratio_ref",      "critical_weight", "efficiency_share",
+                                          "healthy_budget_mm3", "over_limit_budget_s", "contact_budget",  "efficiency_ref_mm3_per_mm"};
 constexpr std::string_view kEncodeKeys[]{"min_edge", "variance", "threshold"};
 constexpr std::string_view kToolKeys[]{"kind", "radius_mm", "shaft_radius_mm", "shaft_length_mm", "burr"};
 constexpr std::string_view kVariantKeys[]{"volume",       "labels",     "brain_mask", "tumour",
@@ -165,11 +165,9 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
     const cfg::Object o = top.child("scoring", kScoringKeys);
     ScoringConfig& c = s.scoring;
     c.window_s = o.number("window_s", 0.5, 600, c.window_s);
-    c.weight_quality = o.number("weight_quality", 0, 100, c.weight_quality);
-    c.weight_safety = o.number("weight_safety", 0, 100, c.weight_safety);
-    c.weight_efficiency = o.number("weight_efficiency", 0, 100, c.weight_efficiency);
-    if (c.weight_quality + c.weight_safety + c.weight_efficiency <= 0.0)
-      o.fail("weight_quality", "the weights add up to 0: give at least one a positive weight");
+    c.harm_ratio_ref = o.number("harm_ratio_ref", 0.001, 1000, c.harm_ratio_ref);
+    c.critical_weight = o.number("critical_weight", 1, 1000, c.critical_weight);
+    c.efficiency_share = o.number("efficiency_share", 0, 1, c.efficiency_share);
     c.healthy_budget_mm3 = o.number("healthy_budget_mm3", 0, 1e7, c.healthy_budget_mm3);
     c.over_limit_budget_s = o.number("over_limit_budget_s", 0, 1e5, c.over_limit_budget_s);
     c.contact_budget = o.number("contact_budget", 0, 1e6, c.contact_budget);
