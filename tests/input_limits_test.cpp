@@ -126,15 +126,18 @@ TEST(IsolatedRead, TheChildsResultOrItsEndComesBackAsAnInputError) {
               });
             }).find("libhdf5 did not finish reading the file in 1 s"),
             std::string::npos);
-  // A library asking for far more than the budget fails in the child at once.
+  // A library asking for far more than the budget fails in the child at once: a
+  // bad_alloc it reports, or (under AddressSanitizer, whose allocator aborts) its death.
   const test::ScopedMemoryBudget budget(64 * kMiB);
-  EXPECT_NE(refusal([] {
-              readIsolated("big.dcm", "GDCM", "a corrupt DICOM file", 10, []() -> std::string {
-                std::vector<char> v(size_t(4) << 30, 1);  // 4 GiB
-                return std::string(1, v[12345]);
-              });
-            }).find("big.dcm: std::bad_alloc"),
-            std::string::npos);
+  const std::string big = refusal([] {
+    readIsolated("big.dcm", "GDCM", "a corrupt DICOM file", 10, []() -> std::string {
+      std::vector<char> v(size_t(4) << 30, 1);  // 4 GiB
+      return std::string(1, v[12345]);
+    });
+  });
+  EXPECT_TRUE(big.find("big.dcm: std::bad_alloc") != std::string::npos ||
+              big.find("big.dcm: GDCM crashed reading the file") != std::string::npos)
+      << big;
 }
 
 }  // namespace
