@@ -12,6 +12,7 @@
 
 #include "render/image.h"
 #include "rt/record/session_file.h"
+#include "rt/results/results_db.h"
 #include "scene/error.h"
 
 #include "scene/label_islands.h"
@@ -464,7 +465,8 @@ TEST(Cli, TwoStationsStoreTheirSessionsInPostgresql) {
   ASSERT_EQ(list.exit_code, 0) << list.output;
   const auto j = nlohmann::json::parse(list.output);
   EXPECT_EQ(j["sessions"].size(), 2u) << list.output;
-  EXPECT_EQ(j["schema_version"], 2);
+  EXPECT_EQ(j["schema_version"], ResultsDb::kSchemaVersion);
+  for (const auto& s : j["sessions"]) EXPECT_EQ(s["score_formula"], SessionRow::kScoreFormula);
 }
 
 TEST(Cli, TimingWritesEveryFigure) {
