@@ -86,7 +86,9 @@ nlohmann::json windowsJson(const SimResult& r) {
     w.push_back({{"window", names[i]},
                  {"title", i < r.window_titles.size() ? r.window_titles[i] : ""},
                  {"width", r.window_sizes[i].x},
-                 {"height", r.window_sizes[i].y}});
+                 {"height", r.window_sizes[i].y},
+                 {"x", i < r.window_positions.size() ? r.window_positions[i].x : 0},
+                 {"y", i < r.window_positions.size() ? r.window_positions[i].y : 0}});
   return w;
 }
 
