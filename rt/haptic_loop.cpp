@@ -121,6 +121,7 @@ void HapticLoop::reset(const TickInput& in) noexcept {
   grasp_.release();
   give_way_ticks_ = 0;
   falling_ = false;
+  ease_k_ = 0.0;
   last_force_ = glm::dvec3(0.0);
   since_recovery_ = 0;
   resets_done_live_.fetch_add(1, std::memory_order_relaxed);
@@ -179,6 +180,7 @@ void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noex
     motor_.step(instrument(in.tool), false, 0.0, double(in.dt_ns) * 1e-9);
     grasp_.release();
     last_force_ = glm::dvec3(0.0);
+    ease_k_ = 0.0;
   }
   // What the device did to the environment this tick: -F . v dt [N mm = mJ].
   stats_.passivity_j -= glm::dot(force, state_.velocity_mm_s) * double(in.dt_ns) * 1e-12;
@@ -363,13 +365,31 @@ glm::dvec3 HapticLoop::shapeForce(const ContactResult& c, const TickInput& in, b
     f += grasp_.step(switch_on, soft, k, spec.grasp_slip_n, c.proxy_mm);
     if (was_held && !grasp_.held()) give_way_ticks_ = 50;  // let go: the pull eases off at the give-way rate
   }
-  // Tissue giving way under the tool: the contact's force falls no faster than the
-  // configured rate (the vibration rides on it, unlimited).
+  // Tissue giving way under the tool (pierced, cut through or sucked away): the contact's
+  // force falls no faster than the configured rate (the vibration rides on it,
+  // unlimited), but never above what the contact it left would push with where the
+  // hand is now: its stiffness times how far the device still is behind that contact's
+  // plane. A tool broken through bone with the hand still pressing eases off; a tool
+  // drawn back out of where the contact was feels it fade as it goes, and nothing in
+  // free air (a force there would push the hand).
   const double prev = glm::length(last_force_), now = glm::length(f);
-  const double floor_n = prev - cfg_.force_fall_n_per_s * dt;
+  double floor_n = prev - cfg_.force_fall_n_per_s * dt;
+  if (spec.grasp_slip_n <= 0.0 && ease_k_ > 0.0)
+    floor_n = std::min(floor_n, ease_k_ * std::max(0.0, glm::dot(ease_point_ - state_.position_mm, ease_normal_)));
+  // Only what can give way eases: soft tissue, or bone under a drill; an aspirator
+  // (its tip or its shaft) slipping off a bone ledge lets go at once.
+  const bool law_cuts_bone = spec.law == InstrumentLaw::kAbrasive || spec.law == InstrumentLaw::kAblate;
+  if (ease_rigid_ && !law_cuts_bone) floor_n = 0.0;
   // Once it has begun, the ramp down goes on until the contact's own force catches up.
   falling_ = (give_way_ticks_ > 0 || falling_) && now < floor_n && floor_n > 0.0;
-  if (falling_) f = (now > 1e-9 ? f / now : last_force_ / prev) * floor_n;
+  if (falling_) {
+    f = (now > 1e-9 ? f / now : last_force_ / prev) * floor_n;
+  } else if (c.in_contact && c.penetration_mm > 1e-3) {
+    ease_point_ = c.proxy_mm;  // the contact the force would ease from
+    ease_normal_ = c.normal;
+    ease_k_ = glm::length(c.force_n) / c.penetration_mm;
+    ease_rigid_ = c.shaft_contact || tissues_[c.label].rigid;  // the shaft touches bone alone
+  }
   last_force_ = f;
   if (c.tip_contact && motor_.speed() > 0.0) f += motor_.vibrationN(spec, tissues_[c.label].vibration_n) * c.normal;
   return f;

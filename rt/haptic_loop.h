@@ -209,6 +209,9 @@ class HapticLoop {
   uint8_t tool_in_hand_ = 0;
   int give_way_ticks_ = 0;         // ticks left in which tissue has just given way
   bool falling_ = false;           // the force is being ramped down after tissue gave way
+  glm::dvec3 ease_point_{0.0}, ease_normal_{0.0};  // the last contact's proxy and outward normal [mm]
+  double ease_k_ = 0.0;            // its force per mm of penetration [N/mm] (0: none to ease from)
+  bool ease_rigid_ = false;        // bone bore it (the tip's tissue, or the shaft)
   glm::dvec3 last_force_{0.0};     // the force commanded last tick (before the ramp)
   BlackBox blackbox_;
   HapticStats stats_;

@@ -27,10 +27,10 @@ CENTRE = (120.0, 130.0, 122.0)          # the tumour's centre
 AZIMUTH, ELEVATION = 20.0, 70.0         # the microscope's, in the scenario
 WINDOW_MM = 16.0                        # the bone window's diameter
 LINE_MM = 4.0                           # raster pass spacing (a 6 mm burr)
-LAYER_MM = 3.5
+LAYER_MM = 3.25
 PRESS_MM = 1.5                          # how far under the layer the hand aims
 BURR_R, SUCKER_R = 3.0, 1.5             # the tools' tip radii (the scenario's)
-SCALP_S, BONE_END_S = 35.0, 11.0        # along the axis from the tumour's centre [mm]: the burr goes 1.5 mm past the bone
+SCALP_S, BONE_END_S = 35.0, 12.0        # along the axis from the tumour's centre [mm]: the last layer reaches the inner table on the axis (it leans: 2 mm off the axis it reaches 10.3 mm)
 TUMOUR_TOP_S, TUMOUR_R = 10.0, 10.0
 FAST, BONE_SPEED, SUCK_SPEED = 30.0, 6.0, 10.0  # mm/s: in air, drilling, aspirating
 

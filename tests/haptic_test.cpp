@@ -461,6 +461,55 @@ TEST(Instruments, TheDrillStallsUnderTooMuchForce) {
   EXPECT_GT(h.stats().removed.material[2], pushed + 0.5);
 }
 
+// The aspirator sucking brain (each tick's removal would let a yielding contact's force
+// ease off at force_fall_n_per_s), then the hand drawn out of the brain into free air in
+// one tick: the force is zero at once. Easing it from the contact left behind pushed
+// the hand in free air (the craniotomy felt up to 4 N for 0.1 s with no tissue near).
+// Drawn out slowly, the force follows the brain's spring, k times what is left of the
+// press (0.12 N/mm, config/tissues.json), never more.
+TEST(Instruments, AToolDrawnOutOfTissueFeelsNothingInFreeAir) {
+  const TissueTable tissues;
+  const double k_brain = tissues[kLabelBrain].stiffness_n_per_mm;
+  for (const bool fast : {true, false}) {
+    Llo llo = test::labelPhantom([](glm::dvec3 p) { return p.z < 32.0 ? uint8_t(kLabelBrain) : uint8_t(0); }, 90);
+    SceneBuffer buf(1 << 16);
+    ManualProbe probe(8.0);
+    HapticLoop h(probe, llo, tissues, buf, withTool(test::instrument("aspirator", 1.5)));
+    probe.position_mm = {32, 32, 40};
+    int64_t k = 0;
+    for (; k < 100; ++k) h.tick(k * 1000000, 1000000);
+    probe.buttons = kButtonCut;
+    probe.position_mm.z = 29.0;  // 4.5 mm into the brain's surface at the tip (r 1.5): 0.54 N, under its 1 N yield
+    for (; k < 200; ++k) {
+      h.tick(k * 1000000, 1000000);
+      CutRecord r;
+      while (buf.consumeEditFromRender(r)) {
+      }
+    }
+    ASSERT_GT(h.stats().edits_made, 10u) << "the aspirator took nothing";
+    const double pressed = glm::length(probe.commanded_n);
+    ASSERT_GT(pressed, 0.1);
+    if (fast) {
+      probe.position_mm.z = 40.0;
+      h.tick(k * 1000000, 1000000);
+      EXPECT_EQ(glm::length(probe.commanded_n), 0.0) << "a force in free air";
+      continue;
+    }
+    // 0.1 mm a tick: from wherever the brain's surface is now (the tip sank as it sucked).
+    double worst_excess = -1.0;
+    for (int i = 0; i < 100; ++i, ++k) {
+      probe.position_mm.z += 0.1;
+      h.tick(k * 1000000, 1000000);
+      ToolState t;
+      ASSERT_TRUE(buf.consumeToolFromRender(t));
+      const double f = glm::length(probe.commanded_n), press = std::max(0.0, t.proxy_mm[2] - probe.position_mm.z);
+      worst_excess = std::max(worst_excess, f - k_brain * press);
+    }
+    EXPECT_LE(worst_excess, 0.01);
+    EXPECT_EQ(glm::length(probe.commanded_n), 0.0);  // 10 mm up: in the air
+  }
+}
+
 // The bipolar's grasp: with the pedal held on brain the tines hold it, and lifting the
 // tool stretches the tissue at brain's stiffness (0.12 N/mm, config/tissues.json) until
 // the pull reaches the forceps' slip force (0.5 N, config/instruments.json), where it

@@ -490,3 +490,58 @@ TEST(DrillMotor, SpinsUpAndDownWithItsTimeConstantsStallsAndFoldsItsVibrationByO
 
 }  // namespace
 }  // namespace microsim
+namespace microsim {
+namespace {
+
+// An aspirator (a 3 mm tube with a tip as wide) through a 5.2 mm hole in a 1.6 mm plate
+// of bone, on a tilted axis (the craniotomy's microscope axis), the hand pulling it along
+// the axis and pressing it sideways into the hole's edge. A cylinder drawn along its own
+// axis sweeps only itself: the edge pushes it sideways, and holds it back along the axis
+// by Coulomb friction alone, mu times that push (bone's mu 0.2, tissues.json). With the
+// shaft's points carried with the tool over the edge's voxel steps, the tube caught: 0.9
+// N along the axis at a 0.5 N side push, and in the craniotomy, the 4 N clamp for 1.7 s.
+TEST(ShapeContact, ATubeDrawnAlongItsAxisThroughABoneHoleIsHeldOnlyByFriction) {
+  const TissueTable tissues;
+  const glm::dvec3 a = glm::normalize(glm::dvec3(0.243, 0.310, 0.919));
+  const glm::dvec3 centre(32, 32, 30);
+  const double hole = 2.6, rs = 1.5;
+  const Llo llo = test::labelPhantom([&](glm::dvec3 p) {
+    const glm::dvec3 d = p - centre;
+    const double lat = glm::length(d - glm::dot(d, a) * a);
+    return std::abs(p.z - centre.z) < 0.8 && lat > hole ? uint8_t(kLabelSkull) : uint8_t(0);
+  }, 120);
+  ShapeContact c(llo, tissues, ContactParams{3.0});
+  c.setShape({rs, rs, 90.0});
+  const glm::dvec3 u = glm::normalize(glm::cross(a, glm::dvec3(1, 0, 0)));
+  const double mu = tissues[kLabelSkull].friction;
+  int pressed = 0;
+  for (double side = 0.0; side <= 2.5; side += 0.3) {  // how far the hand is off the hole's axis [mm]
+    const glm::dvec3 start = centre - 8.0 * a;
+    c.reset(start, a);
+    ASSERT_TRUE(c.clear(start));
+    double worst_excess = 0.0, worst_side = 0.0;
+    ContactResult r;
+    for (int i = 0; i < 16000; ++i) {  // 16 mm up the axis at 1 mm/s
+      r = c.update(start + (i * 0.001) * a + side * u, a, a);
+      const double along = -glm::dot(r.force_n, a);
+      const double across = glm::length(r.force_n + along * a);
+      worst_side = std::max(worst_side, across);
+      worst_excess = std::max(worst_excess, along - mu * across);
+    }
+    // Out through the hole, 8 mm past the plate, wherever the hand pressed it.
+    EXPECT_NEAR(glm::dot(r.proxy_mm - centre, a), 8.0, 0.05) << "held at " << side << " mm off the axis";
+    if (worst_side <= 0.5) {
+      EXPECT_LE(worst_excess, 0.03) << side << " mm off: more held along the axis than friction holds";
+      if (worst_side > 0.2) ++pressed;
+    } else {
+      // Pressed harder, the tip's sphere meets the edge's lower corner with its upper
+      // half (inside the tube, on a real one): held back at most by the side push.
+      EXPECT_LE(worst_excess, worst_side) << side << " mm off";
+    }
+    std::printf("%.1f mm off: side force up to %.2f N, along the axis past friction %.3f N\n", side, worst_side, worst_excess);
+  }
+  EXPECT_GE(pressed, 1);  // the edge was pressed, not only passed
+}
+
+}  // namespace
+}  // namespace microsim

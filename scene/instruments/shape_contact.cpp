@@ -43,19 +43,35 @@ void ShapeContact::setShape(const ContactShape& s) noexcept {
     tip_[size_t(i)] = r * glm::dvec3(rho * std::cos(golden * i), rho * std::sin(golden * i), z);
   }
   shaft_n_ = 0;
+  around_ = 0;
   if (s.shaft_radius_mm > 0.0 && s.shaft_length_mm > 0.0) {
     const double rs = s.shaft_radius_mm;
     const double z0 = std::sqrt(std::max(0.0, r * r - rs * rs));  // where the shaft leaves the tip
-    const int around = std::clamp(int(std::ceil(2.0 * kPi * rs / h)), 6, 16);
-    const double len = std::max(0.0, s.shaft_length_mm - z0);
-    const int rings = std::clamp(int(std::ceil(len / h)) + 1, 2, kMaxShellPoints / around);
-    for (int k = 0; k < rings; ++k)
-      for (int j = 0; j < around; ++j) {
-        const double a = 2.0 * kPi * (j + 0.5 * (k & 1)) / around;
-        ring_[size_t(shaft_n_)] = glm::dvec3(std::cos(a), std::sin(a), 0.0);
-        ring_z_[size_t(shaft_n_)] = z0 + len * k / (rings - 1);
-        ++shaft_n_;
-      }
+    around_ = std::clamp(int(std::ceil(2.0 * kPi * rs / h)), 6, kMaxAround);
+    const int budget = kMaxShaftPoints / around_ - 4;  // each band may hold a ring more as the tool slides; and the end
+    const double top = std::max(z0, s.shaft_length_mm);
+    if (rs >= 0.75 * r) {
+      // A tube as wide as its tip (the aspirator): nothing but its rings keeps a bone
+      // window's rim off its side near the tip, where a tool deep in the window meets the
+      // rim. Rings a voxel apart over its first 10 mm (a wider pitch let a rim's lip slip
+      // in between), twice that to 30 mm, and what the points left allow up to the
+      // handle; on a scan too fine for the points, the first bands' pitch grows to fit.
+      const double b1 = std::min(top, z0 + 10.0), b2 = std::min(top, z0 + 30.0);
+      const double pitch = std::max(h, ((b1 - z0) + 0.5 * (b2 - b1)) / std::max(1, budget - 3));
+      bands_[0] = {z0, b1, pitch};
+      bands_[1] = {b1, b2, 2.0 * pitch};
+      const int used = int(std::ceil((b1 - z0) / pitch)) + int(std::ceil((b2 - b1) / (2.0 * pitch)));
+      bands_[2] = {b2, top, std::max(2.0 * pitch, (top - b2) / std::max(1, budget - used))};
+    } else {
+      // A shaft much thinner than its tip (the drill's burr, the bipolar's tips) runs in
+      // the channel the tip has cleared: its rings evenly along it, as the points allow.
+      bands_[0] = {z0, top, std::max(h, (top - z0) / std::max(1, budget - 1))};
+      bands_[1] = bands_[2] = Band{top, top, 1.0};
+    }
+    shaft_top_ = top;
+    shaft_n_ = around_;  // the end's ring
+    for (const Band& b : bands_)
+      if (b.to > b.from) shaft_n_ += around_ * (int(std::floor((b.to - b.from) / b.pitch)) + 1);
   }
   placeShaft(axis_);
 }
@@ -64,11 +80,11 @@ void ShapeContact::placeShaft(glm::dvec3 axis) noexcept {
   axis_ = axis;
   glm::dvec3 u, v;
   basis(axis, u, v);
-  for (int i = 0; i < shaft_n_; ++i) {
-    const glm::dvec3 radial = ring_[size_t(i)].x * u + ring_[size_t(i)].y * v;
-    shaft_dir_[size_t(i)] = radial;
-    shaft_[size_t(i)] = shape_.shaft_radius_mm * radial + ring_z_[size_t(i)] * axis;
-  }
+  for (int j = 0; j < around_; ++j)
+    for (int odd = 0; odd < 2; ++odd) {
+      const double a = 2.0 * kPi * (j + 0.5 * odd) / around_;
+      radial_[size_t(odd)][size_t(j)] = std::cos(a) * u + std::sin(a) * v;
+    }
 }
 
 double ShapeContact::solidVoxel(int x, int y, int z, bool rigid_only, uint8_t* label) const noexcept {
@@ -156,10 +172,12 @@ bool ShapeContact::overlaps(glm::dvec3 c, Hit* hit, double inflate, glm::dvec3 l
     Mix mix;
     const double phi = occupancy(p, rigid_only, &l, &mix);
     if (shaft) {
-      // A shaft point pushes along the surface's own normal (the occupancy's gradient):
-      // its radial direction misses the slope of a rim the shaft slides along.
-      const double g = glm::length(mix.gradient);
-      if (g > 1e-9) dir = mix.gradient / g;
+      // A shaft point pushes along the surface's own normal (the occupancy's gradient),
+      // square to the axis: whatever a cylinder's side touches, their common normal is
+      // square to it (a gradient's part along the axis is the voxels' steps, and would
+      // hold a shaft drawn out along its own axis).
+      const glm::dvec3 g = mix.gradient - glm::dot(mix.gradient, axis_) * axis_;
+      if (glm::length(g) > 1e-9) dir = glm::normalize(g);
     }
     const double w = weigh ? std::max(0.0, glm::dot(dir, lead)) : 1.0;
     if (mix.weight <= 0.0 || w <= 0.0) return false;  // no solid voxel about it: not touching
@@ -178,10 +196,37 @@ bool ShapeContact::overlaps(glm::dvec3 c, Hit* hit, double inflate, glm::dvec3 l
     return false;
   };
   const double grow = 1.0 + inflate / r;
-  for (int i = 0; i < tip_n_; ++i)
-    if (touch(c + tip_[size_t(i)] * grow, tip_[size_t(i)] / r, false, !soft)) return true;
-  for (int i = 0; i < shaft_n_; ++i)
-    if (touch(c + shaft_[size_t(i)] + shaft_dir_[size_t(i)] * inflate, shaft_dir_[size_t(i)], true, true)) return true;
+  // The tip's points inside the shaft (on the handle's side, within its radius) are not
+  // on the shape's surface: a tube as wide as its tip is its rings there, not a ball.
+  const double rs2 = around_ > 0 ? shape_.shaft_radius_mm * shape_.shaft_radius_mm : -1.0;
+  for (int i = 0; i < tip_n_; ++i) {
+    const glm::dvec3 o = tip_[size_t(i)];
+    const double up = glm::dot(o, axis_);
+    if (up > 0.0 && glm::dot(o, o) - up * up < rs2) continue;
+    if (touch(c + o * grow, o / r, false, !soft)) return true;
+  }
+  // The shaft's rings sit at fixed places along its line in the scene, not on the tool:
+  // a cylinder slid along its own axis sweeps only itself, so sliding it never changes
+  // what its side touches (rings carried with the tool met the voxels' steps along a
+  // wall parallel to it, and caught on them). Each band's rings are the points of a
+  // lattice along the line, at the band's pitch.
+  if (around_ > 0) {
+    const double s0 = glm::dot(c, axis_), rs = shape_.shaft_radius_mm + inflate;
+    for (const Band& b : bands_) {
+      if (!(b.to > b.from)) continue;
+      const double k0 = std::ceil((s0 + b.from) / b.pitch);
+      for (int k = 0;; ++k) {
+        const double z = (k0 + k) * b.pitch - s0;  // up the shaft from the tip's centre
+        if (z >= b.to) break;
+        const auto& dirs = radial_[size_t(int64_t(k0 + k) & 1)];
+        for (int j = 0; j < around_; ++j)
+          if (touch(c + z * axis_ + rs * dirs[size_t(j)], dirs[size_t(j)], true, true)) return true;
+      }
+    }
+    // And its end, where the shaft stops (what a turn brings into the wall first).
+    for (int j = 0; j < around_; ++j)
+      if (touch(c + shaft_top_ * axis_ + rs * radial_[0][size_t(j)], radial_[0][size_t(j)], true, true)) return true;
+  }
   return any;
 }
 
@@ -288,6 +333,7 @@ ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::
   glm::dvec3 planes[2];
   int np = 0;
   double mu = 0.0;
+  bool climbed_once = false;
   for (int iter = 0; iter < 3 && tests < kMaxShapeTests; ++iter) {
     const glm::dvec3 m = target - proxy_;
     const double d = glm::length(m);
@@ -347,9 +393,30 @@ ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::
       addPlane(n);
     }
     if (iter > 0 && glm::length(proxy_ - before) < step_mm_ / 64.0) {
-      // The slide along the plane met tissue at once (a shaft under a bone ledge, whose
-      // plane the shell's sum estimated off the true one): what stopped the slide is a
-      // second plane, and the motion goes on along the crease.
+      // The slide along the plane met tissue at once. A voxel's step on the surface
+      // slid along (a hair high: the trilinear surface's ripple) is climbed: the shape
+      // lifted off the plane by at most an eighth of a voxel passes over it, and the
+      // walk back to the device presses it onto the surface beyond.
+      const glm::dvec3 along = m - glm::dot(m, planes[0]) * planes[0];
+      const double slide_mm = glm::length(along);
+      if (!climbed_once && slide_mm >= step_mm_ / 16.0) {  // once a tick, and only for a slide worth one
+        climbed_once = true;
+        const glm::dvec3 ahead_dir = along / slide_mm;
+        bool climbed = false;
+        for (const double lift : {step_mm_ / 8.0, step_mm_ / 4.0, step_mm_ / 2.0}) {
+          const glm::dvec3 over = proxy_ + planes[0] * lift + ahead_dir * std::min(slide_mm, step_mm_ / 4.0);
+          ++tests;
+          if (clear(over)) {
+            proxy_ = over;
+            climbed = true;
+            break;
+          }
+        }
+        if (climbed) continue;
+      }
+      // Otherwise (a shaft under a bone ledge, whose plane the shell's sum estimated off
+      // the true one) what stopped the slide is a second plane, and the motion goes on
+      // along the crease.
       Hit ahead;
       ++tests;
       (void)overlaps(proxy_, &ahead, step_mm_ * 2.0, m / d, !pierced_);

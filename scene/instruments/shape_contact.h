@@ -10,18 +10,31 @@
 // where an instrument has taken a voxel away: a surface that is continuous across voxel
 // faces and that recedes smoothly as a drill wears it. The shape
 // is a point shell (VOXEL-MAN's, Petersik et al. 2003) over the tip sphere and the
-// shaft's cylinder, about a voxel apart; the tip touches every solid tissue, the shaft
-// only rigid ones (bone: a shaft cannot go through the skull, but brain yields to it).
+// shaft's cylinder; the tip touches every solid tissue, the shaft only rigid ones (bone:
+// a shaft cannot go through the skull, but brain yields to it). The tip's points inside
+// the shaft (a tube as wide as its tip) are left out: they are not on the shape's surface.
+//
+// The shaft's rings stay at fixed places along its line in the scene as the tool slides
+// along it (a lattice at each band's pitch), and its points push square to the axis: a
+// cylinder drawn along its own axis sweeps only itself, so only friction holds it back,
+// not the voxels' steps of a wall beside it. A tube as wide as its tip has its rings a
+// voxel apart over the first 10 mm (a bone rim's lip slipped in between sparser ones and
+// held the aspirator in the craniotomy), two voxels to 30 mm, sparser beyond; a shaft
+// thinner than its tip, evenly as the points allow.
 //
 // Each tick the proxy moves towards the device in steps of a quarter voxel; a step
 // that would overlap tissue is bisected to the surface, and the rest of the motion is
 // projected onto the contact plane (up to two planes: a crease) and slid along it, as
 // far as Coulomb friction lets it (the proxy stays inside the friction cone about the
-// device). The force is the stiffness times the shape's penetration, proxy minus device
-// (along the contact normal on a frictionless surface), plus damping along the normal
-// that never turns the force into the tissue. The shaft's axis is a god-object too: it
-// turns towards the device's axis (6-DoF devices) only as far as bone lets it, and the
-// turn it is held off adds the spring at the shaft's contact.
+// device). A slide stopped at once by a step of the surface (the tip's points, carried
+// with the tool, meet the voxels' ripple along a wall) climbs it, once a tick: lifted off
+// the plane by at most an eighth of a voxel, the shape passes over, and the walk back to
+// the device presses it onto the surface beyond. The force is the stiffness times the
+// shape's penetration, proxy minus device (along the contact normal on a frictionless
+// surface), plus damping along the normal that never turns the force into the tissue.
+// The shaft's axis is a god-object too: it turns towards the device's axis (6-DoF
+// devices) only as far as bone lets it, and the turn it is held off adds the spring at
+// the shaft's contact.
 //
 // A shape that starts (or is reset) inside tissue is "embedded": the proxy follows the
 // device with zero force until the shape is out, so a start inside tissue never traps
@@ -30,7 +43,8 @@
 // soft tissue again (what it is in still counts as touched, for the aspirator's mouth).
 //
 // update() is noexcept, allocation-free and bounded: at most kMaxShapeTests shape
-// tests of at most kMaxShellPoints trilinear lookups each. Haptic thread (or replay).
+// tests of at most kMaxShellPoints + kMaxShaftPoints trilinear lookups each. Haptic
+// thread (or replay).
 #include <array>
 #include <cstdint>
 #include <glm/glm.hpp>
@@ -68,7 +82,8 @@ struct ContactResult {
   uint8_t label = 0;              // the tissue touched (the tip's first)
 };
 
-inline constexpr int kMaxShellPoints = 256;  // per part (tip, shaft)
+inline constexpr int kMaxShellPoints = 256;  // the tip's
+inline constexpr int kMaxShaftPoints = 384;  // the shaft's, at most
 inline constexpr int kMaxShapeTests = 48;    // per update
 
 class ShapeContact {
@@ -157,9 +172,17 @@ class ShapeContact {
   ContactShape shape_;
   glm::dvec3 inv_spacing_{1.0};
   double step_mm_ = 0.25;
-  std::array<glm::dvec3, kMaxShellPoints> tip_{}, shaft_{}, shaft_dir_{};  // offsets from the tip's centre; shaft normals
-  std::array<glm::dvec3, kMaxShellPoints> ring_{};                        // shaft points about +z (placed along the axis)
-  std::array<double, kMaxShellPoints> ring_z_{};
+  std::array<glm::dvec3, kMaxShellPoints> tip_{};  // offsets from the tip's centre
+  // The shaft's rings: bands along its axis [mm from the tip's centre], each a lattice of
+  // rings at its pitch; a ring's points point along radial_ (odd rings turned half a step).
+  struct Band {
+    double from = 0.0, to = 0.0, pitch = 1.0;
+  };
+  static constexpr int kMaxAround = 12;
+  std::array<Band, 3> bands_{};
+  std::array<std::array<glm::dvec3, kMaxAround>, 2> radial_{};
+  int around_ = 0;
+  double shaft_top_ = 0.0;  // where the shaft ends [mm up from the tip's centre]
   int tip_n_ = 0, shaft_n_ = 0;
   glm::dvec3 axis_{0.0, 0.0, 1.0};
   glm::dvec3 proxy_{0.0};
