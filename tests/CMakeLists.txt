@@ -76,7 +76,7 @@ gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MI
 
 # the simulator in real windows (Xvfb in CI). LeakSanitizer is off for this program:
 # Mesa's GLX driver, unloaded when the windows close, leaves a few kB it cannot name.
-add_executable(screens_tests screens_test.cpp $<TARGET_OBJECTS:alloc_count>)
+add_executable(screens_tests screens_test.cpp gl_test_support.cpp $<TARGET_OBJECTS:alloc_count>)
 target_link_libraries(screens_tests PRIVATE sim test_support GTest::gtest_main)
 gtest_discover_tests(screens_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}"
   ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=set:detect_leaks=0:verify_asan_link_order=0:intercept_tls_get_addr=0"
@@ -103,6 +103,9 @@ set_tests_properties(recording_h5py PROPERTIES LABELS "record;cli" TIMEOUT 300 E
 
 # every kind of config file: typos refused, shipped files load; and the schemas in
 # config/schema held to the C++ readers (Debian's python3-jsonschema)
+add_executable(governor_tests frame_governor_test.cpp)
+target_link_libraries(governor_tests PRIVATE sim GTest::gtest_main)
+gtest_discover_tests(governor_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS sim)
 add_executable(config_tests config_kinds_test.cpp)
 target_link_libraries(config_tests PRIVATE sim test_support GTest::gtest_main)
 gtest_discover_tests(config_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS config)

@@ -65,6 +65,17 @@ TEST(Cli, BadInputExitsWithTwoAndNamesTheFile) {
   EXPECT_EQ(runMicrosim("no-such-command").exit_code, 2);
 }
 
+// The frame-time governor's options: a bad value is refused before anything starts,
+// with the option named (exit 2), headless too.
+TEST(Cli, TheGovernorsOptionsRefuseBadValuesByName) {
+  for (const std::string bad : {"--governor maybe", "--min-render-scale 0", "--min-render-scale 1.5", "--frame-rate 5",
+                                "--frame-rate 1000"}) {
+    const auto r = runMicrosim("run --headless --seconds 1 --realtime off " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
+    EXPECT_NE(r.output.find(bad.substr(0, bad.find(' '))), std::string::npos) << bad << ": " << r.output;
+  }
+}
+
 TEST(Cli, EverySubcommandHasHelp) {
   for (const char* c : {"encode", "decode", "info", "render", "run", "timing", "encode4d", "decode4d", "play", "check"}) {
     const auto r = runMicrosim(std::string(c) + " --help");

@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 
 #include "render/image.h"
 #include "rt/sim/simulator.h"
+#include "tests/gl_test_support.h"
 #include "tests/test_support.h"
 
 // The simulator in its real windows (GLFW on the X server the tests run under: Xvfb in
@@ -72,6 +74,44 @@ TEST(Screens, FullScreenAndBackAndTheEyesFollowTheWindow) {
   const SimResult back = runSimulation(o);
   EXPECT_EQ(back.window_sizes[0], glm::ivec2(1280, 640));
   EXPECT_EQ(back.microscope_camera.width * 2 * back.window_sizes[0].y, back.microscope_camera.height * back.window_sizes[0].x);
+}
+
+// The frame-time governor in a window: the drill cuts for a second and a half, then the
+// hand lifts it out of the view and rests. While the scene changes the eyes may be drawn
+// coarser (as the frames' cost asks, on this machine); once it has rested, the picture
+// settles at full scale, the loop's own last frame at the eyes' full size, the same as
+// a fresh full-quality picture of that state.
+TEST(Screens, TheGovernedPictureSettlesToFullQualityWhenTheCutsStop) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X server (the test command runs these under xvfb-run)";
+  test::TempDir dir;
+  std::ofstream(dir.file("probe.json")) << R"({"max_force_n": 4.0, "waypoints": [
+    {"position_mm": [136, 118, 200], "speed_mm_s": 40},
+    {"position_mm": [136, 118, 182], "speed_mm_s": 40},
+    {"position_mm": [136, 118, 166], "speed_mm_s": 8, "cut": true, "dwell_s": 1.5},
+    {"position_mm": [136, 118, 400], "speed_mm_s": 400, "dwell_s": 2.5}]})";
+  SimOptions o = windowed();
+  o.probe_script = dir.file("probe.json");
+  o.seconds = 0.0;  // to the script's end
+  o.display.eye_size = "320x320";
+  o.display.stereo = "mono";  // one eye: the fresh picture is of the microscope's own camera
+  const SimResult r = runSimulation(o);
+  ASSERT_TRUE(r.render.governed);
+  const FrameGovernor::Stats& g = r.render.governor;
+  EXPECT_GE(g.settles, 1u);
+  EXPECT_EQ(r.render.render_scale, 1.0) << "the last frame was not drawn at full scale";
+  EXPECT_LE(g.last_change_to_settle_s, 1.0);
+  // The loop's last frame is the eyes' full size, and the picture a fresh draw gives.
+  EXPECT_EQ(r.microscope_live.width, 320);
+  EXPECT_EQ(r.microscope_live.height, 320);
+  test::expectSimilar(r.microscope_live, r.microscope, 45.0, "governor_settled_vs_fresh");
+  std::printf("governor: %llu frames, scale p50 %.3f, min %.3f, %llu changes, settled %.2f s after the last change\n",
+              (unsigned long long)g.frames, g.p50(), g.min_scale, (unsigned long long)g.changes, g.last_change_to_settle_s);
+  // Off: the display's fixed scale throughout (0.5 on llvmpipe, 1 on a GPU).
+  o.governor.enabled = false;
+  const SimResult off = runSimulation(o);
+  EXPECT_FALSE(off.render.governed);
+  EXPECT_EQ(off.render.governor.changes, 0u);
+  EXPECT_EQ(off.render.governor.min_scale, off.render.render_scale);
 }
 
 }  // namespace

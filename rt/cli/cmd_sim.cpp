@@ -122,6 +122,24 @@ nlohmann::json soundJson(const SimResult& r) {
           {"latency_ms", {{"p50", a.latency_p50_ms}, {"p99", a.latency_p99_ms}, {"max", a.latency_max_ms}, {"device", a.device_latency_ms}}}};
 }
 
+// The frame-time governor's record (windows): null headless.
+nlohmann::json governorJson(const RenderStats& r) {
+  const FrameGovernor::Stats& g = r.governor;
+  if (g.frames == 0) return nullptr;
+  nlohmann::json frames_at = nlohmann::json::object();
+  for (int k = 0; k <= 16; ++k)
+    if (g.histogram[k]) frames_at[std::to_string(double(k) / 16.0).substr(0, 6)] = g.histogram[k];
+  return {{"on", r.governed},
+          {"scale_p50", g.p50()},
+          {"scale_min", g.min_scale},
+          {"frames_at_floor", g.at_floor},
+          {"floor_warning", r.floor_warning},
+          {"changes", g.changes},
+          {"settles", g.settles},
+          {"settle_s", g.last_change_to_settle_s},
+          {"frames_at_scale", frames_at}};
+}
+
 nlohmann::json report(const SimResult& r) {
   const HapticStats& h = r.haptic;
   nlohmann::json faults = nlohmann::json::object();
@@ -149,6 +167,7 @@ nlohmann::json report(const SimResult& r) {
           {"frame_ms", {{"p50", percentile(r.render.frame_ms, 0.5)}, {"p99", percentile(r.render.frame_ms, 0.99)}}},
           {"incremental_frames", r.render.incremental_frames},
           {"redrawn_pixel_fraction", r.render.redrawn_pixel_fraction},
+          {"governor", governorJson(r.render)},
           {"cut_to_photon_ms", {{"p50", percentile(r.render.cut_to_photon_ms, 0.5)}, {"p99", percentile(r.render.cut_to_photon_ms, 0.99)}}},
           {"audio", soundJson(r)},
           {"bytes_uploaded_for_cuts", r.render.bytes_uploaded_for_cuts},
@@ -228,8 +247,8 @@ constexpr const char* kHapticCpuHelp =
 // The windows' options, shared by run and timing --window.
 struct WindowArgs {
   DisplayOverrides d;
-  std::string screenshot;
-  double warn_mm = -1.0;
+  std::string screenshot, governor = "on";
+  double warn_mm = -1.0, min_render_scale = 0.25, frame_rate = 30.0;
   void add(CLI::App* app) {
     app->add_option("--layout", d.layout, "dual (default: microscope and console windows) or single (one window)");
     app->add_option("--stereo", d.stereo, "the microscope window: sbs (stereoscope, default), anaglyph, quad or mono");
@@ -241,10 +260,21 @@ struct WindowArgs {
     app->add_flag("--no-hud", d.no_hud, "no HUD and no console panels: the views alone");
     app->add_option("--render-scale", d.render_scale,
                     "render the eyes at this fraction of their window size, scaled up (0.25..1; default 0.5 on llvmpipe, 1 on a GPU)");
+    app->add_option("--governor", governor,
+                    "on (default): the eyes' render scale follows the frame's cost, to hold --frame-rate, and the picture "
+                    "refines to full quality when nothing changes; off: the fixed --render-scale");
+    app->add_option("--min-render-scale", min_render_scale, "the governor's floor (0.0625..1, default 0.25)");
+    app->add_option("--frame-rate", frame_rate, "the render loop's rate and the governor's budget [Hz] (10..240, default 30)");
     app->add_option("--screenshot", screenshot, "at the end, write DIR/microscope.png and DIR/console.png (F12: any time)");
     app->add_option("--warn-distance", warn_mm, "HUD: warn when the tool tip is this near the vessel [mm]");
   }
   void apply(SimOptions& o) const {
+    if (governor != "on" && governor != "off") throw InputError("--governor", "must be on or off, not '" + governor + "'");
+    if (!(min_render_scale >= 0.0625 && min_render_scale <= 1.0)) throw InputError("--min-render-scale", "must be in 0.0625..1");
+    if (!(frame_rate >= 10.0 && frame_rate <= 240.0)) throw InputError("--frame-rate", "must be in 10..240 Hz");
+    o.governor.enabled = governor == "on";
+    o.governor.min_scale = min_render_scale;
+    o.frame_rate_hz = frame_rate;
     o.display = d;
     o.screenshot_dir = screenshot;
     o.warn_distance_mm = warn_mm;

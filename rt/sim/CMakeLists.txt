@@ -5,6 +5,7 @@ add_library(sim STATIC
   scenario.cpp
   view_setup.cpp
   render_loop.cpp
+  frame_governor.cpp
   simulator.cpp
   blackbox_dump.cpp
   replay.cpp

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <chrono>
+#include <cstdio>
 #include <thread>
 
 #include "render/gl_util.h"
@@ -14,6 +15,13 @@ namespace microsim {
 namespace {
 constexpr double kMmPerWheelStep = 1.0;  // the mouse probe's depth per wheel step
 constexpr int kSuperBands = 4;           // the supervisor view is redrawn in this many bands
+
+bool sameInstruments(const std::vector<Instrument>& a, const std::vector<Instrument>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i)
+    if (a[i].mesh != b[i].mesh || a[i].model != b[i].model || a[i].color != b[i].color) return false;
+  return true;
+}
 }  // namespace
 
 RenderLoop::RenderLoop(Llo& llo, const TissueTable& tissues, SceneBuffer& buffer, RenderLoopConfig cfg)
@@ -50,14 +58,26 @@ void RenderLoop::ensureGl() {
   }
   makeRenderer();
   const bool two_eyes = !cfg_.headless && screens_->stereo() && cfg_.stereo_base_mm > 0;
+  // The display's fixed scale (render_scale, or 0.5 on llvmpipe and 1 on a GPU): the
+  // supervisor's, and the eyes' with the governor off. On, the governor starts the eyes
+  // at its ceiling (render_scale when given, else full) and takes them down as it must.
+  const double fixed_scale = screens_ ? screens_->renderScale() : 1.0;
+  if (screens_) {
+    GovernorConfig g = cfg_.governor;
+    g.max_scale = !g.enabled ? fixed_scale : cfg_.display.render_scale > 0.0 ? cfg_.display.render_scale : 1.0;
+    g.min_scale = std::min(g.min_scale, g.max_scale);
+    governor_ = FrameGovernor(g);
+    screens_->setRenderScale(governor_.scale());
+    stats_.governed = g.enabled;
+  }
   const glm::ivec2 eye = cfg_.headless ? glm::ivec2(cfg_.microscope.width, cfg_.microscope.height) : screens_->eyeRenderSize();
   if (!two_eyes) cfg_.stereo_base_mm = 0.0;
   resizeEyes(eye);
   home_.width = eye.x;
   home_.height = eye.y;
   if (screens_) {
-    // The console's view at the eyes' render scale too; the console scales it up.
-    const double k = screens_->renderScale();
+    // The console's view at the display's fixed scale; the console scales it up.
+    const double k = fixed_scale;
     cfg_.supervisor.width = std::max(16, int(std::lround(cfg_.supervisor.width * k)));
     cfg_.supervisor.height = std::max(16, int(std::lround(cfg_.supervisor.height * k)));
   }
@@ -78,6 +98,30 @@ void RenderLoop::invalidateEyes() {
     e.valid = false;
     e.drawn_tool.clear();
   }
+  changed_ = true;
+}
+
+void RenderLoop::governFrame(double frame_ms) {
+  if (!screens_) return;
+  const double drawn = screens_->renderScale();
+  stats_.render_scale = drawn;
+  governor_.frameDone(frame_ms, drawn, changed_);
+  changed_ = false;
+  stats_.governor = governor_.stats();
+  if (governor_.takeFloorWarning()) {
+    stats_.floor_warning = true;
+    std::fprintf(stderr,
+                 "microsim: the microscope view cannot hold %.0f frames a second on this machine even at render "
+                 "scale %.2f (--min-render-scale)\n",
+                 1000.0 / governor_.config().budget_ms, governor_.config().min_scale);
+  }
+  const double next = governor_.scale();
+  if (next == drawn) return;
+  // A new scale: the eyes' targets at the new size, redrawn whole. The governor's own
+  // change is not a change in the scene.
+  screens_->setRenderScale(next);
+  resizeEyes(screens_->eyeRenderSize());
+  changed_ = false;
 }
 
 void RenderLoop::makeRenderer() {
@@ -303,16 +347,21 @@ void RenderLoop::frame(std::vector<int64_t>& made_ns) {
   ToolState t;
   if (buffer_.consumeToolFromRender(t)) stats_.last_tool = t;
   const std::vector<Instrument> inst = instruments();
+  if (!frame_cuts_.empty() || !sameInstruments(inst, last_inst_)) changed_ = true;
+  last_inst_ = inst;
   mark(stats_.phase_edits_ms);
   drawEye(0, eyeCamera(0), inst, *micro_);
   if (micro_right_) drawEye(1, eyeCamera(1), inst, *micro_right_);
   mark(stats_.phase_eyes_ms);
-  // The supervisor's wider view, a quarter of its rows each frame, so that its cost
-  // (translucent, the whole head) is spread evenly instead of stalling every third
-  // frame; it is whole again every kSuperBands frames (133 ms at 30 Hz).
+  // The supervisor's wider view, a quarter of its rows each time it is drawn, so that
+  // its cost (translucent, the whole head) is spread evenly instead of stalling every
+  // third frame; it is whole again every kSuperBands draws (0.4 s at the console's 10 Hz).
+  const bool console_window = screens_ && !screens_->singleWindow();
+  const int console_every = console_window ? std::max(1, int(std::lround(cfg_.hz / std::max(1.0, cfg_.console_hz)))) : 1;
   auto supervisorBand = [&] {
-    renderer_->setEvictionAge(kSuperBands);  // a paged atlas: the other bands' bricks and the eyes' stay
-    const int band = int(stats_.frames % kSuperBands);
+    // A paged atlas: the other bands' bricks and the eyes' stay.
+    renderer_->setEvictionAge(kSuperBands * console_every);
+    const int band = int(super_bands_drawn_++ % kSuperBands);
     const int h = cfg_.supervisor.height, y0 = h * band / kSuperBands, y1 = h * (band + 1) / kSuperBands;
     const ScreenRect rect{0, y0, cfg_.supervisor.width, y1};
     if (stats_.frames > 0) super_->setRegions(std::span<const ScreenRect>(&rect, 1));  // the first frame: all of it
@@ -341,7 +390,9 @@ void RenderLoop::frame(std::vector<int64_t>& made_ns) {
   gl::finish();
   const int64_t photon = monotonicNs();
   for (int64_t made : made_ns) stats_.cut_to_photon_ms.push_back(double(photon - made) * 1e-6);
-  if (screens_ && !screens_->singleWindow()) {
+  // The instructor's console costs less than the trainee's view: its band and panels at
+  // console_hz (10 by default), after the microscope's swap (and on a screenshot's frame).
+  if (console_window && (stats_.frames % uint64_t(console_every) == 0 || !shot.empty())) {
     supervisorBand();
     const std::vector<std::string> files = screens_->presentConsole(super_->resultTexture(), cfg_.content, shot);
     shot_files_.insert(shot_files_.end(), files.begin(), files.end());
@@ -416,6 +467,7 @@ void RenderLoop::run(const std::function<bool()>& keep_going) {
       handleInput();
     }
     frame(made_ns);
+    governFrame(stats_.frame_ms.back());
     const PeriodicClock::Tick k = clock.waitNext();
     stats_.late_frames += k.skipped;
   }

@@ -21,6 +21,7 @@
 #include "rt/blackbox.h"
 #include "rt/scene_buffer.h"
 #include "rt/sim/controls.h"
+#include "rt/sim/frame_governor.h"
 #include "rt/sim/screens.h"
 #include "scene/instruments/wear.h"
 #include "scene/tissue.h"
@@ -64,6 +65,11 @@ struct RenderLoopConfig {
   ControlQueue* controls = nullptr;  // window: keys and the mouse's view gestures become commands here
   ScreenContent* content = nullptr;  // window: the HUD and console panels; nullptr: the views alone
   bool phase_timing = false;         // time each phase of a frame (a GL finish after each): timing runs
+  // Windows: the frame-time governor (rt/sim/frame_governor.h) picks the eyes' render
+  // scale. Its ceiling is the display's render_scale when given, else 1; off, the eyes
+  // keep the display's fixed scale (0.5 on llvmpipe, 1 on a GPU, or render_scale).
+  GovernorConfig governor;
+  double console_hz = 10.0;  // windows: the console's band and panels refresh at this rate (the eyes at hz)
 };
 
 struct RenderStats {
@@ -91,6 +97,12 @@ struct RenderStats {
   int eyes_max_level = 0, supervisor_max_level = 0;
   RemovalCounts removed;
   ToolState last_tool;
+  // The frame-time governor (windows): the scale the eyes were last drawn at, and its
+  // record (FrameGovernor::Stats); headless, neither is used.
+  double render_scale = 1.0;
+  bool governed = false;
+  FrameGovernor::Stats governor;
+  bool floor_warning = false;  // once: even the floor could not hold the frame rate
 };
 
 // Keys a caller of run() may read between frames (a window's; never down headless).
@@ -164,6 +176,9 @@ class RenderLoop {
   void handleInput();
   void resizeEyes(glm::ivec2 eye);
   void invalidateEyes();
+  // After a frame in a window: tells the governor what it cost, and resizes the eyes
+  // when it picks another scale.
+  void governFrame(double frame_ms);
   Camera eyeCamera(int eye) const;
 
   Llo& llo_;
@@ -194,6 +209,10 @@ class RenderLoop {
     std::vector<Instrument> drawn_tool;
   };
   EyeState eyes_[2];
+  FrameGovernor governor_;
+  bool changed_ = true;  // this frame: a cut, the tool, the view or the window changed the picture
+  std::vector<Instrument> last_inst_;  // the tools as the last frame had them
+  uint64_t super_bands_drawn_ = 0;     // the supervisor's bands, one each time it is drawn
   std::vector<CutRecord> frame_cuts_;  // the cuts applied this frame
   double redrawn_sum_ = 0.0;
   void drawEye(int eye, const Camera& cam, const std::vector<Instrument>& inst, FrameTarget& target);

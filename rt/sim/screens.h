@@ -75,6 +75,7 @@ class Screens {
   // The size each eye is rendered at: eyeSize() times the render scale.
   glm::ivec2 eyeRenderSize() const;
   double renderScale() const noexcept { return scale_; }
+  void setRenderScale(double s) noexcept { scale_ = s; }  // the frame-time governor's pick (render thread)
   bool stereo() const noexcept { return cfg_.stereo != StereoMode::kMono; }
   // Where the pointer is over the microscope view, in one eye's pixels; the mouse
   // probe and the right-drag use it.

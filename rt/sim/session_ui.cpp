@@ -98,6 +98,8 @@ void SessionUi::drawHud(const WindowRect& a, int eye) {
     ImGui::TextColored(last_.clutch ? kAmber : kGrey, last_.clutch ? "[clutch ON ]" : "[clutch off]");
     if (over_limit_warning_) ImGui::TextColored(kRed, "FORCE OVER %s LIMIT", t ? t->name.c_str() : "TISSUE");
     if (near_warning_) ImGui::TextColored(kRed, "VESSEL %.1f mm", critical_mm_);
+    // The governor drew this view coarser to hold the frame rate: say so.
+    if (health_.render_scale < 0.999) ImGui::TextColored(kGrey, "render %.0f %%", 100.0 * health_.render_scale);
     ImGui::End();
   }
   if (help_) {

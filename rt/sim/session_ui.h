@@ -38,6 +38,7 @@ struct SessionHealth {
   double fps = 0.0;
   uint64_t edits_lost = 0, recording_dropped = 0;
   bool recording = false;
+  double render_scale = 1.0;  // the eyes' (the frame-time governor's pick)
 };
 
 class SessionUi final : public ScreenContent {

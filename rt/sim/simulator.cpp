@@ -340,6 +340,9 @@ SimResult runSimulation(const SimOptions& o) {
   rc.display = withOverrides(sc.display, o.display);
   rc.convergence_mm = sc.convergence_mm;
   rc.phase_timing = o.phase_timing;
+  rc.hz = o.frame_rate_hz;
+  rc.governor = o.governor;
+  rc.governor.budget_ms = 1000.0 / o.frame_rate_hz;
   rc.reset_llo = &reset_llo;
   rc.controls = &queue;
   // The labels the scan holds, for the console's hide and show.
@@ -508,6 +511,7 @@ SimResult runSimulation(const SimOptions& o) {
       // not hold.
       health.edits_lost = render.stats().edits_lost + haptic.editsLostLive();
       health.recording_dropped = haptic.recordDropped();
+      health.render_scale = render.stats().render_scale;
       ui.update(snaps, near_mm, health, render.transferFunction(), render.microscope().projection);
     }
     if (o.on_progress && s - last_report >= 0.1) {

@@ -95,6 +95,11 @@ struct SimOptions {
   double take_over_at_s = 0.0;
   // Windows (not headless): layout, stereo, sizes, monitors, HUD (rt/sim/screens.h).
   DisplayOverrides display;
+  // Windows: the frame-time governor (rt/sim/frame_governor.h): --governor on|off,
+  // --min-render-scale; frame_rate_hz (--frame-rate) is the render loop's rate and the
+  // governor's budget.
+  GovernorConfig governor;
+  double frame_rate_hz = 30.0;
   // Every input (keys, console, pedals, tests) goes through this queue; nullptr: the
   // simulator's own. on_frame runs once a frame before the queue is applied.
   ControlQueue* controls = nullptr;
