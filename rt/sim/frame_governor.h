@@ -68,7 +68,6 @@ class FrameGovernor {
   int over_floor_frames_ = 0;   // consecutive frames over budget at the floor
   bool floor_warned_ = false, floor_warning_ = false;
   double mean_ms_ = 0.0;        // at the current scale
-  double elapsed_since_change_ms_ = 0.0;
   Stats stats_;
 };
 

@@ -399,7 +399,8 @@ ContactResult ShapeContact::update(glm::dvec3 device, glm::dvec3 velocity, glm::
       // walk back to the device presses it onto the surface beyond.
       const glm::dvec3 along = m - glm::dot(m, planes[0]) * planes[0];
       const double slide_mm = glm::length(along);
-      if (!climbed_once && slide_mm >= step_mm_ / 16.0) {  // once a tick, and only for a slide worth one
+      // Once a tick, only for a slide worth one, and within the tick's tests.
+      if (!climbed_once && slide_mm >= step_mm_ / 16.0 && tests + 3 <= kMaxShapeTests) {
         climbed_once = true;
         const glm::dvec3 ahead_dir = along / slide_mm;
         bool climbed = false;
