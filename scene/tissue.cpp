@@ -19,13 +19,24 @@ TissueTable::TissueTable() {
   t_[kLabelBrain].yield_n = 1.0;
   t_[kLabelVessel].yield_n = 1.0;
   t_[kLabelTumour].yield_n = 1.5;
+  t_[kLabelSkull].ooze_ml_per_s_per_mm3 = 2e-4;
+  t_[kLabelSkull].ooze_max_ml_per_s = 0.02;
+  t_[kLabelSkull].ooze_decay_s = 3.0;
+  t_[kLabelBrain].ooze_ml_per_s_per_mm3 = 1e-4;
+  t_[kLabelBrain].ooze_max_ml_per_s = 0.01;
+  t_[kLabelBrain].ooze_decay_s = 20.0;
+  t_[kLabelVessel].bleed_velocity_mm_s = 150.0;
+  t_[kLabelTumour].ooze_ml_per_s_per_mm3 = 3e-4;
+  t_[kLabelTumour].ooze_max_ml_per_s = 0.03;
+  t_[kLabelTumour].ooze_decay_s = 20.0;
 }
 
 // The keys of config/tissues.json, beside the struct they fill (TissueProps).
 constexpr std::string_view kTissueFileKeys[]{"tissues"};
 constexpr std::string_view kTissueKeys[]{"name",     "stiffness_n_per_mm", "damping_n_s_per_mm", "hardness_n_per_mm2",
                                          "aspiration_per_s", "friction", "rigid", "vibration_n", "target",
-                                         "approach", "force_limit_n",      "critical",           "yield_n"};
+                                         "approach", "force_limit_n",      "critical",           "yield_n",
+                                         "bleed_velocity_mm_s", "ooze_ml_per_s_per_mm3", "ooze_max_ml_per_s", "ooze_decay_s"};
 
 TissueTable TissueTable::parse(std::string_view text, const std::string& source) {
   const cfg::Json j = cfg::parseObjectText(text, source);
@@ -48,6 +59,12 @@ TissueTable TissueTable::parse(std::string_view text, const std::string& source)
     p.critical = o.flag("critical", p.critical);
     p.yield_n = o.number("yield_n", 0.0, 100.0, p.yield_n);
     if (p.rigid && p.yield_n > 0.0) o.fail("yield_n", "rigid tissue never yields (the drill cuts it)");
+    p.bleed_velocity_mm_s = o.number("bleed_velocity_mm_s", 0.0, 5000.0, p.bleed_velocity_mm_s);
+    p.ooze_ml_per_s_per_mm3 = o.number("ooze_ml_per_s_per_mm3", 0.0, 1.0, p.ooze_ml_per_s_per_mm3);
+    p.ooze_max_ml_per_s = o.number("ooze_max_ml_per_s", 0.0, 100.0, p.ooze_max_ml_per_s);
+    p.ooze_decay_s = o.number("ooze_decay_s", 0.01, 3600.0, p.ooze_decay_s);
+    if (p.ooze_ml_per_s_per_mm3 > 0.0 && !(p.ooze_max_ml_per_s > 0.0))
+      o.fail("ooze_max_ml_per_s", "required above 0 where ooze_ml_per_s_per_mm3 is");
   });
   return t;
 }

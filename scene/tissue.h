@@ -19,6 +19,11 @@
 // yield_n: soft tissue holds a blunt tool up to this force; pressed (or pulled) harder,
 // it gives way: the tip pierces it or pushes it aside, and passes through it with no
 // force until it is out (bone still stops it). 0: never; rigid tissue never yields.
+// Bleeding (scene/field/): bleed_velocity_mm_s: a cut through it opens a source whose
+// flow is that mean velocity through the vessel's lumen, v * pi * r^2 (r: the
+// scenario's vessel radius); ooze_ml_per_s_per_mm3: removing it oozes this much per
+// mm^3 removed, up to ooze_max_ml_per_s per source, dying away with time constant
+// ooze_decay_s once the cutting there stops (brain and tumour slowly, bone's marrow fast).
 #include <array>
 #include <string>
 #include <string_view>
@@ -39,6 +44,11 @@ struct TissueProps {
   double force_limit_n = 0.0;  // metrics: time in contact above this force counts against safety (0: no limit)
   bool critical = false;       // metrics: a critical structure (the vessel): each contact is counted
   double yield_n = 0.0;        // soft tissue gives way to a tool pressed on it harder than this [N] (0: never)
+  double bleed_velocity_mm_s = 0.0;    // a cut vessel's outflow: its mean velocity through the lumen [mm/s] (0: none)
+  double ooze_ml_per_s_per_mm3 = 0.0;  // ooze per volume removed [mL/s per mm^3] (0: none)
+  double ooze_max_ml_per_s = 0.0;      // one oozing spot's most [mL/s]
+  double ooze_decay_s = 10.0;          // an ooze's time constant once cutting there stops [s]
+  bool bleeds() const noexcept { return bleed_velocity_mm_s > 0.0 || ooze_ml_per_s_per_mm3 > 0.0; }
   bool solid() const noexcept { return stiffness_n_per_mm > 0.0; }
 };
 

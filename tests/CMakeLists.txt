@@ -46,6 +46,7 @@ add_executable(scene_tests
   dllo_test.cpp
   instrument_test.cpp
   label_islands_test.cpp
+  field_test.cpp
 )
 target_link_libraries(scene_tests PRIVATE scene test_support hostile_files microsim_nifti gdcmMSFF ZLIB::ZLIB nlohmann_json::nlohmann_json GTest::gtest_main)
 gtest_discover_tests(scene_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS scene)

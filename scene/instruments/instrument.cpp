@@ -14,7 +14,8 @@ constexpr std::string_view kFileKeys[]{"instruments"};
 constexpr std::string_view kInstrumentKeys[]{"law",         "look",          "radius_mm",       "min_radius_mm",
                                              "max_radius_mm", "shaft_radius_mm", "shaft_length_mm", "rpm",
                                              "spin_up_s",   "spin_down_s",   "stall_force_n",   "vibration_band_hz",
-                                             "burrs",       "default_burr",  "suction",         "grasp_slip_n"};
+                                             "burrs",       "default_burr",  "suction",         "grasp_slip_n",
+                                             "blood_suction_ml_per_s", "coagulate_s"};
 constexpr std::string_view kBurrKeys[]{"wear_coefficient", "vibration_scale"};
 // The meshes render/instruments.h draws.
 constexpr std::string_view kLooks[]{"probe", "sucker", "scalpel", "forceps", "needle"};
@@ -69,6 +70,11 @@ InstrumentType readInstrument(const std::string& name, const cfg::Object& o) {
     s.vibration_scale = t.burrs.front().vibration_scale;
   }
   if (s.law == InstrumentLaw::kAspirate) s.suction = o.requiredNumber("suction", 0, 1);
+  if (s.law != InstrumentLaw::kAspirate && o.has("blood_suction_ml_per_s"))
+    o.fail("blood_suction_ml_per_s", "only an aspirator (law \"aspirate\") takes up blood");
+  s.blood_suction_ml_per_s = o.number("blood_suction_ml_per_s", 0, 100, s.blood_suction_ml_per_s);
+  if (s.law != InstrumentLaw::kNone && o.has("coagulate_s")) o.fail("coagulate_s", "only forceps (law \"none\") coagulate");
+  s.coagulate_s = o.number("coagulate_s", 0, 60, s.coagulate_s);
   if (s.law != InstrumentLaw::kNone && o.has("grasp_slip_n")) o.fail("grasp_slip_n", "only forceps (law \"none\") grasp");
   s.grasp_slip_n = o.number("grasp_slip_n", 0, 10, s.grasp_slip_n);
   return t;
@@ -83,9 +89,9 @@ constexpr std::string_view kShipped = R"({
               "burrs": {"cutting": {"wear_coefficient": 0.8, "vibration_scale": 1.0},
                         "diamond": {"wear_coefficient": 0.25, "vibration_scale": 0.5}}},
     "aspirator": {"law": "aspirate", "look": "sucker", "radius_mm": 1.5, "min_radius_mm": 0.5, "max_radius_mm": 3.0,
-                  "shaft_radius_mm": 1.5, "shaft_length_mm": 90, "suction": 0.8},
+                  "shaft_radius_mm": 1.5, "shaft_length_mm": 90, "suction": 0.8, "blood_suction_ml_per_s": 3.0},
     "bipolar": {"law": "none", "look": "forceps", "radius_mm": 1.0, "min_radius_mm": 0.3, "max_radius_mm": 2.0,
-                "shaft_radius_mm": 1.0, "shaft_length_mm": 90, "grasp_slip_n": 0.5},
+                "shaft_radius_mm": 1.0, "shaft_length_mm": 90, "grasp_slip_n": 0.5, "coagulate_s": 1.5},
     "probe": {"law": "none", "look": "probe", "radius_mm": 1.0, "min_radius_mm": 0.3, "max_radius_mm": 3.0,
               "shaft_radius_mm": 0.8, "shaft_length_mm": 80}
   }

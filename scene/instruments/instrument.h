@@ -49,8 +49,10 @@ struct InstrumentSpec {
   double vibration_scale = 1.0;   // the burr's share of the tissue's vibration_n
   // aspirator
   double suction = 0.0;           // 0..1 when the cut button (or pedal) is held
+  double blood_suction_ml_per_s = 0.0;  // the blood (and rinse) it takes up at its tip while on [mL/s]
   // forceps (the bipolar): the grasp, scene/instruments/grasp.h
   double grasp_slip_n = 0.0;      // the most the grasped tissue pulls back before it slips [N]; 0: no grasp
+  double coagulate_s = 0.0;       // held on a bleeding source with the pedal this long, it seals it [s]; 0: cannot
 };
 
 // One entry of config/instruments.json: the spec with its defaults, the range of tip
