@@ -33,7 +33,7 @@ double ProbeScript::duration_s() const noexcept {
 // (ProbeScript).
 constexpr std::string_view kScriptKeys[]{"waypoints", "loop", "max_force_n", "max_stiffness_n_per_mm", "faults", "hand"};
 constexpr std::string_view kHandKeys[]{"mass_kg", "stiffness_n_per_mm", "damping_n_s_per_mm"};
-constexpr std::string_view kWaypointKeys[]{"position_mm", "speed_mm_s", "dwell_s", "cut", "tool"};
+constexpr std::string_view kWaypointKeys[]{"position_mm", "speed_mm_s", "dwell_s", "cut", "tool", "irrigate"};
 constexpr std::string_view kFaultKeys[]{"latency_ticks", "jitter_mm", "drop_probability", "seed", "disconnects"};
 
 ProbeScript ProbeScript::parse(std::string_view text, const std::string& source) {
@@ -48,6 +48,7 @@ ProbeScript ProbeScript::parse(std::string_view text, const std::string& source)
     p.speed_mm_s = w.number("speed_mm_s", 1e-3, 1e4, p.speed_mm_s);
     p.dwell_s = w.number("dwell_s", 0, 1e5, p.dwell_s);
     p.cut = w.flag("cut", p.cut);
+    p.irrigate = w.flag("irrigate", p.irrigate);
     p.tool = int(w.integer("tool", 0, 7, p.tool));
     s.waypoints.push_back(p);
   }
@@ -131,7 +132,7 @@ ProbeState SimProbe::scripted(double t) const noexcept {
     s.position_mm = glm::mix(w[i - 1].position_mm, w[i].position_mm, std::clamp(f, 0.0, 1.0));
     s.velocity_mm_s = (w[i].position_mm - w[i - 1].position_mm) / std::max(seg, 1e-9);
   }
-  s.buttons = w[i].cut ? uint32_t(kButtonCut) : 0u;
+  s.buttons = (w[i].cut ? uint32_t(kButtonCut) : 0u) | (w[i].irrigate ? uint32_t(kButtonIrrigate) : 0u);
   return s;
 }
 

@@ -35,6 +35,7 @@ struct ProbeScript {
     glm::dvec3 position_mm{0.0};
     double speed_mm_s = 20.0;
     bool cut = false;
+    bool irrigate = false;  // the irrigation pedal held on the way here
     double dwell_s = 0.0;
     int tool = -1;  // take up this instrument of the tray on the way here (-1: keep the one in hand)
   };

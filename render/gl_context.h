@@ -80,7 +80,7 @@ class GlContext {
   // Values are GLFW's key codes (letters and digits are their ASCII capitals).
   enum class Key : int {
     kSpace = 32, kMinus = 45, k0 = 48, k1, k2, k3, k4, k5, k6, k7, k8, k9, kPlus = 61,  // the + key without shift
-    kA = 65, kB = 66, kF = 70, kH = 72, kL = 76, kN = 78, kO = 79, kP = 80, kR = 82, kS = 83, kT = 84, kU = 85, kV = 86,
+    kA = 65, kB = 66, kF = 70, kH = 72, kI = 73, kL = 76, kN = 78, kO = 79, kP = 80, kR = 82, kS = 83, kT = 84, kU = 85, kV = 86,
     kEscape = 256, kTab = 258, kRight = 262, kLeft = 263, kDown = 264, kUp = 265, kPageUp = 266, kPageDown = 267,
     kHome = 268, kF1 = 290, kF11 = 300, kF12 = 301,
   };

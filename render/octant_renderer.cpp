@@ -433,7 +433,7 @@ void OctantRenderer::drawInstances(const Llo& llo, const Camera& cam, double ste
 void OctantRenderer::drawDense(const Llo& llo, const Camera& cam, double step, const Frusta& frusta,
                                FrameTarget& target) {
   if (bounds_stale_) {
-    bounds_->rebuild(llo, visible_);
+    bounds_->rebuild(llo, visible_, fluid_ ? fluid_->occupiedBlocks() : std::span<const glm::ivec3>());
     bounds_stale_ = false;
   }
   const glm::dvec3 sp = llo.meta().spacing_mm;
@@ -483,6 +483,10 @@ void OctantRenderer::drawDense(const Llo& llo, const Camera& cam, double step, c
   glUniform3fv(prog.uniform("u_dims"), 1, glm::value_ptr(glm::vec3(dense_->dims())));
   glUniform3fv(prog.uniform("u_texels"), 1, glm::value_ptr(glm::vec3(dense_->texels())));
   glUniform1i(prog.uniform("u_from_near"), from_near ? 1 : 0);
+  const bool fluid = fluid_ && fluid_->made() && !fluid_->occupiedBlocks().empty();
+  glUniform1i(prog.uniform("u_has_fluid"), fluid ? 1 : 0);
+  glUniform1i(prog.uniform("u_fluid"), 10);  // its own unit even when unused: no two sampler types share one
+  if (fluid) glBindTextureUnit(10, fluid_->texture());
   if (light_.on) {
     glBindTextureUnit(5, dense_->gradients());
     glUniform1i(prog.uniform("u_gradients"), 5);
@@ -507,6 +511,15 @@ void OctantRenderer::drawDense(const Llo& llo, const Camera& cam, double step, c
   glBindVertexArray(vao_.get());
   glDrawArraysInstanced(GL_TRIANGLES, 0, GLsizei(unitCube().size()), 1);
   gl::check("OctantRenderer::drawDense");
+}
+
+bool OctantRenderer::setField(const std::vector<FieldVoxel>& picture, size_t* bytes) {
+  if (!dense_) return false;
+  if (!fluid_) fluid_ = std::make_unique<FluidVolume>(dense_->dims(), dense_->texels(), bounds_->blockEdge());
+  const size_t sent = fluid_->update(picture);
+  if (bytes) *bytes = sent;
+  if (fluid_->occupiedChanged()) bounds_stale_ = true;
+  return true;
 }
 
 NaiveRenderer::NaiveRenderer(const Llo& llo)

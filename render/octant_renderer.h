@@ -43,6 +43,7 @@
 #include "render/brick_atlas.h"
 #include "render/cell_table.h"
 #include "render/dense_volume.h"
+#include "render/fluid_volume.h"
 #include "render/ray_bounds.h"
 #include "render/display_order.h"
 #include "render/frame.h"
@@ -143,6 +144,11 @@ class OctantRenderer {
   // subtree). Re-uploads only the affected bricks and the borders that mirror them:
   // without hints, every neighbour of `changed` and `topology`; with them, only those
   // the hints name. Returns the bytes uploaded.
+  // The operating field's picture (scene/field/): the dense renderer draws its blood,
+  // rinse and char; the atlas renderers do not (false). Sends what changed; `bytes` gets
+  // how much. Render thread; GL current; allocates the texture on first use.
+  bool setField(const std::vector<FieldVoxel>& picture, size_t* bytes = nullptr);
+  const FluidVolume* fluid() const noexcept { return fluid_.get(); }
   size_t applyChanges(const Llo& llo, std::span<const uint32_t> changed, std::span<const CodeKey> topology,
                       const BorderHints* hints = nullptr);
 
@@ -217,6 +223,7 @@ class OctantRenderer {
   std::unique_ptr<CellTable> cells_;
   std::unique_ptr<DenseVolume> dense_;  // kDense
   std::unique_ptr<RayBounds> bounds_;
+  std::unique_ptr<FluidVolume> fluid_;
   bool bounds_stale_ = true;
   size_t dense_brick_bytes_ = 0, dense_brick_voxels_ = 0;
   std::vector<RayBounds::Face> faces_in_view_;

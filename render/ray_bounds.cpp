@@ -27,7 +27,7 @@ RayBounds::RayBounds(const Llo& llo, int block_edge)
   gl::check("RayBounds");
 }
 
-void RayBounds::rebuild(const Llo& llo, std::span<const uint8_t> visible) {
+void RayBounds::rebuild(const Llo& llo, std::span<const uint8_t> visible, std::span<const glm::ivec3> extra) {
   std::fill(block_visible_.begin(), block_visible_.end(), uint8_t(0));
   const glm::ivec3 nb = blocks_per_axis_;
   auto index = [&](glm::ivec3 b) { return (size_t(b.z) * size_t(nb.y) + size_t(b.y)) * size_t(nb.x) + size_t(b.x); };
@@ -40,6 +40,10 @@ void RayBounds::rebuild(const Llo& llo, std::span<const uint8_t> visible) {
         const uint32_t leaf = llo.leafAtCell(x, y, z);
         if (leaf != kNoNode && visible[leaf]) block_visible_[index(glm::ivec3(x, y, z) / per_block)] = 1;
       }
+  for (const glm::ivec3& lo : extra) {
+    const glm::ivec3 b = lo / block_edge_;
+    if (glm::all(glm::greaterThanEqual(b, glm::ivec3(0))) && glm::all(glm::lessThan(b, nb))) block_visible_[index(b)] = 1;
+  }
   blocks_.clear();
   faces_.clear();
   for (int z = 0; z < nb.z; ++z)

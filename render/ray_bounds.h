@@ -28,7 +28,9 @@ class RayBounds {
 
   // Re-derives the visible blocks and their outer faces from the LLO's leaves and
   // `visible` (per node: 0 where the transfer function makes it transparent).
-  void rebuild(const Llo& llo, std::span<const uint8_t> visible);
+  // `extra`: blocks' low corners [voxels] to count visible whatever their leaves hold
+  // (the operating field's fluid, which stands where the cuts left nothing).
+  void rebuild(const Llo& llo, std::span<const uint8_t> visible, std::span<const glm::ivec3> extra = {});
 
   // A face to draw: the block's low corner [voxels] and which face (axis * 2 + side,
   // side 1 the high one).

@@ -523,6 +523,10 @@ uniform sampler2D u_bounds;    // r: nearest entry, g: minus the farthest exit
 uniform vec3 u_dims;           // the scan's extent [voxels]
 uniform vec3 u_texels;         // the texture's: the scan and a layer of padding
 uniform int u_from_near;       // 1: a visible block crosses the near plane; start there
+// The operating field (render/fluid_volume.h): R fill, G blood share, B char, over the
+// same texels; u_has_fluid 0 until there is any.
+uniform sampler3D u_fluid;
+uniform int u_has_fluid;
 #if MS_LOD
 // Level of detail (render/level_of_detail.h): each ray samples one mip level, with
 // steps of that level's voxel.
@@ -565,6 +569,8 @@ uint g_l_prev = 0u;
 // there), the label and the point it is shaded with.
 struct March {
   vec4 c;
+  vec4 f;   // the fluid in front of the tissue at this sample: straight colour, opacity
+  vec3 fp;  // where the fluid is sampled [voxels]
   uint shade_label;
   vec3 pg;
   vec3 pv;
@@ -595,7 +601,46 @@ March marchSample(float k) {
   m.shade_label = m.label;
   m.pg = m.pv;
 #endif
+  m.f = vec4(0.0);
+  m.fp = m.pv;
+  if (u_has_fluid != 0) {
+    vec4 fl = textureLod(u_fluid, m.pv * g_inv_dims, 0.0);
+    // Coagulated tissue: browned and blackened where the bipolar sealed it.
+    m.c.rgb = mix(m.c.rgb, vec3(0.16, 0.07, 0.03), 0.85 * fl.b);
+    // Blood is nearly opaque (4 per mm: a millimetre hides what lies under it); rinse
+    // is clear; a diluted pool lies between. Its surface is where the fill passes half.
+    float fill = smoothstep(0.3, 0.6, fl.r);
+    if (fill > 0.0) {
+      float sigma = mix(0.08, 4.0, fl.g * fl.g) * fill;
+      m.f = vec4(mix(vec3(0.80, 0.62, 0.56), vec3(0.40, 0.015, 0.025), fl.g), 1.0 - exp(-sigma * g_step));
+    }
+  }
   return m;
+}
+// The fluid's surface lit: the fill's gradient for its normal (six fetches, only where it
+// shows), a soft diffuse term and a tight, bright highlight: a wet, glossy surface.
+vec3 shadeFluid(vec3 rgb, vec3 p, vec3 L, vec3 V, vec3 H) {
+  vec3 g;
+  for (int a = 0; a < 3; ++a) {
+    vec3 h = vec3(0.0);
+    h[a] = 1.0;
+    g[a] = textureLod(u_fluid, (p + h) * g_inv_dims, 0.0).r - textureLod(u_fluid, (p - h) * g_inv_dims, 0.0).r;
+  }
+  g /= u_spacing;
+  float len = length(g);
+  if (len < 1e-3) return rgb * 0.7;
+  vec3 n = -g / len;
+  if (dot(n, V) < 0.0) n = -n;
+  float diff = max(dot(n, L), 0.0);
+  float spec = 0.7 * pow(max(dot(n, H), 0.0), 60.0);
+  return min(rgb * (0.3 + 0.7 * diff) + vec3(spec), vec3(1.0));
+}
+// Composites sample m (its tissue colour c, shaded or not) behind its fluid.
+void over(inout vec3 acc, inout float alpha, vec4 fluid, vec4 c) {
+  acc += (1.0 - alpha) * fluid.a * fluid.rgb;
+  alpha += (1.0 - alpha) * fluid.a;
+  acc += (1.0 - alpha) * c.a * c.rgb;
+  alpha += (1.0 - alpha) * c.a;
 }
 // After sample m is composited: it is the next segment's start.
 void marchPast(March m) {
@@ -650,23 +695,22 @@ void main() {
   // rather than wherever any one of its rays is shading.
   while (k < k1 && alpha < 0.996) {
     March m = marchSample(k);
-    if ((1.0 - alpha) * m.c.a >= kMinShadeWeight) break;
+    if ((1.0 - alpha) * max(m.c.a, m.f.a) >= kMinShadeWeight) break;
     marchPast(m);
-    acc += (1.0 - alpha) * m.c.a * m.c.rgb;
-    alpha += (1.0 - alpha) * m.c.a;
+    over(acc, alpha, m.f, m.c);
     k += 1.0;
   }
 #endif
   while (k < k1 && alpha < 0.996) {
     March m = marchSample(k);
     marchPast(m);
-    vec4 c = m.c;
+    vec4 c = m.c, f = m.f;
 #if MS_SHADING
-    if ((1.0 - alpha) * c.a >= kMinShadeWeight)
+    if ((1.0 - alpha) * f.a >= kMinShadeWeight) f.rgb = shadeFluid(f.rgb, m.fp, L, -d, H);
+    if ((1.0 - alpha) * (1.0 - f.a) * c.a >= kMinShadeWeight)
       c.rgb = shadeSample(c.rgb, fieldGradient(m.pg, g_inv_dims), m.shade_label, L, -d, H);
 #endif
-    acc += (1.0 - alpha) * c.a * c.rgb;
-    alpha += (1.0 - alpha) * c.a;
+    over(acc, alpha, f, c);
     k += 1.0;
   }
   if (alpha <= 0.0) discard;

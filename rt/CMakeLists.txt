@@ -10,6 +10,7 @@ add_library(rt STATIC
   thread_usage.cpp
   blackbox.cpp
   haptic_loop.cpp
+  field_loop.cpp
 )
 target_include_directories(rt PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rt PUBLIC scene devices microsim_warnings Threads::Threads)

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "rt/alloc_count.h"
+#include "scene/field/field_config.h"
 
 namespace microsim {
 
@@ -91,6 +92,7 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns, int64_t period_error_ns) noexc
   in.edit_room = buffer_.hasRoomFromHaptic();
   const uint8_t tool = tool_.load(std::memory_order_relaxed);
   in.tool = tool < cfg_.tools ? tool : 0;
+  in.irrigate = irrigating_.load(std::memory_order_relaxed);
   // A reset waits for room to send its record, as a cut does.
   in.reset = reset_source_ && in.edit_room && reset_requests_.load(std::memory_order_relaxed) != resets_done_;
   if (in.reset) resets_done_++;
@@ -258,9 +260,10 @@ void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noex
                       (in.edit_room ? kTickEditRoom : 0) | (in.paused ? kTickPaused : 0) |
                       (in.cut_enabled ? kTickCutEnabled : 0) | (clutched_ ? kTickClutch : 0) |
                       (c.in_contact ? kTickInContact : 0));
-    t.events = uint8_t(in.reset ? kTickReset : 0);
+    t.events = uint8_t((in.reset ? kTickReset : 0) | (in.irrigate ? kTickIrrigate : 0));
     t.tool = in.tool;
   }
+  if (cfg_.field_step_ticks > 0 && stats_.ticks % uint64_t(cfg_.field_step_ticks) == 0) sendFieldStep(in, switch_on);
   publishLive(force, c, in);
   if (sound_) publishSound(force, c, in, switch_on);
   stats_.ticks++;
@@ -447,6 +450,24 @@ bool HapticLoop::cut(const ContactResult& c, const TickInput& in, CutRecord& r) 
     stats_.edits_unsent++;  // counted lost by the render side, as the gap in the sequence
   }
   return true;
+}
+
+void HapticLoop::sendFieldStep(const TickInput& in, bool switch_on) noexcept {
+  // Skipped, as a cut is, where the rings had no room as the tick began (the same on a
+  // replay); paused, the field stands still too.
+  if (!in.edit_room || in.paused) return;
+  CutRecord r;
+  r.kind = CutRecord::kField;
+  r.tick = stats_.ticks;
+  r.time_ns = in.now_ns;
+  for (int a = 0; a < 3; ++a) r.centre_mm[a] = float(last_proxy_mm_[a]);
+  r.radius_mm = float(instrument(in.tool).tip_radius_mm);
+  r.dt_s = float(double(cfg_.field_step_ticks) * double(cfg_.period_ns) * 1e-9);
+  r.tool = in.tool;
+  const bool irrigate = in.irrigate || (have_state_ && (state_.buttons & kButtonIrrigate));
+  r.law = uint8_t((switch_on && !safe_ && !clutched_ ? kFieldSwitchOn : 0) | (irrigate ? kFieldIrrigate : 0));
+  r.sequence = cut_sequence_;
+  (void)buffer_.publishFieldFromHaptic(r);
 }
 
 ToolState HapticLoop::publishTool(const ContactResult& c, const glm::dvec3& force, int64_t now, uint8_t in_hand) noexcept {

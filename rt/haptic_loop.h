@@ -55,6 +55,9 @@ struct HapticConfig {
   // device is; the first report sets the offset as closing the clutch would.
   bool has_start_tool = false;
   glm::dvec3 start_tool_mm{0.0};
+  // The operating field (scene/field/): every this many ticks a kField record goes to the
+  // scene buffer's field ring, with the tool tip, its pedal and the irrigation; 0: none.
+  int field_step_ticks = 0;
 };
 
 struct HapticStats {
@@ -90,6 +93,7 @@ struct TickInput {
   bool edit_room = true;   // the edit ring had room (a cut is never made that cannot be sent)
   bool reset = false;      // console: put the scene back to the session's start first (resetFrom)
   uint8_t tool = 0;        // the instrument in hand (HapticConfig's tools; T changes it)
+  bool irrigate = false;   // console: the rinse runs (as the irrigation pedal, kButtonIrrigate, does)
 };
 
 // What the console shows of the running session, from the haptic thread (plain data).
@@ -186,6 +190,9 @@ class HapticLoop {
   // The instrument in hand (console, any thread): from the next tick it touches and
   // cuts with that instrument's shape and law. Values past HapticConfig::tools are ignored.
   void setTool(uint8_t tool) noexcept { tool_.store(tool, std::memory_order_relaxed); }
+  // Irrigation from the console (any thread): the rinse runs from the next tick while on.
+  void setIrrigating(bool on) noexcept { irrigating_.store(on, std::memory_order_relaxed); }
+  bool irrigating() const noexcept { return irrigating_.load(std::memory_order_relaxed); }
 
  private:
   void run();
@@ -193,6 +200,7 @@ class HapticLoop {
   IoStatus applyReading(const TickInput& in) noexcept;  // timeouts, maps to the scene, applies the clutch
   bool updateSafety(IoStatus st, bool paused) noexcept;  // safe state on a fault or a pause; true when a fault began
   bool cut(const ContactResult& c, const TickInput& in, CutRecord& sent) noexcept;  // true: a record was sent
+  void sendFieldStep(const TickInput& in, bool switch_on) noexcept;  // every field_step_ticks: a kField record
   glm::dvec3 shapeForce(const ContactResult& c, const TickInput& in, bool switch_on) noexcept;  // vibration, give-way limit
   void takeUp(uint8_t tool) noexcept;  // the shape of the instrument in hand
   glm::dvec3 toolAxis() const noexcept;  // the shaft's direction, tip to handle
@@ -224,7 +232,7 @@ class HapticLoop {
   int no_data_ticks_ = 0, since_recovery_ = 0;
   uint32_t cut_sequence_ = 0;
   uint8_t last_fault_ = 0;
-  std::atomic<bool> running_{false}, stop_{false}, cut_enabled_{true}, paused_{false};
+  std::atomic<bool> running_{false}, stop_{false}, cut_enabled_{true}, paused_{false}, irrigating_{false};
   std::atomic<uint8_t> tool_{0};
   const InstrumentSpec& instrument(uint8_t tool) const noexcept {
     return cfg_.instruments[tool < cfg_.tools ? tool : 0];

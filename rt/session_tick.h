@@ -21,7 +21,8 @@ enum SessionTickFlag : uint8_t {
 };
 
 enum SessionTickEvent : uint8_t {
-  kTickReset = 1u << 0,  // input: the scene went back to the session's start before this tick (console)
+  kTickReset = 1u << 0,     // input: the scene went back to the session's start before this tick (console)
+  kTickIrrigate = 1u << 1,  // input: the console's irrigation was on
 };
 
 struct SessionTick {

@@ -109,18 +109,30 @@ SessionMetrics MetricsAccumulator::finish(const Running& r, const RemovalCounts&
   m.efficiency = cfg_.efficiency_ref_mm3_per_mm > 0.0
                      ? 100.0 * std::min(1.0, m.tumour_per_path_mm3_per_mm / cfg_.efficiency_ref_mm3_per_mm)
                      : 0.0;
+  m.critical_removed_mm3 = double(critical) * voxel_mm3_;
+  m.composite = compositeScore(m, cfg_);
+  return m;
+}
+
+double compositeScore(const SessionMetrics& m, const ScoringConfig& cfg) noexcept {
   // The composite weighs the harm against the work done: the tumour removed, scaled down
   // by the healthy tissue lost per mm³ of tumour (a critical tissue's counted
-  // critical_weight times), the time over the force limits and the critical contacts,
-  // and (a little) by efficiency. Nothing removed scores 0.
-  const double harm_mm3 = m.healthy_removed_mm3 + (cfg_.critical_weight - 1.0) * double(critical) * voxel_mm3_;
-  const double ratio = harm_mm3 / std::max(m.tumour_removed_mm3, voxel_mm3_);
+  // critical_weight times, and each mL of blood lost as blood_harm_mm3_per_ml), the time
+  // over the force limits and the critical contacts, and (a little) by efficiency.
+  // Nothing removed scores 0.
+  const double harm_mm3 = m.healthy_removed_mm3 + (cfg.critical_weight - 1.0) * m.critical_removed_mm3 +
+                          cfg.blood_harm_mm3_per_ml * m.blood_loss_ml;
+  const double tumour_mm3 = m.tumour_removed_fraction > 0.0 ? m.tumour_removed_mm3 : 0.0;
+  const double ratio = harm_mm3 / std::max(tumour_mm3, 1e-3);
   const auto halving = [](double used, double ref) { return ref > 0.0 ? 1.0 / (1.0 + used / ref) : 1.0; };
-  m.composite = 100.0 * m.tumour_removed_fraction * halving(ratio, cfg_.harm_ratio_ref) *
-                halving(m.over_limit_s, cfg_.over_limit_budget_s) *
-                halving(double(m.critical_contacts), cfg_.contact_budget) *
-                (1.0 - cfg_.efficiency_share + cfg_.efficiency_share * m.efficiency / 100.0);
-  return m;
+  return 100.0 * m.tumour_removed_fraction * halving(ratio, cfg.harm_ratio_ref) * halving(m.over_limit_s, cfg.over_limit_budget_s) *
+         halving(double(m.critical_contacts), cfg.contact_budget) *
+         (1.0 - cfg.efficiency_share + cfg.efficiency_share * m.efficiency / 100.0);
+}
+
+void addBloodLoss(SessionMetrics& m, double blood_loss_ml, const ScoringConfig& cfg) noexcept {
+  m.blood_loss_ml = blood_loss_ml;
+  m.composite = compositeScore(m, cfg);
 }
 
 SessionMetrics MetricsAccumulator::total() const noexcept {

@@ -33,6 +33,8 @@ struct ScoringConfig {
   // efficiency can take away.
   double harm_ratio_ref = 0.25;
   double critical_weight = 10.0;
+  // A mL of blood lost counts as this much healthy tissue removed [mm³ per mL].
+  double blood_harm_mm3_per_ml = 100.0;
   double efficiency_share = 0.25;
   // Efficiency is 100 at this much tumour removed per mm of tool-tip path.
   double efficiency_ref_mm3_per_mm = 2.0;
@@ -71,9 +73,16 @@ struct SessionMetrics {
   double path_length_mm = 0.0;
   double tumour_per_path_mm3_per_mm = 0.0;
   uint32_t cut_activations = 0, clutch_activations = 0;
+  double critical_removed_mm3 = 0.0;                   // of critical tissue (the vessel), also in healthy
+  double blood_loss_ml = 0.0;                          // the operating field's (addBloodLoss); 0 without one
   // scores, 0..100
   double quality = 0.0, safety = 0.0, efficiency = 0.0, composite = 0.0;
 };
+
+// The composite score of m's figures (docs/METRICS.md). Pure.
+double compositeScore(const SessionMetrics& m, const ScoringConfig& cfg) noexcept;
+// The operating field's blood loss [mL] into m, and the composite again with it.
+void addBloodLoss(SessionMetrics& m, double blood_loss_ml, const ScoringConfig& cfg) noexcept;
 
 class MetricsAccumulator {
  public:

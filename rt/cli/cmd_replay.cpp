@@ -101,6 +101,11 @@ void addReplayCommand(CLI::App& app, Runner& run) {
           {"score", r.score.score},
           {"recorded_score", rec ? nlohmann::json(rec->score) : nlohmann::json(nullptr)},
           {"tumour_removed_fraction", r.score.tumour_removed_fraction},
+          {"field_checksum", r.field ? nlohmann::json(r.field_checksum) : nlohmann::json(nullptr)},
+          {"recorded_field_checksum", rec && !rec->final_field_checksum.empty() ? nlohmann::json(rec->final_field_checksum)
+                                                                                 : nlohmann::json(nullptr)},
+          {"field_match", r.fieldMatches()},
+          {"bleeding", r.field ? fieldJson(r.field_metrics, {}, r.field_checksum, r.tissue_names) : nullptr},
           {"match", r.matches()},
           {"window", window},
           {"metrics", metricsJson(r.metrics, r.tissue_names)},
@@ -112,6 +117,7 @@ void addReplayCommand(CLI::App& app, Runner& run) {
                     (unsigned long long)r.recorded_ticks, r.meta.scenario_path.c_str(), r.meta.trainee.c_str());
         std::printf("LLO checksum %s, score %.6g\n", r.llo_checksum.c_str(), r.score.score);
         std::printf("metrics: %s\n", metricsLine(r.metrics).c_str());
+        if (r.field) std::printf("field checksum %s: %s\n", r.field_checksum.c_str(), fieldLine(r.field_metrics).c_str());
         for (const SessionEvent& e : r.events) {
           const std::string kind = e.kind;
           if (kind == "over-limit" || kind == "critical-contact" || kind == "fault" || kind == "dropped")
@@ -121,6 +127,7 @@ void addReplayCommand(CLI::App& app, Runner& run) {
           std::printf("the session did not end cleanly (killed?): no recorded end state to compare with\n");
         } else {
           std::printf("recorded:     %s, score %.6g\n", rec->final_llo_checksum.c_str(), rec->score);
+          if (!rec->final_field_checksum.empty()) std::printf("recorded field checksum %s\n", rec->final_field_checksum.c_str());
           std::printf("%s\n", r.matches() ? "bit-identical to the live session"
                                           : "DIFFERENT from the live session (see ticks_differing in --json)");
         }

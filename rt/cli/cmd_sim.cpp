@@ -211,6 +211,12 @@ nlohmann::json report(const SimResult& r) {
           {"metrics", metricsJson(r.metrics, r.tissue_names, r.force_from_contact_model)},
           {"metric_windows", metricWindowsJson(r.metric_windows, r.tissue_names)},
           {"instruments", instrumentsJson(r)},
+          {"bleeding", r.field ? fieldJson(r.field_metrics, r.field_sources, r.field_checksum, r.tissue_names) : nullptr},
+          {"field_thread",
+           r.field ? nlohmann::json{{"records", r.field_records},
+                                    {"records_lost", r.field_lost},
+                                    {"step_us", {{"p50", r.field_step_p50_us}, {"p99", r.field_step_p99_us}}}}
+                   : nlohmann::json(nullptr)},
           {"recording", recording(r)},
           {"late_ticks", lateTicks(h.late)},
           {"score",
@@ -402,6 +408,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
             res.score.score, 100.0 * res.score.tumour_removed_fraction, res.score.tumour_removed_mm3,
             res.score.healthy_removed_mm3, res.score.approach_removed_mm3);
         std::printf("metrics: %s\n", metricsLine(res.metrics).c_str());
+        if (res.field) std::printf("bleeding: %s\n", fieldLine(res.field_metrics).c_str());
         if (res.paged)
           std::printf("texture: the scan is over the %.0f MB texture budget; the paged brick atlas sent %zu bricks and "
                       "evicted %zu\n",

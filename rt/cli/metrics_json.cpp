@@ -30,6 +30,7 @@ nlohmann::json metricsJson(const SessionMetrics& m, const std::vector<std::strin
             {"force_integral_n_s", m.force_integral_n_s},
             {"over_limit_s", m.over_limit_s},
             {"over_limit_s_per_tissue", perTissue(m.over_limit_s_per_label, names)},
+            {"blood_loss_ml", m.blood_loss_ml},
             {"force_from_contact_model", force_from_contact_model}}},
           {"efficiency",
            {{"path_length_mm", m.path_length_mm},
@@ -43,6 +44,50 @@ nlohmann::json metricWindowsJson(const std::vector<SessionMetrics>& w, const std
   nlohmann::json j = nlohmann::json::array();
   for (const SessionMetrics& m : w) j.push_back(metricsJson(m, names));
   return j;
+}
+
+nlohmann::json fieldJson(const FieldMetrics& m, const std::vector<BleedingSource>& sources, const std::string& checksum,
+                         const std::vector<std::string>& names) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const BleedingSource& s : sources) {
+    const char* state = s.state == BleedingSource::kOpen         ? "open"
+                        : s.state == BleedingSource::kCoagulated ? "coagulated"
+                        : s.state == BleedingSource::kStopped    ? "stopped"
+                                                                 : "reset";
+    list.push_back({{"tissue", s.label < names.size() ? names[s.label] : std::to_string(s.label)},
+                    {"kind", s.vessel ? "vessel" : "ooze"},
+                    {"at_mm", {s.at_mm[0], s.at_mm[1], s.at_mm[2]}},
+                    {"opened_s", s.opened_s},
+                    {"state", state},
+                    {"controlled_s", s.controlled_s >= 0.0 ? nlohmann::json(s.controlled_s) : nlohmann::json(nullptr)},
+                    {"time_to_control_s", s.controlled_s >= 0.0 ? nlohmann::json(s.controlled_s - s.opened_s) : nlohmann::json(nullptr)},
+                    {"flow_ml_per_s", s.flow_ml_s}});
+  }
+  return {{"blood_loss_ml", m.blood_loss_ml},
+          {"in_field_ml", m.in_field_ml},
+          {"suctioned_ml", m.suctioned_ml},
+          {"runoff_ml", m.runoff_ml},
+          {"rinse_ml", m.rinse_ml},
+          {"tumour_hidden_s", m.tumour_hidden_s},
+          {"sources_opened", m.sources_opened},
+          {"sources_open", m.sources_open},
+          {"coagulated", m.coagulated},
+          {"stopped", m.stopped},
+          {"mean_time_to_control_s", m.mean_control_s},
+          {"max_time_to_control_s", m.max_control_s},
+          {"steps", m.steps},
+          {"checksum", checksum},
+          {"sources", list}};
+}
+
+std::string fieldLine(const FieldMetrics& m) {
+  char b[240];
+  std::snprintf(b, sizeof b,
+                "blood lost %.2f mL (%.2f standing, %.2f suctioned, %.2f ran off); %d sources opened, %d coagulated, %d "
+                "stopped, %d open; control in %.1f s mean; tumour hidden %.1f s",
+                m.blood_loss_ml, m.in_field_ml, m.suctioned_ml, m.runoff_ml, m.sources_opened, m.coagulated, m.stopped,
+                m.sources_open, m.mean_control_s, m.tumour_hidden_s);
+  return b;
 }
 
 std::string metricsLine(const SessionMetrics& m) {

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "scene/field/operating_field.h"
 #include "scene/metrics.h"
 
 namespace microsim::cli {
@@ -13,6 +14,10 @@ namespace microsim::cli {
 // force_from_contact_model: the device rendered no force, so the force metrics are
 // those of the force the contact computed (marked so in the JSON).
 nlohmann::json metricsJson(const SessionMetrics& m, const std::vector<std::string>& names, bool force_from_contact_model = false);
+// The operating field's figures and sources (docs/METRICS.md), and a line of them.
+nlohmann::json fieldJson(const FieldMetrics& m, const std::vector<BleedingSource>& sources, const std::string& checksum,
+                         const std::vector<std::string>& names);
+std::string fieldLine(const FieldMetrics& m);
 nlohmann::json metricWindowsJson(const std::vector<SessionMetrics>& w, const std::vector<std::string>& names);
 std::string metricsLine(const SessionMetrics& m);
 

@@ -269,6 +269,10 @@ void writeSummary(hid_t f, const SessionSummary& s, const std::string& path) {
   putDouble(f, "approach_removed_mm3", s.approach_removed_mm3, path);
   putUint(f, "edits_sent", s.edits_sent, path);
   putText(f, "ended_utc", s.ended_utc, path);
+  if (!s.final_field_checksum.empty()) {
+    putText(f, "final_field_checksum", s.final_field_checksum, path);
+    putDouble(f, "blood_loss_ml", s.blood_loss_ml, path);
+  }
 }
 
 SessionSummary readSummary(const AttrReader& r) {
@@ -284,6 +288,10 @@ SessionSummary readSummary(const AttrReader& r) {
   s.approach_removed_mm3 = r.number("approach_removed_mm3");
   s.edits_sent = r.count("edits_sent");
   s.ended_utc = r.text("ended_utc");
+  if (r.has("final_field_checksum")) {
+    s.final_field_checksum = r.text("final_field_checksum");
+    s.blood_loss_ml = r.number("blood_loss_ml");
+  }
   return s;
 }
 

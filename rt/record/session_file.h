@@ -51,6 +51,10 @@ struct SessionSummary {
   double score = 0.0, tumour_removed_fraction = 0.0, healthy_removed_mm3 = 0.0, approach_removed_mm3 = 0.0;
   uint64_t edits_sent = 0;
   std::string ended_utc;
+  // The operating field at the end (scene/field/): its checksum ("" : a session without
+  // one, or recorded before there was one) and the blood lost [mL].
+  std::string final_field_checksum;
+  double blood_loss_ml = 0.0;
 };
 
 struct SessionEvent {

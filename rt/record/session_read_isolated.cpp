@@ -38,6 +38,8 @@ void eachSummaryField(SessionSummary& s, Text text, Num num) {
   num(s.approach_removed_mm3);
   num(s.edits_sent);
   text(s.ended_utc);
+  text(s.final_field_checksum);
+  num(s.blood_loss_ml);
 }
 
 std::string encode(SessionRecording& r) {

@@ -44,12 +44,13 @@ std::optional<ControlCommand> commandForKey(const GlContext::KeyPress& k) {
     case K::kF11: return ControlCommand{Command::kToggleFullscreen, k.shift ? 1 : 0};
     case K::kB: return ControlCommand{Command::kBlackBoxDump};
     case K::kT: return ControlCommand{Command::kNextTool};
+    case K::kI: return ControlCommand{Command::kToggleIrrigation};
     default: return std::nullopt;
   }
 }
 
 std::span<const KeyHelp> keyHelp() {
-  static constexpr std::array<KeyHelp, 16> kHelp{{
+  static constexpr std::array<KeyHelp, 17> kHelp{{
       {"P, Space", "pause / resume (the probe goes safe: no force, no cut)"},
       {"Shift+R", "reset the scene to the session's start"},
       {"1 .. 9", "hide / show that tissue label (planning)"},
@@ -61,6 +62,7 @@ std::span<const KeyHelp> keyHelp() {
       {"Home", "microscope back to the scenario's view"},
       {"mouse, left button", "with --device mouse: the tool, and cut"},
       {"T", "the next instrument on the scenario's tray"},
+      {"I", "irrigation on / off (rinse at the tip; the aspirator takes it up)"},
       {"H, F1", "this help"},
       {"U", "HUD on / off"},
       {"F11, Shift+F11", "the microscope window, the console: full screen or back"},

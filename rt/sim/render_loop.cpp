@@ -125,6 +125,7 @@ void RenderLoop::governFrame(double frame_ms) {
 }
 
 void RenderLoop::makeRenderer() {
+  field_version_ = 0;  // a new renderer takes the field's picture afresh
   renderer_ =
       std::make_unique<OctantRenderer>(llo_, Proxies::kAuto, 0, cfg_.atlas_borders,
                                        cfg_.texture_budget ? cfg_.texture_budget : kDefaultTextureBudget);
@@ -179,6 +180,30 @@ void RenderLoop::applyEdits(std::vector<int64_t>* made_ns) {
   if (n > 0 && renderer_) {
     stats_.bytes_uploaded_for_cuts += renderer_->applyChanges(llo_, changes_.leaves, changes_.split_roots);
     stats_.frames_with_cuts++;
+  }
+}
+
+void RenderLoop::applyField() {
+  if (!cfg_.field || !renderer_) return;
+  uint64_t version = 0;
+  const std::vector<FieldVoxel>& pic = cfg_.field->take(&version);
+  if (version == field_version_) return;
+  field_version_ = version;
+  size_t bytes = 0;
+  if (!renderer_->setField(pic, &bytes)) return;
+  stats_.field_pictures++;
+  stats_.bytes_uploaded_for_field += bytes;
+  // Each block that changed is damage, as a cut's sphere is.
+  const FluidVolume* f = renderer_->fluid();
+  const glm::dvec3 sp = llo_.meta().spacing_mm;
+  const double edge = double(f->blockEdge());
+  for (const glm::ivec3& lo : f->changedBlocks()) {
+    CutRecord r;
+    const glm::dvec3 c = (glm::dvec3(lo) + 0.5 * edge) * sp;
+    for (int a = 0; a < 3; ++a) r.centre_mm[a] = float(c[a]);
+    r.radius_mm = float(0.8660254 * edge * std::max({sp.x, sp.y, sp.z}) + std::max({sp.x, sp.y, sp.z}));
+    r.kind = CutRecord::kField;
+    frame_cuts_.push_back(r);
   }
 }
 
@@ -274,6 +299,7 @@ bool RenderLoop::keyDown(LoopKey k) const {
 void RenderLoop::drain() {
   ensureGl();
   applyEdits(nullptr);
+  applyField();
 }
 
 std::vector<Instrument> RenderLoop::instruments() const {
@@ -342,6 +368,7 @@ void RenderLoop::frame(std::vector<int64_t>& made_ns) {
   };
   made_ns.clear();
   applyEdits(&made_ns);
+  applyField();
   renderer_->beginFrame();  // the eyes and the supervisor's band: one frame of a paged atlas
   missing_this_frame_ = 0;
   ToolState t;

@@ -19,10 +19,12 @@
 #include "render/instruments.h"
 #include "render/transfer_function.h"
 #include "rt/blackbox.h"
+#include "rt/latest_picture.h"
 #include "rt/scene_buffer.h"
 #include "rt/sim/controls.h"
 #include "rt/sim/frame_governor.h"
 #include "rt/sim/screens.h"
+#include "scene/field/operating_field.h"
 #include "scene/instruments/wear.h"
 #include "scene/tissue.h"
 
@@ -62,6 +64,8 @@ struct RenderLoopConfig {
   DisplayConfig display;
   double convergence_mm = 0.0;     // stereo: the eyes converge this far along the view; 0: at its target
   const Llo* reset_llo = nullptr;  // a kReset record puts the view back to this (the session's start)
+  // The operating field's newest picture (rt/field_loop.h), drawn in both views; nullptr: none.
+  LatestPicture<FieldVoxel>* field = nullptr;
   ControlQueue* controls = nullptr;  // window: keys and the mouse's view gestures become commands here
   ScreenContent* content = nullptr;  // window: the HUD and console panels; nullptr: the views alone
   bool phase_timing = false;         // time each phase of a frame (a GL finish after each): timing runs
@@ -78,6 +82,7 @@ struct RenderStats {
   uint64_t frames = 0, edits_applied = 0, frames_with_cuts = 0;
   uint64_t edits_lost = 0;  // records that never came or did not fit this copy (rt/edit_ledger.h)
   uint64_t bytes_uploaded_for_cuts = 0;
+  uint64_t field_pictures = 0, bytes_uploaded_for_field = 0;  // the operating field's pictures taken, and their uploads
   uint64_t late_frames = 0;
   uint64_t incremental_frames = 0;     // microscope frames redrawn in part
   uint64_t supervisor_frames = 0;      // frames that redrew the supervisor's view
@@ -171,6 +176,7 @@ class RenderLoop {
   void ensureGl();
   void makeRenderer();  // the octant renderer over llo_, with the view's TF and light
   void applyEdits(std::vector<int64_t>* made_ns);
+  void applyField();  // the field's newest picture to the renderer, its blocks as damage
   std::vector<Instrument> instruments() const;
   void frame(std::vector<int64_t>& made_ns);
   void handleInput();
@@ -213,7 +219,8 @@ class RenderLoop {
   bool changed_ = true;  // this frame: a cut, the tool, the view or the window changed the picture
   std::vector<Instrument> last_inst_;  // the tools as the last frame had them
   uint64_t super_bands_drawn_ = 0;     // the supervisor's bands, one each time it is drawn
-  std::vector<CutRecord> frame_cuts_;  // the cuts applied this frame
+  std::vector<CutRecord> frame_cuts_;  // the cuts applied this frame (and the field's changed blocks, as spheres)
+  uint64_t field_version_ = 0;         // the field's picture the renderer holds
   double redrawn_sum_ = 0.0;
   void drawEye(int eye, const Camera& cam, const std::vector<Instrument>& inst, FrameTarget& target);
   double mouse_depth_mm_ = 0.0;

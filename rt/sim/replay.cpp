@@ -39,6 +39,7 @@ TickInput inputOf(const SessionTick& t, const SessionMeta& m) {
   in.cut_enabled = t.flags & kTickCutEnabled;
   in.edit_room = t.flags & kTickEditRoom;
   in.reset = t.events & kTickReset;
+  in.irrigate = t.events & kTickIrrigate;
   in.tool = t.tool;
   return in;
 }
@@ -86,6 +87,7 @@ HapticConfig replayConfigFor(const SessionMeta& m, const ReplayStart& st) {
   hc.blackbox_ticks = 16;  // nothing reads it here
   hc.has_start_tool = st.has_start_tool;
   hc.start_tool_mm = st.start_tool_mm;
+  hc.field_step_ticks = st.scenario.bleeding.enabled ? st.scenario.bleeding.step_ticks : 0;
   return hc;
 }
 
@@ -142,6 +144,13 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
   loop.recordInto(nullptr, rec.meta.start_monotonic_ns);
   const Llo reset_snapshot = st.llo;
   loop.resetFrom(&reset_snapshot);
+  // The operating field, on the same records in the same order: it ends where the
+  // session's did, bit for bit.
+  std::optional<OperatingField> field;
+  if (st.scenario.bleeding.enabled) {
+    buffer.enableField();
+    field.emplace(reset_snapshot, tissues, fieldConfigFor(st.scenario, rec.meta.period_ns), st.scenario.spare_bricks);
+  }
   const glm::dvec3 sp = st.llo.meta().spacing_mm;
   MetricsAccumulator metrics(tissues, st.initial, sp.x * sp.y * sp.z, st.scenario.scoring);
   loop.measureInto(&metrics);
@@ -173,6 +182,8 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
     CutRecord r;
     while (buffer.consumeEditFromRender(r)) {
     }
+    if (field)
+      while (buffer.consumeFromField(r)) field->apply(r);
     SoundParams p;
     if (track && sound.read(p) && track->due(p)) {
       const glm::dvec3 tip(out.tool_mm[0], out.tool_mm[1], out.tool_mm[2]);
@@ -188,6 +199,13 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
     if (opts.on_progress && i % 1000 == 0) opts.on_progress(s, total_s);
   }
   finishReplay(res, loop, metrics, st, st.llo, buffer.editsSent());
+  if (field) {
+    res.field = true;
+    res.field_metrics = field->metrics();
+    res.field_checksum = field->checksum();
+    addBloodLoss(res.metrics, res.field_metrics.blood_loss_ml, st.scenario.scoring);
+    res.score.score = res.metrics.composite;
+  }
   if (track) {
     if (!track->finish()) throw std::runtime_error("writing " + opts.audio_out + " failed (disk full?)");
     res.audio_seconds = double(track->samples()) / SoundTrack::kSampleRate;

@@ -14,6 +14,7 @@
 
 #include "rt/record/session_file.h"
 #include "rt/sim/scenario.h"
+#include "scene/field/operating_field.h"
 #include "scene/llo.h"
 #include "scene/tissue.h"
 #include "scene/metrics.h"
@@ -43,8 +44,18 @@ struct ReplayResult {
   std::vector<std::string> tissue_names;  // labels 0..kMetricLabels-1
   uint64_t edits = 0;
   std::vector<SessionEvent> events;  // as recorded
+  // The operating field as the replay left it (when the scenario has one).
+  bool field = false;
+  FieldMetrics field_metrics;
+  std::string field_checksum;
+  // The field is compared where the recording kept its checksum (sessions recorded
+  // before the field was made did not).
+  bool fieldMatches() const noexcept {
+    return !recorded || recorded->final_field_checksum.empty() || recorded->final_field_checksum == field_checksum;
+  }
   bool matches() const noexcept {
-    return recorded && ticks_differing == 0 && llo_checksum == recorded->final_llo_checksum && score.score == recorded->score;
+    return recorded && ticks_differing == 0 && llo_checksum == recorded->final_llo_checksum && score.score == recorded->score &&
+           fieldMatches();
   }
 };
 

@@ -17,13 +17,16 @@ namespace {
 constexpr std::string_view kScenarioKeys[]{"name",        "tissues",      "tf",            "microscope_tf", "encode",
                                            "tool",        "spare_nodes",  "spare_bricks",  "atlas_borders", "classification", "variants", "texture_budget_mb",
                                            "blackbox_seconds", "gpio", "scoring", "display", "tools", "instruments",
-                                           "min_island_voxels", "audio"};
+                                           "min_island_voxels", "audio", "bleeding"};
+constexpr std::string_view kBleedingKeys[]{"enabled",  "gravity",  "step_hz",         "irrigation_ml_per_s",
+                                           "reach_mm", "merge_mm", "vessel_radius_mm"};
 constexpr std::string_view kAudioKeys[]{"volume", "proximity_tone", "proximity_hz", "force_tone", "force_hz"};
 constexpr std::string_view kDisplayKeys[]{"layout",          "stereo",          "eye_width",          "eye_height",
                                           "console_width",   "console_height",  "microscope_monitor", "console_monitor",
                                           "microscope_fullscreen", "console_fullscreen", "convergence_mm", "warn_distance_mm"};
 constexpr std::string_view kScoringKeys[]{"window_s",           "harm_ratio_ref",      "critical_weight", "efficiency_share",
-                                          "healthy_budget_mm3", "over_limit_budget_s", "contact_budget",  "efficiency_ref_mm3_per_mm"};
+                                          "healthy_budget_mm3", "over_limit_budget_s", "contact_budget",  "efficiency_ref_mm3_per_mm",
+                                          "blood_harm_mm3_per_ml"};
 constexpr std::string_view kEncodeKeys[]{"min_edge", "variance", "threshold"};
 constexpr std::string_view kToolKeys[]{"kind", "radius_mm", "shaft_radius_mm", "shaft_length_mm", "burr"};
 constexpr std::string_view kVariantKeys[]{"volume",       "labels",     "brain_mask", "tumour",
@@ -167,6 +170,7 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
     c.window_s = o.number("window_s", 0.5, 600, c.window_s);
     c.harm_ratio_ref = o.number("harm_ratio_ref", 0.001, 1000, c.harm_ratio_ref);
     c.critical_weight = o.number("critical_weight", 1, 1000, c.critical_weight);
+    c.blood_harm_mm3_per_ml = o.number("blood_harm_mm3_per_ml", 0, 1e6, c.blood_harm_mm3_per_ml);
     c.efficiency_share = o.number("efficiency_share", 0, 1, c.efficiency_share);
     c.healthy_budget_mm3 = o.number("healthy_budget_mm3", 0, 1e7, c.healthy_budget_mm3);
     c.over_limit_budget_s = o.number("over_limit_budget_s", 0, 1e5, c.over_limit_budget_s);
@@ -277,6 +281,26 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
   s.probe_script = chosen->probe_script;
   s.microscope = chosen->microscope;
   s.supervisor = chosen->supervisor;
+  // The operating field: what the scenario says, the vessel's lumen from the vessel it draws.
+  FieldConfig& f = s.bleeding;
+  if (chosen->vessel) f.vessel_radius_mm = chosen->vessel->radius_mm;
+  if (top.has("bleeding")) {
+    const cfg::Object b = top.child("bleeding", kBleedingKeys);
+    f.enabled = b.flag("enabled", f.enabled);
+    if (b.has("gravity")) {
+      const glm::dvec3 g = b.vec3("gravity", -1.0, 1.0);
+      if (!(glm::length(g) > 0.1)) b.fail("gravity", "a direction is needed: [x, y, z], not all zero");
+      f.gravity = glm::normalize(g);
+    }
+    const double hz = b.number("step_hz", 30.0, 1000.0, 50.0);
+    f.step_ticks = std::max(1, int(std::lround(1000.0 / hz)));
+    f.irrigation_ml_per_s = b.number("irrigation_ml_per_s", 0.0, 100.0, f.irrigation_ml_per_s);
+    f.reach_mm = b.number("reach_mm", 0.0, 20.0, f.reach_mm);
+    f.merge_mm = b.number("merge_mm", 0.0, 100.0, f.merge_mm);
+    f.vessel_radius_mm = b.number("vessel_radius_mm", 0.05, 20.0, f.vessel_radius_mm);
+  }
+  for (size_t i = 0; i < s.tools.size() && i < f.tools.size(); ++i)
+    f.tools[i] = {s.tools[i].spec.tip_radius_mm, s.tools[i].spec.blood_suction_ml_per_s, s.tools[i].spec.coagulate_s};
   return s;
 }
 

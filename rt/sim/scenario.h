@@ -15,6 +15,7 @@
 #include "render/preintegration.h"
 #include "render/instruments.h"
 #include "rt/audio/instrument_synth.h"
+#include "scene/field/field_config.h"
 #include "rt/sim/screens.h"
 #include "scene/instruments/instrument.h"
 #include "scene/llo.h"
@@ -78,6 +79,10 @@ struct Scenario {
   double convergence_mm = 0.0;     // stereo: the eyes converge this far along the view (0: at the microscope's target)
   double warn_distance_mm = 3.0;   // HUD: warn when the tool tip is this near a critical structure
   SynthSettings audio;             // the instruments' sound: volume, the warning tones (rt/audio/instrument_synth.h)
+  // The operating field (scene/field/): gravity, its step, irrigation; the tools' parts
+  // filled from `tools`, the vessel's lumen from the variant's vessel. Its step_ticks
+  // assume the 1 kHz haptic period.
+  FieldConfig bleeding;
   std::string file;               // where it was read from
 };
 

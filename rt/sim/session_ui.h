@@ -15,6 +15,7 @@
 
 #include "rt/haptic_loop.h"
 #include "rt/sim/controls.h"
+#include "scene/field/operating_field.h"
 #include "render/camera.h"
 #include "render/transfer_function.h"
 #include "rt/sim/screens.h"
@@ -39,6 +40,8 @@ struct SessionHealth {
   uint64_t edits_lost = 0, recording_dropped = 0;
   bool recording = false;
   double render_scale = 1.0;  // the eyes' (the frame-time governor's pick)
+  bool field = false;         // the operating field runs: its figures so far
+  FieldMetrics field_metrics;
 };
 
 class SessionUi final : public ScreenContent {

@@ -16,6 +16,7 @@
 #include "devices/usb_probe.h"
 #include "devices/mouse_probe.h"
 #include "devices/sim_probe.h"
+#include "rt/field_loop.h"
 #include "rt/record/recorder.h"
 #include "rt/record/replay_probe.h"
 #include "rt/sim/blackbox_dump.h"
@@ -235,6 +236,12 @@ Camera cameraFor(const ViewSpec& v, const Llo::Meta& meta) {
                      v.elevation_deg, v.distance_mm, v.fov_deg, {v.width, v.height}, meta);
 }
 
+FieldConfig fieldConfigFor(const Scenario& sc, int64_t period_ns) {
+  FieldConfig fc = sc.bleeding;
+  fc.period_s = double(period_ns) * 1e-9;
+  return fc;
+}
+
 SimResult runSimulation(const SimOptions& o) {
   requireRealtime(o.realtime);  // before any thread (device or haptic) starts
   SimResult res;
@@ -282,6 +289,7 @@ SimResult runSimulation(const SimOptions& o) {
     hc.start_tool_mm = branch->tool_mm;
   }
   hc.blackbox_ticks = size_t(sc.blackbox_seconds * 1e9 / double(hc.period_ns) + 0.5);
+  hc.field_step_ticks = sc.bleeding.enabled ? sc.bleeding.step_ticks : 0;
   HapticLoop haptic(*probe, haptic_llo, tissues, buffer, hc);
   BlackBoxDumper dumper(haptic.blackbox(), o.output_dir, o.on_note);
   dumper.listenForSignal();
@@ -327,6 +335,11 @@ SimResult runSimulation(const SimOptions& o) {
   if (!haptic_llo.sameShape(reset_llo)) throw InputError(sc.file, "the scan's LLO cannot be reset in place");
   haptic.resetFrom(&reset_llo);
   res.initial_llo_checksum = lloChecksum(reset_llo);
+  // The operating field: its thread follows the same edits on its own copy.
+  std::unique_ptr<FieldLoop> field;
+  if (sc.bleeding.enabled) {
+    field = std::make_unique<FieldLoop>(buffer, reset_llo, tissues, fieldConfigFor(sc, hc.period_ns), sc.spare_bricks);
+  }
   SpscRing<LiveSnapshot> live_ring(256);
   haptic.publishLiveInto(&live_ring);
 
@@ -345,6 +358,7 @@ SimResult runSimulation(const SimOptions& o) {
   rc.governor.budget_ms = 1000.0 / o.frame_rate_hz;
   rc.reset_llo = &reset_llo;
   rc.controls = &queue;
+  rc.field = field ? &field->picture() : nullptr;
   // The labels the scan holds, for the console's hide and show.
   SessionUiConfig uc;
   uc.tissues = &tissues;
@@ -420,6 +434,10 @@ SimResult runSimulation(const SimOptions& o) {
         break;
       }
       case Command::kBlackBoxDump: haptic.blackbox().requestDump(); break;
+      case Command::kToggleIrrigation:
+        haptic.setIrrigating(!haptic.irrigating());
+        if (recorder) recorder->noteEvent(int64_t(s * 1e9), haptic.ticksLive(), haptic.irrigating() ? "irrigate" : "irrigate off", "");
+        break;
       default: render.applyView(c); break;
     }
   };
@@ -449,6 +467,7 @@ SimResult runSimulation(const SimOptions& o) {
     sound->start();
     if (!sound->report().warning.empty() && o.on_note) o.on_note("audio: " + sound->report().warning);
   }
+  if (field) field->start();
   haptic.start();
   // --seconds counts from here: opening the windows and making the textures (seconds
   // for a large scan under a sanitizer) is not session time.
@@ -457,8 +476,12 @@ SimResult runSimulation(const SimOptions& o) {
   // snapshots it writes to go out of scope.
   struct StopOnUnwind {
     HapticLoop& h;
-    ~StopOnUnwind() { h.stop(); }
-  } stop_on_unwind{haptic};
+    FieldLoop* f;
+    ~StopOnUnwind() {
+      h.stop();
+      if (f) f->stop();
+    }
+  } stop_on_unwind{haptic, field.get()};
   res.realtime_warning = haptic.stats().realtime.warning;  // written before running_ was set
   render.run([&] {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -512,6 +535,8 @@ SimResult runSimulation(const SimOptions& o) {
       health.edits_lost = render.stats().edits_lost + haptic.editsLostLive();
       health.recording_dropped = haptic.recordDropped();
       health.render_scale = render.stats().render_scale;
+      health.field = field != nullptr;
+      if (field) (void)field->metricsLive(health.field_metrics);
       ui.update(snaps, near_mm, health, render.transferFunction(), render.microscope().projection);
     }
     if (o.on_progress && s - last_report >= 0.1) {
@@ -528,6 +553,17 @@ SimResult runSimulation(const SimOptions& o) {
     return true;
   });
   haptic.stop();
+  if (field) {
+    field->stop();  // applies what the haptic thread left in the ring: the field ends where the session did
+    res.field = true;
+    res.field_metrics = field->field().metrics();
+    res.field_sources = field->field().sources();
+    res.field_checksum = field->field().checksum();
+    res.field_records = field->records();
+    res.field_lost = buffer.fieldLost();
+    res.field_step_p50_us = field->stepUs().quantile(0.5);
+    res.field_step_p99_us = field->stepUs().quantile(0.99);
+  }
   if (sound) {
     sound->stop();
     res.sound = true;
@@ -549,6 +585,7 @@ SimResult runSimulation(const SimOptions& o) {
                    (res.edits_sent > res.edits_applied ? res.edits_sent - res.edits_applied : 0);
   res.score = computeScore(res.render.removed, initial, tissues, voxel_mm3);
   res.metrics = metrics.total();
+  if (res.field) addBloodLoss(res.metrics, res.field_metrics.blood_loss_ml, sc.scoring);
   res.metric_windows = metrics.windows();
   res.voxel_mm3 = voxel_mm3;
   res.score.score = res.metrics.composite;
@@ -576,6 +613,8 @@ SimResult runSimulation(const SimOptions& o) {
     sum.approach_removed_mm3 = res.score.approach_removed_mm3;
     sum.edits_sent = res.edits_sent;
     sum.ended_utc = utcNowIso();
+    sum.final_field_checksum = res.field_checksum;
+    sum.blood_loss_ml = res.field_metrics.blood_loss_ml;
     if (info.error.empty()) {
       writer->close(sum);
       info.checksum = fileChecksum(o.record_path);

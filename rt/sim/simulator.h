@@ -16,6 +16,7 @@
 #include "rt/haptic_loop.h"
 #include "rt/sim/render_loop.h"
 #include "rt/sim/scenario.h"
+#include "scene/field/operating_field.h"
 #include "scene/scoring.h"
 
 namespace microsim {
@@ -155,9 +156,20 @@ struct SimResult {
   std::vector<SessionMetrics> metric_windows;  // the same over the scenario's windows (5 s)
   std::vector<std::string> tissue_names;       // labels 0..kMetricLabels-1
   std::optional<RecordingInfo> recording;
+  // The operating field (scene/field/): whether it ran, its figures, sources and checksum
+  // at the end, and its step's work on the field thread.
+  bool field = false;
+  FieldMetrics field_metrics;
+  std::vector<BleedingSource> field_sources;
+  std::string field_checksum;
+  uint64_t field_records = 0, field_lost = 0;
+  double field_step_p50_us = 0.0, field_step_p99_us = 0.0;
 };
 
 SimResult runSimulation(const SimOptions& opts);
+
+// The operating field's configuration for a scenario's session at the haptic period.
+FieldConfig fieldConfigFor(const Scenario& sc, int64_t period_ns);
 
 // The scenario's scan as the haptic LLO starts (an .llo file loaded, or a volume
 // encoded), with the scenario's spare pools. Setup time; throws InputError.
