@@ -145,10 +145,12 @@ TEST(ResultsDbMigration, ASchemaOneDatabaseGainsTheMetricsAndKeepsItsRows) {
   ASSERT_EQ(sqlite3_exec(db, v1, nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
   sqlite3_close(db);
   ResultsDb r = ResultsDb::open(path);
-  EXPECT_EQ(r.schemaVersion(), 3);
+  EXPECT_EQ(r.schemaVersion(), 4);
   SessionRow fresh = row("new", 50);
   fresh.max_force_n = 0.75;
   fresh.cut_activations = 4;
+  fresh.blood_loss_ml = 2.5;
+  fresh.sources_open = 1;
   r.addSession(fresh);
   const std::vector<SessionRow> all = r.sessions();
   ASSERT_EQ(all.size(), 2u);
@@ -161,7 +163,50 @@ TEST(ResultsDbMigration, ASchemaOneDatabaseGainsTheMetricsAndKeepsItsRows) {
   // Schema 3: the old row is marked as scored by the old composite, the new one by today's.
   EXPECT_EQ(all[0].score_formula, 1);
   EXPECT_EQ(all[1].score_formula, SessionRow::kScoreFormula);
-  EXPECT_EQ(SessionRow::kScoreFormula, 2);
+  EXPECT_EQ(SessionRow::kScoreFormula, 3);
+  // Schema 4: the bleeding's figures, 0 for the old row.
+  EXPECT_EQ(all[0].blood_loss_ml, 0.0);
+  EXPECT_EQ(all[1].blood_loss_ml, 2.5);
+  EXPECT_EQ(all[1].sources_open, 1u);
+}
+
+// A schema-3 database (formula 2, before bleeding): formula 3 adds blood lost to the
+// harm, and its rows bled nothing, so their scores stand and are marked formula 3.
+TEST(ResultsDbMigration, FormulaTwoRowsBecomeFormulaThreeWithNoBloodLost) {
+  test::TempDir dir;
+  const std::string path = dir.file("v3.sqlite");
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  const char* v3 = R"sql(
+    CREATE TABLE schema_migrations (version INTEGER PRIMARY KEY, applied_at TEXT NOT NULL);
+    INSERT INTO schema_migrations VALUES (1, 'a'), (2, 'b'), (3, 'c');
+    CREATE TABLE trainees (id TEXT PRIMARY KEY, expert INTEGER NOT NULL DEFAULT 0);
+    CREATE TABLE sessions (id INTEGER PRIMARY KEY AUTOINCREMENT, trainee_id TEXT NOT NULL REFERENCES trainees(id),
+      started_at TEXT NOT NULL, scenario TEXT NOT NULL, volume TEXT NOT NULL, device TEXT NOT NULL, seconds REAL NOT NULL,
+      tumour_removed_fraction REAL NOT NULL, tumour_removed_mm3 REAL NOT NULL, healthy_removed_mm3 REAL NOT NULL,
+      approach_removed_mm3 REAL NOT NULL, score REAL NOT NULL, edits INTEGER NOT NULL, edits_lost INTEGER NOT NULL,
+      period_error_p99_us REAL NOT NULL, recording_path TEXT NOT NULL DEFAULT '', recording_checksum TEXT NOT NULL DEFAULT '',
+      quality REAL NOT NULL DEFAULT 0, safety REAL NOT NULL DEFAULT 0, efficiency REAL NOT NULL DEFAULT 0,
+      critical_contacts INTEGER NOT NULL DEFAULT 0, critical_contact_s REAL NOT NULL DEFAULT 0,
+      max_force_n REAL NOT NULL DEFAULT 0, mean_force_n REAL NOT NULL DEFAULT 0, over_limit_s REAL NOT NULL DEFAULT 0,
+      path_length_mm REAL NOT NULL DEFAULT 0, cut_activations INTEGER NOT NULL DEFAULT 0,
+      score_formula INTEGER NOT NULL DEFAULT 1);
+    INSERT INTO trainees VALUES ('t', 0);
+    INSERT INTO sessions (trainee_id, started_at, scenario, volume, device, seconds, tumour_removed_fraction,
+      tumour_removed_mm3, healthy_removed_mm3, approach_removed_mm3, score, edits, edits_lost, period_error_p99_us,
+      score_formula) VALUES ('t', 'x', 's.json', 'v', 'sim', 90, 0.5, 100, 20, 300, 17.6, 999, 0, 12, 2),
+      ('t', 'y', 's.json', 'v', 'sim', 90, 0.5, 100, 20, 300, 38.2, 999, 0, 12, 1);
+  )sql";
+  ASSERT_EQ(sqlite3_exec(db, v3, nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
+  sqlite3_close(db);
+  ResultsDb r = ResultsDb::open(path);
+  EXPECT_EQ(r.schemaVersion(), 4);
+  const std::vector<SessionRow> all = r.sessions();
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[0].score_formula, 3);
+  EXPECT_EQ(all[0].score, 17.6);
+  EXPECT_EQ(all[0].blood_loss_ml, 0.0);
+  EXPECT_EQ(all[1].score_formula, 1) << "the oldest formula stays marked";
 }
 
 TEST(ResultsDbTargets, BadTargetsAreRefusedByName) {

@@ -2,6 +2,8 @@
 
 #include <csignal>
 
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 
@@ -41,7 +43,8 @@ struct GhostScenario {
     std::ofstream(dir.file("tissues.json")) << R"({"tissues": {
       "1": {"name": "skin", "stiffness_n_per_mm": 0.25}, "2": {"name": "skull", "stiffness_n_per_mm": 1.5},
       "3": {"name": "csf"}, "4": {"name": "brain", "stiffness_n_per_mm": 0.12},
-      "5": {"name": "vessel", "stiffness_n_per_mm": 0.2}, "6": {"name": "tumour", "stiffness_n_per_mm": 0.18, "target": true}}})";
+      "5": {"name": "vessel", "stiffness_n_per_mm": 0.2, "bleed_velocity_mm_s": 150},
+      "6": {"name": "tumour", "stiffness_n_per_mm": 0.18, "target": true}}})";
     // An ablator: the tip's sphere about the device goes at once, as `render --cut` does offline.
     std::ofstream(dir.file("instruments.json")) << R"({"instruments": {
       "ablator": {"law": "ablate", "look": "probe", "radius_mm": 6, "min_radius_mm": 1, "max_radius_mm": 10},
@@ -108,10 +111,11 @@ double scoredSession(const std::vector<glm::dvec3>& cuts, double radius_mm) {
   wp += R"(,{"position_mm": [136, 118, 230], "speed_mm_s": 100, "dwell_s": 0.2})";
   GhostScenario g("", wp, "", radius_mm, "phantom:128");
   const SimResult r = runSimulation(headless(g.path));
-  std::printf("  %zu cuts of %.0f mm: tumour %.0f mm3 (%.1f %%), healthy %.0f mm3, vessel %.0f mm3, contacts %u, edits %llu\n",
+  std::printf("  %zu cuts of %.0f mm: tumour %.0f mm3 (%.1f %%), healthy %.0f mm3, vessel %.0f mm3, contacts %u, blood %.2f mL, "
+              "edits %llu\n",
               cuts.size(), radius_mm, r.metrics.tumour_removed_mm3, 100.0 * r.metrics.tumour_removed_fraction,
               r.metrics.healthy_removed_mm3, r.metrics.removed_mm3[kLabelVessel], r.metrics.critical_contacts,
-              (unsigned long long)r.edits_sent);
+              r.metrics.blood_loss_ml, (unsigned long long)r.edits_sent);
   return r.score.score;
 }
 
@@ -695,6 +699,140 @@ TEST(Controls, KeysMapToTheCommandsTheHelpLists) {
   EXPECT_EQ(commandForKey({K::kF12})->what, Command::kScreenshot);
   EXPECT_FALSE(commandForKey({K::kA}).has_value());
   EXPECT_GE(keyHelp().size(), 10u);
+}
+
+}  // namespace
+}  // namespace microsim
+
+namespace microsim {
+namespace {
+
+// Pixels the colour of blood: red well above green and blue, as no tissue of the
+// surgical transfer function is (skin and bone are tan and white, brain pink-grey).
+size_t bloodPixels(const Image& im) {
+  size_t n = 0;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) {
+      const uint8_t* p = im.pixel(x, y);
+      n += p[0] > 60 && p[0] > 2.5 * p[1] && p[0] > 2.5 * p[2];
+    }
+  return n;
+}
+
+// The craniotomy scenario with its bleeding switched off: beside config/'s files.
+std::string withoutBleeding(test::TempDir& dir) {
+  namespace fs = std::filesystem;
+  for (const char* f : {"tissues.json", "instruments.json", "tf", "probe"}) fs::create_symlink(kConfig + "/" + f, dir.file(f));
+  fs::create_directories(dir.file("scenarios"));
+  std::ifstream in(kConfig + "/scenarios/craniotomy.json");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = text.find("\"bleeding\": {");
+  text.insert(at + std::strlen("\"bleeding\": {"), "\"enabled\": false, ");
+  std::ofstream(dir.file("scenarios/craniotomy.json")) << text;
+  return dir.file("scenarios/craniotomy.json");
+}
+
+// The issue's scripted session on ch2 (config/probe/bleeding_ch2.json): a burr hole
+// through the vessel, the bleeding, the aspirator, the bipolar.
+TEST(Bleeding, ACutVesselBleedsUntilCoagulatedTheAspiratorLowersThePoolAndTheReplayIsExact) {
+  MICROSIM_REQUIRE_FILE(MICROSIM_CH2);
+  test::glContext();
+  test::TempDir dir;
+  SimOptions o = headless(kConfig + "/scenarios/craniotomy.json");
+  o.probe_script = kConfig + "/probe/bleeding_ch2.json";
+  o.record_path = dir.file("bleeding.h5");
+  const SimResult r = runSimulation(o);
+  ASSERT_TRUE(r.field);
+  EXPECT_EQ(r.field_lost, 0u);
+  const BleedingSource* vessel = nullptr;
+  for (const BleedingSource& s : r.field_sources)
+    if (s.vessel) {
+      EXPECT_EQ(vessel, nullptr) << "one cut, one vessel source";
+      vessel = &s;
+    }
+  ASSERT_NE(vessel, nullptr) << "the burr went through the vessel";
+  EXPECT_EQ(vessel->state, BleedingSource::kCoagulated) << "the bipolar sealed it";
+  // Its flow: the tissue table's 150 mm/s through the scenario's 1.5 mm lumen.
+  const double q = 150.0 * 3.14159265358979323846 * 1.5 * 1.5 * 1e-3;
+  const double open_s = vessel->controlled_s - vessel->opened_s;
+  EXPECT_NEAR(vessel->lost_ml, q * open_s, q * 0.021) << "the flow times the time it was open, to a step";
+  EXPECT_GT(open_s, 8.0);
+  EXPECT_LT(open_s, 20.0);
+  // The loss grows at the vessel's flow while it is open and (oozes aside: bone and brain,
+  // a few hundredths of a mL a second at most) stops once it is sealed.
+  const std::vector<FieldSample>& h = r.field_history;
+  ASSERT_GT(h.size(), 100u);
+  const auto lossAt = [&](double t) {
+    for (const FieldSample& s : h)
+      if (s.t_s >= t) return s.blood_loss_ml;
+    return h.back().blood_loss_ml;
+  };
+  const double t0 = vessel->opened_s + 1.0, t1 = vessel->controlled_s - 0.2;
+  EXPECT_GE((lossAt(t1) - lossAt(t0)) / (t1 - t0), q * 0.99);
+  const double after = vessel->controlled_s + 0.2, end = h.back().t_s;
+  EXPECT_LT((lossAt(end) - lossAt(after)) / (end - after), 0.1 * q);
+  // The aspirator at the hole's floor: the standing blood falls while it sucks, though the
+  // vessel still bleeds (3 mL/s against 1.06).
+  double peak = 0.0, low_after_peak = 1e9;
+  for (const FieldSample& s : h) {
+    if (s.t_s < 23.5) peak = std::max(peak, s.in_field_ml);
+    if (s.t_s > 26.0 && s.t_s < 27.5) low_after_peak = std::min(low_after_peak, s.in_field_ml);
+  }
+  EXPECT_GT(peak, 0.3) << "the hole filled";
+  EXPECT_LT(low_after_peak, 0.5 * peak) << "the aspirator lowered the pool";
+  EXPECT_GT(r.field_metrics.suctioned_ml, 1.0);
+  for (const BleedingSource& s : r.field_sources) {
+    if (s.state == BleedingSource::kOpen) {
+      EXPECT_FALSE(s.vessel) << "only oozes (brain's die away over a minute) still open";
+    }
+  }
+  EXPECT_GT(r.metrics.blood_loss_ml, 0.0);
+  std::printf("vessel open %.2f s, lost %.2f mL (flow %.3f mL/s); peak standing %.2f mL, %.2f mL under suction; %s\n",
+              open_s, vessel->lost_ml, q, peak, low_after_peak, r.field_checksum.c_str());
+  // The replay: the same field, bit for bit.
+  const ReplayResult rr = replaySession(o.record_path);
+  EXPECT_EQ(rr.field_checksum, r.field_checksum);
+  EXPECT_TRUE(rr.fieldMatches());
+  EXPECT_TRUE(rr.matches());
+  EXPECT_EQ(rr.field_metrics.blood_loss_ml, r.field_metrics.blood_loss_ml);
+}
+
+TEST(Bleeding, TheMicroscopeShowsTheBloodWhereTheCutIs) {
+  MICROSIM_REQUIRE_FILE(MICROSIM_CH2);
+  test::glContext();
+  test::TempDir dir;
+  // Stopped as the hole has bled for two seconds, the drill lifted out of it.
+  SimOptions o = headless(kConfig + "/scenarios/craniotomy.json");
+  o.probe_script = kConfig + "/probe/bleeding_ch2.json";
+  o.seconds = 23.0;
+  const SimResult with = runSimulation(o);
+  o.scenario = withoutBleeding(dir);
+  const SimResult without = runSimulation(o);
+  ASSERT_TRUE(with.field);
+  ASSERT_FALSE(without.field);
+  const size_t wet = bloodPixels(with.microscope), dry = bloodPixels(without.microscope);
+  // The hole is 6 mm across: about 40 pixels wide in the 320-pixel view of a 48 mm field.
+  EXPECT_GT(wet, 400u) << "blood in the hole";
+  EXPECT_LT(dry, 20u) << "nothing the colour of blood without it";
+  // Where: about the hole's axis as the microscope sees it.
+  const Camera& cam = with.microscope_camera;
+  const glm::dvec4 clip = cam.proj() * cam.view() * glm::dvec4(137.4, 135.7, 132.9, 1.0);
+  const glm::dvec2 hole((clip.x / clip.w + 1.0) * 0.5 * cam.width, (1.0 - clip.y / clip.w) * 0.5 * cam.height);
+  double cx = 0.0, cy = 0.0;
+  for (int y = 0; y < with.microscope.height; ++y)
+    for (int x = 0; x < with.microscope.width; ++x) {
+      const uint8_t* p = with.microscope.pixel(x, y);
+      if (p[0] > 60 && p[0] > 2.5 * p[1] && p[0] > 2.5 * p[2]) {
+        cx += x;
+        cy += y;
+      }
+    }
+  cx /= double(wet);
+  cy /= double(wet);
+  EXPECT_NEAR(cx, hole.x, 25.0);
+  EXPECT_NEAR(cy, hole.y, 25.0);
+  std::printf("blood pixels %zu (dry %zu), centred at (%.0f, %.0f), the hole's axis at (%.0f, %.0f)\n", wet, dry, cx, cy,
+              hole.x, hole.y);
 }
 
 }  // namespace

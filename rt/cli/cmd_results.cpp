@@ -72,7 +72,12 @@ nlohmann::json toJson(const SessionRow& r, bool expert, const std::vector<Sessio
             {"mean_force_n", r.mean_force_n},
             {"over_limit_s", r.over_limit_s},
             {"path_length_mm", r.path_length_mm},
-            {"cut_activations", r.cut_activations}}},
+            {"cut_activations", r.cut_activations},
+            {"blood_loss_ml", r.blood_loss_ml},
+            {"mean_time_to_control_s", r.mean_control_s},
+            {"tumour_hidden_s", r.tumour_hidden_s},
+            {"sources_opened", r.sources_opened},
+            {"sources_open", r.sources_open}}},
           {"score_formula", r.score_formula},
           {"percentiles", percentiles(r, reference)},
           {"reference_sessions", reference.size()},
@@ -113,25 +118,26 @@ void addResultsCommand(CLI::App& app, Runner& run) {
         std::printf("%s\n", j.dump(2).c_str());
       } else if (a->csv) {
         std::printf("id,trainee,expert,started_at,scenario,device,seconds,tumour_removed_fraction,healthy_removed_mm3,"
-                    "approach_removed_mm3,score,recording\n");
+                    "approach_removed_mm3,score,recording,blood_loss_ml,sources_open\n");
         for (const SessionRow& r : rows)
-          std::printf("%lld,%s,%d,%s,%s,%s,%.3f,%.4f,%.1f,%.1f,%.2f,%s\n", (long long)r.id, csvField(r.trainee).c_str(),
-                      db.isExpert(r.trainee) ? 1 : 0, r.started_at.c_str(), csvField(r.scenario).c_str(),
-                      csvField(r.device).c_str(), r.seconds, r.tumour_removed_fraction, r.healthy_removed_mm3,
-                      r.approach_removed_mm3, r.score, csvField(r.recording_path).c_str());
+          std::printf("%lld,%s,%d,%s,%s,%s,%.3f,%.4f,%.1f,%.1f,%.2f,%s,%.3f,%llu\n", (long long)r.id,
+                      csvField(r.trainee).c_str(), db.isExpert(r.trainee) ? 1 : 0, r.started_at.c_str(),
+                      csvField(r.scenario).c_str(), csvField(r.device).c_str(), r.seconds, r.tumour_removed_fraction,
+                      r.healthy_removed_mm3, r.approach_removed_mm3, r.score, csvField(r.recording_path).c_str(),
+                      r.blood_loss_ml, (unsigned long long)r.sources_open);
       } else {
         std::printf("%s: %zu sessions\n", db.target().c_str(), rows.size());
-        std::printf("%5s  %-20s  %-20s  %7s  %7s  %9s  %6s  %s\n", "id", "trainee", "started (UTC)", "seconds", "tumour%",
-                    "harm mm3", "score", "score vs experts");
+        std::printf("%5s  %-20s  %-20s  %7s  %7s  %9s  %8s  %6s  %s\n", "id", "trainee", "started (UTC)", "seconds",
+                    "tumour%", "harm mm3", "blood mL", "score", "score vs experts");
         for (const SessionRow& r : rows) {
           const double p = percentileAgainst(sessionMetrics()[2], r.score, sameFormula(r, reference(r)));
           char pct[48] = "-";
           if (p >= 0.0) std::snprintf(pct, sizeof pct, "%.0fth percentile", p);
           if (r.score_formula != SessionRow::kScoreFormula)
             std::snprintf(pct + std::strlen(pct), sizeof pct - std::strlen(pct), " (old formula %d)", r.score_formula);
-          std::printf("%5lld  %-20s  %-20s  %7.1f  %7.1f  %9.0f  %6.1f  %s\n", (long long)r.id, r.trainee.c_str(),
-                      r.started_at.c_str(), r.seconds, 100.0 * r.tumour_removed_fraction, r.healthy_removed_mm3, r.score,
-                      pct);
+          std::printf("%5lld  %-20s  %-20s  %7.1f  %7.1f  %9.0f  %8.2f  %6.1f  %s\n", (long long)r.id, r.trainee.c_str(),
+                      r.started_at.c_str(), r.seconds, 100.0 * r.tumour_removed_fraction, r.healthy_removed_mm3,
+                      r.blood_loss_ml, r.score, pct);
         }
       }
       return kExitOk;

@@ -211,7 +211,7 @@ nlohmann::json report(const SimResult& r) {
           {"metrics", metricsJson(r.metrics, r.tissue_names, r.force_from_contact_model)},
           {"metric_windows", metricWindowsJson(r.metric_windows, r.tissue_names)},
           {"instruments", instrumentsJson(r)},
-          {"bleeding", r.field ? fieldJson(r.field_metrics, r.field_sources, r.field_checksum, r.tissue_names) : nullptr},
+          {"bleeding", r.field ? fieldJson(r.field_metrics, r.field_sources, r.field_checksum, r.tissue_names, r.field_history) : nullptr},
           {"field_thread",
            r.field ? nlohmann::json{{"records", r.field_records},
                                     {"records_lost", r.field_lost},

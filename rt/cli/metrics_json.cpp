@@ -47,7 +47,7 @@ nlohmann::json metricWindowsJson(const std::vector<SessionMetrics>& w, const std
 }
 
 nlohmann::json fieldJson(const FieldMetrics& m, const std::vector<BleedingSource>& sources, const std::string& checksum,
-                         const std::vector<std::string>& names) {
+                         const std::vector<std::string>& names, const std::vector<FieldSample>& history) {
   nlohmann::json list = nlohmann::json::array();
   for (const BleedingSource& s : sources) {
     const char* state = s.state == BleedingSource::kOpen         ? "open"
@@ -61,7 +61,16 @@ nlohmann::json fieldJson(const FieldMetrics& m, const std::vector<BleedingSource
                     {"state", state},
                     {"controlled_s", s.controlled_s >= 0.0 ? nlohmann::json(s.controlled_s) : nlohmann::json(nullptr)},
                     {"time_to_control_s", s.controlled_s >= 0.0 ? nlohmann::json(s.controlled_s - s.opened_s) : nlohmann::json(nullptr)},
-                    {"flow_ml_per_s", s.flow_ml_s}});
+                    {"flow_ml_per_s", s.flow_ml_s},
+                    {"lost_ml", s.lost_ml}});
+  }
+  nlohmann::json t = nlohmann::json::array(), loss = t, standing = t, suctioned = t, open = t;
+  for (const FieldSample& h : history) {
+    t.push_back(h.t_s);
+    loss.push_back(h.blood_loss_ml);
+    standing.push_back(h.in_field_ml);
+    suctioned.push_back(h.suctioned_ml);
+    open.push_back(h.sources_open);
   }
   return {{"blood_loss_ml", m.blood_loss_ml},
           {"in_field_ml", m.in_field_ml},
@@ -77,7 +86,8 @@ nlohmann::json fieldJson(const FieldMetrics& m, const std::vector<BleedingSource
           {"max_time_to_control_s", m.max_control_s},
           {"steps", m.steps},
           {"checksum", checksum},
-          {"sources", list}};
+          {"sources", list},
+          {"history", {{"t_s", t}, {"blood_loss_ml", loss}, {"in_field_ml", standing}, {"suctioned_ml", suctioned}, {"sources_open", open}}}};
 }
 
 std::string fieldLine(const FieldMetrics& m) {

@@ -16,7 +16,7 @@ namespace microsim::cli {
 nlohmann::json metricsJson(const SessionMetrics& m, const std::vector<std::string>& names, bool force_from_contact_model = false);
 // The operating field's figures and sources (docs/METRICS.md), and a line of them.
 nlohmann::json fieldJson(const FieldMetrics& m, const std::vector<BleedingSource>& sources, const std::string& checksum,
-                         const std::vector<std::string>& names);
+                         const std::vector<std::string>& names, const std::vector<FieldSample>& history = {});
 std::string fieldLine(const FieldMetrics& m);
 nlohmann::json metricWindowsJson(const std::vector<SessionMetrics>& w, const std::vector<std::string>& names);
 std::string metricsLine(const SessionMetrics& m);

@@ -46,6 +46,13 @@ SessionRow storeSession(ResultsDb& db, const ResultsArgs& a, const SimOptions& o
   row.over_limit_s = r.metrics.over_limit_s;
   row.path_length_mm = r.metrics.path_length_mm;
   row.cut_activations = r.metrics.cut_activations;
+  if (r.field) {
+    row.blood_loss_ml = r.field_metrics.blood_loss_ml;
+    row.mean_control_s = r.field_metrics.mean_control_s;
+    row.tumour_hidden_s = r.field_metrics.tumour_hidden_s;
+    row.sources_opened = uint64_t(r.field_metrics.sources_opened);
+    row.sources_open = uint64_t(r.field_metrics.sources_open);
+  }
   if (r.recording) {
     row.recording_path = std::filesystem::absolute(r.recording->path).string();
     row.recording_checksum = r.recording->checksum;

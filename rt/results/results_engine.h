@@ -13,7 +13,8 @@ inline constexpr const char* kSessionColumns =
     "id, trainee_id, started_at, scenario, volume, device, seconds, tumour_removed_fraction, tumour_removed_mm3, "
     "healthy_removed_mm3, approach_removed_mm3, score, edits, edits_lost, period_error_p99_us, recording_path, "
     "recording_checksum, quality, safety, efficiency, critical_contacts, critical_contact_s, max_force_n, mean_force_n, "
-    "over_limit_s, path_length_mm, cut_activations, score_formula";
+    "over_limit_s, path_length_mm, cut_activations, score_formula, blood_loss_ml, mean_control_s, tumour_hidden_s, "
+    "sources_opened, sources_open";
 
 class ResultsEngine {
  public:

@@ -53,6 +53,17 @@ constexpr const char* kMigrations[] = {
     R"sql(
     ALTER TABLE sessions ADD COLUMN score_formula INTEGER NOT NULL DEFAULT 1;
     )sql",
+    // 4: the operating field's metrics (bleeding). Formula 3 adds the blood lost to the
+    // harm; the rows stored before bled nothing, so their formula-2 score is their
+    // formula-3 score, and they are marked so.
+    R"sql(
+    ALTER TABLE sessions ADD COLUMN blood_loss_ml DOUBLE PRECISION NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN mean_control_s DOUBLE PRECISION NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN tumour_hidden_s DOUBLE PRECISION NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN sources_opened BIGINT NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN sources_open BIGINT NOT NULL DEFAULT 0;
+    UPDATE sessions SET score_formula = 3 WHERE score_formula = 2;
+    )sql",
 };
 static_assert(std::size(kMigrations) == size_t(ResultsDb::kSchemaVersion));
 
@@ -77,13 +88,15 @@ class PostgresEngine final : public ResultsEngine {
         "INSERT INTO sessions (trainee_id, started_at, scenario, volume, device, seconds, tumour_removed_fraction, "
         "tumour_removed_mm3, healthy_removed_mm3, approach_removed_mm3, score, edits, edits_lost, period_error_p99_us, "
         "recording_path, recording_checksum, quality, safety, efficiency, critical_contacts, critical_contact_s, "
-        "max_force_n, mean_force_n, over_limit_s, path_length_mm, cut_activations, score_formula) VALUES ($1,$2,$3,$4,$5,"
-        "$6,$7,$8,$9,$10,$11,$12,$13,$14,$15,$16,$17,$18,$19,$20,$21,$22,$23,$24,$25,$26,$27) RETURNING id",
+        "max_force_n, mean_force_n, over_limit_s, path_length_mm, cut_activations, score_formula, blood_loss_ml, "
+        "mean_control_s, tumour_hidden_s, sources_opened, sources_open) VALUES ($1,$2,$3,$4,$5,"
+        "$6,$7,$8,$9,$10,$11,$12,$13,$14,$15,$16,$17,$18,$19,$20,$21,$22,$23,$24,$25,$26,$27,$28,$29,$30,$31,$32) RETURNING id",
         r.trainee, r.started_at, r.scenario, r.volume, r.device, r.seconds, r.tumour_removed_fraction,
         r.tumour_removed_mm3, r.healthy_removed_mm3, r.approach_removed_mm3, r.score, int64_t(r.edits),
         int64_t(r.edits_lost), r.period_error_p99_us, r.recording_path, r.recording_checksum, r.quality, r.safety,
         r.efficiency, int64_t(r.critical_contacts), r.critical_contact_s, r.max_force_n, r.mean_force_n, r.over_limit_s,
-        r.path_length_mm, int64_t(r.cut_activations), r.score_formula);
+        r.path_length_mm, int64_t(r.cut_activations), r.score_formula, r.blood_loss_ml, r.mean_control_s, r.tumour_hidden_s,
+        int64_t(r.sources_opened), int64_t(r.sources_open));
     const int64_t id = res[0][0].as<int64_t>();
     tx.commit();
     return id;
@@ -146,6 +159,11 @@ class PostgresEngine final : public ResultsEngine {
       r.path_length_mm = row[25].as<double>();
       r.cut_activations = uint64_t(row[26].as<int64_t>());
       r.score_formula = row[27].as<int>();
+      r.blood_loss_ml = row[28].as<double>();
+      r.mean_control_s = row[29].as<double>();
+      r.tumour_hidden_s = row[30].as<double>();
+      r.sources_opened = uint64_t(row[31].as<int64_t>());
+      r.sources_open = uint64_t(row[32].as<int64_t>());
       out.push_back(std::move(r));
     }
     return out;

@@ -59,6 +59,17 @@ constexpr const char* kMigrations[] = {
     R"sql(
     ALTER TABLE sessions ADD COLUMN score_formula INTEGER NOT NULL DEFAULT 1;
     )sql",
+    // 4: the operating field's metrics (bleeding). Formula 3 adds the blood lost to the
+    // harm; the rows stored before bled nothing, so their formula-2 score is their
+    // formula-3 score, and they are marked so.
+    R"sql(
+    ALTER TABLE sessions ADD COLUMN blood_loss_ml REAL NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN mean_control_s REAL NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN tumour_hidden_s REAL NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN sources_opened INTEGER NOT NULL DEFAULT 0;
+    ALTER TABLE sessions ADD COLUMN sources_open INTEGER NOT NULL DEFAULT 0;
+    UPDATE sessions SET score_formula = 3 WHERE score_formula = 2;
+    )sql",
 };
 static_assert(std::size(kMigrations) == size_t(ResultsDb::kSchemaVersion));
 
@@ -69,8 +80,9 @@ constexpr const char* kInsertSession =
     "INSERT INTO sessions (trainee_id, started_at, scenario, volume, device, seconds, tumour_removed_fraction, "
     "tumour_removed_mm3, healthy_removed_mm3, approach_removed_mm3, score, edits, edits_lost, period_error_p99_us, "
     "recording_path, recording_checksum, quality, safety, efficiency, critical_contacts, critical_contact_s, max_force_n, "
-    "mean_force_n, over_limit_s, path_length_mm, cut_activations, score_formula) VALUES "
-    "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
+    "mean_force_n, over_limit_s, path_length_mm, cut_activations, score_formula, blood_loss_ml, mean_control_s, "
+    "tumour_hidden_s, sources_opened, sources_open) VALUES "
+    "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)";
 
 struct Handle {
   sqlite3* db = nullptr;
@@ -169,6 +181,8 @@ class SqliteEngine final : public ResultsEngine {
     s.real(17, r.quality).real(18, r.safety).real(19, r.efficiency).integer(20, int64_t(r.critical_contacts));
     s.real(21, r.critical_contact_s).real(22, r.max_force_n).real(23, r.mean_force_n).real(24, r.over_limit_s);
     s.real(25, r.path_length_mm).integer(26, int64_t(r.cut_activations)).integer(27, r.score_formula);
+    s.real(28, r.blood_loss_ml).real(29, r.mean_control_s).real(30, r.tumour_hidden_s);
+    s.integer(31, int64_t(r.sources_opened)).integer(32, int64_t(r.sources_open));
     s.step();
     const int64_t id = sqlite3_last_insert_rowid(h_->db);
     tx.commit();
@@ -231,6 +245,11 @@ class SqliteEngine final : public ResultsEngine {
       r.path_length_mm = s.columnReal(25);
       r.cut_activations = uint64_t(s.columnInt(26));
       r.score_formula = int(s.columnInt(27));
+      r.blood_loss_ml = s.columnReal(28);
+      r.mean_control_s = s.columnReal(29);
+      r.tumour_hidden_s = s.columnReal(30);
+      r.sources_opened = uint64_t(s.columnInt(31));
+      r.sources_open = uint64_t(s.columnInt(32));
       out.push_back(std::move(r));
     }
     return out;

@@ -184,6 +184,7 @@ void RenderLoop::applyEdits(std::vector<int64_t>* made_ns) {
 }
 
 void RenderLoop::applyField() {
+  field_damage_.clear();
   if (!cfg_.field || !renderer_) return;
   uint64_t version = 0;
   const std::vector<FieldVoxel>& pic = cfg_.field->take(&version);
@@ -203,7 +204,7 @@ void RenderLoop::applyField() {
     for (int a = 0; a < 3; ++a) r.centre_mm[a] = float(c[a]);
     r.radius_mm = float(0.8660254 * edge * std::max({sp.x, sp.y, sp.z}) + std::max({sp.x, sp.y, sp.z}));
     r.kind = CutRecord::kField;
-    frame_cuts_.push_back(r);
+    field_damage_.push_back(r);
   }
 }
 
@@ -319,10 +320,11 @@ void RenderLoop::drawEye(int eye, const Camera& cam, const std::vector<Instrumen
   EyeState& e = eyes_[eye];
   Damage d;
   if (!cfg_.incremental || !e.valid) d.addFull();
-  for (const CutRecord& c : frame_cuts_) {
-    if (d.full()) break;
-    addCutDamage(d, cam, llo_, c);
-  }
+  for (const std::vector<CutRecord>* list : {&frame_cuts_, &field_damage_})
+    for (const CutRecord& c : *list) {
+      if (d.full()) break;
+      addCutDamage(d, cam, llo_, c);
+    }
   addConvertedDamage(d, cam, llo_, changes_);
   addInstrumentDamage(d, cam, e.drawn_tool);  // where the tool was: uncovered now
   addInstrumentDamage(d, cam, inst);          // where it is

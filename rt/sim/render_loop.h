@@ -219,7 +219,10 @@ class RenderLoop {
   bool changed_ = true;  // this frame: a cut, the tool, the view or the window changed the picture
   std::vector<Instrument> last_inst_;  // the tools as the last frame had them
   uint64_t super_bands_drawn_ = 0;     // the supervisor's bands, one each time it is drawn
-  std::vector<CutRecord> frame_cuts_;  // the cuts applied this frame (and the field's changed blocks, as spheres)
+  std::vector<CutRecord> frame_cuts_;  // the cuts applied this frame
+  // The field's blocks that changed this frame, as spheres: redrawn where they show,
+  // but not a change for the governor (a pool rising slowly is drawn at full scale).
+  std::vector<CutRecord> field_damage_;
   uint64_t field_version_ = 0;         // the field's picture the renderer holds
   double redrawn_sum_ = 0.0;
   void drawEye(int eye, const Camera& cam, const std::vector<Instrument>& inst, FrameTarget& target);

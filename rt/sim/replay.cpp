@@ -199,18 +199,20 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
     if (opts.on_progress && i % 1000 == 0) opts.on_progress(s, total_s);
   }
   finishReplay(res, loop, metrics, st, st.llo, buffer.editsSent());
-  if (field) {
-    res.field = true;
-    res.field_metrics = field->metrics();
-    res.field_checksum = field->checksum();
-    addBloodLoss(res.metrics, res.field_metrics.blood_loss_ml, st.scenario.scoring);
-    res.score.score = res.metrics.composite;
-  }
+  if (field) finishReplayField(res, *field, st.scenario.scoring);
   if (track) {
     if (!track->finish()) throw std::runtime_error("writing " + opts.audio_out + " failed (disk full?)");
     res.audio_seconds = double(track->samples()) / SoundTrack::kSampleRate;
   }
   return res;
+}
+
+void finishReplayField(ReplayResult& res, const OperatingField& field, const ScoringConfig& scoring) {
+  res.field = true;
+  res.field_metrics = field.metrics();
+  res.field_checksum = field.checksum();
+  addBloodLoss(res.metrics, res.field_metrics.blood_loss_ml, scoring);
+  res.score.score = res.metrics.composite;
 }
 
 void finishReplay(ReplayResult& res, const HapticLoop& loop, const MetricsAccumulator& metrics, const ReplayStart& st,

@@ -62,6 +62,14 @@ ReplayPlayerResult playReplay(const std::string& path, const ReplayPlayerOptions
   SceneBuffer buffer;
   RenderLoopConfig rc = sceneRenderConfig(st.scenario, render_llo.meta(), opts.headless, Lighting{.on = true});
   rc.reset_llo = &pristine;  // a recorded reset puts the view back here
+  // The operating field, stepped on the replay thread from the same records: the blood
+  // as the session had it, in the view.
+  const bool bleeding = st.scenario.bleeding.enabled;
+  LatestPicture<FieldVoxel> field_picture;
+  if (bleeding) {
+    buffer.enableField();
+    rc.field = &field_picture;
+  }
   RenderLoop render(render_llo, st.tissues, buffer, rc);
 
   // The replay thread's state; read by the main thread only after join.
@@ -71,6 +79,8 @@ ReplayPlayerResult playReplay(const std::string& path, const ReplayPlayerOptions
   std::unique_ptr<Llo> work;
   std::unique_ptr<HapticLoop> loop;
   std::unique_ptr<MetricsAccumulator> metrics;
+  std::unique_ptr<OperatingField> field;
+  uint64_t pictures = 0;  // published: the count, so that a new field's pictures are always newer
   // The session's sound, as the replayed steps make it (the window only); silent while
   // paused and at the end.
   LatestValue<SoundParams> sound_params;
@@ -92,6 +102,14 @@ ReplayPlayerResult playReplay(const std::string& path, const ReplayPlayerOptions
     metrics = std::make_unique<MetricsAccumulator>(st.tissues, st.initial, sp.x * sp.y * sp.z, st.scenario.scoring);
     loop->measureInto(metrics.get());
     if (sound) loop->publishSoundInto(&sound_params, rec.meta.start_monotonic_ns);
+    if (bleeding) {
+      CutRecord stale;
+      while (buffer.consumeFromField(stale)) {
+      }
+      field = std::make_unique<OperatingField>(pristine, st.tissues, fieldConfigFor(st.scenario, rec.meta.period_ns),
+                                               st.scenario.spare_bricks);
+      field_picture.publish(field->picture(), ++pictures);
+    }
   };
   begin();
   if (sound) sound->start();
@@ -172,6 +190,13 @@ ReplayPlayerResult playReplay(const std::string& path, const ReplayPlayerOptions
       while (!stop.load() && !buffer.hasRoomFromHaptic()) std::this_thread::sleep_for(kIdle);
       SessionTick o;
       loop->step(inputOf(t, rec.meta), 0, &o);
+      if (field) {
+        CutRecord r;
+        while (buffer.consumeFromField(r)) {
+          field->apply(r);
+          if (r.kind == CutRecord::kField) field_picture.publish(field->picture(), ++pictures);
+        }
+      }
       if (!sameOutputs(o, t)) {
         if (first_difference < 0) first_difference = int64_t(t.tick);
         differing++;
@@ -238,6 +263,7 @@ ReplayPlayerResult playReplay(const std::string& path, const ReplayPlayerOptions
   for (size_t i = 0; i < rec.ticks.size(); ++i)
     if (i == 0 ? rec.ticks[i].tick != 0 : rec.ticks[i].tick != rec.ticks[i - 1].tick + 1) out.replay.gaps++;
   finishReplay(out.replay, *loop, *metrics, st, *work, loop->stats().edits_made);
+  if (field) finishReplayField(out.replay, *field, st.scenario.scoring);
   out.render_llo_checksum = lloChecksum(render_llo);
   return out;
 }

@@ -51,6 +51,8 @@ TickInput inputOf(const SessionTick& t, const SessionMeta& m);
 // The end of a replay: ticks, checksum, score and metrics from the loop that ran it
 // over `llo`.
 struct ReplayResult;
+// The operating field as the replay left it into res, and the composite with its blood loss.
+void finishReplayField(ReplayResult& res, const OperatingField& field, const ScoringConfig& scoring);
 void finishReplay(ReplayResult& res, const HapticLoop& loop, const MetricsAccumulator& metrics, const ReplayStart& st,
                   const Llo& llo, uint64_t edits);
 // The tick's outputs, compared bit for bit.

@@ -558,6 +558,7 @@ SimResult runSimulation(const SimOptions& o) {
     res.field = true;
     res.field_metrics = field->field().metrics();
     res.field_sources = field->field().sources();
+    res.field_history = field->field().history();
     res.field_checksum = field->field().checksum();
     res.field_records = field->records();
     res.field_lost = buffer.fieldLost();

@@ -161,6 +161,7 @@ struct SimResult {
   bool field = false;
   FieldMetrics field_metrics;
   std::vector<BleedingSource> field_sources;
+  std::vector<FieldSample> field_history;
   std::string field_checksum;
   uint64_t field_records = 0, field_lost = 0;
   double field_step_p50_us = 0.0, field_step_p99_us = 0.0;

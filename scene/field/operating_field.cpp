@@ -231,6 +231,7 @@ void OperatingField::step(const CutRecord& r) {
     }
     const double ml = s.flow_ml_s * dt;
     m_.blood_loss_ml += ml;
+    s.lost_ml += ml;
     s.pool = pourAt(s.voxel, s.pool);
     pools_[size_t(s.pool)].blood += ml / voxel_ml_;
   }
@@ -258,6 +259,11 @@ void OperatingField::step(const CutRecord& r) {
   m_.runoff_ml += sr.runoff_blood * voxel_ml_;
   if (grid_.rimCount() > 0 && 2 * sr.wet_rim >= grid_.rimCount()) m_.tumour_hidden_s += dt;
   m_.steps++;
+  if (m_.steps % FieldSample::kEverySteps == 0) {
+    int open = 0;
+    for (const BleedingSource& src : sources_) open += src.state == BleedingSource::kOpen;
+    history_.push_back({t, m_.blood_loss_ml, bloodMl(), m_.suctioned_ml, open});
+  }
   makePicture();
 }
 

@@ -41,6 +41,15 @@ struct BleedingSource {
   double fed_s = 0.0;        // an ooze: when cutting last fed it
   double coag_s = 0.0;       // the bipolar's pedal time on it so far [s]
   int pool = -1;             // the pool it pours into
+  double lost_ml = 0.0;      // what it has let out so far
+};
+
+// The field every FieldSample::kEverySteps steps: how the bleeding went.
+struct FieldSample {
+  static constexpr int kEverySteps = 5;  // a tenth of a second at 50 Hz
+  double t_s = 0.0;
+  double blood_loss_ml = 0.0, in_field_ml = 0.0, suctioned_ml = 0.0;
+  int sources_open = 0;
 };
 
 struct FieldMetrics {
@@ -76,6 +85,7 @@ class OperatingField {
   uint64_t pictureVersion() const noexcept { return version_; }
   FieldMetrics metrics() const;
   const std::vector<BleedingSource>& sources() const noexcept { return sources_; }
+  const std::vector<FieldSample>& history() const noexcept { return history_; }
   const std::vector<Pool>& pools() const noexcept { return pools_; }
   // Blood standing in the cavity now [mL], and with rinse.
   double bloodMl() const noexcept;
@@ -117,6 +127,7 @@ class OperatingField {
   std::vector<BleedingSource> sources_;
   std::vector<std::pair<uint32_t, uint8_t>> char_;  // by index
   std::vector<FieldVoxel> picture_;
+  std::vector<FieldSample> history_;
   std::vector<uint32_t> newly_;
   uint64_t version_ = 0, last_step_tick_ = 0;
   bool stepped_ = false;
