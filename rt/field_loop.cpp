@@ -39,6 +39,7 @@ void FieldLoop::drain() {
     field_->apply(r);
     picture_.publish(field_->picture(), field_->pictureVersion());
     metrics_.publish(field_->metrics());
+    suction_fluid_.publish(field_->suctionInFluid());
     step_us_.add(double(monotonicNs() - t0) * 1e-3);
   }
 }

@@ -36,6 +36,8 @@ class FieldLoop {
   LatestPicture<FieldVoxel>& picture() noexcept { return picture_; }
   // Any thread: the newest metrics (false until the first step).
   bool metricsLive(FieldMetrics& out) noexcept { return metrics_.read(out); }
+  // The haptic thread's: the aspirator's mouth in fluid, 0..1, for its sound.
+  LatestValue<double>& suctionInFluid() noexcept { return suction_fluid_; }
   // After stop() (or before start()).
   const OperatingField& field() const noexcept { return *field_; }
   uint64_t records() const noexcept { return records_; }
@@ -48,6 +50,7 @@ class FieldLoop {
   std::unique_ptr<OperatingField> field_;
   LatestPicture<FieldVoxel> picture_;
   LatestValue<FieldMetrics> metrics_;
+  LatestValue<double> suction_fluid_;
   Histogram step_us_{200000};
   uint64_t records_ = 0;
   std::thread thread_;

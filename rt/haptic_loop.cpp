@@ -285,6 +285,8 @@ void HapticLoop::publishSound(const glm::dvec3& force, const ContactResult& c, c
   p.cut_hardness = h > 0.0 ? std::clamp(std::log10(h / 0.01) / std::log10(300.0 / 0.01), 0.0, 1.0) : 0.0;
   p.aspirator_on = switch_on && spec.law == InstrumentLaw::kAspirate;
   p.occlusion = p.aspirator_on && c.in_contact ? 1.0 : 0.0;
+  if (double f; sound_fluid_ && sound_fluid_->read(f)) fluid_last_ = f;
+  p.fluid = p.aspirator_on ? fluid_last_ : 0.0;
   const double limit = c.in_contact ? tissues_[c.label].force_limit_n : 0.0;
   p.over_limit = limit > 0.0 && glm::length(force) > limit;
   sound_->publish(p);

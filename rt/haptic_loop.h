@@ -173,6 +173,9 @@ class HapticLoop {
     sound_ = sound;
     sound_start_ns_ = session_start_ns;
   }
+  // Before start(): the operating field's share of the aspirator's mouth in fluid (the
+  // field thread's, rt/field_loop.h), read wait-free each tick into the sound.
+  void soundFluidFrom(LatestValue<double>* fluid) noexcept { sound_fluid_ = fluid; }
 
   // Safe to read after stop(), or from the haptic thread itself.
   const HapticStats& stats() const noexcept { return stats_; }
@@ -244,6 +247,8 @@ class HapticLoop {
   void publishSound(const glm::dvec3& force, const ContactResult& c, const TickInput& in, bool switch_on) noexcept;
   LatestValue<SoundParams>* sound_ = nullptr;
   int64_t sound_start_ns_ = 0;
+  LatestValue<double>* sound_fluid_ = nullptr;
+  double fluid_last_ = 0.0;
   const Llo* reset_source_ = nullptr;
   std::atomic<uint32_t> reset_requests_{0}, resets_done_live_{0};
   uint32_t resets_done_ = 0;

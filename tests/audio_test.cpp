@@ -117,6 +117,16 @@ TEST(InstrumentSynth, TheAspiratorHissesBroadlyAndRisesWhenCovered) {
   EXPECT_GT(sb.centroid_hz, 1.3 * sa.centroid_hz) << "covered, the hiss should rise";
 }
 
+TEST(InstrumentSynth, TheAspiratorFallsWhenItTakesUpBlood) {
+  SoundParams free;
+  free.aspirator_on = true;
+  SoundParams wet = free;
+  wet.fluid = 1.0;
+  const Spectrum sa = spectrum(render(free, 0.5), 500.0, 10000.0), sb = spectrum(render(wet, 0.5), 500.0, 10000.0);
+  EXPECT_LT(sb.centroid_hz, 0.85 * sa.centroid_hz) << "in blood, the hiss should fall";
+  EXPECT_GT(sb.flatness, 0.2) << "still a rush of noise, not a tone";
+}
+
 TEST(InstrumentSynth, CuttingBoneSoundsBrighterThanSoftTissue) {
   // The cutting noise above the drill's harmonics (5 kHz .. 16 kHz).
   const Spectrum bone = spectrum(render(drill(1.0, 0.5, true, 1.0), 0.5), 6000.0, 16000.0);

@@ -333,6 +333,50 @@ TEST(Cli, TheSessionSoundsItsDrillAndItsReplayWritesTheSameSoundTwice) {
   EXPECT_NE(mode.output.find("--audio: 'loud' is not on, off or auto"), std::string::npos) << mode.output;
 }
 
+// The operating field's keys (the scenario's "bleeding", the tissues' and instruments'
+// bleeding keys): a typo or a bad value stops `check` and `run` with exit 2, naming it.
+TEST(Cli, BleedingKeysWithATypoOrABadValueAreRefusedByName) {
+  test::TempDir dir;
+  std::filesystem::create_directory(dir.file("scenarios"));
+  // Beside config/'s other files, so that only the bleeding is wrong.
+  for (const char* f : {"tissues.json", "instruments.json", "tf", "probe"})
+    std::filesystem::create_symlink(std::string(MICROSIM_SOURCE_DIR) + "/config/" + f, dir.file(f));
+  std::ifstream in(std::string(MICROSIM_SOURCE_DIR) + "/config/scenarios/phantom.json");
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  const auto scenarioWith = [&](const std::string& name, const std::string& bleeding) {
+    std::string t = text;
+    t.replace(t.find('{'), 1, "{\"bleeding\": " + bleeding + ", ");
+    std::ofstream(dir.file("scenarios/" + name)) << t;
+    return dir.file("scenarios/" + name);
+  };
+  const struct {
+    std::string bleeding, named;
+  } cases[] = {{R"({"gravty": [0, 0, -1]})", "bleeding.gravty"},
+               {R"({"gravity": [0, 0, 0]})", "bleeding.gravity"},
+               {R"({"step_hz": 5})", "bleeding.step_hz"},
+               {R"({"irrigation_ml_per_s": -1})", "bleeding.irrigation_ml_per_s"}};
+  int k = 0;
+  for (const auto& c : cases) {
+    const auto r = runMicrosim("check " + scenarioWith("b" + std::to_string(k++) + ".json", c.bleeding));
+    EXPECT_EQ(r.exit_code, 2) << c.bleeding << ": " << r.output;
+    EXPECT_NE(r.output.find(c.named), std::string::npos) << r.output;
+  }
+  // A tissue's: a typo, and an ooze without its most.
+  std::ofstream(dir.file("t1.json")) << R"({"tissues": {"4": {"name": "brain", "ooze_ml_per_s_per_mm": 1e-4}}})";
+  std::ofstream(dir.file("t2.json")) << R"({"tissues": {"9": {"name": "dura", "ooze_ml_per_s_per_mm3": 1e-4}}})";
+  const auto t1 = runMicrosim("check --kind tissues " + dir.file("t1.json"));
+  EXPECT_EQ(t1.exit_code, 2) << t1.output;
+  EXPECT_NE(t1.output.find("ooze_ml_per_s_per_mm"), std::string::npos) << t1.output;
+  const auto t2 = runMicrosim("check --kind tissues " + dir.file("t2.json"));
+  EXPECT_EQ(t2.exit_code, 2) << t2.output;
+  EXPECT_NE(t2.output.find("ooze_max_ml_per_s"), std::string::npos) << t2.output;
+  // An instrument's: the bipolar's time on an aspirator.
+  std::ofstream(dir.file("i.json")) << R"({"instruments": {"aspirator": {"law": "aspirate", "suction": 0.8, "coagulate_s": 1.5}}})";
+  const auto i = runMicrosim("check --kind instruments " + dir.file("i.json"));
+  EXPECT_EQ(i.exit_code, 2) << i.output;
+  EXPECT_NE(i.output.find("coagulate_s"), std::string::npos) << i.output;
+}
+
 TEST(Cli, ReplayOfARecordedRunEndsWhereTheRunDid) {
   test::TempDir dir;
   const std::string db = dir.file("results.sqlite"), rec = dir.file("session.h5");

@@ -42,7 +42,8 @@ void InstrumentSynth::render(const SoundParams& p, double proximity, float* out,
   const double colour_target = 800.0 * (1.0 + 9.0 * std::clamp(p.cut_hardness, 0.0, 1.0));
   const double occ = std::clamp(p.occlusion, 0.0, 1.0);
   const double asp_target = p.aspirator_on ? kAspLevel * (1.0 + 0.3 * occ) : 0.0;
-  const double asp_hz_target = 2500.0 * (1.0 + occ);
+  // Covered by tissue the hiss rises; taking up fluid it falls to a wet, lower rush.
+  const double asp_hz_target = 2500.0 * (1.0 + occ) * (1.0 - 0.5 * std::clamp(p.fluid, 0.0, 1.0));
   const double near = s_.proximity_tone ? std::clamp(proximity, 0.0, 1.0) : 0.0;
   const double near_target = near > 0.0 ? kToneLevel : 0.0;
   const double force_target = s_.force_tone && p.over_limit ? kToneLevel : 0.0;

@@ -80,6 +80,7 @@ nlohmann::json fieldJson(const FieldMetrics& m, const std::vector<BleedingSource
           {"tumour_hidden_s", m.tumour_hidden_s},
           {"sources_opened", m.sources_opened},
           {"sources_open", m.sources_open},
+          {"vessels_open", m.vessels_open},
           {"coagulated", m.coagulated},
           {"stopped", m.stopped},
           {"mean_time_to_control_s", m.mean_control_s},

@@ -147,6 +147,8 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
   // The operating field, on the same records in the same order: it ends where the
   // session's did, bit for bit.
   std::optional<OperatingField> field;
+  LatestValue<double> suction_fluid;  // the sound's: the aspirator in blood
+  loop.soundFluidFrom(&suction_fluid);
   if (st.scenario.bleeding.enabled) {
     buffer.enableField();
     field.emplace(reset_snapshot, tissues, fieldConfigFor(st.scenario, rec.meta.period_ns), st.scenario.spare_bricks);
@@ -182,8 +184,10 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
     CutRecord r;
     while (buffer.consumeEditFromRender(r)) {
     }
-    if (field)
+    if (field) {
       while (buffer.consumeFromField(r)) field->apply(r);
+      suction_fluid.publish(field->suctionInFluid());
+    }
     SoundParams p;
     if (track && sound.read(p) && track->due(p)) {
       const glm::dvec3 tip(out.tool_mm[0], out.tool_mm[1], out.tool_mm[2]);

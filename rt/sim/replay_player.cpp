@@ -13,6 +13,7 @@
 #include "rt/sim/view_setup.h"
 #include "scene/error.h"
 #include "scene/llo_checksum.h"
+#include "scene/proximity.h"
 
 namespace microsim {
 namespace {
@@ -84,13 +85,18 @@ ReplayPlayerResult playReplay(const std::string& path, const ReplayPlayerOptions
   // The session's sound, as the replayed steps make it (the window only); silent while
   // paused and at the end.
   LatestValue<SoundParams> sound_params;
-  LatestValue<double> vessel_mm;  // not measured here: no proximity tone in a replay
+  LatestValue<double> vessel_mm;  // the tip's distance to the vessel, from the replay thread: the proximity tone
+  uint32_t critical_mask = 0;
+  for (int l = 1; l < kMetricLabels; ++l)
+    if (st.tissues[uint8_t(l)].critical) critical_mask |= labelBit(uint8_t(l));
+  const double warn_mm = st.scenario.warn_distance_mm;
   std::unique_ptr<SoundThread> sound;
   if (!opts.headless && opts.audio) {
     SoundSettings ss;
     ss.synth = st.scenario.audio;
     ss.live = true;
     ss.alsoft_conf = configPath("alsoft.conf");
+    ss.warn_distance_mm = st.scenario.warn_distance_mm;
     sound = std::make_unique<SoundThread>(ss, sound_params, vessel_mm);
   }
   auto begin = [&] {
@@ -190,6 +196,10 @@ ReplayPlayerResult playReplay(const std::string& path, const ReplayPlayerOptions
       while (!stop.load() && !buffer.hasRoomFromHaptic()) std::this_thread::sleep_for(kIdle);
       SessionTick o;
       loop->step(inputOf(t, rec.meta), 0, &o);
+      // The proximity tone's distance, as the live session measured it, 50 times a second.
+      if (sound && critical_mask && t.tick % 20 == 0)
+        vessel_mm.publish(distanceToLabels(*work, glm::dvec3(o.tool_mm[0], o.tool_mm[1], o.tool_mm[2]), critical_mask,
+                                           2.0 * warn_mm + 1.0));
       if (field) {
         CutRecord r;
         while (buffer.consumeFromField(r)) {

@@ -98,6 +98,8 @@ void SessionUi::drawHud(const WindowRect& a, int eye) {
     ImGui::TextColored(last_.clutch ? kAmber : kGrey, last_.clutch ? "[clutch ON ]" : "[clutch off]");
     if (over_limit_warning_) ImGui::TextColored(kRed, "FORCE OVER %s LIMIT", t ? t->name.c_str() : "TISSUE");
     if (near_warning_) ImGui::TextColored(kRed, "VESSEL %.1f mm", critical_mm_);
+    if (health_.field && health_.field_metrics.vessels_open > 0)
+      ImGui::TextColored(kRed, "VESSEL BLEEDING  %.1f mL lost", health_.field_metrics.blood_loss_ml);
     // The governor drew this view coarser to hold the frame rate: say so.
     if (health_.render_scale < 0.999) ImGui::TextColored(kGrey, "render %.0f %%", 100.0 * health_.render_scale);
     ImGui::End();
@@ -161,6 +163,14 @@ void SessionUi::drawScore() {
   ImGui::Text("force max %.2f N  mean %.2f N  over limit %.1f s", m.max_force_n, m.mean_force_n, m.over_limit_s);
   ImGui::Text("vessel contacts %u (%.1f s)  path %.0f mm", m.critical_contacts, m.critical_contact_s, m.path_length_mm);
   if (last_.resets) ImGui::TextColored(kGrey, "reset %u time(s): removal counts from the last", last_.resets);
+  if (health_.field) {
+    const FieldMetrics& f = health_.field_metrics;
+    section("bleeding");
+    ImGui::TextColored(f.vessels_open > 0 ? kRed : kGrey, "blood lost %.2f mL  standing %.2f mL  suctioned %.2f mL",
+                       f.blood_loss_ml, f.in_field_ml, f.suctioned_ml);
+    ImGui::Text("sources %d open  %d coagulated  %d stopped  control %.1f s mean  tumour hidden %.1f s", f.sources_open,
+                f.coagulated, f.stopped, f.mean_control_s, f.tumour_hidden_s);
+  }
 }
 
 void SessionUi::drawPlots() {

@@ -464,6 +464,7 @@ SimResult runSimulation(const SimOptions& o) {
   if (recorder) recorder->start();
   if (sound) {
     haptic.publishSoundInto(&sound_params, monotonicNs());
+    if (field) haptic.soundFluidFrom(&field->suctionInFluid());
     sound->start();
     if (!sound->report().warning.empty() && o.on_note) o.on_note("audio: " + sound->report().warning);
   }

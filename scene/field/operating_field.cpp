@@ -138,6 +138,23 @@ int OperatingField::poolNear(glm::dvec3 at_mm, double radius_mm) const noexcept 
   return -1;
 }
 
+double OperatingField::wetShare(glm::dvec3 at_mm, double radius_mm) const noexcept {
+  const glm::ivec3 lo = glm::max(glm::ivec3(glm::floor((at_mm - radius_mm) / spacing_)), glm::ivec3(0));
+  const glm::ivec3 hi = glm::min(glm::ivec3(glm::floor((at_mm + radius_mm) / spacing_)), grid_.dims() - 1);
+  int in = 0, wet = 0;
+  for (int z = lo.z; z <= hi.z; ++z)
+    for (int y = lo.y; y <= hi.y; ++y)
+      for (int x = lo.x; x <= hi.x; ++x) {
+        if (glm::length((glm::dvec3(x, y, z) + 0.5) * spacing_ - at_mm) > radius_mm) continue;
+        const uint32_t i = uint32_t(grid_.index(x, y, z));
+        if (!(grid_[i] & (FieldGrid::kCavity | FieldGrid::kOutside))) continue;  // the tissue it touches is the haptics'
+        ++in;
+        auto it = std::lower_bound(wet_.begin(), wet_.end(), i, [](const WetVoxel& w, uint32_t k) { return w.index < k; });
+        if (it != wet_.end() && it->index == i && it->fill >= 0.5f) ++wet;
+      }
+  return in > 0 ? double(wet) / double(in) : 0.0;
+}
+
 int OperatingField::pourAt(uint32_t voxel, int hint) {
   if (hint >= 0 && size_t(hint) < pools_.size()) return hint;
   const int p = poolAt(voxel);
@@ -241,7 +258,9 @@ void OperatingField::step(const CutRecord& r) {
     const int64_t v = dropToCavity(tip);
     if (v >= 0) pools_[size_t(pourAt(uint32_t(v), -1))].saline += ml / voxel_ml_;
   }
+  suction_fluid_ = 0.0;
   if (on && tool.blood_suction_ml_per_s > 0.0) {
+    suction_fluid_ = wetShare(tip, reach);
     const int p = poolNear(tip, reach);
     if (p >= 0) {
       Pool& pool = pools_[size_t(p)];
@@ -323,6 +342,7 @@ FieldMetrics OperatingField::metrics() const {
   double sum = 0.0;
   for (const BleedingSource& s : sources_) {
     if (s.state == BleedingSource::kOpen) m.sources_open++;
+    if (s.state == BleedingSource::kOpen && s.vessel) m.vessels_open++;
     if (s.state == BleedingSource::kCoagulated) m.coagulated++;
     if (s.state == BleedingSource::kStopped) m.stopped++;
     if (s.controlled_s >= 0.0) {

@@ -60,6 +60,7 @@ struct FieldMetrics {
   double rinse_ml = 0.0;        // irrigation poured
   double tumour_hidden_s = 0.0; // time the tumour's exposed surface was half or more under blood
   int sources_opened = 0, sources_open = 0, coagulated = 0, stopped = 0;
+  int vessels_open = 0;         // of sources_open, cut vessels (the rest ooze)
   double mean_control_s = 0.0, max_control_s = 0.0;  // opening to control (coagulated or stopped), over those controlled
   uint64_t steps = 0;
 };
@@ -96,6 +97,9 @@ class OperatingField {
   const FieldGrid& grid() const noexcept { return grid_; }
   const FieldConfig& config() const noexcept { return cfg_; }
   double voxelMl() const noexcept { return voxel_ml_; }
+  // At the last step: the share of the aspirator's mouth (its tip and reach) in fluid,
+  // 0..1; 0 when no aspirator was on.
+  double suctionInFluid() const noexcept { return suction_fluid_; }
 
  private:
   void cut(const CutRecord& r);
@@ -105,6 +109,7 @@ class OperatingField {
   bool besideTissue(uint32_t voxel, uint8_t label) const noexcept;  // face-beside that tissue, still there
   int poolAt(uint32_t voxel) const noexcept;  // the pool voxel is wet in, -1: none
   int poolNear(glm::dvec3 at_mm, double radius_mm) const noexcept;
+  double wetShare(glm::dvec3 at_mm, double radius_mm) const noexcept;  // of the open voxels in the sphere, those under fluid
   int pourAt(uint32_t voxel, int pool_hint);  // the pool to pour into at voxel (a new one where none)
   int64_t dropToCavity(glm::dvec3 at_mm) const noexcept;  // the first cavity voxel below, -1: none
   void charAround(const BleedingSource& s, double amount);
@@ -131,6 +136,7 @@ class OperatingField {
   std::vector<uint32_t> newly_;
   uint64_t version_ = 0, last_step_tick_ = 0;
   bool stepped_ = false;
+  double suction_fluid_ = 0.0;
   FieldMetrics m_;
 };
 
