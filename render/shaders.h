@@ -609,7 +609,7 @@ March marchSample(float k) {
     m.c.rgb = mix(m.c.rgb, vec3(0.16, 0.07, 0.03), 0.85 * fl.b);
     // Blood is nearly opaque (4 per mm: a millimetre hides what lies under it); rinse
     // is clear; a diluted pool lies between. Its surface is where the fill passes half.
-    float fill = smoothstep(0.3, 0.6, fl.r);
+    float fill = smoothstep(0.25, 0.55, fl.r);
     if (fill > 0.0) {
       float sigma = mix(0.08, 4.0, fl.g * fl.g) * fill;
       m.f = vec4(mix(vec3(0.80, 0.62, 0.56), vec3(0.40, 0.015, 0.025), fl.g), 1.0 - exp(-sigma * g_step));
@@ -618,12 +618,13 @@ March marchSample(float k) {
   return m;
 }
 // The fluid's surface lit: the fill's gradient for its normal (six fetches, only where it
-// shows), a soft diffuse term and a tight, bright highlight: a wet, glossy surface.
+// shows, a voxel and a half apart so that the voxels' steps do not sparkle), a soft
+// diffuse term and a tight, bright highlight: a wet, glossy surface.
 vec3 shadeFluid(vec3 rgb, vec3 p, vec3 L, vec3 V, vec3 H) {
   vec3 g;
   for (int a = 0; a < 3; ++a) {
     vec3 h = vec3(0.0);
-    h[a] = 1.0;
+    h[a] = 1.5;
     g[a] = textureLod(u_fluid, (p + h) * g_inv_dims, 0.0).r - textureLod(u_fluid, (p - h) * g_inv_dims, 0.0).r;
   }
   g /= u_spacing;

@@ -66,7 +66,7 @@ target_link_libraries(render_tests PRIVATE render sim test_support GTest::gtest_
 gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS render TIMEOUT 600)
 
 # rt: lock-free buffers, loops, haptics (no GL): also built under ThreadSanitizer
-add_executable(rt_tests rt_primitives_test.cpp cpu_plan_test.cpp haptic_test.cpp $<TARGET_OBJECTS:alloc_count>)
+add_executable(rt_tests rt_primitives_test.cpp cpu_plan_test.cpp haptic_test.cpp field_loop_test.cpp $<TARGET_OBJECTS:alloc_count>)
 target_link_libraries(rt_tests PRIVATE rt test_support GTest::gtest_main)
 gtest_discover_tests(rt_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS rt TIMEOUT 300)
 

@@ -287,6 +287,10 @@ TEST(Simulator, NoEditIsLostAcrossATenSecondRenderStall) {
   EXPECT_GT(res.haptic.ticks + res.haptic.overruns, uint64_t(11.0 * 1000));
   EXPECT_GT(res.haptic.ticks, uint64_t(6.0 * 1000));  // generous for a noisy VM
   EXPECT_EQ(res.haptic.allocations_after_start, 0u);
+  // The operating field stepped every 20 ticks through the stall: the frames do not pace it.
+  ASSERT_TRUE(res.field);
+  EXPECT_EQ(res.field_metrics.steps, (res.haptic.ticks + 19) / 20);
+  EXPECT_EQ(res.field_lost, 0u);
 }
 
 // The scenario's "classification" reaches the renderer that draws the views.
