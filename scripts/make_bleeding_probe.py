@@ -17,7 +17,9 @@ from 19.3 to 7.4 mm, then brain, and the vessel from 5.2 to 3.0 mm. So:
 4. the bipolar (tool 2) on each stump the burr left where the vessel leaves the hole
    (3 mm from the hole's axis along the vessel), the pedal held COAG_S on each: one of
    them is the bleeding end;
-5. the aspirator again, to clear the field, and out.
+5. the aspirator again: held above the floor while the irrigation pedal rinses the hole
+   for RINSE_S, then down to the floor to take up the rinse and what blood is left, and
+   out.
 
 Run it again after changing a figure; the JSON it writes is committed.
 """
@@ -34,7 +36,7 @@ PRESS_MM = 1.5
 VESSEL_S = 4.1                           # where the axis meets the vessel's centreline
 # The vessel's direction there: from (134, 116, 130) to (131, 150, 110) (the scenario's path).
 VESSEL_DIR = (-3.0, 34.0, -20.0)
-BLEED_S, SUCK_S, COAG_S = 2.0, 2.5, 2.2
+BLEED_S, SUCK_S, COAG_S, RINSE_S = 2.0, 2.5, 2.2, 1.0
 FAST = 30.0
 
 
@@ -66,8 +68,11 @@ def waypoints():
         stump = [c[k] + sign * (BURR_R - 0.5) * d[k] for k in range(3)]
         w.append(point([round(x, 2) for x in stump], 8.0, False, 0.1))
         w.append(point([round(x, 2) for x in stump], 8.0, True, COAG_S))
-    # The aspirator again, and out.
+    # The aspirator again: a rinse first, then the floor, and out.
     w.append(point(at(16.0), FAST, False, 0.2, tool=1))
+    rinse = point(at(16.0), FAST, False, RINSE_S)
+    rinse["irrigate"] = True
+    w.append(rinse)
     w.append(point(at(VESSEL_S + SUCKER_R - 0.5), 8.0, True, SUCK_S))
     w.append(point(at(40.0), FAST, False))
     w.append(point(at(70.0), FAST, False))

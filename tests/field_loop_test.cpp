@@ -30,6 +30,7 @@ TEST(FieldLoop, FollowsTheRecordsWhileTheyComeAndEndsWhereOneThreadWould) {
   uint32_t seq = 0;
   const auto send = [&](CutRecord r) {
     r.tick = tick;
+    r.time_ns = int64_t(tick) * 1000000;
     if (r.kind == CutRecord::kField) {
       r.sequence = seq;
       ASSERT_TRUE(buffer.publishFieldFromHaptic(r));

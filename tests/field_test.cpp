@@ -174,6 +174,7 @@ CutRecord removeAll(glm::dvec3 at, double r, uint64_t tick) {
   c.kind = CutRecord::kCut;
   c.law = CutRecord::kRemoveAll;
   c.tick = tick;
+  c.time_ns = int64_t(tick) * 1000000;
   for (int a = 0; a < 3; ++a) c.centre_mm[a] = float(at[a]);
   c.radius_mm = float(r);
   return c;
@@ -183,6 +184,7 @@ CutRecord fieldTick(uint64_t tick, uint8_t tool, glm::dvec3 tip, uint8_t flags) 
   CutRecord c;
   c.kind = CutRecord::kField;
   c.tick = tick;
+  c.time_ns = int64_t(tick) * 1000000;
   c.tool = tool;
   c.law = flags;
   for (int a = 0; a < 3; ++a) c.centre_mm[a] = float(tip[a]);

@@ -777,10 +777,16 @@ TEST(Bleeding, ACutVesselBleedsUntilCoagulatedTheAspiratorLowersThePoolAndTheRep
   EXPECT_LT((lossAt(end) - lossAt(after)) / (end - after), 0.1 * q);
   // The aspirator at the hole's floor: the standing blood falls while it sucks, though the
   // vessel still bleeds (3 mL/s against 1.06).
+  // (From when it first takes blood up: how fast the burr goes through the bone, and so
+  // the times, depends on the ticks' timing.)
+  size_t first_suction = 0;
+  while (first_suction < h.size() && h[first_suction].suctioned_ml <= 0.0) ++first_suction;
+  ASSERT_LT(first_suction, h.size()) << "the aspirator took no blood up";
   double peak = 0.0, low_after_peak = 1e9;
-  for (const FieldSample& s : h) {
-    if (s.t_s < 23.5) peak = std::max(peak, s.in_field_ml);
-    if (s.t_s > 26.0 && s.t_s < 27.5) low_after_peak = std::min(low_after_peak, s.in_field_ml);
+  for (size_t k = 0; k < h.size(); ++k) {
+    if (k <= first_suction) peak = std::max(peak, h[k].in_field_ml);
+    if (h[k].t_s > h[first_suction].t_s && h[k].t_s <= h[first_suction].t_s + 2.5)
+      low_after_peak = std::min(low_after_peak, h[k].in_field_ml);
   }
   EXPECT_GT(peak, 0.3) << "the hole filled";
   EXPECT_LT(low_after_peak, 0.5 * peak) << "the aspirator lowered the pool";
@@ -791,6 +797,10 @@ TEST(Bleeding, ACutVesselBleedsUntilCoagulatedTheAspiratorLowersThePoolAndTheRep
     }
   }
   EXPECT_GT(r.metrics.blood_loss_ml, 0.0);
+  // The rinse: the scenario's 1 mL/s for the script's second with the irrigation pedal,
+  // poured into the hole and taken up with what blood was left.
+  EXPECT_NEAR(r.field_metrics.rinse_ml, 1.0, 0.021);
+  EXPECT_LT(r.field_metrics.in_field_ml, 0.1);
   std::printf("vessel open %.2f s, lost %.2f mL (flow %.3f mL/s); peak standing %.2f mL, %.2f mL under suction; %s\n",
               open_s, vessel->lost_ml, q, peak, low_after_peak, r.field_checksum.c_str());
   // The replay: the same field, bit for bit.

@@ -47,7 +47,7 @@ void OperatingField::cut(const CutRecord& r) {
   const glm::dvec3 reach = glm::dvec3(double(r.radius_mm)) / spacing_ + 2.0;
   newly_.clear();
   grid_.refresh(llo_, glm::ivec3(glm::floor(c - reach)), glm::ivec3(glm::ceil(c + reach)) + 1, &newly_);
-  openSources(r, before, newly_, double(r.tick) * cfg_.period_s);
+  openSources(r, before, newly_, clock(r));
 }
 
 void OperatingField::openSources(const CutRecord& r, const RemovalCounts& before, const std::vector<uint32_t>& newly, double t) {
@@ -199,10 +199,19 @@ void OperatingField::charAround(const BleedingSource& s, double amount) {
   }
 }
 
+double OperatingField::clock(const CutRecord& r) noexcept {
+  if (!clock_set_) {
+    clock_origin_ns_ = r.time_ns;
+    clock_origin_s_ = double(r.tick) * cfg_.period_s;
+    clock_set_ = true;
+  }
+  return clock_origin_s_ + double(r.time_ns - clock_origin_ns_) * 1e-9;
+}
+
 void OperatingField::step(const CutRecord& r) {
-  const double t = double(r.tick) * cfg_.period_s;
-  const double dt = stepped_ ? double(r.tick - last_step_tick_) * cfg_.period_s : double(cfg_.step_ticks) * cfg_.period_s;
-  last_step_tick_ = r.tick;
+  const double t = clock(r);
+  const double dt = stepped_ ? t - last_step_s_ : double(cfg_.step_ticks) * cfg_.period_s;
+  last_step_s_ = t;
   stepped_ = true;
   if (!(dt > 0.0)) return;
   const FieldTool& tool = cfg_.tools[std::min<size_t>(r.tool, cfg_.tools.size() - 1)];

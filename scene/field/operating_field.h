@@ -11,7 +11,7 @@
 // It is driven by the same record stream as the LLO's copies, in order (apply()): cuts
 // (which it applies to its own LLO copy, to know the cavity), resets, and kField
 // records, one every FieldConfig::step_ticks haptic ticks, which carry the tool and its
-// pedal at that tick. So the field's whole state is a function of the stream: a replay
+// pedal at that tick; a step covers the time since the last one (the records' time_ns). So the field's whole state is a function of the stream: a replay
 // of a recording reaches the same checksum bit for bit, whichever thread runs it and
 // however late. No threads, no GL; apply() allocates as pools and sources grow.
 #include <cstdint>
@@ -134,8 +134,13 @@ class OperatingField {
   std::vector<FieldVoxel> picture_;
   std::vector<FieldSample> history_;
   std::vector<uint32_t> newly_;
-  uint64_t version_ = 0, last_step_tick_ = 0;
-  bool stepped_ = false;
+  // The session's clock, from the records' times (the haptic tick's time, which a replay
+  // repeats exactly): ticks the haptic loop skipped still pass.
+  double clock(const CutRecord& r) noexcept;
+  uint64_t version_ = 0;
+  int64_t clock_origin_ns_ = 0;
+  double clock_origin_s_ = 0.0, last_step_s_ = 0.0;
+  bool stepped_ = false, clock_set_ = false;
   double suction_fluid_ = 0.0;
   FieldMetrics m_;
 };
