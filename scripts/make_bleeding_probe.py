@@ -23,9 +23,7 @@ from 19.3 to 7.4 mm, then brain, and the vessel from 5.2 to 3.0 mm. So:
 
 Run it again after changing a figure; the JSON it writes is committed.
 """
-import json
 import math
-import os
 
 import make_craniotomy_probe as crani
 
@@ -80,23 +78,7 @@ def waypoints():
 
 
 def main():
-    pts = waypoints()
-    here = os.path.dirname(os.path.abspath(__file__))
-    out = os.path.join(here, "..", "config", "probe", "bleeding_ch2.json")
-    with open(out, "w") as f:
-        f.write("{\n")
-        f.write('  "$schema": "../schema/probe.schema.json",\n')
-        f.write('  "max_force_n": 4.0,\n  "max_stiffness_n_per_mm": 3.0,\n')
-        f.write('  "hand": {"mass_kg": 0.2, "stiffness_n_per_mm": 0.5, "damping_n_s_per_mm": 0.005},\n')
-        f.write('  "waypoints": [\n')
-        f.write(",\n".join("    " + json.dumps(p) for p in pts))
-        f.write("\n  ]\n}\n")
-    length, t = 0.0, 0.0
-    for a, b in zip(pts, pts[1:]):
-        dist = math.dist(a["position_mm"], b["position_mm"])
-        length += dist
-        t += dist / b["speed_mm_s"] + b.get("dwell_s", 0.0)
-    print(f"{out}: {len(pts)} waypoints, {length:.0f} mm, {t:.0f} s")
+    crani.write_probe(waypoints(), "bleeding_ch2.json")
 
 
 if __name__ == "__main__":

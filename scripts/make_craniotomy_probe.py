@@ -135,10 +135,11 @@ def waypoints():
     return w
 
 
-def main():
-    pts = waypoints()
+def write_probe(pts, name):
+    """Writes the waypoints as config/probe/NAME with the scripts' device and hand, and
+    says how long and how far."""
     here = os.path.dirname(os.path.abspath(__file__))
-    out = os.path.join(here, "..", "config", "probe", "craniotomy_ch2.json")
+    out = os.path.join(here, "..", "config", "probe", name)
     with open(out, "w") as f:
         f.write("{\n")
         f.write('  "$schema": "../schema/probe.schema.json",\n')
@@ -153,6 +154,10 @@ def main():
         length += d
         t += d / b["speed_mm_s"] + b.get("dwell_s", 0.0)
     print(f"{out}: {len(pts)} waypoints, {length:.0f} mm, {t:.0f} s")
+
+
+def main():
+    write_probe(waypoints(), "craniotomy_ch2.json")
 
 
 if __name__ == "__main__":

@@ -711,16 +711,16 @@ TEST(Controls, KeysMapToTheCommandsTheHelpLists) {
 namespace microsim {
 namespace {
 
-// Pixels the colour of blood: red well above green and blue, as no tissue of the
+// The pixels the colour of blood: red well above green and blue, as no tissue of the
 // surgical transfer function is (skin and bone are tan and white, brain pink-grey).
-size_t bloodPixels(const Image& im) {
-  size_t n = 0;
+std::vector<glm::dvec2> bloodPixels(const Image& im) {
+  std::vector<glm::dvec2> out;
   for (int y = 0; y < im.height; ++y)
     for (int x = 0; x < im.width; ++x) {
       const uint8_t* p = im.pixel(x, y);
-      n += p[0] > 60 && p[0] > 2.5 * p[1] && p[0] > 2.5 * p[2];
+      if (p[0] > 60 && p[0] > 2.5 * p[1] && p[0] > 2.5 * p[2]) out.push_back({x, y});
     }
-  return n;
+  return out;
 }
 
 // The craniotomy scenario with its bleeding switched off: beside config/'s files.
@@ -824,7 +824,8 @@ TEST(Bleeding, TheMicroscopeShowsTheBloodWhereTheCutIs) {
   const SimResult without = runSimulation(o);
   ASSERT_TRUE(with.field);
   ASSERT_FALSE(without.field);
-  const size_t wet = bloodPixels(with.microscope), dry = bloodPixels(without.microscope);
+  const std::vector<glm::dvec2> blood = bloodPixels(with.microscope);
+  const size_t wet = blood.size(), dry = bloodPixels(without.microscope).size();
   // The hole is 6 mm across: about 40 pixels wide in the 320-pixel view of a 48 mm field.
   EXPECT_GT(wet, 400u) << "blood in the hole";
   EXPECT_LT(dry, 20u) << "nothing the colour of blood without it";
@@ -832,17 +833,9 @@ TEST(Bleeding, TheMicroscopeShowsTheBloodWhereTheCutIs) {
   const Camera& cam = with.microscope_camera;
   const glm::dvec4 clip = cam.proj() * cam.view() * glm::dvec4(137.4, 135.7, 132.9, 1.0);
   const glm::dvec2 hole((clip.x / clip.w + 1.0) * 0.5 * cam.width, (1.0 - clip.y / clip.w) * 0.5 * cam.height);
-  double cx = 0.0, cy = 0.0;
-  for (int y = 0; y < with.microscope.height; ++y)
-    for (int x = 0; x < with.microscope.width; ++x) {
-      const uint8_t* p = with.microscope.pixel(x, y);
-      if (p[0] > 60 && p[0] > 2.5 * p[1] && p[0] > 2.5 * p[2]) {
-        cx += x;
-        cy += y;
-      }
-    }
-  cx /= double(wet);
-  cy /= double(wet);
+  glm::dvec2 centre(0.0);
+  for (const glm::dvec2& p : blood) centre += p / double(std::max<size_t>(1, wet));
+  const double cx = centre.x, cy = centre.y;
   EXPECT_NEAR(cx, hole.x, 25.0);
   EXPECT_NEAR(cy, hole.y, 25.0);
   std::printf("blood pixels %zu (dry %zu), centred at (%.0f, %.0f), the hole's axis at (%.0f, %.0f)\n", wet, dry, cx, cy,
