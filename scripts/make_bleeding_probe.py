@@ -11,7 +11,8 @@ labels`), along it the scalp starts 31.3 mm above the tumour's centre, the skull
 from 19.3 to 7.4 mm, then brain, and the vessel from 5.2 to 3.0 mm. So:
 
 1. the drill (tool 0, a 6 mm burr) down the hole, slowly through the bone (the hand
-   leads the burr by PRESS_MM), through the brain into the vessel;
+   leads the burr by PRESS_MM), a ring at the inner table to widen the burr's exit,
+   then through the brain into the vessel;
 2. out of the way for BLEED_S while the cut bleeds and the hole fills;
 3. the aspirator (tool 1) down the hole, suction on, to the floor;
 4. the bipolar (tool 2) on each stump the burr left where the vessel leaves the hole
@@ -35,6 +36,7 @@ VESSEL_S = 4.1                           # where the axis meets the vessel's cen
 # The vessel's direction there: from (134, 116, 130) to (131, 150, 110) (the scenario's path).
 VESSEL_DIR = (-3.0, 34.0, -20.0)
 BLEED_S, SUCK_S, COAG_S, RINSE_S = 2.0, 2.5, 2.2, 1.0
+REAM_MM, REAM_STEPS = 1.2, 8
 FAST = 30.0
 
 
@@ -54,6 +56,12 @@ def waypoints():
     # The drill: the scalp quickly, the bone slowly, the brain and the vessel.
     w.append(point(at(20.0 + BURR_R - PRESS_MM), 3.0, True))
     w.append(point(at(7.4 + BURR_R - PRESS_MM), 1.2, True))
+    # Through the inner table the burr breaks out with its tip: the exit is narrower than
+    # the burr, a lip the other instruments' tips would catch under. A ring REAM_MM off
+    # the axis takes it back to the burr's width.
+    for k in range(REAM_STEPS + 1):
+        a = 2.0 * math.pi * k / REAM_STEPS
+        w.append(point(at(7.4 + BURR_R - PRESS_MM, REAM_MM * math.cos(a), REAM_MM * math.sin(a)), 3.0, True))
     w.append(point(at(VESSEL_S - 1.0 + BURR_R - PRESS_MM), 1.5, True, 0.5))
     # Out of the hole's floor: it bleeds.
     w.append(point(at(22.0), 10.0, False, BLEED_S))

@@ -20,9 +20,9 @@ view=(--brain-mask "$mask" --tumour 120,130,122,10 --tf config/tf/opaque.json --
 build/rt/microsim render "$ch2" "${view[@]}" --shading off -o "$out/head_unlit.png"
 build/rt/microsim render "$ch2" "${view[@]}" -o "$out/head_lit.png"
 build/rt/microsim render "$ch2" "${view[@]}" --light 60,30 -o "$out/head_light_60_30.png"
-# The cut vessel: its burr hole full of blood 23 s in, and the field after the bipolar
+# The cut vessel: its burr hole full of blood 25.5 s in, and the field after the bipolar
 # sealed it and the aspirator cleared it (config/probe/bleeding_ch2.json).
-build/rt/microsim run --headless --quiet --probe-script config/probe/bleeding_ch2.json --seconds 23 --output build/pictures/bleed
+build/rt/microsim run --headless --quiet --probe-script config/probe/bleeding_ch2.json --seconds 25.5 --output build/pictures/bleed
 cp build/pictures/bleed/microscope.png "$out/bleeding_microscope.png"
 build/rt/microsim run --headless --quiet --probe-script config/probe/bleeding_ch2.json --output build/pictures/sealed
 cp build/pictures/sealed/microscope.png "$out/bleeding_sealed.png"

@@ -815,10 +815,10 @@ TEST(Bleeding, TheMicroscopeShowsTheBloodWhereTheCutIs) {
   MICROSIM_REQUIRE_FILE(MICROSIM_CH2);
   test::glContext();
   test::TempDir dir;
-  // Stopped as the hole has bled for two seconds, the drill lifted out of it.
+  // Stopped as the hole has bled for a second and more, the drill lifted out of its floor.
   SimOptions o = headless(kConfig + "/scenarios/craniotomy.json");
   o.probe_script = kConfig + "/probe/bleeding_ch2.json";
-  o.seconds = 23.0;
+  o.seconds = 25.5;
   const SimResult with = runSimulation(o);
   o.scenario = withoutBleeding(dir);
   const SimResult without = runSimulation(o);
