@@ -76,6 +76,32 @@ TEST(Cli, TheGovernorsOptionsRefuseBadValuesByName) {
   }
 }
 
+// The render loop's rate: the scenario's display.frame_rate_hz, unless --frame-rate says.
+TEST(Cli, TheFrameRateComesFromTheScenarioUnlessTheCommandLineGivesOne) {
+  test::TempDir dir;
+  std::ifstream in(std::string(MICROSIM_SOURCE_DIR) + "/config/scenarios/phantom.json");
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  text.replace(text.find('{'), 1, R"({"display": {"frame_rate_hz": 20}, )");
+  std::filesystem::create_directory(dir.file("scenarios"));
+  for (const char* f : {"tissues.json", "instruments.json", "tf", "probe"})
+    std::filesystem::create_symlink(std::string(MICROSIM_SOURCE_DIR) + "/config/" + f, dir.file(f));
+  std::ofstream(dir.file("scenarios/s.json")) << text;
+  const std::string run = "run --headless --seconds 1 --realtime off --quiet --json --scenario " + dir.file("scenarios/s.json");
+  const auto own = runMicrosim(run);
+  ASSERT_EQ(own.exit_code, 0) << own.output;
+  EXPECT_EQ(nlohmann::json::parse(own.output.substr(own.output.find('{')))["frame_rate_hz"], 20.0);
+  const auto given = runMicrosim(run + " --frame-rate 25");
+  ASSERT_EQ(given.exit_code, 0) << given.output;
+  EXPECT_EQ(nlohmann::json::parse(given.output.substr(given.output.find('{')))["frame_rate_hz"], 25.0);
+  std::string bad = text;
+  const std::string twenty = "\"frame_rate_hz\": 20";
+  bad.replace(bad.find(twenty), twenty.size(), "\"frame_rate_hz\": 5");
+  std::ofstream(dir.file("scenarios/bad.json")) << bad;
+  const auto refused = runMicrosim("check " + dir.file("scenarios/bad.json"));
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("display.frame_rate_hz"), std::string::npos) << refused.output;
+}
+
 TEST(Cli, EverySubcommandHasHelp) {
   for (const char* c : {"encode", "decode", "info", "render", "run", "timing", "encode4d", "decode4d", "play", "check"}) {
     const auto r = runMicrosim(std::string(c) + " --help");

@@ -205,6 +205,7 @@ nlohmann::json report(const SimResult& r) {
           {"initial_llo_checksum", r.initial_llo_checksum},
           {"resets", r.resets},
           {"fps", r.seconds > 0.0 ? double(r.render.frames) / r.seconds : 0.0},
+          {"frame_rate_hz", r.frame_rate_hz},
           {"supervisor_frames", r.render.supervisor_frames},
           {"windows", windowsJson(r)},
           {"screenshots", r.screenshots},
@@ -254,7 +255,7 @@ constexpr const char* kHapticCpuHelp =
 struct WindowArgs {
   DisplayOverrides d;
   std::string screenshot, governor = "on";
-  double warn_mm = -1.0, min_render_scale = 0.25, frame_rate = 30.0;
+  double warn_mm = -1.0, min_render_scale = 0.25, frame_rate = 0.0;  // 0: the scenario's
   void add(CLI::App* app) {
     app->add_option("--layout", d.layout, "dual (default: microscope and console windows) or single (one window)");
     app->add_option("--stereo", d.stereo, "the microscope window: sbs (stereoscope, default), anaglyph, quad or mono");
@@ -270,14 +271,16 @@ struct WindowArgs {
                     "on (default): the eyes' render scale follows the frame's cost, to hold --frame-rate, and the picture "
                     "refines to full quality when nothing changes; off: the fixed --render-scale");
     app->add_option("--min-render-scale", min_render_scale, "the governor's floor (0.0625..1, default 0.25)");
-    app->add_option("--frame-rate", frame_rate, "the render loop's rate and the governor's budget [Hz] (10..240, default 30)");
+    app->add_option("--frame-rate", frame_rate,
+                    "the render loop's rate and the governor's budget [Hz] (10..240; default the scenario's display.frame_rate_hz, 30)");
     app->add_option("--screenshot", screenshot, "at the end, write DIR/microscope.png and DIR/console.png (F12: any time)");
     app->add_option("--warn-distance", warn_mm, "HUD: warn when the tool tip is this near the vessel [mm]");
   }
   void apply(SimOptions& o) const {
     if (governor != "on" && governor != "off") throw InputError("--governor", "must be on or off, not '" + governor + "'");
     if (!(min_render_scale >= 0.0625 && min_render_scale <= 1.0)) throw InputError("--min-render-scale", "must be in 0.0625..1");
-    if (!(frame_rate >= 10.0 && frame_rate <= 240.0)) throw InputError("--frame-rate", "must be in 10..240 Hz");
+    if (frame_rate != 0.0 && !(frame_rate >= 10.0 && frame_rate <= 240.0))
+      throw InputError("--frame-rate", "must be in 10..240 Hz");
     o.governor.enabled = governor == "on";
     o.governor.min_scale = min_render_scale;
     o.frame_rate_hz = frame_rate;

@@ -23,7 +23,8 @@ constexpr std::string_view kBleedingKeys[]{"enabled",  "gravity",  "step_hz",   
 constexpr std::string_view kAudioKeys[]{"volume", "proximity_tone", "proximity_hz", "force_tone", "force_hz"};
 constexpr std::string_view kDisplayKeys[]{"layout",          "stereo",          "eye_width",          "eye_height",
                                           "console_width",   "console_height",  "microscope_monitor", "console_monitor",
-                                          "microscope_fullscreen", "console_fullscreen", "convergence_mm", "warn_distance_mm"};
+                                          "microscope_fullscreen", "console_fullscreen", "convergence_mm", "warn_distance_mm",
+                                          "frame_rate_hz"};
 constexpr std::string_view kScoringKeys[]{"window_s",           "harm_ratio_ref",      "critical_weight", "efficiency_share",
                                           "healthy_budget_mm3", "over_limit_budget_s", "contact_budget",  "efficiency_ref_mm3_per_mm",
                                           "blood_harm_mm3_per_ml"};
@@ -192,6 +193,7 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
     c.console_fullscreen = d.flag("console_fullscreen", false);
     s.convergence_mm = d.number("convergence_mm", 0, 2000, s.convergence_mm);
     s.warn_distance_mm = d.number("warn_distance_mm", 0, 100, s.warn_distance_mm);
+    s.frame_rate_hz = d.number("frame_rate_hz", 10, 240, s.frame_rate_hz);
   }
   if (top.has("audio")) {
     const cfg::Object a = top.child("audio", kAudioKeys);

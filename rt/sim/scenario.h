@@ -78,6 +78,7 @@ struct Scenario {
   DisplayConfig display;           // the windows: layout, stereo mode, sizes, monitors (rt/sim/screens.h)
   double convergence_mm = 0.0;     // stereo: the eyes converge this far along the view (0: at the microscope's target)
   double warn_distance_mm = 3.0;   // HUD: warn when the tool tip is this near a critical structure
+  double frame_rate_hz = 30.0;     // the render loop's rate and the frame-time governor's budget (--frame-rate overrides)
   SynthSettings audio;             // the instruments' sound: volume, the warning tones (rt/audio/instrument_synth.h)
   // The operating field (scene/field/): gravity, its step, irrigation; the tools' parts
   // filled from `tools`, the vessel's lumen from the variant's vessel. Its step_ticks

@@ -353,9 +353,11 @@ SimResult runSimulation(const SimOptions& o) {
   rc.display = withOverrides(sc.display, o.display);
   rc.convergence_mm = sc.convergence_mm;
   rc.phase_timing = o.phase_timing;
-  rc.hz = o.frame_rate_hz;
+  const double frame_rate_hz = o.frame_rate_hz > 0.0 ? o.frame_rate_hz : sc.frame_rate_hz;
+  rc.hz = frame_rate_hz;
+  res.frame_rate_hz = frame_rate_hz;
   rc.governor = o.governor;
-  rc.governor.budget_ms = 1000.0 / o.frame_rate_hz;
+  rc.governor.budget_ms = 1000.0 / frame_rate_hz;
   rc.reset_llo = &reset_llo;
   rc.controls = &queue;
   rc.field = field ? &field->picture() : nullptr;

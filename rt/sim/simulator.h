@@ -100,7 +100,7 @@ struct SimOptions {
   // --min-render-scale; frame_rate_hz (--frame-rate) is the render loop's rate and the
   // governor's budget.
   GovernorConfig governor;
-  double frame_rate_hz = 30.0;
+  double frame_rate_hz = 0.0;  // 0: the scenario's (display.frame_rate_hz, 30 by default)
   // Every input (keys, console, pedals, tests) goes through this queue; nullptr: the
   // simulator's own. on_frame runs once a frame before the queue is applied.
   ControlQueue* controls = nullptr;
@@ -158,6 +158,7 @@ struct SimResult {
   std::optional<RecordingInfo> recording;
   // The operating field (scene/field/): whether it ran, its figures, sources and checksum
   // at the end, and its step's work on the field thread.
+  double frame_rate_hz = 30.0;  // the render loop's rate (and the governor's budget): --frame-rate, or the scenario's
   bool field = false;
   FieldMetrics field_metrics;
   std::vector<BleedingSource> field_sources;
