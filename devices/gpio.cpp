@@ -85,14 +85,17 @@ uint8_t MicroscopePedals::poll() noexcept {
 }
 
 GpioPanel::GpioPanel(std::unique_ptr<Probe> inner, std::unique_ptr<GpioLine> footswitch, std::unique_ptr<GpioLine> clutch,
-                     std::unique_ptr<GpioLine> tick, std::unique_ptr<GpioLine> fault, int debounce_ticks)
+                     std::unique_ptr<GpioLine> tick, std::unique_ptr<GpioLine> fault, int debounce_ticks,
+                     std::unique_ptr<GpioLine> irrigate)
     : inner_(std::move(inner)),
       foot_(std::move(footswitch)),
       clutch_(std::move(clutch)),
       tick_(std::move(tick)),
       fault_(std::move(fault)),
+      irrigate_(std::move(irrigate)),
       foot_db_(debounce_ticks),
-      clutch_db_(debounce_ticks) {}
+      clutch_db_(debounce_ticks),
+      irrigate_db_(debounce_ticks) {}
 
 IoStatus GpioPanel::read(ProbeState& out, int64_t now_ns) noexcept {
   if (tick_) {
@@ -111,6 +114,11 @@ IoStatus GpioPanel::read(ProbeState& out, int64_t now_ns) noexcept {
     const int v = clutch_->get();
     if (v < 0) ++line_errors_;
     if (clutch_db_.update(v > 0)) extra |= kButtonClutch;
+  }
+  if (irrigate_) {
+    const int v = irrigate_->get();
+    if (v < 0) ++line_errors_;
+    if (irrigate_db_.update(v > 0)) extra |= kButtonIrrigate;
   }
   out.buttons |= extra;
   return st;

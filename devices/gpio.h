@@ -53,10 +53,11 @@ struct GpioLineSpec {
 // The operating table's lines, as a scenario names them; absent roles are not used.
 struct GpioPanelSpec {
   std::optional<GpioLineSpec> footswitch, clutch, tick, fault;
+  std::optional<GpioLineSpec> irrigate;  // the irrigation pedal (an input): kButtonIrrigate while held
   // The microscope's pedals (inputs, read by the render thread): zoom and focus.
   std::optional<GpioLineSpec> zoom_in, zoom_out, focus_in, focus_out;
   int debounce_ticks = 5;
-  bool any() const noexcept { return footswitch || clutch || tick || fault; }
+  bool any() const noexcept { return footswitch || clutch || tick || fault || irrigate; }
   bool anyPedal() const noexcept { return zoom_in || zoom_out || focus_in || focus_out; }
 };
 
@@ -102,7 +103,8 @@ class Debouncer {
 class GpioPanel final : public Probe {
  public:
   GpioPanel(std::unique_ptr<Probe> inner, std::unique_ptr<GpioLine> footswitch, std::unique_ptr<GpioLine> clutch,
-            std::unique_ptr<GpioLine> tick, std::unique_ptr<GpioLine> fault, int debounce_ticks = 5);
+            std::unique_ptr<GpioLine> tick, std::unique_ptr<GpioLine> fault, int debounce_ticks = 5,
+            std::unique_ptr<GpioLine> irrigate = nullptr);
   void open() override { inner_->open(); }
   const ProbeCapabilities& capabilities() const noexcept override { return inner_->capabilities(); }
   IoStatus read(ProbeState& out, int64_t now_ns) noexcept override;
@@ -112,8 +114,8 @@ class GpioPanel final : public Probe {
 
  private:
   std::unique_ptr<Probe> inner_;
-  std::unique_ptr<GpioLine> foot_, clutch_, tick_, fault_;
-  Debouncer foot_db_, clutch_db_;
+  std::unique_ptr<GpioLine> foot_, clutch_, tick_, fault_, irrigate_;
+  Debouncer foot_db_, clutch_db_, irrigate_db_;
   int tick_level_ = 0;
   bool safe_ = false;
   uint64_t line_errors_ = 0;

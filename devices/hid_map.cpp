@@ -82,9 +82,9 @@ HidReportLayout layout(const cfg::Object& r, bool output) {
       h.offset = int(b.integer("offset", 0, 1023, -1));
       h.bit = int(b.integer("bit", 0, 7, 0));
       if (h.offset < 0 || h.offset >= l.length) b.fail("offset", "required, inside the report");
-      const std::string name = b.choice("button", {"cut", "clutch"}, "");
-      if (name.empty()) b.fail("button", "required: cut or clutch");
-      h.button = name == "cut" ? kButtonCut : kButtonClutch;
+      const std::string name = b.choice("button", {"cut", "clutch", "irrigate"}, "");
+      if (name.empty()) b.fail("button", "required: cut, clutch or irrigate");
+      h.button = name == "cut" ? kButtonCut : name == "clutch" ? kButtonClutch : kButtonIrrigate;
       l.buttons.push_back(h);
     }
   }

@@ -118,6 +118,26 @@ TEST(Gpio, PanelGatesCutsByTheFootswitchAddsTheClutchTogglesTheTickLineAndRaises
   EXPECT_EQ(panel.lineErrors(), 1u);
 }
 
+TEST(Gpio, TheIrrigationPedalHoldsTheIrrigateButtonAfterItsDebounce) {
+  auto line = std::make_unique<FakeGpioLine>();
+  FakeGpioLine* pedal = line.get();
+  auto sim = std::make_unique<SimProbe>(ProbeScript::parse(R"({"waypoints": [{"position_mm": [1, 2, 3]}]})", "s"));
+  GpioPanel panel(std::move(sim), nullptr, nullptr, nullptr, nullptr, 2, std::move(line));
+  panel.open();
+  ProbeState s;
+  for (int k = 0; k < 4; ++k) ASSERT_EQ(panel.read(s, k * 1000000), IoStatus::kOk);
+  EXPECT_FALSE(s.buttons & kButtonIrrigate);
+  pedal->value = 1;
+  ASSERT_EQ(panel.read(s, 5000000), IoStatus::kOk);
+  EXPECT_FALSE(s.buttons & kButtonIrrigate) << "a bounce is not a press";
+  for (int k = 6; k < 9; ++k) ASSERT_EQ(panel.read(s, k * 1000000), IoStatus::kOk);
+  EXPECT_TRUE(s.buttons & kButtonIrrigate);
+  EXPECT_FALSE(s.buttons & kButtonCut) << "only the rinse";
+  pedal->value = 0;
+  for (int k = 9; k < 13; ++k) ASSERT_EQ(panel.read(s, k * 1000000), IoStatus::kOk);
+  EXPECT_FALSE(s.buttons & kButtonIrrigate);
+}
+
 TEST(Gpio, MissingChipsAreReportedClearly) {
   try {
     openGpioLine({"gpiochip-that-does-not-exist", "footswitch", -1, false}, false, "microsim");

@@ -36,8 +36,8 @@ constexpr std::string_view kVesselKeys[]{"path_mm", "radius_mm", "intensity"};
 constexpr std::string_view kViewKeys[]{"target_mm", "azimuth_deg", "elevation_deg", "distance_mm", "fov_deg",
                                        "width",     "height",      "stereo_base_mm"};
 
-constexpr std::string_view kGpioKeys[]{"footswitch", "clutch",   "tick",     "fault",     "zoom_in",
-                                       "zoom_out",   "focus_in", "focus_out", "debounce_ticks"};
+constexpr std::string_view kGpioKeys[]{"footswitch", "clutch",   "tick",      "fault",          "zoom_in",
+                                       "zoom_out",   "focus_in", "focus_out", "debounce_ticks", "irrigate"};
 constexpr std::string_view kGpioLineKeys[]{"chip", "offset", "name", "active_low"};
 
 std::optional<GpioLineSpec> readGpioLine(const cfg::Object& gpio, std::string_view role) {
@@ -209,6 +209,7 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
     s.gpio.clutch = readGpioLine(g, "clutch");
     s.gpio.tick = readGpioLine(g, "tick");
     s.gpio.fault = readGpioLine(g, "fault");
+    s.gpio.irrigate = readGpioLine(g, "irrigate");
     s.gpio.zoom_in = readGpioLine(g, "zoom_in");
     s.gpio.zoom_out = readGpioLine(g, "zoom_out");
     s.gpio.focus_in = readGpioLine(g, "focus_in");

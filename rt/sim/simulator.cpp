@@ -97,8 +97,9 @@ std::unique_ptr<Probe> withGpioPanel(std::unique_ptr<Probe> probe, const GpioPan
   auto clutch = line(spec.clutch, false, "clutch");
   auto tick = line(spec.tick, true, "tick");
   auto fault = line(spec.fault, true, "fault");
+  auto irrigate = line(spec.irrigate, false, "irrigate");
   return std::make_unique<GpioPanel>(std::move(probe), std::move(foot), std::move(clutch), std::move(tick), std::move(fault),
-                                     spec.debounce_ticks);
+                                     spec.debounce_ticks, std::move(irrigate));
 }
 
 std::vector<std::string> toolNames(const Scenario& sc) {
