@@ -736,17 +736,46 @@ std::string withoutBleeding(test::TempDir& dir) {
   return dir.file("scenarios/craniotomy.json");
 }
 
+// The microscope as the hole has bled for a second and more, the drill lifted out of its
+// floor: blood where the hole is, and none at the same moment of the same session with
+// the scenario's bleeding off.
+constexpr double kPictureAtS = 25.5;
+void expectBloodInTheHole(const Image& wet_picture, const Camera& cam, test::TempDir& dir) {
+  ASSERT_GT(wet_picture.width, 0) << "no picture at " << kPictureAtS << " s";
+  SimOptions o = headless(withoutBleeding(dir));
+  o.probe_script = kConfig + "/probe/bleeding_ch2.json";
+  o.seconds = kPictureAtS;
+  const SimResult without = runSimulation(o);
+  ASSERT_FALSE(without.field);
+  const std::vector<glm::dvec2> blood = bloodPixels(wet_picture);
+  const size_t wet = blood.size(), dry = bloodPixels(without.microscope).size();
+  // The hole is 6 mm across: about 40 pixels wide in the 320-pixel view of a 48 mm field.
+  EXPECT_GT(wet, 400u) << "blood in the hole";
+  EXPECT_LT(dry, 20u) << "nothing the colour of blood without it";
+  // Where: about the hole's axis as the microscope sees it.
+  const glm::dvec4 clip = cam.proj() * cam.view() * glm::dvec4(137.4, 135.7, 132.9, 1.0);
+  const glm::dvec2 hole((clip.x / clip.w + 1.0) * 0.5 * cam.width, (1.0 - clip.y / clip.w) * 0.5 * cam.height);
+  glm::dvec2 centre(0.0);
+  for (const glm::dvec2& p : blood) centre += p / double(std::max<size_t>(1, wet));
+  EXPECT_NEAR(centre.x, hole.x, 25.0);
+  EXPECT_NEAR(centre.y, hole.y, 25.0);
+  std::printf("blood pixels %zu (dry %zu), centred at (%.0f, %.0f), the hole's axis at (%.0f, %.0f)\n", wet, dry, centre.x,
+              centre.y, hole.x, hole.y);
+}
+
 // The scripted session on ch2 (config/probe/bleeding_ch2.json): a burr hole
 // through the vessel, the bleeding, the aspirator, the bipolar.
-TEST(Bleeding, ACutVesselBleedsUntilCoagulatedTheAspiratorLowersThePoolAndTheReplayIsExact) {
+TEST(Bleeding, ACutVesselBleedsUntilCoagulatedShowsInTheMicroscopeIsSuctionedAndReplaysExactly) {
   MICROSIM_REQUIRE_FILE(MICROSIM_CH2);
   test::glContext();
   test::TempDir dir;
   SimOptions o = headless(kConfig + "/scenarios/craniotomy.json");
   o.probe_script = kConfig + "/probe/bleeding_ch2.json";
   o.record_path = dir.file("bleeding.h5");
+  o.picture_at_s = kPictureAtS;
   const SimResult r = runSimulation(o);
   ASSERT_TRUE(r.field);
+  expectBloodInTheHole(r.picture_at, r.microscope_camera, dir);
   EXPECT_EQ(r.field_lost, 0u);
   const BleedingSource* vessel = nullptr;
   for (const BleedingSource& s : r.field_sources)
@@ -809,37 +838,6 @@ TEST(Bleeding, ACutVesselBleedsUntilCoagulatedTheAspiratorLowersThePoolAndTheRep
   EXPECT_TRUE(rr.fieldMatches());
   EXPECT_TRUE(rr.matches());
   EXPECT_EQ(rr.field_metrics.blood_loss_ml, r.field_metrics.blood_loss_ml);
-}
-
-TEST(Bleeding, TheMicroscopeShowsTheBloodWhereTheCutIs) {
-  MICROSIM_REQUIRE_FILE(MICROSIM_CH2);
-  test::glContext();
-  test::TempDir dir;
-  // Stopped as the hole has bled for a second and more, the drill lifted out of its floor.
-  SimOptions o = headless(kConfig + "/scenarios/craniotomy.json");
-  o.probe_script = kConfig + "/probe/bleeding_ch2.json";
-  o.seconds = 25.5;
-  const SimResult with = runSimulation(o);
-  o.scenario = withoutBleeding(dir);
-  const SimResult without = runSimulation(o);
-  ASSERT_TRUE(with.field);
-  ASSERT_FALSE(without.field);
-  const std::vector<glm::dvec2> blood = bloodPixels(with.microscope);
-  const size_t wet = blood.size(), dry = bloodPixels(without.microscope).size();
-  // The hole is 6 mm across: about 40 pixels wide in the 320-pixel view of a 48 mm field.
-  EXPECT_GT(wet, 400u) << "blood in the hole";
-  EXPECT_LT(dry, 20u) << "nothing the colour of blood without it";
-  // Where: about the hole's axis as the microscope sees it.
-  const Camera& cam = with.microscope_camera;
-  const glm::dvec4 clip = cam.proj() * cam.view() * glm::dvec4(137.4, 135.7, 132.9, 1.0);
-  const glm::dvec2 hole((clip.x / clip.w + 1.0) * 0.5 * cam.width, (1.0 - clip.y / clip.w) * 0.5 * cam.height);
-  glm::dvec2 centre(0.0);
-  for (const glm::dvec2& p : blood) centre += p / double(std::max<size_t>(1, wet));
-  const double cx = centre.x, cy = centre.y;
-  EXPECT_NEAR(cx, hole.x, 25.0);
-  EXPECT_NEAR(cy, hole.y, 25.0);
-  std::printf("blood pixels %zu (dry %zu), centred at (%.0f, %.0f), the hole's axis at (%.0f, %.0f)\n", wet, dry, cx, cy,
-              hole.x, hole.y);
 }
 
 }  // namespace

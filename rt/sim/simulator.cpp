@@ -551,6 +551,9 @@ SimResult runSimulation(const SimOptions& o) {
       live.period_error_p99_us = haptic.periodErrorQuantileLive(0.99);
       o.on_progress(live);
     }
+    if (o.picture_at_s >= 0.0 && res.picture_at.width == 0 && s >= o.picture_at_s) {
+      res.picture_at = render.snapshot(render.microscope());  // as of the last frame's edits and field
+    }
     if (o.seconds > 0.0) return s < o.seconds;
     if (sim) return !sim->finished(monotonicNs());
     if (replay) return !replay->finished();

@@ -114,6 +114,8 @@ struct SimOptions {
   // not headless, "on" or "off"; audio_out also writes it to a WAV file.
   std::string audio = "auto";
   std::string audio_out;
+  // The microscope's picture at this session time [s], drawn afresh (SimResult::picture_at); < 0: none.
+  double picture_at_s = -1.0;
 };
 
 
@@ -139,6 +141,7 @@ struct SimResult {
   bool force_from_contact_model = false;  // the device renders no force: force metrics are the contact's
   double voxel_mm3 = 1.0;                 // one voxel of the scan
   Image microscope, supervisor;   // final pictures, each drawn afresh
+  Image picture_at;               // SimOptions::picture_at_s's microscope picture (empty when not asked or not reached)
   Camera microscope_camera;       // the trainee's view at the end (zoomed, focused, moved)
   Image microscope_live;          // the render loop's own last microscope frame (incremental)
   std::string realtime_warning;
