@@ -168,8 +168,9 @@ void SessionUi::drawScore() {
     section("bleeding");
     ImGui::TextColored(f.vessels_open > 0 ? kRed : kGrey, "blood lost %.2f mL  standing %.2f mL  suctioned %.2f mL",
                        f.blood_loss_ml, f.in_field_ml, f.suctioned_ml);
-    ImGui::Text("sources %d open  %d coagulated  %d stopped  control %.1f s mean  tumour hidden %.1f s", f.sources_open,
-                f.coagulated, f.stopped, f.mean_control_s, f.tumour_hidden_s);
+    ImGui::Text("sources %d open  %d coagulated  %d stopped  control %.1f s mean", f.sources_open, f.coagulated, f.stopped,
+                f.mean_control_s);
+    ImGui::Text("tumour hidden under blood %.1f s", f.tumour_hidden_s);
   }
 }
 
