@@ -281,9 +281,42 @@ TEST(OperatingField, HeldLiftedAndPutBackTheBipolarStartsItsTimeAgain) {
     tick += 20;
   }
   EXPECT_EQ(f.sources()[0].state, BleedingSource::kOpen) << "four 1 s touches never make 1.5 s";
-  // Off the source by more than its tip and reach, it does nothing.
-  for (int k = 0; k < 100; ++k, tick += 20) f.apply(fieldTick(tick, 2, at + glm::dvec3(0.0, 0.0, 3.0), kFieldSwitchOn));
+  // Above the vessel's open end by more than its tip and reach (the end is 2 mm high,
+  // the spot at its foot or its top), it does nothing.
+  for (int k = 0; k < 100; ++k, tick += 20) f.apply(fieldTick(tick, 2, at + glm::dvec3(0.0, 0.0, 4.5), kFieldSwitchOn));
   EXPECT_EQ(f.sources()[0].state, BleedingSource::kOpen);
+}
+
+// The vessel cut through leaves two ends in the hole's wall, 6 mm apart; the source's
+// spot is one voxel of them. The forceps on the other end, the lumen's axis where it
+// enters the wall, seal it as well; on the hole's brain wall beside, they do not.
+TEST(OperatingField, TheBipolarOnEitherEndOfTheCutVesselSealsIt) {
+  VesselScene s;
+  s.tissues[kLabelBrain].ooze_ml_per_s_per_mm3 = 0.0;
+  OperatingField f(s.start, s.tissues, s.cfg, 4096);
+  uint64_t tick = 0;
+  for (double z = 33.0; z >= 16.0; z -= 0.5) f.apply(removeAll({24.0, 24.0, z}, 3.0, tick++));
+  ASSERT_EQ(f.sources().size(), 1u);
+  const double spot_x = f.sources()[0].at_mm[0];
+  // The end away from the spot: the vessel's axis (y 24, z 20 mm) where it enters the wall.
+  const glm::dvec3 far_end(spot_x < 24.0 ? 27.0 : 21.0, 24.0, 20.0);
+  ASSERT_GT(std::abs(far_end.x - spot_x), 4.0) << "the spot is on the other end";
+  tick = 1000;
+  // The brain wall a quarter turn round the hole from both ends: nothing for 3 s.
+  for (int k = 0; k < 150; ++k, tick += 20) f.apply(fieldTick(tick, 2, {24.0, 21.0, 20.0}, kFieldSwitchOn));
+  EXPECT_EQ(f.sources()[0].state, BleedingSource::kOpen) << "brain beside the hole is not the vessel";
+  int steps = 0;
+  while (f.sources()[0].state == BleedingSource::kOpen && steps < 200) {
+    f.apply(fieldTick(tick, 2, far_end, kFieldSwitchOn));
+    tick += 20;
+    ++steps;
+  }
+  EXPECT_EQ(f.sources()[0].state, BleedingSource::kCoagulated);
+  EXPECT_NEAR(double(steps) * 0.02, 1.5, 0.021);
+  size_t charred_far = 0;
+  for (const FieldVoxel& v : f.picture())
+    if (v.charred > 200 && glm::length(glm::dvec3(f.grid().voxelOf(v.index)) + 0.5 - far_end) < 2.0) ++charred_far;
+  EXPECT_GT(charred_far, 0u) << "charred where the forceps held it";
 }
 
 TEST(OperatingField, IrrigationDilutesTheBloodAndTheAspiratorTakesUpBoth) {

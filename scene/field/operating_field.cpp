@@ -177,9 +177,33 @@ int64_t OperatingField::dropToCavity(glm::dvec3 at_mm) const noexcept {
   return -1;
 }
 
-void OperatingField::charAround(const BleedingSource& s, double amount) {
+double OperatingField::holdDistance(const BleedingSource& s, glm::dvec3 tip, double reach, glm::dvec3* held) const noexcept {
+  const glm::dvec3 spot(s.at_mm[0], s.at_mm[1], s.at_mm[2]);
+  double best = glm::length(spot - tip);
+  *held = spot;
+  if (!s.vessel) return best;
+  // A cut vessel bleeds from its whole open end: the cavity it left beside the vessel
+  // still there, anywhere across the hole the cut made through it (the cut's merge
+  // distance and the lumen, either side of its spot). The forceps on any of it seal it.
+  const double extent = 2.0 * (cfg_.merge_mm + cfg_.vessel_radius_mm);
+  const glm::ivec3 lo = glm::max(glm::ivec3(glm::floor((tip - reach) / spacing_)), glm::ivec3(0));
+  const glm::ivec3 hi = glm::min(glm::ivec3(glm::floor((tip + reach) / spacing_)), grid_.dims() - 1);
+  for (int z = lo.z; z <= hi.z; ++z)
+    for (int y = lo.y; y <= hi.y; ++y)
+      for (int x = lo.x; x <= hi.x; ++x) {
+        const uint32_t i = uint32_t(grid_.index(x, y, z));
+        if (!(grid_[i] & FieldGrid::kCavity) || grid_.startLabel(i) != s.label) continue;
+        const glm::dvec3 c = centreOf(i);
+        const double d = glm::length(c - tip);
+        if (d >= best || glm::length(c - spot) > extent || !besideTissue(i, s.label)) continue;
+        best = d;
+        *held = c;
+      }
+  return best;
+}
+
+void OperatingField::charAround(glm::dvec3 at, double amount) {
   const uint8_t value = uint8_t(std::clamp(amount, 0.0, 1.0) * 255.0 + 0.5);
-  const glm::dvec3 at(s.at_mm[0], s.at_mm[1], s.at_mm[2]);
   const double r = 1.5;  // the bipolar's tines and the heat around them [mm]
   const glm::ivec3 lo = glm::max(glm::ivec3(glm::floor((at - r) / spacing_)), glm::ivec3(0));
   const glm::ivec3 hi = glm::min(glm::ivec3(glm::floor((at + r) / spacing_)), grid_.dims() - 1);
@@ -221,14 +245,17 @@ void OperatingField::step(const CutRecord& r) {
 
   // The bipolar on a source, pedal down: its time there counts; lifted or moved, it starts again.
   BleedingSource* held = nullptr;
+  glm::dvec3 held_at(0.0);
   if (on && tool.coagulate_s > 0.0) {
     double best = reach;
     for (BleedingSource& s : sources_) {
       if (s.state != BleedingSource::kOpen) continue;
-      const double d = glm::length(glm::dvec3(s.at_mm[0], s.at_mm[1], s.at_mm[2]) - tip);
+      glm::dvec3 at;
+      const double d = holdDistance(s, tip, reach, &at);
       if (d <= best) {
         best = d;
         held = &s;
+        held_at = at;
       }
     }
   }
@@ -237,7 +264,7 @@ void OperatingField::step(const CutRecord& r) {
     if (s.state != BleedingSource::kOpen) continue;
     if (&s == held) {
       s.coag_s += dt;
-      charAround(s, s.coag_s / tool.coagulate_s);
+      charAround(held_at, s.coag_s / tool.coagulate_s);
       if (s.coag_s >= tool.coagulate_s) {
         s.state = BleedingSource::kCoagulated;
         s.controlled_s = t;

@@ -112,7 +112,10 @@ class OperatingField {
   double wetShare(glm::dvec3 at_mm, double radius_mm) const noexcept;  // of the open voxels in the sphere, those under fluid
   int pourAt(uint32_t voxel, int pool_hint);  // the pool to pour into at voxel (a new one where none)
   int64_t dropToCavity(glm::dvec3 at_mm) const noexcept;  // the first cavity voxel below, -1: none
-  void charAround(const BleedingSource& s, double amount);
+  // How far the tip is from where s bleeds, within `reach` [mm] (else > reach), and the
+  // point it holds: an ooze's spot, or any part of a cut vessel's open end.
+  double holdDistance(const BleedingSource& s, glm::dvec3 tip_mm, double reach_mm, glm::dvec3* held_mm) const noexcept;
+  void charAround(glm::dvec3 at_mm, double amount);
   void makePicture();
   glm::dvec3 centreOf(uint32_t i) const noexcept;
 
