@@ -33,7 +33,7 @@ int64_t readField(const uint8_t* p, FieldType t) noexcept {
 // The keys of a HID device map (HidMap), its report layouts (HidReportLayout), their
 // fields (HidField) and buttons (HidButton).
 constexpr std::string_view kHidKeys[]{"name", "backend", "match", "usage_page", "usage", "mode", "rate_mm_s", "max_force_n",
-                             "max_stiffness_n_per_mm", "workspace_mm", "reports", "output", "timeout_ms"};
+                             "max_stiffness_n_per_mm", "workspace_mm", "reports", "output", "timeout_ms", "calibration"};
 constexpr std::string_view kMatchKeys[]{"vendor_id", "product_id"};
 constexpr std::string_view kReportKeys[]{"id", "length", "axes", "buttons"};
 constexpr std::string_view kOutputKeys[]{"id", "length", "force"};
@@ -112,6 +112,7 @@ HidMap HidMap::parse(std::string_view text, const std::string& source) {
   m.max_stiffness_n_per_mm = p.number("max_stiffness_n_per_mm", 0, 100, m.max_force_n > 0 ? 1.0 : 0.0);
   m.timeout_ms = p.number("timeout_ms", 0, 1000, 0.0);
   cfg::workspace(p, m.workspace_min_mm, m.workspace_max_mm);
+  m.calibration = parseCalibration(p);
   const cfg::Json& reports = p.array("reports", 1, "a non-empty array");
   for (size_t i = 0; i < reports.size(); ++i) {
     HidReportLayout l = layout(p.element("reports", i, kReportKeys), false);

@@ -26,6 +26,7 @@
 #include <string_view>
 #include <vector>
 
+#include "devices/calibration.h"
 #include "devices/probe.h"
 
 namespace microsim {
@@ -70,6 +71,7 @@ struct HidMap {
   std::vector<HidReportLayout> reports;
   bool has_output = false;
   HidReportLayout output;  // axes: force components in N times scale -> counts
+  ProbeCalibration calibration;  // the config's "calibration" block (devices/calibration.h)
 
   static HidMap parse(std::string_view json, const std::string& source);
   static HidMap load(const std::string& path);

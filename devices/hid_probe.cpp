@@ -198,7 +198,7 @@ IoStatus HidProbe::read(ProbeState& out, int64_t now_ns) noexcept {
     out.velocity_mm_s = v * map_.rate_mm_s;
     position_ = glm::clamp(position_ + out.velocity_mm_s * dt, map_.workspace_min_mm, map_.workspace_max_mm);
   } else {
-    const glm::dvec3 p = glm::clamp(v, map_.workspace_min_mm, map_.workspace_max_mm);
+    const glm::dvec3 p = clamp_ ? glm::clamp(v, map_.workspace_min_mm, map_.workspace_max_mm) : v;
     if (fresh) {
       // The velocity from this report and the one before, over their arrival times,
       // through a first-order low-pass of 5 ms (a haptic driver's velocity filter).

@@ -48,8 +48,13 @@ class HidProbe final : public Probe {
   uint64_t reconnects() const noexcept { return reconnects_.load(std::memory_order_relaxed); }
   uint64_t outputsDropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
   const std::string& path() const noexcept { return path_; }
+  // Setup, before open(): a position-mode device's reading is held to the config's
+  // workspace (the default, for sessions). The bench turns that off, to see a reading
+  // that a wrong sign, offset or scale puts outside it.
+  void clampToWorkspace(bool on) noexcept { clamp_ = on; }
 
  private:
+  bool clamp_ = true;
   struct Snapshot {
     HidInput input;
     uint64_t reports = 0, malformed = 0;

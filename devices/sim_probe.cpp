@@ -99,7 +99,7 @@ SimProbe::SimProbe(ProbeScript script) : script_(std::move(script)) {
 }
 
 void SimProbe::open() {
-  if (script_.waypoints.empty()) throw DeviceError("simulated probe: the script has no waypoints");
+  if (script_.waypoints.empty() && !steer_) throw DeviceError("simulated probe: the script has no waypoints");
   arrive_s_.clear();
   leave_s_.clear();
   double t = 0.0;
@@ -149,7 +149,7 @@ int SimProbe::scriptedTool(int64_t now_ns) const noexcept {
 }
 
 bool SimProbe::finished(int64_t now_ns) const noexcept {
-  return !script_.loop && start_ns_ >= 0 && double(now_ns - start_ns_) * 1e-9 > leave_s_.back();
+  return !script_.loop && start_ns_ >= 0 && !leave_s_.empty() && double(now_ns - start_ns_) * 1e-9 > leave_s_.back();
 }
 
 IoStatus SimProbe::read(ProbeState& out, int64_t now_ns) noexcept {
@@ -159,8 +159,16 @@ IoStatus SimProbe::read(ProbeState& out, int64_t now_ns) noexcept {
   for (const auto& [at, dur] : script_.disconnects)
     if (t >= at && t < at + dur) return IoStatus::kDisconnected;
   if (script_.drop_probability > 0.0 && unit(n, script_.seed) < script_.drop_probability) return IoStatus::kNoData;
-  ProbeState s = scripted(t);
-  if (script_.hand.on) followHand(s, now_ns);
+  ProbeState s;
+  if (steer_) {
+    (void)steer_->read(steered_);
+    s.position_mm = steered_.position_mm;
+    s.velocity_mm_s = steered_.velocity_mm_s;
+    s.buttons = steered_.buttons;
+  } else {
+    s = scripted(t);
+  }
+  if (script_.hand.on || steer_) followHand(s, now_ns);
   if (script_.jitter_mm > 0.0)
     for (int a = 0; a < 3; ++a) s.position_mm[a] += (unit(n * 3 + uint64_t(a), script_.seed ^ 0x5bd1e995u) - 0.5) * 2.0 * script_.jitter_mm;
   // Latency: report the state from latency_ticks reads ago.
@@ -176,14 +184,18 @@ void SimProbe::followHand(ProbeState& s, int64_t now_ns) noexcept {
     hand_mm_ = s.position_mm;
     hand_mm_s_ = s.velocity_mm_s;
   } else {
-    // Semi-implicit Euler, sub-stepped at 1 ms or finer: a = (grip + rendered force) / m.
+    // Semi-implicit Euler in 0.1 ms sub-steps, the force last written held over the
+    // whole span (the device's zero-order hold): finer than the loop, so a wall
+    // rendered at 1 kHz feels its sampling as a real handle does.
     const double span = std::min(double(now_ns - hand_ns_) * 1e-9, 0.05);
-    const int n = std::max(1, int(std::ceil(span / 0.001)));
+    const int n = std::max(1, int(std::ceil(span / 1e-4)));
     const double dt = span / n;
     const ProbeScript::Hand& h = script_.hand;
+    const double k = steer_ ? steered_.grip_n_per_mm : h.stiffness_n_per_mm;
+    const double b = steer_ ? steered_.damping_n_s_per_mm : h.damping_n_s_per_mm;
+    const glm::dvec3 load = steer_ ? steered_.load_n : glm::dvec3(0.0);
     for (int i = 0; i < n; ++i) {
-      const glm::dvec3 f = h.stiffness_n_per_mm * (s.position_mm - hand_mm_) +
-                           h.damping_n_s_per_mm * (s.velocity_mm_s - hand_mm_s_) + last_force_;
+      const glm::dvec3 f = k * (s.position_mm - hand_mm_) + b * (s.velocity_mm_s - hand_mm_s_) + last_force_ + load;
       hand_mm_s_ += f / h.mass_kg * 1000.0 * dt;  // N/kg = m/s^2 = 1000 mm/s^2
       hand_mm_ += hand_mm_s_ * dt;
     }

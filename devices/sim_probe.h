@@ -26,6 +26,7 @@
 #include <string_view>
 #include <vector>
 
+#include "devices/latest_value.h"
 #include "devices/probe.h"
 
 namespace microsim {
@@ -61,6 +62,17 @@ struct ProbeScript {
   static ProbeScript load(const std::string& path);
 };
 
+// Where a steering hand holds the simulated handle (SimProbe::steer): the bench's
+// integrator (rt/bench/) in place of the script's waypoints. The hand's spring and
+// damper pull the handle towards position_mm at velocity_mm_s; 0 stiffness lets go.
+// load_n: a weight hung on the handle (a known mass for the force scale) [N].
+struct SimHandTarget {
+  glm::dvec3 position_mm{0.0}, velocity_mm_s{0.0};
+  double grip_n_per_mm = 0.5, damping_n_s_per_mm = 0.005;
+  glm::dvec3 load_n{0.0};
+  uint32_t buttons = 0;
+};
+
 class SimProbe final : public Probe {
  public:
   explicit SimProbe(ProbeScript script);
@@ -70,6 +82,15 @@ class SimProbe final : public Probe {
   IoStatus write(const ProbeCommand& cmd) noexcept override;
   void setSafe() noexcept override;
   const ProbeScript& script() const noexcept { return script_; }
+  // Setup, before open(): from now on the hand follows `target` (written by the
+  // steering thread, read here on the probe's thread), not the waypoints; the script
+  // may then have none. Its hand block gives the handle's mass; the workspace is the
+  // steering hand's reach. nullptr: the script.
+  void steer(LatestValue<SimHandTarget>* target, glm::dvec3 workspace_min_mm, glm::dvec3 workspace_max_mm) noexcept {
+    steer_ = target;
+    caps_.workspace_min_mm = workspace_min_mm;
+    caps_.workspace_max_mm = workspace_max_mm;
+  }
 
   // Where the script puts the probe at t seconds after start (no faults applied).
   ProbeState scripted(double t_s) const noexcept;
@@ -89,6 +110,8 @@ class SimProbe final : public Probe {
   // The hand: the handle's state, integrated at each read from the force last written.
   glm::dvec3 hand_mm_{0.0}, hand_mm_s_{0.0};
   int64_t hand_ns_ = -1;
+  LatestValue<SimHandTarget>* steer_ = nullptr;
+  SimHandTarget steered_;
   void followHand(ProbeState& s, int64_t now_ns) noexcept;
   // Latency: a small ring of past states (allocated at open).
   std::vector<ProbeState> history_;

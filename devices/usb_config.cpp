@@ -26,7 +26,7 @@ uint8_t endpoint(const cfg::Object& o, std::string_view key, uint8_t dflt, bool 
 // linkage (falcon::Geometry).
 constexpr std::string_view kUsbKeys[]{"name", "backend", "vendor_id", "product_id", "interface", "transfer", "in_endpoint",
                              "out_endpoint", "in_flight", "force_output", "timeout_ms", "max_force_n",
-                             "max_stiffness_n_per_mm", "workspace_mm", "firmware", "geometry"};
+                             "max_stiffness_n_per_mm", "workspace_mm", "firmware", "geometry", "calibration"};
 constexpr std::string_view kGeometryKeys[]{"upper_arm_mm", "lower_arm_mm", "radius_offset_mm", "counts_per_revolution",
                                   "angle_at_zero_deg", "newton_mm_per_count", "max_motor_count"};
 
@@ -67,6 +67,7 @@ UsbProbeConfig UsbProbeConfig::parse(std::string_view text, const std::string& s
   c.max_stiffness_n_per_mm = p.number("max_stiffness_n_per_mm", 0, 100, c.max_stiffness_n_per_mm);
   if (!c.force_output) c.max_force_n = 0.0;
   cfg::workspace(p, c.workspace_min_mm, c.workspace_max_mm);
+  c.calibration = parseCalibration(p);
   if (!falcon && p.has("firmware")) p.fail("firmware", "only the falcon backend loads firmware");
   std::string fw = p.text("firmware", "");
   if (!fw.empty()) {

@@ -23,6 +23,7 @@
 #include <string>
 #include <string_view>
 
+#include "devices/calibration.h"
 #include "devices/falcon_kinematics.h"
 #include "devices/usb_port.h"
 
@@ -41,6 +42,7 @@ struct UsbProbeConfig {
   double max_force_n = 4.0, max_stiffness_n_per_mm = 2.0;
   std::string firmware;  // falcon: resolved path of the firmware file (may be empty)
   falcon::Geometry geometry;  // falcon: linkage, encoder and motor calibration
+  ProbeCalibration calibration;  // the config's "calibration" block (devices/calibration.h)
 
   // dir: the folder relative firmware paths are resolved against.
   static UsbProbeConfig parse(std::string_view text, const std::string& source, const std::string& dir);

@@ -315,6 +315,10 @@ glm::dvec2 GlContext::cursorPos() const {
 
 double GlContext::takeScroll() { return std::exchange(scroll_, 0.0); }
 
+void GlContext::warpCursor(glm::dvec2 px) {
+  if (window_) glfwSetCursorPos(window_, px.x, px.y);
+}
+
 void GlContext::setTitle(const std::string& title) {
   if (window_) glfwSetWindowTitle(window_, title.c_str());
 }

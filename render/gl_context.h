@@ -108,6 +108,11 @@ class GlContext {
   glm::dvec2 cursorPos() const;  // [pixels from the window's top left]
   // Mouse-wheel steps since the last call (positive: away from the user).
   double takeScroll();
+  // For a program that plays the user (probe-test's emulated integrator): moves the
+  // pointer over the window (a real pointer warp, which the window system reports as a
+  // move), and adds wheel steps as if scrolled.
+  void warpCursor(glm::dvec2 px);
+  void injectScroll(double steps) noexcept { scroll_ += steps; }
   void setTitle(const std::string& title);
   glm::ivec2 framebufferSize() const;
   // The window's client area on the screen, and moving it there (a window manager may

@@ -24,4 +24,5 @@ add_subdirectory(audio)  # the instruments' sound: synthesis, the audio thread, 
 add_subdirectory(record)  # session recordings (HDF5), the recorder thread, the replay probe
 add_subdirectory(sim)  # the simulator's wiring: scenario, render loop, simulator
 add_subdirectory(results)  # training results per trainee (SQLite)
+add_subdirectory(bench)  # the integrator's bench: probe-test's steps, loop and report
 add_subdirectory(cli)  # the command line: one file per subcommand, and main

@@ -28,7 +28,7 @@ SCHEMA_DIR = os.path.join(CONFIG, "schema")
 # kind -> the folder of config/ its files live in (relative paths in a scenario
 # resolve against config/, so generated files go where shipped ones are)
 KINDS = {"scenario": "scenarios", "tf": "tf", "tissues": ".", "instruments": ".", "probe": "probe", "device-hid": "devices",
-         "device-usb": "devices", "raw-sidecar": "."}
+         "device-usb": "devices", "raw-sidecar": ".", "bench-script": "bench"}
 
 passed, failed = 0, 0
 
@@ -122,7 +122,7 @@ def main():
 
     # 1. shipped configs
     shipped = []
-    for folder in ("scenarios", "tf", "probe", "devices", "."):
+    for folder in ("scenarios", "tf", "probe", "devices", "bench", "."):
         d = os.path.join(CONFIG, folder)
         shipped += [os.path.join(d, n) for n in sorted(os.listdir(d)) if n.endswith(".json")]
     for path in shipped:

@@ -15,6 +15,7 @@ add_library(cli STATIC
   cmd_labels.cpp
   cmd_results.cpp
   cmd_replay.cpp
+  cmd_probe_test.cpp
   metrics_json.cpp
   session_results.cpp
   progress.cpp
@@ -28,7 +29,7 @@ target_include_directories(cli PUBLIC ${PROJECT_SOURCE_DIR})
 set_target_properties(cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 5)
 set_source_files_properties(cli_common.cpp metrics_json.cpp session_results.cpp progress.cpp timing_report.cpp
                             PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
-target_link_libraries(cli PUBLIC sim results microsim_warnings PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(cli PUBLIC sim results probe_bench microsim_warnings PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(microsim main.cpp $<TARGET_OBJECTS:alloc_count>)
 target_link_libraries(microsim PRIVATE cli)

@@ -26,6 +26,7 @@ void addCheckCommand(CLI::App& app, Runner& run);
 void addLabelsCommand(CLI::App& app, Runner& run);
 void addResultsCommand(CLI::App& app, Runner& run);
 void addReplayCommand(CLI::App& app, Runner& run);
+void addProbeTestCommand(CLI::App& app, Runner& run);
 
 // Options that name a volume, shared by encode and render.
 struct VolumeArgs {

@@ -7,6 +7,7 @@
 
 #include "devices/hid_map.h"
 #include "devices/sim_probe.h"
+#include "rt/bench/bench_settings.h"
 #include "devices/usb_config.h"
 #include "render/transfer_function.h"
 #include "rt/cli/cli_common.h"
@@ -21,7 +22,8 @@ namespace fs = std::filesystem;
 namespace {
 
 // The kinds of config file, named as their schemas are (config/schema/KIND.schema.json).
-constexpr std::string_view kKinds[]{"scenario", "tf", "tissues", "instruments", "probe", "device-hid", "device-usb", "raw-sidecar"};
+constexpr std::string_view kKinds[]{"scenario", "tf", "tissues", "instruments", "probe", "device-hid", "device-usb", "raw-sidecar",
+                                    "bench-script"};
 
 // A file's kind: --kind, else its "$schema" ("../schema/tf.schema.json"), else the
 // folder it sits in (scenarios/, tf/, probe/, devices/) or its name (tissues.json).
@@ -46,6 +48,7 @@ std::string kindOf(const std::string& path, const std::string& forced) {
   if (folder == "scenarios") return "scenario";
   if (folder == "tf") return "tf";
   if (folder == "probe") return "probe";
+  if (folder == "bench") return "bench-script";
   if (folder == "devices") return "device-" + std::string(deviceConfigBackend(path) == "hid" ? "hid" : "usb");
   if (fs::path(path).filename() == "tissues.json") return "tissues";
   if (fs::path(path).filename() == "instruments.json") return "instruments";
@@ -90,6 +93,10 @@ std::string check(const std::string& path, const std::string& kind) {
     const UsbProbeConfig c = UsbProbeConfig::load(path);
     return c.backend + " device config '" + c.name + "'";
   }
+  if (kind == "bench-script") {
+    const bench::BenchSettings b = bench::BenchSettings::load(path);
+    return "probe-test script, " + std::to_string(b.steps.size()) + " steps";
+  }
   if (kind == "raw-sidecar") {
     (void)parseRawSidecar(cfg::readTextFile(path, "raw sidecar"), path, fs::path(path).parent_path().string());
     return "raw volume sidecar";
@@ -113,7 +120,7 @@ void addCheckCommand(CLI::App& app, Runner& run) {
   c->add_option("files", a->files, "scenario, transfer-function, tissue, instrument, probe-script, device or raw-sidecar JSON files")
       ->required();
   c->add_option("--kind", a->kind,
-                "scenario, tf, tissues, instruments, probe, device, device-hid, device-usb or raw-sidecar (default: from \"$schema\" or the folder)");
+                "scenario, tf, tissues, instruments, probe, device, device-hid, device-usb, raw-sidecar or bench-script (default: from \"$schema\" or the folder)");
   c->add_flag("--quiet", a->quiet, "print only problems");
   c->callback([&run, a] {
     run = [a] {

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   cli::addLabelsCommand(app, run);
   cli::addResultsCommand(app, run);
   cli::addReplayCommand(app, run);
+  cli::addProbeTestCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -9,11 +9,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "devices/falcon_emulator.h"
-#include "devices/falcon_probe.h"
 #include "devices/gpio.h"
-#include "devices/hid_probe.h"
-#include "devices/usb_probe.h"
+#include "devices/probe_factory.h"
 #include "devices/mouse_probe.h"
 #include "devices/sim_probe.h"
 #include "rt/field_loop.h"
@@ -30,9 +27,6 @@
 namespace microsim {
 
 namespace {
-
-// The Falcon emulator's grip starts homed on all three arms (bits 0-2 of the homing mask).
-constexpr uint8_t kAllArmsHomed = 0b111;
 
 // The probe the options ask for (not yet opened). Setup time; throws InputError for a
 // bad choice or config.
@@ -51,29 +45,11 @@ std::unique_ptr<Probe> makeProbe(const SimOptions& o, const Scenario& sc, const 
     if (o.headless) throw InputError("--device mouse", "the mouse needs a window (drop --headless)");
     return std::make_unique<MouseProbe>(mouse, glm::dvec3(0.0), extent_mm);
   }
-  if (o.device == "hid") {
-    if (o.device_config.empty()) throw InputError("--device hid", "needs --device-config FILE (see config/devices/)");
-    return std::make_unique<HidProbe>(HidMap::load(o.device_config), o.device_path);
-  }
-  if (o.device == "usb" || o.device == "falcon" || o.device == "falcon-emulator") {
-    const std::string backend = o.device == "usb" ? "usb" : "falcon";
-    const std::string file = !o.device_config.empty()
+  if (isDeviceKind(o.device)) {
+    const std::string file = !o.device_config.empty() || o.device == "hid"
                                  ? o.device_config
-                                 : configPath("devices/" + std::string(backend == "usb" ? "microsim_usb_probe.json" : "novint_falcon.json"));
-    UsbProbeConfig cfg = UsbProbeConfig::load(file);
-    if (cfg.backend != backend)
-      throw InputError(file, "field 'backend': is \"" + cfg.backend + "\", but --device " + o.device + " was asked for");
-    if (!o.firmware.empty()) cfg.firmware = o.firmware;
-    if (o.device == "usb") return std::make_unique<UsbProbe>(std::move(cfg));
-    if (o.device == "falcon") return std::make_unique<FalconProbe>(std::move(cfg));
-    // The Falcon backend against its USB-level emulator: homed, firmware running, the
-    // grip at rest in the middle of the workspace. For trying a config and for timing
-    // the backend without the device.
-    auto emu = std::make_unique<FalconEmulator>(cfg.geometry);
-    emu->setFirmwareRunning();
-    emu->setHomed(kAllArmsHomed);
-    emu->setGrip(0.5 * (cfg.workspace_min_mm + cfg.workspace_max_mm));
-    return std::make_unique<FalconProbe>(std::move(cfg), std::move(emu));
+                                 : configPath(o.device == "usb" ? "devices/microsim_usb_probe.json" : "devices/novint_falcon.json");
+    return makeDeviceProbe(o.device, file, o.device_path, o.firmware).probe;
   }
   throw InputError("--device", "'" + o.device +
                                    "' is not a probe this build knows (sim, mouse, hid, usb, falcon, falcon-emulator, replay:FILE)");

@@ -1,0 +1,61 @@
+#pragma once
+// The probe bench's 1 kHz loop: for each tick of a step's phases, the emulated hand
+// acts (where there is one), the probe is read, the phase's force law is evaluated,
+// capped and written, and one Sample is kept. A device fault, a disconnect or a
+// timeout puts the probe in its safe state that same tick, as in `run`; so does the
+// handle leaving its workspace by more than kWorkspaceMarginMm, and a stop request
+// (Ctrl+C). The loop runs on its own thread; run() waits for it on the caller's.
+//
+// After start the loop thread does not allocate (the samples are reserved before it
+// starts), takes no lock of its own and bounds every call (a stability rung's check
+// reads at most its own samples).
+#include <atomic>
+#include <functional>
+#include <vector>
+
+#include "devices/latest_value.h"
+#include "devices/probe.h"
+#include "rt/bench/bench_plan.h"
+#include "rt/bench/integrator.h"
+#include "rt/periodic.h"
+
+namespace microsim::bench {
+
+inline constexpr double kWorkspaceMarginMm = 20.0;
+
+struct StepRun {
+  std::vector<Sample> samples;
+  std::vector<Phase> phases;
+  int stopped_at_phase = -1;  // a stability rung that oscillated (its index); -1: all ran
+  bool interrupted = false;   // a stop request ended it
+  uint64_t skipped_deadlines = 0;
+};
+
+class BenchLoop {
+ public:
+  // cap_n: the bench's own force cap (the device's is applied too). hand: nullptr for a
+  // person or a recording. clock: the monotonic clock, or a stepped one in tests.
+  BenchLoop(Probe& probe, Integrator* hand, double cap_n, ClockSource& clock = MonotonicClockSource::instance());
+  // Runs the phases (main thread: blocks until they end). live(sample) is called on the
+  // caller's thread about every 100 ms with the newest sample, for the live figures;
+  // idle() every few ms (a window's events).
+  StepRun run(const std::vector<Phase>& phases, const std::atomic<bool>& stop, const std::function<void(const Sample&)>& live = {},
+              const std::function<void()>& idle = {});
+
+ private:
+  void loop(StepRun& r, const std::atomic<bool>& stop) noexcept;
+  glm::dvec3 force(const ForceLaw& law, const ProbeState& s) noexcept;
+  Probe& probe_;
+  Integrator* hand_;
+  double cap_n_;
+  ClockSource& clock_;
+  LatestValue<Sample> latest_;
+  std::atomic<bool> done_{false};
+  glm::dvec3 velocity_{0.0}, last_pos_{0.0};
+  int64_t last_fresh_ns_ = -1;
+};
+
+// Peak to peak of axis over the last quarter of phase p's samples [mm].
+double lastQuarterPeakToPeak(const std::vector<Sample>& s, size_t first, size_t end, int axis) noexcept;
+
+}  // namespace microsim::bench
