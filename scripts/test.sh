@@ -42,12 +42,13 @@ ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0:intercept_tls_get_addr=0 UB
   xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build-asan -j "$jobs" -LE slow --no-tests=error | tee "$logs/asan.log"
 scripts/check-skips.sh "$logs/asan.log"
 
-echo "== ThreadSanitizer (lock-free buffers, haptic thread, the field thread, device threads, the recorder, the audio thread)"
+echo "== ThreadSanitizer (lock-free buffers, haptic thread, the field thread, device threads, the recorder, the audio thread, the bench loop)"
 BUILD_TARGET=rt_tests scripts/build.sh build-tsan -DMICROSIM_SANITIZE=thread -DMICROSIM_TESTS=ON -DMICROSIM_BENCH=OFF -DMICROSIM_FUZZ=OFF
 BUILD_TARGET=device_tests scripts/build.sh build-tsan
 BUILD_TARGET=record_tests scripts/build.sh build-tsan
 BUILD_TARGET=audio_tests scripts/build.sh build-tsan
-for t in rt_tests device_tests record_tests audio_tests; do
+BUILD_TARGET=bench_tests scripts/build.sh build-tsan
+for t in rt_tests device_tests record_tests audio_tests bench_tests; do
   TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 build-tsan/tests/$t | tee "$logs/tsan_$t.log"
 done
 scripts/check-skips.sh "$logs"/tsan_*.log

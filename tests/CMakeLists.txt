@@ -70,6 +70,11 @@ add_executable(rt_tests rt_primitives_test.cpp cpu_plan_test.cpp haptic_test.cpp
 target_link_libraries(rt_tests PRIVATE rt test_support GTest::gtest_main)
 gtest_discover_tests(rt_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS rt TIMEOUT 300)
 
+# the integrator's bench (rt/bench): its steps on the simulated probe in stepped time
+add_executable(bench_tests probe_bench_test.cpp)
+target_link_libraries(bench_tests PRIVATE probe_bench test_support GTest::gtest_main)
+gtest_discover_tests(bench_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS "devices;bench" TIMEOUT 300)
+
 # the whole simulator, headless GL
 add_executable(sim_tests simulator_test.cpp gl_test_support.cpp $<TARGET_OBJECTS:alloc_count>)
 target_link_libraries(sim_tests PRIVATE sim test_support GTest::gtest_main)
@@ -176,6 +181,74 @@ add_test(NAME run_falcon_emulator
 set_tests_properties(run_falcon_emulator PROPERTIES LABELS "devices" TIMEOUT 120
   PASS_REGULAR_EXPRESSION "probe: Novint Falcon.*0 lost.*pictures and report in"
   FAIL_REGULAR_EXPRESSION "device fault: disconnected|[1-9][0-9]* lost|microsim: error")
+
+# The integrator's bench through the command line: the Falcon emulator (every step, each
+# wrong fixture named, the written config round trip), the HID probe under umockdev
+# (a recording of an integrator's moves on the bench's timeline), and the simulated probe.
+set(PT ${CMAKE_CURRENT_SOURCE_DIR}/probe_test)
+set(PT_OUT ${CMAKE_CURRENT_BINARY_DIR}/probe_test)
+file(MAKE_DIRECTORY ${PT_OUT})
+add_custom_command(OUTPUT ${PT_OUT}/hid_bench.script
+  COMMAND /usr/bin/python3 ${PT}/make_hid_bench_script.py ${PT_OUT}/hid_bench.script
+  DEPENDS ${PT}/make_hid_bench_script.py COMMENT "the HID probe's bench recording")
+# The USB probe's: a clean one for the reports step (an ioctl replay is reaped as fast as
+# the backend asks, not on a timeline, so the steps that follow moves are the HID
+# recording's, the emulator's and the simulated probe's).
+add_custom_command(OUTPUT ${PT_OUT}/usb_bench.ioctl ${PT_OUT}/usb_bench.umockdev
+  COMMAND /usr/bin/python3 ${UMD}/make_usb_probe.py --bench ${PT_OUT}/usb_bench
+  DEPENDS ${UMD}/make_usb_probe.py COMMENT "the USB probe's bench recording")
+add_custom_target(probe_test_recordings ALL DEPENDS ${PT_OUT}/hid_bench.script ${PT_OUT}/usb_bench.ioctl)
+function(probe_test name status)
+  cmake_parse_arguments(A "" "" "EXPECT;COMMAND" ${ARGN})
+  add_test(NAME probe_test_${name} COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=0
+    ${PT}/expect.sh ${status} ${A_EXPECT} -- ${A_COMMAND})
+  set_tests_properties(probe_test_${name} PROPERTIES LABELS "devices;bench" TIMEOUT 180 ENVIRONMENT "${MICROSIM_TEST_ENV}")
+endfunction()
+# (Each wrong fixture runs only the steps that catch it. The Falcon configs here are the
+# shipped one with its watchdog at 50 ms, not 10: on a loaded 2-vCPU CI machine the
+# backend's device thread can miss 10 ms, and a timeout on more than 1 % of a step's
+# ticks fails it, as it should on a real device.)
+set(PT_FALCON $<TARGET_FILE:microsim> probe-test --device falcon-emulator)
+probe_test(falcon_good 0 EXPECT "PASS  stability" "all checks passed"
+  COMMAND ${PT_FALCON} --script ${PROJECT_SOURCE_DIR}/config/bench/emulated.json --device-config ${PT}/falcon_good.json
+    --report ${PT_OUT}/falcon_good.txt
+    --json ${PT_OUT}/falcon_good.json)
+probe_test(falcon_x_inverted 1 EXPECT "FAIL: axis x is inverted: moving 40 mm along \\+x moved the report -40"
+  COMMAND ${PT_FALCON} --script ${PT}/falcon_axes.bench.json --device-config ${PT}/falcon_x_inverted.json --report ${PT_OUT}/falcon_x.txt)
+probe_test(falcon_force_y_flipped 1 EXPECT "FAIL: force y is inverted"
+  COMMAND ${PT_FALCON} --script ${PT}/falcon_force_direction.bench.json --device-config ${PT}/falcon_force_y_flipped.json
+    --report ${PT_OUT}/falcon_fy.txt)
+probe_test(falcon_motor_scale_doubled 1 EXPECT "FAIL: force scale: the device renders 0.(49|50|51)x the force commanded: geometry.newton_mm_per_count 0.2 should be 0.(099|100)"
+  COMMAND ${PT_FALCON} --script ${PT}/falcon_force_scale.bench.json --device-config ${PT}/falcon_motor_scale_doubled.json
+    --report ${PT_OUT}/falcon_ms.txt)
+add_test(NAME probe_test_write_config_roundtrip COMMAND ${PT}/roundtrip.sh $<TARGET_FILE:microsim> ${PROJECT_SOURCE_DIR} ${PT_OUT}/roundtrip)
+set_tests_properties(probe_test_write_config_roundtrip PROPERTIES LABELS "devices;bench" TIMEOUT 240 ENVIRONMENT "${MICROSIM_TEST_ENV}"
+  PASS_REGULAR_EXPRESSION "roundtrip: written, checked, passed, and ran a session")
+probe_test(sim 0 EXPECT "PASS  force_scale" "all checks passed"
+  COMMAND $<TARGET_FILE:microsim> probe-test --device sim --script ${PT}/falcon_force_scale.bench.json)
+set(PT_HID ${UMOCKDEV_RUN} --device ${UMD}/force_probe.umockdev --ioctl /dev/hidraw0=${UMD}/force_probe.ioctl
+  --script /dev/hidraw0=${PT_OUT}/hid_bench.script -- $<TARGET_FILE:microsim> probe-test --device hid --script ${PT}/hid.bench.json)
+probe_test(hid_good 0 EXPECT "buttons pressed: cut clutch" "all checks passed"
+  COMMAND ${PT_HID} --device-config ${PROJECT_SOURCE_DIR}/config/devices/generic_force_probe.json --report ${PT_OUT}/hid_good.txt)
+probe_test(hid_y_inverted 1 EXPECT "FAIL: axis y is inverted"
+  COMMAND ${PT_HID} --device-config ${PT}/hid_y_inverted.json --report ${PT_OUT}/hid_y.txt)
+probe_test(hid_x_doubled 1 EXPECT "FAIL: axis x scale: 80.0 mm reported for 40 mm moved \\(2.00x"
+  COMMAND ${PT_HID} --device-config ${PT}/hid_x_doubled.json --report ${PT_OUT}/hid_x.txt)
+probe_test(hid_xy_swapped 1 EXPECT "FAIL: axis x: moving along \\+x showed on y" "x and y are swapped"
+  COMMAND ${PT_HID} --device-config ${PT}/hid_xy_swapped.json --report ${PT_OUT}/hid_xy.txt)
+# The mouse: its pad window under Xvfb, the emulated integrator warping the X pointer.
+probe_test(mouse 0 EXPECT "\\+x: \\+(39|40).[0-9] mm reported for 40 mm moved" "skip  force_direction" "all checks passed"
+  COMMAND xvfb-run -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:microsim> probe-test --device mouse --script ${PT}/mouse.bench.json)
+probe_test(usb_good 0 EXPECT "0 malformed" "buttons pressed: cut clutch" "all checks passed"
+  COMMAND ${UMOCKDEV_RUN} --device ${PT_OUT}/usb_bench.umockdev --ioctl /dev/bus/usb/001/011=${PT_OUT}/usb_bench.ioctl --
+    $<TARGET_FILE:microsim> probe-test --device usb --device-config ${UMD}/usb_probe_passive.json --script ${PT}/usb.bench.json
+    --report ${PT_OUT}/usb_good.txt)
+probe_test(usb_faulty 1 EXPECT "FAIL: the device reported disconnected" "malformed report.*packets failed their checks"
+  COMMAND ${UMOCKDEV_RUN} --device ${UMD}/usb_probe.umockdev --ioctl /dev/bus/usb/001/011=${UMD}/usb_probe.ioctl --
+    $<TARGET_FILE:microsim> probe-test --device usb --device-config ${UMD}/usb_probe_passive.json --script ${PT}/usb.bench.json
+    --report ${PT_OUT}/usb_faulty.txt)
+set_tests_properties(probe_test_hid_good probe_test_hid_y_inverted probe_test_hid_x_doubled probe_test_hid_xy_swapped
+  probe_test_usb_good probe_test_usb_faulty PROPERTIES LABELS "devices;bench;umockdev")
 
 # the results database (SQLite)
 add_executable(results_tests results_test.cpp)

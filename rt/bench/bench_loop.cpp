@@ -1,5 +1,7 @@
 #include "rt/bench/bench_loop.h"
 
+#include "rt/realtime.h"
+
 #include <algorithm>
 #include <chrono>
 #include <thread>
@@ -14,21 +16,28 @@ bool isFault(IoStatus s) noexcept {
 }
 }  // namespace
 
-double lastQuarterPeakToPeak(const std::vector<Sample>& s, size_t first, size_t end, int axis) noexcept {
-  if (end <= first) return 0.0;
-  const size_t from = end - std::max<size_t>(1, (end - first) / 4);
+namespace {
+double peakToPeak(const std::vector<Sample>& s, size_t from, size_t to, int axis) noexcept {
   double lo = 1e300, hi = -1e300;
-  for (size_t i = from; i < end; ++i) {
+  for (size_t i = from; i < to; ++i) {
     lo = std::min(lo, s[i].position_mm[axis]);
     hi = std::max(hi, s[i].position_mm[axis]);
   }
-  return hi - lo;
+  return to > from ? hi - lo : 0.0;
+}
+}  // namespace
+
+bool oscillating(const std::vector<Sample>& s, size_t first, size_t end, int axis, double threshold_mm) noexcept {
+  if (end <= first + 8) return false;
+  const size_t q = (end - first) / 4;
+  const double second = peakToPeak(s, first + q, first + 2 * q, axis), last = peakToPeak(s, end - q, end, axis);
+  return (last > threshold_mm && last > second) || last > 50.0 * threshold_mm;
 }
 
-BenchLoop::BenchLoop(Probe& probe, Integrator* hand, double cap_n, ClockSource& clock)
-    : probe_(probe), hand_(hand), cap_n_(cap_n), clock_(clock) {}
+BenchLoop::BenchLoop(Probe& probe, Integrator* hand, double cap_n, ClockSource& clock, bool realtime)
+    : probe_(probe), hand_(hand), cap_n_(cap_n), clock_(clock), realtime_(realtime) {}
 
-glm::dvec3 BenchLoop::force(const ForceLaw& law, const ProbeState& s) noexcept {
+glm::dvec3 BenchLoop::force(const ForceLaw& law, const ProbeState& s, double tp) noexcept {
   switch (law.kind) {
     case ForceLaw::kNone: return glm::dvec3(0.0);
     case ForceLaw::kConstant: return law.force_n;
@@ -37,6 +46,7 @@ glm::dvec3 BenchLoop::force(const ForceLaw& law, const ProbeState& s) noexcept {
       const double pen = law.side * (s.position_mm[law.axis] - law.centre_mm[law.axis]);
       glm::dvec3 f(0.0);
       if (pen > 0.0) f[law.axis] = -law.side * law.k_n_per_mm * pen;
+      if (tp < law.tap_s) f[law.axis] += law.side * law.tap_n;
       return f;
     }
   }
@@ -67,6 +77,8 @@ StepRun BenchLoop::run(const std::vector<Phase>& phases, const std::atomic<bool>
 }
 
 void BenchLoop::loop(StepRun& r, const std::atomic<bool>& stop) noexcept {
+  if (realtime_) (void)applyRealtime(RealtimeSettings{.enable = true, .lock_memory = false});
+  prefaultStack();
   PeriodicClock clock(kPeriodNs, 0, clock_);
   const int64_t start = clock_.now();
   clock.start(start);
@@ -102,7 +114,7 @@ void BenchLoop::loop(StepRun& r, const std::atomic<bool>& stop) noexcept {
       if (isFault(st)) {
         probe_.setSafe();
       } else {
-        if (!outside && cap > 0.0) f = clampForce(force(ph.law, state), cap);
+        if (!outside && cap > 0.0) f = clampForce(force(ph.law, state, tp), cap);
         (void)probe_.write(ProbeCommand{f});
       }
       Sample s;
@@ -122,8 +134,7 @@ void BenchLoop::loop(StepRun& r, const std::atomic<bool>& stop) noexcept {
       r.interrupted = true;
       break;
     }
-    if (ph.stop_if_oscillating &&
-        lastQuarterPeakToPeak(r.samples, phase_first, r.samples.size(), ph.law.axis) > ph.oscillation_mm) {
+    if (ph.stop_if_oscillating && oscillating(r.samples, phase_first, r.samples.size(), ph.law.axis, ph.oscillation_mm)) {
       r.stopped_at_phase = int(p);
       break;
     }

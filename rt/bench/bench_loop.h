@@ -35,7 +35,10 @@ class BenchLoop {
  public:
   // cap_n: the bench's own force cap (the device's is applied too). hand: nullptr for a
   // person or a recording. clock: the monotonic clock, or a stepped one in tests.
-  BenchLoop(Probe& probe, Integrator* hand, double cap_n, ClockSource& clock = MonotonicClockSource::instance());
+  // realtime: the loop thread asks for SCHED_FIFO (as the haptic thread does, without
+  // mlockall), where the system grants it.
+  BenchLoop(Probe& probe, Integrator* hand, double cap_n, ClockSource& clock = MonotonicClockSource::instance(),
+            bool realtime = false);
   // Runs the phases (main thread: blocks until they end). live(sample) is called on the
   // caller's thread about every 100 ms with the newest sample, for the live figures;
   // idle() every few ms (a window's events).
@@ -44,18 +47,22 @@ class BenchLoop {
 
  private:
   void loop(StepRun& r, const std::atomic<bool>& stop) noexcept;
-  glm::dvec3 force(const ForceLaw& law, const ProbeState& s) noexcept;
+  glm::dvec3 force(const ForceLaw& law, const ProbeState& s, double t_in_phase_s) noexcept;
   Probe& probe_;
   Integrator* hand_;
   double cap_n_;
   ClockSource& clock_;
+  bool realtime_;
   LatestValue<Sample> latest_;
   std::atomic<bool> done_{false};
   glm::dvec3 velocity_{0.0}, last_pos_{0.0};
   int64_t last_fresh_ns_ = -1;
 };
 
-// Peak to peak of axis over the last quarter of phase p's samples [mm].
-double lastQuarterPeakToPeak(const std::vector<Sample>& s, size_t first, size_t end, int axis) noexcept;
+// Whether the handle oscillated along axis over samples [first, end): the peak to peak
+// of its last quarter above threshold_mm and larger than its second quarter's (growing),
+// or above 50 times threshold_mm however it goes (bounded only by the force cap). A
+// stable wall's ringing after a tap or a change of stiffness dies away.
+bool oscillating(const std::vector<Sample>& s, size_t first, size_t end, int axis, double threshold_mm) noexcept;
 
 }  // namespace microsim::bench

@@ -22,6 +22,9 @@ struct ForceLaw {
   double damping_n_s_per_mm = 0.0;  // kSpring: a virtual damper, so a hung mass settles
   int axis = 2;                  // kWall: the wall's normal axis
   double side = 1.0;             // kWall: the handle is pushed back towards -side (it presses along +side)
+  // kWall: a tap at the phase's start, pressing along side this hard for this long, so
+  // the handle rings: a stable wall's ringing dies away, an unstable one's grows.
+  double tap_n = 0.0, tap_s = 0.0;
 };
 
 // What the integrator's hand does in a phase, where the bench emulates one (a device
@@ -40,11 +43,11 @@ struct Phase {
   double seconds = 1.0;
   ForceLaw law;
   HandAction hand;
-  // Stability rungs: at the phase's end, if the handle oscillated (peak to peak over its
-  // last quarter above oscillation_mm along the law's axis), the step's later phases
-  // are skipped with the force off.
+  // Stability rungs: at the phase's end, if the handle oscillated along the law's axis
+  // (bench_loop.h's oscillating(), oscillation_mm its threshold), the step's later
+  // phases are skipped with the force off.
   bool stop_if_oscillating = false;
-  double oscillation_mm = 0.2;
+  double oscillation_mm = 0.03;  // below this the motion is the sensor's noise, not an oscillation
 };
 
 struct Sample {

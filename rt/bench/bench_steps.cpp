@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 namespace microsim::bench {
@@ -37,11 +38,18 @@ std::string axisSigned(const glm::dvec3& v) {
   return "?";
 }
 
-// The mean position over a phase's samples from `from` (a fraction of it) to its end.
+// The mean position over a phase's samples from `from` (a fraction of it) to its end,
+// leaving out the ticks a fault zeroed the force on and the 100 ms after each (the
+// handle moved without the force it was meant to feel).
 glm::dvec3 meanOf(const StepRun& r, size_t phase, double from) {
+  constexpr int64_t kAfterFaultNs = 100'000'000;
   std::vector<const Sample*> in;
-  for (const Sample& s : r.samples)
-    if (s.phase == phase && s.status == IoStatus::kOk) in.push_back(&s);
+  int64_t fault_ns = INT64_MIN / 2;
+  for (const Sample& s : r.samples) {
+    const bool fault = s.status == IoStatus::kDisconnected || s.status == IoStatus::kTimeout || s.status == IoStatus::kDeviceFault;
+    if (fault) fault_ns = s.now_ns;
+    if (s.phase == phase && s.status == IoStatus::kOk && s.now_ns - fault_ns > kAfterFaultNs) in.push_back(&s);
+  }
   if (in.empty())
     for (const Sample& s : r.samples)
       if (s.phase == phase) in.push_back(&s);
@@ -209,7 +217,18 @@ std::vector<Phase> planStep(const std::string& step, const BenchContext& c, std:
     }
     glm::dvec3 press = centre;
     press[kWallAxis] -= kWallPressMm;
-    for (double k : stiffnessLadder(c)) {
+    const std::vector<double> ladder = stiffnessLadder(c);
+    // The hand comes to the wall at its first stiffness and settles there, unjudged.
+    Phase settle;
+    settle.seconds = 1.0;
+    settle.law.kind = ForceLaw::kWall;
+    settle.law.centre_mm = centre;
+    settle.law.k_n_per_mm = ladder.empty() ? 0.0 : ladder.front();
+    settle.law.axis = kWallAxis;
+    settle.law.side = -1.0;
+    settle.hand = hold(press, kLightGrip);
+    out.push_back(settle);
+    for (double k : ladder) {
       Phase p;
       p.seconds = s.rung_s;
       p.law.kind = ForceLaw::kWall;
@@ -218,6 +237,8 @@ std::vector<Phase> planStep(const std::string& step, const BenchContext& c, std:
       p.law.axis = kWallAxis;
       p.law.side = -1.0;
       p.hand = hold(press, kLightGrip);
+      p.law.tap_n = 0.3;
+      p.law.tap_s = 0.005;
       p.stop_if_oscillating = true;
       out.push_back(p);
     }
@@ -231,6 +252,9 @@ StepResult analyseStep(const std::string& step, const StepRun& r, BenchContext& 
   countFaults(r, out, c);
   const BenchSettings& s = c.settings;
   if (r.interrupted) out.failures.push_back("interrupted");
+  // What the step itself found, apart from the device's faults and an interruption.
+  const size_t before = out.failures.size();
+  const auto ownFindingsOk = [&] { return out.failures.size() == before; };
   if (step == "reports") {
     std::vector<double> gaps;
     int64_t last = -1;
@@ -261,10 +285,13 @@ StepResult analyseStep(const std::string& step, const StepRun& r, BenchContext& 
     std::string b = names.empty() ? "no button pressed" : "buttons pressed:";
     for (const std::string& n : names) b += " " + n;
     out.notes.push_back(b);
+    if (c.backend == "mouse") out.notes.push_back("the mouse is read every tick: its moves arrive with the window's events");
     if (fresh == 0) out.failures.push_back(fmt("no report in %.1f s: is the device sending?", s.reports_s));
     if (malformed * 100 > fresh + malformed && malformed > 0)
-      out.failures.push_back(std::to_string(malformed) + " malformed reports of " + std::to_string(fresh + malformed) +
-                             ": the report layout (offsets, lengths, ids) does not match the device");
+      out.failures.push_back(std::to_string(malformed) + " ticks read a malformed report, against " + std::to_string(fresh) +
+                             " good ones: " +
+                             (c.backend == "hid" ? "the report layout (offsets, lengths, ids) does not match the device"
+                                                 : "packets failed their checks (length, CRC, sequence): the cable, or the firmware"));
   } else if (step == "axes") {
     c.axes_checked = true;
     nlohmann::ordered_json axes = nlohmann::ordered_json::object();
@@ -300,7 +327,7 @@ StepResult analyseStep(const std::string& step, const StepRun& r, BenchContext& 
       out.notes.push_back("+" + name + ": " + fmt("%+.1f mm reported for %.0f mm moved", d[a], s.travel_mm));
     }
     out.figures["axes"] = axes;
-    c.axes_ok = out.failures.empty();
+    c.axes_ok = ownFindingsOk();
   } else if (step == "workspace") {
     glm::dvec3 lo(1e300), hi(-1e300);
     size_t n = 0;
@@ -372,7 +399,7 @@ StepResult analyseStep(const std::string& step, const StepRun& r, BenchContext& 
       out.notes.push_back(fmt("%.1f N along +", s.force_n) + name + " moved the handle " + fmt("%+.1f mm", d[a]));
     }
     out.figures["axes"] = axes;
-    c.force_direction_ok = out.failures.empty();
+    c.force_direction_ok = ownFindingsOk() && !r.interrupted;
   } else if (step == "force_scale") {
     // At the cap the spring is no longer linear: the estimate would be wrong.
     const double cap = std::min(s.max_force_n, c.caps.max_force_n);
@@ -410,8 +437,9 @@ StepResult analyseStep(const std::string& step, const StepRun& r, BenchContext& 
   } else if (step == "stability") {
     const std::vector<double> ladder = stiffnessLadder(c);
     double stable = 0.0;
+    // Phase 0 settles at the first rung's stiffness; the rungs follow.
     const size_t ran = r.stopped_at_phase >= 0 ? size_t(r.stopped_at_phase) : r.phases.size();
-    if (ran > 0) stable = r.phases[ran - 1].law.k_n_per_mm;
+    if (ran > 1) stable = r.phases[ran - 1].law.k_n_per_mm;
     c.stability_measured = !r.interrupted;
     c.stable_k_n_per_mm = stable;
     out.figures["stable_stiffness_n_per_mm"] = std::round(stable * 1000.0) / 1000.0;

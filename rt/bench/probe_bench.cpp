@@ -22,13 +22,13 @@ bool BenchReport::passed() const noexcept {
 }
 
 BenchReport runBench(Probe& probe, Integrator* hand, BenchContext& c, const BenchIo& io, const std::atomic<bool>& stop,
-                     ClockSource& clock) {
+                     ClockSource& clock, bool realtime) {
   BenchReport rep;
   rep.probe_name = probe.capabilities().name;
   c.caps = probe.capabilities();
   c.hand = hand;
   c.centre_mm = 0.5 * (c.caps.workspace_min_mm + c.caps.workspace_max_mm);
-  BenchLoop loop(probe, hand, c.settings.max_force_n, clock);
+  BenchLoop loop(probe, hand, c.settings.max_force_n, clock, realtime);
   for (std::string_view name : kStepNames) {
     if (!c.settings.wants(name)) continue;
     const std::string step(name);

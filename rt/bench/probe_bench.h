@@ -31,8 +31,10 @@ struct BenchReport {
   bool passed() const noexcept;
 };
 
+// realtime: the loop thread asks for SCHED_FIFO (the command line's choice; tests in
+// stepped time leave it off).
 BenchReport runBench(Probe& probe, Integrator* hand, BenchContext& c, const BenchIo& io, const std::atomic<bool>& stop,
-                     ClockSource& clock = MonotonicClockSource::instance());
+                     ClockSource& clock = MonotonicClockSource::instance(), bool realtime = false);
 
 std::string reportText(const BenchReport& r);
 nlohmann::ordered_json reportJson(const BenchReport& r, const BenchContext& c);

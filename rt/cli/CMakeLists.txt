@@ -16,6 +16,7 @@ add_library(cli STATIC
   cmd_results.cpp
   cmd_replay.cpp
   cmd_probe_test.cpp
+  mouse_pad.cpp
   metrics_json.cpp
   session_results.cpp
   progress.cpp
@@ -27,7 +28,7 @@ target_include_directories(cli PUBLIC ${PROJECT_SOURCE_DIR})
 # their file-local names apart). The helpers stay files of their own, so that a program
 # using one (the tests) links only what it needs.
 set_target_properties(cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 5)
-set_source_files_properties(cli_common.cpp metrics_json.cpp session_results.cpp progress.cpp timing_report.cpp
+set_source_files_properties(cli_common.cpp metrics_json.cpp session_results.cpp progress.cpp timing_report.cpp mouse_pad.cpp
                             PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(cli PUBLIC sim results probe_bench microsim_warnings PRIVATE nlohmann_json::nlohmann_json)
 

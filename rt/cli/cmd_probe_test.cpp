@@ -18,7 +18,7 @@
 #include "devices/usb_config.h"
 #include "rt/bench/probe_bench.h"
 #include "rt/cli/cli_common.h"
-#include "rt/bench/mouse_pad.h"
+#include "rt/cli/mouse_pad.h"
 #include "rt/sim/view_setup.h"
 #include "scene/error.h"
 
@@ -127,7 +127,7 @@ int probeTest(const ProbeTestArgs& a) {
     std::fflush(stdout);
   };
   if (pad) io.idle = [&] { pad->pump(); };
-  bench::BenchReport rep = bench::runBench(*probe, hand.get(), c, io, g_stop);
+  bench::BenchReport rep = bench::runBench(*probe, hand.get(), c, io, g_stop, MonotonicClockSource::instance(), true);
   std::signal(SIGINT, SIG_DFL);
   probe->setSafe();
   rep.device = a.device;

@@ -1,12 +1,13 @@
 // Fuzzes every configuration parser: transfer functions, tissue tables, probe
-// scripts, scenarios, HID device maps, USB/Falcon device configs and instrument tables. The first byte
-// picks the parser.
+// scripts, scenarios, HID device maps, USB/Falcon device configs (with their calibration
+// blocks), instrument tables and probe-test scripts. The first byte picks the parser.
 #include <string_view>
 
 #include "devices/hid_map.h"
 #include "devices/sim_probe.h"
 #include "devices/usb_config.h"
 #include "render/transfer_function.h"
+#include "rt/bench/bench_settings.h"
 #include "rt/sim/scenario.h"
 #include "scene/error.h"
 #include "scene/instruments/instrument.h"
@@ -16,7 +17,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const std::string_view text(reinterpret_cast<const char*>(data + 1), size - 1);
   try {
-    switch (data[0] % 7) {
+    switch (data[0] % 8) {
       case 0: {
         microsim::TransferFunction tf = microsim::TransferFunction::parse(text, "fuzz-tf.json");
         (void)tf.maxAlpha(0, 255, ~0u);
@@ -37,6 +38,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       case 4: (void)microsim::HidMap::parse(text, "fuzz-hid.json"); break;
       case 5: (void)microsim::UsbProbeConfig::parse(text, "fuzz-usb.json", "/nonexistent"); break;
       case 6: (void)microsim::InstrumentTable::parse(text, "fuzz-instruments.json"); break;
+      case 7: (void)microsim::bench::BenchSettings::parse(text, "fuzz-bench.json"); break;
     }
   } catch (const microsim::InputError&) {
   }

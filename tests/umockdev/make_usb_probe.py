@@ -4,8 +4,13 @@ speaking microsim's USB protocol (docs/USB_PROTOCOL.md) on interrupt endpoints 0
 (32-byte state packets) and 0x01 (16-byte force packets). The .ioctl file holds the
 IN transfers as USBDEVFS_REAPURBNDELAY records (what libusb 1.0.26 reaps with):
 valid packets, one with a bad CRC, one out of sequence, more valid ones, and finally
-the URB failing with ENODEV: the cable pulled."""
+the URB failing with ENODEV: the cable pulled.
+
+With --bench OUT_PREFIX it writes instead a clean recording for `probe-test`'s reports
+step (tests/probe_test/): 3000 valid packets of the probe held still, its cut and
+clutch buttons pressed in turn, and the unplug only after them."""
 import struct
+import sys
 
 def crc16(data: bytes) -> int:
     crc = 0xFFFF
@@ -28,7 +33,7 @@ ep_in = struct.pack('<BBBBHB', 7, 5, 0x81, 3, 32, 1)
 ep_out = struct.pack('<BBBBHB', 7, 5, 0x01, 3, 16, 1)
 descriptors = (device + config + interface + ep_in + ep_out).hex()
 
-def write_device(name, devnum):
+def write_device(name, devnum, packets):
     with open(name + '.umockdev', 'w') as f:
         f.write(f"""P: /devices/pci0000:00/0000:00:14.0/usb1/1-4
 N: bus/usb/001/{devnum:03d}
@@ -55,16 +60,34 @@ H: descriptors={descriptors}
             f.write(f'USBDEVFS_REAPURBNDELAY 0 1 129 0 0 32 32 0 {p.hex()}\n')
         f.write('USBDEVFS_REAPURBNDELAY 0 1 129 -19 0 32 0 0 \n')
 
-packets = []
-seq = 10
-for i in range(6):
-    packets.append(state(seq, (1000 * i, 20000, 90000 - 500 * i), buttons=1 if i >= 3 else 0, t_us=1000 * i))
-    seq += 1
-packets.append(state(seq, (0, 0, 0), bad_crc=True))             # rejected: CRC
-packets.append(state(seq - 2, (0, 0, 0)))                        # rejected: older sequence number
-for i in range(6, 10):
-    packets.append(state(seq, (1000 * i, 20000, 90000 - 500 * i), buttons=1, t_us=1000 * i))
-    seq += 1
-# The same device plugged back in gets the next address, as the kernel numbers it.
-write_device('usb_probe', 11)
-write_device('usb_probe_replug', 12)
+def faulty():
+    packets = []
+    seq = 10
+    for i in range(6):
+        packets.append(state(seq, (1000 * i, 20000, 90000 - 500 * i), buttons=1 if i >= 3 else 0, t_us=1000 * i))
+        seq += 1
+    packets.append(state(seq, (0, 0, 0), bad_crc=True))             # rejected: CRC
+    packets.append(state(seq - 2, (0, 0, 0)))                        # rejected: older sequence number
+    for i in range(6, 10):
+        packets.append(state(seq, (1000 * i, 20000, 90000 - 500 * i), buttons=1, t_us=1000 * i))
+        seq += 1
+    return packets
+
+
+def still(n):
+    """The probe at rest at (0, 20, 90) mm; cut held over the first third's middle,
+    clutch over the second's."""
+    packets = []
+    for i in range(n):
+        u = i / n
+        buttons = 1 if 0.1 < u < 0.2 else 2 if 0.3 < u < 0.4 else 0
+        packets.append(state(i, (0, 20000, 90000), buttons=buttons, t_us=1000 * i))
+    return packets
+
+
+if len(sys.argv) == 3 and sys.argv[1] == '--bench':
+    write_device(sys.argv[2], 11, still(3000))
+else:
+    # The same device plugged back in gets the next address, as the kernel numbers it.
+    write_device('usb_probe', 11, faulty())
+    write_device('usb_probe_replug', 12, faulty())
