@@ -143,7 +143,7 @@ def main():
 
     tmp = tempfile.mkdtemp(prefix="microsim-schema-")
     try:
-        for folder in ("tf", "probe", "devices", "schema"):
+        for folder in ("tf", "probe", "devices", "bench", "schema"):
             shutil.copytree(os.path.join(CONFIG, folder), os.path.join(tmp, folder))
         os.makedirs(os.path.join(tmp, "scenarios"))
         shutil.copy(os.path.join(CONFIG, "tissues.json"), tmp)
