@@ -226,6 +226,10 @@ set_tests_properties(probe_test_write_config_roundtrip PROPERTIES LABELS "device
   PASS_REGULAR_EXPRESSION "roundtrip: written, checked, passed, and ran a session")
 probe_test(sim 0 EXPECT "PASS  force_scale" "all checks passed"
   COMMAND $<TARGET_FILE:microsim> probe-test --device sim --script ${PT}/falcon_force_scale.bench.json)
+# Ctrl+C in the middle of a step: the force off, the report says so, exit 130.
+probe_test(ctrl_c 130 EXPECT "interrupted: the probe was left in its safe state"
+  COMMAND timeout --preserve-status -s INT 3 $<TARGET_FILE:microsim> probe-test --device sim
+    --script ${PROJECT_SOURCE_DIR}/config/bench/emulated.json)
 set(PT_HID ${UMOCKDEV_RUN} --device ${UMD}/force_probe.umockdev --ioctl /dev/hidraw0=${UMD}/force_probe.ioctl
   --script /dev/hidraw0=${PT_OUT}/hid_bench.script -- $<TARGET_FILE:microsim> probe-test --device hid --script ${PT}/hid.bench.json)
 probe_test(hid_good 0 EXPECT "buttons pressed: cut clutch" "all checks passed"

@@ -90,6 +90,7 @@ void BenchLoop::loop(StepRun& r, const std::atomic<bool>& stop) noexcept {
   size_t phase_first = 0;
   for (size_t p = 0; p < r.phases.size(); ++p) {
     const Phase& ph = r.phases[p];
+    bool faulted = false;  // a fault's zeroed force jolts the handle: that rung is not judged
     for (;;) {
       const PeriodicClock::Tick tk = clock.waitNext();
       r.skipped_deadlines += tk.skipped;
@@ -112,6 +113,7 @@ void BenchLoop::loop(StepRun& r, const std::atomic<bool>& stop) noexcept {
       const bool outside = glm::any(glm::lessThan(state.position_mm, caps.workspace_min_mm - kWorkspaceMarginMm)) ||
                            glm::any(glm::greaterThan(state.position_mm, caps.workspace_max_mm + kWorkspaceMarginMm));
       if (isFault(st)) {
+        faulted = true;
         probe_.setSafe();
       } else {
         if (!outside && cap > 0.0) f = clampForce(force(ph.law, state, tp), cap);
@@ -134,7 +136,8 @@ void BenchLoop::loop(StepRun& r, const std::atomic<bool>& stop) noexcept {
       r.interrupted = true;
       break;
     }
-    if (ph.stop_if_oscillating && oscillating(r.samples, phase_first, r.samples.size(), ph.law.axis, ph.oscillation_mm)) {
+    if (ph.stop_if_oscillating && !faulted &&
+        oscillating(r.samples, phase_first, r.samples.size(), ph.law.axis, ph.oscillation_mm)) {
       r.stopped_at_phase = int(p);
       break;
     }

@@ -45,7 +45,8 @@ struct Phase {
   HandAction hand;
   // Stability rungs: at the phase's end, if the handle oscillated along the law's axis
   // (bench_loop.h's oscillating(), oscillation_mm its threshold), the step's later
-  // phases are skipped with the force off.
+  // phases are skipped with the force off. A rung a device fault fell in (its zeroed
+  // force jolts the handle) is not judged.
   bool stop_if_oscillating = false;
   double oscillation_mm = 0.03;  // below this the motion is the sensor's noise, not an oscillation
 };

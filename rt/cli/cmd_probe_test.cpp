@@ -98,10 +98,16 @@ int probeTest(const ProbeTestArgs& a) {
     std::fprintf(stderr, "microsim: error: %s\n", e.what());
     return kExitFailure;
   }
-  const bool tty = isatty(fileno(stdout));
+  const bool tty = isatty(fileno(stdout)) && a.json.empty();  // with --json, plain lines
   const bool wait_for_enter = tty && isatty(fileno(stdin)) && !c.settings.scripted && !pad;
   g_stop = false;
-  std::signal(SIGINT, onInterrupt);
+  // Ctrl+C: the loop zeroes the force and stops; without SA_RESTART, so a prompt waiting
+  // for Enter returns too.
+  struct sigaction on_int {}, before {};
+  on_int.sa_handler = onInterrupt;
+  sigemptyset(&on_int.sa_mask);
+  on_int.sa_flags = 0;
+  sigaction(SIGINT, &on_int, &before);
   bench::BenchIo io;
   io.before = [&](const std::string& step, const std::string& prompt) {
     std::printf("\n== %s\n%s\n", step.c_str(), prompt.c_str());
@@ -109,7 +115,7 @@ int probeTest(const ProbeTestArgs& a) {
       std::printf("Press Enter to start. ");
       std::fflush(stdout);
       std::string line;
-      std::getline(std::cin, line);
+      if (!std::getline(std::cin, line)) std::cin.clear();
     }
     std::fflush(stdout);
   };
@@ -128,7 +134,7 @@ int probeTest(const ProbeTestArgs& a) {
   };
   if (pad) io.idle = [&] { pad->pump(); };
   bench::BenchReport rep = bench::runBench(*probe, hand.get(), c, io, g_stop, MonotonicClockSource::instance(), true);
-  std::signal(SIGINT, SIG_DFL);
+  sigaction(SIGINT, &before, nullptr);
   probe->setSafe();
   rep.device = a.device;
   rep.config = config;
