@@ -191,6 +191,13 @@ CutRecord fieldTick(uint64_t tick, uint8_t tool, glm::dvec3 tip, uint8_t flags) 
   return c;
 }
 
+// A 3 mm burr down through the vessel at (24, 24), one record a tick; the next tick.
+uint64_t drillThroughTheVessel(OperatingField& f) {
+  uint64_t tick = 0;
+  for (double z = 33.0; z >= 16.0; z -= 0.5) f.apply(removeAll({24.0, 24.0, z}, 3.0, tick++));
+  return tick;
+}
+
 TEST(OperatingField, ACutVesselBleedsAtItsLumensFlowUntilTheBipolarSealsIt) {
   VesselScene s;
   s.tissues[kLabelBrain].ooze_ml_per_s_per_mm3 = 0.0;  // the vessel alone (brain's ooze: below)
@@ -270,8 +277,7 @@ TEST(OperatingField, HeldLiftedAndPutBackTheBipolarStartsItsTimeAgain) {
   VesselScene s;
   s.tissues[kLabelBrain].ooze_ml_per_s_per_mm3 = 0.0;
   OperatingField f(s.start, s.tissues, s.cfg, 4096);
-  uint64_t tick = 0;
-  for (double z = 33.0; z >= 16.0; z -= 0.5) f.apply(removeAll({24.0, 24.0, z}, 3.0, tick++));
+  uint64_t tick = drillThroughTheVessel(f);
   ASSERT_EQ(f.sources().size(), 1u);
   const glm::dvec3 at(f.sources()[0].at_mm[0], f.sources()[0].at_mm[1], f.sources()[0].at_mm[2]);
   tick = 1000;
@@ -294,8 +300,7 @@ TEST(OperatingField, TheBipolarOnEitherEndOfTheCutVesselSealsIt) {
   VesselScene s;
   s.tissues[kLabelBrain].ooze_ml_per_s_per_mm3 = 0.0;
   OperatingField f(s.start, s.tissues, s.cfg, 4096);
-  uint64_t tick = 0;
-  for (double z = 33.0; z >= 16.0; z -= 0.5) f.apply(removeAll({24.0, 24.0, z}, 3.0, tick++));
+  uint64_t tick = drillThroughTheVessel(f);
   ASSERT_EQ(f.sources().size(), 1u);
   const double spot_x = f.sources()[0].at_mm[0];
   // The end away from the spot: the vessel's axis (y 24, z 20 mm) where it enters the wall.
@@ -323,8 +328,7 @@ TEST(OperatingField, IrrigationDilutesTheBloodAndTheAspiratorTakesUpBoth) {
   VesselScene s;
   s.tissues[kLabelBrain].ooze_ml_per_s_per_mm3 = 0.0;
   OperatingField f(s.start, s.tissues, s.cfg, 4096);
-  uint64_t tick = 0;
-  for (double z = 33.0; z >= 16.0; z -= 0.5) f.apply(removeAll({24.0, 24.0, z}, 3.0, tick++));
+  uint64_t tick = drillThroughTheVessel(f);
   const glm::dvec3 above(24.0, 24.0, 40.0), floor(24.0, 24.0, 14.5);
   tick = 1000;
   for (int k = 0; k < 10; ++k, tick += 20) f.apply(fieldTick(tick, 0, above, 0));

@@ -107,6 +107,20 @@ HandAction hold(glm::dvec3 at, double grip) {
   return h;
 }
 
+// A spring or a wall needs force, and a force that pushes the way it is meant to (the
+// wrong way, it pushes the handle away and it runs off).
+bool springsPossible(const BenchContext& c, std::string& why) {
+  if (!c.caps.has_force()) {
+    why = "the device renders no force";
+    return false;
+  }
+  if (c.force_direction_checked && !c.force_direction_ok) {
+    why = "the force direction is wrong: fix it first";
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 std::vector<double> stiffnessLadder(const BenchContext& c) {
@@ -185,14 +199,7 @@ std::vector<Phase> planStep(const std::string& step, const BenchContext& c, std:
       out.insert(out.end(), {rest, push, release});
     }
   } else if (step == "force_scale") {
-    if (!force) {
-      why = "the device renders no force";
-      return {};
-    }
-    if (c.force_direction_checked && !c.force_direction_ok) {
-      why = "the force direction is wrong: fix it first";
-      return {};
-    }
+    if (!springsPossible(c, why)) return {};
     Phase tare, load;
     tare.seconds = 0.4 * s.force_scale_s;
     load.seconds = 0.6 * s.force_scale_s;
@@ -207,14 +214,7 @@ std::vector<Phase> planStep(const std::string& step, const BenchContext& c, std:
     load.hand.load_n = s.gravity * (s.mass_kg * kG);
     out.insert(out.end(), {tare, load});
   } else if (step == "stability") {
-    if (!force) {
-      why = "the device renders no force";
-      return {};
-    }
-    if (c.force_direction_checked && !c.force_direction_ok) {
-      why = "the force direction is wrong: fix it first";
-      return {};
-    }
+    if (!springsPossible(c, why)) return {};
     glm::dvec3 press = centre;
     press[kWallAxis] -= kWallPressMm;
     const std::vector<double> ladder = stiffnessLadder(c);

@@ -6,26 +6,18 @@ tests/probe_test/hid.bench.json: still with the cut and clutch buttons pressed i
 (1 s), then for each of +x, +y, +z a 40 mm move out and back in quarters of 3 s
 (rest, move, hold, back), then a sweep to each face of the config's workspace and back
 (3 s), then still. Usage: make_hid_bench_script.py OUT"""
+import os
 import struct
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'umockdev'))
+from make_script import caret  # noqa: E402  (umockdev's script encoding)
 
 PERIOD_S = 0.01
 CENTRE = (100.0, 110.0, 100.0)   # the config's workspace centre [mm]
 BOX = ((0.0, 0.0, 0.0), (200.0, 220.0, 200.0))
 TRAVEL = 40.0
 REPORTS_S, AXIS_S, SWEEP_S, TAIL_S = 1.0, 3.0, 3.0, 3.0
-
-
-def caret(data: bytes) -> bytes:
-    out = bytearray()
-    for c in data:
-        if c < 32:
-            out += bytes([ord('^'), c + 64])
-        elif c == ord('^'):
-            out += b'^`'
-        else:
-            out.append(c)
-    return bytes(out)
 
 
 def smooth(u):
