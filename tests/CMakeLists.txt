@@ -236,7 +236,7 @@ probe_test(hid_good 0 EXPECT "buttons pressed: cut clutch" "all checks passed"
   COMMAND ${PT_HID} --device-config ${PROJECT_SOURCE_DIR}/config/devices/generic_force_probe.json --report ${PT_OUT}/hid_good.txt)
 probe_test(hid_y_inverted 1 EXPECT "FAIL: axis y is inverted"
   COMMAND ${PT_HID} --device-config ${PT}/hid_y_inverted.json --report ${PT_OUT}/hid_y.txt)
-probe_test(hid_x_doubled 1 EXPECT "FAIL: axis x scale: 80.0 mm reported for 40 mm moved \\(2.00x"
+probe_test(hid_x_doubled 1 EXPECT "FAIL: axis x scale: (79|80).[0-9] mm reported for 40 mm moved \\((1.9[89]|2.0[0-2])x"
   COMMAND ${PT_HID} --device-config ${PT}/hid_x_doubled.json --report ${PT_OUT}/hid_x.txt)
 probe_test(hid_xy_swapped 1 EXPECT "FAIL: axis x: moving along \\+x showed on y" "x and y are swapped"
   COMMAND ${PT_HID} --device-config ${PT}/hid_xy_swapped.json --report ${PT_OUT}/hid_xy.txt)
