@@ -179,6 +179,52 @@ TEST(ProbeBench, TheStableStiffnessIsTheSampledWallsPublishedLimit) {
   std::printf("stable to %.3f N/mm, oscillated at %.3f N/mm; 2b/T = %.3f N/mm\n", b.c.stable_k_n_per_mm, osc.get<double>(), limit);
 }
 
+// A person moves when the prompt says, not on the bench's clock: the axes step finds
+// each hold wherever it fell in its window, half a quarter early or late, with the
+// previous axis still coming back as the window opens.
+TEST(ProbeBench, TheAxesStepFindsEachHoldWhateverTheIntegratorsTiming) {
+  for (double shift_s : {-0.4, 0.0, 0.45}) {
+    BenchContext c;
+    c.settings = quick();  // axes: 2 s an axis, quarters of 0.5 s
+    c.rest_known = true;
+    c.rest_mm = glm::dvec3(0.0);
+    std::string why;
+    StepRun r;
+    r.phases = planStep("axes", c, why);
+    ASSERT_EQ(r.phases.size(), 12u);
+    const double q = c.settings.axis_s / 4.0;
+    // Where a person's hand is at bench time t: the plan's own motion, shifted in time,
+    // with x read at twice its scale.
+    const auto at = [&](double t) {
+      glm::dvec3 p(0.0);
+      for (int a = 0; a < 3; ++a) {
+        const double u = t - shift_s - a * c.settings.axis_s;  // into this axis's window
+        double k = 0.0;
+        if (u >= q && u < 2 * q) k = (u - q) / q;
+        else if (u >= 2 * q && u < 3 * q) k = 1.0;
+        else if (u >= 3 * q && u < 4 * q) k = 1.0 - (u - 3 * q) / q;
+        p[a] += k * c.settings.travel_mm * (a == 0 ? 2.0 : 1.0);
+      }
+      return p;
+    };
+    for (int i = 0; i < int(3 * c.settings.axis_s * 1000); ++i) {
+      Sample x;
+      x.t_s = float(i * 1e-3);
+      x.phase = uint16_t(std::min(11, int(i * 1e-3 / q)));
+      x.fresh = true;
+      x.now_ns = int64_t(i) * 1000000;
+      x.position_mm = at(i * 1e-3);
+      r.samples.push_back(x);
+    }
+    const StepResult res = analyseStep("axes", r, c);
+    EXPECT_NEAR(res.figures["axes"]["x"]["ratio"].get<double>(), 2.0, 0.01) << shift_s;
+    EXPECT_NEAR(res.figures["axes"]["y"]["ratio"].get<double>(), 1.0, 0.01) << shift_s;
+    EXPECT_NEAR(res.figures["axes"]["z"]["ratio"].get<double>(), 1.0, 0.01) << shift_s;
+    ASSERT_EQ(res.failures.size(), 1u) << shift_s << ": " << (res.failures.empty() ? "" : res.failures[0]);
+    EXPECT_NE(res.failures[0].find("axis x scale"), std::string::npos) << res.failures[0];
+  }
+}
+
 TEST(ProbeBench, ADisconnectZeroesTheForceThatTickAndFailsTheStep) {
   ProbeScript ps;
   ps.hand.on = true;

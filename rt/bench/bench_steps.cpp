@@ -60,6 +60,47 @@ glm::dvec3 meanOf(const StepRun& r, size_t phase, double from) {
   return m / double(in.size() - first);
 }
 
+glm::dvec3 medianOf(std::vector<glm::dvec3> v) {
+  if (v.empty()) return glm::dvec3(0.0);
+  glm::dvec3 m;
+  for (int a = 0; a < 3; ++a) {
+    std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end(),
+                     [a](const glm::dvec3& x, const glm::dvec3& y) { return x[a] < y[a]; });
+    m[a] = v[v.size() / 2][a];
+  }
+  return m;
+}
+
+// Where the handle was held out over phases [first, end) of a step: the longest time
+// it stayed still (within 1 mm) away from `base` (by at least `away_mm`), as the median
+// of those reports. A person, or a recording of one, moves when the prompt says and not
+// on the bench's clock, so the hold is found wherever in the window it fell; a move
+// into or out of the window (the previous axis coming back, the next step's sweep
+// starting) never holds still, and is left out. `base` when it never held still away.
+glm::dvec3 heldOut(const StepRun& r, size_t first, size_t end, const glm::dvec3& base, double away_mm) {
+  constexpr double kStillMm = 1.0;
+  std::vector<const Sample*> in;
+  for (const Sample& s : r.samples)
+    if (s.fresh && s.phase >= first && s.phase < end) in.push_back(&s);
+  size_t best_from = 0, best_to = 0;
+  int64_t best_ns = 0;
+  for (size_t i = 0; i < in.size();) {
+    size_t j = i + 1;
+    while (j < in.size() && glm::length(in[j]->position_mm - in[i]->position_mm) < kStillMm) ++j;
+    const int64_t held_ns = in[j - 1]->now_ns - in[i]->now_ns;
+    if (glm::length(in[i]->position_mm - base) >= away_mm && held_ns > best_ns) {
+      best_ns = held_ns;
+      best_from = i;
+      best_to = j;
+    }
+    i = j;
+  }
+  if (best_to == 0) return base;
+  std::vector<glm::dvec3> held;
+  for (size_t k = best_from; k < best_to; ++k) held.push_back(in[k]->position_mm);
+  return medianOf(std::move(held));
+}
+
 int dominant(const glm::dvec3& d) {
   int j = 0;
   for (int a = 1; a < 3; ++a)
@@ -270,6 +311,14 @@ StepResult analyseStep(const std::string& step, const StepRun& r, BenchContext& 
     }
     const double rate = double(fresh) / s.reports_s;
     const double p50 = percentileOf(gaps, 0.5), p99 = percentileOf(gaps, 0.99);
+    std::vector<glm::dvec3> still;
+    for (const Sample& x : r.samples)
+      if (x.fresh) still.push_back(x.position_mm);
+    if (!still.empty()) {
+      c.rest_known = true;
+      c.rest_mm = medianOf(std::move(still));
+      out.figures["rest_mm"] = vec(c.rest_mm);
+    }
     out.figures["reports"] = fresh;
     out.figures["rate_hz"] = std::round(rate * 10.0) / 10.0;
     out.figures["interval_p50_ms"] = std::round(p50 * 1000.0) / 1000.0;
@@ -295,9 +344,16 @@ StepResult analyseStep(const std::string& step, const StepRun& r, BenchContext& 
   } else if (step == "axes") {
     c.axes_checked = true;
     nlohmann::ordered_json axes = nlohmann::ordered_json::object();
+    // The rest: as the reports step found it, else the first fifth of this step.
+    glm::dvec3 base = c.rest_mm;
+    if (!c.rest_known) {
+      std::vector<glm::dvec3> first;
+      for (const Sample& x : r.samples)
+        if (x.fresh && x.t_s < 0.2f * float(s.axis_s)) first.push_back(x.position_mm);
+      base = medianOf(std::move(first));
+    }
     for (int a = 0; a < 3; ++a) {
-      const glm::dvec3 p0 = meanOf(r, size_t(4 * a), 0.4), p1 = meanOf(r, size_t(4 * a + 2), 0.4);
-      const glm::dvec3 d = p1 - p0;
+      const glm::dvec3 d = heldOut(r, size_t(4 * a), size_t(4 * a + 4), base, 0.2 * s.travel_mm) - base;
       const int j = dominant(d);
       const double ratio = std::abs(d[j]) / s.travel_mm;
       axes[axisName(a)] = {{"moved_mm", vec(d)}, {"ratio", std::round(ratio * 1000.0) / 1000.0}};

@@ -40,6 +40,8 @@ struct BenchContext {
   double stable_k_n_per_mm = 0.0;
   bool stability_measured = false;
   bool faulted = false;          // the device faulted or disconnected during a step
+  bool rest_known = false;       // where the handle rests, held still (the reports step)
+  glm::dvec3 rest_mm{0.0};
 };
 
 std::string stepPrompt(const std::string& step, const BenchContext& c);
