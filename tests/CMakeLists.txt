@@ -206,8 +206,8 @@ function(probe_test name status)
 endfunction()
 # (Each wrong fixture runs only the steps that catch it. The Falcon configs here are the
 # shipped one with its watchdog at 50 ms, not 10: on a loaded 2-vCPU CI machine the
-# backend's device thread can miss 10 ms, and a timeout on more than 1 % of a step's
-# ticks fails it, as it should on a real device.)
+# backend's device thread can miss 10 ms; timeouts more than five times or over 5 % of a
+# step fail it, as they should on a real device.)
 set(PT_FALCON $<TARGET_FILE:microsim> probe-test --device falcon-emulator)
 probe_test(falcon_good 0 EXPECT "PASS  stability" "all checks passed"
   COMMAND ${PT_FALCON} --script ${PROJECT_SOURCE_DIR}/config/bench/emulated.json --device-config ${PT}/falcon_good.json

@@ -256,6 +256,7 @@ TEST(ProbeBench, ADisconnectZeroesTheForceThatTickAndFailsTheStep) {
   EXPECT_EQ(res.outcome, StepResult::kFailed);
   ASSERT_FALSE(res.failures.empty());
   EXPECT_NE(res.failures[0].find("disconnected on 200"), std::string::npos) << res.failures[0];
+  EXPECT_NE(res.failures[0].find("1 time;"), std::string::npos) << res.failures[0];
 }
 
 TEST(ProbeBench, TheForceStaysUnderTheBenchsCapAndTheDevicesLimitAndAStopLeavesItSafe) {

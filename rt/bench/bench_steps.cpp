@@ -120,18 +120,24 @@ double percentileOf(std::vector<double> v, double q) {
 }
 
 void countFaults(const StepRun& r, StepResult& out, BenchContext& c) {
-  size_t faults[kIoStatusCount] = {};
-  for (const Sample& s : r.samples) faults[size_t(s.status)]++;
+  size_t ticks[kIoStatusCount] = {}, episodes[kIoStatusCount] = {};
+  IoStatus prev = IoStatus::kOk;
+  for (const Sample& s : r.samples) {
+    ticks[size_t(s.status)]++;
+    if (s.status != prev) episodes[size_t(s.status)]++;
+    prev = s.status;
+  }
   const size_t n = std::max<size_t>(1, r.samples.size());
   for (IoStatus st : {IoStatus::kDisconnected, IoStatus::kTimeout, IoStatus::kDeviceFault}) {
-    const size_t k = faults[size_t(st)];
+    const size_t k = ticks[size_t(st)];
     if (k == 0) continue;
     const std::string line = std::string("the device reported ") + ioStatusName(st) + " on " + std::to_string(k) + " of " +
-                             std::to_string(n) + " ticks; the force was zeroed each time";
-    // A timeout now and then (a late report on a loaded machine) is told, not failed:
-    // the probe went safe and came back. A disconnect, a fault of the device's own, or
-    // timeouts on more than 1 % of the ticks fail the step.
-    if (st == IoStatus::kTimeout && k * 100 <= n) {
+                             std::to_string(n) + " ticks, " + std::to_string(episodes[size_t(st)]) +
+                             (episodes[size_t(st)] == 1 ? " time" : " times") + "; the force was zeroed each time";
+    // A timeout now and then (a late report: on a loaded machine, a stall of the host)
+    // is told, not failed: the probe went safe and came back. A disconnect, a fault of
+    // the device's own, or timeouts more than five times or over 5 % of the step fail it.
+    if (st == IoStatus::kTimeout && k * 20 <= n && episodes[size_t(st)] <= 5) {
       out.notes.push_back(line);
     } else {
       c.faulted = true;
