@@ -2,6 +2,7 @@ add_library(devices STATIC
   probe.cpp
   calibration.cpp
   probe_factory.cpp
+  device_thread.cpp
   sim_probe.cpp
   mouse_probe.cpp
   hid_map.cpp

@@ -49,6 +49,8 @@ class CalibratedProbe final : public Probe {
   IoStatus read(ProbeState& out, int64_t now_ns) noexcept override;
   IoStatus write(const ProbeCommand& cmd) noexcept override;
   void setSafe() noexcept override { inner_->setSafe(); }
+  void setDeviceThreadPriority(int p) noexcept override { inner_->setDeviceThreadPriority(p); }
+  bool deviceThreadRealtime() const noexcept override { return inner_->deviceThreadRealtime(); }
   Probe& inner() noexcept { return *inner_; }
 
  private:

@@ -1,5 +1,7 @@
 #include "devices/falcon_probe.h"
 
+#include "devices/device_thread.h"
+
 #include <chrono>
 
 #include "devices/falcon_setup.h"
@@ -62,7 +64,10 @@ void FalconProbe::open() {
   bringUp();
   dev_snap_.connected = true;
   in_.publish(dev_snap_);
-  thread_ = std::thread([this] { deviceThread(); });
+  thread_ = std::thread([this] {
+    thread_fifo_.store(raiseDeviceThread(thread_priority_), std::memory_order_relaxed);
+    deviceThread();
+  });
 }
 
 void FalconProbe::onIn(std::span<const uint8_t> bytes, int64_t now_ns) noexcept {

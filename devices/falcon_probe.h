@@ -33,6 +33,8 @@ class FalconProbe final : public Probe, private UsbInSink {
   IoStatus read(ProbeState& out, int64_t now_ns) noexcept override;
   IoStatus write(const ProbeCommand& cmd) noexcept override;
   void setSafe() noexcept override;
+  void setDeviceThreadPriority(int p) noexcept override { thread_priority_ = p; }
+  bool deviceThreadRealtime() const noexcept override { return thread_fifo_.load(std::memory_order_relaxed); }
 
   uint64_t frames() const noexcept { return frames_.load(std::memory_order_relaxed); }
   uint64_t malformed() const noexcept { return malformed_.load(std::memory_order_relaxed); }
@@ -67,6 +69,8 @@ class FalconProbe final : public Probe, private UsbInSink {
   std::atomic<bool> stop_{false};
   std::atomic<uint64_t> frames_{0}, malformed_{0}, reconnects_{0}, loads_{0}, watchdog_{0};
   std::thread thread_;
+  int thread_priority_ = 0;              // SCHED_FIFO for thread_, 0: default
+  std::atomic<bool> thread_fifo_{false};  // thread_ runs at it
   // Haptic thread state.
   StreamWatch watch_;
   uint64_t motor_seq_ = 0, seq_ = 0;

@@ -110,6 +110,8 @@ class GpioPanel final : public Probe {
   IoStatus read(ProbeState& out, int64_t now_ns) noexcept override;
   IoStatus write(const ProbeCommand& cmd) noexcept override;
   void setSafe() noexcept override;
+  void setDeviceThreadPriority(int p) noexcept override { inner_->setDeviceThreadPriority(p); }
+  bool deviceThreadRealtime() const noexcept override { return inner_->deviceThreadRealtime(); }
   uint64_t lineErrors() const noexcept { return line_errors_; }
 
  private:

@@ -1,5 +1,7 @@
 #include "devices/hid_probe.h"
 
+#include "devices/device_thread.h"
+
 #include <hidapi/hidapi.h>
 
 #include <fcntl.h>
@@ -104,7 +106,10 @@ void HidProbe::open() {
   Snapshot s;
   s.connected = true;
   in_.publish(s);
-  thread_ = std::thread([this] { deviceThread(); });
+  thread_ = std::thread([this] {
+    thread_fifo_.store(raiseDeviceThread(thread_priority_), std::memory_order_relaxed);
+    deviceThread();
+  });
 }
 
 void HidProbe::deviceThread() {

@@ -41,6 +41,8 @@ class HidProbe final : public Probe {
   IoStatus read(ProbeState& out, int64_t now_ns) noexcept override;
   IoStatus write(const ProbeCommand& cmd) noexcept override;
   void setSafe() noexcept override;
+  void setDeviceThreadPriority(int p) noexcept override { thread_priority_ = p; }
+  bool deviceThreadRealtime() const noexcept override { return thread_fifo_.load(std::memory_order_relaxed); }
 
   // Device thread counters (any thread).
   uint64_t reportsRead() const noexcept { return reports_.load(std::memory_order_relaxed); }
@@ -78,6 +80,8 @@ class HidProbe final : public Probe {
   std::atomic<bool> stop_{false};
   std::atomic<uint64_t> reports_{0}, malformed_{0}, reconnects_{0}, dropped_{0};
   std::thread thread_;
+  int thread_priority_ = 0;              // SCHED_FIFO for thread_, 0: default
+  std::atomic<bool> thread_fifo_{false};  // thread_ runs at it
   void* dev_ = nullptr;  // hid_device*, device thread only
   int out_fd_ = -1;      // non-blocking node for output reports (device thread)
   void disconnect();     // device thread

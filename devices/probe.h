@@ -71,6 +71,13 @@ class Probe {
   [[nodiscard]] virtual IoStatus read(ProbeState& out, int64_t now_ns) noexcept = 0;
   [[nodiscard]] virtual IoStatus write(const ProbeCommand& cmd) noexcept = 0;
   virtual void setSafe() noexcept = 0;
+  // Setup time, before open(): the SCHED_FIFO priority (1..99) of the backend's own
+  // device thread, 0 for the default scheduling (devices/device_thread.h). A backend
+  // without a thread ignores it; a wrapper passes it on. Refused by the system, the
+  // thread runs as it would have; deviceThreadRealtime() says which.
+  virtual void setDeviceThreadPriority(int fifo_priority) noexcept { (void)fifo_priority; }
+  // Whether the device thread runs at that priority (false before open(), or without one).
+  virtual bool deviceThreadRealtime() const noexcept { return false; }
 };
 
 

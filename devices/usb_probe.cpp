@@ -1,5 +1,7 @@
 #include "devices/usb_probe.h"
 
+#include "devices/device_thread.h"
+
 #include <chrono>
 
 #include "devices/port_upkeep.h"
@@ -47,7 +49,10 @@ void UsbProbe::open() {
   if (!connect(why)) throw DeviceError(cfg_.name + ": " + why);
   dev_snap_.connected = true;
   in_.publish(dev_snap_);
-  thread_ = std::thread([this] { deviceThread(); });
+  thread_ = std::thread([this] {
+    thread_fifo_.store(raiseDeviceThread(thread_priority_), std::memory_order_relaxed);
+    deviceThread();
+  });
 }
 
 void UsbProbe::onIn(std::span<const uint8_t> bytes, int64_t now_ns) noexcept {

@@ -29,6 +29,8 @@ class UsbProbe final : public Probe, private UsbInSink {
   IoStatus read(ProbeState& out, int64_t now_ns) noexcept override;
   IoStatus write(const ProbeCommand& cmd) noexcept override;
   void setSafe() noexcept override;
+  void setDeviceThreadPriority(int p) noexcept override { thread_priority_ = p; }
+  bool deviceThreadRealtime() const noexcept override { return thread_fifo_.load(std::memory_order_relaxed); }
 
   // Device-thread counters (any thread).
   uint64_t packets() const noexcept { return packets_.load(std::memory_order_relaxed); }
@@ -68,6 +70,8 @@ class UsbProbe final : public Probe, private UsbInSink {
   std::atomic<uint64_t> packets_{0}, rejected_{0}, lost_{0}, reconnects_{0};
   std::atomic<int32_t> last_um_[3] = {};
   std::thread thread_;
+  int thread_priority_ = 0;              // SCHED_FIFO for thread_, 0: default
+  std::atomic<bool> thread_fifo_{false};  // thread_ runs at it
   // Haptic thread state.
   StreamWatch watch_;
   uint64_t force_seq_ = 0, seq_ = 0;

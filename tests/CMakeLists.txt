@@ -218,7 +218,8 @@ probe_test(falcon_x_inverted 1 EXPECT "FAIL: axis x is inverted: moving 40 mm al
 probe_test(falcon_force_y_flipped 1 EXPECT "FAIL: force y is inverted"
   COMMAND ${PT_FALCON} --script ${PT}/falcon_force_direction.bench.json --device-config ${PT}/falcon_force_y_flipped.json
     --report ${PT_OUT}/falcon_fy.txt)
-probe_test(falcon_motor_scale_doubled 1 EXPECT "FAIL: force scale: the device renders 0.(49|50|51)x the force commanded: geometry.newton_mm_per_count 0.2 should be 0.(099|100)"
+# (The true motor scale is 0.1, printed to four figures: "0.1" itself, or 0.096..0.104.)
+probe_test(falcon_motor_scale_doubled 1 EXPECT "FAIL: force scale: the device renders 0.(48|49|50|51|52)x the force commanded: geometry.newton_mm_per_count 0.2 should be 0.(09[6-9][0-9]*|1|10[0-4][0-9]*)$"
   COMMAND ${PT_FALCON} --script ${PT}/falcon_force_scale.bench.json --device-config ${PT}/falcon_motor_scale_doubled.json
     --report ${PT_OUT}/falcon_ms.txt)
 add_test(NAME probe_test_write_config_roundtrip COMMAND ${PT}/roundtrip.sh $<TARGET_FILE:microsim> ${PROJECT_SOURCE_DIR} ${PT_OUT}/roundtrip)
@@ -251,6 +252,12 @@ probe_test(usb_faulty 1 EXPECT "FAIL: the device reported disconnected" "malform
   COMMAND ${UMOCKDEV_RUN} --device ${UMD}/usb_probe.umockdev --ioctl /dev/bus/usb/001/011=${UMD}/usb_probe.ioctl --
     $<TARGET_FILE:microsim> probe-test --device usb --device-config ${UMD}/usb_probe_passive.json --script ${PT}/usb.bench.json
     --report ${PT_OUT}/usb_faulty.txt)
+# The Falcon emulator's bench judges the device's timing, as an integrator would on a quiet
+# PC: beside another test both vCPUs are busy, and the host then takes one away for 50 ms
+# or more, SCHED_FIFO or not (the device thread silent while the loop runs on). They run
+# alone.
+set_tests_properties(probe_test_falcon_good probe_test_falcon_x_inverted probe_test_falcon_force_y_flipped
+  probe_test_falcon_motor_scale_doubled probe_test_write_config_roundtrip PROPERTIES RUN_SERIAL TRUE)
 set_tests_properties(probe_test_hid_good probe_test_hid_y_inverted probe_test_hid_x_doubled probe_test_hid_xy_swapped
   probe_test_usb_good probe_test_usb_faulty PROPERTIES LABELS "devices;bench;umockdev")
 

@@ -179,6 +179,81 @@ TEST(ProbeBench, TheStableStiffnessIsTheSampledWallsPublishedLimit) {
   std::printf("stable to %.3f N/mm, oscillated at %.3f N/mm; 2b/T = %.3f N/mm\n", b.c.stable_k_n_per_mm, osc.get<double>(), limit);
 }
 
+// The oscillation test judges what the handle keeps doing, not one jolt: ringing that
+// dies away is stable wherever it falls in the rung; motion that holds or grows is not.
+TEST(ProbeBench, AnOscillationIsMotionThatLastsNotAJoltThatDiesAway) {
+  auto rung = [](auto z) {
+    std::vector<Sample> s(800);
+    for (size_t i = 0; i < s.size(); ++i) s[i].position_mm = glm::dvec3(0.0, 0.0, z(double(i) * 1e-3));
+    return s;
+  };
+  const double w = 2.0 * M_PI * 17.0;  // a 0.1 kg handle on a 1.14 N/mm wall rings at about 17 Hz
+  // A jolt at 85 % of the rung (a host stall), ringing down with a 30 ms time constant.
+  const auto jolt = rung([&](double t) { return t < 0.68 ? 0.0 : 0.5 * std::exp(-(t - 0.68) / 0.03) * std::sin(w * (t - 0.68)); });
+  EXPECT_FALSE(oscillating(jolt, 0, jolt.size(), 2, 0.03));
+  const auto tap = rung([&](double t) { return 0.2 * std::exp(-t / 0.05) * std::sin(w * t); });
+  EXPECT_FALSE(oscillating(tap, 0, tap.size(), 2, 0.03));
+  const auto growing = rung([&](double t) { return 0.01 * std::exp(t / 0.3) * std::sin(w * t); });
+  EXPECT_TRUE(oscillating(growing, 0, growing.size(), 2, 0.03));
+  const auto capped = rung([&](double t) { return 2.0 * std::sin(w * t); });  // grown to the force cap's limit cycle
+  EXPECT_TRUE(oscillating(capped, 0, capped.size(), 2, 0.03));
+  const auto noise = rung([&](double t) { return 0.01 * std::sin(w * t); });  // under the threshold: the sensor
+  EXPECT_FALSE(oscillating(noise, 0, noise.size(), 2, 0.03));
+}
+
+// Steps like SteppedClock, but over [from, to) the host takes stall_ns more before each
+// wake-up (a VM preempted over and over): the loop runs at a few hundred hertz, the force
+// of each tick held all that while.
+class StallingClock final : public ClockSource {
+ public:
+  StallingClock(int64_t from, int64_t to, int64_t stall_ns) : from_(from), to_(to), stall_(stall_ns) {}
+  int64_t now() noexcept override { return t_.load(); }
+  void sleepUntil(int64_t until) noexcept override {
+    if (until >= from_ && until < to_) until = std::max(until, t_.load()) + stall_;
+    if (until > t_.load()) t_.store(until);
+  }
+
+ private:
+  std::atomic<int64_t> t_{1'000'000'000};
+  int64_t from_, to_, stall_;
+};
+
+// A rung that oscillates after the host stalled the loop is run again and judged on the
+// rerun: the stable stiffness is the device's, as on a quiet machine.
+TEST(ProbeBench, ARungThatOscillatesAfterAHostStallIsRunAgain) {
+  BenchSettings s = quick();
+  s.steps = {"stability"};
+  s.ladder_start_n_per_mm = 0.5;
+  s.ladder_ratio = 1.5;
+  s.rung_s = 1.0;
+  auto measure = [&](int64_t stall_ns, int& reruns) {
+    ProbeScript ps;
+    ps.hand.on = true;
+    ps.hand.damping_n_s_per_mm = 0.001;
+    SimProbe sim(ps);
+    SimIntegrator hand(sim, glm::dvec3(-60.0), glm::dvec3(60.0), 0.001);
+    sim.open();
+    BenchContext c;
+    c.settings = s;
+    c.backend = "sim";
+    std::atomic<bool> stop{false};
+    // The settle phase is 1 s; over the first rung after its first 0.1 s (0.5 N/mm, a
+    // quarter of 2b/T = 2 N/mm at 1 kHz) the loop runs at 1/6 ms, where 2b/T is 0.33.
+    const int64_t t0 = 1'000'000'000;
+    StallingClock clock(t0 + 1'100'000'000, t0 + 2'000'000'000, stall_ns);
+    const BenchReport r = runBench(sim, &hand, c, {}, stop, clock);
+    reruns = step(r, "stability")->figures["rerun_rungs"].get<int>();
+    return c.stable_k_n_per_mm;
+  };
+  int quiet_reruns = -1, stalled_reruns = -1;
+  const double quiet = measure(0, quiet_reruns), stalled = measure(5'000'000, stalled_reruns);
+  EXPECT_EQ(quiet_reruns, 0);
+  EXPECT_GT(quiet, 0.5);
+  EXPECT_EQ(stalled_reruns, 1) << "the stalled rung oscillated, and was run again";
+  EXPECT_EQ(stalled, quiet) << "the stall is the host's, not the device's";
+  std::printf("stable to %.3f N/mm quiet, %.3f N/mm with the loop stalled (%d rung(s) run again)\n", quiet, stalled, stalled_reruns);
+}
+
 // A person moves when the prompt says, not on the bench's clock: the axes step finds
 // each hold wherever it fell in its window, half a quarter early or late, with the
 // previous axis still coming back as the window opens.

@@ -10,6 +10,7 @@ namespace microsim::bench {
 
 namespace {
 constexpr int64_t kPeriodNs = 1000000;  // 1 kHz
+constexpr int64_t kStallNs = 4 * kPeriodNs;  // a tick this long after the last: the host, not the device
 
 bool isFault(IoStatus s) noexcept {
   return s == IoStatus::kDisconnected || s == IoStatus::kTimeout || s == IoStatus::kDeviceFault;
@@ -30,8 +31,12 @@ double peakToPeak(const std::vector<Sample>& s, size_t from, size_t to, int axis
 bool oscillating(const std::vector<Sample>& s, size_t first, size_t end, int axis, double threshold_mm) noexcept {
   if (end <= first + 8) return false;
   const size_t q = (end - first) / 4;
-  const double second = peakToPeak(s, first + q, first + 2 * q, axis), last = peakToPeak(s, end - q, end, axis);
-  return (last > threshold_mm && last > second) || last > 50.0 * threshold_mm;
+  const double second = peakToPeak(s, first + q, first + 2 * q, axis), third = peakToPeak(s, first + 2 * q, first + 3 * q, axis),
+               last = peakToPeak(s, end - q, end, axis);
+  // Moving in both of the last two quarters, not dying away between them, and growing
+  // since the second (a wall near its limit rings down slowly, but it rings down).
+  const bool sustained = third > threshold_mm && last > threshold_mm && last >= 0.9 * third && last > second;
+  return sustained || last > 50.0 * threshold_mm;
 }
 
 BenchLoop::BenchLoop(Probe& probe, Integrator* hand, double cap_n, ClockSource& clock, bool realtime)
@@ -58,7 +63,12 @@ StepRun BenchLoop::run(const std::vector<Phase>& phases, const std::atomic<bool>
   StepRun r;
   r.phases = phases;
   double total = 0.0;
-  for (const Phase& p : phases) total += p.seconds;
+  double longest_rung = 0.0;
+  for (const Phase& p : phases) {
+    total += p.seconds;
+    if (p.stop_if_oscillating) longest_rung = std::max(longest_rung, p.seconds);
+  }
+  total += kMaxRungReruns * longest_rung;
   r.samples.reserve(size_t(total * 1000.0 * 1.05) + 1000);
   done_ = false;
   std::thread t([&] { loop(r, stop); });
@@ -90,10 +100,12 @@ void BenchLoop::loop(StepRun& r, const std::atomic<bool>& stop) noexcept {
   size_t phase_first = 0;
   for (size_t p = 0; p < r.phases.size(); ++p) {
     const Phase& ph = r.phases[p];
-    bool faulted = false;  // a fault's zeroed force jolts the handle: that rung is not judged
+    bool faulted = false;    // a fault's zeroed force jolts the handle: that rung is not judged
+    bool disturbed = false;  // the host stalled the loop: the force was held that long
     for (;;) {
       const PeriodicClock::Tick tk = clock.waitNext();
       r.skipped_deadlines += tk.skipped;
+      if (tk.dt_ns > kStallNs) disturbed = true;
       const double t = double(tk.woke_ns - start) * 1e-9;
       const double tp = t - phase_start;
       if (tp >= ph.seconds || stop.load(std::memory_order_relaxed)) break;
@@ -138,6 +150,12 @@ void BenchLoop::loop(StepRun& r, const std::atomic<bool>& stop) noexcept {
     }
     if (ph.stop_if_oscillating && !faulted &&
         oscillating(r.samples, phase_first, r.samples.size(), ph.law.axis, ph.oscillation_mm)) {
+      if (disturbed && r.rerun_rungs < kMaxRungReruns) {  // judge the device, not the host: run it again
+        ++r.rerun_rungs;
+        phase_first = r.samples.size();
+        --p;
+        continue;
+      }
       r.stopped_at_phase = int(p);
       break;
     }

@@ -29,7 +29,13 @@ struct StepRun {
   int stopped_at_phase = -1;  // a stability rung that oscillated (its index); -1: all ran
   bool interrupted = false;   // a stop request ended it
   uint64_t skipped_deadlines = 0;
+  int rerun_rungs = 0;  // stability rungs that oscillated after a host stall and were run again
 };
+
+// A stability rung that oscillated after the loop stalled (a tick more than 4 ms after
+// the one before: the force was held that long, which no device sees at 1 kHz) is run
+// again, at most this many times in a step; after that it is judged as it ran.
+inline constexpr int kMaxRungReruns = 3;
 
 class BenchLoop {
  public:
@@ -60,9 +66,10 @@ class BenchLoop {
 };
 
 // Whether the handle oscillated along axis over samples [first, end): the peak to peak
-// of its last quarter above threshold_mm and larger than its second quarter's (growing),
-// or above 50 times threshold_mm however it goes (bounded only by the force cap). A
-// stable wall's ringing after a tap or a change of stiffness dies away.
+// of each of its last two quarters above threshold_mm, the last at least 0.9 times the
+// third's (not dying away) and above the second's (growing), or the last above 50 times
+// threshold_mm however it goes (bounded only by the force cap).
+// A stable wall's ringing after a tap, a change of stiffness or a jolt dies away.
 bool oscillating(const std::vector<Sample>& s, size_t first, size_t end, int axis, double threshold_mm) noexcept;
 
 }  // namespace microsim::bench

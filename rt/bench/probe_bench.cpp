@@ -56,11 +56,13 @@ BenchReport runBench(Probe& probe, Integrator* hand, BenchContext& c, const Benc
     if (rep.interrupted) break;
   }
   probe.setSafe();
+  rep.device_thread_fifo = probe.deviceThreadRealtime();  // by now the thread has long started
   return rep;
 }
 
 std::string reportText(const BenchReport& r) {
   std::string out = "probe-test: " + r.probe_name + " (--device " + r.device + (r.config.empty() ? "" : ", " + r.config) + ")\n";
+  if (r.device_thread_fifo) out += "  (its device thread runs SCHED_FIFO, a step below the bench's loop)\n";
   for (const StepResult& s : r.steps) {
     const char* what = s.outcome == StepResult::kPassed ? "PASS" : s.outcome == StepResult::kFailed ? "FAIL" : "skip";
     out += std::string("  ") + what + "  " + s.name + "\n";
@@ -76,6 +78,7 @@ nlohmann::ordered_json reportJson(const BenchReport& r, const BenchContext& c) {
   j["device"] = r.device;
   j["probe"] = r.probe_name;
   j["config"] = r.config;
+  j["device_thread_fifo"] = r.device_thread_fifo;
   j["script"] = c.settings.source;
   j["passed"] = r.passed();
   j["interrupted"] = r.interrupted;

@@ -26,6 +26,7 @@ struct BenchIo {
 
 struct BenchReport {
   std::string device, probe_name, config;
+  bool device_thread_fifo = false;  // the backend's device thread runs SCHED_FIFO (Probe::deviceThreadRealtime)
   std::vector<StepResult> steps;
   bool interrupted = false;
   bool passed() const noexcept;

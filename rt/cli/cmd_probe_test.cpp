@@ -19,6 +19,7 @@
 #include "rt/bench/probe_bench.h"
 #include "rt/cli/cli_common.h"
 #include "rt/cli/mouse_pad.h"
+#include "rt/realtime.h"
 #include "rt/sim/view_setup.h"
 #include "scene/error.h"
 
@@ -92,6 +93,9 @@ int probeTest(const ProbeTestArgs& a) {
     throw InputError("--device", "'" + a.device + "' is not a probe the bench knows (sim, mouse, hid, usb, falcon, falcon-emulator)");
   }
   if (!c.settings.gravity_given && c.backend == "falcon") c.settings.gravity = glm::dvec3(0.0, -1.0, 0.0);
+  // The bench's loop asks for SCHED_FIFO at RealtimeSettings' priority; the backend's
+  // device thread, which feeds it, one step below (a loaded machine otherwise starves it).
+  probe->setDeviceThreadPriority(RealtimeSettings{}.priority - 1);
   try {
     probe->open();
   } catch (const DeviceError& e) {

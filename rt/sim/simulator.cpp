@@ -251,6 +251,8 @@ SimResult runSimulation(const SimOptions& o) {
   auto* replay = dynamic_cast<ReplayProbe*>(probe.get());
   if (sc.gpio.any()) probe = withGpioPanel(std::move(probe), sc.gpio, o.open_gpio_line);
   std::unique_ptr<MicroscopePedals> pedals = sc.gpio.anyPedal() ? microscopePedals(sc.gpio, o.open_gpio_line) : nullptr;
+  // The backend's device thread feeds the haptic thread: one step below it.
+  if (o.realtime.enable) probe->setDeviceThreadPriority(std::max(1, o.realtime.priority - 1));
   probe->open();
   res.probe_name = probe->capabilities().name;
   res.force_from_contact_model = !probe->capabilities().has_force();

@@ -75,18 +75,19 @@ def faulty():
 
 
 def still(n):
-    """The probe at rest at (0, 20, 90) mm; cut held over the first third's middle,
-    clutch over the second's."""
+    """The probe at rest at (0, 20, 90) mm; cut held over packets 300-600, clutch over
+    900-1200. The replay is reaped as fast as the backend asks, not on a timeline: at
+    any pace from 1,200 to n packets a second, both presses fall in a 1 s step and the
+    recording outlasts it."""
     packets = []
     for i in range(n):
-        u = i / n
-        buttons = 1 if 0.1 < u < 0.2 else 2 if 0.3 < u < 0.4 else 0
+        buttons = 1 if 300 <= i < 600 else 2 if 900 <= i < 1200 else 0
         packets.append(state(i, (0, 20000, 90000), buttons=buttons, t_us=1000 * i))
     return packets
 
 
 if len(sys.argv) == 3 and sys.argv[1] == '--bench':
-    write_device(sys.argv[2], 11, still(3000))
+    write_device(sys.argv[2], 11, still(8000))
 else:
     # The same device plugged back in gets the next address, as the kernel numbers it.
     write_device('usb_probe', 11, faulty())
