@@ -81,6 +81,12 @@ add_library(microsim_nifti INTERFACE)
 target_include_directories(microsim_nifti SYSTEM INTERFACE ${NIFTI_INCLUDE_DIR})
 target_link_libraries(microsim_nifti INTERFACE ${NIFTI2_LIBRARY} ${ZNZ_LIBRARY} ZLIB::ZLIB m)
 
+# The binary finds its config folder beside itself (rt/sim/config_dir.h): an installed
+# tree has <prefix>/bin/microsim and <prefix>/share/microsim/config; a build tree has
+# build/rt/microsim and this link, build/share/microsim/config, to the checkout's config.
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/share/microsim)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/config ${CMAKE_BINARY_DIR}/share/microsim/config SYMBOLIC)
+
 add_subdirectory(scene)
 add_subdirectory(devices)
 add_subdirectory(render)
@@ -95,3 +101,12 @@ endif()
 if(MICROSIM_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+
+# `cmake --install build --prefix P`: the binary in P/bin, the configs in
+# P/share/microsim/config (where the binary looks), the docs in P/share/doc/microsim.
+include(GNUInstallDirs)
+install(TARGETS microsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/microsim/config
+        PATTERN "*.probe-test.txt" EXCLUDE)
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})

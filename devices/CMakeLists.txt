@@ -19,7 +19,7 @@ add_library(devices STATIC
   falcon_probe.cpp
   falcon_emulator.cpp
   gpio.cpp
-  audio_out.cpp
+  audio/audio_out.cpp
 )
 target_include_directories(devices PUBLIC ${PROJECT_SOURCE_DIR})
 # devices uses scene only for InputError (bad config files); it knows nothing of render.

@@ -27,7 +27,7 @@ class DeviceError : public std::runtime_error {
 enum ProbeButton : uint32_t {
   kButtonCut = 1u << 0,     // tool active: cutting
   kButtonClutch = 1u << 1,  // clutch: move the device without moving the tool
-  kButtonIrrigate = 1u << 2,  // the irrigation pedal: rinse runs at the tip (scene/field/)
+  kButtonIrrigate = 1u << 2,  // the irrigation pedal: rinse runs at the tip (scene/fluid/)
 };
 
 struct ProbeState {

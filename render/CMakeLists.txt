@@ -18,6 +18,7 @@ add_library(render STATIC
   ray_bounds.cpp
   level_of_detail.cpp
   octant_renderer.cpp
+  frame_governor.cpp
   fluid_volume.cpp
   dllo_player.cpp
   screen_compose.cpp

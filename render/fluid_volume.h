@@ -14,7 +14,7 @@
 #include <glm/glm.hpp>
 
 #include "render/gl_util.h"
-#include "scene/field/operating_field.h"
+#include "scene/fluid/operating_field.h"
 
 namespace microsim {
 

@@ -144,7 +144,7 @@ class OctantRenderer {
   // subtree). Re-uploads only the affected bricks and the borders that mirror them:
   // without hints, every neighbour of `changed` and `topology`; with them, only those
   // the hints name. Returns the bytes uploaded.
-  // The operating field's picture (scene/field/): the dense renderer draws its blood,
+  // The operating field's picture (scene/fluid/): the dense renderer draws its blood,
   // rinse and char; the atlas renderers do not (false). Sends what changed; `bytes` gets
   // how much. Render thread; GL current; allocates the texture on first use.
   bool setField(const std::vector<FieldVoxel>& picture, size_t* bytes = nullptr);

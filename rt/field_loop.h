@@ -1,6 +1,6 @@
 #pragma once
 // The operating field's thread: it takes every record from the scene buffer's field
-// ring in the haptic thread's order and applies it to the field (scene/field/), which
+// ring in the haptic thread's order and applies it to the field (scene/fluid/), which
 // steps at the kField records, 50 times a second of session time, however the frames
 // go. After each step it publishes the field's picture (for the renderer) and its
 // metrics (for the console), newest first, never waiting. Off the haptic thread, which
@@ -15,7 +15,7 @@
 #include "rt/histogram.h"
 #include "rt/latest_picture.h"
 #include "rt/scene_buffer.h"
-#include "scene/field/operating_field.h"
+#include "scene/fluid/operating_field.h"
 
 namespace microsim {
 

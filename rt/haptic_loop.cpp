@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "rt/alloc_count.h"
-#include "scene/field/field_config.h"
+#include "scene/fluid/field_config.h"
 
 namespace microsim {
 

@@ -55,7 +55,7 @@ struct HapticConfig {
   // device is; the first report sets the offset as closing the clutch would.
   bool has_start_tool = false;
   glm::dvec3 start_tool_mm{0.0};
-  // The operating field (scene/field/): every this many ticks a kField record goes to the
+  // The operating field (scene/fluid/): every this many ticks a kField record goes to the
   // scene buffer's field ring, with the tool tip, its pedal and the irrigation; 0: none.
   int field_step_ticks = 0;
 };

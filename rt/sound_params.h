@@ -16,7 +16,7 @@ struct SoundParams {
   bool cutting = false;        // the switch on and the tip in tissue
   bool aspirator_on = false;   // the aspirator's suction running (its switch held)
   double occlusion = 0.0;      // its mouth covered by tissue, 0..1
-  double fluid = 0.0;          // its mouth in blood or rinse, 0..1 (the operating field's, scene/field/)
+  double fluid = 0.0;          // its mouth in blood or rinse, 0..1 (the operating field's, scene/fluid/)
   bool over_limit = false;     // in contact above the tissue's force limit
 };
 

@@ -34,9 +34,9 @@ add_library(scene STATIC
   dllo_encode.cpp
   mapped_file.cpp
   section_file.cpp
-  field/field_grid.cpp
-  field/pool_flow.cpp
-  field/operating_field.cpp
+  fluid/field_grid.cpp
+  fluid/pool_flow.cpp
+  fluid/operating_field.cpp
 )
 target_include_directories(scene PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(scene

@@ -28,9 +28,9 @@ struct CutRecord {
   uint32_t sequence = 0;      // 0, 1, 2, ... in the order made
   // kReset: not a cut; every copy goes back to the session's starting LLO here, in the
   // stream's order (a session reset), and its removal counts to zero.
-  // kField: not a cut; the operating field (scene/field/) steps here, at this tick:
+  // kField: not a cut; the operating field (scene/fluid/) steps here, at this tick:
   // centre_mm is the tool tip, radius_mm its radius, tool the instrument in hand, law its
-  // FieldFlag bits (scene/field/field_config.h). It takes no sequence number (sequence
+  // FieldFlag bits (scene/fluid/field_config.h). It takes no sequence number (sequence
   // repeats the last cut's): only cuts and resets can be lost.
   enum Kind : uint8_t { kCut = 0, kReset = 1, kField = 2 };
   uint8_t kind = kCut;

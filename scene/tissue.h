@@ -19,7 +19,7 @@
 // yield_n: soft tissue holds a blunt tool up to this force; pressed (or pulled) harder,
 // it gives way: the tip pierces it or pushes it aside, and passes through it with no
 // force until it is out (bone still stops it). 0: never; rigid tissue never yields.
-// Bleeding (scene/field/): bleed_velocity_mm_s: a cut through it opens a source whose
+// Bleeding (scene/fluid/): bleed_velocity_mm_s: a cut through it opens a source whose
 // flow is that mean velocity through the vessel's lumen, v * pi * r^2 (r: the
 // scenario's vessel radius); ooze_ml_per_s_per_mm3: removing it oozes this much per
 // mm^3 removed, up to ooze_max_ml_per_s per source, dying away with time constant

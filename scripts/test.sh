@@ -39,7 +39,7 @@ scripts/build.sh build-asan -DMICROSIM_WERROR=ON -DMICROSIM_SANITIZE=address -DM
 # ("Tracer caught signal 11"); fixed in GCC 14 / LLVM 17.
 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
 ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0:intercept_tls_get_addr=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build-asan -j "$jobs" -LE slow --no-tests=error | tee "$logs/asan.log"
+  xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build-asan -j "$jobs" -LE fixture --no-tests=error | tee "$logs/asan.log"
 scripts/check-skips.sh "$logs/asan.log"
 
 echo "== ThreadSanitizer (lock-free buffers, haptic thread, the field thread, device threads, the recorder, the audio thread, the bench loop)"

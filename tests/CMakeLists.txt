@@ -258,8 +258,13 @@ probe_test(usb_faulty 1 EXPECT "FAIL: the device reported disconnected" "malform
 # alone.
 set_tests_properties(probe_test_falcon_good probe_test_falcon_x_inverted probe_test_falcon_force_y_flipped
   probe_test_falcon_motor_scale_doubled probe_test_write_config_roundtrip PROPERTIES RUN_SERIAL TRUE)
-set_tests_properties(probe_test_hid_good probe_test_hid_y_inverted probe_test_hid_x_doubled probe_test_hid_xy_swapped
-  probe_test_usb_good probe_test_usb_faulty PROPERTIES LABELS "devices;bench;umockdev")
+set_tests_properties(probe_test_hid_good probe_test_usb_good probe_test_usb_faulty PROPERTIES LABELS "devices;bench;umockdev")
+# Each wrong-config fixture runs the same code as its good sibling on other figures: the
+# normal build runs them all; ASan+UBSan runs the good ones (scripts/test.sh: -LE fixture).
+set_tests_properties(probe_test_hid_y_inverted probe_test_hid_x_doubled probe_test_hid_xy_swapped
+  PROPERTIES LABELS "devices;bench;umockdev;fixture")
+set_tests_properties(probe_test_falcon_x_inverted probe_test_falcon_force_y_flipped probe_test_falcon_motor_scale_doubled
+  PROPERTIES LABELS "devices;bench;fixture")
 
 # the results database (SQLite)
 add_executable(results_tests results_test.cpp)
@@ -276,3 +281,10 @@ if(MICROSIM_BENCH)
 endif()
 
 set_tests_properties(config_schemas hid_umockdev usb_umockdev devices_command_umockdev devices_command_usb_umockdev run_usb_umockdev run_falcon_emulator PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}")
+
+# An installed tree (cmake --install) runs from any working directory; a scenario copied
+# with its files runs from its new folder; --config-dir and MICROSIM_CONFIG choose the
+# config; a missing file is named with its key and path.
+add_test(NAME install_tree COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_tree.sh ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install_tree)
+set_tests_properties(install_tree PROPERTIES LABELS "cli;install" TIMEOUT 300 ENVIRONMENT "${MICROSIM_TEST_ENV}"
+  PASS_REGULAR_EXPRESSION "install_tree: installed, ran from")

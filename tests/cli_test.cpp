@@ -589,8 +589,8 @@ void writeEdited(const std::string& shipped, const std::string& path, const std:
 TEST(Cli, TyposInConfigsStopTheCommandThatReadsThem) {
   test::TempDir dir;
   const std::string cfg = std::string(MICROSIM_SOURCE_DIR) + "/config";
-  // The scenario's relative paths resolve against the folder above it, so the copy
-  // sits in a scenarios/ folder beside links to the shipped files.
+  // The scenario's relative paths resolve against its own folder ("../tissues.json"), so
+  // the copy sits in a scenarios/ folder beside links to the shipped files.
   std::filesystem::create_directories(dir.file("scenarios"));
   for (const char* f : {"tissues.json", "instruments.json", "tf", "probe"}) std::filesystem::create_symlink(cfg + "/" + f, dir.file(f));
   writeEdited("scenarios/phantom.json", dir.file("scenarios/a.json"), "\"spare_bricks\"", "\"spare_brickz\"");
@@ -645,7 +645,7 @@ TEST(Cli, TyposInConfigsStopTheCommandThatReadsThem) {
   // devices lists what it finds, but a bad config in its folder makes it exit 2.
   std::filesystem::create_directories(dir.file("devices"));
   writeEdited("devices/microsim_usb_probe.json", dir.file("devices/usb.json"), "\"in_flight\"", "\"inflight\"");
-  r = runMicrosim("devices --json --config-dir " + dir.file("devices"));
+  r = runMicrosim("devices --json --device-configs " + dir.file("devices"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("field 'inflight': unknown key; did you mean 'in_flight'?"), std::string::npos) << r.output;
 }

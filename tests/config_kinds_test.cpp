@@ -47,7 +47,7 @@ void expectTypoNamed(const Parse& parse, const std::string& text, const std::str
   EXPECT_NE(e.find("typo.json: field '" + path + "': unknown key; did you mean '" + nearest + "'?"), std::string::npos) << e;
 }
 
-const Parse kScenario = [](const std::string& t, const std::string& s) { (void)parseScenario(t, s, kConfig); };
+const Parse kScenario = [](const std::string& t, const std::string& s) { (void)parseScenario(t, s, kConfig + "/scenarios"); };
 const Parse kTf = [](const std::string& t, const std::string& s) { (void)TransferFunction::parse(t, s); };
 const Parse kTissues = [](const std::string& t, const std::string& s) { (void)TissueTable::parse(t, s); };
 const Parse kProbe = [](const std::string& t, const std::string& s) { (void)ProbeScript::parse(t, s); };

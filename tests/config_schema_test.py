@@ -25,8 +25,8 @@ import jsonschema
 
 MICROSIM, CONFIG = sys.argv[1], sys.argv[2]
 SCHEMA_DIR = os.path.join(CONFIG, "schema")
-# kind -> the folder of config/ its files live in (relative paths in a scenario
-# resolve against config/, so generated files go where shipped ones are)
+# kind -> the folder of config/ its files live in (relative paths in a file resolve
+# against its own folder, so generated files go where shipped ones are)
 KINDS = {"scenario": "scenarios", "tf": "tf", "tissues": ".", "instruments": ".", "probe": "probe", "device-hid": "devices",
          "device-usb": "devices", "raw-sidecar": ".", "bench-script": "bench"}
 
@@ -148,6 +148,10 @@ def main():
         os.makedirs(os.path.join(tmp, "scenarios"))
         shutil.copy(os.path.join(CONFIG, "tissues.json"), tmp)
         shutil.copy(os.path.join(CONFIG, "instruments.json"), tmp)
+        # The scenario's example label and mask files, beside it: a scenario naming a
+        # file that is not there is refused (check reads their names, not their voxels).
+        for name in ("labels.nii.gz", "brain_mask.nii.gz"):
+            open(os.path.join(tmp, "scenarios", name), "wb").close()
         for kind, folder in KINDS.items():
             schema = load_schema(kind)
             objects = []

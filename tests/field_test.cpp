@@ -1,4 +1,4 @@
-// The operating field (scene/field/): blood that pools level along gravity, conserves
+// The operating field (scene/fluid/): blood that pools level along gravity, conserves
 // its volume, runs off at the opening and spills from basin to basin; sources opened by
 // cuts at the flow their lumen gives; the aspirator, the bipolar and irrigation. Each
 // figure is checked against arithmetic on the phantom's shape (a box's cross-section, a
@@ -7,8 +7,8 @@
 
 #include <cmath>
 
-#include "scene/field/operating_field.h"
-#include "scene/field/pool_flow.h"
+#include "scene/fluid/operating_field.h"
+#include "scene/fluid/pool_flow.h"
 #include "scene/llo_encode.h"
 #include "scene/volume.h"
 

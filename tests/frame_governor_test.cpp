@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "rt/sim/frame_governor.h"
+#include "render/frame_governor.h"
 
 namespace microsim {
 namespace {

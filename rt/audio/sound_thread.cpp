@@ -4,7 +4,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "devices/audio_out.h"
+#include "devices/audio/audio_out.h"
 #include "devices/clock.h"
 #include "devices/probe.h"
 

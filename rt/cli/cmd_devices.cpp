@@ -60,11 +60,11 @@ void addDeviceCommands(CLI::App& app, Runner& run) {
   auto scenario = std::make_shared<std::string>();
   CLI::App* c = app.add_subcommand("devices", "list HID, USB and GPIO devices and the config that matches each");
   c->add_flag("--json", *json_out, "print as JSON");
-  c->add_option("--config-dir", *dir, "device configs to match against (default config/devices)");
+  c->add_option("--device-configs", *dir, "the folder of device configs to match against (default: the config folder's devices/)");
   c->add_option("--scenario", *scenario, "whose GPIO lines to try (default config/scenarios/craniotomy.json)");
   c->callback([&run, json_out, dir, scenario] {
     run = [json_out, dir, scenario] {
-      const DeviceConfigs configs = deviceConfigs(dir->empty() ? configPath("devices") : *dir);
+      const DeviceConfigs configs = deviceConfigs(dir->empty() ? shippedConfig("devices") : *dir);
       nlohmann::json j = {{"hid", nlohmann::json::array()},
                           {"usb", nlohmann::json::array()},
                           {"gpio", nlohmann::json::array()},
@@ -103,7 +103,7 @@ void addDeviceCommands(CLI::App& app, Runner& run) {
         j["gpio"].push_back({{"name", g.name}, {"label", g.label}, {"lines", g.lines}});
       // The scenario's panel lines, each opened as run would and released again.
       j["gpio_lines"] = nlohmann::json::array();
-      const Scenario sc = loadScenario(scenario->empty() ? configPath("scenarios/craniotomy.json") : *scenario);
+      const Scenario sc = loadScenario(scenario->empty() ? shippedConfig("scenarios/craniotomy.json") : *scenario);
       const std::pair<const char*, const std::optional<GpioLineSpec>*> roles[] = {
           {"footswitch", &sc.gpio.footswitch}, {"clutch", &sc.gpio.clutch},     {"tick", &sc.gpio.tick},
           {"fault", &sc.gpio.fault},           {"zoom_in", &sc.gpio.zoom_in},    {"zoom_out", &sc.gpio.zoom_out},

@@ -78,7 +78,7 @@ int probeTest(const ProbeTestArgs& a) {
   } else if (isDeviceKind(a.device)) {
     config = !a.device_config.empty() || a.device == "hid"
                  ? a.device_config
-                 : configPath(a.device == "usb" ? "devices/microsim_usb_probe.json" : "devices/novint_falcon.json");
+                 : shippedConfig(a.device == "usb" ? "devices/microsim_usb_probe.json" : "devices/novint_falcon.json");
     DeviceProbe dp = makeDeviceProbe(a.device, config, a.device_path, a.firmware);
     c.backend = dp.backend;
     if (dp.backend == "hid") c.rate_mode = HidMap::load(config).rate_mode;

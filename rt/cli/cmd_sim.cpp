@@ -337,7 +337,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       ResultsDb db = openResults(a->results);
       const std::string started = utcNow();
       SimOptions o;
-      o.scenario = a->scenario.empty() ? configPath("scenarios/craniotomy.json") : a->scenario;
+      o.scenario = a->scenario.empty() ? shippedConfig("scenarios/craniotomy.json") : a->scenario;
       o.device = a->device;
       o.probe_script = a->probe_script;
       o.device_config = a->device_config;
@@ -480,7 +480,7 @@ void addSimCommands(CLI::App& app, Runner& run) {
       base_progress.finish(t->seconds, base_line);
       Progress progress("timing, system (haptics + scripted cutting + rendering)", t->seconds, "s", mode);
       SimOptions o;
-      o.scenario = t->scenario.empty() ? configPath("scenarios/craniotomy.json") : t->scenario;
+      o.scenario = t->scenario.empty() ? shippedConfig("scenarios/craniotomy.json") : t->scenario;
       o.headless = !t->window;
       o.phase_timing = true;
       o.texture_budget_mb = t->texture_budget_mb;

@@ -4,6 +4,7 @@
 
 #include "devices/probe.h"
 #include "rt/cli/cli_common.h"
+#include "rt/sim/config_dir.h"
 #include "scene/error.h"
 #include "scene/input_limits.h"
 
@@ -20,6 +21,10 @@ int main(int argc, char** argv) {
   app.add_option("--max-memory", max_memory,
                  "the memory budget for what any file may make the program allocate: 4G, 512M or MiB "
                  "(default: half the machine's memory, 1..16 GiB)");
+  std::string config_dir;
+  app.add_option("--config-dir", config_dir,
+                 "the config folder (scenarios, tissues, transfer functions, devices); default: $MICROSIM_CONFIG, "
+                 "else <bin>/../share/microsim/config beside the binary");
   app.add_flag("--allow-outside-paths", outside_paths,
                "let a path inside a file (a raw sidecar's, a recording's) be absolute or leave its folder");
   cli::Runner run;
@@ -42,6 +47,8 @@ int main(int argc, char** argv) {
   try {
     if (!max_memory.empty()) setMemoryBudget(parseMemorySize(max_memory, "--max-memory"));
     setOutsidePathsAllowed(outside_paths);
+    if (!config_dir.empty()) setConfigDir(config_dir);
+    (void)configDir();  // a MICROSIM_CONFIG that is not a folder stops here, named
     return run ? run() : cli::kExitFailure;
   } catch (const InputError& e) {
     std::fprintf(stderr, "microsim: error: %s\n", e.what());

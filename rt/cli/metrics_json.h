@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "scene/field/operating_field.h"
+#include "scene/fluid/operating_field.h"
 #include "scene/metrics.h"
 
 namespace microsim::cli {

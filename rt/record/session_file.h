@@ -26,7 +26,7 @@ inline constexpr int kSessionFormatVersion = 2;  // 2: instruments (contact over
 // What the session ran on: enough to replay it and to analyse it alone.
 struct SessionMeta {
   std::string software_version, trainee, started_utc;
-  std::string scenario_path, scenario_json, config_dir;  // the scenario as loaded; its paths resolve against config_dir
+  std::string scenario_path, scenario_json, config_dir;  // the scenario as loaded; its paths resolve against config_dir (as recorded: the scenario's folder)
   std::string tissues_path, tissues_json, tf_path, tf_json;
   std::string instruments_path, instruments_json;  // the instrument table ("": the built-in one)
   std::string device, device_name, device_config_path, device_config_json;
@@ -51,7 +51,7 @@ struct SessionSummary {
   double score = 0.0, tumour_removed_fraction = 0.0, healthy_removed_mm3 = 0.0, approach_removed_mm3 = 0.0;
   uint64_t edits_sent = 0;
   std::string ended_utc;
-  // The operating field at the end (scene/field/): its checksum ("" : a session without
+  // The operating field at the end (scene/fluid/): its checksum ("" : a session without
   // one, or recorded before there was one) and the blood lost [mL].
   std::string final_field_checksum;
   double blood_loss_ml = 0.0;

@@ -43,7 +43,7 @@ struct SessionRow {
   // Schema 3: which composite `score` is (docs/METRICS.md): 2 weighs the harm against the
   // work done (kScoreFormula); 1, the rows stored before, the weighted mean of the tiers.
   int score_formula = kScoreFormula;
-  // Schema 4: the operating field (scene/field/, docs/METRICS.md); 0 for older rows.
+  // Schema 4: the operating field (scene/fluid/, docs/METRICS.md); 0 for older rows.
   // Formula 3 counts the blood lost in the harm; on a session that bled nothing it is
   // formula 2, which the older rows keep.
   double blood_loss_ml = 0.0, mean_control_s = 0.0, tumour_hidden_s = 0.0;

@@ -2,10 +2,10 @@
 # they ask for, the 30 Hz render loop and runSimulation(). GL stays behind render/'s
 # headers.
 add_library(sim STATIC
+  config_dir.cpp
   scenario.cpp
   view_setup.cpp
   render_loop.cpp
-  frame_governor.cpp
   simulator.cpp
   blackbox_dump.cpp
   replay.cpp
@@ -15,5 +15,5 @@ add_library(sim STATIC
   session_ui.cpp
 )
 target_include_directories(sim PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(sim PRIVATE MICROSIM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" MICROSIM_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(sim PRIVATE MICROSIM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(sim PUBLIC rt audio record render devices scene microsim_warnings nlohmann_json::nlohmann_json)

@@ -30,7 +30,7 @@ enum class Command {
   kBlackBoxDump,      // the haptic black box to a file
   kNextTool,          // the next instrument on the scenario's tray
   kToggleFullscreen,  // `label` 0: the microscope window, 1: the console, full screen or back
-  kToggleIrrigation,  // the rinse on or off (as the irrigation pedal, scene/field/)
+  kToggleIrrigation,  // the rinse on or off (as the irrigation pedal, scene/fluid/)
 };
 
 struct ControlCommand {

@@ -22,9 +22,9 @@
 #include "rt/latest_picture.h"
 #include "rt/scene_buffer.h"
 #include "rt/sim/controls.h"
-#include "rt/sim/frame_governor.h"
+#include "render/frame_governor.h"
 #include "rt/sim/screens.h"
-#include "scene/field/operating_field.h"
+#include "scene/fluid/operating_field.h"
 #include "scene/instruments/wear.h"
 #include "scene/tissue.h"
 
@@ -69,7 +69,7 @@ struct RenderLoopConfig {
   ControlQueue* controls = nullptr;  // window: keys and the mouse's view gestures become commands here
   ScreenContent* content = nullptr;  // window: the HUD and console panels; nullptr: the views alone
   bool phase_timing = false;         // time each phase of a frame (a GL finish after each): timing runs
-  // Windows: the frame-time governor (rt/sim/frame_governor.h) picks the eyes' render
+  // Windows: the frame-time governor (render/frame_governor.h) picks the eyes' render
   // scale. Its ceiling is the display's render_scale when given, else 1; off, the eyes
   // keep the display's fixed scale (0.5 on llvmpipe, 1 on a GPU, or render_scale).
   GovernorConfig governor;

@@ -14,7 +14,7 @@
 
 #include "rt/record/session_file.h"
 #include "rt/sim/scenario.h"
-#include "scene/field/operating_field.h"
+#include "scene/fluid/operating_field.h"
 #include "scene/llo.h"
 #include "scene/tissue.h"
 #include "scene/metrics.h"

@@ -61,7 +61,7 @@ struct PathBase {
 
 std::string resolvePath(const std::string& s, const PathBase& base, const cfg::Object& o, std::string_view key) {
   if (s.empty() || s.rfind("phantom:", 0) == 0) return s;
-  const std::string resolved = fs::path(s).is_absolute() ? s : (fs::path(base.dir) / s).string();
+  const std::string resolved = fs::path(s).is_absolute() ? s : (fs::path(base.dir) / s).lexically_normal().string();
   if (!base.confine || base.confine->empty()) return resolved;
   const std::vector<std::string> rest(base.confine->begin() + 1, base.confine->end());
   return resolveInsidePath(resolved, base.confine->front(), o.source(), o.field(key), rest);
@@ -140,8 +140,20 @@ Variant readVariant(const cfg::Object& v, const PathBase& base) {
 }  // namespace
 
 Scenario loadScenario(const std::string& path) {
-  std::string base = fs::path(path).parent_path().parent_path().string();
-  return parseScenario(cfg::readTextFile(path, "scenario"), path, base.empty() ? "." : base);
+  // Every path inside a file resolves against that file's own folder.
+  const std::string base = fs::path(path).parent_path().string();
+  Scenario s = parseScenario(cfg::readTextFile(path, "scenario"), path, base.empty() ? "." : base);
+  // Each file the chosen variant needs, named with the key that gave it and where it led.
+  const std::pair<const char*, const std::string*> files[] = {
+      {"tissues", &s.tissues},     {"tf", &s.tf},          {"microscope_tf", &s.microscope_tf}, {"instruments", &s.instruments},
+      {"probe_script", &s.probe_script}, {"volume", &s.volume}, {"labels", &s.source.labels},   {"brain_mask", &s.source.brain_mask}};
+  for (const auto& [key, file] : files) {
+    std::error_code ec;
+    if (file->empty() || file->rfind("phantom:", 0) == 0 || fs::exists(*file, ec)) continue;
+    throw InputError(path, std::string("field '") + key + "': " + *file + " does not exist (paths in a scenario resolve against its own folder, " +
+                               fs::absolute(base.empty() ? "." : base).lexically_normal().string() + ")");
+  }
+  return s;
 }
 
 Scenario parseScenario(std::string_view text, const std::string& path, const std::string& base_dir,

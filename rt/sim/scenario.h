@@ -15,7 +15,7 @@
 #include "render/preintegration.h"
 #include "render/instruments.h"
 #include "rt/audio/instrument_synth.h"
-#include "scene/field/field_config.h"
+#include "scene/fluid/field_config.h"
 #include "rt/sim/screens.h"
 #include "scene/instruments/instrument.h"
 #include "scene/llo.h"
@@ -80,15 +80,20 @@ struct Scenario {
   double warn_distance_mm = 3.0;   // HUD: warn when the tool tip is this near a critical structure
   double frame_rate_hz = 30.0;     // the render loop's rate and the frame-time governor's budget (--frame-rate overrides)
   SynthSettings audio;             // the instruments' sound: volume, the warning tones (rt/audio/instrument_synth.h)
-  // The operating field (scene/field/): gravity, its step, irrigation; the tools' parts
+  // The operating field (scene/fluid/): gravity, its step, irrigation; the tools' parts
   // filled from `tools`, the vessel's lumen from the variant's vessel. Its step_ticks
   // assume the 1 kHz haptic period.
   FieldConfig bleeding;
   std::string file;               // where it was read from
 };
 
+// Reads the scenario at path. Every relative path in it resolves against path's own
+// folder (config/scenarios/ for the shipped ones: "../tissues.json"); a file the chosen
+// variant needs that is missing is an InputError naming the scenario, the key and the
+// resolved path.
 Scenario loadScenario(const std::string& path);
-// Parses scenario text; relative paths resolve against base_dir (the config/ folder).
+// Parses scenario text; relative paths resolve against base_dir (the scenario file's
+// folder; for a recording's, the folder recorded with it).
 // `instruments`, when given, is the table the tools are read from (a recording's),
 // instead of the one the scenario names.
 // confine: for a scenario read from a recording, the folders every path it names must

@@ -15,7 +15,7 @@
 
 #include "rt/haptic_loop.h"
 #include "rt/sim/controls.h"
-#include "scene/field/operating_field.h"
+#include "scene/fluid/operating_field.h"
 #include "render/camera.h"
 #include "render/transfer_function.h"
 #include "rt/sim/screens.h"

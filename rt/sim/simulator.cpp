@@ -48,7 +48,7 @@ std::unique_ptr<Probe> makeProbe(const SimOptions& o, const Scenario& sc, const 
   if (isDeviceKind(o.device)) {
     const std::string file = !o.device_config.empty() || o.device == "hid"
                                  ? o.device_config
-                                 : configPath(o.device == "usb" ? "devices/microsim_usb_probe.json" : "devices/novint_falcon.json");
+                                 : shippedConfig(o.device == "usb" ? "devices/microsim_usb_probe.json" : "devices/novint_falcon.json");
     return makeDeviceProbe(o.device, file, o.device_path, o.firmware).probe;
   }
   throw InputError("--device", "'" + o.device +
@@ -128,7 +128,7 @@ SessionMeta sessionMeta(const SimOptions& o, const Scenario& sc, const std::stri
   m.started_utc = utcNowIso();
   m.scenario_path = std::filesystem::absolute(sc.file).string();
   m.scenario_json = textOf(sc.file);
-  const std::string base = std::filesystem::path(sc.file).parent_path().parent_path().string();
+  const std::string base = std::filesystem::path(sc.file).parent_path().string();  // where its paths resolve
   m.config_dir = std::filesystem::absolute(base.empty() ? "." : base).string();
   m.tissues_path = sc.tissues;
   m.tissues_json = textOf(sc.tissues);

@@ -16,7 +16,7 @@
 #include "rt/haptic_loop.h"
 #include "rt/sim/render_loop.h"
 #include "rt/sim/scenario.h"
-#include "scene/field/operating_field.h"
+#include "scene/fluid/operating_field.h"
 #include "scene/scoring.h"
 
 namespace microsim {
@@ -96,7 +96,7 @@ struct SimOptions {
   double take_over_at_s = 0.0;
   // Windows (not headless): layout, stereo, sizes, monitors, HUD (rt/sim/screens.h).
   DisplayOverrides display;
-  // Windows: the frame-time governor (rt/sim/frame_governor.h): --governor on|off,
+  // Windows: the frame-time governor (render/frame_governor.h): --governor on|off,
   // --min-render-scale; frame_rate_hz (--frame-rate) is the render loop's rate and the
   // governor's budget.
   GovernorConfig governor;
@@ -159,7 +159,7 @@ struct SimResult {
   std::vector<SessionMetrics> metric_windows;  // the same over the scenario's windows (5 s)
   std::vector<std::string> tissue_names;       // labels 0..kMetricLabels-1
   std::optional<RecordingInfo> recording;
-  // The operating field (scene/field/): whether it ran, its figures, sources and checksum
+  // The operating field (scene/fluid/): whether it ran, its figures, sources and checksum
   // at the end, and its step's work on the field thread.
   double frame_rate_hz = 30.0;  // the render loop's rate (and the governor's budget): --frame-rate, or the scenario's
   bool field = false;

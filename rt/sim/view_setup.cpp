@@ -7,18 +7,7 @@
 
 #include "scene/error.h"
 
-#ifndef MICROSIM_CONFIG_DIR
-#define MICROSIM_CONFIG_DIR "config"
-#endif
-
 namespace microsim {
-
-std::string configPath(const std::string& relative) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(fs::path("config") / relative, ec)) return (fs::path("config") / relative).string();
-  return (fs::path(MICROSIM_CONFIG_DIR) / relative).string();
-}
 
 glm::ivec2 parseSize(const std::string& text, const std::string& field) {
   int w = 0, h = 0;

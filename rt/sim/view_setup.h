@@ -8,6 +8,7 @@
 #include "render/atlas_borders.h"
 #include "render/camera.h"
 #include "render/transfer_function.h"
+#include "rt/sim/config_dir.h"  // configPath, which the commands reach through here
 #include "scene/llo.h"
 #include "scene/volume.h"
 
@@ -44,7 +45,5 @@ double stepMm(const ViewArgs& a, const Llo::Meta& meta);
 Lighting makeLighting(const ViewArgs& a);
 // "copied" or "none" (render/brick_atlas.h); anything else is an InputError naming `field`.
 AtlasBorders atlasBorders(const std::string& name, const std::string& field);
-// The project's config/ folder (next to the executable's source tree, or ./config).
-std::string configPath(const std::string& relative);
 
 }  // namespace microsim

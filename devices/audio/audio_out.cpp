@@ -1,4 +1,4 @@
-#include "devices/audio_out.h"
+#include "devices/audio/audio_out.h"
 
 #include <AL/al.h>
 #include <AL/alc.h>

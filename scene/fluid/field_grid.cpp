@@ -1,4 +1,4 @@
-#include "scene/field/field_grid.h"
+#include "scene/fluid/field_grid.h"
 
 #include <algorithm>
 

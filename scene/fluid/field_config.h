@@ -1,5 +1,5 @@
 #pragma once
-// What the operating field (scene/field/operating_field.h) is told: the head's
+// What the operating field (scene/fluid/operating_field.h) is told: the head's
 // orientation on the table, how often it steps, and what each instrument on the tray
 // does to blood. From the scenario's "bleeding" object (rt/sim/scenario.cpp) and the
 // instrument table; plain data.

@@ -1,4 +1,4 @@
-#include "scene/field/operating_field.h"
+#include "scene/fluid/operating_field.h"
 
 #include <algorithm>
 #include <cmath>

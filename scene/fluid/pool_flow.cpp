@@ -1,4 +1,4 @@
-#include "scene/field/pool_flow.h"
+#include "scene/fluid/pool_flow.h"
 
 #include <algorithm>
 #include <cmath>

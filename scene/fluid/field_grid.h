@@ -24,7 +24,7 @@ class FieldGrid {
     kOutside = 1u << 1,  // air that never held tissue (and the scan's border): blood runs off
     kTumour = 1u << 2,   // tumour (a target tissue) still there
     kRim = 1u << 3,      // cavity beside tumour: the tumour's exposed surface
-    kQueued = 1u << 4,   // scratch for the flow (scene/field/pool_flow.h)
+    kQueued = 1u << 4,   // scratch for the flow (scene/fluid/pool_flow.h)
     kClaimed = 1u << 5,  // scratch for the flow
   };
   FieldGrid(const Llo& start, const TissueTable& tissues);

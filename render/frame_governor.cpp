@@ -1,4 +1,4 @@
-#include "rt/sim/frame_governor.h"
+#include "render/frame_governor.h"
 
 #include <algorithm>
 #include <cmath>

@@ -16,7 +16,7 @@
 
 #include <glm/glm.hpp>
 
-#include "scene/field/field_grid.h"
+#include "scene/fluid/field_grid.h"
 
 namespace microsim {
 

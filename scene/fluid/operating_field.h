@@ -4,7 +4,7 @@
 // bleeds (the vessel: a flow set by its lumen; brain, tumour and bone: an ooze that
 // grows with what is removed and dies away once the cutting there stops). Each step the
 // sources pour into pools that settle in the cavity along gravity
-// (scene/field/pool_flow.h); the aspirator takes blood up at its tip, the bipolar held
+// (scene/fluid/pool_flow.h); the aspirator takes blood up at its tip, the bipolar held
 // on a source with the pedal seals it (and chars the spot), and irrigation pours rinse
 // at the tip, which dilutes the blood.
 //
@@ -20,9 +20,9 @@
 #include <vector>
 
 #include "scene/cutting.h"
-#include "scene/field/field_config.h"
-#include "scene/field/field_grid.h"
-#include "scene/field/pool_flow.h"
+#include "scene/fluid/field_config.h"
+#include "scene/fluid/field_grid.h"
+#include "scene/fluid/pool_flow.h"
 #include "scene/instruments/wear.h"
 #include "scene/llo.h"
 #include "scene/tissue.h"
