@@ -4,34 +4,11 @@
 #include <cmath>
 #include <glm/gtc/type_ptr.hpp>
 
-#include "render/shaders.h"
+#include "render/shader_programs.h"
 
 namespace microsim {
 
 namespace {
-constexpr const char* kFullscreenVs = R"(#version 450 core
-void main() {
-  vec2 p = vec2((gl_VertexID & 1) * 4 - 1, (gl_VertexID & 2) * 2 - 1);
-  gl_Position = vec4(p, 0.0, 1.0);
-}
-)";
-constexpr const char* kMaskFs = R"(#version 450 core
-uniform sampler2D u_volume;
-void main() {
-  if (texelFetch(u_volume, ivec2(gl_FragCoord.xy), 0).a < 0.996) discard;
-  gl_FragDepth = 0.0;
-}
-)";
-constexpr const char* kResolveFs = R"(#version 450 core
-uniform sampler2D u_volume;
-uniform sampler2D u_instruments;
-layout(location = 0) out vec4 o_color;
-void main() {
-  vec4 v = texelFetch(u_volume, ivec2(gl_FragCoord.xy), 0);
-  vec4 i = texelFetch(u_instruments, ivec2(gl_FragCoord.xy), 0);
-  o_color = v + (1.0 - v.a) * i;
-}
-)";
 
 gl::Texture texture2d(GLenum format, int w, int h) {
   gl::Texture t = gl::createTexture(GL_TEXTURE_2D);
@@ -43,8 +20,8 @@ gl::Texture texture2d(GLenum format, int w, int h) {
 FrameTarget::FrameTarget(int w, int h)
     : width_(w),
       height_(h),
-      mask_prog_(gl::program(kFullscreenVs, kMaskFs, "mask")),
-      resolve_prog_(gl::program(kFullscreenVs, kResolveFs, "resolve")) {
+      mask_prog_(gl::program(shaders::maskRecipe())),
+      resolve_prog_(gl::program(shaders::resolveRecipe())) {
   inst_color_ = texture2d(GL_RGBA32F, w, h);
   tmax_ = texture2d(GL_R32F, w, h);
   inst_depth_ = texture2d(GL_DEPTH_COMPONENT32F, w, h);
@@ -246,7 +223,7 @@ Image FrameTarget::read() {
 }
 
 InstrumentPass::InstrumentPass()
-    : prog_(gl::program(shaders::kInstrumentVs, shaders::kInstrumentFs, "instrument")) {}
+    : prog_(gl::program(shaders::instrumentRecipe())) {}
 
 InstrumentPass::GpuMesh& InstrumentPass::meshFor(const Mesh* m) {
   auto it = meshes_.find(m);

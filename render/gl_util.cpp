@@ -20,14 +20,16 @@ std::string infoLog(GLuint object) {
   return log.data();
 }
 
-GLuint compile(GLenum type, const char* src, const char* name) {
+GLuint compile(GLenum type, const shaders::Stage& stage, const char* name) {
+  const std::string text = shaders::assemble(stage);
+  const char* src = text.c_str();
   const GLuint s = glCreateShader(type);
   glShaderSource(s, 1, &src, nullptr);
   glCompileShader(s);
   GLint ok = 0;
   glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
   if (!ok) {
-    const std::string log = infoLog<glGetShaderiv, glGetShaderInfoLog>(s);
+    const std::string log = shaders::nameLines(infoLog<glGetShaderiv, glGetShaderInfoLog>(s), stage);
     glDeleteShader(s);
     throw GlError(std::string(name) + (type == GL_VERTEX_SHADER ? " vertex" : " fragment") + " shader: " + log);
   }
@@ -35,9 +37,9 @@ GLuint compile(GLenum type, const char* src, const char* name) {
 }
 }  // namespace
 
-GLuint program(const char* vs, const char* fs, const char* name) {
-  const GLuint v = compile(GL_VERTEX_SHADER, vs, name);
-  const GLuint f = compile(GL_FRAGMENT_SHADER, fs, name);
+GLuint program(const shaders::Recipe& r) {
+  const GLuint v = compile(GL_VERTEX_SHADER, r.vertex, r.name);
+  const GLuint f = compile(GL_FRAGMENT_SHADER, r.fragment, r.name);
   const GLuint p = glCreateProgram();
   glAttachShader(p, v);
   glAttachShader(p, f);
@@ -49,7 +51,7 @@ GLuint program(const char* vs, const char* fs, const char* name) {
   if (!ok) {
     const std::string log = infoLog<glGetProgramiv, glGetProgramInfoLog>(p);
     glDeleteProgram(p);
-    throw GlError(std::string(name) + " program link: " + log);
+    throw GlError(std::string(r.name) + " program link: " + log);
   }
   return p;
 }

@@ -8,6 +8,8 @@
 
 #include "render/gl_context.h"
 
+#include "render/shader_source.h"
+
 namespace microsim::gl {
 
 // Waits until every GL command issued so far has finished (frame timing, cut-to-photon).
@@ -15,8 +17,9 @@ inline void finish() { glFinish(); }
 
 // Throws GlError naming `where` when glGetError reports anything.
 void check(const char* where);
-// Compiles and links; throws GlError with the driver's log.
-GLuint program(const char* vertex_src, const char* fragment_src, const char* name);
+// Assembles (render/shader_source.h), compiles and links the recipe's two stages; throws
+// GlError with the driver's log, each line reference named as its .glsl file and line.
+GLuint program(const shaders::Recipe& r);
 
 // Owns one GL object name; deleter chosen by the type.
 template <void (*Delete)(GLsizei, const GLuint*)>

@@ -18,7 +18,7 @@
 // The result is clamped to the levels held. ch2 (1 mm) seen whole at 512x512 (a pixel
 // 0.58-0.68 mm) samples level 0; ch2 resampled to 0.5 mm samples level 1 there and in
 // every view; the supervisor's view samples level 1 where its pixels pass 2 voxels.
-// GLSL twin: rayLevel() in render/shaders.h. Plain math; any thread; no allocation.
+// GLSL twin: rayLevel() in render/shaders/dense.frag. Plain math; any thread; no allocation.
 #include <glm/glm.hpp>
 
 #include "render/camera.h"

@@ -1,6 +1,6 @@
 #pragma once
 // Gradient lighting (Blinn-Phong) shared by every renderer. The GL shaders
-// (render/shaders.h, shadeSample) mirror shadeSample() below; the CPU reference calls
+// (render/shaders/volume_prelude.glsl, shadeSample) mirror shadeSample() below; the CPU reference calls
 // it. No GL; plain data and pure functions, any thread.
 //
 // - The normal comes from the gradient of the interpolated scalar field: its central

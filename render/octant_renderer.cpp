@@ -6,28 +6,10 @@
 #include <string>
 
 #include "render/level_of_detail.h"
-#include "render/shaders.h"
+#include "render/shader_programs.h"
 
 namespace microsim {
 namespace {
-
-// A volume shader, lit or not, pre-integrated or not, reading labels or not: the
-// defines go right after the #version line.
-std::string fragment(const char* body, bool lit, bool preint = false, bool labels = true, bool lod = false) {
-  std::string s = std::string(shaders::kVolumePrelude) + body;
-  s.insert(s.find('\n') + 1, std::string("#define MS_SHADING ") + (lit ? "1" : "0") + "\n#define MS_PREINT " +
-                                 (preint ? "1" : "0") + "\n#define MS_LABELS " + (labels ? "1" : "0") +
-                                 "\n#define MS_LOD " + (lod ? "1" : "0") + "\n");
-  return s;
-}
-// A proxy shader for an atlas with `border` voxels of border per slot; `paged`: its
-// rays report the cells they enter (render/brick_atlas.h).
-std::string proxyFragment(const char* body, int border, bool lit, bool paged) {
-  std::string s = fragment((std::string(shaders::kProxyPrelude) + body).c_str(), lit);
-  s.insert(s.find('\n') + 1, "#define MS_BORDER " + std::to_string(border) + "\n#define MS_PAGED " +
-                                 (paged ? "1" : "0") + "\n");
-  return s;
-}
 
 // Batches start small and grow by a quarter: the front-most octants saturate many
 // pixels, and a fresh mask then spares the batches behind them (measured on llvmpipe:
@@ -88,6 +70,7 @@ OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge,
                                size_t texture_budget)
     : proxies_(resolved(llo, proxies, texture_budget)),
       region_edge_(edgeFor(llo, proxies_, region_edge)),
+      labels_(llo.meta().has_labels),
       lut_(llo.meta().has_labels),
       budget_(texture_budget) {
   if ((region_edge_ & (region_edge_ - 1)) != 0) throw GlError("region edge must be a power of two");
@@ -143,16 +126,9 @@ OctantRenderer::OctantRenderer(const Llo& llo, Proxies proxies, int region_edge,
 }
 
 gl::Program OctantRenderer::compile(bool lit) const {
-  if (proxies_ == Proxies::kDense) {
-    const std::string fs = fragment(shaders::kDenseFs, lit, classification_ == Classification::kPre,
-                                    dense_->hasLabels(), levelOfDetail());
-    return gl::Program(gl::program(shaders::kVolumeVs, fs.c_str(), lit ? "dense, lit" : "dense"));
-  }
-  return gl::Program(proxies_ == Proxies::kLeaves
-             ? gl::program(shaders::kVolumeVs, proxyFragment(shaders::kOctantFs, atlas_->border(), lit, atlas_->paged()).c_str(),
-                           lit ? "octant, lit" : "octant")
-             : gl::program(shaders::kVolumeVs, proxyFragment(shaders::kRegionFs, atlas_->border(), lit, atlas_->paged()).c_str(),
-                           lit ? "region, lit" : "region"));
+  if (proxies_ == Proxies::kDense)
+    return gl::Program(gl::program(shaders::denseRecipe(lit, classification_ == Classification::kPre, dense_->hasLabels(), levelOfDetail())));
+  return gl::Program(gl::program(shaders::proxyRecipe(proxies_ != Proxies::kLeaves, atlas_->border(), lit, atlas_->paged(), labels_)));
 }
 
 void OctantRenderer::setClassification(Classification c) {
@@ -406,7 +382,6 @@ void OctantRenderer::drawInstances(const Llo& llo, const Camera& cam, double ste
   glUniform1i(prog.uniform("u_atlas_labels"), 3);
   glUniform1i(prog.uniform("u_slot_edge"), atlas_->slotEdge());
   glUniform3fv(prog.uniform("u_atlas_size"), 1, glm::value_ptr(glm::vec3(atlas_->sizeTexels())));
-  glUniform1i(prog.uniform("u_has_labels"), llo.meta().has_labels ? 1 : 0);
   // Region proxies walk the cell table; a borderless atlas reads neighbours through it.
   glBindTextureUnit(5, cells_->texture());
   glUniform1i(prog.uniform("u_cells"), 5);
@@ -524,8 +499,7 @@ bool OctantRenderer::setField(const std::vector<FieldVoxel>& picture, size_t* by
 
 NaiveRenderer::NaiveRenderer(const Llo& llo)
     : lut_(llo.meta().has_labels),
-      prog_(gl::program(shaders::kVolumeVs, fragment(shaders::kNaiveFs, false, false, llo.meta().has_labels).c_str(),
-                        "naive")),
+      prog_(gl::program(shaders::naiveRecipe(false, false, llo.meta().has_labels))),
       spacing_(llo.meta().spacing_mm),
       dims_(llo.meta().dims),
       has_labels_(llo.meta().has_labels) {
@@ -574,8 +548,7 @@ void NaiveRenderer::setTransferFunction(const TransferFunction& tf) { tf_ = tf; 
 
 gl::Program NaiveRenderer::compile(bool lit) const {
   const bool pre = classification_ == Classification::kPre;
-  return gl::Program(gl::program(shaders::kVolumeVs, fragment(shaders::kNaiveFs, lit, pre, has_labels_).c_str(),
-                                 lit ? "naive, lit" : "naive"));
+  return gl::Program(gl::program(shaders::naiveRecipe(lit, pre, has_labels_)));
 }
 
 void NaiveRenderer::setClassification(Classification c) {
@@ -602,7 +575,6 @@ void NaiveRenderer::draw(const Camera& cam, const std::vector<Instrument>& instr
   glBindTextureUnit(3, labels_.get());
   glUniform1i(prog.uniform("u_volume_labels"), 3);
   glUniform3fv(prog.uniform("u_dims"), 1, glm::value_ptr(glm::vec3(dims_)));
-  glUniform1i(prog.uniform("u_has_labels"), has_labels_ ? 1 : 0);
   glUniform1i(prog.uniform("u_early_termination"), early_termination_ ? 1 : 0);
   if (classification_ == Classification::kPre) {
     preint_.upload(tf_, step, has_labels_);

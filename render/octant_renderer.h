@@ -225,6 +225,7 @@ class OctantRenderer {
   std::unique_ptr<RayBounds> bounds_;
   std::unique_ptr<FluidVolume> fluid_;
   bool bounds_stale_ = true;
+  bool labels_ = true;  // the scan has labels: the shaders' MS_LABELS
   size_t dense_brick_bytes_ = 0, dense_brick_voxels_ = 0;
   std::vector<RayBounds::Face> faces_in_view_;
   LutTexture lut_;

@@ -53,7 +53,7 @@ class PreintegrationTable {
   // Where in the segment its opacity is deposited: 0 at the front sample, 1 at the
   // back (bilinear, as lookup()).
   float lookupDepth(float sf, float sb, uint8_t label) const noexcept;
-  // A whole segment as the shaders composite it (preintSegment() in render/shaders.h):
+  // A whole segment as the shaders composite it (preintSegment() in render/shaders/volume_prelude.glsl):
   // from the front sample (value sf, label lf, at pf [voxels]) to the back one (sb, lb),
   // dstep the step [voxels]. With `labels`, where lf and lb differ the segment splits
   // where the ray leaves the front sample's voxel, each part in its own label.

@@ -2,12 +2,12 @@
 
 #include <glm/gtc/type_ptr.hpp>
 
-#include "render/shaders.h"
+#include "render/shader_programs.h"
 
 namespace microsim {
 
 RayBounds::RayBounds(const Llo& llo, int block_edge)
-    : block_edge_(block_edge), prog_(gl::program(shaders::kBoundsVs, shaders::kBoundsFs, "ray bounds")) {
+    : block_edge_(block_edge), prog_(gl::program(shaders::boundsRecipe())) {
   if (block_edge < llo.brickEdge() || (block_edge & (block_edge - 1)) != 0 || block_edge > llo.treeEdge())
     throw GlError("ray bounds: the block edge must be a power of two from the brick edge to the cube's");
   // Blocks that meet the scan's extent (the cube beyond it is padding, never stored).

@@ -2,7 +2,7 @@
 // The per-pixel sample phase shared by every renderer: samples along the ray through
 // pixel (x, y) (GL window coordinates, y up) lie at t = (k + phase) * step. A constant
 // phase (0.5) draws concentric rings on opaque surfaces in a magnified view; a hashed
-// one turns them into fine noise. The GLSL twin is samplePhase() in shaders.h.
+// one turns them into fine noise. The GLSL twin is samplePhase() in render/shaders/volume_prelude.glsl.
 #include <cstdint>
 
 namespace microsim {

@@ -1,36 +1,10 @@
 #include "render/screen_compose.h"
 
-namespace microsim {
-namespace {
-// A full-area triangle; uv from 0 (bottom left) to 1 over the viewport.
-constexpr const char* kVs = R"(#version 450 core
-out vec2 v_uv;
-void main() {
-  vec2 p = vec2((gl_VertexID & 1) * 4 - 1, (gl_VertexID & 2) * 2 - 1);
-  v_uv = p * 0.5 + 0.5;
-  gl_Position = vec4(p, 0.0, 1.0);
-}
-)";
-// Modes as separate constants the compiler folds per draw: 0 one texture, 1 anaglyph.
-constexpr const char* kFs = R"(#version 450 core
-in vec2 v_uv;
-uniform sampler2D u_left;
-uniform sampler2D u_right;
-uniform int u_mode;
-layout(location = 0) out vec4 o_color;
-void main() {
-  vec3 l = texture(u_left, v_uv).rgb;
-  if (u_mode == 1) {
-    vec3 r = texture(u_right, v_uv).rgb;
-    o_color = vec4(dot(l, vec3(0.299, 0.587, 0.114)), r.g, r.b, 1.0);
-  } else {
-    o_color = vec4(l, 1.0);
-  }
-}
-)";
-}  // namespace
+#include "render/shader_programs.h"
 
-EyeCompositor::EyeCompositor() : prog_(gl::program(kVs, kFs, "eye compositor")) {
+namespace microsim {
+
+EyeCompositor::EyeCompositor() : prog_(gl::program(shaders::composeRecipe())) {
   GLuint v = 0;
   glCreateVertexArrays(1, &v);
   vao_ = gl::VertexArray(v);

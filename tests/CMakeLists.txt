@@ -56,6 +56,7 @@ add_executable(render_tests
   gl_test_support.cpp
   render_test.cpp
   display_order_test.cpp
+  shader_source_test.cpp
   transfer_function_test.cpp
   dllo_play_test.cpp
   texture_budget_test.cpp
@@ -288,3 +289,14 @@ set_tests_properties(config_schemas hid_umockdev usb_umockdev devices_command_um
 add_test(NAME install_tree COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_tree.sh ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install_tree)
 set_tests_properties(install_tree PROPERTIES LABELS "cli;install" TIMEOUT 300 ENVIRONMENT "${MICROSIM_TEST_ENV}"
   PASS_REGULAR_EXPRESSION "install_tree: installed, ran from")
+
+# A shader with an error fails the build's glslangValidator check, naming its .glsl file
+# and line (render/shaders/check_shaders.cpp with tests/shaders/broken_octant.frag in
+# place of octant.frag: its line 3 lacks a semicolon, so glslang stops at line 4's "o").
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/shader_check_broken)
+add_test(NAME shaders_broken_file_is_named
+  COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=0
+    ${CMAKE_CURRENT_SOURCE_DIR}/probe_test/expect.sh 1 "ERROR: render/shaders/octant.frag:4: .* syntax error" "[1-9][0-9]* failed"
+    -- $<TARGET_FILE:check_shaders> ${GLSLANG_VALIDATOR} ${CMAKE_CURRENT_BINARY_DIR}/shader_check_broken
+    --replace render/shaders/octant.frag ${CMAKE_CURRENT_SOURCE_DIR}/shaders/broken_octant.frag)
+set_tests_properties(shaders_broken_file_is_named PROPERTIES LABELS render TIMEOUT 120)

@@ -1,0 +1,12 @@
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_normal;
+uniform mat4 u_view_proj;
+uniform mat4 u_model;
+out vec3 v_world;
+out vec3 v_normal;
+void main() {
+  vec4 w = u_model * vec4(a_pos, 1.0);
+  v_world = w.xyz;
+  v_normal = mat3(u_model) * a_normal;
+  gl_Position = u_view_proj * w;
+}

@@ -1,0 +1,5 @@
+uniform sampler2D u_volume;
+void main() {
+  if (texelFetch(u_volume, ivec2(gl_FragCoord.xy), 0).a < 0.996) discard;
+  gl_FragDepth = 0.0;
+}

@@ -1,0 +1,75 @@
+// The shaders as files: a program's stage is "#version", its variant's #defines and each
+// file after a #line directive, in the recipe's order; a driver's log names the file and
+// the line. (The build's glslangValidator check covers every recipe's compiling.)
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "render/shader_programs.h"
+
+namespace microsim::shaders {
+namespace {
+
+size_t at(const std::string& text, const std::string& what) {
+  const size_t p = text.find(what);
+  EXPECT_NE(p, std::string::npos) << "no '" << what << "' in:\n" << text.substr(0, 400);
+  return p;
+}
+
+TEST(ShaderSource, AStageIsTheVersionTheVariantsDefinesAndEachFileAfterItsLineDirective) {
+  const Recipe r = proxyRecipe(true, 1, true, false, true);
+  const std::string fs = assemble(r.fragment);
+  EXPECT_EQ(fs.rfind("#version 450 core\n", 0), 0u);
+  EXPECT_LT(at(fs, "#define MS_SHADING 1\n"), at(fs, "#line 1 0\n"));
+  at(fs, "#define MS_PREINT 0\n");
+  at(fs, "#define MS_LABELS 1\n");
+  at(fs, "#define MS_PAGED 0\n");
+  at(fs, "#define MS_BORDER 1\n");
+  // The prelude, then the proxies' prelude, then the region shader, each whole.
+  const size_t prelude = at(fs, std::string("#line 1 0\n") + embedded(File::kVolumePrelude).text);
+  const size_t proxy = at(fs, std::string("#line 1 1\n") + embedded(File::kProxyPrelude).text);
+  const size_t region = at(fs, std::string("#line 1 2\n") + embedded(File::kRegionFrag).text);
+  EXPECT_LT(prelude, proxy);
+  EXPECT_LT(proxy, region);
+  EXPECT_EQ(fs.find("#version", 1), std::string::npos) << "one #version, the first line";
+  // Not a proxy shader: no border, no paging; a plain program: no defines at all.
+  const std::string dense = assemble(denseRecipe(false, true, false, true).fragment);
+  EXPECT_EQ(dense.find("MS_BORDER"), std::string::npos);
+  EXPECT_EQ(dense.find("MS_PAGED"), std::string::npos);
+  at(dense, "#define MS_PREINT 1\n");
+  at(dense, "#define MS_LOD 1\n");
+  EXPECT_EQ(assemble(instrumentRecipe().fragment).find("#define"), std::string::npos);
+  // For glslangValidator, the same lines name their files.
+  const std::string named = assemble(r.fragment, Lines::kNamed);
+  at(named, "#line 1 \"render/shaders/region.frag\"\n");
+  at(named, "#extension GL_GOOGLE_cpp_style_line_directive : require\n");
+}
+
+TEST(ShaderSource, ADriversLogNamesTheFileAndTheLine) {
+  const Stage s = proxyRecipe(false, 0, false, true, true).fragment;
+  // Mesa: "N:LINE(COLUMN): error: ...", N the source string (#line's second number).
+  EXPECT_EQ(nameLines("0:12(5): error: `x' undeclared\n2:7(1): error: syntax error", s),
+            "render/shaders/volume_prelude.glsl:12: error: `x' undeclared\nrender/shaders/octant.frag:7: error: syntax error");
+  // NVIDIA: "N(LINE) : error C1008: ...".
+  EXPECT_EQ(nameLines("1(40) : error C1008: undefined variable \"y\"", s),
+            "render/shaders/proxy_prelude.glsl:40 : error C1008: undefined variable \"y\"");
+  // A source string the stage does not have is left as the driver wrote it.
+  EXPECT_EQ(nameLines("9:3(1): error: z", s), "9:3(1): error: z");
+}
+
+TEST(ShaderSource, EveryRecipeNamesOnlyFilesThatAreEmbedded) {
+  size_t n = 0;
+  for (const Recipe& r : allRecipes()) {
+    for (const Stage* st : {&r.vertex, &r.fragment})
+      for (File f : st->files) {
+        ASSERT_LT(size_t(f), size_t(File::kCount));
+        EXPECT_EQ(std::string(embedded(f).path).rfind("render/shaders/", 0), 0u);
+        EXPECT_GT(std::string(embedded(f).text).size(), 20u);
+      }
+    ++n;
+  }
+  EXPECT_EQ(n, 5u + 16u + 8u + 32u);  // the plain five; dense 16; naive 8; octant and region 16 each
+}
+
+}  // namespace
+}  // namespace microsim::shaders
