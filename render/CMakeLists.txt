@@ -1,6 +1,7 @@
 # The GLSL files, embedded in the binary at build time (render/shaders/embed.cmake) and
 # each program checked by glslangValidator in the build (render/shaders/check_shaders.cpp).
 set(MICROSIM_SHADERS
+  render/shaders/bindings.h
   render/shaders/instrument.vert render/shaders/instrument.frag
   render/shaders/volume.vert render/shaders/volume_prelude.glsl render/shaders/proxy_prelude.glsl
   render/shaders/octant.frag render/shaders/region.frag render/shaders/dense.frag render/shaders/naive.frag

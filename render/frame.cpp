@@ -5,6 +5,7 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "render/shader_programs.h"
+#include "render/shaders/bindings.h"
 
 namespace microsim {
 
@@ -180,8 +181,7 @@ void FrameTarget::maskSaturated() {
   glDepthFunc(GL_ALWAYS);
   glDepthMask(GL_TRUE);
   glUseProgram(mask_prog_.get());
-  glBindTextureUnit(4, vol_color_.get());
-  glUniform1i(mask_prog_.uniform("u_volume"), 4);
+  glBindTextureUnit(MS_UNIT_FRAME_VOLUME, vol_color_.get());
   glBindVertexArray(empty_vao_.get());
   glDrawArrays(GL_TRIANGLES, 0, 3);
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_vol_.get());
@@ -195,10 +195,8 @@ void FrameTarget::resolve() {
   glDisable(GL_CULL_FACE);
   glDisable(GL_DEPTH_TEST);
   glUseProgram(resolve_prog_.get());
-  glBindTextureUnit(4, vol_color_.get());
-  glUniform1i(resolve_prog_.uniform("u_volume"), 4);
-  glBindTextureUnit(5, inst_color_.get());
-  glUniform1i(resolve_prog_.uniform("u_instruments"), 5);
+  glBindTextureUnit(MS_UNIT_FRAME_VOLUME, vol_color_.get());
+  glBindTextureUnit(MS_UNIT_FRAME_INSTRUMENTS, inst_color_.get());
   glBindVertexArray(empty_vao_.get());
   applyScissor();  // outside the rectangles the inputs are last frame's: so is the result
   glDrawArrays(GL_TRIANGLES, 0, 3);
@@ -345,13 +343,10 @@ void PreintTexture::upload(const TransferFunction& tf, double step_mm, bool labe
   gl::check("PreintTexture::upload");
 }
 
-void PreintTexture::bind(const gl::Program& prog, GLuint unit) const {
-  glBindTextureUnit(unit, table_.get());
-  glUniform1i(prog.uniform("u_preint"), GLint(unit));
-  glBindTextureUnit(unit + 1, rows_tex_.get());
-  glUniform1i(prog.uniform("u_preint_rows"), GLint(unit + 1));
-  glBindTextureUnit(unit + 2, depth_.get());
-  glUniform1i(prog.uniform("u_preint_depth"), GLint(unit + 2));
+void PreintTexture::bind() const {
+  glBindTextureUnit(MS_UNIT_PREINT, table_.get());
+  glBindTextureUnit(MS_UNIT_PREINT_ROWS, rows_tex_.get());
+  glBindTextureUnit(MS_UNIT_PREINT_DEPTH, depth_.get());
 }
 
 void setVolumeUniforms(GLuint p, const Camera& cam, const TransferFunction& tf, double step, glm::dvec3 spacing,
@@ -375,13 +370,10 @@ void setVolumeUniforms(GLuint p, const Camera& cam, const TransferFunction& tf, 
   glUniform1f(u("u_near"), float(cam.nearPlane()));
   glUniform1f(u("u_step"), float(step));
   glUniform3fv(u("u_spacing"), 1, glm::value_ptr(glm::vec3(spacing)));
-  glBindTextureUnit(0, lut.get());
-  glUniform1i(u("u_lut"), 0);
-  glBindTextureUnit(1, target.distanceTexture());
-  glUniform1i(u("u_tmax"), 1);
+  glBindTextureUnit(MS_UNIT_LUT, lut.get());
+  glBindTextureUnit(MS_UNIT_TMAX, target.distanceTexture());
   if (light.on) {
-    glBindTextureUnit(6, lut.materials());
-    glUniform1i(u("u_material"), 6);
+    glBindTextureUnit(MS_UNIT_MATERIAL, lut.materials());
     glUniform1i(u("u_coaxial"), light.coaxial ? 1 : 0);
     glUniform3fv(u("u_light"), 1, glm::value_ptr(glm::vec3(light.towardsLight(cam))));
   }

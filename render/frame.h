@@ -118,9 +118,9 @@ class PreintTexture {
   // level l below `levels`, stacked level by level (layer l * rows() + row); the tables
   // held are kept while a call asks for no more levels than they have.
   void upload(const TransferFunction& tf, double step_mm, bool labels, int levels = 1);
-  // Binds the table to `unit`, the row table to `unit + 1` and the depth table to
-  // `unit + 2` as the program's u_preint, u_preint_rows and u_preint_depth.
-  void bind(const gl::Program& prog, GLuint unit) const;
+  // Binds the table, its rows and its depth to their units (MS_UNIT_PREINT,
+  // MS_UNIT_PREINT_ROWS, MS_UNIT_PREINT_DEPTH: render/shaders/bindings.h).
+  void bind() const;
   int rows() const noexcept { return rows_; }  // per level
   int levels() const noexcept { return levels_; }
   size_t bytes() const noexcept { return size_t(rows_) * size_t(levels_) * 256 * 256 * 20 + 256; }

@@ -7,6 +7,7 @@
 
 #include "render/level_of_detail.h"
 #include "render/shader_programs.h"
+#include "render/shaders/bindings.h"
 
 namespace microsim {
 namespace {
@@ -376,15 +377,12 @@ void OctantRenderer::drawInstances(const Llo& llo, const Camera& cam, double ste
   const GLuint p = prog.get();
   glUseProgram(p);
   setVolumeUniforms(p, cam, tf_, step, llo.meta().spacing_mm, lut_, target, light_);
-  glBindTextureUnit(2, atlas_->samples());
-  glUniform1i(prog.uniform("u_atlas"), 2);
-  glBindTextureUnit(3, atlas_->labels());
-  glUniform1i(prog.uniform("u_atlas_labels"), 3);
+  glBindTextureUnit(MS_UNIT_SAMPLES, atlas_->samples());
+  glBindTextureUnit(MS_UNIT_LABELS, atlas_->labels());
   glUniform1i(prog.uniform("u_slot_edge"), atlas_->slotEdge());
   glUniform3fv(prog.uniform("u_atlas_size"), 1, glm::value_ptr(glm::vec3(atlas_->sizeTexels())));
   // Region proxies walk the cell table; a borderless atlas reads neighbours through it.
-  glBindTextureUnit(5, cells_->texture());
-  glUniform1i(prog.uniform("u_cells"), 5);
+  glBindTextureUnit(MS_UNIT_CELLS, cells_->texture());
   glUniform1i(prog.uniform("u_cells_axis"), cells_->cellsPerAxis());
   glUniform1i(prog.uniform("u_brick_edge"), llo.brickEdge());
   if (paged()) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, usage_.get());
@@ -449,22 +447,17 @@ void OctantRenderer::drawDense(const Llo& llo, const Camera& cam, double step, c
   const GLuint p = prog.get();
   glUseProgram(p);
   setVolumeUniforms(p, cam, tf_, step, sp, lut_, target, light_);
-  glBindTextureUnit(2, dense_->samples());
-  glUniform1i(prog.uniform("u_volume"), 2);
-  glBindTextureUnit(3, dense_->labels());
-  glUniform1i(prog.uniform("u_volume_labels"), 3);
-  glBindTextureUnit(4, target.rayBoundsTexture());
-  glUniform1i(prog.uniform("u_bounds"), 4);
+  glBindTextureUnit(MS_UNIT_SAMPLES, dense_->samples());
+  glBindTextureUnit(MS_UNIT_LABELS, dense_->labels());
+  glBindTextureUnit(MS_UNIT_BOUNDS, target.rayBoundsTexture());
   glUniform3fv(prog.uniform("u_dims"), 1, glm::value_ptr(glm::vec3(dense_->dims())));
   glUniform3fv(prog.uniform("u_texels"), 1, glm::value_ptr(glm::vec3(dense_->texels())));
   glUniform1i(prog.uniform("u_from_near"), from_near ? 1 : 0);
   const bool fluid = fluid_ && fluid_->made() && !fluid_->occupiedBlocks().empty();
   glUniform1i(prog.uniform("u_has_fluid"), fluid ? 1 : 0);
-  glUniform1i(prog.uniform("u_fluid"), 10);  // its own unit even when unused: no two sampler types share one
-  if (fluid) glBindTextureUnit(10, fluid_->texture());
+  if (fluid) glBindTextureUnit(MS_UNIT_FLUID, fluid_->texture());  // its own unit even when unused: no two sampler types share one
   if (light_.on) {
-    glBindTextureUnit(5, dense_->gradients());
-    glUniform1i(prog.uniform("u_gradients"), 5);
+    glBindTextureUnit(MS_UNIT_GRADIENTS, dense_->gradients());
   }
   // Level of detail: the coarsest level a ray of this view can sample bounds the
   // pre-integration tables built. The footprint is weighed against the voxel's widest
@@ -480,7 +473,7 @@ void OctantRenderer::drawDense(const Llo& llo, const Camera& cam, double step, c
   }
   if (classification_ == Classification::kPre) {
     preint_.upload(tf_, step, llo.meta().has_labels, max_level_ + 1);
-    preint_.bind(prog, 7);
+    preint_.bind();
     if (levelOfDetail()) glUniform1f(prog.uniform("u_level_rows"), float(preint_.rows()));
   }
   glBindVertexArray(vao_.get());
@@ -570,15 +563,13 @@ void NaiveRenderer::draw(const Camera& cam, const std::vector<Instrument>& instr
   const GLuint p = prog.get();
   glUseProgram(p);
   setVolumeUniforms(p, cam, tf_, step, spacing_, lut_, target, light_);
-  glBindTextureUnit(2, volume_.get());
-  glUniform1i(prog.uniform("u_volume"), 2);
-  glBindTextureUnit(3, labels_.get());
-  glUniform1i(prog.uniform("u_volume_labels"), 3);
+  glBindTextureUnit(MS_UNIT_SAMPLES, volume_.get());
+  glBindTextureUnit(MS_UNIT_LABELS, labels_.get());
   glUniform3fv(prog.uniform("u_dims"), 1, glm::value_ptr(glm::vec3(dims_)));
   glUniform1i(prog.uniform("u_early_termination"), early_termination_ ? 1 : 0);
   if (classification_ == Classification::kPre) {
     preint_.upload(tf_, step, has_labels_);
-    preint_.bind(prog, 7);
+    preint_.bind();
   }
   glBindVertexArray(vao_.get());
   glDrawArraysInstanced(GL_TRIANGLES, 0, GLsizei(unitCube().size()), 1);

@@ -1,6 +1,7 @@
 #include "render/screen_compose.h"
 
 #include "render/shader_programs.h"
+#include "render/shaders/bindings.h"
 
 namespace microsim {
 
@@ -8,8 +9,6 @@ EyeCompositor::EyeCompositor() : prog_(gl::program(shaders::composeRecipe())) {
   GLuint v = 0;
   glCreateVertexArrays(1, &v);
   vao_ = gl::VertexArray(v);
-  u_left_ = prog_.uniform("u_left");
-  u_right_ = prog_.uniform("u_right");
   u_mode_ = prog_.uniform("u_mode");
 }
 
@@ -25,10 +24,8 @@ void EyeCompositor::clearWindow(glm::ivec2 window, bool) {
 void EyeCompositor::quad(GLuint left, GLuint right, int mode, const WindowRect& r, glm::ivec2 window) {
   // Window rectangles count from the top left; GL viewports from the bottom left.
   glViewport(r.at.x, window.y - r.at.y - r.size.y, r.size.x, r.size.y);
-  glBindTextureUnit(0, left);
-  glBindTextureUnit(1, right ? right : left);
-  glUniform1i(u_left_, 0);
-  glUniform1i(u_right_, 1);
+  glBindTextureUnit(MS_UNIT_EYE_LEFT, left);
+  glBindTextureUnit(MS_UNIT_EYE_RIGHT, right ? right : left);
   glUniform1i(u_mode_, mode);
   glDrawArrays(GL_TRIANGLES, 0, 3);
 }
@@ -62,8 +59,8 @@ void EyeCompositor::draw(StereoMode mode, GLuint left, GLuint right, const Windo
       break;
     case StereoMode::kMono: quad(left, 0, 0, area, window); break;
   }
-  glBindTextureUnit(0, 0);
-  glBindTextureUnit(1, 0);
+  glBindTextureUnit(MS_UNIT_EYE_LEFT, 0);
+  glBindTextureUnit(MS_UNIT_EYE_RIGHT, 0);
   gl::check("EyeCompositor::draw");
 }
 

@@ -37,7 +37,7 @@ class EyeCompositor {
   void quad(GLuint left, GLuint right, int mode, const WindowRect& r, glm::ivec2 window);
   gl::Program prog_;
   gl::VertexArray vao_;
-  GLint u_left_ = -1, u_right_ = -1, u_mode_ = -1;
+  GLint u_mode_ = -1;
 };
 
 // An RGBA8 copy of a view (alpha 1), sampled by another, shared context's panel.

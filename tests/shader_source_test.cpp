@@ -21,14 +21,15 @@ TEST(ShaderSource, AStageIsTheVersionTheVariantsDefinesAndEachFileAfterItsLineDi
   const std::string fs = assemble(r.fragment);
   EXPECT_EQ(fs.rfind("#version 450 core\n", 0), 0u);
   EXPECT_LT(at(fs, "#define MS_SHADING 1\n"), at(fs, "#line 1 0\n"));
+  at(fs, std::string("#line 1 0\n") + embedded(File::kBindingsH).text);  // the texture units' names first
   at(fs, "#define MS_PREINT 0\n");
   at(fs, "#define MS_LABELS 1\n");
   at(fs, "#define MS_PAGED 0\n");
   at(fs, "#define MS_BORDER 1\n");
-  // The prelude, then the proxies' prelude, then the region shader, each whole.
-  const size_t prelude = at(fs, std::string("#line 1 0\n") + embedded(File::kVolumePrelude).text);
-  const size_t proxy = at(fs, std::string("#line 1 1\n") + embedded(File::kProxyPrelude).text);
-  const size_t region = at(fs, std::string("#line 1 2\n") + embedded(File::kRegionFrag).text);
+  // Then the prelude, the proxies' prelude and the region shader, each whole.
+  const size_t prelude = at(fs, std::string("#line 1 1\n") + embedded(File::kVolumePrelude).text);
+  const size_t proxy = at(fs, std::string("#line 1 2\n") + embedded(File::kProxyPrelude).text);
+  const size_t region = at(fs, std::string("#line 1 3\n") + embedded(File::kRegionFrag).text);
   EXPECT_LT(prelude, proxy);
   EXPECT_LT(proxy, region);
   EXPECT_EQ(fs.find("#version", 1), std::string::npos) << "one #version, the first line";
@@ -38,7 +39,8 @@ TEST(ShaderSource, AStageIsTheVersionTheVariantsDefinesAndEachFileAfterItsLineDi
   EXPECT_EQ(dense.find("MS_PAGED"), std::string::npos);
   at(dense, "#define MS_PREINT 1\n");
   at(dense, "#define MS_LOD 1\n");
-  EXPECT_EQ(assemble(instrumentRecipe().fragment).find("#define"), std::string::npos);
+  const std::string instrument = assemble(instrumentRecipe().fragment);
+  EXPECT_EQ(instrument.find("#define MS_"), instrument.find("#define MS_BINDINGS_H")) << "only the units' names";
   // For glslangValidator, the same lines name their files.
   const std::string named = assemble(r.fragment, Lines::kNamed);
   at(named, "#line 1 \"render/shaders/region.frag\"\n");
@@ -48,10 +50,10 @@ TEST(ShaderSource, AStageIsTheVersionTheVariantsDefinesAndEachFileAfterItsLineDi
 TEST(ShaderSource, ADriversLogNamesTheFileAndTheLine) {
   const Stage s = proxyRecipe(false, 0, false, true, true).fragment;
   // Mesa: "N:LINE(COLUMN): error: ...", N the source string (#line's second number).
-  EXPECT_EQ(nameLines("0:12(5): error: `x' undeclared\n2:7(1): error: syntax error", s),
+  EXPECT_EQ(nameLines("1:12(5): error: `x' undeclared\n3:7(1): error: syntax error", s),
             "render/shaders/volume_prelude.glsl:12: error: `x' undeclared\nrender/shaders/octant.frag:7: error: syntax error");
   // NVIDIA: "N(LINE) : error C1008: ...".
-  EXPECT_EQ(nameLines("1(40) : error C1008: undefined variable \"y\"", s),
+  EXPECT_EQ(nameLines("2(40) : error C1008: undefined variable \"y\"", s),
             "render/shaders/proxy_prelude.glsl:40 : error C1008: undefined variable \"y\"");
   // A source string the stage does not have is left as the driver wrote it.
   EXPECT_EQ(nameLines("9:3(1): error: z", s), "9:3(1): error: z");

@@ -1,7 +1,7 @@
 // Modes as separate constants the compiler folds per draw: 0 one texture, 1 anaglyph.
 in vec2 v_uv;
-uniform sampler2D u_left;
-uniform sampler2D u_right;
+layout(binding = MS_UNIT_EYE_LEFT) uniform sampler2D u_left;
+layout(binding = MS_UNIT_EYE_RIGHT) uniform sampler2D u_right;
 uniform int u_mode;
 layout(location = 0) out vec4 o_color;
 void main() {

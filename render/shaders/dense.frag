@@ -2,15 +2,15 @@
 // its ray bounds, front to back, stopping once opaque. No branch in the loop but the
 // lighting's (compiled in only for lit programs); labels are fetched only in the
 // MS_LABELS variant.
-uniform sampler3D u_volume;
-uniform usampler3D u_volume_labels;
-uniform sampler2D u_bounds;    // r: nearest entry, g: minus the farthest exit
+layout(binding = MS_UNIT_SAMPLES) uniform sampler3D u_volume;
+layout(binding = MS_UNIT_LABELS) uniform usampler3D u_volume_labels;
+layout(binding = MS_UNIT_BOUNDS) uniform sampler2D u_bounds;    // r: nearest entry, g: minus the farthest exit
 uniform vec3 u_dims;           // the scan's extent [voxels]
 uniform vec3 u_texels;         // the texture's: the scan and a layer of padding
 uniform int u_from_near;       // 1: a visible block crosses the near plane; start there
 // The operating field (render/fluid_volume.h): R fill, G blood share, B char, over the
 // same texels; u_has_fluid 0 until there is any.
-uniform sampler3D u_fluid;
+layout(binding = MS_UNIT_FLUID) uniform sampler3D u_fluid;
 uniform int u_has_fluid;
 #if MS_LOD
 // Level of detail (render/level_of_detail.h): each ray samples one mip level, with
@@ -31,7 +31,7 @@ int g_ilod = 0;
 // RGB: 512 + the difference of each voxel's two neighbours per axis (RGB10_A2,
 // render/dense_volume.h), which filters into the interpolated field's central
 // difference at any point.
-uniform sampler3D u_gradients;
+layout(binding = MS_UNIT_GRADIENTS) uniform sampler3D u_gradients;
 vec3 fieldGradient(vec3 p, vec3 inv_texels) {
   return (textureLod(u_gradients, p * inv_texels, g_lod).rgb * 1023.0 - 512.0) / (2.0 * kGradientStep * u_spacing);
 }

@@ -1,5 +1,5 @@
-uniform sampler3D u_volume;
-uniform usampler3D u_volume_labels;
+layout(binding = MS_UNIT_SAMPLES) uniform sampler3D u_volume;
+layout(binding = MS_UNIT_LABELS) uniform usampler3D u_volume_labels;
 uniform vec3 u_dims;           // the scan's extent [voxels]
 uniform int u_early_termination;
 void main() {

@@ -1,5 +1,5 @@
-uniform sampler2D u_volume;
-uniform sampler2D u_instruments;
+layout(binding = MS_UNIT_FRAME_VOLUME) uniform sampler2D u_volume;
+layout(binding = MS_UNIT_FRAME_INSTRUMENTS) uniform sampler2D u_instruments;
 layout(location = 0) out vec4 o_color;
 void main() {
   vec4 v = texelFetch(u_volume, ivec2(gl_FragCoord.xy), 0);

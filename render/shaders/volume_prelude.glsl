@@ -4,8 +4,8 @@ uniform int u_perspective;
 uniform float u_tan_half_fov, u_aspect, u_ortho_half_h, u_near;
 uniform float u_step;
 uniform vec3 u_spacing;
-uniform sampler2D u_lut;   // 256 x labels (256, or 1 for a volume without labels): intensity x label, straight RGB, opacity corrected for u_step
-uniform sampler2D u_tmax;  // per pixel: distance to the nearest instrument
+layout(binding = MS_UNIT_LUT) uniform sampler2D u_lut;   // 256 x labels (256, or 1 for a volume without labels): intensity x label, straight RGB, opacity corrected for u_step
+layout(binding = MS_UNIT_TMAX) uniform sampler2D u_tmax;  // per pixel: distance to the nearest instrument
 layout(location = 0) out vec4 o_color;
 
 void pixelRay(out vec3 o, out vec3 d) {
@@ -57,9 +57,9 @@ vec4 classify(float v, uint label) {
 // Pre-integrated classification (render/preintegration.h): the premultiplied colour and
 // opacity of the segment from front value sf to back value sb (0-255), in the row of
 // the back sample's label.
-uniform sampler2DArray u_preint;
-uniform usampler2D u_preint_rows;
-uniform sampler2DArray u_preint_depth;
+layout(binding = MS_UNIT_PREINT) uniform sampler2DArray u_preint;
+layout(binding = MS_UNIT_PREINT_ROWS) uniform usampler2D u_preint_rows;
+layout(binding = MS_UNIT_PREINT_DEPTH) uniform sampler2DArray u_preint_depth;
 float preintRow(uint label) {
 #if MS_LABELS
   return float(texelFetch(u_preint_rows, ivec2(int(label), 0), 0).r);
@@ -120,7 +120,7 @@ Segment preintSegment(float sf, float sb, uint lf, uint lb, float rf, float rb, 
 // Blinn-Phong on the gradient, mirroring shadeSample() in render/lighting.h (which
 // explains the constants). Compiled in only for lit programs: no uniform branch in
 // an unlit frame's loop.
-uniform sampler2D u_material;  // 256 x 1: ambient, diffuse, specular, shininess per label
+layout(binding = MS_UNIT_MATERIAL) uniform sampler2D u_material;  // 256 x 1: ambient, diffuse, specular, shininess per label
 uniform vec3 u_light;          // towards a directional light (world)
 uniform int u_coaxial;         // 1: the light sits at the eye and shines along each ray
 const float kMinGradient = 6.0, kMinShadeWeight = 1.0 / 4096.0, kGradientStep = 1.0, kHalfStep = 0.5;
