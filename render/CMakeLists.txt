@@ -1,7 +1,7 @@
 # The GLSL files, embedded in the binary at build time (render/shaders/embed.cmake) and
 # each program checked by glslangValidator in the build (render/shaders/check_shaders.cpp).
 set(MICROSIM_SHADERS
-  render/shaders/bindings.h
+  render/shaders/bindings.h render/shaders/view_block.glsl
   render/shaders/instrument.vert render/shaders/instrument.frag
   render/shaders/volume.vert render/shaders/volume_prelude.glsl render/shaders/proxy_prelude.glsl
   render/shaders/octant.frag render/shaders/region.frag render/shaders/dense.frag render/shaders/naive.frag
@@ -43,6 +43,7 @@ add_library(render STATIC
   window_placement.cpp
   gl_util.cpp
   frame.cpp
+  view_block.cpp
   screen_region.cpp
   brick_atlas.cpp
   cell_table.cpp

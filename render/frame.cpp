@@ -349,34 +349,13 @@ void PreintTexture::bind() const {
   glBindTextureUnit(MS_UNIT_PREINT_DEPTH, depth_.get());
 }
 
-void setVolumeUniforms(GLuint p, const Camera& cam, const TransferFunction& tf, double step, glm::dvec3 spacing,
+void setVolumeUniforms(ViewBlock& view, const Camera& cam, const TransferFunction& tf, double step, glm::dvec3 spacing,
                        LutTexture& lut, const FrameTarget& target, const Lighting& light) {
   lut.upload(tf, step);
-  auto u = [p](const char* n) { return glGetUniformLocation(p, n); };
-  const glm::dvec3 f = cam.forward();
-  const glm::dvec3 r = glm::normalize(glm::cross(f, cam.up));
-  const glm::dvec3 up = glm::cross(r, f);
-  const glm::mat4 vp = glm::mat4(cam.proj() * cam.view());
-  glUniformMatrix4fv(u("u_view_proj"), 1, GL_FALSE, glm::value_ptr(vp));
-  glUniform2f(u("u_viewport"), float(target.width()), float(target.height()));
-  glUniform3fv(u("u_eye"), 1, glm::value_ptr(glm::vec3(cam.eye)));
-  glUniform3fv(u("u_right"), 1, glm::value_ptr(glm::vec3(r)));
-  glUniform3fv(u("u_up"), 1, glm::value_ptr(glm::vec3(up)));
-  glUniform3fv(u("u_forward"), 1, glm::value_ptr(glm::vec3(f)));
-  glUniform1i(u("u_perspective"), cam.projection == Projection::kPerspective);
-  glUniform1f(u("u_tan_half_fov"), float(std::tan(glm::radians(cam.fov_deg) * 0.5)));
-  glUniform1f(u("u_aspect"), float(cam.width) / float(cam.height));
-  glUniform1f(u("u_ortho_half_h"), float(cam.ortho_height_mm * 0.5));
-  glUniform1f(u("u_near"), float(cam.nearPlane()));
-  glUniform1f(u("u_step"), float(step));
-  glUniform3fv(u("u_spacing"), 1, glm::value_ptr(glm::vec3(spacing)));
+  view.write(viewBlockOf(cam, step, spacing, target.width(), target.height(), light));
   glBindTextureUnit(MS_UNIT_LUT, lut.get());
   glBindTextureUnit(MS_UNIT_TMAX, target.distanceTexture());
-  if (light.on) {
-    glBindTextureUnit(MS_UNIT_MATERIAL, lut.materials());
-    glUniform1i(u("u_coaxial"), light.coaxial ? 1 : 0);
-    glUniform3fv(u("u_light"), 1, glm::value_ptr(glm::vec3(light.towardsLight(cam))));
-  }
+  if (light.on) glBindTextureUnit(MS_UNIT_MATERIAL, lut.materials());
 }
 
 const std::vector<glm::vec3>& unitCube() {

@@ -10,6 +10,7 @@
 
 #include "render/camera.h"
 #include "render/gl_util.h"
+#include "render/view_block.h"
 #include "render/image.h"
 #include "render/instruments.h"
 #include "render/preintegration.h"
@@ -134,10 +135,10 @@ class PreintTexture {
   bool labels_ = false;
 };
 
-// Sets the prelude's uniforms (camera rays, step, spacing), uploads the LUT corrected
-// for the step when needed and binds it to unit 0 and the distance texture to unit 1;
-// for a lit program, the light and the materials (unit 6).
-void setVolumeUniforms(GLuint prog, const Camera& cam, const TransferFunction& tf, double step_mm,
+// Writes the volume programs' view block (render/view_block.h: camera rays, step,
+// spacing, light), uploads the LUT corrected for the step when needed and binds it, the
+// distance texture and, for a lit draw, the materials to their units.
+void setVolumeUniforms(ViewBlock& view, const Camera& cam, const TransferFunction& tf, double step_mm,
                        glm::dvec3 spacing_mm, LutTexture& lut, const FrameTarget& target, const Lighting& light);
 
 // A unit cube as 36 vertices (12 triangles, outward winding), for proxy geometry.

@@ -376,7 +376,7 @@ void OctantRenderer::drawInstances(const Llo& llo, const Camera& cam, double ste
   const gl::Program& prog = light_.on ? prog_lit_ : prog_;
   const GLuint p = prog.get();
   glUseProgram(p);
-  setVolumeUniforms(p, cam, tf_, step, llo.meta().spacing_mm, lut_, target, light_);
+  setVolumeUniforms(view_, cam, tf_, step, llo.meta().spacing_mm, lut_, target, light_);
   glBindTextureUnit(MS_UNIT_SAMPLES, atlas_->samples());
   glBindTextureUnit(MS_UNIT_LABELS, atlas_->labels());
   glUniform1i(prog.uniform("u_slot_edge"), atlas_->slotEdge());
@@ -446,7 +446,7 @@ void OctantRenderer::drawDense(const Llo& llo, const Camera& cam, double step, c
   const gl::Program& prog = light_.on ? prog_lit_ : prog_;
   const GLuint p = prog.get();
   glUseProgram(p);
-  setVolumeUniforms(p, cam, tf_, step, sp, lut_, target, light_);
+  setVolumeUniforms(view_, cam, tf_, step, sp, lut_, target, light_);
   glBindTextureUnit(MS_UNIT_SAMPLES, dense_->samples());
   glBindTextureUnit(MS_UNIT_LABELS, dense_->labels());
   glBindTextureUnit(MS_UNIT_BOUNDS, target.rayBoundsTexture());
@@ -562,7 +562,7 @@ void NaiveRenderer::draw(const Camera& cam, const std::vector<Instrument>& instr
   const gl::Program& prog = light_.on ? prog_lit_ : prog_;
   const GLuint p = prog.get();
   glUseProgram(p);
-  setVolumeUniforms(p, cam, tf_, step, spacing_, lut_, target, light_);
+  setVolumeUniforms(view_, cam, tf_, step, spacing_, lut_, target, light_);
   glBindTextureUnit(MS_UNIT_SAMPLES, volume_.get());
   glBindTextureUnit(MS_UNIT_LABELS, labels_.get());
   glUniform3fv(prog.uniform("u_dims"), 1, glm::value_ptr(glm::vec3(dims_)));

@@ -229,6 +229,7 @@ class OctantRenderer {
   size_t dense_brick_bytes_ = 0, dense_brick_voxels_ = 0;
   std::vector<RayBounds::Face> faces_in_view_;
   LutTexture lut_;
+  ViewBlock view_;
   PreintTexture preint_;
   Classification classification_ = Classification::kPost;
   bool lod_ = true;
@@ -279,6 +280,7 @@ class NaiveRenderer {
   gl::Program compile(bool lit) const;
   gl::Texture volume_, labels_;
   LutTexture lut_;
+  ViewBlock view_;
   PreintTexture preint_;
   Classification classification_ = Classification::kPost;
   InstrumentPass instruments_;

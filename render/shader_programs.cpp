@@ -3,7 +3,7 @@
 namespace microsim::shaders {
 namespace {
 // Every stage starts with the texture units' names (render/shaders/bindings.h).
-constexpr File B = File::kBindingsH;
+constexpr File B = File::kBindingsH, V = File::kViewBlock;  // and the volume programs' view block
 Recipe plain(const char* name, File vs, File fs) { return Recipe{name, Stage{{B, vs}, std::nullopt}, Stage{{B, fs}, std::nullopt}}; }
 Variant volumeVariant(bool lit, bool preint, bool labels, bool lod) {
   Variant v;
@@ -19,13 +19,13 @@ Recipe resolveRecipe() { return plain("resolve", File::kFullscreenVert, File::kR
 Recipe composeRecipe() { return plain("eye compositor", File::kComposeVert, File::kComposeFrag); }
 
 Recipe denseRecipe(bool lit, bool preint, bool labels, bool lod) {
-  return Recipe{lit ? "dense, lit" : "dense", Stage{{B, File::kVolumeVert}, std::nullopt},
-                Stage{{B, File::kVolumePrelude, File::kDenseFrag}, volumeVariant(lit, preint, labels, lod)}};
+  return Recipe{lit ? "dense, lit" : "dense", Stage{{B, V, File::kVolumeVert}, std::nullopt},
+                Stage{{B, V, File::kVolumePrelude, File::kDenseFrag}, volumeVariant(lit, preint, labels, lod)}};
 }
 
 Recipe naiveRecipe(bool lit, bool preint, bool labels) {
-  return Recipe{lit ? "naive, lit" : "naive", Stage{{B, File::kVolumeVert}, std::nullopt},
-                Stage{{B, File::kVolumePrelude, File::kNaiveFrag}, volumeVariant(lit, preint, labels, false)}};
+  return Recipe{lit ? "naive, lit" : "naive", Stage{{B, V, File::kVolumeVert}, std::nullopt},
+                Stage{{B, V, File::kVolumePrelude, File::kNaiveFrag}, volumeVariant(lit, preint, labels, false)}};
 }
 
 Recipe proxyRecipe(bool regions, int border, bool lit, bool paged, bool labels) {
@@ -33,8 +33,8 @@ Recipe proxyRecipe(bool regions, int border, bool lit, bool paged, bool labels) 
   v.set(Variant::kPaged, paged);
   v.border = border;
   const char* name = regions ? (lit ? "region, lit" : "region") : (lit ? "octant, lit" : "octant");
-  return Recipe{name, Stage{{B, File::kVolumeVert}, std::nullopt},
-                Stage{{B, File::kVolumePrelude, File::kProxyPrelude, regions ? File::kRegionFrag : File::kOctantFrag}, v}};
+  return Recipe{name, Stage{{B, V, File::kVolumeVert}, std::nullopt},
+                Stage{{B, V, File::kVolumePrelude, File::kProxyPrelude, regions ? File::kRegionFrag : File::kOctantFrag}, v}};
 }
 
 std::vector<Recipe> allRecipes() {

@@ -3,9 +3,14 @@
 // the line. (The build's glslangValidator check covers every recipe's compiling.)
 #include <gtest/gtest.h>
 
+#include <cstddef>
 #include <string>
 
+#include "render/gl_util.h"
 #include "render/shader_programs.h"
+#include "render/view_block.h"
+#include "render/shaders/bindings.h"
+#include "tests/gl_test_support.h"
 
 namespace microsim::shaders {
 namespace {
@@ -21,15 +26,16 @@ TEST(ShaderSource, AStageIsTheVersionTheVariantsDefinesAndEachFileAfterItsLineDi
   const std::string fs = assemble(r.fragment);
   EXPECT_EQ(fs.rfind("#version 450 core\n", 0), 0u);
   EXPECT_LT(at(fs, "#define MS_SHADING 1\n"), at(fs, "#line 1 0\n"));
-  at(fs, std::string("#line 1 0\n") + embedded(File::kBindingsH).text);  // the texture units' names first
+  at(fs, std::string("#line 1 0\n") + embedded(File::kBindingsH).text);  // the units' names first,
+  at(fs, std::string("#line 1 1\n") + embedded(File::kViewBlock).text);  // then the view block
   at(fs, "#define MS_PREINT 0\n");
   at(fs, "#define MS_LABELS 1\n");
   at(fs, "#define MS_PAGED 0\n");
   at(fs, "#define MS_BORDER 1\n");
   // Then the prelude, the proxies' prelude and the region shader, each whole.
-  const size_t prelude = at(fs, std::string("#line 1 1\n") + embedded(File::kVolumePrelude).text);
-  const size_t proxy = at(fs, std::string("#line 1 2\n") + embedded(File::kProxyPrelude).text);
-  const size_t region = at(fs, std::string("#line 1 3\n") + embedded(File::kRegionFrag).text);
+  const size_t prelude = at(fs, std::string("#line 1 2\n") + embedded(File::kVolumePrelude).text);
+  const size_t proxy = at(fs, std::string("#line 1 3\n") + embedded(File::kProxyPrelude).text);
+  const size_t region = at(fs, std::string("#line 1 4\n") + embedded(File::kRegionFrag).text);
   EXPECT_LT(prelude, proxy);
   EXPECT_LT(proxy, region);
   EXPECT_EQ(fs.find("#version", 1), std::string::npos) << "one #version, the first line";
@@ -50,10 +56,10 @@ TEST(ShaderSource, AStageIsTheVersionTheVariantsDefinesAndEachFileAfterItsLineDi
 TEST(ShaderSource, ADriversLogNamesTheFileAndTheLine) {
   const Stage s = proxyRecipe(false, 0, false, true, true).fragment;
   // Mesa: "N:LINE(COLUMN): error: ...", N the source string (#line's second number).
-  EXPECT_EQ(nameLines("1:12(5): error: `x' undeclared\n3:7(1): error: syntax error", s),
+  EXPECT_EQ(nameLines("2:12(5): error: `x' undeclared\n4:7(1): error: syntax error", s),
             "render/shaders/volume_prelude.glsl:12: error: `x' undeclared\nrender/shaders/octant.frag:7: error: syntax error");
   // NVIDIA: "N(LINE) : error C1008: ...".
-  EXPECT_EQ(nameLines("2(40) : error C1008: undefined variable \"y\"", s),
+  EXPECT_EQ(nameLines("3(40) : error C1008: undefined variable \"y\"", s),
             "render/shaders/proxy_prelude.glsl:40 : error C1008: undefined variable \"y\"");
   // A source string the stage does not have is left as the driver wrote it.
   EXPECT_EQ(nameLines("9:3(1): error: z", s), "9:3(1): error: z");
@@ -71,6 +77,43 @@ TEST(ShaderSource, EveryRecipeNamesOnlyFilesThatAreEmbedded) {
     ++n;
   }
   EXPECT_EQ(n, 5u + 16u + 8u + 32u);  // the plain five; dense 16; naive 8; octant and region 16 each
+}
+
+// The view block as the driver lays it out (std140) is ViewBlockData's layout, member
+// by member: C++ writes the bytes each volume program reads.
+TEST(ShaderSource, TheViewBlockIsLaidOutAsTheDriverReadsIt) {
+  test::glContext();
+  const GLuint p = gl::program(denseRecipe(true, false, true, false));
+  const GLuint block = glGetProgramResourceIndex(p, GL_UNIFORM_BLOCK, "ViewBlock");
+  ASSERT_NE(block, GL_INVALID_INDEX);
+  GLint size = 0, binding = -1;
+  const GLenum props[] = {GL_BUFFER_DATA_SIZE, GL_BUFFER_BINDING};
+  GLint vals[2];
+  glGetProgramResourceiv(p, GL_UNIFORM_BLOCK, block, 2, props, 2, nullptr, vals);
+  size = vals[0];
+  binding = vals[1];
+  EXPECT_EQ(size_t(size), sizeof(ViewBlockData));
+  EXPECT_EQ(binding, MS_BLOCK_VIEW);
+  const struct {
+    const char* name;
+    size_t offset;
+  } members[] = {{"u_view_proj", offsetof(ViewBlockData, view_proj)}, {"u_eye", offsetof(ViewBlockData, eye)},
+                 {"u_tan_half_fov", offsetof(ViewBlockData, tan_half_fov)}, {"u_right", offsetof(ViewBlockData, right)},
+                 {"u_aspect", offsetof(ViewBlockData, aspect)}, {"u_up", offsetof(ViewBlockData, up)},
+                 {"u_ortho_half_h", offsetof(ViewBlockData, ortho_half_h)}, {"u_forward", offsetof(ViewBlockData, forward)},
+                 {"u_near", offsetof(ViewBlockData, near_mm)}, {"u_spacing", offsetof(ViewBlockData, spacing_mm)},
+                 {"u_step", offsetof(ViewBlockData, step_mm)}, {"u_light", offsetof(ViewBlockData, light)},
+                 {"u_perspective", offsetof(ViewBlockData, perspective)}, {"u_viewport", offsetof(ViewBlockData, viewport)},
+                 {"u_coaxial", offsetof(ViewBlockData, coaxial)}};
+  for (const auto& m : members) {
+    const GLuint i = glGetProgramResourceIndex(p, GL_UNIFORM, m.name);
+    ASSERT_NE(i, GL_INVALID_INDEX) << m.name;
+    const GLenum prop = GL_OFFSET;
+    GLint offset = -1;
+    glGetProgramResourceiv(p, GL_UNIFORM, i, 1, &prop, 1, nullptr, &offset);
+    EXPECT_EQ(size_t(offset), m.offset) << m.name;
+  }
+  glDeleteProgram(p);
 }
 
 }  // namespace

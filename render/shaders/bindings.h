@@ -26,4 +26,7 @@
 #define MS_UNIT_EYE_LEFT 14
 #define MS_UNIT_EYE_RIGHT 15
 
+// Uniform buffers
+#define MS_BLOCK_VIEW 0  // the volume programs' per-draw view (render/view_block.h)
+
 #endif

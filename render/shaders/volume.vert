@@ -2,8 +2,6 @@
 layout(location = 0) in vec3 a_corner;
 layout(location = 1) in vec4 i_box;    // xyz: low corner [voxels], w: edge [voxels]
 layout(location = 2) in uvec4 i_data;  // x: kind (2 mean, 3 brick), y: atlas slot x | y << 10 | z << 20, z: mean, w: label
-uniform mat4 u_view_proj;
-uniform vec3 u_spacing;
 flat out vec4 v_box;
 flat out uvec4 v_data;
 void main() {

@@ -1,9 +1,3 @@
-uniform vec2 u_viewport;
-uniform vec3 u_eye, u_right, u_up, u_forward;
-uniform int u_perspective;
-uniform float u_tan_half_fov, u_aspect, u_ortho_half_h, u_near;
-uniform float u_step;
-uniform vec3 u_spacing;
 layout(binding = MS_UNIT_LUT) uniform sampler2D u_lut;   // 256 x labels (256, or 1 for a volume without labels): intensity x label, straight RGB, opacity corrected for u_step
 layout(binding = MS_UNIT_TMAX) uniform sampler2D u_tmax;  // per pixel: distance to the nearest instrument
 layout(location = 0) out vec4 o_color;
@@ -121,8 +115,6 @@ Segment preintSegment(float sf, float sb, uint lf, uint lb, float rf, float rb, 
 // explains the constants). Compiled in only for lit programs: no uniform branch in
 // an unlit frame's loop.
 layout(binding = MS_UNIT_MATERIAL) uniform sampler2D u_material;  // 256 x 1: ambient, diffuse, specular, shininess per label
-uniform vec3 u_light;          // towards a directional light (world)
-uniform int u_coaxial;         // 1: the light sits at the eye and shines along each ray
 const float kMinGradient = 6.0, kMinShadeWeight = 1.0 / 4096.0, kGradientStep = 1.0, kHalfStep = 0.5;
 vec3 lightFor(vec3 d) { return u_coaxial != 0 ? -d : u_light; }
 vec3 shadeSample(vec3 rgb, vec3 g, uint label, vec3 L, vec3 V, vec3 h) {  // h: the half vector of L and V
