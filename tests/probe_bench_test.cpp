@@ -149,12 +149,18 @@ TEST(ProbeBench, EachWrongCalibrationIsCaughtNamedAndCorrected) {
 // systems", 1997; the exact zero-order-hold limit for this handle, 0.2 kg on a 0.1 N/mm
 // grip, is 2.0018 N/mm). With b = 0.001 N s/mm that is 2 N/mm: the bench's stable
 // stiffness must be within a rung or two of it.
-TEST(ProbeBench, TheStableStiffnessIsTheSampledWallsPublishedLimit) {
+// The stability step alone: a ladder from 0.5 N/mm by `ratio`, 1 s rungs.
+BenchSettings stabilityOnly(double ratio) {
   BenchSettings s = quick();
   s.steps = {"stability"};
   s.ladder_start_n_per_mm = 0.5;
-  s.ladder_ratio = 1.1;
+  s.ladder_ratio = ratio;
   s.rung_s = 1.0;
+  return s;
+}
+
+TEST(ProbeBench, TheStableStiffnessIsTheSampledWallsPublishedLimit) {
+  const BenchSettings s = stabilityOnly(1.1);
   SimBench b({}, s);
   b.script.hand.damping_n_s_per_mm = 0.001;
   // Rebuilt with the lightly damped hand.
@@ -221,11 +227,7 @@ class StallingClock final : public ClockSource {
 // A rung that oscillates after the host stalled the loop is run again and judged on the
 // rerun: the stable stiffness is the device's, as on a quiet machine.
 TEST(ProbeBench, ARungThatOscillatesAfterAHostStallIsRunAgain) {
-  BenchSettings s = quick();
-  s.steps = {"stability"};
-  s.ladder_start_n_per_mm = 0.5;
-  s.ladder_ratio = 1.5;
-  s.rung_s = 1.0;
+  const BenchSettings s = stabilityOnly(1.5);
   auto measure = [&](int64_t stall_ns, int& reruns) {
     ProbeScript ps;
     ps.hand.on = true;
