@@ -137,46 +137,14 @@ Variant readVariant(const cfg::Object& v, const PathBase& base) {
   return r;
 }
 
-}  // namespace
-
-Scenario loadScenario(const std::string& path) {
-  // Every path inside a file resolves against that file's own folder.
-  const std::string base = fs::path(path).parent_path().string();
-  Scenario s = parseScenario(cfg::readTextFile(path, "scenario"), path, base.empty() ? "." : base);
-  // Each file the chosen variant needs, named with the key that gave it and where it led.
-  const std::pair<const char*, const std::string*> files[] = {
-      {"tissues", &s.tissues},     {"tf", &s.tf},          {"microscope_tf", &s.microscope_tf}, {"instruments", &s.instruments},
-      {"probe_script", &s.probe_script}, {"volume", &s.volume}, {"labels", &s.source.labels},   {"brain_mask", &s.source.brain_mask}};
-  for (const auto& [key, file] : files) {
-    std::error_code ec;
-    if (file->empty() || file->rfind("phantom:", 0) == 0 || fs::exists(*file, ec)) continue;
-    throw InputError(path, std::string("field '") + key + "': " + *file + " does not exist (paths in a scenario resolve against its own folder, " +
-                               fs::absolute(base.empty() ? "." : base).lexically_normal().string() + ")");
-  }
-  return s;
-}
-
-Scenario parseScenario(std::string_view text, const std::string& path, const std::string& base_dir,
-                       const InstrumentTable* instruments, const std::vector<std::string>* confine) {
-  const cfg::Json j = cfg::parseObjectText(text, path);
-  const cfg::Object top(j, path, "", kScenarioKeys);
-  const PathBase base{base_dir, confine};
-  Scenario s;
-  s.file = path;
-  s.name = top.text("name", "");
-  s.tissues = resolvePath(top.text("tissues", ""), base, top, "tissues");
-  s.tf = resolvePath(top.text("tf", ""), base, top, "tf");
-  s.microscope_tf = resolvePath(top.text("microscope_tf", ""), base, top, "microscope_tf");
+// Each section of the scenario's top level into s (parseScenario calls them in order).
+void readEncodeScoring(const cfg::Object& top, Scenario& s) {
   if (top.has("encode")) {
     const cfg::Object e = top.child("encode", kEncodeKeys);
     s.encode.min_edge = int(e.integer("min_edge", 1, 64, 8));
     s.encode.variance = e.number("variance", 0, 1e6, 0);
     s.encode.threshold = int(e.integer("threshold", -1, 255, 0));
   }
-  s.spare_nodes = size_t(top.integer("spare_nodes", 0, 10000000, int64_t(s.spare_nodes)));
-  s.min_island_voxels = size_t(top.integer("min_island_voxels", 0, 1000000, int64_t(s.min_island_voxels)));
-  s.spare_bricks = size_t(top.integer("spare_bricks", 0, 10000000, int64_t(s.spare_bricks)));
-  s.blackbox_seconds = top.number("blackbox_seconds", 0.1, 600, s.blackbox_seconds);
   if (top.has("scoring")) {
     const cfg::Object o = top.child("scoring", kScoringKeys);
     ScoringConfig& c = s.scoring;
@@ -190,6 +158,9 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
     c.contact_budget = o.number("contact_budget", 0, 1e6, c.contact_budget);
     c.efficiency_ref_mm3_per_mm = o.number("efficiency_ref_mm3_per_mm", 0, 1e5, c.efficiency_ref_mm3_per_mm);
   }
+}
+
+void readDisplayAudioGpio(const cfg::Object& top, Scenario& s) {
   if (top.has("display")) {
     const cfg::Object d = top.child("display", kDisplayKeys);
     DisplayConfig& c = s.display;
@@ -228,6 +199,96 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
     s.gpio.focus_out = readGpioLine(g, "focus_out");
     s.gpio.debounce_ticks = int(g.integer("debounce_ticks", 1, 1000, s.gpio.debounce_ticks));
   }
+}
+
+// One tool of the scenario's tray, as the instrument table's type named by its "kind".
+ToolSpec readTool(const cfg::Object& t, const InstrumentTable& table) {
+  const std::string name = t.requiredText("kind");
+  const InstrumentType* type = table.find(name);
+  if (!type) t.fail("kind", "no instrument \"" + name + "\" on the tray (" + table.names() + ")");
+  ToolSpec spec;
+  spec.name = type->name;
+  spec.kind = instrumentKindFromName(type->look);
+  spec.spec = type->spec;
+  spec.spec.tip_radius_mm = t.number("radius_mm", type->min_radius_mm, type->max_radius_mm, type->spec.tip_radius_mm);
+  spec.spec.shaft_radius_mm = t.number("shaft_radius_mm", 0.1, 50, type->spec.shaft_radius_mm);
+  spec.spec.shaft_length_mm = t.number("shaft_length_mm", 5, 500, type->spec.shaft_length_mm);
+  if (t.has("burr")) {
+    if (type->burrs.empty()) t.fail("burr", "only a drill takes a burr");
+    std::vector<std::string_view> names;
+    for (const auto& b : type->burrs) names.push_back(b.name);
+    const std::string burr = t.choice("burr", cfg::Keys(names), "");
+    for (const auto& b : type->burrs)
+      if (b.name == burr) {
+        spec.spec.wear_coefficient = b.wear_coefficient;
+        spec.spec.vibration_scale = b.vibration_scale;
+      }
+  }
+  spec.radius_mm = spec.spec.tip_radius_mm;
+  spec.shaft_radius_mm = spec.spec.shaft_radius_mm;
+  spec.shaft_length_mm = spec.spec.shaft_length_mm;
+  return spec;
+}
+
+// The operating field: what the scenario says, the vessel's lumen from the vessel it draws.
+void readBleeding(const cfg::Object& top, const Variant& chosen, Scenario& s) {
+  FieldConfig& f = s.bleeding;
+  if (chosen.vessel) f.vessel_radius_mm = chosen.vessel->radius_mm;
+  if (top.has("bleeding")) {
+    const cfg::Object b = top.child("bleeding", kBleedingKeys);
+    f.enabled = b.flag("enabled", f.enabled);
+    if (b.has("gravity")) {
+      const glm::dvec3 g = b.vec3("gravity", -1.0, 1.0);
+      if (!(glm::length(g) > 0.1)) b.fail("gravity", "a direction is needed: [x, y, z], not all zero");
+      f.gravity = glm::normalize(g);
+    }
+    const double hz = b.number("step_hz", 30.0, 1000.0, 50.0);
+    f.step_ticks = std::max(1, int(std::lround(1000.0 / hz)));
+    f.irrigation_ml_per_s = b.number("irrigation_ml_per_s", 0.0, 100.0, f.irrigation_ml_per_s);
+    f.reach_mm = b.number("reach_mm", 0.0, 20.0, f.reach_mm);
+    f.merge_mm = b.number("merge_mm", 0.0, 100.0, f.merge_mm);
+    f.vessel_radius_mm = b.number("vessel_radius_mm", 0.05, 20.0, f.vessel_radius_mm);
+  }
+  for (size_t i = 0; i < s.tools.size() && i < f.tools.size(); ++i)  // what each tool does to blood
+    f.tools[i] = {s.tools[i].spec.tip_radius_mm, s.tools[i].spec.blood_suction_ml_per_s, s.tools[i].spec.coagulate_s};
+}
+
+}  // namespace
+
+Scenario loadScenario(const std::string& path) {
+  // Every path inside a file resolves against that file's own folder.
+  const std::string base = fs::path(path).parent_path().string();
+  Scenario s = parseScenario(cfg::readTextFile(path, "scenario"), path, base.empty() ? "." : base);
+  // Each file the chosen variant needs, named with the key that gave it and where it led.
+  const std::pair<const char*, const std::string*> files[] = {
+      {"tissues", &s.tissues},     {"tf", &s.tf},          {"microscope_tf", &s.microscope_tf}, {"instruments", &s.instruments},
+      {"probe_script", &s.probe_script}, {"volume", &s.volume}, {"labels", &s.source.labels},   {"brain_mask", &s.source.brain_mask}};
+  for (const auto& [key, file] : files) {
+    std::error_code ec;
+    if (file->empty() || file->rfind("phantom:", 0) == 0 || fs::exists(*file, ec)) continue;
+    throw InputError(path, std::string("field '") + key + "': " + *file + " does not exist (paths in a scenario resolve against its own folder, " +
+                               fs::absolute(base.empty() ? "." : base).lexically_normal().string() + ")");
+  }
+  return s;
+}
+
+Scenario parseScenario(std::string_view text, const std::string& path, const std::string& base_dir,
+                       const InstrumentTable* instruments, const std::vector<std::string>* confine) {
+  const cfg::Json j = cfg::parseObjectText(text, path);
+  const cfg::Object top(j, path, "", kScenarioKeys);
+  const PathBase base{base_dir, confine};
+  Scenario s;
+  s.file = path;
+  s.name = top.text("name", "");
+  s.tissues = resolvePath(top.text("tissues", ""), base, top, "tissues");
+  s.tf = resolvePath(top.text("tf", ""), base, top, "tf");
+  s.microscope_tf = resolvePath(top.text("microscope_tf", ""), base, top, "microscope_tf");
+  s.spare_nodes = size_t(top.integer("spare_nodes", 0, 10000000, int64_t(s.spare_nodes)));
+  s.min_island_voxels = size_t(top.integer("min_island_voxels", 0, 1000000, int64_t(s.min_island_voxels)));
+  s.spare_bricks = size_t(top.integer("spare_bricks", 0, 10000000, int64_t(s.spare_bricks)));
+  s.blackbox_seconds = top.number("blackbox_seconds", 0.1, 600, s.blackbox_seconds);
+  readEncodeScoring(top, s);
+  readDisplayAudioGpio(top, s);
   if (top.has("atlas_borders")) s.atlas_borders = *atlasBordersNamed(top.choice("atlas_borders", {"copied", "none"}, ""));
   s.texture_budget_mb = top.number("texture_budget_mb", 1, 1048576, s.texture_budget_mb);
   if (top.has("classification"))
@@ -239,37 +300,11 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
   }
   const InstrumentTable& table = instruments ? *instruments : own_table;
   s.instruments_json = table.json();
-  const auto readTool = [&](const cfg::Object& t) {
-    const std::string name = t.requiredText("kind");
-    const InstrumentType* type = table.find(name);
-    if (!type) t.fail("kind", "no instrument \"" + name + "\" on the tray (" + table.names() + ")");
-    ToolSpec spec;
-    spec.name = type->name;
-    spec.kind = instrumentKindFromName(type->look);
-    spec.spec = type->spec;
-    spec.spec.tip_radius_mm = t.number("radius_mm", type->min_radius_mm, type->max_radius_mm, type->spec.tip_radius_mm);
-    spec.spec.shaft_radius_mm = t.number("shaft_radius_mm", 0.1, 50, type->spec.shaft_radius_mm);
-    spec.spec.shaft_length_mm = t.number("shaft_length_mm", 5, 500, type->spec.shaft_length_mm);
-    if (t.has("burr")) {
-      if (type->burrs.empty()) t.fail("burr", "only a drill takes a burr");
-      std::vector<std::string_view> names;
-      for (const auto& b : type->burrs) names.push_back(b.name);
-      const std::string burr = t.choice("burr", cfg::Keys(names), "");
-      for (const auto& b : type->burrs)
-        if (b.name == burr) {
-          spec.spec.wear_coefficient = b.wear_coefficient;
-          spec.spec.vibration_scale = b.vibration_scale;
-        }
-    }
-    spec.radius_mm = spec.spec.tip_radius_mm;
-    spec.shaft_radius_mm = spec.spec.shaft_radius_mm;
-    spec.shaft_length_mm = spec.spec.shaft_length_mm;
-    return spec;
-  };
+  const auto readToolOf = [&](const cfg::Object& t) { return readTool(t, table); };
   // Without a "tool" the trainee holds the probe, a blunt dissector that removes nothing.
   static constexpr std::string_view kProbeOnly = R"({"kind": "probe"})";
   const cfg::Json probe_only = cfg::Json::parse(kProbeOnly);
-  const ToolSpec first = readTool(top.has("tool") ? top.child("tool", kToolKeys) : cfg::Object(probe_only, path, "tool", kToolKeys));
+  const ToolSpec first = readToolOf(top.has("tool") ? top.child("tool", kToolKeys) : cfg::Object(probe_only, path, "tool", kToolKeys));
   s.tool = first.kind;
   s.tool_radius_mm = first.radius_mm;
   s.tool_shaft_radius_mm = first.shaft_radius_mm;
@@ -278,7 +313,7 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
   if (top.has("tools")) {
     const cfg::Json& more = top.array("tools", 1, "a non-empty array of tools like \"tool\"");
     if (more.size() + 1 > kMaxTools) top.fail("tools", "at most " + std::to_string(kMaxTools - 1) + " besides \"tool\"");
-    for (size_t i = 0; i < more.size(); ++i) s.tools.push_back(readTool(top.element("tools", i, kToolKeys)));
+    for (size_t i = 0; i < more.size(); ++i) s.tools.push_back(readToolOf(top.element("tools", i, kToolKeys)));
   }
   const cfg::Json& variants = top.array("variants", 1, "a non-empty array");
   std::optional<Variant> chosen;
@@ -296,26 +331,7 @@ Scenario parseScenario(std::string_view text, const std::string& path, const std
   s.probe_script = chosen->probe_script;
   s.microscope = chosen->microscope;
   s.supervisor = chosen->supervisor;
-  // The operating field: what the scenario says, the vessel's lumen from the vessel it draws.
-  FieldConfig& f = s.bleeding;
-  if (chosen->vessel) f.vessel_radius_mm = chosen->vessel->radius_mm;
-  if (top.has("bleeding")) {
-    const cfg::Object b = top.child("bleeding", kBleedingKeys);
-    f.enabled = b.flag("enabled", f.enabled);
-    if (b.has("gravity")) {
-      const glm::dvec3 g = b.vec3("gravity", -1.0, 1.0);
-      if (!(glm::length(g) > 0.1)) b.fail("gravity", "a direction is needed: [x, y, z], not all zero");
-      f.gravity = glm::normalize(g);
-    }
-    const double hz = b.number("step_hz", 30.0, 1000.0, 50.0);
-    f.step_ticks = std::max(1, int(std::lround(1000.0 / hz)));
-    f.irrigation_ml_per_s = b.number("irrigation_ml_per_s", 0.0, 100.0, f.irrigation_ml_per_s);
-    f.reach_mm = b.number("reach_mm", 0.0, 20.0, f.reach_mm);
-    f.merge_mm = b.number("merge_mm", 0.0, 100.0, f.merge_mm);
-    f.vessel_radius_mm = b.number("vessel_radius_mm", 0.05, 20.0, f.vessel_radius_mm);
-  }
-  for (size_t i = 0; i < s.tools.size() && i < f.tools.size(); ++i)
-    f.tools[i] = {s.tools[i].spec.tip_radius_mm, s.tools[i].spec.blood_suction_ml_per_s, s.tools[i].spec.coagulate_s};
+  readBleeding(top, *chosen, s);
   return s;
 }
 
