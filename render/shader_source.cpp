@@ -1,7 +1,5 @@
 #include "render/shader_source.h"
 
-#include <regex>
-
 namespace microsim::shaders {
 namespace {
 constexpr const char* kDefineNames[Variant::kFlagCount] = {"MS_SHADING", "MS_PREINT", "MS_LABELS", "MS_LOD", "MS_PAGED"};
@@ -27,19 +25,47 @@ std::string assemble(const Stage& s, Lines lines) {
   return out;
 }
 
+namespace {
+// The digits at log[i...], their value in n; the index after them (i where none).
+size_t digits(const std::string& log, size_t i, size_t& n) {
+  n = 0;
+  size_t j = i;
+  while (j < log.size() && log[j] >= '0' && log[j] <= '9' && j - i < 9) n = n * 10 + size_t(log[j++] - '0');
+  return j;
+}
+}  // namespace
+
 std::string nameLines(const std::string& log, const Stage& s) {
-  static const std::regex ref(R"((^|\n|\s)(\d+)(?::(\d+)\(\d+\)|\((\d+)\)))");
   std::string out;
-  auto it = log.cbegin();
-  for (std::sregex_iterator m(log.begin(), log.end(), ref), end; m != end; ++m) {
-    const size_t n = std::stoul((*m)[2].str());
-    out.append(it, log.cbegin() + m->position());
-    const std::string line = (*m)[3].matched ? (*m)[3].str() : (*m)[4].str();
-    out += (*m)[1].str();
-    out += n < s.files.size() ? std::string(embedded(s.files[n]).path) + ":" + line : m->str().substr((*m)[1].length());
-    it = log.cbegin() + m->position() + m->length();
+  out.reserve(log.size() + 64);
+  size_t i = 0;
+  while (i < log.size()) {
+    const bool at_start = i == 0 || log[i - 1] == '\n' || log[i - 1] == ' ' || log[i - 1] == '\t';
+    size_t n = 0, line = 0, col = 0;
+    const size_t a = at_start ? digits(log, i, n) : i;
+    if (a > i && n < s.files.size() && a < log.size()) {
+      const std::string path = embedded(s.files[n]).path;
+      if (log[a] == ':') {  // Mesa: N:LINE(COLUMN)
+        const size_t b = digits(log, a + 1, line);
+        if (b > a + 1 && b < log.size() && log[b] == '(') {
+          const size_t c = digits(log, b + 1, col);
+          if (c > b + 1 && c < log.size() && log[c] == ')') {
+            out += path + ":" + std::to_string(line);
+            i = c + 1;
+            continue;
+          }
+        }
+      } else if (log[a] == '(') {  // NVIDIA: N(LINE)
+        const size_t b = digits(log, a + 1, line);
+        if (b > a + 1 && b < log.size() && log[b] == ')') {
+          out += path + ":" + std::to_string(line);
+          i = b + 1;
+          continue;
+        }
+      }
+    }
+    out += log[i++];
   }
-  out.append(it, log.cend());
   return out;
 }
 
