@@ -310,7 +310,7 @@ TEST(Replay, ATenSecondDiskStallDropsRecordingTicksButNoCut) {
   SimOptions o = sc.recordedRun("stalled.h5");
   o.loop_script = true;
   o.seconds = 13.0;
-  o.record_stall_until_ns = &stall;
+  o.test.record_stall_until_ns = &stall;
   bool armed = false;
   o.on_progress = [&](const LiveFigures&) {
     if (!armed) stall.store(monotonicNs() + 10'000'000'000);

@@ -269,7 +269,7 @@ TEST(Simulator, NoEditIsLostAcrossATenSecondRenderStall) {
   SimOptions o = headless(g.path);
   o.seconds = 12.0;
   o.loop_script = true;
-  o.stall_until_ns = &stall;
+  o.test.render_stall_until_ns = &stall;
   bool armed = false;
   o.on_progress = [&](const LiveFigures& f) {
     if (!armed && f.seconds >= 0.9) {  // from about 1 s: the render thread sleeps for 10 s
@@ -359,7 +359,7 @@ TEST(Simulator, TheScenariosGpioPanelGatesCutsTicksAndSignalsFaults) {
   for (const bool pressed : {false, true}) {
     std::map<std::string, std::shared_ptr<FakeGpioLine>> lines;
     SimOptions o = headless(g.path);
-    o.open_gpio_line = [&](const GpioLineSpec& l, bool output) -> std::unique_ptr<GpioLine> {
+    o.test.open_gpio_line = [&](const GpioLineSpec& l, bool output) -> std::unique_ptr<GpioLine> {
       auto f = std::make_shared<FakeGpioLine>();
       if (l.name == "FOOT") f->value = pressed ? 1 : 0;
       EXPECT_EQ(output, l.name != "FOOT") << l.describe();
@@ -634,7 +634,7 @@ TEST(Controls, TheMicroscopesGpioPedalsZoomAndFocus) {
   std::map<std::string, std::shared_ptr<FakeGpioLine>> lines;
   SimOptions o = headless(g.path);
   o.seconds = 4.0;  // frame 14 and after, on a loaded machine too
-  o.open_gpio_line = [&](const GpioLineSpec& l, bool output) -> std::unique_ptr<GpioLine> {
+  o.test.open_gpio_line = [&](const GpioLineSpec& l, bool output) -> std::unique_ptr<GpioLine> {
     EXPECT_FALSE(output);
     auto f = std::make_shared<FakeGpioLine>();
     lines[l.name] = f;

@@ -7,6 +7,9 @@ add_library(sim STATIC
   view_setup.cpp
   render_loop.cpp
   simulator.cpp
+  session.cpp
+  session_devices.cpp
+  session_meta.cpp
   blackbox_dump.cpp
   replay.cpp
   replay_player.cpp

@@ -44,238 +44,315 @@ struct Keys {
   }
 };
 
+// One replay: the recording, the view's copy and the replay thread's haptic loop.
+// Main thread, but for replayThread() and what it calls (the replay thread).
+class Player {
+ public:
+  Player(const std::string& path, const ReplayPlayerOptions& opts);
+  ReplayPlayerResult run();
+
+ private:
+  void makeSound();
+  void begin();
+  // The replay thread.
+  void replayThread();
+  bool takeSeek();
+  bool waitForDue(double s);
+  void stepTick(const SessionTick& t);
+  // The main thread, once a frame.
+  bool onFrame();
+  void takeKeys();
+  std::string title() const;
+  void harvest();
+
+  const ReplayPlayerOptions& opts_;
+  const SessionRecording rec_;
+  ReplayStart st_;
+  const Llo pristine_;  // what a backward seek starts again from
+  Llo render_llo_;
+  ReplayControl own_ctl_;
+  ReplayControl& ctl_;
+  const double total_s_;
+  SceneBuffer buffer_;
+  const bool bleeding_;
+  LatestPicture<FieldVoxel> field_picture_;
+  std::unique_ptr<RenderLoop> render_;
+
+  // The replay thread's state; read by the main thread only after join.
+  RecordedDevice device_;
+  const HapticConfig hc_;
+  std::unique_ptr<Llo> work_;
+  std::unique_ptr<HapticLoop> loop_;
+  std::unique_ptr<MetricsAccumulator> metrics_;
+  std::unique_ptr<OperatingField> field_;
+  uint64_t pictures_ = 0;  // published: the count, so that a new field's pictures are always newer
+  uint64_t differing_ = 0;
+  int64_t first_difference_ = -1;
+  // Where the replay thread is and how it is paced.
+  struct Pace {
+    size_t i = 0;             // the next tick
+    double target_s = -1.0;   // running at full speed up to here
+    double anchor_s = 0.0, speed = 1.0;
+    Clock::time_point anchor_wall;
+    bool was_paused = false;
+    void reanchor(double s) {
+      anchor_s = s;
+      anchor_wall = Clock::now();
+    }
+  } pace_;
+  // The session's sound, as the replayed steps make it (the window only); silent while
+  // paused and at the end.
+  LatestValue<SoundParams> sound_params_;
+  LatestValue<double> vessel_mm_;  // the tip's distance to the vessel, from the replay thread: the proximity tone
+  uint32_t critical_mask_ = 0;
+  std::unique_ptr<SoundThread> sound_;
+
+  ReplayPlayerResult out_;
+  std::atomic<int> reset_{kNoReset};
+  std::atomic<bool> stop_{false};
+  Keys keys_;
+  int frames_after_end_ = 0;
+};
+
+Player::Player(const std::string& path, const ReplayPlayerOptions& opts)
+    : opts_(opts),
+      rec_(readSession(path)),
+      st_(replayStartOf(rec_, path)),
+      pristine_(st_.llo),
+      render_llo_(st_.llo),
+      ctl_(opts.control ? *opts.control : own_ctl_),
+      total_s_(rec_.ticks.empty() ? 0.0 : double(rec_.ticks.back().time_ns) * 1e-9),
+      bleeding_(st_.scenario.bleeding.enabled),
+      device_(rec_.meta),
+      hc_(replayConfigFor(rec_.meta, st_)) {
+  ctl_.speed.store(opts.speed);
+  ctl_.finished.store(false);
+  if (opts.from_s > 0.0) ctl_.seek_s.store(opts.from_s);
+  RenderLoopConfig rc = sceneRenderConfig(st_.scenario, render_llo_.meta(), opts.headless, Lighting{.on = true});
+  rc.reset_llo = &pristine_;  // a recorded reset puts the view back here
+  // The operating field, stepped on the replay thread from the same records: the blood
+  // as the session had it, in the view.
+  if (bleeding_) {
+    buffer_.enableField();
+    rc.field = &field_picture_;
+  }
+  render_ = std::make_unique<RenderLoop>(render_llo_, st_.tissues, buffer_, rc);
+  for (int l = 1; l < kMetricLabels; ++l)
+    if (st_.tissues[uint8_t(l)].critical) critical_mask_ |= labelBit(uint8_t(l));
+  makeSound();
+  begin();
+}
+
+void Player::makeSound() {
+  if (opts_.headless || !opts_.audio) return;
+  SoundSettings ss;
+  ss.synth = st_.scenario.audio;
+  ss.live = true;
+  ss.alsoft_conf = configPath("alsoft.conf");
+  ss.warn_distance_mm = st_.scenario.warn_distance_mm;
+  sound_ = std::make_unique<SoundThread>(ss, sound_params_, vessel_mm_);
+}
+
+// A fresh haptic loop over a fresh copy of the scan: the replay from its first tick.
+void Player::begin() {
+  loop_.reset();
+  work_ = std::make_unique<Llo>(pristine_);
+  loop_ = std::make_unique<HapticLoop>(device_, *work_, st_.tissues, buffer_, hc_);
+  loop_->recordInto(nullptr, rec_.meta.start_monotonic_ns);
+  loop_->resetFrom(&pristine_);
+  const glm::dvec3 sp = pristine_.meta().spacing_mm;
+  metrics_ = std::make_unique<MetricsAccumulator>(st_.tissues, st_.initial, sp.x * sp.y * sp.z, st_.scenario.scoring);
+  loop_->measureInto(metrics_.get());
+  if (sound_) loop_->publishSoundInto(&sound_params_, rec_.meta.start_monotonic_ns);
+  if (bleeding_) {
+    CutRecord stale;
+    while (buffer_.consumeFromField(stale)) {
+    }
+    field_ = std::make_unique<OperatingField>(pristine_, st_.tissues, fieldConfigFor(st_.scenario, rec_.meta.period_ns),
+                                              st_.scenario.spare_bricks);
+    field_picture_.publish(field_->picture(), ++pictures_);
+  }
+}
+
+ReplayPlayerResult Player::run() {
+  if (sound_) sound_->start();
+  pace_.speed = ctl_.speed.load();
+  pace_.anchor_wall = Clock::now();
+  std::thread replayer([this] { replayThread(); });
+  try {
+    render_->run([this] { return onFrame(); });
+  } catch (...) {
+    stop_.store(true);
+    replayer.join();
+    throw;
+  }
+  stop_.store(true);
+  replayer.join();
+  if (sound_) sound_->stop();
+  render_->drain();
+  harvest();
+  return std::move(out_);
+}
+
+void Player::replayThread() {
+  while (!stop_.load()) {
+    if (!takeSeek()) break;
+    if (pace_.i >= rec_.ticks.size()) {
+      if (sound_ && !ctl_.finished.load()) sound_params_.publish(SoundParams{});
+      ctl_.finished.store(true);
+      std::this_thread::sleep_for(kIdle);
+      continue;
+    }
+    const SessionTick& t = rec_.ticks[pace_.i];
+    if (!waitForDue(double(t.time_ns) * 1e-9)) continue;
+    stepTick(t);
+  }
+}
+
+// A seek asked for: forward runs at full speed up to it, back starts again from the
+// first tick once the main thread has put the view back. False when told to stop.
+bool Player::takeSeek() {
+  // Not finished from the moment a seek is taken, so that the main thread never sees
+  // "finished, nothing asked" in between.
+  double seek = -1.0;
+  if (ctl_.seek_s.load() >= 0.0) {
+    ctl_.finished.store(false);
+    seek = ctl_.seek_s.exchange(-1.0);
+  }
+  if (seek < 0.0) return true;
+  const double to = std::min(seek, total_s_);
+  if (pace_.i > 0 && to * 1e9 < double(rec_.ticks[pace_.i - 1].time_ns)) {
+    reset_.store(kResetAsked);
+    while (!stop_.load() && reset_.load() != kResetDone) std::this_thread::sleep_for(kIdle);
+    reset_.store(kNoReset);
+    if (stop_.load()) return false;
+    begin();
+    pace_.i = 0;
+    out_.seeks_back++;
+  } else {
+    out_.seeks_forward++;
+  }
+  pace_.target_s = to;
+  ctl_.finished.store(false);
+  return true;
+}
+
+// Whether the tick at session time s is due: at once while seeking, else at its time
+// on the paced clock (paused: never). Sleeps at most kIdle.
+bool Player::waitForDue(double s) {
+  if (pace_.target_s >= 0.0 && s < pace_.target_s) return true;
+  if (pace_.target_s >= 0.0) {
+    pace_.target_s = -1.0;
+    pace_.reanchor(s);
+  }
+  const bool paused = ctl_.paused.load();
+  const double want = std::clamp(ctl_.speed.load(), kMinSpeed, kMaxSpeed);
+  if (paused || paused != pace_.was_paused || want != pace_.speed) {
+    pace_.was_paused = paused;
+    pace_.speed = want;
+    pace_.reanchor(s);
+    if (paused) {
+      if (sound_) sound_params_.publish(SoundParams{});
+      std::this_thread::sleep_for(kIdle);
+      return false;
+    }
+  }
+  const auto due = pace_.anchor_wall + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>((s - pace_.anchor_s) / pace_.speed));
+  if (Clock::now() >= due) return true;
+  std::this_thread::sleep_until(std::min(due, Clock::now() + kIdle));
+  return false;
+}
+
+void Player::stepTick(const SessionTick& t) {
+  // The render loop must take every cut: wait for room (this is not the haptic thread).
+  while (!stop_.load() && !buffer_.hasRoomFromHaptic()) std::this_thread::sleep_for(kIdle);
+  SessionTick o;
+  loop_->step(inputOf(t, rec_.meta), 0, &o);
+  // The proximity tone's distance, as the live session measured it, 50 times a second.
+  if (sound_ && critical_mask_ && t.tick % 20 == 0)
+    vessel_mm_.publish(distanceToLabels(*work_, glm::dvec3(o.tool_mm[0], o.tool_mm[1], o.tool_mm[2]), critical_mask_,
+                                        2.0 * st_.scenario.warn_distance_mm + 1.0));
+  if (field_) {
+    CutRecord r;
+    while (buffer_.consumeFromField(r)) {
+      field_->apply(r);
+      if (r.kind == CutRecord::kField) field_picture_.publish(field_->picture(), ++pictures_);
+    }
+  }
+  if (!sameOutputs(o, t)) {
+    if (first_difference_ < 0) first_difference_ = int64_t(t.tick);
+    differing_++;
+  }
+  ctl_.position_s.store(double(t.time_ns) * 1e-9);
+  ++pace_.i;
+}
+
+bool Player::onFrame() {
+  takeKeys();
+  if (opts_.on_frame) opts_.on_frame(ctl_);
+  if (reset_.load() == kResetAsked) {
+    render_->drain();  // the old run's last cuts, then back to the start
+    render_->resetTo(pristine_);
+    reset_.store(kResetDone);
+  }
+  render_->setTitle(title());
+  out_.frames++;
+  // At the end: one more frame takes the last cuts; a window may stay open.
+  const bool done = ctl_.finished.load() && ctl_.seek_s.load() < 0.0 && reset_.load() == kNoReset;
+  if (done && (opts_.headless || opts_.exit_at_end)) return frames_after_end_++ < 1;
+  frames_after_end_ = 0;
+  return true;
+}
+
+// The keys drive the same controls a test does.
+void Player::takeKeys() {
+  const RenderLoop& r = *render_;
+  if (keys_.pressed(r, LoopKey::kSpace)) ctl_.paused.store(!ctl_.paused.load());
+  if (keys_.pressed(r, LoopKey::kPlus)) ctl_.speed.store(std::min(kMaxSpeed, ctl_.speed.load() * 2.0));
+  if (keys_.pressed(r, LoopKey::kMinus)) ctl_.speed.store(std::max(kMinSpeed, ctl_.speed.load() / 2.0));
+  if (keys_.pressed(r, LoopKey::kRight)) ctl_.seek_s.store(ctl_.position_s.load() + kStepSeconds);
+  if (keys_.pressed(r, LoopKey::kLeft)) ctl_.seek_s.store(std::max(0.0, ctl_.position_s.load() - kStepSeconds));
+  if (keys_.pressed(r, LoopKey::kHome)) ctl_.seek_s.store(0.0);
+  if (keys_.pressed(r, LoopKey::kN)) {
+    const double now = ctl_.position_s.load();
+    for (const SessionEvent& e : rec_.events)
+      if (flagged(e) && double(e.time_ns) * 1e-9 > now + 1e-3) {
+        ctl_.seek_s.store(double(e.time_ns) * 1e-9);
+        break;
+      }
+  }
+}
+
+std::string Player::title() const {
+  char b[160];
+  std::snprintf(b, sizeof b, "microsim replay: %.1f / %.1f s at %gx%s   (space pause, +/- speed, </> 5 s, N next event)",
+                ctl_.position_s.load(), total_s_, ctl_.speed.load(), ctl_.paused.load() ? ", paused" : "");
+  return std::string(b);
+}
+
+void Player::harvest() {
+  ReplayResult& r = out_.replay;
+  r.meta = rec_.meta;
+  r.recorded = rec_.summary;
+  r.recorded_ticks = rec_.ticks.size();
+  r.events = rec_.events;
+  r.ticks_differing = differing_;
+  r.first_difference_tick = first_difference_;
+  for (size_t i = 0; i < rec_.ticks.size(); ++i)
+    if (i == 0 ? rec_.ticks[i].tick != 0 : rec_.ticks[i].tick != rec_.ticks[i - 1].tick + 1) r.gaps++;
+  finishReplay(r, *loop_, *metrics_, st_, *work_, loop_->stats().edits_made);
+  if (field_) finishReplayField(r, *field_, st_.scenario.scoring);
+  out_.render_llo_checksum = lloChecksum(render_llo_);
+}
+
 }  // namespace
 
 ReplayPlayerResult playReplay(const std::string& path, const ReplayPlayerOptions& opts) {
   if (!(opts.speed >= kMinSpeed && opts.speed <= kMaxSpeed)) throw InputError("--speed", "must be in 0.25..8");
   if (!(opts.from_s >= 0.0)) throw InputError("--from", "must be a time in seconds, 0 or more");
-  const SessionRecording rec = readSession(path);
-  ReplayStart st = replayStartOf(rec, path);
-  const Llo pristine = st.llo;  // what a backward seek starts again from
-  Llo render_llo = st.llo;
-  ReplayControl own;
-  ReplayControl& ctl = opts.control ? *opts.control : own;
-  ctl.speed.store(opts.speed);
-  ctl.finished.store(false);
-  if (opts.from_s > 0.0) ctl.seek_s.store(opts.from_s);
-  const double total_s = rec.ticks.empty() ? 0.0 : double(rec.ticks.back().time_ns) * 1e-9;
-
-  SceneBuffer buffer;
-  RenderLoopConfig rc = sceneRenderConfig(st.scenario, render_llo.meta(), opts.headless, Lighting{.on = true});
-  rc.reset_llo = &pristine;  // a recorded reset puts the view back here
-  // The operating field, stepped on the replay thread from the same records: the blood
-  // as the session had it, in the view.
-  const bool bleeding = st.scenario.bleeding.enabled;
-  LatestPicture<FieldVoxel> field_picture;
-  if (bleeding) {
-    buffer.enableField();
-    rc.field = &field_picture;
-  }
-  RenderLoop render(render_llo, st.tissues, buffer, rc);
-
-  // The replay thread's state; read by the main thread only after join.
-  RecordedDevice device(rec.meta);
-  const HapticConfig hc = replayConfigFor(rec.meta, st);
-  const glm::dvec3 sp = pristine.meta().spacing_mm;
-  std::unique_ptr<Llo> work;
-  std::unique_ptr<HapticLoop> loop;
-  std::unique_ptr<MetricsAccumulator> metrics;
-  std::unique_ptr<OperatingField> field;
-  uint64_t pictures = 0;  // published: the count, so that a new field's pictures are always newer
-  // The session's sound, as the replayed steps make it (the window only); silent while
-  // paused and at the end.
-  LatestValue<SoundParams> sound_params;
-  LatestValue<double> vessel_mm;  // the tip's distance to the vessel, from the replay thread: the proximity tone
-  uint32_t critical_mask = 0;
-  for (int l = 1; l < kMetricLabels; ++l)
-    if (st.tissues[uint8_t(l)].critical) critical_mask |= labelBit(uint8_t(l));
-  const double warn_mm = st.scenario.warn_distance_mm;
-  std::unique_ptr<SoundThread> sound;
-  if (!opts.headless && opts.audio) {
-    SoundSettings ss;
-    ss.synth = st.scenario.audio;
-    ss.live = true;
-    ss.alsoft_conf = configPath("alsoft.conf");
-    ss.warn_distance_mm = st.scenario.warn_distance_mm;
-    sound = std::make_unique<SoundThread>(ss, sound_params, vessel_mm);
-  }
-  auto begin = [&] {
-    loop.reset();
-    work = std::make_unique<Llo>(pristine);
-    loop = std::make_unique<HapticLoop>(device, *work, st.tissues, buffer, hc);
-    loop->recordInto(nullptr, rec.meta.start_monotonic_ns);
-    loop->resetFrom(&pristine);
-    metrics = std::make_unique<MetricsAccumulator>(st.tissues, st.initial, sp.x * sp.y * sp.z, st.scenario.scoring);
-    loop->measureInto(metrics.get());
-    if (sound) loop->publishSoundInto(&sound_params, rec.meta.start_monotonic_ns);
-    if (bleeding) {
-      CutRecord stale;
-      while (buffer.consumeFromField(stale)) {
-      }
-      field = std::make_unique<OperatingField>(pristine, st.tissues, fieldConfigFor(st.scenario, rec.meta.period_ns),
-                                               st.scenario.spare_bricks);
-      field_picture.publish(field->picture(), ++pictures);
-    }
-  };
-  begin();
-  if (sound) sound->start();
-
-  ReplayPlayerResult out;
-  std::atomic<int> reset{kNoReset};
-  std::atomic<bool> stop{false};
-  uint64_t differing = 0;
-  int64_t first_difference = -1;
-  std::thread replayer([&] {
-    size_t i = 0;
-    double target_s = -1.0;  // running at full speed up to here
-    double anchor_s = 0.0, speed = ctl.speed.load();
-    Clock::time_point anchor_wall = Clock::now();
-    bool was_paused = false;
-    auto reanchor = [&](double s) {
-      anchor_s = s;
-      anchor_wall = Clock::now();
-    };
-    while (!stop.load()) {
-      // Not finished from the moment a seek is taken, so that the main thread never
-      // sees "finished, nothing asked" in between.
-      double seek = -1.0;
-      if (ctl.seek_s.load() >= 0.0) {
-        ctl.finished.store(false);
-        seek = ctl.seek_s.exchange(-1.0);
-      }
-      if (seek >= 0.0) {
-        const double to = std::min(seek, total_s);
-        if (i > 0 && to * 1e9 < double(rec.ticks[i - 1].time_ns)) {
-          reset.store(kResetAsked);
-          while (!stop.load() && reset.load() != kResetDone) std::this_thread::sleep_for(kIdle);
-          reset.store(kNoReset);
-          if (stop.load()) break;
-          begin();
-          i = 0;
-          out.seeks_back++;
-        } else {
-          out.seeks_forward++;
-        }
-        target_s = to;
-        ctl.finished.store(false);
-      }
-      if (i >= rec.ticks.size()) {
-        if (sound && !ctl.finished.load()) sound_params.publish(SoundParams{});
-        ctl.finished.store(true);
-        std::this_thread::sleep_for(kIdle);
-        continue;
-      }
-      const SessionTick& t = rec.ticks[i];
-      const double s = double(t.time_ns) * 1e-9;
-      const bool fast = target_s >= 0.0 && s < target_s;
-      if (!fast) {
-        if (target_s >= 0.0) {
-          target_s = -1.0;
-          reanchor(s);
-        }
-        const bool paused = ctl.paused.load();
-        const double want = std::clamp(ctl.speed.load(), kMinSpeed, kMaxSpeed);
-        if (paused || paused != was_paused || want != speed) {
-          was_paused = paused;
-          speed = want;
-          reanchor(s);
-          if (paused) {
-            if (sound) sound_params.publish(SoundParams{});
-            std::this_thread::sleep_for(kIdle);
-            continue;
-          }
-        }
-        const auto due = anchor_wall + std::chrono::duration_cast<Clock::duration>(
-                                           std::chrono::duration<double>((s - anchor_s) / speed));
-        if (Clock::now() < due) {
-          std::this_thread::sleep_until(std::min(due, Clock::now() + kIdle));
-          continue;
-        }
-      }
-      // The render loop must take every cut: wait for room (this is not the haptic thread).
-      while (!stop.load() && !buffer.hasRoomFromHaptic()) std::this_thread::sleep_for(kIdle);
-      SessionTick o;
-      loop->step(inputOf(t, rec.meta), 0, &o);
-      // The proximity tone's distance, as the live session measured it, 50 times a second.
-      if (sound && critical_mask && t.tick % 20 == 0)
-        vessel_mm.publish(distanceToLabels(*work, glm::dvec3(o.tool_mm[0], o.tool_mm[1], o.tool_mm[2]), critical_mask,
-                                           2.0 * warn_mm + 1.0));
-      if (field) {
-        CutRecord r;
-        while (buffer.consumeFromField(r)) {
-          field->apply(r);
-          if (r.kind == CutRecord::kField) field_picture.publish(field->picture(), ++pictures);
-        }
-      }
-      if (!sameOutputs(o, t)) {
-        if (first_difference < 0) first_difference = int64_t(t.tick);
-        differing++;
-      }
-      ctl.position_s.store(s);
-      ++i;
-    }
-  });
-
-  Keys keys;
-  int frames_after_end = 0;
-  auto titleFor = [&] {
-    char b[160];
-    std::snprintf(b, sizeof b, "microsim replay: %.1f / %.1f s at %gx%s   (space pause, +/- speed, </> 5 s, N next event)",
-                  ctl.position_s.load(), total_s, ctl.speed.load(), ctl.paused.load() ? ", paused" : "");
-    return std::string(b);
-  };
-  try {
-    render.run([&] {
-      // The keys drive the same controls a test does.
-      if (keys.pressed(render, LoopKey::kSpace)) ctl.paused.store(!ctl.paused.load());
-      if (keys.pressed(render, LoopKey::kPlus)) ctl.speed.store(std::min(kMaxSpeed, ctl.speed.load() * 2.0));
-      if (keys.pressed(render, LoopKey::kMinus)) ctl.speed.store(std::max(kMinSpeed, ctl.speed.load() / 2.0));
-      if (keys.pressed(render, LoopKey::kRight)) ctl.seek_s.store(ctl.position_s.load() + kStepSeconds);
-      if (keys.pressed(render, LoopKey::kLeft)) ctl.seek_s.store(std::max(0.0, ctl.position_s.load() - kStepSeconds));
-      if (keys.pressed(render, LoopKey::kHome)) ctl.seek_s.store(0.0);
-      if (keys.pressed(render, LoopKey::kN)) {
-        const double now = ctl.position_s.load();
-        for (const SessionEvent& e : rec.events)
-          if (flagged(e) && double(e.time_ns) * 1e-9 > now + 1e-3) {
-            ctl.seek_s.store(double(e.time_ns) * 1e-9);
-            break;
-          }
-      }
-      if (opts.on_frame) opts.on_frame(ctl);
-      if (reset.load() == kResetAsked) {
-        render.drain();  // the old run's last cuts, then back to the start
-        render.resetTo(pristine);
-        reset.store(kResetDone);
-      }
-      render.setTitle(titleFor());
-      out.frames++;
-      // At the end: one more frame takes the last cuts; a window may stay open.
-      const bool done = ctl.finished.load() && ctl.seek_s.load() < 0.0 && reset.load() == kNoReset;
-      if (done && (opts.headless || opts.exit_at_end)) return frames_after_end++ < 1;
-      frames_after_end = 0;
-      return true;
-    });
-  } catch (...) {
-    stop.store(true);
-    replayer.join();
-    throw;
-  }
-  stop.store(true);
-  replayer.join();
-  if (sound) sound->stop();
-  render.drain();
-  out.replay.meta = rec.meta;
-  out.replay.recorded = rec.summary;
-  out.replay.recorded_ticks = rec.ticks.size();
-  out.replay.events = rec.events;
-  out.replay.ticks_differing = differing;
-  out.replay.first_difference_tick = first_difference;
-  for (size_t i = 0; i < rec.ticks.size(); ++i)
-    if (i == 0 ? rec.ticks[i].tick != 0 : rec.ticks[i].tick != rec.ticks[i - 1].tick + 1) out.replay.gaps++;
-  finishReplay(out.replay, *loop, *metrics, st, *work, loop->stats().edits_made);
-  if (field) finishReplayField(out.replay, *field, st.scenario.scoring);
-  out.render_llo_checksum = lloChecksum(render_llo);
-  return out;
+  Player player(path, opts);
+  return player.run();
 }
 
 }  // namespace microsim

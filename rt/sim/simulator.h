@@ -57,6 +57,13 @@ struct RecordingInfo {
 // Opens one GPIO line (output or input); the default asks libgpiod (openGpioLine).
 using GpioLineOpener = std::function<std::unique_ptr<GpioLine>(const GpioLineSpec&, bool output)>;
 
+// What tests reach into a session with; empty in the program.
+struct SimTestHooks {
+  std::atomic<int64_t>* render_stall_until_ns = nullptr;  // stall the render thread until then (CLOCK_MONOTONIC)
+  std::atomic<int64_t>* record_stall_until_ns = nullptr;  // stall the recorder's writes until then
+  GpioLineOpener open_gpio_line;                          // open the scenario's GPIO lines (empty: libgpiod)
+};
+
 struct SimOptions {
   std::string scenario;           // scenario JSON
   std::string device = "sim";     // sim | mouse | hid | usb | falcon
@@ -76,19 +83,15 @@ struct SimOptions {
   int64_t spin_ns = 0;            // haptic clock: spin this long before each deadline
   int render_width = 0, render_height = 0;  // 0: the scenario's microscope size
   double texture_budget_mb = 0.0;  // the renderer's texture budget [MB]; 0: the scenario's
-  std::atomic<int64_t>* stall_until_ns = nullptr;  // tests: stall the render thread
   // Called about ten times a second on the main thread with the live figures.
   std::function<void(const LiveFigures&)> on_progress;
   // Where black-box dumps go (a device fault, the B key, SIGUSR1); "" is the current
   // folder. Each dump is also told to on_note (main thread), as it is written.
   std::string output_dir;
   std::function<void(const std::string&)> on_note;
-  // How the scenario's GPIO lines are opened: empty for libgpiod; tests give fakes.
-  GpioLineOpener open_gpio_line;
   // Record every haptic tick to this HDF5 file (rt/record/session_file.h); "" for none.
   std::string record_path;
   std::string trainee = "anonymous";  // kept in the recording's metadata
-  std::atomic<int64_t>* record_stall_until_ns = nullptr;  // tests: stall the recorder's writes
   SessionControl* control = nullptr;  // the console's switches; nullptr: the simulator's own
   // "Take over from here": go on live from the state this recording had reached at
   // take_over_at_s (its scenario, not `scenario`); the new recording names its origin.
@@ -116,6 +119,7 @@ struct SimOptions {
   std::string audio_out;
   // The microscope's picture at this session time [s], drawn afresh (SimResult::picture_at); < 0: none.
   double picture_at_s = -1.0;
+  SimTestHooks test;
 };
 
 
