@@ -10,6 +10,10 @@ add_library(rt STATIC
   thread_usage.cpp
   blackbox.cpp
   haptic_loop.cpp
+  session_tick.cpp
+  live_snapshot.cpp
+  tick_metrics.cpp
+  tool_display.cpp
   field_loop.cpp
 )
 target_include_directories(rt PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,9 +1,32 @@
 #include "rt/blackbox.h"
 
+#include <algorithm>
+#include <climits>
+
 #include <cstdio>
 #include <stdexcept>
 
+#include "rt/tick_outcome.h"
+
 namespace microsim {
+
+TickRecord blackBoxRecordOf(const TickOutcome& t) noexcept {
+  TickRecord r;
+  r.tick = t.tick;
+  r.time_ns = t.in->now_ns;
+  r.period_error_ns = t.period_error_ns;
+  r.work_ns = t.work_ns;
+  for (int a = 0; a < 3; ++a) {
+    r.device_scene_mm[a] = float(t.device_scene_mm[a]);
+    r.tool_scene_mm[a] = float(t.tool_scene_mm[a]);
+    r.force_scene_n[a] = float(t.force_scene_n[a]);
+  }
+  r.buttons = t.buttons;
+  r.io_status = uint8_t(t.io_status);
+  r.safe = t.safe ? 1 : 0;
+  r.cutting = t.cutting ? 1 : 0;
+  return r;
+}
 
 BlackBox::BlackBox(size_t capacity) : ring_(capacity > 0 ? capacity : 1) {}
 
@@ -30,8 +53,8 @@ void BlackBox::writeCsv(const std::string& path, const std::vector<TickRecord>& 
   for (const TickRecord& r : records)
     std::fprintf(f, "%llu,%lld,%.3f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%u,%u,%u,%u\n",
                  (unsigned long long)r.tick, (long long)r.time_ns, r.period_error_ns / 1000.0, r.work_ns / 1000.0,
-                 r.device_mm[0], r.device_mm[1], r.device_mm[2], r.proxy_mm[0], r.proxy_mm[1], r.proxy_mm[2],
-                 r.force_n[0], r.force_n[1], r.force_n[2], r.buttons, r.io_status, r.safe, r.cutting);
+                 r.device_scene_mm[0], r.device_scene_mm[1], r.device_scene_mm[2], r.tool_scene_mm[0], r.tool_scene_mm[1], r.tool_scene_mm[2],
+                 r.force_scene_n[0], r.force_scene_n[1], r.force_scene_n[2], r.buttons, r.io_status, r.safe, r.cutting);
   if (std::fclose(f) != 0) throw std::runtime_error(path + ": writing the black-box log failed");
 }
 

@@ -22,15 +22,19 @@ struct TickRecord {
   int64_t time_ns = 0;          // CLOCK_MONOTONIC at wake-up
   int32_t period_error_ns = 0;  // woke minus deadline
   int32_t work_ns = 0;          // time spent in the tick
-  float device_mm[3] = {};      // device position (scene frame)
-  float proxy_mm[3] = {};       // tool (proxy) position
-  float force_n[3] = {};        // force commanded (after clamping)
+  float device_scene_mm[3] = {};  // the device mapped into the scene
+  float tool_scene_mm[3] = {};    // the tool drawn (proxy)
+  float force_scene_n[3] = {};    // force commanded (after clamping)
   uint32_t buttons = 0;
   uint8_t io_status = 0;        // IoStatus of the read
   uint8_t safe = 0;             // 1: the probe was in its safe state
   uint8_t cutting = 0;
   uint8_t pad = 0;
 };
+
+// The tick as the black box keeps it, from its outcome (haptic thread; noexcept).
+struct TickOutcome;
+TickRecord blackBoxRecordOf(const TickOutcome& t) noexcept;
 
 class BlackBox {
  public:

@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <climits>
 #include <cmath>
+#include <stdexcept>
 
 #include "rt/alloc_count.h"
+#include "rt/tick_metrics.h"
+#include "rt/tool_display.h"
 #include "scene/fluid/field_config.h"
 
 namespace microsim {
@@ -44,9 +48,16 @@ void HapticLoop::takeUp(uint8_t tool) noexcept {
 
 HapticLoop::~HapticLoop() { stop(); }
 
+void HapticLoop::connect(const HapticSinks& sinks) {
+  if (thread_.joinable() || stats_.ticks > 0) throw std::logic_error("the haptic loop's sinks are given before its first tick");
+  sinks_ = sinks;
+}
+
 void HapticLoop::start() {
   if (thread_.joinable()) return;
-  if (!record_) session_start_ns_ = monotonicNs();  // the console's clock starts here
+  const int64_t now = monotonicNs();
+  if (sinks_.session_start_ns == 0) sinks_.session_start_ns = now;  // the console's clock starts here
+  if (sinks_.sound_start_ns == 0) sinks_.sound_start_ns = now;
   stop_.store(false);
   thread_ = std::thread([this] { run(); });
   while (!running_.load(std::memory_order_acquire)) std::this_thread::yield();
@@ -94,19 +105,19 @@ void HapticLoop::tick(int64_t now, int64_t dt_ns, int64_t period_error_ns) noexc
   in.tool = tool < cfg_.tools ? tool : 0;
   in.irrigate = irrigating_.load(std::memory_order_relaxed);
   // A reset waits for room to send its record, as a cut does.
-  in.reset = reset_source_ && in.edit_room && reset_requests_.load(std::memory_order_relaxed) != resets_done_;
+  in.reset = sinks_.reset_from && in.edit_room && reset_requests_.load(std::memory_order_relaxed) != resets_done_;
   if (in.reset) resets_done_++;
-  if (!record_) {
+  if (!sinks_.record) {
     step(in, io_ns, nullptr);
     return;
   }
   SessionTick rec;
   step(in, io_ns, &rec);
-  if (!record_->tryPush(rec)) record_dropped_.fetch_add(1, std::memory_order_relaxed);
+  if (!sinks_.record->tryPush(rec)) record_dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 
 void HapticLoop::reset(const TickInput& in) noexcept {
-  llo_.restoreFrom(*reset_source_);
+  llo_.restoreFrom(*sinks_.reset_from);
   material_.clear();
   // The removal counts go on: what was removed (and harmed) before a reset still counts.
   stats_.pool_full = false;
@@ -129,61 +140,58 @@ void HapticLoop::reset(const TickInput& in) noexcept {
   resets_done_live_.fetch_add(1, std::memory_order_relaxed);
 }
 
-void HapticLoop::publishLive(const glm::dvec3& force, const ContactResult& c, const TickInput& in) noexcept {
-  if (!live_ || stats_.ticks % uint64_t(live_every_) != 0) return;
-  LiveSnapshot s;
-  s.time_s = double(in.now_ns - session_start_ns_) * 1e-9;
-  s.force_n = glm::length(force);
-  for (int a = 0; a < 3; ++a) s.tool_mm[a] = last_proxy_mm_[a];
-  s.tissue = c.in_contact ? c.label : 0;
-  s.safe = safe_;
-  s.paused = in.paused;
-  s.clutch = clutched_;
-  s.cut_button = have_state_ && (state_.buttons & kButtonCut);
-  s.in_fault = in_fault_;
-  s.fault = in_fault_ ? last_fault_ : 0;
-  s.ticks = stats_.ticks;
-  s.overruns = overruns_live_;
-  for (uint64_t e : stats_.fault_episodes) s.fault_episodes += e;
-  s.edits = stats_.edits_made;
-  s.resets = resets_done_live_.load(std::memory_order_relaxed);
-  s.tool = in.tool;
-  s.drill_rpm = motor_.rpm(instrument(in.tool));
-  s.stalled = motor_.stalled();
-  if (metrics_) s.metrics = metrics_->total();
-  (void)live_->tryPush(s);
+void HapticLoop::publishLive(const TickOutcome& t) noexcept {
+  if (!sinks_.live || stats_.ticks % uint64_t(std::max(1, sinks_.live_every_ticks)) != 0) return;
+  LiveCounters n;
+  n.ticks = stats_.ticks;
+  n.overruns = overruns_live_;
+  for (uint64_t e : stats_.fault_episodes) n.fault_episodes += e;
+  n.edits = stats_.edits_made;
+  n.resets = resets_done_live_.load(std::memory_order_relaxed);
+  n.drill_rpm = motor_.rpm(instrument(t.tool));
+  n.stalled = motor_.stalled();
+  SessionMetrics total;
+  if (sinks_.metrics) {
+    total = sinks_.metrics->total();
+    n.metrics = &total;
+  }
+  (void)sinks_.live->tryPush(liveSnapshotOf(t, n));
 }
 
 void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noexcept {
   const int64_t now = in.now_ns;
-  const IoStatus st = applyReading(in);
-  const bool fault_began = updateSafety(st, in.paused);
-  if (in.reset && reset_source_) reset(in);  // before contact: the tool meets the restored scene
+  TickOutcome t;
+  t.in = &in;
+  t.tick = stats_.ticks;
+  t.session_ns = now - sinks_.session_start_ns;
+  t.period_error_ns = int32_t(std::clamp<int64_t>(in.period_error_ns, INT32_MIN, INT32_MAX));
+  t.io_status = applyReading(in);
+  t.fault_began = updateSafety(t.io_status, in.paused);
+  if (in.reset && sinks_.reset_from) reset(in);  // before contact: the tool meets the restored scene
   if (in.tool != tool_in_hand_) takeUp(in.tool);
 
   ContactResult c;
-  glm::dvec3 force(0.0), computed(0.0);
-  bool cutting = false, sent = false, switch_on = false;
-  CutRecord cut_rec;
+  bool switch_on = false;
   if (have_state_ && !safe_ && !clutched_) {
     c = contact_.update(state_.position_mm, state_.velocity_mm_s, toolAxis());
     last_proxy_mm_ = c.proxy_mm;
     if (c.gave_way) give_way_ticks_ = 50;  // soft tissue yielded: the force eases off
     switch_on = (state_.buttons & kButtonCut) && in.cut_enabled;
-    computed = shapeForce(c, in, switch_on);
+    t.contact_force_scene_n = shapeForce(c, in, switch_on);
     const double ramp = std::min(1.0, double(++since_recovery_) / double(std::max(1, cfg_.force_ramp_ticks)));
-    computed *= ramp;
-    force = clampForce(computed, probe_.capabilities().max_force_n);
-    cutting = switch_on && !stats_.pool_full;
-    if (cutting) sent = cut(c, in, cut_rec);
+    t.contact_force_scene_n *= ramp;
+    t.force_scene_n = clampForce(t.contact_force_scene_n, probe_.capabilities().max_force_n);
+    t.cutting = switch_on && !stats_.pool_full;
+    if (t.cutting) t.cut_sent = cut(c, in, t.cut);
     if (give_way_ticks_ > 0) give_way_ticks_--;
-    if (sent) give_way_ticks_ = 50;
+    if (t.cut_sent) give_way_ticks_ = 50;
   } else {
     motor_.step(instrument(in.tool), false, 0.0, double(in.dt_ns) * 1e-9);
     grasp_.release();
     last_force_ = glm::dvec3(0.0);
     ease_k_ = 0.0;
   }
+  const glm::dvec3& force = t.force_scene_n;
   // What the device did to the environment this tick: -F . v dt [N mm = mJ].
   stats_.passivity_j -= glm::dot(force, state_.velocity_mm_s) * double(in.dt_ns) * 1e-12;
   stats_.passivity_min_j = std::min(stats_.passivity_min_j, stats_.passivity_j);
@@ -193,87 +201,53 @@ void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noex
   io_ns += monotonicNs() - w0;
   stats_.io_us.add(double(io_ns) * 1e-3);
 
-  const ToolState ts = publishTool(c, force, now, in.tool);
+  fillOutcome(t, c);
+  buffer_.publishToolFromHaptic(toolStateOf(t));
   const int64_t end = monotonicNs();
   stats_.work_us.add(double(end - now) * 1e-3);
+  t.work_ns = int32_t(std::clamp<int64_t>(end - now, 0, INT32_MAX));
 
-  TickRecord rec;
-  rec.tick = stats_.ticks;
-  rec.time_ns = now;
-  rec.period_error_ns = int32_t(std::clamp<int64_t>(in.period_error_ns, INT32_MIN, INT32_MAX));
-  rec.work_ns = int32_t(std::clamp<int64_t>(end - now, 0, INT32_MAX));
-  for (int a = 0; a < 3; ++a) {
-    rec.device_mm[a] = float(ts.device_mm[a]);
-    rec.proxy_mm[a] = float(ts.proxy_mm[a]);
-    rec.force_n[a] = float(force[a]);
-  }
-  rec.buttons = state_.buttons;
-  rec.io_status = uint8_t(st);
-  rec.safe = ts.safe;
-  rec.cutting = cutting ? 1 : 0;
-  blackbox_.record(rec);
+  blackbox_.record(blackBoxRecordOf(t));
   // After recording, so that the dump ends with this tick: the start of a fault keeps
   // the ticks that led to it; a request (key, SIGUSR1) the ticks up to now.
-  if (fault_began) blackbox_.freezeFromHaptic(FreezeReason::kDeviceFault);
+  if (t.fault_began) blackbox_.freezeFromHaptic(FreezeReason::kDeviceFault);
   blackbox_.pollRequest();
-
-  if (metrics_) {
-    MetricSample m;
-    m.time_ns = now - session_start_ns_;
-    m.dt_ns = in.dt_ns;
-    for (int a = 0; a < 3; ++a) m.tool_mm[a] = ts.proxy_mm[a];
-    // A device that renders no force is measured by the force the contact computed.
-    m.force_n = glm::length(probe_.capabilities().has_force() ? force : computed);
-    m.tissue = c.in_contact ? c.label : 0;
-    m.cut_button = have_state_ && (state_.buttons & kButtonCut);
-    m.clutch = clutched_;
-    m.paused = in.paused;
-    m.safe = safe_;
-    metrics_->add(m, stats_.removed);
-  }
-  if (out) {
-    SessionTick& t = *out;
-    t.tick = stats_.ticks;
-    t.time_ns = now - session_start_ns_;
-    t.dt_ns = in.dt_ns;
-    t.period_error_ns = rec.period_error_ns;
-    t.work_ns = rec.work_ns;
-    t.device_sequence = in.reading.sequence;
-    for (int a = 0; a < 3; ++a) {
-      t.device_mm[a] = in.reading.position_mm[a];
-      t.device_velocity_mm_s[a] = in.reading.velocity_mm_s[a];
-      t.tool_mm[a] = ts.proxy_mm[a];
-      t.force_n[a] = force[a];
-      t.cut_centre_mm[a] = sent ? cut_rec.centre_mm[a] : 0.0f;
-    }
-    t.device_orientation[0] = in.reading.orientation.w;
-    t.device_orientation[1] = in.reading.orientation.x;
-    t.device_orientation[2] = in.reading.orientation.y;
-    t.device_orientation[3] = in.reading.orientation.z;
-    t.cut_radius_mm = sent ? cut_rec.radius_mm : 0.0f;
-    t.cut_sequence = sent ? cut_rec.sequence : 0;
-    t.buttons = in.reading.buttons;
-    t.read_status = uint8_t(in.read_status);
-    t.fault = in_fault_ ? last_fault_ : 0;
-    t.tissue = c.in_contact ? c.label : 0;
-    t.flags = uint8_t((safe_ ? kTickSafe : 0) | (cutting ? kTickCutting : 0) | (sent ? kTickCutSent : 0) |
-                      (in.edit_room ? kTickEditRoom : 0) | (in.paused ? kTickPaused : 0) |
-                      (in.cut_enabled ? kTickCutEnabled : 0) | (clutched_ ? kTickClutch : 0) |
-                      (c.in_contact ? kTickInContact : 0));
-    t.events = uint8_t((in.reset ? kTickReset : 0) | (in.irrigate ? kTickIrrigate : 0));
-    t.tool = in.tool;
-  }
+  if (sinks_.metrics) sinks_.metrics->add(metricSampleOf(t), stats_.removed);
+  if (out) *out = sessionTickOf(t);
   if (cfg_.field_step_ticks > 0 && stats_.ticks % uint64_t(cfg_.field_step_ticks) == 0) sendFieldStep(in, switch_on);
-  publishLive(force, c, in);
-  if (sound_) publishSound(force, c, in, switch_on);
+  publishLive(t);
+  if (sinks_.sound) publishSound(force, c, in, switch_on);
   stats_.ticks++;
   ticks_live_.store(stats_.ticks, std::memory_order_relaxed);
+}
+
+// The tool drawn and the tick's state, once the force is written.
+void HapticLoop::fillOutcome(TickOutcome& t, const ContactResult& c) const noexcept {
+  // The tool drawn: the proxy on the surface; where it stopped while the clutch is
+  // held; the device itself before the first report or in the safe state.
+  t.tool_scene_mm = clutched_ ? last_proxy_mm_ : (!have_state_ || safe_) ? state_.position_mm : c.proxy_mm;
+  // Its shaft: the contact's, held off bone where the device's axis turned into it.
+  t.axis_scene = (!have_state_ || safe_ || clutched_) ? toolAxis() : c.proxy_axis;
+  t.device_scene_mm = state_.position_mm;
+  t.device_has_force = probe_.capabilities().has_force();
+  t.buttons = state_.buttons;
+  t.safe = safe_;
+  t.in_fault = in_fault_;
+  t.clutch = clutched_;
+  t.paused = t.in->paused;
+  t.in_contact = c.in_contact;
+  t.cut_button = have_state_ && (state_.buttons & kButtonCut);
+  t.pool_full = stats_.pool_full;
+  t.tissue = c.in_contact ? c.label : 0;
+  t.fault = in_fault_ ? last_fault_ : 0;
+  t.last_fault = last_fault_;
+  t.tool = t.in->tool;
 }
 
 void HapticLoop::publishSound(const glm::dvec3& force, const ContactResult& c, const TickInput& in, bool switch_on) noexcept {
   const InstrumentSpec& spec = instrument(in.tool);
   SoundParams p;
-  p.time_ns = in.now_ns - sound_start_ns_;
+  p.time_ns = in.now_ns - sinks_.sound_start_ns;
   p.wall_ns = monotonicNs();
   p.drill_speed = motor_.speed();
   p.drill_rot_hz = spec.rpm / 60.0;
@@ -285,11 +259,11 @@ void HapticLoop::publishSound(const glm::dvec3& force, const ContactResult& c, c
   p.cut_hardness = h > 0.0 ? std::clamp(std::log10(h / 0.01) / std::log10(300.0 / 0.01), 0.0, 1.0) : 0.0;
   p.aspirator_on = switch_on && spec.law == InstrumentLaw::kAspirate;
   p.occlusion = p.aspirator_on && c.in_contact ? 1.0 : 0.0;
-  if (double f; sound_fluid_ && sound_fluid_->read(f)) fluid_last_ = f;
+  if (double f; sinks_.sound_fluid && sinks_.sound_fluid->read(f)) fluid_last_ = f;
   p.fluid = p.aspirator_on ? fluid_last_ : 0.0;
   const double limit = c.in_contact ? tissues_[c.label].force_limit_n : 0.0;
   p.over_limit = limit > 0.0 && glm::length(force) > limit;
-  sound_->publish(p);
+  sinks_.sound->publish(p);
 }
 
 IoStatus HapticLoop::applyReading(const TickInput& in) noexcept {
@@ -470,31 +444,6 @@ void HapticLoop::sendFieldStep(const TickInput& in, bool switch_on) noexcept {
   r.law = uint8_t((switch_on && !safe_ && !clutched_ ? kFieldSwitchOn : 0) | (irrigate ? kFieldIrrigate : 0));
   r.sequence = cut_sequence_;
   (void)buffer_.publishFieldFromHaptic(r);
-}
-
-ToolState HapticLoop::publishTool(const ContactResult& c, const glm::dvec3& force, int64_t now, uint8_t in_hand) noexcept {
-  ToolState ts;
-  // The tool drawn: the proxy on the surface; where it stopped while the clutch is
-  // held; the device itself before the first report or in the safe state.
-  const glm::dvec3 tool = clutched_ ? last_proxy_mm_ : (!have_state_ || safe_) ? state_.position_mm : c.proxy_mm;
-  // Its shaft: the contact's, held off bone where the device's axis turned into it.
-  const glm::dvec3 axis = (!have_state_ || safe_ || clutched_) ? toolAxis() : c.proxy_axis;
-  for (int a = 0; a < 3; ++a) {
-    ts.proxy_mm[a] = tool[a];
-    ts.device_mm[a] = state_.position_mm[a];
-    ts.force_n[a] = force[a];
-    ts.axis[a] = axis[a];
-  }
-  ts.tick = stats_.ticks;
-  ts.time_ns = now;
-  ts.buttons = state_.buttons;
-  ts.safe = safe_ ? 1 : 0;
-  ts.fault = last_fault_;
-  ts.pool_full = stats_.pool_full ? 1 : 0;
-  ts.in_contact = c.in_contact ? 1 : 0;
-  ts.tool = in_hand;
-  buffer_.publishToolFromHaptic(ts);
-  return ts;
 }
 
 Histogram runBareLoop(double seconds, int64_t period_ns, int64_t spin_ns, const RealtimeSettings& rt,

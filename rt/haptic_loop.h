@@ -19,6 +19,8 @@
 #include "rt/thread_usage.h"
 #include "rt/scene_buffer.h"
 #include "rt/session_tick.h"
+#include "rt/tick_outcome.h"
+#include "rt/live_snapshot.h"
 #include "rt/sound_params.h"
 #include "rt/spsc_ring.h"
 #include "scene/cutting.h"
@@ -80,40 +82,25 @@ struct HapticStats {
   double passivity_j = 0.0, passivity_min_j = 0.0;
 };
 
-// What a tick takes from outside the step: its time, the device's report as read,
-// and the switches other threads set. A recording keeps it (SessionTick), so that a
-// replay runs the same steps on the same inputs and ends bit for bit where the
-// session did.
-struct TickInput {
-  int64_t now_ns = 0, dt_ns = 0, period_error_ns = 0;
-  IoStatus read_status = IoStatus::kNoData;
-  ProbeState reading;      // valid when read_status is kOk
-  bool paused = false;     // console: the probe held safe, no contact, no cut
-  bool cut_enabled = true;
-  bool edit_room = true;   // the edit ring had room (a cut is never made that cannot be sent)
-  bool reset = false;      // console: put the scene back to the session's start first (resetFrom)
-  uint8_t tool = 0;        // the instrument in hand (HapticConfig's tools; T changes it)
-  bool irrigate = false;   // console: the rinse runs (as the irrigation pedal, kButtonIrrigate, does)
-};
-
-// What the console shows of the running session, from the haptic thread (plain data).
-struct LiveSnapshot {
-  double time_s = 0.0;             // the session's time
-  double force_n = 0.0;            // magnitude commanded
-  double tool_mm[3] = {};          // the tool tip (proxy), scene frame
-  uint8_t tissue = 0;              // in contact (0: none)
-  bool safe = false, paused = false, clutch = false, cut_button = false, in_fault = false;
-  uint8_t fault = 0;               // IoStatus of the fault in force
-  uint64_t ticks = 0, overruns = 0, fault_episodes = 0, edits = 0;
-  uint32_t resets = 0;
-  uint8_t tool = 0;                // the instrument in hand
-  double drill_rpm = 0.0;          // the drill's speed (0: not a drill, or stopped)
-  bool stalled = false;            // the drill stalled under too much force
-  SessionMetrics metrics;          // the whole session so far (since the last reset for removal)
-};
 
 // Where the haptic thread puts each tick for the recorder (rt/record/recorder.h).
 using SessionTickRing = SpscRing<SessionTick>;
+
+// Where a loop's ticks go, and what it reads besides the probe. Each pointer may be
+// null: that sink is off. Times are monotonicNs().
+struct HapticSinks {
+  int64_t session_start_ns = 0;  // the session's time counts from here (recording, metrics, console); 0: start()'s call
+  SessionTickRing* record = nullptr;  // every tick, for the recorder; when full the tick is dropped from it and counted
+  MetricsAccumulator* metrics = nullptr;  // every tick feeds these metrics (scene/metrics.h), read after stop()
+  const Llo* reset_from = nullptr;  // what a reset puts the LLO back to (llo.sameShape); none: requestReset() does nothing
+  SpscRing<LiveSnapshot>* live = nullptr;  // about every live_every_ticks a snapshot for the console (dropped when full)
+  int live_every_ticks = 20;
+  // Each tick, what the instruments sound like here (wait-free: the audio thread reads
+  // the newest, rt/audio/sound_thread.h), on a clock from sound_start_ns (0: start()'s call).
+  LatestValue<SoundParams>* sound = nullptr;
+  int64_t sound_start_ns = 0;
+  LatestValue<double>* sound_fluid = nullptr;  // the field's share of the aspirator's mouth in fluid (rt/field_loop.h)
+};
 
 class HapticLoop {
  public:
@@ -122,7 +109,17 @@ class HapticLoop {
   HapticLoop(const HapticLoop&) = delete;
   HapticLoop& operator=(const HapticLoop&) = delete;
 
-  // Starts the thread (setup: may allocate). stop() joins it.
+  // Configure, then activate: the sinks are given once, before the first tick, to
+  // start() for the loop's own thread or to connect() for a loop another thread steps
+  // (a replay). Setup (main thread); throws std::logic_error once the loop has run or
+  // stepped, so that no sink changes under a running loop.
+  void connect(const HapticSinks& sinks);
+  // Starts the thread with the sinks connected (none: start(HapticSinks{})), and
+  // returns once it runs. Setup: may allocate. stop() joins it.
+  void start(const HapticSinks& sinks) {
+    connect(sinks);
+    start();
+  }
   void start();
   void stop();
   bool running() const noexcept { return running_.load(std::memory_order_acquire); }
@@ -135,48 +132,19 @@ class HapticLoop {
   // given) with the tick as a recording keeps it. Haptic (or replay) thread; noexcept,
   // no allocation. session_start_ns is subtracted from now_ns in *out.
   void step(const TickInput& in, int64_t io_ns = 0, SessionTick* out = nullptr) noexcept;
-  // Before start(): every tick also goes to this ring (the recorder drains it). When it
-  // is full the tick is dropped from the recording and counted; nothing else changes.
-  void recordInto(SessionTickRing* ring, int64_t session_start_ns) noexcept {
-    record_ = ring;
-    session_start_ns_ = session_start_ns;
-  }
   uint64_t recordDropped() const noexcept { return record_dropped_.load(std::memory_order_relaxed); }
-  // Before start(): every tick also feeds these metrics (scene/metrics.h), read after stop().
-  void measureInto(MetricsAccumulator* metrics) noexcept { metrics_ = metrics; }
-  // Before start(): what a reset puts the LLO back to (a copy of it as the session
-  // began, llo.sameShape(*snapshot)); without one, requestReset() does nothing.
-  void resetFrom(const Llo* snapshot) noexcept { reset_source_ = snapshot; }
   // Reset (console, any thread): at the next tick with room in the edit ring, the LLO
   // goes back to the snapshot (one memcpy: that tick runs long, with zero force), the
   // removal counts and the metrics' removal start again, a kReset record goes to the
   // render side, and the force ramps back in. False when no snapshot was given.
   bool requestReset() noexcept {
-    if (!reset_source_) return false;
+    if (!sinks_.reset_from) return false;
     reset_requests_.fetch_add(1, std::memory_order_relaxed);
     return true;
   }
   uint32_t resetsDone() const noexcept { return resets_done_live_.load(std::memory_order_relaxed); }
   // Cut records the haptic side's pools could not hold in full, so far; any thread.
   uint64_t editsLostLive() const noexcept { return edits_lost_live_.load(std::memory_order_relaxed); }
-  // Before start(): about every `every_ticks` ticks the loop pushes a LiveSnapshot here
-  // for the console (dropped when the ring is full).
-  void publishLiveInto(SpscRing<LiveSnapshot>* ring, int every_ticks = 20) noexcept {
-    live_ = ring;
-    live_every_ = std::max(1, every_ticks);
-  }
-
-  // Before start(): each tick publishes what the instruments sound like here (wait-free:
-  // the audio thread reads the newest, rt/audio/sound_thread.h).
-  // session_start_ns: the monotonicNs() the session's time counts from.
-  void publishSoundInto(LatestValue<SoundParams>* sound, int64_t session_start_ns) noexcept {
-    sound_ = sound;
-    sound_start_ns_ = session_start_ns;
-  }
-  // Before start(): the operating field's share of the aspirator's mouth in fluid (the
-  // field thread's, rt/field_loop.h), read wait-free each tick into the sound.
-  void soundFluidFrom(LatestValue<double>* fluid) noexcept { sound_fluid_ = fluid; }
-
   // Safe to read after stop(), or from the haptic thread itself.
   const HapticStats& stats() const noexcept { return stats_; }
   BlackBox& blackbox() noexcept { return blackbox_; }
@@ -207,7 +175,6 @@ class HapticLoop {
   glm::dvec3 shapeForce(const ContactResult& c, const TickInput& in, bool switch_on) noexcept;  // vibration, give-way limit
   void takeUp(uint8_t tool) noexcept;  // the shape of the instrument in hand
   glm::dvec3 toolAxis() const noexcept;  // the shaft's direction, tip to handle
-  ToolState publishTool(const ContactResult& c, const glm::dvec3& force_n, int64_t now_ns, uint8_t tool) noexcept;
   Probe& probe_;
   Llo& llo_;
   const TissueTable& tissues_;
@@ -240,23 +207,16 @@ class HapticLoop {
   const InstrumentSpec& instrument(uint8_t tool) const noexcept {
     return cfg_.instruments[tool < cfg_.tools ? tool : 0];
   }
-  SessionTickRing* record_ = nullptr;
-  MetricsAccumulator* metrics_ = nullptr;
   void reset(const TickInput& in) noexcept;
-  void publishLive(const glm::dvec3& force, const ContactResult& c, const TickInput& in) noexcept;
+  void publishLive(const TickOutcome& t) noexcept;
+  void fillOutcome(TickOutcome& t, const ContactResult& c) const noexcept;
+  HapticSinks sinks_;
   void publishSound(const glm::dvec3& force, const ContactResult& c, const TickInput& in, bool switch_on) noexcept;
-  LatestValue<SoundParams>* sound_ = nullptr;
-  int64_t sound_start_ns_ = 0;
-  LatestValue<double>* sound_fluid_ = nullptr;
   double fluid_last_ = 0.0;
-  const Llo* reset_source_ = nullptr;
   std::atomic<uint32_t> reset_requests_{0}, resets_done_live_{0};
   uint32_t resets_done_ = 0;
-  SpscRing<LiveSnapshot>* live_ = nullptr;
   std::atomic<uint64_t> edits_lost_live_{0};
-  int live_every_ = 20;
   uint64_t overruns_live_ = 0;
-  int64_t session_start_ns_ = 0;
   std::atomic<uint64_t> record_dropped_{0};
   std::atomic<uint64_t> ticks_live_{0};
   std::thread thread_;

@@ -20,10 +20,10 @@
 namespace microsim {
 
 struct ToolState {
-  double proxy_mm[3] = {};
-  double device_mm[3] = {};
-  double force_n[3] = {};
-  double axis[3] = {0.0, 0.0, 1.0};  // the shaft's direction, tip to handle, as the contact uses it
+  double tool_scene_mm[3] = {};    // the tool drawn (proxy)
+  double device_scene_mm[3] = {};  // the device mapped into the scene
+  double force_scene_n[3] = {};    // commanded, after clamping
+  double axis_scene[3] = {0.0, 0.0, 1.0};  // the shaft's direction, tip to handle, as the contact uses it
   uint64_t tick = 0;
   int64_t time_ns = 0;
   uint32_t buttons = 0;

@@ -7,6 +7,8 @@
 // by the haptic thread, written to HDF5 by the recorder. Units: ns, mm, mm/s, N.
 #include <cstdint>
 
+#include "rt/tick_outcome.h"
+
 namespace microsim {
 
 enum SessionTickFlag : uint8_t {
@@ -32,12 +34,12 @@ struct SessionTick {
   int32_t period_error_ns = 0;        // woke minus deadline
   int32_t work_ns = 0;                // time spent in the tick
   uint64_t device_sequence = 0;       // the device's report counter
-  double device_mm[3] = {};           // input: the report's position, device frame, as read
-  double device_velocity_mm_s[3] = {};
-  double device_orientation[4] = {1.0, 0.0, 0.0, 0.0};  // w, x, y, z
-  double tool_mm[3] = {};             // the tool drawn (proxy), scene frame
-  double force_n[3] = {};             // the force commanded, after clamping
-  float cut_centre_mm[3] = {};        // the cut record sent (kTickCutSent)
+  double reading_device_mm[3] = {};   // input: the report's position, device frame, as read
+  double reading_velocity_device_mm_s[3] = {};
+  double reading_orientation_device[4] = {1.0, 0.0, 0.0, 0.0};  // w, x, y, z
+  double tool_scene_mm[3] = {};       // the tool drawn (proxy), scene frame
+  double force_scene_n[3] = {};       // the force commanded, after clamping, scene axes
+  float cut_centre_scene_mm[3] = {};  // the cut record sent (kTickCutSent)
   float cut_radius_mm = 0.0f;
   uint32_t cut_sequence = 0;
   uint32_t buttons = 0;               // input: the report's buttons (cut, clutch; footswitch through GPIO)
@@ -48,5 +50,9 @@ struct SessionTick {
   uint8_t events = 0;                 // SessionTickEvent
   uint8_t tool = 0;                   // input: the instrument in hand (the scenario's tools, 0 first)
 };
+
+// The tick as a recording keeps it, from its outcome. Haptic (or replay) thread;
+// noexcept, no allocation.
+SessionTick sessionTickOf(const TickOutcome& o) noexcept;
 
 }  // namespace microsim

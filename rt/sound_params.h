@@ -1,6 +1,6 @@
 #pragma once
 // What the instruments sound like this tick: the haptic thread publishes it each tick
-// (HapticLoop::publishSoundInto) through a wait-free LatestValue, and the audio thread
+// (HapticSinks::sound) through a wait-free LatestValue, and the audio thread
 // (rt/audio/sound_thread.h) synthesises from the newest one. Plain data.
 #include <cstdint>
 

@@ -48,8 +48,8 @@ void MetricsAccumulator::step(Running& r, const MetricSample& s) const noexcept 
   if (have_last_ && !last_.paused) {
     // The tool's path while it is live (a safe state's jump back is not travel).
     if (!s.safe && !last_.safe) {
-      const double dx = s.tool_mm[0] - last_.tool_mm[0], dy = s.tool_mm[1] - last_.tool_mm[1],
-                   dz = s.tool_mm[2] - last_.tool_mm[2];
+      const double dx = s.tool_scene_mm[0] - last_.tool_scene_mm[0], dy = s.tool_scene_mm[1] - last_.tool_scene_mm[1],
+                   dz = s.tool_scene_mm[2] - last_.tool_scene_mm[2];
       m.path_length_mm += std::sqrt(dx * dx + dy * dy + dz * dz);
     }
   }

@@ -6,7 +6,7 @@
 // whole session and over fixed windows (5 s by default), and a composite score.
 //
 // Fed one sample per haptic tick, with the removal counts so far. The haptic thread
-// feeds one live (HapticLoop::measureInto), a replay feeds one from a recording: the
+// feeds one live (HapticSinks::metrics), a replay feeds one from a recording: the
 // same samples give the same metrics, bit for bit. add() is noexcept and does not
 // allocate (the windows are reserved in the constructor); total() and windows() are
 // read after the last add() (or by the thread that adds). Units: s, mm, mm³, N.
@@ -44,7 +44,7 @@ struct ScoringConfig {
 struct MetricSample {
   int64_t time_ns = 0;        // the session's time base
   int64_t dt_ns = 0;          // since the previous tick
-  double tool_mm[3] = {};     // tool tip (proxy), scene frame
+  double tool_scene_mm[3] = {};  // tool tip (proxy)
   double force_n = 0.0;       // magnitude of the force commanded
   uint8_t tissue = 0;         // label in contact (0: none)
   bool cut_button = false;    // the cut button (or the footswitch) is down

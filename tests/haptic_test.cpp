@@ -122,15 +122,15 @@ TEST(Haptic, TheClutchMovesTheDeviceWithoutMovingTheTool) {
     ASSERT_TRUE(buf.consumeToolFromRender(t));
   };
   run(200, glm::dvec3(0.0));  // the force ramp after start
-  EXPECT_NEAR(t.proxy_mm[0], 100.0, 1e-6);
+  EXPECT_NEAR(t.tool_scene_mm[0], 100.0, 1e-6);
   probe.buttons = kButtonClutch;  // hold the clutch and bring the device 20 mm back
   run(100, {-0.2, 0, 0});
-  EXPECT_NEAR(t.proxy_mm[0], 100.0, 1e-6);  // the tool stayed
-  EXPECT_NEAR(t.device_mm[0], 100.0, 1e-6);
+  EXPECT_NEAR(t.tool_scene_mm[0], 100.0, 1e-6);  // the tool stayed
+  EXPECT_NEAR(t.device_scene_mm[0], 100.0, 1e-6);
   EXPECT_EQ(glm::length(probe.commanded_n), 0.0);
   probe.buttons = 0;  // release, then move 5 mm: the tool goes on from where it was
   run(50, {0.1, 0, 0});
-  EXPECT_NEAR(t.proxy_mm[0], 105.0, 1e-6);
+  EXPECT_NEAR(t.tool_scene_mm[0], 105.0, 1e-6);
   EXPECT_NEAR(probe.position_mm.x, 85.0, 1e-6);  // while the device itself is 15 mm short of it
 }
 
@@ -163,9 +163,9 @@ TEST(Haptic, ADisconnectGivesZeroForceWithinOneTickAndIsReported) {
   EXPECT_EQ(dump.back().safe, 1);
   const TickRecord& before = dump[dump.size() - 2];
   EXPECT_EQ(before.io_status, uint8_t(IoStatus::kOk));
-  EXPECT_GT(std::abs(before.force_n[2]), 0.1f);
-  EXPECT_GT(before.device_mm[2], 100.0f);
-  EXPECT_GT(before.proxy_mm[2], before.device_mm[2]);  // the proxy stays on the skin
+  EXPECT_GT(std::abs(before.force_scene_n[2]), 0.1f);
+  EXPECT_GT(before.device_scene_mm[2], 100.0f);
+  EXPECT_GT(before.tool_scene_mm[2], before.device_scene_mm[2]);  // the proxy stays on the skin
   EXPECT_EQ(before.time_ns, int64_t(1998) * 1000000);
   EXPECT_EQ(before.period_error_ns, 0);
   EXPECT_EQ(dump[1990].period_error_ns, 250000);
@@ -228,10 +228,8 @@ TEST(Haptic, AResetATakenUpToolAndLiveSnapshotsAllocateNothingAndLoseNothing) {
   cfg.tools = 2;
   cfg.instruments[1] = test::instrument("drill", 3.0);  // fits the hole the first one made
   HapticLoop h(probe, llo, tissues, buf, cfg);
-  h.resetFrom(&start);
   SpscRing<LiveSnapshot> live(64);
-  h.publishLiveInto(&live, 10);
-  h.start();
+  h.start({.reset_from = &start, .live = &live, .live_every_ticks = 10});
   // The render side, on this thread: replays every record on its copy, a reset included.
   RemovalCounts counts;
   MaterialField field(copy, cfg.worn_bricks);
@@ -390,7 +388,7 @@ TEST(Instruments, TheDrillRemovesBoneAtArchardsRateForTheForceItPresses) {
       in.dt_ns = 1000000;
       in.read_status = probe.read(in.reading, in.now_ns);
       h.step(in, 0, &out);
-      z_tool = out.tool_mm[2];
+      z_tool = out.tool_scene_mm[2];
       if (i == 99) start_material = h.stats().removed.material[2];  // after the force ramp
     }
     const double removed_mm3 = h.stats().removed.material[2] - start_material;
@@ -502,7 +500,7 @@ TEST(Instruments, AToolDrawnOutOfTissueFeelsNothingInFreeAir) {
       h.tick(k * 1000000, 1000000);
       ToolState t;
       ASSERT_TRUE(buf.consumeToolFromRender(t));
-      const double f = glm::length(probe.commanded_n), press = std::max(0.0, t.proxy_mm[2] - probe.position_mm.z);
+      const double f = glm::length(probe.commanded_n), press = std::max(0.0, t.tool_scene_mm[2] - probe.position_mm.z);
       worst_excess = std::max(worst_excess, f - k_brain * press);
     }
     EXPECT_LE(worst_excess, 0.01);
@@ -604,7 +602,7 @@ TEST(Instruments, ADeviceWithoutForceStillGetsForceMetrics) {
   ManualProbe probe(0.0);  // no force output
   HapticLoop h(probe, llo, tissues, buf, withTool(test::instrument("probe", 2.0)));
   MetricsAccumulator metrics(tissues, initial, 1.0, ScoringConfig{});
-  h.measureInto(&metrics);
+  h.connect({.metrics = &metrics});
   probe.position_mm = {32, 32, 40};
   for (int64_t k = 0; k < 1000; ++k) {
     if (k >= 300) probe.position_mm.z = 33.0;  // 1 mm into bone
@@ -612,6 +610,51 @@ TEST(Instruments, ADeviceWithoutForceStillGetsForceMetrics) {
   }
   EXPECT_EQ(glm::length(probe.commanded_n), 0.0);  // nothing rendered
   EXPECT_NEAR(metrics.total().max_force_n, 1.5, 0.05);  // k x 1 mm, computed
+}
+
+// One tick's outcome, seen by each consumer in its own frame: the recording keeps the
+// report as the device gave it, the black box, the views and the console the scene's
+// (here scene = 2 x device + (5, 0, 0) mm, worked by hand). The sinks are given once,
+// before the first tick.
+TEST(Haptic, EachConsumerSeesTheSameTickInTheFrameItsFieldNames) {
+  const TissueTable tissues;
+  Llo llo = boneSlab();
+  SceneBuffer buf(1 << 16);
+  ManualProbe probe(8.0);
+  HapticConfig cfg = withTool(test::instrument("probe", 2.0));
+  cfg.device_scale = 2.0;
+  cfg.device_offset_mm = {5.0, 0.0, 0.0};
+  HapticLoop h(probe, llo, tissues, buf, cfg);
+  SessionTickRing ring(8);
+  SpscRing<LiveSnapshot> live(8);
+  h.connect({.session_start_ns = 1'000'000, .record = &ring, .live = &live, .live_every_ticks = 1});
+  probe.position_mm = {10.0, 16.0, 30.0};  // the scene's (25, 32, 60): above the slab
+  h.tick(3'000'000, 1'000'000);
+  SessionTick rec;
+  ASSERT_TRUE(ring.tryPop(rec));
+  EXPECT_EQ(rec.time_ns, 2'000'000);  // from the session's start
+  EXPECT_DOUBLE_EQ(rec.reading_device_mm[0], 10.0);
+  EXPECT_DOUBLE_EQ(rec.reading_device_mm[2], 30.0);
+  EXPECT_DOUBLE_EQ(rec.tool_scene_mm[0], 25.0);
+  EXPECT_DOUBLE_EQ(rec.tool_scene_mm[2], 60.0);
+  ToolState ts;
+  ASSERT_TRUE(buf.consumeToolFromRender(ts));
+  EXPECT_DOUBLE_EQ(ts.device_scene_mm[0], 25.0);
+  EXPECT_DOUBLE_EQ(ts.device_scene_mm[1], 32.0);
+  EXPECT_DOUBLE_EQ(ts.tool_scene_mm[2], 60.0);
+  LiveSnapshot snap;
+  ASSERT_TRUE(live.tryPop(snap));
+  EXPECT_DOUBLE_EQ(snap.tool_scene_mm[0], 25.0);
+  EXPECT_DOUBLE_EQ(snap.time_s, 0.002);
+  h.blackbox().requestDump();
+  h.tick(4'000'000, 1'000'000);
+  std::vector<TickRecord> dump;
+  ASSERT_TRUE(h.blackbox().takeSnapshot(dump));
+  ASSERT_EQ(dump.size(), 2u);
+  EXPECT_FLOAT_EQ(dump[0].device_scene_mm[0], 25.0f);
+  EXPECT_EQ(dump[0].time_ns, 3'000'000);  // the black box keeps the monotonic clock
+  // Configure, then activate: no sink changes once a tick has run.
+  EXPECT_THROW(h.connect({}), std::logic_error);
 }
 
 // The drill switched off, a probe and a bipolar pressed on bone, and the drill running
@@ -660,8 +703,8 @@ TEST(Instruments, UnderTheHandDrillingBoneIsStable) {
     in.read_status = probe.read(in.reading, in.now_ns);
     in.edit_room = true;
     h.step(in, 0, &out);
-    f.push_back(glm::length(glm::dvec3(out.force_n[0], out.force_n[1], out.force_n[2])));
-    z.push_back(out.device_mm[2]);
+    f.push_back(glm::length(glm::dvec3(out.force_scene_n[0], out.force_scene_n[1], out.force_scene_n[2])));
+    z.push_back(out.reading_device_mm[2]);
     CutRecord r;
     while (buf.consumeEditFromRender(r)) {
     }

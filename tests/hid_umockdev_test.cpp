@@ -158,7 +158,7 @@ TEST(HidUmockdev, TheLoopOverASilentDeviceGoesSafeAsATimeout) {
   ToolState ts;
   ASSERT_TRUE(buf.consumeToolFromRender(ts));
   EXPECT_TRUE(ts.safe);  // zero force
-  EXPECT_EQ(ts.force_n[0] * ts.force_n[0] + ts.force_n[1] * ts.force_n[1] + ts.force_n[2] * ts.force_n[2], 0.0);
+  EXPECT_EQ(ts.force_scene_n[0] * ts.force_scene_n[0] + ts.force_scene_n[1] * ts.force_scene_n[1] + ts.force_scene_n[2] * ts.force_scene_n[2], 0.0);
 }
 
 }  // namespace

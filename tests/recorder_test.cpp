@@ -47,8 +47,8 @@ SessionTick someTick(uint64_t i) {
   t.tick = i;
   t.time_ns = int64_t(i) * 1000000 + 17;
   t.dt_ns = 1000000;
-  t.device_mm[0] = 0.1 * double(i);
-  t.force_n[2] = -0.25 * double(i % 7);
+  t.reading_device_mm[0] = 0.1 * double(i);
+  t.force_scene_n[2] = -0.25 * double(i % 7);
   t.buttons = uint32_t(i & 3);
   t.flags = uint8_t(kTickCutEnabled | kTickEditRoom | (i % 2 ? kTickPaused : 0));
   return t;
@@ -207,9 +207,9 @@ TEST(Recorder, FlagsEachForceOverALimitAndEachTouchOfTheVesselOnce) {
       SessionTick t = someTick(i);
       t.flags = 0;
       t.tissue = tissue;
-      t.force_n[0] = 0.0;
-      t.force_n[1] = 0.0;
-      t.force_n[2] = force;
+      t.force_scene_n[0] = 0.0;
+      t.force_scene_n[1] = 0.0;
+      t.force_scene_n[2] = force;
       ASSERT_TRUE(test::eventually([&] { return ring.tryPush(t); }));
     }
   };

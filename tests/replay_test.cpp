@@ -133,7 +133,7 @@ TEST(Replay, ASessionWithFaultsAndAPauseReplaysBitForBit) {
     ++paused;
     EXPECT_TRUE(t.flags & kTickSafe);
     EXPECT_FALSE(t.flags & kTickCutSent);
-    EXPECT_EQ(t.force_n[0] * t.force_n[0] + t.force_n[1] * t.force_n[1] + t.force_n[2] * t.force_n[2], 0.0);
+    EXPECT_EQ(t.force_scene_n[0] * t.force_scene_n[0] + t.force_scene_n[1] * t.force_scene_n[1] + t.force_scene_n[2] * t.force_scene_n[2], 0.0);
   }
   EXPECT_GT(paused, 200u);
 
@@ -208,7 +208,7 @@ TEST(Replay, ASessionTakenOverFromAReplayGoesOnFromThatStateAndReplaysExactly) {
   // The tool starts where the first session left it, not where the device is.
   ASSERT_FALSE(rec.ticks.empty());
   const SessionTick& t0 = rec.ticks.front();
-  EXPECT_LT(glm::length(glm::dvec3(t0.tool_mm[0], t0.tool_mm[1], t0.tool_mm[2]) - at.tool_mm), 1.0);
+  EXPECT_LT(glm::length(glm::dvec3(t0.tool_scene_mm[0], t0.tool_scene_mm[1], t0.tool_scene_mm[2]) - at.tool_scene_mm), 1.0);
 
   const ReplayResult r = replaySession(take.record_path);
   EXPECT_EQ(r.ticks_differing, 0u) << "first at tick " << r.first_difference_tick;

@@ -68,7 +68,7 @@ TEST(Metrics, EachMetricCountsWhatItsDefinitionSays) {
   MetricSample s;
   // 100 ticks moving 0.5 mm each along x, in brain at 0.3 N (under its limit)
   for (int i = 0; i < 100; ++i) {
-    s.tool_mm[0] = 0.5 * i;
+    s.tool_scene_mm[0] = 0.5 * i;
     s.tissue = kLabelBrain;
     s.force_n = 0.3;
     k.add(1, s);
@@ -92,13 +92,13 @@ TEST(Metrics, EachMetricCountsWhatItsDefinitionSays) {
   }
   // a pause: 300 ticks during which nothing counts, though the tool "moves"
   s.paused = true;
-  s.tool_mm[0] = 500.0;
+  s.tool_scene_mm[0] = 500.0;
   s.cut_button = true;
   k.add(300, s);
   // the safe state after it: the jump back to the device is not travel
   s.paused = false;
   s.safe = true;
-  s.tool_mm[0] = 0.0;
+  s.tool_scene_mm[0] = 0.0;
   s.cut_button = false;
   k.add(5, s);
   k.removed.removed[kLabelBrain] += 30;

@@ -523,7 +523,7 @@ TEST(Controls, PauseHoldsTheProbeSafeWithNoForceAndNoCut) {
     ++paused_ticks;
     EXPECT_TRUE(t.flags & kTickSafe) << "tick " << t.tick;
     EXPECT_FALSE(t.flags & kTickCutSent) << "tick " << t.tick;
-    EXPECT_EQ(t.force_n[0] * t.force_n[0] + t.force_n[1] * t.force_n[1] + t.force_n[2] * t.force_n[2], 0.0);
+    EXPECT_EQ(t.force_scene_n[0] * t.force_scene_n[0] + t.force_scene_n[1] * t.force_scene_n[1] + t.force_scene_n[2] * t.force_scene_n[2], 0.0);
   }
   EXPECT_GT(paused_ticks, 500u);
   EXPECT_TRUE(hasEvent(rec.events, "pause"));

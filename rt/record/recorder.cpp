@@ -100,7 +100,7 @@ void Recorder::noteEvents(const SessionTick& t) {
   // What the metrics flag, once per episode, so that an instructor can jump to each.
   if (cfg_.tissues && t.tissue != 0) {
     const TissueProps& p = (*cfg_.tissues)[t.tissue];
-    const double f = std::sqrt(t.force_n[0] * t.force_n[0] + t.force_n[1] * t.force_n[1] + t.force_n[2] * t.force_n[2]);
+    const double f = std::sqrt(t.force_scene_n[0] * t.force_scene_n[0] + t.force_scene_n[1] * t.force_scene_n[1] + t.force_scene_n[2] * t.force_scene_n[2]);
     if (p.critical && (!have_last_ || last_.tissue != t.tissue))
       events_.push_back(makeEvent(t.time_ns, t.tick, "critical-contact", p.name));
     const bool over = p.force_limit_n > 0.0 && f > p.force_limit_n;

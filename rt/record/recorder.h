@@ -1,6 +1,6 @@
 #pragma once
 // The recorder thread: drains the ring the haptic thread fills with every tick
-// (HapticLoop::recordInto) and appends it to the session file, flushing at least every
+// (HapticSinks::record) and appends it to the session file, flushing at least every
 // flush_period_ns so that a killed session loses at most that much. It also derives
 // the session's events from the ticks: start, pause, resume, fault, fault-cleared,
 // dropped (a gap in the tick numbers: the ring was full), over-limit (the force went

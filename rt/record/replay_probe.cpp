@@ -7,9 +7,9 @@ namespace microsim {
 
 ProbeState readingOf(const SessionTick& t) noexcept {
   ProbeState s;
-  s.position_mm = {t.device_mm[0], t.device_mm[1], t.device_mm[2]};
-  s.velocity_mm_s = {t.device_velocity_mm_s[0], t.device_velocity_mm_s[1], t.device_velocity_mm_s[2]};
-  s.orientation = glm::dquat(t.device_orientation[0], t.device_orientation[1], t.device_orientation[2], t.device_orientation[3]);
+  s.position_mm = {t.reading_device_mm[0], t.reading_device_mm[1], t.reading_device_mm[2]};
+  s.velocity_mm_s = {t.reading_velocity_device_mm_s[0], t.reading_velocity_device_mm_s[1], t.reading_velocity_device_mm_s[2]};
+  s.orientation = glm::dquat(t.reading_orientation_device[0], t.reading_orientation_device[1], t.reading_orientation_device[2], t.reading_orientation_device[3]);
   s.buttons = t.buttons;
   s.sequence = t.device_sequence;
   return s;

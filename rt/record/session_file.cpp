@@ -48,12 +48,12 @@ hid_t makeTickType() {
   H5Tinsert(t, "period_error_ns", offsetof(SessionTick, period_error_ns), H5T_NATIVE_INT32);
   H5Tinsert(t, "work_ns", offsetof(SessionTick, work_ns), H5T_NATIVE_INT32);
   H5Tinsert(t, "device_sequence", offsetof(SessionTick, device_sequence), H5T_NATIVE_UINT64);
-  H5Tinsert(t, "device_mm", offsetof(SessionTick, device_mm), d3);
-  H5Tinsert(t, "device_velocity_mm_s", offsetof(SessionTick, device_velocity_mm_s), d3);
-  H5Tinsert(t, "device_orientation_wxyz", offsetof(SessionTick, device_orientation), d4);
-  H5Tinsert(t, "tool_mm", offsetof(SessionTick, tool_mm), d3);
-  H5Tinsert(t, "force_n", offsetof(SessionTick, force_n), d3);
-  H5Tinsert(t, "cut_centre_mm", offsetof(SessionTick, cut_centre_mm), f3);
+  H5Tinsert(t, "device_mm", offsetof(SessionTick, reading_device_mm), d3);
+  H5Tinsert(t, "device_velocity_mm_s", offsetof(SessionTick, reading_velocity_device_mm_s), d3);
+  H5Tinsert(t, "device_orientation_wxyz", offsetof(SessionTick, reading_orientation_device), d4);
+  H5Tinsert(t, "tool_mm", offsetof(SessionTick, tool_scene_mm), d3);
+  H5Tinsert(t, "force_n", offsetof(SessionTick, force_scene_n), d3);
+  H5Tinsert(t, "cut_centre_mm", offsetof(SessionTick, cut_centre_scene_mm), f3);
   H5Tinsert(t, "cut_radius_mm", offsetof(SessionTick, cut_radius_mm), H5T_NATIVE_FLOAT);
   H5Tinsert(t, "cut_sequence", offsetof(SessionTick, cut_sequence), H5T_NATIVE_UINT32);
   H5Tinsert(t, "buttons", offsetof(SessionTick, buttons), H5T_NATIVE_UINT32);

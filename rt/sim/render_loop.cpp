@@ -305,11 +305,11 @@ void RenderLoop::drain() {
 
 std::vector<Instrument> RenderLoop::instruments() const {
   const ToolState& t = stats_.last_tool;
-  const glm::dvec3 tip(t.proxy_mm[0], t.proxy_mm[1], t.proxy_mm[2]);
+  const glm::dvec3 tip(t.tool_scene_mm[0], t.tool_scene_mm[1], t.tool_scene_mm[2]);
   if (t.tick == 0 && tip == glm::dvec3(0.0)) return {};
   // The shaft drawn is the shaft that touches: along the axis the haptic thread's contact
   // uses (the device's, or up the microscope's axis for a device without orientation).
-  glm::dvec3 axis(t.axis[0], t.axis[1], t.axis[2]);
+  glm::dvec3 axis(t.axis_scene[0], t.axis_scene[1], t.axis_scene[2]);
   axis = glm::length(axis) > 0.5 ? glm::normalize(axis) : glm::dvec3(0.0, 0.0, 1.0);
   const glm::vec3 colour = t.safe ? glm::vec3(0.9f, 0.3f, 0.2f) : glm::vec3(0.78f, 0.8f, 0.85f);
   const Mesh* mesh = t.tool > 0 && size_t(t.tool) <= other_meshes_.size() ? &other_meshes_[t.tool - 1] : &tool_mesh_;

@@ -21,9 +21,9 @@
 
 namespace microsim {
 bool sameOutputs(const SessionTick& a, const SessionTick& b) {
-  return a.tick == b.tick && std::memcmp(a.tool_mm, b.tool_mm, sizeof a.tool_mm) == 0 &&
-         std::memcmp(a.force_n, b.force_n, sizeof a.force_n) == 0 &&
-         std::memcmp(a.cut_centre_mm, b.cut_centre_mm, sizeof a.cut_centre_mm) == 0 &&
+  return a.tick == b.tick && std::memcmp(a.tool_scene_mm, b.tool_scene_mm, sizeof a.tool_scene_mm) == 0 &&
+         std::memcmp(a.force_scene_n, b.force_scene_n, sizeof a.force_scene_n) == 0 &&
+         std::memcmp(a.cut_centre_scene_mm, b.cut_centre_scene_mm, sizeof a.cut_centre_scene_mm) == 0 &&
          std::memcmp(&a.cut_radius_mm, &b.cut_radius_mm, sizeof a.cut_radius_mm) == 0 && a.cut_sequence == b.cut_sequence &&
          a.fault == b.fault && a.tissue == b.tissue && a.flags == b.flags && a.events == b.events && a.tool == b.tool;
 }
@@ -64,7 +64,7 @@ ReplayStart replayStartOf(const SessionRecording& rec, const std::string& path, 
       throw InputError(path, "taken over from " + m.branched_from + " at " + std::to_string(m.branched_at_s) +
                                  " s, but that recording reaches LLO checksum " + bp.llo_checksum + " there, not " +
                                  m.initial_llo_checksum + ": it is not the recording this session branched from");
-    return ReplayStart{std::move(bp.scenario), std::move(bp.tissues), std::move(bp.llo), bp.initial, true, bp.tool_mm};
+    return ReplayStart{std::move(bp.scenario), std::move(bp.tissues), std::move(bp.llo), bp.initial, true, bp.tool_scene_mm};
   }
   std::optional<InstrumentTable> instruments;
   if (!m.instruments_json.empty()) instruments = InstrumentTable::parse(m.instruments_json, m.instruments_path + " (as recorded in " + path + ")");
@@ -101,16 +101,15 @@ BranchPoint branchPoint(const std::string& path, double at_s, int depth) {
   RecordedDevice device(rec.meta);
   SceneBuffer buffer;
   HapticLoop loop(device, st.llo, st.tissues, buffer, replayConfigFor(rec.meta, st));
-  loop.recordInto(nullptr, rec.meta.start_monotonic_ns);
   const Llo reset_snapshot = st.llo;  // what the session's resets went back to
-  loop.resetFrom(&reset_snapshot);
+  loop.connect({.session_start_ns = rec.meta.start_monotonic_ns, .reset_from = &reset_snapshot});
   BranchPoint bp;
-  bp.tool_mm = st.has_start_tool ? st.start_tool_mm : glm::dvec3(0.0);
+  bp.tool_scene_mm = st.has_start_tool ? st.start_tool_mm : glm::dvec3(0.0);
   for (const SessionTick& t : rec.ticks) {
     if (double(t.time_ns) > at_s * 1e9) break;
     SessionTick out;
     loop.step(inputOf(t, rec.meta), 0, &out);
-    bp.tool_mm = {out.tool_mm[0], out.tool_mm[1], out.tool_mm[2]};
+    bp.tool_scene_mm = {out.tool_scene_mm[0], out.tool_scene_mm[1], out.tool_scene_mm[2]};
     CutRecord r;
     while (buffer.consumeEditFromRender(r)) {
     }
@@ -141,21 +140,20 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
   RecordedDevice device(rec.meta);
   SceneBuffer buffer;
   HapticLoop loop(device, st.llo, tissues, buffer, replayConfigFor(rec.meta, st));
-  loop.recordInto(nullptr, rec.meta.start_monotonic_ns);
   const Llo reset_snapshot = st.llo;
-  loop.resetFrom(&reset_snapshot);
+  HapticSinks sinks{.session_start_ns = rec.meta.start_monotonic_ns, .reset_from = &reset_snapshot};
   // The operating field, on the same records in the same order: it ends where the
   // session's did, bit for bit.
   std::optional<OperatingField> field;
   LatestValue<double> suction_fluid;  // the sound's: the aspirator in blood
-  loop.soundFluidFrom(&suction_fluid);
+  sinks.sound_fluid = &suction_fluid;
   if (st.scenario.bleeding.enabled) {
     buffer.enableField();
     field.emplace(reset_snapshot, tissues, fieldConfigFor(st.scenario, rec.meta.period_ns), st.scenario.spare_bricks);
   }
   const glm::dvec3 sp = st.llo.meta().spacing_mm;
   MetricsAccumulator metrics(tissues, st.initial, sp.x * sp.y * sp.z, st.scenario.scoring);
-  loop.measureInto(&metrics);
+  sinks.metrics = &metrics;
 
   // The session's sound, rendered on its own clock from the same steps: the same
   // recording gives the same file.
@@ -164,10 +162,12 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
   uint32_t critical_mask = 0;
   if (!opts.audio_out.empty()) {
     track.emplace(st.scenario.audio, opts.audio_out, st.scenario.warn_distance_mm);
-    loop.publishSoundInto(&sound, rec.meta.start_monotonic_ns);
+    sinks.sound = &sound;
+    sinks.sound_start_ns = rec.meta.start_monotonic_ns;
     for (int l = 1; l < kMetricLabels; ++l)
       if (tissues[uint8_t(l)].critical) critical_mask |= labelBit(uint8_t(l));
   }
+  loop.connect(sinks);
   const double total_s = rec.ticks.empty() ? 0.0 : double(rec.ticks.back().time_ns) * 1e-9;
   std::optional<std::chrono::steady_clock::time_point> paced_from;  // wall time at from_s
   uint64_t prev_tick = 0;
@@ -190,7 +190,7 @@ ReplayResult replaySession(const std::string& path, const ReplayOptions& opts) {
     }
     SoundParams p;
     if (track && sound.read(p) && track->due(p)) {
-      const glm::dvec3 tip(out.tool_mm[0], out.tool_mm[1], out.tool_mm[2]);
+      const glm::dvec3 tip(out.tool_scene_mm[0], out.tool_scene_mm[1], out.tool_scene_mm[2]);
       const double warn = st.scenario.warn_distance_mm;
       track->advanceTo(p, critical_mask ? distanceToLabels(st.llo, tip, critical_mask, 2.0 * warn + 1.0) : -1.0);
     }

@@ -70,7 +70,7 @@ struct BranchPoint {
   TissueTable tissues;
   Llo llo;                         // after the last tick at or before at_s
   LabelCounts initial{};           // the scan's labels before any cut
-  glm::dvec3 tool_mm{0.0};         // where the tool was
+  glm::dvec3 tool_scene_mm{0.0};   // where the tool was
   std::string llo_checksum;
   double at_s = 0.0;
   uint64_t ticks = 0;              // ticks run to get there

@@ -158,12 +158,13 @@ void Player::begin() {
   loop_.reset();
   work_ = std::make_unique<Llo>(pristine_);
   loop_ = std::make_unique<HapticLoop>(device_, *work_, st_.tissues, buffer_, hc_);
-  loop_->recordInto(nullptr, rec_.meta.start_monotonic_ns);
-  loop_->resetFrom(&pristine_);
   const glm::dvec3 sp = pristine_.meta().spacing_mm;
   metrics_ = std::make_unique<MetricsAccumulator>(st_.tissues, st_.initial, sp.x * sp.y * sp.z, st_.scenario.scoring);
-  loop_->measureInto(metrics_.get());
-  if (sound_) loop_->publishSoundInto(&sound_params_, rec_.meta.start_monotonic_ns);
+  loop_->connect({.session_start_ns = rec_.meta.start_monotonic_ns,
+                  .metrics = metrics_.get(),
+                  .reset_from = &pristine_,
+                  .sound = sound_ ? &sound_params_ : nullptr,
+                  .sound_start_ns = rec_.meta.start_monotonic_ns});
   if (bleeding_) {
     CutRecord stale;
     while (buffer_.consumeFromField(stale)) {
@@ -271,7 +272,7 @@ void Player::stepTick(const SessionTick& t) {
   loop_->step(inputOf(t, rec_.meta), 0, &o);
   // The proximity tone's distance, as the live session measured it, 50 times a second.
   if (sound_ && critical_mask_ && t.tick % 20 == 0)
-    vessel_mm_.publish(distanceToLabels(*work_, glm::dvec3(o.tool_mm[0], o.tool_mm[1], o.tool_mm[2]), critical_mask_,
+    vessel_mm_.publish(distanceToLabels(*work_, glm::dvec3(o.tool_scene_mm[0], o.tool_scene_mm[1], o.tool_scene_mm[2]), critical_mask_,
                                         2.0 * st_.scenario.warn_distance_mm + 1.0));
   if (field_) {
     CutRecord r;

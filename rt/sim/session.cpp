@@ -105,7 +105,7 @@ void SimSession::makeHaptic() {
   toolsInto(hc_, sc(), haptic_llo_->meta());
   if (branch_) {
     hc_.has_start_tool = true;  // the tool goes on from where it was at the branch
-    hc_.start_tool_mm = branch_->tool_mm;
+    hc_.start_tool_mm = branch_->tool_scene_mm;
   }
   hc_.blackbox_ticks = size_t(sc().blackbox_seconds * 1e9 / double(hc_.period_ns) + 0.5);
   hc_.field_step_ticks = sc().bleeding.enabled ? sc().bleeding.step_ticks : 0;
@@ -113,13 +113,13 @@ void SimSession::makeHaptic() {
   dumper_ = std::make_unique<BlackBoxDumper>(haptic_->blackbox(), o_.output_dir, o_.on_note);
   dumper_->listenForSignal();
   metrics_ = std::make_unique<MetricsAccumulator>(tissues_, initial_, voxel_mm3_, sc().scoring);
-  haptic_->measureInto(metrics_.get());
+  sinks_.metrics = metrics_.get();
   // A reset goes back to the scan as the session began, on both copies.
   reset_llo_.emplace(*haptic_llo_);
   if (!haptic_llo_->sameShape(*reset_llo_)) throw InputError(sc().file, "the scan's LLO cannot be reset in place");
-  haptic_->resetFrom(&*reset_llo_);
+  sinks_.reset_from = &*reset_llo_;
   res_.initial_llo_checksum = lloChecksum(*reset_llo_);
-  haptic_->publishLiveInto(&live_ring_);
+  sinks_.live = &live_ring_;
 }
 
 // The recording: its file and metadata now (a bad path stops the run before it starts),
@@ -132,7 +132,8 @@ void SimSession::makeRecording() {
   meta.start_monotonic_ns = monotonicNs();
   writer_ = std::make_unique<SessionWriter>(o_.record_path, meta);
   record_ring_ = std::make_unique<SessionTickRing>(kRecordRingTicks);
-  haptic_->recordInto(record_ring_.get(), meta.start_monotonic_ns);
+  sinks_.record = record_ring_.get();
+  sinks_.session_start_ns = meta.start_monotonic_ns;
   recorder_ = std::make_unique<Recorder>(
       *record_ring_, *writer_,
       RecorderConfig{.tissues = &tissues_, .stall_until_ns = o_.test.record_stall_until_ns, .tool_names = toolNames(sc())});
@@ -204,13 +205,13 @@ void SimSession::start() {
   render_->open();
   if (recorder_) recorder_->start();
   if (sound_) {
-    haptic_->publishSoundInto(&sound_params_, monotonicNs());
-    if (field_) haptic_->soundFluidFrom(&field_->suctionInFluid());
+    sinks_.sound = &sound_params_;  // its clock from the haptic thread's start
+    if (field_) sinks_.sound_fluid = &field_->suctionInFluid();
     sound_->start();
     if (!sound_->report().warning.empty() && o_.on_note) o_.on_note("audio: " + sound_->report().warning);
   }
   if (field_) field_->start();
-  haptic_->start();
+  haptic_->start(sinks_);
   // --seconds counts from here: opening the windows and making the textures (seconds
   // for a large scan under a sanitizer) is not session time.
   t0_ = std::chrono::steady_clock::now();
@@ -319,7 +320,7 @@ void SimSession::followScript() {
 // is near, or neither asks.
 double SimSession::vesselDistanceMm() {
   if (o_.headless && !sound_) return -1.0;
-  const glm::dvec3 tip(last_snap_.tool_mm[0], last_snap_.tool_mm[1], last_snap_.tool_mm[2]);
+  const glm::dvec3 tip(last_snap_.tool_scene_mm[0], last_snap_.tool_scene_mm[1], last_snap_.tool_scene_mm[2]);
   const double near_mm = distanceToLabels(*render_llo_, tip, critical_mask_, 2.0 * uc_.warn_distance_mm + 1.0);
   if (sound_) vessel_mm_.publish(near_mm);
   return near_mm;

@@ -99,6 +99,7 @@ class SimSession {
   SceneBuffer buffer_;
   HapticConfig hc_;
   std::unique_ptr<HapticLoop> haptic_;
+  HapticSinks sinks_;  // given to the haptic loop at start()
   std::unique_ptr<BlackBoxDumper> dumper_;
   std::unique_ptr<MetricsAccumulator> metrics_;
   SessionControl own_control_;
