@@ -23,6 +23,6 @@ add_library(devices STATIC
 )
 target_include_directories(devices PUBLIC ${PROJECT_SOURCE_DIR})
 # devices uses scene only for InputError (bad config files); it knows nothing of render.
-target_link_libraries(devices PUBLIC scene microsim_warnings Threads::Threads
+target_link_libraries(devices PUBLIC scene lockfree microsim_warnings Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json PkgConfig::HIDAPI PkgConfig::GPIOD PkgConfig::OPENAL
   PUBLIC PkgConfig::LIBUSB)

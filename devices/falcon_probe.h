@@ -16,7 +16,7 @@
 
 #include "devices/falcon_kinematics.h"
 #include "devices/falcon_protocol.h"
-#include "devices/latest_value.h"
+#include "rt/lockfree/latest_value.h"
 #include "devices/probe.h"
 #include "devices/stream_watch.h"
 #include "devices/usb_config.h"

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "devices/hid_map.h"
-#include "devices/latest_value.h"
+#include "rt/lockfree/latest_value.h"
 #include "devices/stream_watch.h"
 
 namespace microsim {

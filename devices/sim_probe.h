@@ -26,7 +26,7 @@
 #include <string_view>
 #include <vector>
 
-#include "devices/latest_value.h"
+#include "rt/lockfree/latest_value.h"
 #include "devices/probe.h"
 
 namespace microsim {

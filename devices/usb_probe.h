@@ -11,7 +11,7 @@
 #include <memory>
 #include <thread>
 
-#include "devices/latest_value.h"
+#include "rt/lockfree/latest_value.h"
 #include "devices/probe.h"
 #include "devices/stream_watch.h"
 #include "devices/usb_config.h"

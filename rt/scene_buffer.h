@@ -13,8 +13,8 @@
 #include <cstdint>
 #include <memory>
 
-#include "devices/latest_value.h"
-#include "rt/spsc_ring.h"
+#include "rt/lockfree/latest_value.h"
+#include "rt/lockfree/spsc_ring.h"
 #include "scene/cutting.h"
 
 namespace microsim {

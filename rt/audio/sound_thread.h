@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-#include "devices/latest_value.h"
+#include "rt/lockfree/latest_value.h"
 #include "rt/audio/sound_track.h"
 #include "rt/sound_params.h"
 
