@@ -51,6 +51,12 @@ add_library(render STATIC
   ray_bounds.cpp
   level_of_detail.cpp
   octant_renderer.cpp
+  volume_backend.cpp
+  view_frusta.cpp
+  proxy_cube.cpp
+  dense_backend.cpp
+  atlas_backend.cpp
+  paged_atlas_backend.cpp
   frame_governor.cpp
   fluid_volume.cpp
   dllo_player.cpp

@@ -29,39 +29,30 @@
 // storage buffer, one word a cell, read back after the draw: what the rays reached
 // before they stopped, not every brick in the frustum); the bricks there that are not
 // resident were drawn as their means, and go up after the draw (up to
-// kMaxUploadsPerDraw), evicting those least recently used. So a new view settles over
+// PagedAtlasBackend::kMaxUploadsPerDraw), evicting those least recently used. So a new view settles over
 // a few frames. Edits to a brick that is not resident stay in the LLO until it goes up.
+//
+// Where the voxels live is the backend's (render/volume_backend.h): DenseBackend,
+// AtlasBackend or PagedAtlasBackend, each owning its textures, residency and level of
+// detail. The renderer keeps the transfer function and each node's visibility, the
+// programs, the instruments and the frame.
 //
 // Render thread; GL context current. Allocates at construction and when the tree
 // grows; a frame allocates only when the visible set outgrows its buffers.
 #include <algorithm>
+#include <memory>
 #include <span>
 #include <vector>
 
-#include <memory>
-
 #include "render/brick_atlas.h"
-#include "render/cell_table.h"
-#include "render/dense_volume.h"
-#include "render/fluid_volume.h"
-#include "render/ray_bounds.h"
 #include "render/display_order.h"
+#include "render/fluid_volume.h"
 #include "render/frame.h"
+#include "render/volume_backend.h"
 
 namespace microsim {
 
-// What one proxy cube stands for.
-enum class Proxies {
-  kLeaves,   // one per visible leaf, as the paper draws them
-  kRegions,  // one per region (octree node of the region edge) holding visible leaves
-  kDense,    // the dense scan, each ray bounded by the visible blocks' faces
-  kAuto,     // kDense where the dense scan fits the texture budget, else kRegions
-};
-// Bytes of texture a renderer may hold by default (kAuto's choice).
-inline constexpr size_t kDefaultTextureBudget = size_t(1) << 30;
 const char* proxiesName(Proxies p) noexcept;  // "leaves", "regions", "dense", "auto"
-// What kAuto resolves to for `llo` under `budget_bytes`.
-Proxies autoProxies(const Llo& llo, size_t budget_bytes = kDefaultTextureBudget) noexcept;
 // How a kind's lit samples differentiate the field (render/lighting.h): the dense
 // renderer's central difference, or the atlas kinds' tetrahedral one (kAuto: resolve first).
 constexpr GradientStencil gradientStencil(Proxies p) noexcept {
@@ -80,17 +71,18 @@ class OctantRenderer {
   // GlError, naming the budget.
   explicit OctantRenderer(const Llo& llo, Proxies proxies = Proxies::kAuto, int region_edge = 0,
                           AtlasBorders borders = AtlasBorders::kCopied, size_t texture_budget = kDefaultTextureBudget);
-  static constexpr size_t kMaxUploadsPerDraw = 4096;  // paged atlas: bricks sent per draw, at most
-  static constexpr size_t kMinPagedSlots = 64;        // paged atlas: the fewest slots worth paging into
+  static constexpr size_t kMinPagedSlots = microsim::kMinPagedSlots;  // paged atlas: the fewest slots worth paging into
   // The texture budget [bytes] that holds an atlas of `slots` slots for `llo` beside its
   // cell table and transfer-function LUT.
-  static size_t atlasBudgetFor(const Llo& llo, AtlasBorders borders, size_t slots) noexcept;
+  static size_t atlasBudgetFor(const Llo& llo, AtlasBorders borders, size_t slots) noexcept {
+    return microsim::atlasBudgetFor(llo, borders, slots);
+  }
 
   // A frame of several views (the two eyes and the supervisor): a paged atlas evicts
   // no brick any view of the current frame used. Call once before a frame's draws; a
   // caller that never calls it makes each draw() a frame of its own.
   void beginFrame() noexcept {
-    ++frame_;
+    backend_->beginFrame();
     explicit_frames_ = true;
   }
   // Paged atlas: the draws that follow may evict only bricks unused for at least this
@@ -98,16 +90,16 @@ class OctantRenderer {
   // supervisor's, a band a frame) sets its band count, so that over budget it neither
   // takes the bricks its other bands hold nor those of a view drawn every frame (the
   // trainee's eyes); those views set 1 again.
-  void setEvictionAge(int frames) noexcept { eviction_age_ = uint64_t(std::max(frames, 1)); }
+  void setEvictionAge(int frames) noexcept { backend_->setEvictionAge(frames); }
   // Paged atlas, after a draw: bricks its rays reached that it showed as their means
   // (0 once the resident set has settled; it stays above 0 where the budget cannot hold
   // what the view reaches). The next draw of the view has those that fitted.
-  size_t bricksMissing() const noexcept { return missing_; }
-  bool paged() const noexcept { return atlas_ && atlas_->paged(); }
+  size_t bricksMissing() const noexcept { return backend_->bricksMissing(); }
+  bool paged() const noexcept { return backend_->paged(); }
   size_t textureBudget() const noexcept { return budget_; }
   // Paged atlas: bricks sent into a slot and evicted since construction.
-  size_t bricksPagedIn() const noexcept { return atlas_ ? atlas_->pagedIn() : 0; }
-  size_t bricksEvicted() const noexcept { return atlas_ ? atlas_->evictions() : 0; }
+  size_t bricksPagedIn() const noexcept { return backend_->bricksPagedIn(); }
+  size_t bricksEvicted() const noexcept { return backend_->bricksEvicted(); }
   void setTransferFunction(const Llo& llo, const TransferFunction& tf);
   // Gradient lighting (render/lighting.h); off by default. The first time it is
   // turned on the lit program is compiled.
@@ -121,24 +113,20 @@ class OctantRenderer {
   // the mip level its pixel's footprint asks for; off, every ray samples level 0 with
   // the caller's step. Recompiles the dense programs.
   void setLevelOfDetail(bool on);
-  bool levelOfDetail() const noexcept { return lod_ && dense_ && dense_->levels() > 1; }
+  bool levelOfDetail() const noexcept { return lod_ && backend_->levelsHeld() > 1; }
   // The coarsest level a ray of the last dense draw could sample (0: full detail only).
-  int maxLevelDrawn() const noexcept { return max_level_; }
+  int maxLevelDrawn() const noexcept { return backend_->maxLevelDrawn(); }
   // Mip levels the dense scan holds (1 for the atlas kinds, which sample level 0).
-  int levelsHeld() const noexcept { return dense_ ? dense_->levels() : 1; }
+  int levelsHeld() const noexcept { return backend_->levelsHeld(); }
   // The coarsest level that holds the scan's detail (DenseVolume::detailLevel(); 0 for
   // the atlas kinds): no ray samples finer.
-  int detailLevel() const noexcept { return dense_ ? dense_->detailLevel() : 0; }
+  int detailLevel() const noexcept { return backend_->detailLevel(); }
   // How rays classify (render/preintegration.h): pre-integrated by default for kDense;
   // kLeaves and kRegions classify each sample, and refuse kPre (GlError).
   void setClassification(Classification c);
   Classification classification() const noexcept { return classification_; }
 
-  // What an edit knows about its neighbours' borders (ApplyChanges has both).
-  struct BorderHints {
-    std::span<const BorderChange> leaves;  // parallel to `changed`
-    std::span<const CodeKey> roots;        // regions whose every neighbour needs borders
-  };
+  using BorderHints = microsim::BorderHints;  // what an edit knows about its neighbours' borders
   // After edits to `llo`: `changed` are leaves whose voxels or stats changed,
   // `topology` the roots of subtrees whose shape changed (a split leaf, a replaced
   // subtree). Re-uploads only the affected bricks and the borders that mirror them:
@@ -148,7 +136,7 @@ class OctantRenderer {
   // rinse and char; the atlas renderers do not (false). Sends what changed; `bytes` gets
   // how much. Render thread; GL current; allocates the texture on first use.
   bool setField(const std::vector<FieldVoxel>& picture, size_t* bytes = nullptr);
-  const FluidVolume* fluid() const noexcept { return fluid_.get(); }
+  const FluidVolume* fluid() const noexcept { return backend_->fluid(); }
   size_t applyChanges(const Llo& llo, std::span<const uint32_t> changed, std::span<const CodeKey> topology,
                       const BorderHints* hints = nullptr);
 
@@ -160,102 +148,53 @@ class OctantRenderer {
   int drawSettled(const Llo& llo, const Camera& cam, const std::vector<Instrument>& instruments, double step_mm,
                   FrameTarget& target, int max_draws = 32);
 
-  Proxies proxies() const noexcept { return proxies_; }
+  Proxies proxies() const noexcept { return backend_->proxies(); }
   int regionEdge() const noexcept { return region_edge_; }
   // Proxy cubes drawn in the last frame (leaves or regions, by proxies()).
-  size_t octantsDrawn() const noexcept { return drawn_; }
-  size_t octantsCulled() const noexcept { return culled_; }
+  size_t octantsDrawn() const noexcept { return backend_->drawn(); }
+  size_t octantsCulled() const noexcept { return backend_->culled(); }
   // Bricks in the atlas (kDense: 0, it holds none).
-  size_t bricksResident() const noexcept { return atlas_ ? atlas_->residentBricks() : 0; }
+  size_t bricksResident() const noexcept { return backend_->bricksResident(); }
   // Atlas, cell table and transfer-function LUT; for kDense the dense scan, the LUT and
   // the pre-integration table.
   size_t textureBytes() const noexcept {
-    return (atlas_ ? atlas_->textureBytes() + cells_->bytes() : dense_->bytes()) + lut_.bytes() +
-           (classification_ == Classification::kPre ? preint_.bytes() : 0);
+    return backend_->textureBytes() + lut_.bytes() + (classification_ == Classification::kPre ? preint_.bytes() : 0);
   }
   size_t bytesUploadedTotal() const noexcept { return uploaded_; }
   // Upload calls so far, atlas and cell table, or dense texture (applyChanges() sends
   // few, large ones).
-  size_t uploadCallsTotal() const noexcept {
-    return atlas_ ? atlas_->uploadCalls() + cells_->uploadCalls() : dense_->uploadCalls();
-  }
+  size_t uploadCallsTotal() const noexcept { return backend_->uploadCalls(); }
   // Bytes a rebuild of `llo`'s textures sends: every brick's slot, or the dense scan.
-  size_t wholeUploadBytes(const Llo& llo) const noexcept {
-    return atlas_ ? atlas_->bytesPerSlot() * llo.brickCount() : dense_->bytes();
-  }
+  size_t wholeUploadBytes(const Llo& llo) const noexcept { return backend_->wholeUploadBytes(llo); }
   // Bytes one brick takes when sent: its atlas slot, or its voxels in the dense scan.
-  size_t bytesPerBrick() const noexcept {
-    return atlas_ ? atlas_->bytesPerSlot() : dense_brick_bytes_ + (dense_->hasGradients() ? 4 * dense_brick_voxels_ : 0);
-  }
+  size_t bytesPerBrick() const noexcept { return backend_->bytesPerBrick(); }
   // The leaves' display order (kLeaves, kRegions; empty for kDense, which draws none).
-  const DisplayOrder& displayOrder() const noexcept { return order_; }
+  const DisplayOrder& displayOrder() const noexcept {
+    static const DisplayOrder kNone;
+    const DisplayOrder* o = backend_->displayOrder();
+    return o ? *o : kNone;
+  }
 
  private:
-  struct Instance {
-    float box[4];
-    uint32_t data[4];
-  };
   gl::Program compile(bool lit) const;
   void refreshVisibility(const Llo& llo, uint32_t node);
   void ensureNodeTables(const Llo& llo);
-  // The view's frustum, or one per damage rectangle of an incremental frame: octants
-  // that meet none are not drawn (the microscope's close-up culls most of the head).
-  struct Frusta {
-    Frusta(const Camera& cam, const FrameTarget& target);
-    bool meets(const glm::dvec3& lo_mm, const glm::dvec3& hi_mm) const noexcept;
-    glm::dvec4 planes[Damage::kMax][6];
-    size_t count = 0;
-  };
-  // The visible octants that meet the frusta, front to back, into instances_.
-  void collectInstances(const Llo& llo, const Camera& cam, const Frusta& frusta);
-  // Paged, after a draw: reads back which cells its rays entered, makes their bricks
-  // resident and updates the cell table.
-  void page(const Llo& llo);
-  // Draws instances_ in batches, masking saturated pixels between them.
-  void drawInstances(const Llo& llo, const Camera& cam, double step_mm, FrameTarget& target);
-  // kDense: the ray bounds of the faces the frusta meet, then one march per pixel.
-  void drawDense(const Llo& llo, const Camera& cam, double step_mm, const Frusta& frusta, FrameTarget& target);
 
-  Proxies proxies_;
   int region_edge_;
-  DisplayOrder order_;
-  std::unique_ptr<BrickAtlas> atlas_;  // kLeaves and kRegions
-  std::unique_ptr<CellTable> cells_;
-  std::unique_ptr<DenseVolume> dense_;  // kDense
-  std::unique_ptr<RayBounds> bounds_;
-  std::unique_ptr<FluidVolume> fluid_;
-  bool bounds_stale_ = true;
-  bool labels_ = true;  // the scan has labels: the shaders' MS_LABELS
-  size_t dense_brick_bytes_ = 0, dense_brick_voxels_ = 0;
-  std::vector<RayBounds::Face> faces_in_view_;
+  std::unique_ptr<VolumeBackend> backend_;
   LutTexture lut_;
   ViewBlock view_;
   PreintTexture preint_;
   Classification classification_ = Classification::kPost;
   bool lod_ = true;
-  int max_level_ = 0;
   InstrumentPass instruments_;
-  gl::Program prog_, prog_lit_;  // the fragment shader of proxies(), unlit and lit
-  gl::Buffer cube_, instance_buf_;
-  gl::VertexArray vao_;
+  gl::Program prog_, prog_lit_;  // the backend's ray program, unlit and lit
   TransferFunction tf_;
   Lighting light_;
   std::vector<uint8_t> visible_;
-  std::vector<uint32_t> scratch_order_;
-  std::vector<Instance> instances_;
-  size_t instance_capacity_ = 0;
-  size_t drawn_ = 0, culled_ = 0;
   size_t uploaded_ = 0;
-  // Paging (render/brick_atlas.h).
   size_t budget_ = kDefaultTextureBudget;
-  uint64_t frame_ = 0;
   bool explicit_frames_ = false;
-  size_t missing_ = 0;
-  uint64_t eviction_age_ = 1;
-  std::vector<uint32_t> needed_, page_changed_;
-  std::vector<std::pair<uint32_t, uint32_t>> near_;  // (nearest entry [1/16 mm], leaf)
-  gl::Buffer usage_;                   // per cell: the last draw's nearest ray entry
-  std::vector<uint32_t> usage_shadow_;
 };
 
 // The benchmark's baseline: the whole scan (its own extent, not the LLO's padded

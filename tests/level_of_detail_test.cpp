@@ -9,6 +9,7 @@
 
 #include "render/gl_context.h"
 #include "render/level_of_detail.h"
+#include "render/dense_volume.h"
 #include "render/octant_renderer.h"
 #include "scene/cutting.h"
 #include "scene/llo_encode.h"

@@ -4,6 +4,7 @@
 #include <set>
 
 #include "render/cell_table.h"
+#include "render/dense_volume.h"
 #include "render/octant_renderer.h"
 #include "render/preintegration.h"
 #include "render/reference_renderer.h"

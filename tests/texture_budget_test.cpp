@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "render/gl_context.h"
+#include "render/dense_volume.h"
 #include "render/octant_renderer.h"
 #include "render/reference_renderer.h"
 #include "scene/cutting.h"
