@@ -50,71 +50,75 @@ SourceBox coarsestBlocks(glm::ivec3 lo, glm::ivec3 size, int levels, glm::ivec3 
   return {l, h - l};
 }
 
-// Each texel of `out` (`size` texels) the rounded mean of the f^3 values of `in` (a box
-// of size * f) under it.
-void meanBlocks(const uint8_t* in, glm::ivec3 size, int f, uint8_t* out) {
+// Each texel of a coarser level (`size` texels) from the f^3 values of `in` (a box of
+// size * f) under it: visit(row, f) is called for each of the block's f^2 rows of f
+// values, then done(k) for output texel k (x fastest).
+template <typename T, typename Visit, typename Done>
+void eachBlock(const T* in, glm::ivec3 size, int f, Visit&& visit, Done&& done) {
   const size_t row = size_t(size.x) * size_t(f), slice = row * size_t(size.y) * size_t(f);
-  const uint32_t n = uint32_t(f * f * f);
   size_t k = 0;
   for (int z = 0; z < size.z; ++z)
     for (int y = 0; y < size.y; ++y)
       for (int x = 0; x < size.x; ++x, ++k) {
-        uint32_t sum = 0;
         for (int c = 0; c < f; ++c)
-          for (int b = 0; b < f; ++b) {
-            const uint8_t* r = in + size_t(z * f + c) * slice + size_t(y * f + b) * row + size_t(x * f);
-            for (int a = 0; a < f; ++a) sum += r[a];
-          }
-        out[k] = uint8_t((sum + n / 2) / n);
+          for (int b = 0; b < f; ++b) visit(in + size_t(z * f + c) * slice + size_t(y * f + b) * row + size_t(x * f));
+        done(k);
       }
 }
 
-// The most frequent label of each block (ties: the larger label), as meanBlocks().
+// The rounded mean of the values under each block.
+void meanBlocks(const uint8_t* in, glm::ivec3 size, int f, uint8_t* out) {
+  const uint32_t n = uint32_t(f * f * f);
+  uint32_t sum = 0;
+  eachBlock(
+      in, size, f, [&](const uint8_t* r) { for (int a = 0; a < f; ++a) sum += r[a]; },
+      [&](size_t k) {
+        out[k] = uint8_t((sum + n / 2) / n);
+        sum = 0;
+      });
+}
+
+// The most frequent label of each block (ties: the larger label).
 void modeBlocks(const uint8_t* in, glm::ivec3 size, int f, uint8_t* out) {
-  const size_t row = size_t(size.x) * size_t(f), slice = row * size_t(size.y) * size_t(f);
   uint16_t count[256] = {};
-  size_t k = 0;
-  for (int z = 0; z < size.z; ++z)
-    for (int y = 0; y < size.y; ++y)
-      for (int x = 0; x < size.x; ++x, ++k) {
-        int best = 0;
-        for (int c = 0; c < f; ++c)
-          for (int b = 0; b < f; ++b) {
-            const uint8_t* r = in + size_t(z * f + c) * slice + size_t(y * f + b) * row + size_t(x * f);
-            for (int a = 0; a < f; ++a) {
-              const int n = ++count[r[a]];
-              if (n > count[best] || (n == count[best] && r[a] > best)) best = r[a];
-            }
-          }
+  int best = 0;
+  std::vector<const uint8_t*> rows;  // this block's, to reset only what it counted
+  rows.reserve(size_t(f) * size_t(f));
+  eachBlock(
+      in, size, f,
+      [&](const uint8_t* r) {
+        rows.push_back(r);
+        for (int a = 0; a < f; ++a) {
+          const int n = ++count[r[a]];
+          if (n > count[best] || (n == count[best] && r[a] > best)) best = r[a];
+        }
+      },
+      [&](size_t k) {
         out[k] = uint8_t(best);
-        for (int c = 0; c < f; ++c)  // reset only what this block counted
-          for (int b = 0; b < f; ++b) {
-            const uint8_t* r = in + size_t(z * f + c) * slice + size_t(y * f + b) * row + size_t(x * f);
-            for (int a = 0; a < f; ++a) count[r[a]] = 0;
-          }
-      }
+        for (const uint8_t* r : rows)
+          for (int a = 0; a < f; ++a) count[r[a]] = 0;
+        rows.clear();
+        best = 0;
+      });
 }
 
 // The rounded mean of each channel of the RGB10_A2 gradients under each block.
 void meanGradientBlocks(const uint32_t* in, glm::ivec3 size, int f, uint32_t* out) {
-  const size_t row = size_t(size.x) * size_t(f), slice = row * size_t(size.y) * size_t(f);
   const uint32_t n = uint32_t(f * f * f);
-  size_t k = 0;
-  for (int z = 0; z < size.z; ++z)
-    for (int y = 0; y < size.y; ++y)
-      for (int x = 0; x < size.x; ++x, ++k) {
-        uint32_t sx = 0, sy = 0, sz = 0;
-        for (int c = 0; c < f; ++c)
-          for (int b = 0; b < f; ++b) {
-            const uint32_t* r = in + size_t(z * f + c) * slice + size_t(y * f + b) * row + size_t(x * f);
-            for (int a = 0; a < f; ++a) {
-              sx += r[a] & 1023u;
-              sy += (r[a] >> 10) & 1023u;
-              sz += (r[a] >> 20) & 1023u;
-            }
-          }
+  uint32_t sx = 0, sy = 0, sz = 0;
+  eachBlock(
+      in, size, f,
+      [&](const uint32_t* r) {
+        for (int a = 0; a < f; ++a) {
+          sx += r[a] & 1023u;
+          sy += (r[a] >> 10) & 1023u;
+          sz += (r[a] >> 20) & 1023u;
+        }
+      },
+      [&](size_t k) {
         out[k] = ((sx + n / 2) / n) | (((sy + n / 2) / n) << 10) | (((sz + n / 2) / n) << 20);
-      }
+        sx = sy = sz = 0;
+      });
 }
 
 // The central difference at +-1 voxel of `v` (a box of `vs` voxels) on each axis, for

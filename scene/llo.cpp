@@ -131,29 +131,22 @@ uint32_t Llo::find(CodeKey k) const noexcept {
   return nodes_[i].kind == NodeKind::kEmpty ? kNoNode : i;
 }
 
-uint8_t Llo::sampleAt(int x, int y, int z) const noexcept {
+template <bool kLabel>
+uint8_t Llo::voxelAt(int x, int y, int z) const noexcept {
   const int e = treeEdge();
   if (unsigned(x) >= unsigned(e) || unsigned(y) >= unsigned(e) || unsigned(z) >= unsigned(e)) return 0;
   const int s = meta_.brick_log2;
   const uint32_t leaf = leafAtCell(x >> s, y >> s, z >> s);
   if (leaf == kNoNode) return 0;
   const LloNode& n = nodes_[leaf];
-  if (n.kind == NodeKind::kMean) return n.mean;
+  if (n.kind == NodeKind::kMean) return kLabel ? n.label : n.mean;
   const int m = brickEdge() - 1;
-  return brickSamples(n.brick)[((size_t(z & m) << s) + size_t(y & m)) << s | size_t(x & m)];
+  const size_t i = ((size_t(z & m) << s) + size_t(y & m)) << s | size_t(x & m);
+  return kLabel ? brickLabels(n.brick)[i] : brickSamples(n.brick)[i];
 }
 
-uint8_t Llo::labelAt(int x, int y, int z) const noexcept {
-  const int e = treeEdge();
-  if (unsigned(x) >= unsigned(e) || unsigned(y) >= unsigned(e) || unsigned(z) >= unsigned(e)) return 0;
-  const int s = meta_.brick_log2;
-  const uint32_t leaf = leafAtCell(x >> s, y >> s, z >> s);
-  if (leaf == kNoNode) return 0;
-  const LloNode& n = nodes_[leaf];
-  if (n.kind == NodeKind::kMean) return n.label;
-  const int m = brickEdge() - 1;
-  return brickLabels(n.brick)[((size_t(z & m) << s) + size_t(y & m)) << s | size_t(x & m)];
-}
+uint8_t Llo::sampleAt(int x, int y, int z) const noexcept { return voxelAt<false>(x, y, z); }
+uint8_t Llo::labelAt(int x, int y, int z) const noexcept { return voxelAt<true>(x, y, z); }
 
 namespace {
 // Runs inside a brick row are short (one voxel of border, or a brick's edge); a call

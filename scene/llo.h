@@ -183,6 +183,8 @@ class Llo {
   size_t storedBytes() const noexcept;
 
  private:
+  template <bool kLabel>
+  uint8_t voxelAt(int x, int y, int z) const noexcept;  // labelAt or sampleAt
   Meta meta_;
   std::vector<LloNode> nodes_;
   size_t node_used_ = 0;

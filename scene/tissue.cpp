@@ -19,16 +19,17 @@ TissueTable::TissueTable() {
   t_[kLabelBrain].yield_n = 1.0;
   t_[kLabelVessel].yield_n = 1.0;
   t_[kLabelTumour].yield_n = 1.5;
-  t_[kLabelSkull].ooze_ml_per_s_per_mm3 = 2e-4;
-  t_[kLabelSkull].ooze_max_ml_per_s = 0.02;
-  t_[kLabelSkull].ooze_decay_s = 3.0;
-  t_[kLabelBrain].ooze_ml_per_s_per_mm3 = 1e-4;
-  t_[kLabelBrain].ooze_max_ml_per_s = 0.01;
-  t_[kLabelBrain].ooze_decay_s = 20.0;
+  // What removing it oozes [mL/s per mm^3 removed], one spot's most [mL/s], and its time
+  // constant once cutting there stops [s].
+  const auto ooze = [&](uint8_t label, double per_mm3, double max_ml_per_s, double decay_s) {
+    t_[label].ooze_ml_per_s_per_mm3 = per_mm3;
+    t_[label].ooze_max_ml_per_s = max_ml_per_s;
+    t_[label].ooze_decay_s = decay_s;
+  };
+  ooze(kLabelSkull, 2e-4, 0.02, 3.0);
+  ooze(kLabelBrain, 1e-4, 0.01, 20.0);
+  ooze(kLabelTumour, 3e-4, 0.03, 20.0);
   t_[kLabelVessel].bleed_velocity_mm_s = 150.0;
-  t_[kLabelTumour].ooze_ml_per_s_per_mm3 = 3e-4;
-  t_[kLabelTumour].ooze_max_ml_per_s = 0.03;
-  t_[kLabelTumour].ooze_decay_s = 20.0;
 }
 
 // The keys of config/tissues.json, beside the struct they fill (TissueProps).

@@ -1,6 +1,8 @@
 #include "rt/cli/metrics_json.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <string>
 
 namespace microsim::cli {
 namespace {
@@ -10,6 +12,15 @@ nlohmann::json perTissue(const std::array<double, kMetricLabels>& v, const std::
   for (size_t l = 1; l < v.size(); ++l)
     if (v[l] != 0.0) j[l < names.size() ? names[l] : std::to_string(l)] = v[l];
   return j;
+}
+
+// printf into a string of at most `size` - 1 characters.
+template <typename... Args>
+std::string printed(size_t size, const char* format, Args... args) {
+  std::string s(size, '\0');
+  const int n = std::snprintf(s.data(), size, format, args...);
+  s.resize(n < 0 ? 0 : std::min(size - 1, size_t(n)));
+  return s;
 }
 
 }  // namespace
@@ -92,23 +103,19 @@ nlohmann::json fieldJson(const FieldMetrics& m, const std::vector<BleedingSource
 }
 
 std::string fieldLine(const FieldMetrics& m) {
-  char b[240];
-  std::snprintf(b, sizeof b,
+  return printed(240,
                 "blood lost %.2f mL (%.2f standing, %.2f suctioned, %.2f ran off); %d sources opened, %d coagulated, %d "
                 "stopped, %d open; control in %.1f s mean; tumour hidden %.1f s",
                 m.blood_loss_ml, m.in_field_ml, m.suctioned_ml, m.runoff_ml, m.sources_opened, m.coagulated, m.stopped,
                 m.sources_open, m.mean_control_s, m.tumour_hidden_s);
-  return b;
 }
 
 std::string metricsLine(const SessionMetrics& m) {
-  char b[320];
-  std::snprintf(b, sizeof b,
+  return printed(320,
                 "quality %.1f, safety %.1f, efficiency %.1f: composite %.1f (critical contacts %u for %.2f s, over the "
                 "force limits %.2f s, max force %.2f N, tool path %.0f mm, %u cuts)",
                 m.quality, m.safety, m.efficiency, m.composite, m.critical_contacts, m.critical_contact_s, m.over_limit_s,
                 m.max_force_n, m.path_length_mm, m.cut_activations);
-  return b;
 }
 
 }  // namespace microsim::cli
