@@ -20,16 +20,11 @@ constexpr uint8_t kAllHomed = 7;
 FalconProbe::FalconProbe(UsbProbeConfig cfg, std::unique_ptr<UsbPort> port)
     : cfg_(std::move(cfg)), port_(std::move(port)), watch_(cfg_.timeout_ms) {
   if (!port_) port_ = std::make_unique<UsbLink>(cfg_.vendor_id, cfg_.product_id, cfg_.interface_number);
-  caps_.name = cfg_.name;
-  caps_.workspace_min_mm = cfg_.workspace_min_mm;
-  caps_.workspace_max_mm = cfg_.workspace_max_mm;
-  caps_.max_force_n = cfg_.max_force_n;
-  caps_.max_stiffness_n_per_mm = cfg_.max_stiffness_n_per_mm;
+  describe(cfg_.name, cfg_.workspace_min_mm, cfg_.workspace_max_mm, cfg_.max_force_n, cfg_.max_stiffness_n_per_mm);
 }
 
 FalconProbe::~FalconProbe() {
-  stop_.store(true);
-  if (thread_.joinable()) thread_.join();
+  stopDeviceThread();
   port_->close();
 }
 
@@ -64,10 +59,7 @@ void FalconProbe::open() {
   bringUp();
   dev_snap_.connected = true;
   in_.publish(dev_snap_);
-  thread_ = std::thread([this] {
-    thread_fifo_.store(raiseDeviceThread(thread_priority_), std::memory_order_relaxed);
-    deviceThread();
-  });
+  startDeviceThread([this] { deviceThread(); });
 }
 
 void FalconProbe::onIn(std::span<const uint8_t> bytes, int64_t now_ns) noexcept {
@@ -105,7 +97,7 @@ void FalconProbe::deviceThread() {
     dev_snap_.connected = up;
     in_.publish(dev_snap_);
   };
-  while (!stop_.load(std::memory_order_acquire)) {
+  while (!stopping()) {
     const int64_t now = monotonicNs();
     if (!upkeep.keep(*port_, reconnect, changed)) continue;
     if (now - last_send < kSendPeriodNs) continue;

@@ -17,24 +17,22 @@
 #include "devices/falcon_kinematics.h"
 #include "devices/falcon_protocol.h"
 #include "rt/lockfree/latest_value.h"
+#include "devices/device_thread.h"
 #include "devices/probe.h"
 #include "devices/stream_watch.h"
 #include "devices/usb_config.h"
 
 namespace microsim {
 
-class FalconProbe final : public Probe, private UsbInSink {
+class FalconProbe final : public ThreadedProbe, private UsbInSink {
  public:
   // port: the transport; null gives a UsbLink for the config's ids.
   explicit FalconProbe(UsbProbeConfig cfg, std::unique_ptr<UsbPort> port = nullptr);
   ~FalconProbe() override;
   void open() override;  // throws DeviceError: not found, no/bad firmware file, upload failed
-  const ProbeCapabilities& capabilities() const noexcept override { return caps_; }
   IoStatus read(ProbeState& out, int64_t now_ns) noexcept override;
   IoStatus write(const ProbeCommand& cmd) noexcept override;
   void setSafe() noexcept override;
-  void setDeviceThreadPriority(int p) noexcept override { thread_priority_ = p; }
-  bool deviceThreadRealtime() const noexcept override { return thread_fifo_.load(std::memory_order_relaxed); }
 
   uint64_t frames() const noexcept { return frames_.load(std::memory_order_relaxed); }
   uint64_t malformed() const noexcept { return malformed_.load(std::memory_order_relaxed); }
@@ -60,17 +58,12 @@ class FalconProbe final : public Probe, private UsbInSink {
 
   UsbProbeConfig cfg_;
   std::unique_ptr<UsbPort> port_;
-  ProbeCapabilities caps_;
   std::vector<uint8_t> firmware_;  // read once at open()
   falcon::ReportStream stream_;    // device thread
   Snapshot dev_snap_;              // device thread
   LatestValue<Snapshot> in_;
   LatestValue<Motors> out_;
-  std::atomic<bool> stop_{false};
   std::atomic<uint64_t> frames_{0}, malformed_{0}, reconnects_{0}, loads_{0}, watchdog_{0};
-  std::thread thread_;
-  int thread_priority_ = 0;              // SCHED_FIFO for thread_, 0: default
-  std::atomic<bool> thread_fifo_{false};  // thread_ runs at it
   // Haptic thread state.
   StreamWatch watch_;
   uint64_t motor_seq_ = 0, seq_ = 0;

@@ -49,17 +49,13 @@ std::vector<HidDeviceInfo> listHidDevices() {
 
 HidProbe::HidProbe(HidMap map, std::string path)
     : map_(std::move(map)), path_(std::move(path)), watch_(map_.timeout_ms) {
-  caps_.name = map_.name.empty() ? "HID probe" : map_.name;
-  caps_.workspace_min_mm = map_.workspace_min_mm;
-  caps_.workspace_max_mm = map_.workspace_max_mm;
-  caps_.max_force_n = map_.has_output ? map_.max_force_n : 0.0;
-  caps_.max_stiffness_n_per_mm = map_.max_stiffness_n_per_mm;
+  describe(map_.name.empty() ? "HID probe" : map_.name, map_.workspace_min_mm, map_.workspace_max_mm,
+           map_.has_output ? map_.max_force_n : 0.0, map_.max_stiffness_n_per_mm);
   position_ = 0.5 * (map_.workspace_min_mm + map_.workspace_max_mm);
 }
 
 HidProbe::~HidProbe() {
-  stop_.store(true);
-  if (thread_.joinable()) thread_.join();
+  stopDeviceThread();
   disconnect();
 }
 
@@ -106,10 +102,7 @@ void HidProbe::open() {
   Snapshot s;
   s.connected = true;
   in_.publish(s);
-  thread_ = std::thread([this] {
-    thread_fifo_.store(raiseDeviceThread(thread_priority_), std::memory_order_relaxed);
-    deviceThread();
-  });
+  startDeviceThread([this] { deviceThread(); });
 }
 
 void HidProbe::deviceThread() {
@@ -120,7 +113,7 @@ void HidProbe::deviceThread() {
   Force f;
   uint64_t written = 0;
   auto last_check = std::chrono::steady_clock::now();
-  while (!stop_.load(std::memory_order_acquire)) {
+  while (!stopping()) {
     // Some transports (and emulators) keep a dead device's descriptor readable: its
     // sysfs entry or node vanishing is the other sign of an unplugged device.
     if (dev_ && std::chrono::steady_clock::now() - last_check > std::chrono::milliseconds(50)) {

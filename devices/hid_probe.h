@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "devices/device_thread.h"
 #include "devices/hid_map.h"
 #include "rt/lockfree/latest_value.h"
 #include "devices/stream_watch.h"
@@ -31,18 +32,15 @@ struct HidDeviceInfo {
 // Lists hidraw devices (setup time; allocates).
 std::vector<HidDeviceInfo> listHidDevices();
 
-class HidProbe final : public Probe {
+class HidProbe final : public ThreadedProbe {
  public:
   // path: a hidraw node to use, or empty to take the first device the map matches.
   explicit HidProbe(HidMap map, std::string path = {});
   ~HidProbe() override;
   void open() override;  // throws DeviceError when no matching device is found
-  const ProbeCapabilities& capabilities() const noexcept override { return caps_; }
   IoStatus read(ProbeState& out, int64_t now_ns) noexcept override;
   IoStatus write(const ProbeCommand& cmd) noexcept override;
   void setSafe() noexcept override;
-  void setDeviceThreadPriority(int p) noexcept override { thread_priority_ = p; }
-  bool deviceThreadRealtime() const noexcept override { return thread_fifo_.load(std::memory_order_relaxed); }
 
   // Device thread counters (any thread).
   uint64_t reportsRead() const noexcept { return reports_.load(std::memory_order_relaxed); }
@@ -74,14 +72,9 @@ class HidProbe final : public Probe {
 
   HidMap map_;
   std::string path_;
-  ProbeCapabilities caps_;
   LatestValue<Snapshot> in_;
   LatestValue<Force> out_;
-  std::atomic<bool> stop_{false};
   std::atomic<uint64_t> reports_{0}, malformed_{0}, reconnects_{0}, dropped_{0};
-  std::thread thread_;
-  int thread_priority_ = 0;              // SCHED_FIFO for thread_, 0: default
-  std::atomic<bool> thread_fifo_{false};  // thread_ runs at it
   void* dev_ = nullptr;  // hid_device*, device thread only
   int out_fd_ = -1;      // non-blocking node for output reports (device thread)
   void disconnect();     // device thread

@@ -12,17 +12,13 @@ namespace microsim {
 UsbProbe::UsbProbe(UsbProbeConfig cfg, std::unique_ptr<UsbPort> port)
     : cfg_(std::move(cfg)), port_(std::move(port)), watch_(cfg_.timeout_ms) {
   if (!port_) port_ = std::make_unique<UsbLink>(cfg_.vendor_id, cfg_.product_id, cfg_.interface_number);
-  caps_.name = cfg_.name;
-  caps_.workspace_min_mm = cfg_.workspace_min_mm;
-  caps_.workspace_max_mm = cfg_.workspace_max_mm;
-  caps_.max_force_n = cfg_.force_output ? cfg_.max_force_n : 0.0;
-  caps_.max_stiffness_n_per_mm = cfg_.max_stiffness_n_per_mm;
+  describe(cfg_.name, cfg_.workspace_min_mm, cfg_.workspace_max_mm, cfg_.force_output ? cfg_.max_force_n : 0.0,
+           cfg_.max_stiffness_n_per_mm);
   last_pos_ = 0.5 * (cfg_.workspace_min_mm + cfg_.workspace_max_mm);
 }
 
 UsbProbe::~UsbProbe() {
-  stop_.store(true);
-  if (thread_.joinable()) thread_.join();
+  stopDeviceThread();
   port_->close();
 }
 
@@ -49,10 +45,7 @@ void UsbProbe::open() {
   if (!connect(why)) throw DeviceError(cfg_.name + ": " + why);
   dev_snap_.connected = true;
   in_.publish(dev_snap_);
-  thread_ = std::thread([this] {
-    thread_fifo_.store(raiseDeviceThread(thread_priority_), std::memory_order_relaxed);
-    deviceThread();
-  });
+  startDeviceThread([this] { deviceThread(); });
 }
 
 void UsbProbe::onIn(std::span<const uint8_t> bytes, int64_t now_ns) noexcept {
@@ -98,7 +91,7 @@ void UsbProbe::deviceThread() {
     dev_snap_.connected = up;
     in_.publish(dev_snap_);
   };
-  while (!stop_.load(std::memory_order_acquire)) {
+  while (!stopping()) {
     if (!upkeep.keep(*port_, reconnect, changed)) continue;
     Force f;
     out_.read(f);

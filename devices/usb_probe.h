@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "rt/lockfree/latest_value.h"
+#include "devices/device_thread.h"
 #include "devices/probe.h"
 #include "devices/stream_watch.h"
 #include "devices/usb_config.h"
@@ -19,18 +20,15 @@
 
 namespace microsim {
 
-class UsbProbe final : public Probe, private UsbInSink {
+class UsbProbe final : public ThreadedProbe, private UsbInSink {
  public:
   // port: the transport; null gives a UsbLink for the config's vendor/product id.
   explicit UsbProbe(UsbProbeConfig cfg, std::unique_ptr<UsbPort> port = nullptr);
   ~UsbProbe() override;
   void open() override;  // throws DeviceError with the reason when it cannot start
-  const ProbeCapabilities& capabilities() const noexcept override { return caps_; }
   IoStatus read(ProbeState& out, int64_t now_ns) noexcept override;
   IoStatus write(const ProbeCommand& cmd) noexcept override;
   void setSafe() noexcept override;
-  void setDeviceThreadPriority(int p) noexcept override { thread_priority_ = p; }
-  bool deviceThreadRealtime() const noexcept override { return thread_fifo_.load(std::memory_order_relaxed); }
 
   // Device-thread counters (any thread).
   uint64_t packets() const noexcept { return packets_.load(std::memory_order_relaxed); }
@@ -61,17 +59,12 @@ class UsbProbe final : public Probe, private UsbInSink {
 
   UsbProbeConfig cfg_;
   std::unique_ptr<UsbPort> port_;
-  ProbeCapabilities caps_;
   usbproto::StateDecoder decoder_;  // device thread
   Snapshot dev_snap_;               // device thread
   LatestValue<Snapshot> in_;
   LatestValue<Force> out_;
-  std::atomic<bool> stop_{false};
   std::atomic<uint64_t> packets_{0}, rejected_{0}, lost_{0}, reconnects_{0};
   std::atomic<int32_t> last_um_[3] = {};
-  std::thread thread_;
-  int thread_priority_ = 0;              // SCHED_FIFO for thread_, 0: default
-  std::atomic<bool> thread_fifo_{false};  // thread_ runs at it
   // Haptic thread state.
   StreamWatch watch_;
   uint64_t force_seq_ = 0, seq_ = 0;

@@ -1,12 +1,15 @@
 #pragma once
 // What the fuzz targets whose reader takes a path share: the memory budget every
-// target runs under, and the bytes written to a file of this process's own in /dev/shm.
+// target runs under (this header gives the target its LLVMFuzzerInitialize), and the
+// bytes written to a file of this process's own in /dev/shm, read, and any InputError
+// taken as the accepted refusal. Include it from one translation unit per target.
 #include <unistd.h>
 
 #include <cstdint>
 #include <cstdio>
 #include <string>
 
+#include "scene/error.h"
 #include "scene/input_limits.h"
 
 namespace microsim::fuzz {
@@ -25,4 +28,22 @@ inline std::string asFile(const char* name, const char* ext, const uint8_t* data
   return std::fclose(f) == 0 && ok ? path : "";
 }
 
+// Runs read(path) on the input as a file; an InputError is an accepted outcome, a
+// crash, hang or sanitizer report is not.
+template <typename Read>
+int readAsFile(const char* name, const char* ext, const uint8_t* data, size_t size, Read&& read) {
+  const std::string path = asFile(name, ext, data, size);
+  if (path.empty()) return 0;
+  try {
+    read(path);
+  } catch (const InputError&) {
+  }
+  return 0;
+}
+
 }  // namespace microsim::fuzz
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  microsim::fuzz::underBudget();
+  return 0;
+}
