@@ -20,6 +20,10 @@ void setupProxyVao(gl::VertexArray& vao, gl::Buffer& cube, gl::Buffer& inst) {
   glEnableVertexArrayAttrib(v, 0);
   glVertexArrayAttribFormat(v, 0, 3, GL_FLOAT, GL_FALSE, 0);
   glVertexArrayAttribBinding(v, 0, 0);
+  setupInstanceAttributes(v);
+}
+
+void setupInstanceAttributes(GLuint v) {
   glEnableVertexArrayAttrib(v, 1);
   glVertexArrayAttribFormat(v, 1, 4, GL_FLOAT, GL_FALSE, 0);
   glVertexArrayAttribBinding(v, 1, 1);

@@ -15,5 +15,9 @@ struct ProxyInstance {
 
 // The VAO over `cube` (made here) and `instances` (made here, filled by the caller).
 void setupProxyVao(gl::VertexArray& vao, gl::Buffer& cube, gl::Buffer& instances);
+// A VAO's per-instance attributes at vertex binding 1: four floats at location 1 and
+// four unsigned ints 16 bytes in at location 2 (a ProxyInstance's box and data; the
+// ray bounds' instances have the same layout).
+void setupInstanceAttributes(GLuint vao);
 
 }  // namespace microsim

@@ -2,6 +2,7 @@
 
 #include <glm/gtc/type_ptr.hpp>
 
+#include "render/proxy_cube.h"
 #include "render/shader_programs.h"
 
 namespace microsim {
@@ -17,13 +18,7 @@ RayBounds::RayBounds(const Llo& llo, int block_edge)
   GLuint v;
   glCreateVertexArrays(1, &v);
   vao_ = gl::VertexArray(v);
-  glEnableVertexArrayAttrib(v, 1);
-  glVertexArrayAttribFormat(v, 1, 4, GL_FLOAT, GL_FALSE, 0);
-  glVertexArrayAttribBinding(v, 1, 1);
-  glEnableVertexArrayAttrib(v, 2);
-  glVertexArrayAttribIFormat(v, 2, 4, GL_UNSIGNED_INT, 16);
-  glVertexArrayAttribBinding(v, 2, 1);
-  glVertexArrayBindingDivisor(v, 1, 1);
+  setupInstanceAttributes(v);
   gl::check("RayBounds");
 }
 

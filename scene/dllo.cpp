@@ -14,11 +14,7 @@ void appendSubtree(const Llo& t, uint32_t i, Dllo& out) {
   d.key = n.key;
   d.op = DlloOp::kReplace;
   d.kind = n.kind;
-  d.min = n.min;
-  d.max = n.max;
-  d.mean = n.mean;
-  d.label = n.label;
-  d.label_mask = n.label_mask;
+  copyNodeStats(d, n);
   if (n.kind == NodeKind::kBrick) {
     d.brick = uint32_t(out.brick_count++);
     const size_t bv = t.brickVoxels();
@@ -276,11 +272,7 @@ class Applier {
     LloNode& n = t_.node(i);
     n.key = key;
     n.kind = dn.kind;
-    n.min = dn.min;
-    n.max = dn.max;
-    n.mean = dn.mean;
-    n.label = dn.label;
-    n.label_mask = dn.label_mask;
+    copyNodeStats(n, dn);
     n.brick = kNoBrick;
     std::fill(std::begin(n.children), std::end(n.children), kNoNode);
     if (dn.kind == NodeKind::kBrick) {

@@ -392,11 +392,7 @@ EditStatus Llo::ensureBrickAt(int x, int y, int z, uint32_t* leaf_out, SplitCall
       LloNode& k = nodes_[kids[c]];
       k.key = parent.key.child(c);
       k.kind = NodeKind::kMean;
-      k.min = parent.min;
-      k.max = parent.max;
-      k.mean = parent.mean;
-      k.label = parent.label;
-      k.label_mask = parent.label_mask;
+      copyNodeStats(k, parent);
     }
     LloNode& p = nodes_[leaf];
     p.kind = NodeKind::kInterior;

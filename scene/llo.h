@@ -45,6 +45,17 @@ struct LloNode {
   uint8_t label;         // kMean: the octant's single label
 };
 
+// A node's statistics (sample range, mean, label and labels present) copied from another
+// node, an LLO's or a dLLO's.
+template <typename To, typename From>
+void copyNodeStats(To& to, const From& from) noexcept {
+  to.min = from.min;
+  to.max = from.max;
+  to.mean = from.mean;
+  to.label = from.label;
+  to.label_mask = from.label_mask;
+}
+
 struct LloParams {
   int min_edge = 8;        // 2^l voxels; leaves are never smaller
   double variance = 0.0;   // ν: an octant becomes a mean leaf when the mean squared error

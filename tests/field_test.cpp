@@ -49,6 +49,16 @@ double layerSum(const FieldGrid& g, const std::vector<WetVoxel>& wet, int z) {
   return s;
 }
 
+// A pool flow over the grid (1 mm voxels, gravity along -z) and what its settling leaves.
+struct Settling {
+  explicit Settling(const FieldGrid& g) : flow(g.dims(), {1.0, 1.0, 1.0}, {0.0, 0.0, 1.0}) {}
+  void settle(FieldGrid& g, std::vector<Pool>& pools) { flow.settle(g, pools, wet, remap, r); }
+  PoolFlow flow;
+  std::vector<WetVoxel> wet;
+  std::vector<int> remap;
+  SettleResult r;
+};
+
 double total(const std::vector<WetVoxel>& wet) {
   double s = 0.0;
   for (const WetVoxel& w : wet) s += w.fill;
@@ -59,47 +69,41 @@ TEST(PoolFlow, BloodInABoxStandsLevelAtItsVolumeOverTheFloorArea) {
   const Llo start = encode(brainBlock(32, 32));
   FieldGrid g(start, TissueTable());
   carveGrid(g, {5, 6, 4}, {15, 14, 16});  // a 10 x 8 mm floor, 12 mm deep
-  PoolFlow flow(g.dims(), {1.0, 1.0, 1.0}, {0.0, 0.0, 1.0});
+  Settling s(g);
   // Poured at the top of the box's far corner: it falls to the floor.
   std::vector<Pool> pools{{uint32_t(g.index(14, 13, 15)), 200.0, 0.0}};
-  std::vector<WetVoxel> wet;
-  std::vector<int> remap;
-  SettleResult r;
-  flow.settle(g, pools, wet, remap, r);
+  s.settle(g, pools);
   // 200 mm^3 over 80 mm^2: 2.5 mm deep. Two whole layers and half the third...
-  EXPECT_NEAR(layerSum(g, wet, 4), 80.0, 1e-4);
-  EXPECT_NEAR(layerSum(g, wet, 5), 80.0, 1e-4);
-  EXPECT_NEAR(layerSum(g, wet, 6), 40.0, 1e-4);
+  EXPECT_NEAR(layerSum(g, s.wet, 4), 80.0, 1e-4);
+  EXPECT_NEAR(layerSum(g, s.wet, 5), 80.0, 1e-4);
+  EXPECT_NEAR(layerSum(g, s.wet, 6), 40.0, 1e-4);
   // ...level: every voxel of it half full.
-  for (const WetVoxel& w : wet)
+  for (const WetVoxel& w : s.wet)
     if (g.voxelOf(w.index).z == 6) {
       EXPECT_NEAR(w.fill, 0.5, 1e-6);
     }
   // and the fall from the pouring point down the wall: the only wet voxels above.
   double above = 0.0;
-  for (int z = 7; z < 16; ++z) above += layerSum(g, wet, z);
+  for (int z = 7; z < 16; ++z) above += layerSum(g, s.wet, z);
   EXPECT_NEAR(above, 0.0, 1e-9);
-  EXPECT_NEAR(total(wet), 200.0, 1e-3);
-  EXPECT_EQ(r.runoff_blood, 0.0);
+  EXPECT_NEAR(total(s.wet), 200.0, 1e-3);
+  EXPECT_EQ(s.r.runoff_blood, 0.0);
 }
 
 TEST(PoolFlow, APoolThatReachesTheOpeningRunsOffAndStandsNoHigher) {
   const Llo start = encode(brainBlock(32, 20));  // air from z = 20 up
   FieldGrid g(start, TissueTable());
   carveGrid(g, {5, 6, 10}, {15, 14, 20});  // 10 deep, open at its top
-  PoolFlow flow(g.dims(), {1.0, 1.0, 1.0}, {0.0, 0.0, 1.0});
+  Settling s(g);
   std::vector<Pool> pools{{uint32_t(g.index(10, 10, 12)), 1500.0, 500.0}};
-  std::vector<WetVoxel> wet;
-  std::vector<int> remap;
-  SettleResult r;
-  flow.settle(g, pools, wet, remap, r);
+  s.settle(g, pools);
   // The box holds 800 mm^3; the other 1200 of the 2000 poured ran off, blood and rinse
   // in the pool's proportion (3:1).
-  EXPECT_NEAR(total(wet), 800.0, 1e-3);
+  EXPECT_NEAR(total(s.wet), 800.0, 1e-3);
   ASSERT_EQ(pools.size(), 1u);
   EXPECT_NEAR(pools[0].total(), 800.0, 1e-6);
-  EXPECT_NEAR(r.runoff_blood, 900.0, 1e-6);
-  EXPECT_NEAR(r.runoff_saline, 300.0, 1e-6);
+  EXPECT_NEAR(s.r.runoff_blood, 900.0, 1e-6);
+  EXPECT_NEAR(s.r.runoff_saline, 300.0, 1e-6);
 }
 
 TEST(PoolFlow, ABasinFillsToItsRidgeBeforeTheBloodSpillsIntoTheNext) {
@@ -108,47 +112,41 @@ TEST(PoolFlow, ABasinFillsToItsRidgeBeforeTheBloodSpillsIntoTheNext) {
   carveGrid(g, {4, 4, 2}, {9, 9, 12});     // basin A: 5 x 5, z 2..11
   carveGrid(g, {14, 4, 2}, {19, 9, 12});   // basin B, beside it
   carveGrid(g, {9, 6, 9}, {14, 7, 12});    // a channel between them, its floor at z = 9
-  PoolFlow flow(g.dims(), {1.0, 1.0, 1.0}, {0.0, 0.0, 1.0});
-  std::vector<WetVoxel> wet;
-  std::vector<int> remap;
-  SettleResult r;
+  Settling s(g);
   // 175 mm^3 is A to its ridge (7 layers of 25): none in B.
   std::vector<Pool> pools{{uint32_t(g.index(6, 6, 11)), 175.0, 0.0}};
-  flow.settle(g, pools, wet, remap, r);
-  for (int z = 2; z <= 8; ++z) EXPECT_NEAR(layerSum(g, wet, z), 25.0, 1e-4) << "A's layer " << z;
-  for (const WetVoxel& w : wet) EXPECT_LT(g.voxelOf(w.index).x, 9) << "blood past the ridge";
+  s.settle(g, pools);
+  for (int z = 2; z <= 8; ++z) EXPECT_NEAR(layerSum(g, s.wet, z), 25.0, 1e-4) << "A's layer " << z;
+  for (const WetVoxel& w : s.wet) EXPECT_LT(g.voxelOf(w.index).x, 9) << "blood past the ridge";
   // 100 more: it runs over the ridge into B and fills B from its floor.
   pools = {{uint32_t(g.index(6, 6, 11)), 275.0, 0.0}};
-  flow.settle(g, pools, wet, remap, r);
+  s.settle(g, pools);
   double a_below_ridge = 0.0;
-  for (const WetVoxel& w : wet)
+  for (const WetVoxel& w : s.wet)
     if (g.voxelOf(w.index).x < 9 && g.voxelOf(w.index).z <= 8) a_below_ridge += w.fill;
   EXPECT_NEAR(a_below_ridge, 175.0, 1e-4) << "A stays full to its ridge";
   double b_floor = 0.0;
-  for (const WetVoxel& w : wet)
+  for (const WetVoxel& w : s.wet)
     if (g.voxelOf(w.index).x >= 14 && g.voxelOf(w.index).z == 2) b_floor += w.fill;
   EXPECT_NEAR(b_floor, 25.0, 1e-4) << "B's floor is covered";
-  EXPECT_NEAR(total(wet), 275.0, 1e-3);
+  EXPECT_NEAR(total(s.wet), 275.0, 1e-3);
 }
 
 TEST(PoolFlow, TwoPoolsThatMeetBecomeOne) {
   const Llo start = encode(brainBlock(32, 32));
   FieldGrid g(start, TissueTable());
   carveGrid(g, {4, 4, 2}, {20, 12, 10});
-  PoolFlow flow(g.dims(), {1.0, 1.0, 1.0}, {0.0, 0.0, 1.0});
+  Settling s(g);
   std::vector<Pool> pools{{uint32_t(g.index(5, 5, 9)), 100.0, 0.0}, {uint32_t(g.index(18, 10, 9)), 60.0, 40.0}};
-  std::vector<WetVoxel> wet;
-  std::vector<int> remap;
-  SettleResult r;
-  flow.settle(g, pools, wet, remap, r);
+  s.settle(g, pools);
   ASSERT_EQ(pools.size(), 1u);
-  EXPECT_EQ(remap[0], 0);
-  EXPECT_EQ(remap[1], 0);
+  EXPECT_EQ(s.remap[0], 0);
+  EXPECT_EQ(s.remap[1], 0);
   EXPECT_NEAR(pools[0].blood, 160.0, 1e-9);
   EXPECT_NEAR(pools[0].saline, 40.0, 1e-9);
   // 200 over the 16 x 8 floor: 1.5625 layers.
-  EXPECT_NEAR(layerSum(g, wet, 2), 128.0, 1e-4);
-  EXPECT_NEAR(layerSum(g, wet, 3), 72.0, 1e-4);
+  EXPECT_NEAR(layerSum(g, s.wet, 2), 128.0, 1e-4);
+  EXPECT_NEAR(layerSum(g, s.wet, 3), 72.0, 1e-4);
 }
 
 // The field on a block of brain with a vessel (1 mm lumen) running along x at z = 20.

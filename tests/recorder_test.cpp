@@ -54,6 +54,15 @@ SessionTick someTick(uint64_t i) {
   return t;
 }
 
+// A closed recording of `ticks` ticks, all recorded.
+void writeSession(const std::string& path, uint64_t ticks) {
+  SessionWriter w(path, someMeta());
+  std::vector<SessionTick> all;
+  for (uint64_t i = 0; i < ticks; ++i) all.push_back(someTick(i));
+  w.append(all);
+  w.close(summaryOf(ticks, ticks));
+}
+
 TEST(SessionFile, EveryFieldRoundTripsAndTheSummaryIsWrittenAtClose) {
   test::TempDir dir;
   const std::string path = dir.file("s.h5");
@@ -100,13 +109,7 @@ TEST(SessionFile, EveryFieldRoundTripsAndTheSummaryIsWrittenAtClose) {
 TEST(SessionFile, TruncatedCorruptOrForeignFilesAreRefusedNamingTheFile) {
   test::TempDir dir;
   const std::string good = dir.file("good.h5");
-  {
-    SessionWriter w(good, someMeta());
-    std::vector<SessionTick> ticks;
-    for (uint64_t i = 0; i < 5000; ++i) ticks.push_back(someTick(i));
-    w.append(ticks);
-    w.close(summaryOf(5000, 5000));
-  }
+  writeSession(good, 5000);
   auto refused = [](const std::string& path) {
     try {
       readSession(path);
@@ -149,13 +152,7 @@ TEST(SessionFile, ATableDeclaringMoreRowsThanTheFileStoresIsRefusedBeforeAllocat
   // ticks) in a file of a few kB, the reader sized its vector from it.
   test::TempDir dir;
   const std::string path = dir.file("huge.h5");
-  {
-    SessionWriter w(path, someMeta());
-    std::vector<SessionTick> ticks;
-    for (uint64_t i = 0; i < 100; ++i) ticks.push_back(someTick(i));
-    w.append(ticks);
-    w.close(summaryOf(100, 100));
-  }
+  writeSession(path, 100);
   test::redeclareRecordingRows(path, 100000000000ull);
   ASSERT_LT(std::filesystem::file_size(path), 1u << 20);
   try {

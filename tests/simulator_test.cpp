@@ -404,6 +404,16 @@ TEST(Simulator, SigusrOneWritesTheBlackBoxAndRearmsIt) {
   EXPECT_EQ(now.sa_handler, SIG_DFL);
 }
 
+// The scenario text is refused, and the error names `field`.
+void expectRefusedNaming(const std::string& json, const std::string& field) {
+  try {
+    (void)parseScenario(json, "s.json", ".");
+    ADD_FAILURE() << "accepted: " << json;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+  }
+}
+
 TEST(Scenario, TheDefaultScenarioLoadsAndBadOnesNameTheField) {
   const Scenario s = loadScenario(kConfig + "/scenarios/craniotomy.json");
   EXPECT_FALSE(s.volume.empty());
@@ -423,32 +433,17 @@ TEST(Scenario, TheDefaultScenarioLoadsAndBadOnesNameTheField) {
   const std::string variants = R"("variants": [{"volume": "phantom:64", "probe_script": "x.json"}])";
   EXPECT_EQ(parseScenario(R"({"atlas_borders": "none", )" + variants + "}", "s.json", ".").atlas_borders,
             AtlasBorders::kNone);
-  try {
-    parseScenario(R"({"atlas_borders": "thin", )" + variants + "}", "s.json", ".");
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("atlas_borders"), std::string::npos) << e.what();
-  }
+  expectRefusedNaming(R"({"atlas_borders": "thin", )" + variants + "}", "atlas_borders");
   // The texture budget: the renderer's default unless the scenario names one; none
   // under a megabyte.
   EXPECT_EQ(s.texture_budget_mb, 0.0);
   EXPECT_EQ(parseScenario(R"({"texture_budget_mb": 64, )" + variants + "}", "s.json", ".").texture_budget_mb, 64.0);
-  try {
-    parseScenario(R"({"texture_budget_mb": 0.5, )" + variants + "}", "s.json", ".");
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("texture_budget_mb"), std::string::npos) << e.what();
-  }
+  expectRefusedNaming(R"({"texture_budget_mb": 0.5, )" + variants + "}", "texture_budget_mb");
   // So is the dense renderer's classification: pre-integrated unless the scenario says.
   EXPECT_EQ(s.classification, Classification::kPre);
   EXPECT_EQ(parseScenario(R"({"classification": "post", )" + variants + "}", "s.json", ".").classification,
             Classification::kPost);
-  try {
-    parseScenario(R"({"classification": "preintegrated", )" + variants + "}", "s.json", ".");
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("classification"), std::string::npos) << e.what();
-  }
+  expectRefusedNaming(R"({"classification": "preintegrated", )" + variants + "}", "classification");
 }
 
 // The shipped craniotomy on ch2: the vessel runs through the brain past the tumour,
