@@ -145,16 +145,10 @@ IoStatus FalconProbe::read(ProbeState& out, int64_t now_ns) noexcept {
     pose_valid_ = false;
     return IoStatus::kMalformed;  // encoders no linkage can produce
   }
-  const double dt = last_ns_ ? double(now_ns - last_ns_) * 1e-9 : 0.0;
-  out.velocity_mm_s = dt > 0 && pose_valid_ ? (p - position_) / dt : glm::dvec3(0.0);
-  last_ns_ = now_ns;
+  const bool continuous = pose_valid_;
   theta_ = theta;
-  position_ = p;
   pose_valid_ = true;
-  out.position_mm = p;
-  out.buttons = ((s.report.buttons & 1u) ? kButtonCut : 0u) | ((s.report.buttons & 2u) ? kButtonClutch : 0u);
-  out.sequence = ++seq_;
-  return IoStatus::kOk;
+  return track_.fill(out, p, s.report.buttons, now_ns, continuous);
 }
 
 IoStatus FalconProbe::write(const ProbeCommand& cmd) noexcept {
@@ -162,7 +156,7 @@ IoStatus FalconProbe::write(const ProbeCommand& cmd) noexcept {
   m.seq = ++motor_seq_;
   glm::dvec3 tau(0.0);
   if (pose_valid_ &&
-      falcon::torquesForForce(cfg_.geometry, theta_, position_, clampForce(cmd.force_n, caps_.max_force_n), tau)) {
+      falcon::torquesForForce(cfg_.geometry, theta_, track_.lastMm(), clampForce(cmd.force_n, caps_.max_force_n), tau)) {
     falcon::motorCommands(cfg_.geometry, tau, m.m);
     m.safe = false;
   }

@@ -19,6 +19,7 @@
 #include "rt/lockfree/latest_value.h"
 #include "devices/device_thread.h"
 #include "devices/probe.h"
+#include "devices/reading_track.h"
 #include "devices/stream_watch.h"
 #include "devices/usb_config.h"
 
@@ -66,9 +67,9 @@ class FalconProbe final : public ThreadedProbe, private UsbInSink {
   std::atomic<uint64_t> frames_{0}, malformed_{0}, reconnects_{0}, loads_{0}, watchdog_{0};
   // Haptic thread state.
   StreamWatch watch_;
-  uint64_t motor_seq_ = 0, seq_ = 0;
-  int64_t last_ns_ = 0;
-  glm::dvec3 theta_{0.0}, position_{0.0};
+  uint64_t motor_seq_ = 0;
+  ReadingTrack track_;  // the position, its velocity and the reading's sequence
+  glm::dvec3 theta_{0.0};
   bool pose_valid_ = false;
 };
 

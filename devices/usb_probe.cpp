@@ -14,7 +14,7 @@ UsbProbe::UsbProbe(UsbProbeConfig cfg, std::unique_ptr<UsbPort> port)
   if (!port_) port_ = std::make_unique<UsbLink>(cfg_.vendor_id, cfg_.product_id, cfg_.interface_number);
   describe(cfg_.name, cfg_.workspace_min_mm, cfg_.workspace_max_mm, cfg_.force_output ? cfg_.max_force_n : 0.0,
            cfg_.max_stiffness_n_per_mm);
-  last_pos_ = 0.5 * (cfg_.workspace_min_mm + cfg_.workspace_max_mm);
+  track_.start(0.5 * (cfg_.workspace_min_mm + cfg_.workspace_max_mm));
 }
 
 UsbProbe::~UsbProbe() {
@@ -118,14 +118,7 @@ IoStatus UsbProbe::read(ProbeState& out, int64_t now_ns) noexcept {
   if (s.state.status & 1u) return IoStatus::kDeviceFault;
   if (!watch_.fresh(s.valid)) return IoStatus::kNoData;
   const glm::dvec3 p(s.state.position_um[0] * 1e-3, s.state.position_um[1] * 1e-3, s.state.position_um[2] * 1e-3);
-  const double dt = last_ns_ ? double(now_ns - last_ns_) * 1e-9 : 0.0;
-  out.velocity_mm_s = dt > 0 ? (p - last_pos_) / dt : glm::dvec3(0.0);
-  last_pos_ = p;
-  last_ns_ = now_ns;
-  out.position_mm = p;
-  out.buttons = ((s.state.buttons & 1u) ? kButtonCut : 0u) | ((s.state.buttons & 2u) ? kButtonClutch : 0u);
-  out.sequence = ++seq_;
-  return IoStatus::kOk;
+  return track_.fill(out, p, s.state.buttons, now_ns);
 }
 
 IoStatus UsbProbe::write(const ProbeCommand& cmd) noexcept {

@@ -14,6 +14,7 @@
 #include "rt/lockfree/latest_value.h"
 #include "devices/device_thread.h"
 #include "devices/probe.h"
+#include "devices/reading_track.h"
 #include "devices/stream_watch.h"
 #include "devices/usb_config.h"
 #include "devices/usb_protocol.h"
@@ -67,9 +68,8 @@ class UsbProbe final : public ThreadedProbe, private UsbInSink {
   std::atomic<int32_t> last_um_[3] = {};
   // Haptic thread state.
   StreamWatch watch_;
-  uint64_t force_seq_ = 0, seq_ = 0;
-  glm::dvec3 last_pos_{0.0};
-  int64_t last_ns_ = 0;
+  uint64_t force_seq_ = 0;
+  ReadingTrack track_;  // the position, its velocity and the reading's sequence
 };
 
 }  // namespace microsim

@@ -290,10 +290,30 @@ struct WindowArgs {
   }
 };
 
+// The probe a session runs with and where its ticks are recorded: run's and timing's.
+struct DeviceArgs {
+  std::string device = "sim", device_config, device_path, firmware, record;
+  void add(CLI::App* c, const std::string& device_help, const std::string& record_help) {
+    c->add_option("--device", device, device_help);
+    c->add_option("--record", record, record_help);
+    c->add_option("--device-config", device_config, "hid/usb/falcon: device config (config/devices/*.json)");
+    c->add_option("--firmware", firmware, "falcon: firmware image to load at power-up (overrides the config)");
+    c->add_option("--device-path", device_path, "hid: hidraw node (default: the first device the mapping matches)");
+  }
+  void apply(SimOptions& o) const {
+    o.device = device;
+    o.device_config = device_config;
+    o.device_path = device_path;
+    o.firmware = firmware;
+    o.record_path = record;
+  }
+};
+
 struct RunArgs {
   WindowArgs windows;
-  std::string scenario, device = "sim", probe_script, output, realtime = "on", size, device_config, device_path, firmware,
-      haptic_cpu = "auto", record, take_over, audio = "auto", audio_out;
+  DeviceArgs dev;
+  std::string scenario, probe_script, output, realtime = "on", size, haptic_cpu = "auto", take_over, audio = "auto",
+      audio_out;
   bool headless = false, json = false, full_frames = false, quiet = false;
   double seconds = 0.0, spin_us = kDefaultSpinUs, at = -1.0;
   double texture_budget_mb = 0.0;  // 0: the scenario's
@@ -306,16 +326,13 @@ void addSimCommands(CLI::App& app, Runner& run) {
   auto a = std::make_shared<RunArgs>();
   CLI::App* r = app.add_subcommand("run", "run the simulator: 1 kHz haptics, cutting, 30 Hz microscope rendering");
   r->add_option("--scenario", a->scenario, "scenario JSON (default config/scenarios/craniotomy.json)");
-  r->add_option("--device", a->device,
-                "sim (scripted probe), mouse, hid, usb, falcon, falcon-emulator or replay:FILE (a recording's motion) "
-                "(default sim)");
-  r->add_option("--record", a->record, "record every haptic tick to FILE (HDF5; see docs/FORMATS.md), for replay");
+  a->dev.add(r,
+             "sim (scripted probe), mouse, hid, usb, falcon, falcon-emulator or replay:FILE (a recording's motion) "
+             "(default sim)",
+             "record every haptic tick to FILE (HDF5; see docs/FORMATS.md), for replay");
   r->add_option("--take-over", a->take_over,
                 "go on live from where a recording was at --at T (its scenario; the new recording names its origin)");
   r->add_option("--at", a->at, "with --take-over: the recording's session time to go on from [s]");
-  r->add_option("--device-config", a->device_config, "hid/usb/falcon: device config (config/devices/*.json)");
-  r->add_option("--firmware", a->firmware, "falcon: firmware image to load at power-up (overrides the config)");
-  r->add_option("--device-path", a->device_path, "hid: hidraw node (default: the first device the mapping matches)");
   r->add_option("--probe-script", a->probe_script, "override the scenario's probe script");
   r->add_flag("--headless", a->headless, "no window: EGL offscreen, the simulated probe follows its script");
   r->add_option("--seconds", a->seconds, "stop after N seconds (default: when the script ends)");
@@ -338,17 +355,13 @@ void addSimCommands(CLI::App& app, Runner& run) {
       const std::string started = utcNow();
       SimOptions o;
       o.scenario = a->scenario.empty() ? shippedConfig("scenarios/craniotomy.json") : a->scenario;
-      o.device = a->device;
+      a->dev.apply(o);
       o.probe_script = a->probe_script;
-      o.device_config = a->device_config;
-      o.device_path = a->device_path;
-      o.firmware = a->firmware;
       o.headless = a->headless;
       a->windows.apply(o);
       o.incremental = !a->full_frames;
       o.texture_budget_mb = a->texture_budget_mb;
       o.seconds = a->seconds;
-      o.record_path = a->record;
       o.audio = a->audio;
       o.audio_out = a->audio_out;
       o.trainee = a->results.trainee;
@@ -431,8 +444,8 @@ void addSimCommands(CLI::App& app, Runner& run) {
     bool full_frames = false, quiet = false, window = false;
     double texture_budget_mb = 0.0;
     WindowArgs windows;
-    std::string json, plot, scenario, realtime = "on", size = "256x256", device = "sim", device_config, device_path, firmware,
-        haptic_cpu = "auto", record;
+    DeviceArgs dev;
+    std::string json, plot, scenario, realtime = "on", size = "256x256", haptic_cpu = "auto";
     ResultsArgs results;
   };
   auto t = std::make_shared<TimingArgs>();
@@ -444,13 +457,9 @@ void addSimCommands(CLI::App& app, Runner& run) {
   c->add_option("--realtime", t->realtime, "on, off or enforce (default on)");
   c->add_option("--size", t->size, "microscope view WxH (default 256x256)");
   c->add_option("--haptic-cpu", t->haptic_cpu, kHapticCpuHelp);
-  c->add_option("--device", t->device,
-                "sim (default), hid, usb, falcon, falcon-emulator or replay:FILE: whose per-tick I/O time to measure");
-  c->add_option("--record", t->record, "record every haptic tick of the system run to FILE (HDF5)");
-  c->add_option("--firmware", t->firmware, "falcon: firmware image");
+  t->dev.add(c, "sim (default), hid, usb, falcon, falcon-emulator or replay:FILE: whose per-tick I/O time to measure",
+             "record every haptic tick of the system run to FILE (HDF5)");
   c->add_option("--spin-us", t->spin_us, "spin the last N µs before each haptic deadline instead of sleeping (default 500)");
-  c->add_option("--device-config", t->device_config, "hid/usb/falcon: device config");
-  c->add_option("--device-path", t->device_path, "hid: hidraw node");
   c->add_flag("--full-frames", t->full_frames, "redraw the whole microscope view every frame (the baseline for cut-to-photon)");
   addTextureBudgetOption(c, t->texture_budget_mb);
   c->add_flag("--quiet", t->quiet, "no progress lines");
@@ -490,12 +499,8 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.realtime = rts;
       o.haptic_cpu = t->haptic_cpu;
       o.spin_ns = spin_ns;
-      o.device = t->device;
-      o.record_path = t->record;
+      t->dev.apply(o);
       o.trainee = t->results.trainee;
-      o.device_config = t->device_config;
-      o.device_path = t->device_path;
-      o.firmware = t->firmware;
       o.incremental = !t->full_frames;
       const glm::ivec2 size = parseSize(t->size, "--size");
       o.render_width = size.x;  // headless; a window's eyes take --eye-size
