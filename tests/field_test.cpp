@@ -155,7 +155,9 @@ struct VesselScene {
   Llo start;
   TissueTable tissues;
   FieldConfig cfg;
-  VesselScene() {
+  // brain_oozes: false for the vessel's bleeding alone.
+  explicit VesselScene(bool brain_oozes = true) {
+    if (!brain_oozes) tissues[kLabelBrain].ooze_ml_per_s_per_mm3 = 0.0;
     for (int x = 0; x < 48; ++x)
       for (int y = 23; y <= 24; ++y)
         for (int z = 19; z <= 20; ++z) v.labels[v.index(x, y, z)] = kLabelVessel;
@@ -197,8 +199,7 @@ uint64_t drillThroughTheVessel(OperatingField& f) {
 }
 
 TEST(OperatingField, ACutVesselBleedsAtItsLumensFlowUntilTheBipolarSealsIt) {
-  VesselScene s;
-  s.tissues[kLabelBrain].ooze_ml_per_s_per_mm3 = 0.0;  // the vessel alone (brain's ooze: below)
+  VesselScene s(/*brain_oozes=*/false);  // the vessel alone (brain's ooze: below)
   OperatingField f(s.start, s.tissues, s.cfg, 4096);
   OperatingField twin(s.start, s.tissues, s.cfg, 4096);
   const auto both = [&](const CutRecord& r) {
@@ -272,8 +273,7 @@ TEST(OperatingField, ACutVesselBleedsAtItsLumensFlowUntilTheBipolarSealsIt) {
 }
 
 TEST(OperatingField, HeldLiftedAndPutBackTheBipolarStartsItsTimeAgain) {
-  VesselScene s;
-  s.tissues[kLabelBrain].ooze_ml_per_s_per_mm3 = 0.0;
+  VesselScene s(/*brain_oozes=*/false);
   OperatingField f(s.start, s.tissues, s.cfg, 4096);
   uint64_t tick = drillThroughTheVessel(f);
   ASSERT_EQ(f.sources().size(), 1u);
@@ -295,8 +295,7 @@ TEST(OperatingField, HeldLiftedAndPutBackTheBipolarStartsItsTimeAgain) {
 // spot is one voxel of them. The forceps on the other end, the lumen's axis where it
 // enters the wall, seal it as well; on the hole's brain wall beside, they do not.
 TEST(OperatingField, TheBipolarOnEitherEndOfTheCutVesselSealsIt) {
-  VesselScene s;
-  s.tissues[kLabelBrain].ooze_ml_per_s_per_mm3 = 0.0;
+  VesselScene s(/*brain_oozes=*/false);
   OperatingField f(s.start, s.tissues, s.cfg, 4096);
   uint64_t tick = drillThroughTheVessel(f);
   ASSERT_EQ(f.sources().size(), 1u);
@@ -323,8 +322,7 @@ TEST(OperatingField, TheBipolarOnEitherEndOfTheCutVesselSealsIt) {
 }
 
 TEST(OperatingField, IrrigationDilutesTheBloodAndTheAspiratorTakesUpBoth) {
-  VesselScene s;
-  s.tissues[kLabelBrain].ooze_ml_per_s_per_mm3 = 0.0;
+  VesselScene s(/*brain_oozes=*/false);
   OperatingField f(s.start, s.tissues, s.cfg, 4096);
   uint64_t tick = drillThroughTheVessel(f);
   const glm::dvec3 above(24.0, 24.0, 40.0), floor(24.0, 24.0, 14.5);

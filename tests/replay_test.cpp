@@ -58,6 +58,12 @@ struct FaultyScenario {
     o.record_path = dir.file(file);
     return o;
   }
+  // That run, done, its recording written whole.
+  SimResult recorded(const std::string& file) const {
+    const SimResult r = runSimulation(recordedRun(file));
+    EXPECT_TRUE(r.recording && r.recording->error.empty()) << file;
+    return r;
+  }
 };
 
 TEST(Replay, ASessionWithFaultsAndAPauseReplaysBitForBit) {
@@ -168,9 +174,9 @@ TEST(Replay, ASessionWithFaultsAndAPauseReplaysBitForBit) {
 TEST(Replay, ASessionTakenOverFromAReplayGoesOnFromThatStateAndReplaysExactly) {
   test::glContext();
   FaultyScenario sc;
-  SimOptions o = sc.recordedRun("first.h5");
-  const SimResult first = runSimulation(o);
-  ASSERT_TRUE(first.recording && first.recording->error.empty());
+  const SimOptions o = sc.recordedRun("first.h5");
+  const SimResult first = sc.recorded("first.h5");
+  ASSERT_TRUE(first.recording);
   // Mid-cut, wherever that fell: 0.2 s after the first cut was sent, at a tick where the
   // probe was not in its safe state and the tool touched (a slow start-up, as under
   // ASan on a loaded host, moves every time; a branch taken while the scripted
@@ -227,13 +233,12 @@ TEST(Replay, ASessionTakenOverFromAReplayGoesOnFromThatStateAndReplaysExactly) {
 TEST(Replay, TheTimelineScrubsBothWaysPausesAndStillEndsWhereTheSessionDid) {
   test::glContext();
   FaultyScenario sc;
-  SimOptions o = sc.recordedRun("live.h5");
-  const SimResult live = runSimulation(o);
-  ASSERT_TRUE(live.recording && live.recording->error.empty());
+  const SimResult live = sc.recorded("live.h5");
+  ASSERT_TRUE(live.recording);
 
   // Session times are the ticks' own: the first one may come well after 0 where the
   // start-up is slow (ASan, a loaded host), so the marks are taken from it.
-  const double t0 = double(readSession(o.record_path).ticks.front().time_ns) * 1e-9;
+  const double t0 = double(readSession(live.recording->path).ticks.front().time_ns) * 1e-9;
   ReplayControl ctl;
   ctl.paused.store(true);  // from the start: nothing moves but what a seek runs
   ReplayPlayerOptions p;
@@ -288,7 +293,7 @@ TEST(Replay, TheTimelineScrubsBothWaysPausesAndStillEndsWhereTheSessionDid) {
       stage_from = std::chrono::steady_clock::now();
     }
   };
-  const ReplayPlayerResult r = playReplay(o.record_path, p);
+  const ReplayPlayerResult r = playReplay(live.recording->path, p);
   EXPECT_FALSE(gave_up) << "stage " << stage << " never settled (at " << gave_up_at << " s, seek " << gave_up_seek
                         << ", first tick " << t0 << " s)";
   EXPECT_EQ(stage, 4);

@@ -119,14 +119,22 @@ TEST_P(Engines, NamesWithQuotesOrSqlAreStoredAsGiven) {
   EXPECT_EQ(db.sessions().size(), 1u) << "the table is still there";
 }
 
+// A station's database as an older microsim left it: `sql` run on a new SQLite file.
+::testing::AssertionResult olderDatabase(const std::string& path, const char* sql) {
+  sqlite3* db = nullptr;
+  if (sqlite3_open(path.c_str(), &db) != SQLITE_OK) return ::testing::AssertionFailure() << "cannot open " << path;
+  const bool ok = sqlite3_exec(db, sql, nullptr, nullptr, nullptr) == SQLITE_OK;
+  ::testing::AssertionResult r = ok ? ::testing::AssertionSuccess() : ::testing::AssertionFailure() << sqlite3_errmsg(db);
+  sqlite3_close(db);
+  return r;
+}
+
 // A station's database from before the metrics (schema 1) is migrated in place: its
 // rows are kept, with the new metrics at 0 and their score marked as the old formula's,
 // and new rows hold them.
 TEST(ResultsDbMigration, ASchemaOneDatabaseGainsTheMetricsAndKeepsItsRows) {
   test::TempDir dir;
   const std::string path = dir.file("v1.sqlite");
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
   const char* v1 = R"sql(
     CREATE TABLE schema_migrations (version INTEGER PRIMARY KEY, applied_at TEXT NOT NULL);
     INSERT INTO schema_migrations VALUES (1, '2026-12-14T10:00:00Z');
@@ -142,8 +150,7 @@ TEST(ResultsDbMigration, ASchemaOneDatabaseGainsTheMetricsAndKeepsItsRows) {
       tumour_removed_mm3, healthy_removed_mm3, approach_removed_mm3, score, edits, edits_lost, period_error_p99_us)
       VALUES ('old', '2026-12-14T10:01:00Z', 's.json', 'v', 'sim', 90, 0.5, 100, 20, 300, 33.5, 999, 0, 12);
   )sql";
-  ASSERT_EQ(sqlite3_exec(db, v1, nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
-  sqlite3_close(db);
+  ASSERT_TRUE(olderDatabase(path, v1));
   ResultsDb r = ResultsDb::open(path);
   EXPECT_EQ(r.schemaVersion(), 4);
   SessionRow fresh = row("new", 50);
@@ -175,8 +182,6 @@ TEST(ResultsDbMigration, ASchemaOneDatabaseGainsTheMetricsAndKeepsItsRows) {
 TEST(ResultsDbMigration, FormulaTwoRowsBecomeFormulaThreeWithNoBloodLost) {
   test::TempDir dir;
   const std::string path = dir.file("v3.sqlite");
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
   const char* v3 = R"sql(
     CREATE TABLE schema_migrations (version INTEGER PRIMARY KEY, applied_at TEXT NOT NULL);
     INSERT INTO schema_migrations VALUES (1, 'a'), (2, 'b'), (3, 'c');
@@ -197,8 +202,7 @@ TEST(ResultsDbMigration, FormulaTwoRowsBecomeFormulaThreeWithNoBloodLost) {
       score_formula) VALUES ('t', 'x', 's.json', 'v', 'sim', 90, 0.5, 100, 20, 300, 17.6, 999, 0, 12, 2),
       ('t', 'y', 's.json', 'v', 'sim', 90, 0.5, 100, 20, 300, 38.2, 999, 0, 12, 1);
   )sql";
-  ASSERT_EQ(sqlite3_exec(db, v3, nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
-  sqlite3_close(db);
+  ASSERT_TRUE(olderDatabase(path, v3));
   ResultsDb r = ResultsDb::open(path);
   EXPECT_EQ(r.schemaVersion(), 4);
   const std::vector<SessionRow> all = r.sessions();

@@ -45,18 +45,23 @@ class Testbed {
   UMockdevTestbed* tb_;
 };
 
-// Polls the probe as the haptic loop does until it reports a disconnect (or 5 s).
-IoStatus pollUntilDisconnected(UsbProbe& p, int& ok_reads) {
+// Polls the probe as the haptic loop does until it reports a disconnect (or 5 s): the
+// last status and how many reads gave a state before it.
+struct Polled {
+  IoStatus last = IoStatus::kNoData;
+  int ok_reads = 0;
+};
+Polled pollUntilDisconnected(UsbProbe& p) {
   ProbeState s;
-  IoStatus st = IoStatus::kNoData;
+  Polled r;
   (void)test::eventually(
       [&] {
-        st = p.read(s, monotonicNs());
-        if (st == IoStatus::kOk) ++ok_reads;
-        return st == IoStatus::kDisconnected;
+        r.last = p.read(s, monotonicNs());
+        if (r.last == IoStatus::kOk) ++r.ok_reads;
+        return r.last == IoStatus::kDisconnected;
       },
       std::chrono::seconds(5));
-  return st;
+  return r;
 }
 
 TEST(UsbUmockdev, LibusbListsTheEmulatedDevice) {
@@ -75,8 +80,9 @@ TEST(UsbUmockdev, ReadsReplayedStatesRejectsBadOnesAndReportsTheUnplug) {
   Testbed tb;
   UsbProbe p(passiveConfig());
   ASSERT_NO_THROW(p.open());
-  int ok = 0;
-  EXPECT_EQ(pollUntilDisconnected(p, ok), IoStatus::kDisconnected);
+  const Polled polled = pollUntilDisconnected(p);
+  EXPECT_EQ(polled.last, IoStatus::kDisconnected);
+  EXPECT_GT(polled.ok_reads, 0) << "no state read before the unplug";
   EXPECT_EQ(p.packets(), 10u);   // every valid record decoded
   EXPECT_EQ(p.rejected(), 2u);   // the bad CRC and the repeated sequence number
   EXPECT_EQ(p.lostPackets(), 0u);
@@ -90,8 +96,7 @@ TEST(UsbUmockdev, ReconnectsWhenTheDeviceComesBack) {
   Testbed tb;
   UsbProbe p(passiveConfig());
   ASSERT_NO_THROW(p.open());
-  int ok = 0;
-  ASSERT_EQ(pollUntilDisconnected(p, ok), IoStatus::kDisconnected);
+  ASSERT_EQ(pollUntilDisconnected(p).last, IoStatus::kDisconnected);
   tb.remove();
   tb.add("usb_probe_replug.umockdev", "/dev/bus/usb/001/012", "usb_probe_replug.ioctl");
   EXPECT_TRUE(test::eventually([&] { return p.packets() >= 20u; }, std::chrono::seconds(5)));
