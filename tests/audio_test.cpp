@@ -14,6 +14,7 @@
 #include "devices/clock.h"
 #include "rt/audio/instrument_synth.h"
 #include "rt/audio/sound_thread.h"
+#include "tests/live_sound.h"
 #include "rt/audio/sound_track.h"
 #include "rt/audio/wav_file.h"
 #include "scene/error.h"
@@ -238,23 +239,8 @@ TEST(SoundThread, FollowsTheHapticThreadsParametersOnTheSessionsClock) {
 // Through OpenAL Soft's null backend (a device that plays into nothing at the real
 // rate): the live path opens, plays, and measures how long a change takes to sound.
 TEST(SoundThread, PlaysThroughOpenAlAndMeasuresItsLatency) {
-  ::setenv("ALSOFT_DRIVERS", "null", 1);
-  LatestValue<SoundParams> params;
-  LatestValue<double> vessel;
-  SoundSettings s;
-  s.live = true;
-  s.alsoft_conf = std::string(MICROSIM_SOURCE_DIR) + "/config/alsoft.conf";
-  SoundThread sound(s, params, vessel);
-  sound.start();
-  for (int ms = 0; ms < 400; ++ms) {
-    SoundParams p = drill(1.0, 0.2);
-    p.time_ns = int64_t(ms) * 1000000;
-    p.wall_ns = monotonicNs();
-    params.publish(p);
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  sound.stop();
-  const SoundReport r = sound.report();
+  test::LiveSound live(/*force_null=*/true);
+  const SoundReport r = live.play(400, [](int) { return drill(1.0, 0.2); });
   ASSERT_TRUE(r.played) << r.warning;
   EXPECT_GT(r.blocks, 40u);
   EXPECT_GT(r.latency_p50_ms, 0.0);

@@ -320,6 +320,27 @@ struct RunArgs {
   ResultsArgs results;
 };
 
+// A session run and its row in the results database.
+struct StoredRun {
+  SimResult res;
+  SessionRow stored;
+  nlohmann::json resultsJson(const ResultsDb& db) const {
+    return {{"database", db.target()}, {"session", stored.id}, {"trainee", stored.trainee}};
+  }
+};
+
+// Runs the session with its notes and progress on `progress`, and stores its row.
+StoredRun runAndStore(SimOptions& o, Progress& progress, ResultsDb& db, const ResultsArgs& results,
+                      const std::string& started) {
+  o.on_note = [&progress](const std::string& line) { progress.note(line); };
+  StoredRun run{runSimulation(o), {}};
+  const SimResult& res = run.res;
+  progress.finish(res.seconds, liveFigures(res.edits_sent, res.score.tumour_removed_fraction,
+                                           res.haptic.period_error_us.quantile(0.99)));
+  run.stored = storeSession(db, results, o, res, started);
+  return run;
+}
+
 }  // namespace
 
 void addSimCommands(CLI::App& app, Runner& run) {
@@ -383,13 +404,10 @@ void addSimCommands(CLI::App& app, Runner& run) {
         progress.update(f.seconds, liveFigures(f.edits, f.tumour_removed_fraction, f.period_error_p99_us));
       };
       o.output_dir = a->output;
-      o.on_note = [&progress](const std::string& line) { progress.note(line); };
-      const SimResult res = runSimulation(o);
-      progress.finish(res.seconds, liveFigures(res.edits_sent, res.score.tumour_removed_fraction,
-                                               res.haptic.period_error_us.quantile(0.99)));
-      const SessionRow stored = storeSession(db, a->results, o, res, started);
+      const StoredRun session = runAndStore(o, progress, db, a->results, started);
+      const SimResult& res = session.res;
       nlohmann::json j = report(res);
-      j["results"] = {{"database", db.target()}, {"session", stored.id}, {"trainee", stored.trainee}};
+      j["results"] = session.resultsJson(db);
       if (!a->output.empty()) {
         std::filesystem::create_directories(a->output);
         writePng(a->output + "/microscope.png", res.microscope);
@@ -430,8 +448,8 @@ void addSimCommands(CLI::App& app, Runner& run) {
                       "evicted %zu\n",
                       double(res.texture_budget) / 1048576.0, res.bricks_paged_in, res.bricks_evicted);
         for (const std::string& f : res.blackbox_files) std::printf("black-box dump: %s\n", f.c_str());
-        std::printf("results: session %lld of trainee %s in %s\n", (long long)stored.id, stored.trainee.c_str(),
-                    db.target().c_str());
+        std::printf("results: session %lld of trainee %s in %s\n", (long long)session.stored.id,
+                    session.stored.trainee.c_str(), db.target().c_str());
         if (!a->output.empty()) std::printf("pictures and report in %s/\n", a->output.c_str());
       }
       const int rec_rc = recordingStatus(res, !a->json);
@@ -508,13 +526,10 @@ void addSimCommands(CLI::App& app, Runner& run) {
       o.on_progress = [&progress](const LiveFigures& f) {
         progress.update(f.seconds, liveFigures(f.edits, f.tumour_removed_fraction, f.period_error_p99_us));
       };
-      o.on_note = [&progress](const std::string& line) { progress.note(line); };
-      const SimResult res = runSimulation(o);
-      progress.finish(res.seconds, liveFigures(res.edits_sent, res.score.tumour_removed_fraction,
-                                               res.haptic.period_error_us.quantile(0.99)));
-      const SessionRow stored = storeSession(db, t->results, o, res, started);
+      const StoredRun session = runAndStore(o, progress, db, t->results, started);
+      const SimResult& res = session.res;
       nlohmann::json j = report(res);
-      j["results"] = {{"database", db.target()}, {"session", stored.id}, {"trainee", stored.trainee}};
+      j["results"] = session.resultsJson(db);
       j["baseline_period_error_us"] = quantiles(base);
       j["baseline_late_ticks_over_1ms"] = base.countAbove(1000.0);
       j["baseline_thread"] = usage(base_info.usage);

@@ -12,6 +12,7 @@
 #include "devices/clock.h"
 #include "rt/audio/instrument_synth.h"
 #include "rt/audio/sound_thread.h"
+#include "tests/live_sound.h"
 
 namespace {
 using namespace microsim;
@@ -44,26 +45,14 @@ void BM_SynthBlock(benchmark::State& state) {
 BENCHMARK(BM_SynthBlock);
 
 void BM_SoundLatency(benchmark::State& state) {
-  ::setenv("ALSOFT_DRIVERS", "null", 0);
   for (auto _ : state) {
-    LatestValue<SoundParams> params;
-    LatestValue<double> vessel;
-    SoundSettings s;
-    s.live = true;
-    s.alsoft_conf = std::string(MICROSIM_SOURCE_DIR) + "/config/alsoft.conf";
-    SoundThread sound(s, params, vessel);
-    sound.start();
+    test::LiveSound live(/*force_null=*/false);
     // Two seconds of a 1 kHz haptic thread, the contact changing every 100 ms.
-    for (int ms = 0; ms < 2000; ++ms) {
+    const SoundReport r = live.play(2000, [](int ms) {
       SoundParams p = everything();
       p.cutting = (ms / 100) % 2 == 0;
-      p.time_ns = int64_t(ms) * 1000000;
-      p.wall_ns = monotonicNs();
-      params.publish(p);
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
-    sound.stop();
-    const SoundReport r = sound.report();
+      return p;
+    });
     if (!r.played) state.SkipWithError(("no audio: " + r.warning).c_str());
     state.counters["latency_p50_ms"] = r.latency_p50_ms;
     state.counters["latency_p99_ms"] = r.latency_p99_ms;
