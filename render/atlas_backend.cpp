@@ -2,8 +2,6 @@
 
 #include <algorithm>
 
-#include <glm/gtc/type_ptr.hpp>
-
 #include "render/shader_programs.h"
 #include "render/shaders/bindings.h"
 
@@ -113,18 +111,19 @@ void AtlasBackend::drawInstances(const VolumeDraw& d) {
     glNamedBufferData(instance_buf_.get(), GLsizeiptr(instance_capacity_ * sizeof(ProxyInstance)), nullptr, GL_STREAM_DRAW);
   }
   glNamedBufferSubData(instance_buf_.get(), 0, bytes, instances_.data());
-  const gl::Program& prog = d.program;
-  const GLuint p = prog.get();
+  const GLuint p = d.program.get();
   glUseProgram(p);
   setVolumeUniforms(d.view, d.cam, d.tf, d.step_mm, d.llo.meta().spacing_mm, d.lut, d.target, d.light);
   glBindTextureUnit(MS_UNIT_SAMPLES, atlas_->samples());
   glBindTextureUnit(MS_UNIT_LABELS, atlas_->labels());
-  glUniform1i(prog.uniform("u_slot_edge"), atlas_->slotEdge());
-  glUniform3fv(prog.uniform("u_atlas_size"), 1, glm::value_ptr(glm::vec3(atlas_->sizeTexels())));
   // Region proxies walk the cell table; a borderless atlas reads neighbours through it.
   glBindTextureUnit(MS_UNIT_CELLS, cells_->texture());
-  glUniform1i(prog.uniform("u_cells_axis"), cells_->cellsPerAxis());
-  glUniform1i(prog.uniform("u_brick_edge"), d.llo.brickEdge());
+  VolumeBlockData v;
+  v.slot_edge = atlas_->slotEdge();
+  v.atlas_size = glm::vec3(atlas_->sizeTexels());
+  v.cells_axis = cells_->cellsPerAxis();
+  v.brick_edge = d.llo.brickEdge();
+  block_.write(v);
   bindFeedback();
   glBindVertexArray(vao_.get());
   // Batches of octants with the saturation mask refreshed between them.

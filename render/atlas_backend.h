@@ -61,6 +61,7 @@ class AtlasBackend : public VolumeBackend {
   std::vector<uint32_t> scratch_order_;
   std::vector<ProxyInstance> instances_;
   size_t instance_capacity_ = 0;
+  VolumeBlock block_;
   gl::Buffer cube_, instance_buf_;
   gl::VertexArray vao_;
 };

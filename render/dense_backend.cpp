@@ -2,8 +2,6 @@
 
 #include <algorithm>
 
-#include <glm/gtc/type_ptr.hpp>
-
 #include "render/level_of_detail.h"
 #include "render/proxy_cube.h"
 #include "render/shader_programs.h"
@@ -97,18 +95,18 @@ size_t DenseBackend::draw(const VolumeDraw& d) {
 }
 
 void DenseBackend::bindRayState(const VolumeDraw& d, bool from_near) {
-  const gl::Program& prog = d.program;
   const glm::dvec3 sp = d.llo.meta().spacing_mm;
-  glUseProgram(prog.get());
+  glUseProgram(d.program.get());
   setVolumeUniforms(d.view, d.cam, d.tf, d.step_mm, sp, d.lut, d.target, d.light);
   glBindTextureUnit(MS_UNIT_SAMPLES, dense_->samples());
   glBindTextureUnit(MS_UNIT_LABELS, dense_->labels());
   glBindTextureUnit(MS_UNIT_BOUNDS, d.target.rayBoundsTexture());
-  glUniform3fv(prog.uniform("u_dims"), 1, glm::value_ptr(glm::vec3(dense_->dims())));
-  glUniform3fv(prog.uniform("u_texels"), 1, glm::value_ptr(glm::vec3(dense_->texels())));
-  glUniform1i(prog.uniform("u_from_near"), from_near ? 1 : 0);
+  VolumeBlockData v;
+  v.dims = glm::vec3(dense_->dims());
+  v.texels = glm::vec3(dense_->texels());
+  v.from_near = from_near ? 1 : 0;
   const bool fluid = fluid_ && fluid_->made() && !fluid_->occupiedBlocks().empty();
-  glUniform1i(prog.uniform("u_has_fluid"), fluid ? 1 : 0);
+  v.has_fluid = fluid ? 1 : 0;
   if (fluid) glBindTextureUnit(MS_UNIT_FLUID, fluid_->texture());  // its own unit even when unused: no two sampler types share one
   if (d.light.on) glBindTextureUnit(MS_UNIT_GRADIENTS, dense_->gradients());
   // Level of detail: the coarsest level a ray of this view can sample bounds the
@@ -119,15 +117,16 @@ void DenseBackend::bindRayState(const VolumeDraw& d, bool from_near) {
                                                      dense_->detailLevel(), dense_->levels() - 1)
                                : 0;
   if (levelOfDetail()) {
-    glUniform1f(prog.uniform("u_voxel_mm"), float(voxel));
-    glUniform1f(prog.uniform("u_min_lod"), float(dense_->detailLevel()));
-    glUniform1f(prog.uniform("u_max_lod"), float(max_level_));
+    v.voxel_mm = float(voxel);
+    v.min_lod = float(dense_->detailLevel());
+    v.max_lod = float(max_level_);
   }
   if (d.classification == Classification::kPre) {
     d.preint.upload(d.tf, d.step_mm, d.llo.meta().has_labels, max_level_ + 1);
     d.preint.bind();
-    if (levelOfDetail()) glUniform1f(prog.uniform("u_level_rows"), float(d.preint.rows()));
+    if (levelOfDetail()) v.level_rows = float(d.preint.rows());
   }
+  block_.write(v);
 }
 
 bool DenseBackend::setField(const std::vector<FieldVoxel>& picture, size_t* bytes) {

@@ -60,6 +60,7 @@ class DenseBackend final : public VolumeBackend {
   int max_level_ = 0;
   size_t brick_bytes_ = 0, brick_voxels_ = 0;
   std::vector<RayBounds::Face> faces_in_view_;
+  VolumeBlock block_;
   gl::Buffer cube_, instance_buf_;
   gl::VertexArray vao_;
 };

@@ -221,7 +221,9 @@ Image FrameTarget::read() {
 }
 
 InstrumentPass::InstrumentPass()
-    : prog_(gl::program(shaders::instrumentRecipe())) {}
+    : prog_(gl::program(shaders::instrumentRecipe())),
+      u_model_(prog_.uniform("u_model")),
+      u_color_(prog_.uniform("u_color")) {}
 
 InstrumentPass::GpuMesh& InstrumentPass::meshFor(const Mesh* m) {
   auto it = meshes_.find(m);
@@ -251,18 +253,13 @@ InstrumentPass::GpuMesh& InstrumentPass::meshFor(const Mesh* m) {
 void InstrumentPass::draw(const Camera& cam, const std::vector<Instrument>& instruments, FrameTarget& target) {
   target.beginInstruments();
   if (instruments.empty()) return;
-  const GLuint p = prog_.get();
-  glUseProgram(p);
-  const glm::mat4 vp = glm::mat4(cam.proj() * cam.view());
-  glUniformMatrix4fv(prog_.uniform("u_view_proj"), 1, GL_FALSE, glm::value_ptr(vp));
-  glUniform3fv(prog_.uniform("u_eye"), 1, glm::value_ptr(glm::vec3(cam.eye)));
-  glUniform3fv(prog_.uniform("u_forward"), 1, glm::value_ptr(glm::vec3(cam.forward())));
-  glUniform1i(prog_.uniform("u_perspective"), cam.projection == Projection::kPerspective);
+  glUseProgram(prog_.get());
+  view_.write(viewBlockOf(cam, 1.0, glm::dvec3(1.0), target.width(), target.height(), Lighting{}));
   for (const Instrument& in : instruments) {
     if (!in.mesh) continue;
     GpuMesh& g = meshFor(in.mesh);
-    glUniformMatrix4fv(prog_.uniform("u_model"), 1, GL_FALSE, glm::value_ptr(glm::mat4(in.model)));
-    glUniform3fv(prog_.uniform("u_color"), 1, glm::value_ptr(in.color));
+    glUniformMatrix4fv(u_model_, 1, GL_FALSE, glm::value_ptr(glm::mat4(in.model)));
+    glUniform3fv(u_color_, 1, glm::value_ptr(in.color));
     glBindVertexArray(g.vao.get());
     glDrawArrays(GL_TRIANGLES, 0, g.vertices);
   }

@@ -81,6 +81,8 @@ class InstrumentPass {
   };
   GpuMesh& meshFor(const Mesh* m);
   gl::Program prog_;
+  GLint u_model_ = -1, u_color_ = -1;  // per instrument; the camera is the view block's
+  ViewBlock view_;
   std::map<const Mesh*, GpuMesh> meshes_;
 };
 

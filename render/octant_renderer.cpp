@@ -1,6 +1,5 @@
 #include "render/octant_renderer.h"
 
-#include <glm/gtc/type_ptr.hpp>
 #include <algorithm>
 #include <cstdlib>
 #include <string>
@@ -209,14 +208,14 @@ void NaiveRenderer::setLighting(const Lighting& light) {
 void NaiveRenderer::draw(const Camera& cam, const std::vector<Instrument>& instruments, double step, FrameTarget& target) {
   instruments_.draw(cam, instruments, target);
   target.beginVolume();
-  const gl::Program& prog = light_.on ? prog_lit_ : prog_;
-  const GLuint p = prog.get();
-  glUseProgram(p);
+  glUseProgram((light_.on ? prog_lit_ : prog_).get());
   setVolumeUniforms(view_, cam, tf_, step, spacing_, lut_, target, light_);
   glBindTextureUnit(MS_UNIT_SAMPLES, volume_.get());
   glBindTextureUnit(MS_UNIT_LABELS, labels_.get());
-  glUniform3fv(prog.uniform("u_dims"), 1, glm::value_ptr(glm::vec3(dims_)));
-  glUniform1i(prog.uniform("u_early_termination"), early_termination_ ? 1 : 0);
+  VolumeBlockData v;
+  v.dims = glm::vec3(dims_);
+  v.early_termination = early_termination_ ? 1 : 0;
+  block_.write(v);
   if (classification_ == Classification::kPre) {
     preint_.upload(tf_, step, has_labels_);
     preint_.bind();

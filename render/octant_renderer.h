@@ -220,6 +220,7 @@ class NaiveRenderer {
   gl::Texture volume_, labels_;
   LutTexture lut_;
   ViewBlock view_;
+  VolumeBlock block_;
   PreintTexture preint_;
   Classification classification_ = Classification::kPost;
   InstrumentPass instruments_;

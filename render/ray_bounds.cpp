@@ -69,14 +69,8 @@ void RayBounds::draw(const Camera& cam, glm::dvec3 spacing, std::span<const Face
     glVertexArrayVertexBuffer(vao_.get(), 1, buffer_.get(), 0, sizeof(Instance));
   }
   glNamedBufferSubData(buffer_.get(), 0, GLsizeiptr(instances_.size() * sizeof(Instance)), instances_.data());
-  const GLuint p = prog_.get();
-  glUseProgram(p);
-  const glm::mat4 vp = glm::mat4(cam.proj() * cam.view());
-  glUniformMatrix4fv(prog_.uniform("u_view_proj"), 1, GL_FALSE, glm::value_ptr(vp));
-  glUniform3fv(prog_.uniform("u_spacing"), 1, glm::value_ptr(glm::vec3(spacing)));
-  glUniform3fv(prog_.uniform("u_eye"), 1, glm::value_ptr(glm::vec3(cam.eye)));
-  glUniform3fv(prog_.uniform("u_forward"), 1, glm::value_ptr(glm::vec3(cam.forward())));
-  glUniform1i(prog_.uniform("u_perspective"), cam.projection == Projection::kPerspective);
+  glUseProgram(prog_.get());
+  view_.write(viewBlockOf(cam, 1.0, spacing, target.width(), target.height(), Lighting{}));
   glBindVertexArray(vao_.get());
   glDrawArraysInstanced(GL_TRIANGLES, 0, 6, GLsizei(instances_.size()));
   glBlendEquation(GL_FUNC_ADD);

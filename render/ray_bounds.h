@@ -15,6 +15,7 @@
 
 #include "render/camera.h"
 #include "render/frame.h"
+#include "render/view_block.h"
 #include "render/gl_util.h"
 #include "scene/llo.h"
 
@@ -59,6 +60,7 @@ class RayBounds {
   std::vector<Instance> instances_;
   size_t capacity_ = 0;
   gl::Program prog_;
+  ViewBlock view_;  // the camera and the spacing
   gl::Buffer buffer_;
   gl::VertexArray vao_;
 };

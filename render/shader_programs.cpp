@@ -12,8 +12,12 @@ Variant volumeVariant(bool lit, bool preint, bool labels, bool lod) {
 }
 }  // namespace
 
-Recipe instrumentRecipe() { return plain("instrument", File::kInstrumentVert, File::kInstrumentFrag); }
-Recipe boundsRecipe() { return plain("ray bounds", File::kBoundsVert, File::kBoundsFrag); }
+// The instruments and the ray bounds read the camera from the view block, as the volume does.
+Recipe viewed(const char* name, File vs, File fs) {
+  return Recipe{name, Stage{{B, V, vs}, std::nullopt}, Stage{{B, V, fs}, std::nullopt}};
+}
+Recipe instrumentRecipe() { return viewed("instrument", File::kInstrumentVert, File::kInstrumentFrag); }
+Recipe boundsRecipe() { return viewed("ray bounds", File::kBoundsVert, File::kBoundsFrag); }
 Recipe maskRecipe() { return plain("mask", File::kFullscreenVert, File::kMaskFrag); }
 Recipe resolveRecipe() { return plain("resolve", File::kFullscreenVert, File::kResolveFrag); }
 Recipe composeRecipe() { return plain("eye compositor", File::kComposeVert, File::kComposeFrag); }

@@ -30,13 +30,4 @@ ViewBlockData viewBlockOf(const Camera& cam, double step_mm, glm::dvec3 spacing_
   return d;
 }
 
-void ViewBlock::write(const ViewBlockData& d) {
-  if (!buf_.get()) {
-    buf_ = gl::createBuffer();
-    glNamedBufferStorage(buf_.get(), GLsizeiptr(sizeof d), nullptr, GL_DYNAMIC_STORAGE_BIT);
-  }
-  glNamedBufferSubData(buf_.get(), 0, GLsizeiptr(sizeof d), &d);
-  glBindBufferBase(GL_UNIFORM_BUFFER, MS_BLOCK_VIEW, buf_.get());
-}
-
 }  // namespace microsim

@@ -11,6 +11,7 @@
 #include "render/camera.h"
 #include "render/gl_util.h"
 #include "render/lighting.h"
+#include "render/shaders/bindings.h"
 
 namespace microsim {
 
@@ -42,14 +43,42 @@ static_assert(offsetof(ViewBlockData, eye) == 64 && offsetof(ViewBlockData, righ
 // of spacing_mm, under `light`, writes. Any thread; no GL, no allocation.
 ViewBlockData viewBlockOf(const Camera& cam, double step_mm, glm::dvec3 spacing_mm, int w, int h, const Lighting& light) noexcept;
 
-// The buffer (created on first use). write() uploads the data and binds the buffer to
-// MS_BLOCK_VIEW; render thread, no allocation after the first call.
-class ViewBlock {
+// The volume's own per-draw figures (render/shaders/view_block.glsl's VolumeBlock), as
+// its backend writes them: dense, atlas or naive, each its own members, the rest 0.
+struct VolumeBlockData {
+  glm::vec3 dims{0.0f};
+  float voxel_mm = 0.0f;
+  glm::vec3 texels{0.0f};
+  float min_lod = 0.0f;
+  glm::vec3 atlas_size{0.0f};
+  float max_lod = 0.0f;
+  float level_rows = 0.0f;
+  int32_t from_near = 0, has_fluid = 0, early_termination = 0;
+  int32_t slot_edge = 0, cells_axis = 0, brick_edge = 0, pad_ = 0;
+};
+static_assert(offsetof(VolumeBlockData, texels) == 16 && offsetof(VolumeBlockData, atlas_size) == 32 &&
+                  offsetof(VolumeBlockData, level_rows) == 48 && offsetof(VolumeBlockData, slot_edge) == 64 &&
+                  offsetof(VolumeBlockData, brick_edge) == 72 && sizeof(VolumeBlockData) == 80,
+              "VolumeBlockData must match render/shaders/view_block.glsl's std140 layout");
+
+// A uniform buffer of T at binding point kBinding (created on first use). write()
+// uploads the data and binds the buffer; render thread, no allocation after the first call.
+template <typename T, GLuint kBinding>
+class UniformBlock {
  public:
-  void write(const ViewBlockData& d);
+  void write(const T& d) {
+    if (!buf_.get()) {
+      buf_ = gl::createBuffer();
+      glNamedBufferStorage(buf_.get(), GLsizeiptr(sizeof d), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    }
+    glNamedBufferSubData(buf_.get(), 0, GLsizeiptr(sizeof d), &d);
+    glBindBufferBase(GL_UNIFORM_BUFFER, kBinding, buf_.get());
+  }
 
  private:
   gl::Buffer buf_;
 };
+using ViewBlock = UniformBlock<ViewBlockData, MS_BLOCK_VIEW>;
+using VolumeBlock = UniformBlock<VolumeBlockData, MS_BLOCK_VOLUME>;
 
 }  // namespace microsim

@@ -3,6 +3,9 @@
 // the line. (The build's glslangValidator check covers every recipe's compiling.)
 #include <gtest/gtest.h>
 
+#include <utility>
+#include <vector>
+
 #include <cstddef>
 #include <string>
 
@@ -114,6 +117,59 @@ TEST(ShaderSource, TheViewBlockIsLaidOutAsTheDriverReadsIt) {
     EXPECT_EQ(size_t(offset), m.offset) << m.name;
   }
   glDeleteProgram(p);
+}
+
+// So is the volume block: each backend's figures where its program reads them.
+TEST(ShaderSource, TheVolumeBlockIsLaidOutAsTheDriverReadsIt) {
+  test::glContext();
+  const struct {
+    GLuint program;
+    std::vector<std::pair<const char*, size_t>> members;
+  } programs[] = {
+      {gl::program(denseRecipe(true, true, true, true)),
+       {{"u_dims", offsetof(VolumeBlockData, dims)}, {"u_voxel_mm", offsetof(VolumeBlockData, voxel_mm)},
+        {"u_texels", offsetof(VolumeBlockData, texels)}, {"u_min_lod", offsetof(VolumeBlockData, min_lod)},
+        {"u_max_lod", offsetof(VolumeBlockData, max_lod)}, {"u_level_rows", offsetof(VolumeBlockData, level_rows)},
+        {"u_from_near", offsetof(VolumeBlockData, from_near)}, {"u_has_fluid", offsetof(VolumeBlockData, has_fluid)}}},
+      {gl::program(proxyRecipe(true, 0, false, true, true)),
+       {{"u_atlas_size", offsetof(VolumeBlockData, atlas_size)}, {"u_slot_edge", offsetof(VolumeBlockData, slot_edge)},
+        {"u_cells_axis", offsetof(VolumeBlockData, cells_axis)}, {"u_brick_edge", offsetof(VolumeBlockData, brick_edge)}}},
+      {gl::program(naiveRecipe(false, false, true)),
+       {{"u_early_termination", offsetof(VolumeBlockData, early_termination)}}},
+  };
+  for (const auto& pr : programs) {
+    const GLuint block = glGetProgramResourceIndex(pr.program, GL_UNIFORM_BLOCK, "VolumeBlock");
+    ASSERT_NE(block, GL_INVALID_INDEX);
+    const GLenum props[] = {GL_BUFFER_DATA_SIZE, GL_BUFFER_BINDING};
+    GLint vals[2] = {-1, -1};
+    glGetProgramResourceiv(pr.program, GL_UNIFORM_BLOCK, block, 2, props, 2, nullptr, vals);
+    EXPECT_EQ(size_t(vals[0]), sizeof(VolumeBlockData));
+    EXPECT_EQ(vals[1], MS_BLOCK_VOLUME);
+    for (const auto& [name, offset] : pr.members) {
+      const GLuint i = glGetProgramResourceIndex(pr.program, GL_UNIFORM, name);
+      ASSERT_NE(i, GL_INVALID_INDEX) << name;
+      const GLenum prop = GL_OFFSET;
+      GLint got = -1;
+      glGetProgramResourceiv(pr.program, GL_UNIFORM, i, 1, &prop, 1, nullptr, &got);
+      EXPECT_EQ(size_t(got), offset) << name;
+    }
+    // No volume figure is left a plain uniform, looked up by name at each draw: what is
+    // outside a block is a sampler.
+    GLint count = 0;
+    glGetProgramInterfaceiv(pr.program, GL_UNIFORM, GL_ACTIVE_RESOURCES, &count);
+    for (GLint i = 0; i < count; ++i) {
+      const GLenum props2[] = {GL_BLOCK_INDEX, GL_TYPE};
+      GLint got[2] = {-1, 0};
+      glGetProgramResourceiv(pr.program, GL_UNIFORM, GLuint(i), 2, props2, 2, nullptr, got);
+      char name[64] = {};
+      glGetProgramResourceName(pr.program, GL_UNIFORM, GLuint(i), sizeof name, nullptr, name);
+      const GLenum t = GLenum(got[1]);
+      const bool figure = t == GL_FLOAT || t == GL_FLOAT_VEC2 || t == GL_FLOAT_VEC3 || t == GL_FLOAT_VEC4 || t == GL_INT ||
+                          t == GL_INT_VEC2 || t == GL_INT_VEC3 || t == GL_UNSIGNED_INT || t == GL_FLOAT_MAT4;
+      EXPECT_TRUE(got[0] >= 0 || !figure) << name << " is a plain uniform";
+    }
+    glDeleteProgram(pr.program);
+  }
 }
 
 }  // namespace

@@ -27,6 +27,7 @@
 #define MS_UNIT_EYE_RIGHT 15
 
 // Uniform buffers
-#define MS_BLOCK_VIEW 0  // the volume programs' per-draw view (render/view_block.h)
+#define MS_BLOCK_VIEW 0    // the volume programs' per-draw view (render/view_block.h)
+#define MS_BLOCK_VOLUME 1  // their backend's per-draw figures (render/view_block.h)
 
 #endif

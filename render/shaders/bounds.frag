@@ -1,7 +1,5 @@
 in vec3 v_world;
 flat in int v_front;
-uniform vec3 u_eye, u_forward;
-uniform int u_perspective;
 layout(location = 0) out vec2 o_bounds;
 void main() {
   float t = u_perspective != 0 ? length(v_world - u_eye) : dot(v_world - u_eye, u_forward);

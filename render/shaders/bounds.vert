@@ -3,10 +3,7 @@
 // entry (a face seen from outside) or, negated, to the farthest exit, under GL_MIN.
 layout(location = 1) in vec4 i_box;    // xyz: low corner [voxels], w: edge [voxels]
 layout(location = 2) in uvec4 i_face;  // x: axis * 2 + side (1: the high face)
-uniform mat4 u_view_proj;
-uniform vec3 u_spacing;
-uniform vec3 u_eye, u_forward;
-uniform int u_perspective;
+// u_view_proj, u_spacing, u_eye, u_forward, u_perspective: the view block.
 out vec3 v_world;
 flat out int v_front;
 void main() {

@@ -5,20 +5,12 @@
 layout(binding = MS_UNIT_SAMPLES) uniform sampler3D u_volume;
 layout(binding = MS_UNIT_LABELS) uniform usampler3D u_volume_labels;
 layout(binding = MS_UNIT_BOUNDS) uniform sampler2D u_bounds;    // r: nearest entry, g: minus the farthest exit
-uniform vec3 u_dims;           // the scan's extent [voxels]
-uniform vec3 u_texels;         // the texture's: the scan and a layer of padding
-uniform int u_from_near;       // 1: a visible block crosses the near plane; start there
 // The operating field (render/fluid_volume.h): R fill, G blood share, B char, over the
 // same texels; u_has_fluid 0 until there is any.
 layout(binding = MS_UNIT_FLUID) uniform sampler3D u_fluid;
-uniform int u_has_fluid;
 #if MS_LOD
 // Level of detail (render/level_of_detail.h): each ray samples one mip level, with
-// steps of that level's voxel.
-uniform float u_voxel_mm;      // level 0's voxel: its widest side [mm]
-uniform float u_min_lod;       // the coarsest level that holds the scan's detail
-uniform float u_max_lod;       // the coarsest level this view samples
-uniform float u_level_rows;    // pre-integration rows per level (levels stack)
+// steps of that level's voxel (u_voxel_mm, u_min_lod, u_max_lod, u_level_rows: VolumeBlock).
 float rayLevel(float t) {
   float px = u_perspective != 0 ? max(t, 0.0) * 2.0 * u_tan_half_fov / u_viewport.y : 2.0 * u_ortho_half_h / u_viewport.y;
   return clamp(floor(log2(max(px, 1e-9) / (2.0 * u_voxel_mm))), u_min_lod, u_max_lod);

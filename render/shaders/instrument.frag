@@ -1,9 +1,6 @@
 in vec3 v_world;
 in vec3 v_normal;
-uniform vec3 u_color;
-uniform vec3 u_eye;
-uniform vec3 u_forward;
-uniform int u_perspective;
+uniform vec3 u_color;  // this instrument's (u_eye, u_forward, u_perspective: the view block)
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out float o_t;
 void main() {

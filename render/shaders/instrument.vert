@@ -1,7 +1,6 @@
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
-uniform mat4 u_view_proj;
-uniform mat4 u_model;
+uniform mat4 u_model;  // this instrument's (u_view_proj: the view block)
 out vec3 v_world;
 out vec3 v_normal;
 void main() {

@@ -1,7 +1,5 @@
 layout(binding = MS_UNIT_SAMPLES) uniform sampler3D u_volume;
 layout(binding = MS_UNIT_LABELS) uniform usampler3D u_volume_labels;
-uniform vec3 u_dims;           // the scan's extent [voxels]
-uniform int u_early_termination;
 void main() {
   vec3 o, d;
   pixelRay(o, d);

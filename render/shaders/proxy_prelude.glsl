@@ -4,11 +4,7 @@ layout(early_fragment_tests) in;  // the saturation mask rejects before shading
 flat in vec4 v_box;
 layout(binding = MS_UNIT_SAMPLES) uniform sampler3D u_atlas;
 layout(binding = MS_UNIT_LABELS) uniform usampler3D u_atlas_labels;
-uniform int u_slot_edge;      // brick edge + 2 * MS_BORDER
-uniform vec3 u_atlas_size;    // texels
 layout(binding = MS_UNIT_CELLS) uniform usamplerBuffer u_cells;  // see render/cell_table.h
-uniform int u_cells_axis;
-uniform int u_brick_edge;        // cell edge [voxels]
 
 uint cellEntry(ivec3 c) { return texelFetch(u_cells, (c.z * u_cells_axis + c.y) * u_cells_axis + c.x).r; }
 #if MS_PAGED

@@ -1,6 +1,5 @@
 #include "rt/sim/config_dir.h"
 
-#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
