@@ -87,7 +87,7 @@ target_link_libraries(microsim_nifti INTERFACE ${NIFTI2_LIBRARY} ${ZNZ_LIBRARY} 
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/share/microsim)
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/config ${CMAKE_BINARY_DIR}/share/microsim/config SYMBOLIC)
 
-add_subdirectory(rt/lockfree)  # header-only, below devices and rt
+add_subdirectory(devices/lockfree)  # header-only: the devices' and rt's thread hand-overs
 add_subdirectory(scene)
 add_subdirectory(devices)
 add_subdirectory(render)

@@ -16,7 +16,7 @@
 
 #include "devices/falcon_kinematics.h"
 #include "devices/falcon_protocol.h"
-#include "rt/lockfree/latest_value.h"
+#include "devices/lockfree/latest_value.h"
 #include "devices/device_thread.h"
 #include "devices/probe.h"
 #include "devices/reading_track.h"

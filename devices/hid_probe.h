@@ -18,7 +18,7 @@
 
 #include "devices/device_thread.h"
 #include "devices/hid_map.h"
-#include "rt/lockfree/latest_value.h"
+#include "devices/lockfree/latest_value.h"
 #include "devices/stream_watch.h"
 
 namespace microsim {

@@ -26,7 +26,7 @@
 #include <string_view>
 #include <vector>
 
-#include "rt/lockfree/latest_value.h"
+#include "devices/lockfree/latest_value.h"
 #include "devices/probe.h"
 
 namespace microsim {

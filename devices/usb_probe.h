@@ -11,7 +11,7 @@
 #include <memory>
 #include <thread>
 
-#include "rt/lockfree/latest_value.h"
+#include "devices/lockfree/latest_value.h"
 #include "devices/device_thread.h"
 #include "devices/probe.h"
 #include "devices/reading_track.h"

@@ -11,7 +11,7 @@
 #include <memory>
 #include <thread>
 
-#include "rt/lockfree/latest_value.h"
+#include "devices/lockfree/latest_value.h"
 #include "rt/histogram.h"
 #include "rt/latest_picture.h"
 #include "rt/scene_buffer.h"

@@ -10,7 +10,7 @@
 #include <functional>
 #include <thread>
 
-#include "rt/lockfree/latest_value.h"
+#include "devices/lockfree/latest_value.h"
 #include "devices/probe.h"
 #include "rt/blackbox.h"
 #include "rt/histogram.h"
@@ -22,7 +22,7 @@
 #include "rt/tick_outcome.h"
 #include "rt/live_snapshot.h"
 #include "rt/sound_params.h"
-#include "rt/lockfree/spsc_ring.h"
+#include "devices/lockfree/spsc_ring.h"
 #include "scene/cutting.h"
 #include "scene/instruments/drill_motor.h"
 #include "scene/instruments/grasp.h"

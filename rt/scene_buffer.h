@@ -13,8 +13,8 @@
 #include <cstdint>
 #include <memory>
 
-#include "rt/lockfree/latest_value.h"
-#include "rt/lockfree/spsc_ring.h"
+#include "devices/lockfree/latest_value.h"
+#include "devices/lockfree/spsc_ring.h"
 #include "scene/cutting.h"
 
 namespace microsim {

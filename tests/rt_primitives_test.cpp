@@ -7,9 +7,9 @@
 #include "rt/blackbox.h"
 #include "rt/edit_ledger.h"
 #include "rt/histogram.h"
-#include "rt/lockfree/latest_value.h"
+#include "devices/lockfree/latest_value.h"
 #include "rt/periodic.h"
-#include "rt/lockfree/spsc_ring.h"
+#include "devices/lockfree/spsc_ring.h"
 #include "rt/scene_buffer.h"
 
 namespace microsim {

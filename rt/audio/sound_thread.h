@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-#include "rt/lockfree/latest_value.h"
+#include "devices/lockfree/latest_value.h"
 #include "rt/audio/sound_track.h"
 #include "rt/sound_params.h"
 

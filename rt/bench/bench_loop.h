@@ -13,7 +13,7 @@
 #include <functional>
 #include <vector>
 
-#include "rt/lockfree/latest_value.h"
+#include "devices/lockfree/latest_value.h"
 #include "devices/probe.h"
 #include "rt/bench/bench_plan.h"
 #include "rt/bench/integrator.h"

@@ -9,7 +9,7 @@
 #include <glm/glm.hpp>
 
 #include "devices/falcon_kinematics.h"
-#include "rt/lockfree/latest_value.h"
+#include "devices/lockfree/latest_value.h"
 #include "devices/sim_probe.h"
 #include "rt/bench/bench_plan.h"
 

@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "devices/gpio.h"
-#include "rt/lockfree/latest_value.h"
+#include "devices/lockfree/latest_value.h"
 #include "devices/mouse_probe.h"
 #include "devices/probe.h"
 #include "devices/sim_probe.h"
@@ -37,7 +37,7 @@
 #include "rt/sim/replay.h"
 #include "rt/sim/session_ui.h"
 #include "rt/sim/simulator.h"
-#include "rt/lockfree/spsc_ring.h"
+#include "devices/lockfree/spsc_ring.h"
 #include "scene/metrics.h"
 
 namespace microsim {
