@@ -25,9 +25,20 @@ echo "== PostgreSQL for the results tests: $MICROSIM_TEST_POSTGRES"
 # whole suite is built; and every ctest call refuses to find no tests.
 # Line tables only (-g1): backtraces and perf keep file and line, and the build takes a
 # quarter less time than with -g.
+# ctest starts the longest tests first when it knows their times from an earlier run
+# (Testing/Temporary/CTestCostData.txt). A fresh clone has none, and the real-time
+# sessions (a minute each) would start wherever their number falls, leaving one CPU
+# idle at the end; so a build folder without its own times gets those of a run on this
+# project's CI-class machine (tests/ctest_costs.txt: name, runs, seconds).
+seed_costs() {
+  mkdir -p "$1/Testing/Temporary"
+  [[ -f $1/Testing/Temporary/CTestCostData.txt ]] || cp tests/ctest_costs.txt "$1/Testing/Temporary/CTestCostData.txt"
+}
+
 echo "== build (RelWithDebInfo with -g1, -Werror)"
 scripts/build.sh build -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DMICROSIM_WERROR=ON -DMICROSIM_TESTS=ON -DMICROSIM_BENCH=ON -DMICROSIM_SANITIZE= -DMICROSIM_FUZZ=OFF
 echo "== tests"
+seed_costs build
 xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build -j "$jobs" --no-tests=error | tee "$logs/tests.log"
 scripts/check-skips.sh "$logs/tests.log"
 
@@ -37,6 +48,7 @@ scripts/build.sh build-asan -DMICROSIM_WERROR=ON -DMICROSIM_SANITIZE=address -DM
 # (Mesa's) that happens to start 16 bytes into a page for a pre-2.25 glibc header, and
 # LeakSanitizer's tracer then segfaults at exit after the test has passed
 # ("Tracer caught signal 11"); fixed in GCC 14 / LLVM 17.
+seed_costs build-asan
 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
 ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0:intercept_tls_get_addr=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build-asan -j "$jobs" -LE fixture --no-tests=error | tee "$logs/asan.log"
