@@ -150,12 +150,9 @@ void HapticLoop::publishLive(const TickOutcome& t) noexcept {
   n.resets = resets_done_live_.load(std::memory_order_relaxed);
   n.drill_rpm = motor_.rpm(instrument(t.tool));
   n.stalled = motor_.stalled();
-  SessionMetrics total;
-  if (sinks_.metrics) {
-    total = sinks_.metrics->total();
-    n.metrics = &total;
-  }
-  (void)sinks_.live->tryPush(liveSnapshotOf(t, n));
+  LiveSnapshot s = liveSnapshotOf(t, n);
+  if (sinks_.metrics) s.metrics = sinks_.metrics->total();
+  (void)sinks_.live->tryPush(s);
 }
 
 void HapticLoop::step(const TickInput& in, int64_t io_ns, SessionTick* out) noexcept {
@@ -239,7 +236,6 @@ void HapticLoop::fillOutcome(TickOutcome& t, const ContactResult& c) const noexc
   t.cut_button = have_state_ && (state_.buttons & kButtonCut);
   t.pool_full = stats_.pool_full;
   t.tissue = c.in_contact ? c.label : 0;
-  t.fault = in_fault_ ? last_fault_ : 0;
   t.last_fault = last_fault_;
   t.tool = t.in->tool;
 }

@@ -82,7 +82,6 @@ struct HapticStats {
   double passivity_j = 0.0, passivity_min_j = 0.0;
 };
 
-
 // Where the haptic thread puts each tick for the recorder (rt/record/recorder.h).
 using SessionTickRing = SpscRing<SessionTick>;
 

@@ -13,7 +13,7 @@ LiveSnapshot liveSnapshotOf(const TickOutcome& t, const LiveCounters& n) noexcep
   s.clutch = t.clutch;
   s.cut_button = t.cut_button;
   s.in_fault = t.in_fault;
-  s.fault = t.fault;
+  s.fault = t.faultInForce();
   s.ticks = n.ticks;
   s.overruns = n.overruns;
   s.fault_episodes = n.fault_episodes;
@@ -22,7 +22,6 @@ LiveSnapshot liveSnapshotOf(const TickOutcome& t, const LiveCounters& n) noexcep
   s.tool = t.tool;
   s.drill_rpm = n.drill_rpm;
   s.stalled = n.stalled;
-  if (n.metrics) s.metrics = *n.metrics;
   return s;
 }
 

@@ -24,13 +24,13 @@ struct LiveSnapshot {
   SessionMetrics metrics;          // the whole session so far (since the last reset for removal)
 };
 
-// The loop's running counts, beside the tick's outcome.
+// The loop's running counts, beside the tick's outcome (the metrics so far are the
+// loop's to add: LiveSnapshot::metrics).
 struct LiveCounters {
   uint64_t ticks = 0, overruns = 0, fault_episodes = 0, edits = 0;
   uint32_t resets = 0;
   double drill_rpm = 0.0;
   bool stalled = false;
-  const SessionMetrics* metrics = nullptr;  // the session's so far; nullptr: none measured
 };
 
 LiveSnapshot liveSnapshotOf(const TickOutcome& t, const LiveCounters& n) noexcept;

@@ -26,7 +26,7 @@ SessionTick sessionTickOf(const TickOutcome& o) noexcept {
   t.cut_sequence = o.cut_sent ? o.cut.sequence : 0;
   t.buttons = in.reading.buttons;
   t.read_status = uint8_t(in.read_status);
-  t.fault = o.fault;
+  t.fault = o.faultInForce();
   t.tissue = o.tissue;
   t.flags = uint8_t((o.safe ? kTickSafe : 0) | (o.cutting ? kTickCutting : 0) | (o.cut_sent ? kTickCutSent : 0) |
                     (in.edit_room ? kTickEditRoom : 0) | (in.paused ? kTickPaused : 0) | (in.cut_enabled ? kTickCutEnabled : 0) |

@@ -49,10 +49,11 @@ struct TickOutcome {
   bool safe = false, fault_began = false, in_fault = false, clutch = false, paused = false;
   bool in_contact = false, cut_button = false, cutting = false, cut_sent = false, pool_full = false;
   uint8_t tissue = 0;  // label in contact (0: none)
-  uint8_t fault = 0;   // IoStatus of the fault in force (0: none)
   uint8_t last_fault = 0;  // IoStatus of the last fault, in force or not
   uint8_t tool = 0;    // the instrument in hand
   CutRecord cut;       // the record sent (cut_sent)
+  // IoStatus of the fault in force (0: none).
+  uint8_t faultInForce() const noexcept { return in_fault ? last_fault : 0; }
 };
 
 }  // namespace microsim
