@@ -256,6 +256,73 @@ TEST(ProbeBench, ARungThatOscillatesAfterAHostStallIsRunAgain) {
   std::printf("stable to %.3f N/mm quiet, %.3f N/mm with the loop stalled (%d rung(s) run again)\n", quiet, stalled, stalled_reruns);
 }
 
+// The device's stream stalls where the loop does not: over a window of the loop's clock
+// a reading gets through only every hold_ns (the rest repeat the last, with its
+// sequence), and so do the commands (the rest are dropped, the last force held), as
+// when the device thread, or an emulator's side of the cable, is held off the CPU.
+class StallingStream final : public Probe {
+ public:
+  StallingStream(Probe& inner, int64_t from, int64_t to, int64_t hold_ns) : in_(inner), from_(from), to_(to), hold_(hold_ns) {}
+  void open() override {}
+  const ProbeCapabilities& capabilities() const noexcept override { return in_.capabilities(); }
+  IoStatus read(ProbeState& out, int64_t now_ns) noexcept override {
+    passing_ = hold_ <= 0 || now_ns < from_ || now_ns >= to_ || now_ns >= next_;
+    if (passing_) {
+      last_st_ = in_.read(last_, now_ns);
+      next_ = now_ns + hold_;
+    }
+    out = last_;
+    return last_st_;
+  }
+  IoStatus write(const ProbeCommand& cmd) noexcept override { return passing_ ? in_.write(cmd) : IoStatus::kOk; }
+  void setSafe() noexcept override { in_.setSafe(); }
+
+ private:
+  Probe& in_;
+  int64_t from_, to_, hold_, next_ = 0;
+  bool passing_ = true;
+  ProbeState last_;
+  IoStatus last_st_ = IoStatus::kNoData;
+};
+
+// A rung that oscillates while the device's readings stalled, the loop running
+// steadily, is run again as after a loop stall; and a rung that oscillates undisturbed
+// is run once more to confirm it before the ladder stops there.
+TEST(ProbeBench, ARungThatOscillatesWhileTheDevicesStreamStalledIsRunAgain) {
+  const BenchSettings s = stabilityOnly(1.5);
+  auto measure = [&](int64_t hold_ns, int& reruns, int& confirmed) {
+    ProbeScript ps;
+    ps.hand.on = true;
+    ps.hand.damping_n_s_per_mm = 0.001;
+    SimProbe sim(ps);
+    SimIntegrator hand(sim, glm::dvec3(-60.0), glm::dvec3(60.0), 0.001);
+    sim.open();
+    BenchContext c;
+    c.settings = s;
+    c.backend = "sim";
+    std::atomic<bool> stop{false};
+    // As above: over the first rung (0.5 N/mm) the force is held 6 ms at a time, where
+    // 2b/T is 0.33 N/mm; the loop's own ticks stay 1 ms apart.
+    const int64_t t0 = 1'000'000'000;
+    StallingClock clock(0, 0, 0);
+    StallingStream stream(sim, t0 + 1'100'000'000, t0 + 2'000'000'000, hold_ns);
+    const BenchReport r = runBench(stream, &hand, c, {}, stop, clock);
+    const auto& f = step(r, "stability")->figures;
+    reruns = f["rerun_rungs"].get<int>();
+    confirmed = f["confirmed_rungs"].get<int>();
+    return c.stable_k_n_per_mm;
+  };
+  int quiet_reruns = -1, quiet_confirmed = -1, stalled_reruns = -1, stalled_confirmed = -1;
+  const double quiet = measure(0, quiet_reruns, quiet_confirmed), stalled = measure(6'000'000, stalled_reruns, stalled_confirmed);
+  EXPECT_EQ(quiet_reruns, 0);
+  EXPECT_EQ(quiet_confirmed, 1) << "the rung where the wall first oscillated was run once more, and oscillated again";
+  EXPECT_GT(quiet, 0.5);
+  EXPECT_EQ(stalled_reruns, 1) << "the stalled rung oscillated, and was run again";
+  EXPECT_EQ(stalled, quiet) << "the stall is the device thread's, not the device's";
+  std::printf("stable to %.3f N/mm quiet, %.3f N/mm with the readings stalled (%d rung(s) run again, %d confirmed)\n", quiet, stalled,
+              stalled_reruns, stalled_confirmed);
+}
+
 // A person moves when the prompt says, not on the bench's clock: the axes step finds
 // each hold wherever it fell in its window, half a quarter early or late, with the
 // previous axis still coming back as the window opens.

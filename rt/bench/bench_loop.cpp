@@ -68,7 +68,7 @@ StepRun BenchLoop::run(const std::vector<Phase>& phases, const std::atomic<bool>
     total += p.seconds;
     if (p.stop_if_oscillating) longest_rung = std::max(longest_rung, p.seconds);
   }
-  total += kMaxRungReruns * longest_rung;
+  total += (kMaxRungReruns + kMaxRungConfirmations) * longest_rung;
   r.samples.reserve(size_t(total * 1000.0 * 1.05) + 1000);
   done_ = false;
   std::thread t([&] { loop(r, stop); });
@@ -94,14 +94,17 @@ void BenchLoop::loop(StepRun& r, const std::atomic<bool>& stop) noexcept {
   clock.start(start);
   ProbeState state;
   uint64_t last_seq = ~uint64_t(0);
+  int64_t last_fresh_ns = -1;  // this loop's own record of the stream, for its gaps
+  double usual_gap_ns = double(kPeriodNs);  // the stream's running interval (a 125 Hz HID device reports every 8 ms)
   const ProbeCapabilities& caps = probe_.capabilities();
   const double cap = std::min(cap_n_, caps.max_force_n);
   double phase_start = 0.0;
   size_t phase_first = 0;
+  bool confirming = false;  // the next run of this rung is the one that confirms an oscillation
   for (size_t p = 0; p < r.phases.size(); ++p) {
     const Phase& ph = r.phases[p];
     bool faulted = false;    // a fault's zeroed force jolts the handle: that rung is not judged
-    bool disturbed = false;  // the host stalled the loop: the force was held that long
+    bool disturbed = false;  // the host stalled the loop or the device's stream: the force was held that long
     for (;;) {
       const PeriodicClock::Tick tk = clock.waitNext();
       r.skipped_deadlines += tk.skipped;
@@ -113,6 +116,16 @@ void BenchLoop::loop(StepRun& r, const std::atomic<bool>& stop) noexcept {
       const IoStatus st = probe_.read(state, tk.woke_ns);
       const bool fresh = st == IoStatus::kOk && state.sequence != last_seq;
       if (fresh) {
+        // A reading four times the stream's usual interval (and over 4 ms) after the
+        // last: the device thread was held off the CPU (on an emulated device, the
+        // emulator's side too), and the force went unrefreshed at the grip however
+        // steadily this loop ran.
+        if (last_fresh_ns >= 0) {
+          const double gap = double(tk.woke_ns - last_fresh_ns);
+          if (gap > std::max(double(kStallNs), 4.0 * usual_gap_ns)) disturbed = true;
+          usual_gap_ns += 0.02 * (std::min(gap, 4.0 * usual_gap_ns) - usual_gap_ns);
+        }
+        last_fresh_ns = tk.woke_ns;
         if (last_fresh_ns_ >= 0 && tk.woke_ns > last_fresh_ns_) {
           const glm::dvec3 v = (state.position_mm - last_pos_) / (double(tk.woke_ns - last_fresh_ns_) * 1e-9);
           velocity_ += 0.2 * (v - velocity_);  // a light low-pass over the finite difference
@@ -150,8 +163,12 @@ void BenchLoop::loop(StepRun& r, const std::atomic<bool>& stop) noexcept {
     }
     if (ph.stop_if_oscillating && !faulted &&
         oscillating(r.samples, phase_first, r.samples.size(), ph.law.axis, ph.oscillation_mm)) {
-      if (disturbed && r.rerun_rungs < kMaxRungReruns) {  // judge the device, not the host: run it again
-        ++r.rerun_rungs;
+      const bool rerun = disturbed && r.rerun_rungs < kMaxRungReruns;  // judge the device, not the host
+      const bool confirm = !rerun && !confirming && r.confirmed_rungs < kMaxRungConfirmations;
+      if (rerun || confirm) {
+        if (rerun) ++r.rerun_rungs;
+        if (confirm) ++r.confirmed_rungs;
+        confirming = confirm;
         phase_first = r.samples.size();
         --p;
         continue;
@@ -159,6 +176,7 @@ void BenchLoop::loop(StepRun& r, const std::atomic<bool>& stop) noexcept {
       r.stopped_at_phase = int(p);
       break;
     }
+    confirming = false;
     phase_first = r.samples.size();
   }
   probe_.setSafe();

@@ -30,12 +30,18 @@ struct StepRun {
   bool interrupted = false;   // a stop request ended it
   uint64_t skipped_deadlines = 0;
   int rerun_rungs = 0;  // stability rungs that oscillated after a host stall and were run again
+  int confirmed_rungs = 0;  // stability rungs that oscillated undisturbed and were run once more to confirm it
 };
 
 // A stability rung that oscillated after the loop stalled (a tick more than 4 ms after
-// the one before: the force was held that long, which no device sees at 1 kHz) is run
-// again, at most this many times in a step; after that it is judged as it ran.
+// the one before, or a reading more than 4 ms after the last: the force was held that
+// long, which no device sees at 1 kHz) is run again, at most this many times in a step;
+// after that it is judged as it ran.
 inline constexpr int kMaxRungReruns = 3;
+// A rung that oscillated undisturbed is run once more, and the wall is judged unstable
+// there only if it oscillates again: one knock (a hand's, or a host's that neither
+// stall test saw) does not set the device's limit. At most this many in a step.
+inline constexpr int kMaxRungConfirmations = 2;
 
 class BenchLoop {
  public:

@@ -514,7 +514,11 @@ StepResult analyseStep(const std::string& step, const StepRun& r, BenchContext& 
       out.notes.push_back(fmt("the wall oscillated at %.2f N/mm; stable up to %.2f N/mm", r.phases[size_t(r.stopped_at_phase)].law.k_n_per_mm, stable));
     out.figures["rerun_rungs"] = r.rerun_rungs;
     if (r.rerun_rungs > 0)
-      out.notes.push_back(fmt("%d rung(s) oscillated after the host stalled the loop by over 4 ms, and were run again", r.rerun_rungs));
+      out.notes.push_back(fmt("%d rung(s) oscillated after the host stalled the loop or the device's readings by over 4 ms, and were run again",
+                              r.rerun_rungs));
+    out.figures["confirmed_rungs"] = r.confirmed_rungs;
+    if (r.confirmed_rungs > 0)
+      out.notes.push_back(fmt("%d rung(s) oscillated and were run once more to confirm it", r.confirmed_rungs));
     if (stable <= 0.0)
       out.failures.push_back(fmt("the wall oscillated even at %.2f N/mm", ladder.empty() ? 0.0 : ladder.front()));
     else if (c.caps.max_stiffness_n_per_mm > stable * 1.0001)
