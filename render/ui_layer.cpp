@@ -40,11 +40,16 @@ UiLayer::UiLayer(GlContext& window) : window_(window) {
 UiLayer::~UiLayer() {
   window_.setListener(nullptr);
   window_.makeCurrent();
-  Current c(ctx_);
+  // Whatever was current goes back, unless it was this layer's own context: ImGui's
+  // global would then point at freed memory, and the next CreateContext counts its
+  // allocations there (a write into whatever the heap had put in its place: Mesa's
+  // objects, which crashed in glfwDestroyWindow a session later).
+  ImGuiContext* prev = ImGui::GetCurrentContext();
+  ImGui::SetCurrentContext(ctx_);
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();
   ImGui::DestroyContext(ctx_);
-  ImGui::SetCurrentContext(nullptr);
+  ImGui::SetCurrentContext(prev == ctx_ ? nullptr : prev);
 }
 
 void UiLayer::beginFrame() {

@@ -84,7 +84,7 @@ gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MI
 # the simulator in real windows (Xvfb in CI). LeakSanitizer is off for this program:
 # Mesa's GLX driver, unloaded when the windows close, leaves a few kB it cannot name.
 add_executable(screens_tests screens_test.cpp gl_test_support.cpp $<TARGET_OBJECTS:alloc_count>)
-target_link_libraries(screens_tests PRIVATE sim test_support GTest::gtest_main)
+target_link_libraries(screens_tests PRIVATE sim test_support PkgConfig::IMGUI GTest::gtest_main)
 gtest_discover_tests(screens_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}"
   ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=set:detect_leaks=0:verify_asan_link_order=0:intercept_tls_get_addr=0"
   LABELS window TIMEOUT 300)

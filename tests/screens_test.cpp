@@ -4,7 +4,10 @@
 #include <cstdlib>
 #include <fstream>
 
+#include "imgui.h"
+#include "render/gl_context.h"
 #include "render/image.h"
+#include "render/ui_layer.h"
 #include "rt/sim/simulator.h"
 #include "tests/gl_test_support.h"
 #include "tests/test_support.h"
@@ -23,6 +26,38 @@ SimOptions windowed() {
   o.realtime.enable = false;
   o.seconds = 6.0;  // frames, not seconds, pace the toggles: a few even under ASan
   return o;
+}
+
+// The two windows' Dear ImGui layers, the console's frame drawn last (as at 10 Hz it
+// often is), go in either order and leave no ImGui context current: a layer's
+// destructor once put back the context it had just destroyed, the next session's
+// CreateContext counted an allocation in that freed memory, and Mesa crashed in
+// glfwDestroyWindow a session later (CI, under load).
+TEST(Screens, TheWindowsImGuiLayersGoWithoutLeavingAFreedContextCurrent) {
+  if (!std::getenv("DISPLAY")) GTEST_SKIP() << "no X server (the test command runs these under xvfb-run)";
+  for (bool console_first : {true, false}) {
+    WindowSpec m;
+    m.width = m.height = 64;
+    auto micro = GlContext::createWindow(m);
+    WindowSpec c = m;
+    c.share = micro.get();
+    auto console = GlContext::createWindow(c);
+    auto micro_ui = std::make_unique<UiLayer>(*micro);
+    auto console_ui = std::make_unique<UiLayer>(*console);
+    for (auto [win, ui] : {std::pair{micro.get(), micro_ui.get()}, std::pair{console.get(), console_ui.get()}}) {
+      win->makeCurrent();
+      ui->beginFrame();
+      ImGui::Text("frame");
+      ui->endFrame();
+    }
+    EXPECT_NE(ImGui::GetCurrentContext(), nullptr) << "the console's frame left its context current";
+    if (console_first) console_ui.reset();
+    micro_ui.reset();
+    console_ui.reset();
+    EXPECT_EQ(ImGui::GetCurrentContext(), nullptr) << (console_first ? "console first" : "microscope first");
+    console.reset();
+    micro.reset();
+  }
 }
 
 // Under an X server with no window manager (Xvfb) both windows opened at (0, 0), the
