@@ -826,22 +826,25 @@ TEST(Cli, RunShowsTheMicroscopeAndTheConsoleInTwoWindows) {
   EXPECT_GT(regionDifference(micro, micro_bare, 648, 8, 840, 40), 10.0);
   EXPECT_GT(regionDifference(console, console_bare, 760, 0, 1280, 300), 5.0);
   // Every size asked for; one window in the single layout; red-cyan in one eye's width.
-  const auto s = shots("sized", "--eye-size 320x240 --console-size 800x600 --stereo anaglyph");
+  // These and the refusals on the phantom: the windows are what is tested, and ch2's
+  // encode (seconds each under ASan) was most of this test's time.
+  const std::string phantom = " --scenario " + std::string(MICROSIM_SOURCE_DIR) + "/config/scenarios/phantom.json";
+  const auto s = shots("sized", "--eye-size 320x240 --console-size 800x600 --stereo anaglyph" + phantom);
   EXPECT_EQ(s["windows"][0]["width"], 320);
   EXPECT_EQ(s["windows"][0]["height"], 240);
   EXPECT_EQ(s["windows"][1]["width"], 800);
   EXPECT_EQ(s["windows"][1]["height"], 600);
-  const auto one = shots("single", "--layout single --eye-size 256x256 --console-size 640x480 --stereo mono");
+  const auto one = shots("single", "--layout single --eye-size 256x256 --console-size 640x480 --stereo mono" + phantom);
   ASSERT_EQ(one["windows"].size(), 1u);
   EXPECT_EQ(one["windows"][0]["width"], 256 + 640);
   EXPECT_EQ(one["screenshots"].size(), 1u);
   // Quad-buffered stereo where the driver has no stereo visual (llvmpipe): a clear refusal.
-  const auto q = test::runCommand(run + " --stereo quad");
+  const auto q = test::runCommand(run + phantom + " --stereo quad");
   EXPECT_NE(q.exit_code, 0);
   EXPECT_NE(q.output.find("quad-buffered"), std::string::npos) << q.output;
   EXPECT_EQ(test::runCommand(run + " --stereo red").exit_code, 2);
   EXPECT_EQ(test::runCommand(run + " --eye-size 10x10").exit_code, 2);
-  const auto m = test::runCommand(run + " --console-monitor 7");
+  const auto m = test::runCommand(run + phantom + " --console-monitor 7");
   EXPECT_NE(m.exit_code, 0);
   EXPECT_NE(m.output.find("monitor 7"), std::string::npos) << m.output;
   // The timing test through the real windows: timing's keys, and the frame rate.
