@@ -224,38 +224,6 @@ class StallingClock final : public ClockSource {
   int64_t from_, to_, stall_;
 };
 
-// A rung that oscillates after the host stalled the loop is run again and judged on the
-// rerun: the stable stiffness is the device's, as on a quiet machine.
-TEST(ProbeBench, ARungThatOscillatesAfterAHostStallIsRunAgain) {
-  const BenchSettings s = stabilityOnly(1.5);
-  auto measure = [&](int64_t stall_ns, int& reruns) {
-    ProbeScript ps;
-    ps.hand.on = true;
-    ps.hand.damping_n_s_per_mm = 0.001;
-    SimProbe sim(ps);
-    SimIntegrator hand(sim, glm::dvec3(-60.0), glm::dvec3(60.0), 0.001);
-    sim.open();
-    BenchContext c;
-    c.settings = s;
-    c.backend = "sim";
-    std::atomic<bool> stop{false};
-    // The settle phase is 1 s; over the first rung after its first 0.1 s (0.5 N/mm, a
-    // quarter of 2b/T = 2 N/mm at 1 kHz) the loop runs at 1/6 ms, where 2b/T is 0.33.
-    const int64_t t0 = 1'000'000'000;
-    StallingClock clock(t0 + 1'100'000'000, t0 + 2'000'000'000, stall_ns);
-    const BenchReport r = runBench(sim, &hand, c, {}, stop, clock);
-    reruns = step(r, "stability")->figures["rerun_rungs"].get<int>();
-    return c.stable_k_n_per_mm;
-  };
-  int quiet_reruns = -1, stalled_reruns = -1;
-  const double quiet = measure(0, quiet_reruns), stalled = measure(5'000'000, stalled_reruns);
-  EXPECT_EQ(quiet_reruns, 0);
-  EXPECT_GT(quiet, 0.5);
-  EXPECT_EQ(stalled_reruns, 1) << "the stalled rung oscillated, and was run again";
-  EXPECT_EQ(stalled, quiet) << "the stall is the host's, not the device's";
-  std::printf("stable to %.3f N/mm quiet, %.3f N/mm with the loop stalled (%d rung(s) run again)\n", quiet, stalled, stalled_reruns);
-}
-
 // The device's stream stalls where the loop does not: over a window of the loop's clock
 // a reading gets through only every hold_ns (the rest repeat the last, with its
 // sequence), and so do the commands (the rest are dropped, the last force held), as
@@ -285,42 +253,55 @@ class StallingStream final : public Probe {
   IoStatus last_st_ = IoStatus::kNoData;
 };
 
-// A rung that oscillates while the device's readings stalled, the loop running
-// steadily, is run again as after a loop stall; and a rung that oscillates undisturbed
-// is run once more to confirm it before the ladder stops there.
+// The stability step alone on the lightly damped simulated hand (2b/T = 2 N/mm at
+// 1 kHz), its ladder from 0.5 N/mm by 1.5. The settle phase is 1 s; over the first rung
+// after its first 0.1 s (0.5 N/mm, a quarter of that limit) either the loop's ticks come
+// stall_ns apart, or the device's readings and commands get through every hold_ns: at
+// 5-6 ms, 2b/T is 0.33-0.4 N/mm, and that rung oscillates.
+struct StabilityRun {
+  double stable_n_per_mm = 0.0;
+  int reruns = -1, confirmed = -1;
+};
+StabilityRun stabilityWithAStall(int64_t stall_ns, int64_t hold_ns) {
+  ProbeScript ps;
+  ps.hand.on = true;
+  ps.hand.damping_n_s_per_mm = 0.001;
+  SimProbe sim(ps);
+  SimIntegrator hand(sim, glm::dvec3(-60.0), glm::dvec3(60.0), 0.001);
+  sim.open();
+  BenchContext c;
+  c.settings = stabilityOnly(1.5);
+  c.backend = "sim";
+  std::atomic<bool> stop{false};
+  const int64_t t0 = 1'000'000'000, from = t0 + 1'100'000'000, to = t0 + 2'000'000'000;
+  StallingClock clock(from, to, stall_ns);
+  StallingStream stream(sim, from, to, hold_ns);
+  const BenchReport r = runBench(stream, &hand, c, {}, stop, clock);
+  const auto& f = step(r, "stability")->figures;
+  return {c.stable_k_n_per_mm, f["rerun_rungs"].get<int>(), f["confirmed_rungs"].get<int>()};
+}
+
+// A rung that oscillates after the host stalled the loop is run again and judged on the
+// rerun: the stable stiffness is the device's, as on a quiet machine. And a rung that
+// oscillates undisturbed is run once more to confirm it before the ladder stops there.
+TEST(ProbeBench, ARungThatOscillatesAfterAHostStallIsRunAgain) {
+  const StabilityRun quiet = stabilityWithAStall(0, 0), stalled = stabilityWithAStall(5'000'000, 0);
+  EXPECT_EQ(quiet.reruns, 0);
+  EXPECT_EQ(quiet.confirmed, 1) << "the rung where the wall first oscillated was run once more, and oscillated again";
+  EXPECT_GT(quiet.stable_n_per_mm, 0.5);
+  EXPECT_EQ(stalled.reruns, 1) << "the stalled rung oscillated, and was run again";
+  EXPECT_EQ(stalled.stable_n_per_mm, quiet.stable_n_per_mm) << "the stall is the host's, not the device's";
+  std::printf("stable to %.3f N/mm quiet, %.3f N/mm with the loop stalled (%d rung(s) run again)\n", quiet.stable_n_per_mm,
+              stalled.stable_n_per_mm, stalled.reruns);
+}
+
+// The same where the device's readings stalled and the loop ran steadily.
 TEST(ProbeBench, ARungThatOscillatesWhileTheDevicesStreamStalledIsRunAgain) {
-  const BenchSettings s = stabilityOnly(1.5);
-  auto measure = [&](int64_t hold_ns, int& reruns, int& confirmed) {
-    ProbeScript ps;
-    ps.hand.on = true;
-    ps.hand.damping_n_s_per_mm = 0.001;
-    SimProbe sim(ps);
-    SimIntegrator hand(sim, glm::dvec3(-60.0), glm::dvec3(60.0), 0.001);
-    sim.open();
-    BenchContext c;
-    c.settings = s;
-    c.backend = "sim";
-    std::atomic<bool> stop{false};
-    // As above: over the first rung (0.5 N/mm) the force is held 6 ms at a time, where
-    // 2b/T is 0.33 N/mm; the loop's own ticks stay 1 ms apart.
-    const int64_t t0 = 1'000'000'000;
-    StallingClock clock(0, 0, 0);
-    StallingStream stream(sim, t0 + 1'100'000'000, t0 + 2'000'000'000, hold_ns);
-    const BenchReport r = runBench(stream, &hand, c, {}, stop, clock);
-    const auto& f = step(r, "stability")->figures;
-    reruns = f["rerun_rungs"].get<int>();
-    confirmed = f["confirmed_rungs"].get<int>();
-    return c.stable_k_n_per_mm;
-  };
-  int quiet_reruns = -1, quiet_confirmed = -1, stalled_reruns = -1, stalled_confirmed = -1;
-  const double quiet = measure(0, quiet_reruns, quiet_confirmed), stalled = measure(6'000'000, stalled_reruns, stalled_confirmed);
-  EXPECT_EQ(quiet_reruns, 0);
-  EXPECT_EQ(quiet_confirmed, 1) << "the rung where the wall first oscillated was run once more, and oscillated again";
-  EXPECT_GT(quiet, 0.5);
-  EXPECT_EQ(stalled_reruns, 1) << "the stalled rung oscillated, and was run again";
-  EXPECT_EQ(stalled, quiet) << "the stall is the device thread's, not the device's";
-  std::printf("stable to %.3f N/mm quiet, %.3f N/mm with the readings stalled (%d rung(s) run again, %d confirmed)\n", quiet, stalled,
-              stalled_reruns, stalled_confirmed);
+  const StabilityRun quiet = stabilityWithAStall(0, 0), stalled = stabilityWithAStall(0, 6'000'000);
+  EXPECT_EQ(stalled.reruns, 1) << "the stalled rung oscillated, and was run again";
+  EXPECT_EQ(stalled.stable_n_per_mm, quiet.stable_n_per_mm) << "the stall is the device thread's, not the device's";
+  std::printf("stable to %.3f N/mm quiet, %.3f N/mm with the readings stalled (%d rung(s) run again, %d confirmed)\n",
+              quiet.stable_n_per_mm, stalled.stable_n_per_mm, stalled.reruns, stalled.confirmed);
 }
 
 // A person moves when the prompt says, not on the bench's clock: the axes step finds
