@@ -559,7 +559,7 @@ TEST(Cli, TimingWritesEveryFigure) {
   const auto j = nlohmann::json::parse(in);
   for (const char* k : {"period_error_us", "baseline_period_error_us", "late_ticks_over_1ms", "work_us", "edits_sent",
                         "edits_applied", "edits_lost", "cut_to_photon_ms", "frame_ms", "bytes_uploaded_per_cut",
-                        "full_volume_bytes"})
+                        "upload_calls_per_cut_frame", "full_volume_bytes"})
     EXPECT_TRUE(j.contains(k)) << k;
   for (const char* q : {"p50", "p99", "p999", "max"}) EXPECT_TRUE(j["period_error_us"].contains(q)) << q;
   EXPECT_EQ(j["edits_lost"], 0);

@@ -166,6 +166,11 @@ TEST(Simulator, ScriptedCutsLookLikeTheSameCutsAppliedOffline) {
   EXPECT_LE(res.haptic.usage.major_faults, 8) << "the haptic thread waited on the disk";
   EXPECT_EQ(res.proxies, "dense");  // the phantom fits the texture budget
   EXPECT_EQ(res.classification, "pre");
+  // Every frame that applied cuts sent what they changed, in one update or more, and the
+  // counts reach run --json (upload_calls_per_cut_frame, bytes_uploaded_per_cut_frame).
+  EXPECT_GT(res.render.frames_with_cuts, 0u);
+  EXPECT_GT(res.render.bytes_uploaded_for_cuts, 0u);
+  EXPECT_GE(res.render.upload_calls_for_cuts, res.render.frames_with_cuts);
   test::glContext();  // the simulator's context is gone; ours again
   // Offline: the same spheres removed at once, as `microsim render --cut` does.
   Llo offline = encodeLlo(makeCraniotomyPhantom(64), {8, 0.0, 0}, nullptr, 8192, 4096);

@@ -178,7 +178,9 @@ void RenderLoop::applyEdits(std::vector<int64_t>* made_ns) {
   stats_.edits_applied += n;
   stats_.edits_lost = ledger_.lost();
   if (n > 0 && renderer_) {
+    const size_t calls = renderer_->uploadCallsTotal();
     stats_.bytes_uploaded_for_cuts += renderer_->applyChanges(llo_, changes_.leaves, changes_.split_roots);
+    stats_.upload_calls_for_cuts += renderer_->uploadCallsTotal() - calls;
     stats_.frames_with_cuts++;
   }
 }

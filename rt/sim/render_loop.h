@@ -82,6 +82,7 @@ struct RenderStats {
   uint64_t frames = 0, edits_applied = 0, frames_with_cuts = 0;
   uint64_t edits_lost = 0;  // records that never came or did not fit this copy (rt/edit_ledger.h)
   uint64_t bytes_uploaded_for_cuts = 0;
+  uint64_t upload_calls_for_cuts = 0;  // the texture and buffer updates those bytes took (glTexSubImage3D, buffer writes)
   uint64_t field_pictures = 0, bytes_uploaded_for_field = 0;  // the operating field's pictures taken, and their uploads
   uint64_t late_frames = 0;
   uint64_t incremental_frames = 0;     // microscope frames redrawn in part
