@@ -29,7 +29,7 @@ struct StepRun {
   int stopped_at_phase = -1;  // a stability rung that oscillated (its index); -1: all ran
   bool interrupted = false;   // a stop request ended it
   uint64_t skipped_deadlines = 0;
-  int rerun_rungs = 0;  // stability rungs that oscillated after a host stall and were run again
+  int rerun_rungs = 0;  // stability rungs that oscillated after a stall (the loop's or the readings') and were run again
   int confirmed_rungs = 0;  // stability rungs that oscillated undisturbed and were run once more to confirm it
 };
 
