@@ -47,6 +47,7 @@ add_library(render STATIC
   screen_region.cpp
   brick_atlas.cpp
   cell_table.cpp
+  box_merge.cpp
   dense_volume.cpp
   ray_bounds.cpp
   level_of_detail.cpp

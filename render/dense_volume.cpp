@@ -340,12 +340,19 @@ size_t DenseVolume::sendGradients(const Llo& llo, glm::ivec3 lo, glm::ivec3 size
 }
 
 size_t DenseVolume::upload(const Llo& llo, std::span<const uint32_t> leaves, std::span<const CodeKey> roots) {
-  size_t bytes = 0;
+  boxes_.clear();
   for (uint32_t i : leaves) {
     const LloNode& n = llo.node(i);
-    bytes += sendBox(llo, llo.nodeOrigin(n), glm::ivec3(llo.nodeEdge(n)));
+    const glm::ivec3 o = llo.nodeOrigin(n);
+    boxes_.push_back({o, o + glm::ivec3(llo.nodeEdge(n))});
   }
-  for (CodeKey k : roots) bytes += sendBox(llo, llo.keyOrigin(k), glm::ivec3(llo.keyEdge(k)));
+  for (CodeKey k : roots) {
+    const glm::ivec3 o = llo.keyOrigin(k);
+    boxes_.push_back({o, o + glm::ivec3(llo.keyEdge(k))});
+  }
+  mergeBoxRuns(boxes_, kMergeSlack, merged_);
+  size_t bytes = 0;
+  for (const VoxelBox& b : merged_) bytes += sendBox(llo, b.lo, b.hi - b.lo);
   return bytes;
 }
 

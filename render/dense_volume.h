@@ -23,6 +23,7 @@
 #include <span>
 #include <vector>
 
+#include "render/box_merge.h"
 #include "render/gl_util.h"
 #include "scene/llo.h"
 
@@ -30,10 +31,14 @@ namespace microsim {
 
 class DenseVolume {
  public:
+  // A merged box holds at most this many times the voxels of the boxes in it.
+  static constexpr double kMergeSlack = 1.5;
   // Creates the textures and sends the whole scan.
   explicit DenseVolume(const Llo& llo);
   // Re-sends the voxels of the changed leaves and of the subtrees under `roots` (a split
-  // leaf, a replaced subtree), each box clipped to the scan. Returns the bytes sent.
+  // leaf, a replaced subtree), clipped to the scan: runs of neighbouring boxes as one
+  // (render/box_merge.h, at most kMergeSlack times their voxels), each box's samples,
+  // labels, gradients and levels in one call per texture and level. Returns the bytes sent.
   size_t upload(const Llo& llo, std::span<const uint32_t> leaves, std::span<const CodeKey> roots);
 
   GLuint samples() const noexcept { return samples_.get(); }
@@ -82,6 +87,7 @@ class DenseVolume {
   gl::Texture samples_, labels_, gradients_;
   std::vector<uint8_t> scratch_s_, scratch_l_, level_s_, level_l_;
   std::vector<uint32_t> scratch_g_, level_g_;
+  std::vector<VoxelBox> boxes_, merged_;
 };
 
 }  // namespace microsim

@@ -62,6 +62,7 @@ add_executable(render_tests
   texture_budget_test.cpp
   level_of_detail_test.cpp
   window_placement_test.cpp
+  box_merge_test.cpp
 )
 target_link_libraries(render_tests PRIVATE render sim test_support GTest::gtest_main)
 gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MICROSIM_TEST_ENV}" LABELS render TIMEOUT 600)
